@@ -1,0 +1,1 @@
+//! HIL host library.
