@@ -1,1 +1,31 @@
-//! Plant simulator.
+//! Plant simulator: the planar multi-legged robot of Silva, Machado and Lopes (2005).
+//!
+//! Model (constant, validated, [`Model`]) and data (evolving, [`Plant`]) are separate.
+//! Per leg the 4-DoF chain of eq. (5-6) in closed form, joints of eq. (7-9), body
+//! springs of eq. (10), ground of eq. (11-13), RK2/RK4 at a fixed step with hybrid
+//! events at step boundaries. The crate knows nothing of the controller or the bus.
+
+pub mod body;
+pub mod config;
+pub mod dynamics;
+pub mod energy;
+pub mod fastmath;
+pub mod ground;
+pub mod guard;
+mod integrate;
+pub mod joint;
+pub mod leg;
+pub mod model;
+mod plant;
+pub mod stability;
+pub mod state;
+
+pub use config::ConfigError;
+pub use energy::{Dissipated, Energy};
+pub use ground::{Soil, TABLE_II};
+pub use guard::{Divergence, Quantity};
+pub use leg::LegOutputs;
+pub use model::{EncoderSide, GroundModel, GroundParams, Integrator, JointLevel, Model};
+pub use plant::{InitError, Plant};
+pub use stability::{stable_rate_estimate, RateEstimate};
+pub use state::{Gear, LegInit};

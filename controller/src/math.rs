@@ -1,0 +1,154 @@
+//! Single-precision elementary functions for the tick: range reduction plus
+//! minimax polynomials (fitted by this project with a Remez exchange in f64),
+//! and a multiply-only square root.
+//!
+//! | function | method | error bound (measured in `tests/math.rs`) |
+//! |---|---|---|
+//! | [`sin_cos`], [`sin`], [`cos`] | Cody-Waite reduction by pi/2 (two-part constant), then odd degree-7 / even degree-6 minimax polynomials on \[-pi/4, pi/4\] (fit error 1.2e-9 / 2.8e-8) | <= 1e-6 absolute for \|x\| <= 1000 (measured 1.4e-7) |
+//! | [`atan2`] | octant reduction to \[0, 1\], then `atan(t) = pi/4 + atan((t-1)/(t+1))` above tan(pi/8), odd degree-9 minimax polynomial on \[-tan(pi/8), tan(pi/8)\] (fit error 7e-9); one division | <= 1e-6 absolute (measured 2.7e-7) |
+//! | [`sqrt`] | bit-level estimate of 1/sqrt(x), three Newton steps (multiplies only), one Newton correction of the root | <= 2 ulp relative (measured 8.9e-8) |
+//!
+//! Why not `libm` or `f32::sqrt`: on `thumbv7em-none-eabihf` `libm::sinf`/`cosf`
+//! evaluate in f64, which the M4F does in software; `libm::sqrtf` has no ARM
+//! hardware path (libm 0.2.16 selects an arch routine only for x86 SSE2,
+//! aarch64 and wasm) and falls back to a bit-by-bit integer root; and
+//! `f32::sqrt` (the `vsqrt.f32` instruction through LLVM's `llvm.sqrt`) is not
+//! available from `core` on stable Rust 1.95 (`core_float_math` is unstable),
+//! while inline `vsqrt` would need `unsafe`, which this crate forbids.
+
+use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+/// High part of pi/2 (8 significant bits, so `k * PIO2_HI` is exact for |k| < 2^16).
+const PIO2_HI: f32 = 1.570_312_5;
+/// Low part of pi/2: `pi/2 - PIO2_HI` rounded to f32 (residual 2.6e-12).
+#[allow(clippy::excessive_precision)] // the f64 fit, rounded to f32 by the compiler
+const PIO2_LO: f32 = 4.838_267_9e-4;
+/// 2/pi.
+const FRAC_2_PI: f32 = 0.636_619_75;
+/// tan(pi/8), the switch point of the atan reduction.
+const TAN_PI_8: f32 = 0.414_213_57;
+
+/// sin(x)/x = S(x^2) on \[-pi/4, pi/4\] (Remez, absolute error of x S 1.2e-9).
+#[allow(clippy::excessive_precision)] // the f64 fit, rounded to f32 by the compiler
+const SIN: [f32; 4] = [
+    0.999_999_986_179_305_7,
+    -0.166_666_367_542_672_92,
+    0.008_331_584_605_649_466,
+    -0.000_194_621_169_307_369_52,
+];
+/// cos(x) = C(x^2) on \[-pi/4, pi/4\] (Remez, absolute error 2.8e-8).
+#[allow(clippy::excessive_precision)] // the f64 fit, rounded to f32 by the compiler
+const COS: [f32; 4] = [
+    0.999_999_972_423_327_6,
+    -0.499_998_566_958_637_6,
+    0.041_655_026_884_886_93,
+    -0.001_358_590_851_649_239_6,
+];
+/// atan(t)/t = A(t^2) on \[-tan(pi/8), tan(pi/8)\] (Remez, absolute error of t A 7.1e-9).
+#[allow(clippy::excessive_precision)] // the f64 fit, rounded to f32 by the compiler
+const ATAN: [f32; 5] = [
+    0.999_999_824_804_111_5,
+    -0.333_315_827_587_037_7,
+    0.199_490_166_636_155_5,
+    -0.136_546_643_311_501_32,
+    0.074_760_637_025_159_02,
+];
+
+/// Round to the nearest integer (ties away from zero); saturates outside i32.
+#[inline]
+fn round_i32(x: f32) -> i32 {
+    (x + 0.5f32.copysign(x)) as i32
+}
+
+/// Both sin(x) and cos(x) from one range reduction; NaN for non-finite x.
+#[inline]
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    if !x.is_finite() {
+        return (f32::NAN, f32::NAN);
+    }
+    let k = round_i32(x * FRAC_2_PI);
+    let kf = k as f32;
+    let r = (x - kf * PIO2_HI) - kf * PIO2_LO;
+    let u = r * r;
+    let s = r * (SIN[0] + u * (SIN[1] + u * (SIN[2] + u * SIN[3])));
+    let c = COS[0] + u * (COS[1] + u * (COS[2] + u * COS[3]));
+    match k & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// sin(x) in f32 (see the module table for the error bound).
+#[inline]
+pub fn sin(x: f32) -> f32 {
+    sin_cos(x).0
+}
+
+/// cos(x) in f32 (see the module table for the error bound).
+#[inline]
+pub fn cos(x: f32) -> f32 {
+    sin_cos(x).1
+}
+
+/// atan2(y, x) in (-pi, pi], the angle of the vector (x, y); NaN if either is NaN.
+#[inline]
+pub fn atan2(y: f32, x: f32) -> f32 {
+    if y.is_nan() || x.is_nan() {
+        return f32::NAN;
+    }
+    let ax = x.abs();
+    let ay = y.abs();
+    let swap = ay > ax;
+    let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+    // num <= den; angle of (den, num) in [0, pi/4].
+    let a = if den == 0.0 {
+        0.0
+    } else if den.is_infinite() {
+        if num.is_infinite() {
+            FRAC_PI_4
+        } else {
+            0.0
+        }
+    } else if num > TAN_PI_8 * den {
+        FRAC_PI_4 + atan_poly((num - den) / (num + den))
+    } else {
+        atan_poly(num / den)
+    };
+    let a = if swap { FRAC_PI_2 - a } else { a };
+    let a = if x.is_sign_negative() { PI - a } else { a };
+    a.copysign(y)
+}
+
+/// atan(t) for |t| <= tan(pi/8).
+#[inline]
+fn atan_poly(t: f32) -> f32 {
+    let u = t * t;
+    t * (ATAN[0] + u * (ATAN[1] + u * (ATAN[2] + u * (ATAN[3] + u * ATAN[4]))))
+}
+
+/// Square root in f32; NaN for negative or NaN input, +inf for +inf.
+#[inline]
+pub fn sqrt(x: f32) -> f32 {
+    if x.is_nan() || x < 0.0 {
+        return f32::NAN;
+    }
+    if x == 0.0 || x.is_infinite() {
+        return x;
+    }
+    // Subnormals: scale by 2^24 so the bit-level estimate applies, undo by 2^-12.
+    let (xs, post) = if x < f32::MIN_POSITIVE {
+        (x * 16_777_216.0, 1.0 / 4096.0)
+    } else {
+        (x, 1.0)
+    };
+    let mut y = f32::from_bits(0x5f37_5a86 - (xs.to_bits() >> 1));
+    let half = 0.5 * xs;
+    y *= 1.5 - half * y * y;
+    y *= 1.5 - half * y * y;
+    y *= 1.5 - half * y * y;
+    let s = xs * y;
+    // One Newton step on the root itself: s + (x - s^2) / (2 s), with 1/s = y.
+    (s + 0.5 * y * (xs - s * s)) * post
+}

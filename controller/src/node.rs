@@ -1,0 +1,499 @@
+//! The node: frames in, frames out. The only module that knows the bus
+//! protocol; the control law, planner and filter never see a frame.
+//!
+//! Per tick `k` (protocol rule, see `protocol::seq`):
+//! 1. `Sync(k)` moves the node's tick to `k`. If the previous tick's sensor
+//!    frame never came, the controller ticks with no sample for it (its
+//!    watchdog counts), and so for every Sync that was missed in between
+//!    (at most `watchdog_ticks + 1` of them, enough to fault).
+//! 2. The `Sensor` frame of tick `k` (SEQ4 = k mod 16, after Sync(k)) runs one
+//!    controller tick and produces the `Command` frame (SEQ8 = k mod 256).
+//!    A sensor frame with another SEQ4 is stale or reordered: it is rejected
+//!    and counted, never used.
+//! 3. A `Status` frame follows when the state or fault changed (at most once
+//!    per `STATUS_MIN_INTERVAL_TICKS`), and a `Heartbeat` every
+//!    `HEARTBEAT_PERIOD_TICKS` ticks (offset by the leg number so that legs
+//!    sharing a bus do not send theirs in the same tick).
+//! 4. `Config` frames are assembled; at `ConfigCommit` the node builds a new
+//!    controller (which resets any fault: re-configuration is the way out
+//!    of a latched fault), starts it and answers `ConfigAck` with the hash of
+//!    what it received.
+
+use crate::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory};
+use crate::leg::{Fault, LegController, Sample, State};
+use protocol::wire::heartbeat::{HEARTBEAT_PERIOD_TICKS, PROTOCOL_VERSION};
+use protocol::wire::status::STATUS_MIN_INTERVAL_TICKS;
+use protocol::{
+    AckRepr, AckResult, CanFrame, CommandRepr, ConfigAssembler, FaultCode, HeartbeatRepr,
+    LegParams, Message, NodeState, StatusByte, StatusRepr, TickTracker, PLANT,
+};
+
+/// Most frames one received frame can cause (command, status, heartbeat).
+pub const MAX_REPLIES: usize = 4;
+
+/// Replies to one received frame.
+pub type Replies = heapless::Vec<CanFrame, MAX_REPLIES>;
+
+/// Settings that stay on the node (they do not travel in the config exchange).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NodeSettings {
+    /// Control rate f_sc [Hz].
+    pub control_rate_hz: f32,
+    /// Torque in fault.
+    pub safe_output: SafeOutput,
+    /// How a fault clears.
+    pub recovery: Recovery,
+}
+
+impl Default for NodeSettings {
+    fn default() -> Self {
+        Self {
+            control_rate_hz: 2000.0,
+            safe_output: SafeOutput::Zero,
+            recovery: Recovery::Latched,
+        }
+    }
+}
+
+/// Counters the node reports in its Status frame (saturating).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NodeCounters {
+    /// Ticks for which no valid sensor frame arrived.
+    pub missed: u32,
+    /// Frames rejected (stale, reordered, malformed, for an unconfigured node).
+    pub rejected: u32,
+    /// Faults entered.
+    pub faults: u32,
+    /// Controller ticks run.
+    pub ticks: u32,
+    /// Configurations accepted.
+    pub configs: u32,
+}
+
+/// One leg's firmware node.
+pub struct Node<const N: usize = 4> {
+    leg: u8,
+    settings: NodeSettings,
+    assembler: ConfigAssembler,
+    ctrl: Option<LegController<N>>,
+    ticks: TickTracker,
+    /// The tick whose sensor frame is still awaited.
+    pending: Option<u32>,
+    last_status: Option<StatusByte>,
+    last_status_tick: Option<u32>,
+    last_saturated: [bool; 2],
+    counters: NodeCounters,
+}
+
+impl<const N: usize> Node<N> {
+    /// A node for leg `leg` (1-based), not configured yet.
+    pub fn new(leg: u8, settings: NodeSettings) -> Self {
+        Self {
+            leg,
+            settings,
+            assembler: ConfigAssembler::new(leg),
+            ctrl: None,
+            ticks: TickTracker::new(),
+            pending: None,
+            last_status: None,
+            last_status_tick: None,
+            last_saturated: [false; 2],
+            counters: NodeCounters::default(),
+        }
+    }
+
+    /// The leg number.
+    pub fn leg(&self) -> u8 {
+        self.leg
+    }
+
+    /// The controller, once configured.
+    pub fn controller(&self) -> Option<&LegController<N>> {
+        self.ctrl.as_ref()
+    }
+
+    /// Counters so far.
+    pub fn counters(&self) -> NodeCounters {
+        self.counters
+    }
+
+    /// Forgets configuration and state, as a power cycle would.
+    pub fn reset(&mut self) {
+        *self = Self::new(self.leg, self.settings);
+    }
+
+    /// Takes one received frame and returns the frames to send.
+    pub fn handle(&mut self, frame: &CanFrame) -> Replies {
+        let mut out = Replies::new();
+        let Ok((node, msg)) = Message::parse_addressed(frame) else {
+            // Malformed or unknown: a real bus carries other traffic too.
+            return out;
+        };
+        match msg {
+            Message::Sync(s) if node == PLANT => self.on_sync(s.tick_low),
+            Message::Heartbeat(h) if node == PLANT && self.ticks.tick().is_none() => {
+                self.ticks.on_heartbeat(h.tick)
+            }
+            Message::Sensor(s) if node == self.leg => self.on_sensor(&s, &mut out),
+            Message::Config(_) | Message::ConfigCommit(_) if node == self.leg => {
+                if let Some(commit) = self.assembler.push_message(&msg) {
+                    let ack = self.on_commit(commit.ack, commit.params.ok());
+                    push(&mut out, Message::ConfigAck(ack), self.leg);
+                }
+            }
+            _ => {}
+        }
+        out
+    }
+
+    fn on_sync(&mut self, tick_low: u16) {
+        if let protocol::seq::SyncEvent::Advanced { tick, skipped } = self.ticks.on_sync(tick_low) {
+            if let Some(ctrl) = self.ctrl.as_mut() {
+                // The awaited tick and every skipped one had no sample.
+                let mut missing = u32::from(self.pending.is_some()) + skipped;
+                let cap = u32::from(ctrl.config().watchdog_ticks) + 1;
+                let first = tick.wrapping_sub(missing);
+                missing = missing.min(cap);
+                for i in 0..missing {
+                    ctrl.tick(first.wrapping_add(i), None);
+                    self.counters.missed = self.counters.missed.saturating_add(1);
+                }
+            }
+            self.pending = Some(tick);
+        }
+    }
+
+    fn on_sensor(&mut self, s: &protocol::SensorRepr, out: &mut Replies) {
+        let (Some(ctrl), Some(now)) = (self.ctrl.as_mut(), self.pending) else {
+            self.counters.rejected = self.counters.rejected.saturating_add(1);
+            return;
+        };
+        if !protocol::seq4_matches(now, s.seq) {
+            self.counters.rejected = self.counters.rejected.saturating_add(1);
+            return;
+        }
+        self.pending = None;
+        let f = |v: Option<f32>| v.unwrap_or(f32::NAN);
+        let sample = Sample {
+            tick: now,
+            theta: [f(s.theta[0]), f(s.theta[1])],
+            foot_force: [f(s.force[0]), f(s.force[1])],
+        };
+        let was_faulted = ctrl.state() == State::Faulted;
+        let o = ctrl.tick(now, Some(&sample));
+        self.counters.ticks = self.counters.ticks.saturating_add(1);
+        if o.state == State::Faulted && !was_faulted {
+            self.counters.faults = self.counters.faults.saturating_add(1);
+        }
+        self.last_saturated = o.saturated;
+        let status = self.status_byte();
+        push(
+            out,
+            Message::Command(CommandRepr {
+                tau: [Some(o.tau[0]), Some(o.tau[1])],
+                seq: protocol::seq::seq8(now),
+                status,
+            }),
+            self.leg,
+        );
+        let state_changed = self
+            .last_status
+            .is_none_or(|l| l.state != status.state || l.fault != status.fault);
+        let may_send = self
+            .last_status_tick
+            .is_none_or(|t| now.wrapping_sub(t) >= STATUS_MIN_INTERVAL_TICKS);
+        if state_changed && may_send {
+            self.last_status = Some(status);
+            self.last_status_tick = Some(now);
+            push(
+                out,
+                Message::Status(StatusRepr {
+                    status,
+                    event_tick: now,
+                    missed: sat8(self.counters.missed),
+                    rejected: sat8(self.counters.rejected),
+                    faults: sat8(self.counters.faults),
+                }),
+                self.leg,
+            );
+        }
+        if (now + u32::from(self.leg)) % HEARTBEAT_PERIOD_TICKS == 0 {
+            push(
+                out,
+                Message::Heartbeat(HeartbeatRepr {
+                    state: status.state,
+                    version: PROTOCOL_VERSION,
+                    tick: now,
+                }),
+                self.leg,
+            );
+        }
+    }
+
+    fn on_commit(&mut self, ack: AckRepr, params: Option<LegParams>) -> AckRepr {
+        let Some(p) = params else { return ack };
+        match LegController::new(leg_config(&p, &self.settings)) {
+            Ok(mut c) => {
+                c.start();
+                self.ctrl = Some(c);
+                self.pending = None;
+                self.last_status = None;
+                self.last_status_tick = None;
+                self.counters.configs = self.counters.configs.saturating_add(1);
+                ack
+            }
+            Err(_) => AckRepr {
+                hash: ack.hash,
+                result: AckResult::InvalidValue,
+            },
+        }
+    }
+
+    /// The status byte the node reports now.
+    pub fn status_byte(&self) -> StatusByte {
+        let (state, fault) = match &self.ctrl {
+            None => (NodeState::Init, FaultCode::None),
+            Some(c) => match c.state() {
+                State::Configured => (NodeState::Ready, FaultCode::None),
+                State::Running => (NodeState::Running, FaultCode::None),
+                State::Faulted => (
+                    NodeState::Fault,
+                    c.fault().map_or(FaultCode::None, fault_code),
+                ),
+            },
+        };
+        StatusByte {
+            state,
+            fault,
+            saturated: self.last_saturated,
+        }
+    }
+}
+
+fn sat8(x: u32) -> u8 {
+    u8::try_from(x).unwrap_or(u8::MAX)
+}
+
+fn push(out: &mut Replies, msg: Message, node: u8) {
+    if let Ok(f) = msg.emit(node) {
+        // MAX_REPLIES covers every path above; a full vector drops the frame.
+        let _ = out.push(f);
+    }
+}
+
+/// The wire fault code of a controller fault.
+pub fn fault_code(f: Fault) -> FaultCode {
+    match f {
+        Fault::StaleSample { .. } => FaultCode::StaleSensor,
+        Fault::MissedSamples { .. } => FaultCode::Watchdog,
+        Fault::BadInput { value, .. } if !value.is_finite() => FaultCode::NotFinite,
+        Fault::BadInput { .. } => FaultCode::SensorNotAvailable,
+        Fault::Unreachable { .. } => FaultCode::Planning,
+    }
+}
+
+/// The controller configuration carried by the config exchange.
+pub fn leg_config(p: &LegParams, s: &NodeSettings) -> LegConfig {
+    let gait = match p.gait {
+        protocol::Gait::Wg => Gait::Wg,
+        protocol::Gait::Ephc => Gait::Ephc,
+        protocol::Gait::Epfc => Gait::Epfc,
+        protocol::Gait::Bw => Gait::Bw,
+        protocol::Gait::Bephc => Gait::Bephc,
+        protocol::Gait::Bepfc => Gait::Bepfc,
+    };
+    let trajectory = match p.trajectory {
+        protocol::Trajectory::Cycloid => Trajectory::Cycloid,
+        protocol::Trajectory::Sine => Trajectory::Sine,
+    };
+    LegConfig {
+        leg: p.leg_index,
+        n_legs: p.n_legs,
+        gait,
+        trajectory,
+        duty_factor: p.duty_factor,
+        step_length: p.step_length,
+        body_height: p.body_height,
+        foot_clearance: p.foot_clearance,
+        body_velocity: p.body_velocity,
+        stroke_pitch: p.stroke_pitch,
+        foot_offset: p.foot_offset,
+        link_lengths: p.link_length,
+        gains: [0, 1].map(|j| JointGains {
+            kp: p.kp[j],
+            k_alpha: p.k_alpha[j],
+            alpha: p.alpha[j],
+        }),
+        torque_max: p.torque_max,
+        force_feedback: p.force_feedback,
+        k_c2: p.k_c2,
+        control_rate_hz: s.control_rate_hz,
+        watchdog_ticks: u16::try_from(p.watchdog_ticks).unwrap_or(u16::MAX),
+        safe_output: s.safe_output,
+        recovery: s.recovery,
+    }
+}
+
+/// The config-exchange parameters of a controller configuration (the plant's side).
+pub fn leg_params(c: &LegConfig) -> LegParams {
+    let gait = match c.gait {
+        Gait::Wg => protocol::Gait::Wg,
+        Gait::Ephc => protocol::Gait::Ephc,
+        Gait::Epfc => protocol::Gait::Epfc,
+        Gait::Bw => protocol::Gait::Bw,
+        Gait::Bephc => protocol::Gait::Bephc,
+        Gait::Bepfc => protocol::Gait::Bepfc,
+    };
+    LegParams {
+        gait,
+        trajectory: match c.trajectory {
+            Trajectory::Cycloid => protocol::Trajectory::Cycloid,
+            Trajectory::Sine => protocol::Trajectory::Sine,
+        },
+        leg_index: c.leg,
+        n_legs: c.n_legs,
+        duty_factor: c.duty_factor,
+        kp: [c.gains[0].kp, c.gains[1].kp],
+        k_alpha: [c.gains[0].k_alpha, c.gains[1].k_alpha],
+        alpha: [c.gains[0].alpha, c.gains[1].alpha],
+        torque_max: c.torque_max,
+        step_length: c.step_length,
+        body_height: c.body_height,
+        foot_clearance: c.foot_clearance,
+        body_velocity: c.body_velocity,
+        stroke_pitch: c.stroke_pitch,
+        foot_offset: c.foot_offset,
+        link_length: c.link_lengths,
+        force_feedback: c.force_feedback,
+        k_c2: c.k_c2,
+        watchdog_ticks: u32::from(c.watchdog_ticks),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use protocol::{SensorRepr, SyncRepr};
+    use std::vec::Vec;
+
+    fn configured(leg: u8) -> Node {
+        let mut cfg = LegConfig::paper_default(leg, 6);
+        cfg.force_feedback = true;
+        let mut node = Node::new(leg, NodeSettings::default());
+        let params = leg_params(&cfg);
+        let mut acks = 0;
+        for f in params.to_frames(leg).unwrap() {
+            for r in node.handle(&f) {
+                match Message::parse(&r).unwrap() {
+                    Message::ConfigAck(a) => {
+                        assert!(params.acked_by(&a), "{a:?}");
+                        acks += 1;
+                    }
+                    m => panic!("unexpected {m:?}"),
+                }
+            }
+        }
+        assert_eq!(acks, 1);
+        assert_eq!(
+            node.controller().unwrap().config(),
+            &leg_config(&params, &NodeSettings::default())
+        );
+        node
+    }
+
+    fn sync(k: u32) -> CanFrame {
+        Message::Sync(SyncRepr::for_tick(k)).emit(PLANT).unwrap()
+    }
+
+    fn sensor(leg: u8, k: u32, theta: [f32; 2]) -> CanFrame {
+        Message::Sensor(SensorRepr {
+            theta: [Some(theta[0]), Some(theta[1])],
+            force: [Some(0.0), Some(0.0)],
+            seq: protocol::seq::seq4(k),
+        })
+        .emit(leg)
+        .unwrap()
+    }
+
+    #[test]
+    fn config_round_trip_keeps_every_field() {
+        let mut c = LegConfig::paper_default(3, 6);
+        c.gait = Gait::Bepfc;
+        c.trajectory = Trajectory::Sine;
+        c.k_c2 = 0.25;
+        assert_eq!(leg_config(&leg_params(&c), &NodeSettings::default()), c);
+    }
+
+    #[test]
+    fn one_command_per_tick_with_its_sequence() {
+        let mut node = configured(2);
+        for k in 0..300u32 {
+            assert!(node.handle(&sync(k)).is_empty());
+            let out = node.handle(&sensor(2, k, [0.1, -0.4]));
+            let cmds: Vec<_> = out
+                .iter()
+                .filter_map(|f| match Message::parse(f).unwrap() {
+                    Message::Command(c) => Some(c),
+                    _ => None,
+                })
+                .collect();
+            assert_eq!(cmds.len(), 1, "tick {k}");
+            assert!(protocol::seq8_matches(k, cmds[0].seq));
+        }
+        assert_eq!(node.counters().ticks, 300);
+    }
+
+    #[test]
+    fn stale_sensor_frames_are_rejected_and_silence_trips_the_watchdog() {
+        let mut node = configured(1);
+        node.handle(&sync(0));
+        assert!(!node.handle(&sensor(1, 0, [0.1, -0.4])).is_empty());
+        node.handle(&sync(1));
+        // A frame of tick 0 arriving in tick 1 is stale: no command.
+        assert!(node.handle(&sensor(1, 0, [0.1, -0.4])).is_empty());
+        assert_eq!(node.counters().rejected, 1);
+        // Syncs without sensor frames: the watchdog (4 ticks) faults the leg.
+        for k in 2..10 {
+            node.handle(&sync(k));
+        }
+        // The fault shows in every command at once; the Status frame with the
+        // counters follows within STATUS_MIN_INTERVAL_TICKS of the last one.
+        let mut saw_status = false;
+        for k in 9..9 + STATUS_MIN_INTERVAL_TICKS {
+            if k > 9 {
+                node.handle(&sync(k));
+            }
+            for f in &node.handle(&sensor(1, k, [0.1, -0.4])) {
+                match Message::parse(f).unwrap() {
+                    Message::Command(c) => {
+                        assert_eq!(c.status.state, NodeState::Fault);
+                        assert_eq!(c.status.fault, FaultCode::Watchdog);
+                        assert_eq!(c.tau, [Some(0.0), Some(0.0)]);
+                    }
+                    Message::Status(s) => {
+                        saw_status = true;
+                        assert_eq!(s.status.fault, FaultCode::Watchdog);
+                        assert!(s.missed >= 5, "{s:?}");
+                    }
+                    _ => {}
+                }
+            }
+        }
+        assert!(saw_status);
+        // Re-configuring clears the latched fault.
+        let cfg = *node.controller().unwrap().config();
+        for f in leg_params(&cfg).to_frames(1).unwrap() {
+            node.handle(&f);
+        }
+        assert_eq!(node.status_byte().state, NodeState::Running);
+    }
+
+    #[test]
+    fn frames_for_other_legs_are_ignored() {
+        let mut node = configured(4);
+        node.handle(&sync(0));
+        assert!(node.handle(&sensor(3, 0, [0.1, -0.4])).is_empty());
+        assert_eq!(node.counters().ticks, 0);
+    }
+}

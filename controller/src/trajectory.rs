@@ -1,0 +1,187 @@
+//! The planner: hip (3), foot transfer (1a/1b) and support (2) references (MODEL.md section 3).
+//!
+//! Time base (docs/DESIGN.md): tick k is at t = k / f_sc; leg i lifts off at
+//! `t = phi_i T (mod T)` and touches down `t_T = (1 - beta) T` later. During
+//! support the foot stays where it touched down, placed so that the hip
+//! passes over it (plus the offset O_i) at mid-stance. The cycle count is
+//! taken in f64, so that a long run loses no precision in the phase; the
+//! foot-hip vector [`LegPlan::d`] is formed from cycle-local quantities in f32.
+
+use crate::config::{LegConfig, Trajectory};
+use crate::gait::leg_phase;
+use crate::math::sin_cos;
+use core::f32::consts::PI;
+
+/// Position, velocity and acceleration of a point, world frame (x forward, y up) \[m, m/s, m/s^2\].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pva {
+    /// Position \[m\].
+    pub p: [f32; 2],
+    /// Velocity \[m/s\].
+    pub v: [f32; 2],
+    /// Acceleration \[m/s^2\].
+    pub a: [f32; 2],
+}
+
+/// Whether the foot is on the ground (support) or in the air (transfer).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Foot on the ground, eq. (2).
+    Support,
+    /// Foot in the air, eq. (1a) or (1b).
+    Transfer,
+}
+
+/// The planned state of one leg at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegPlan {
+    /// Hip reference P_Hd, eq. (3).
+    pub hip: Pva,
+    /// Foot reference P_Fd, eq. (1-2).
+    pub foot: Pva,
+    /// Foot minus hip, the input of inverse kinematics (the negative of the paper's P_d, eq. 4a), computed without absolute-position rounding.
+    pub d: Pva,
+    /// Support or transfer.
+    pub phase: Phase,
+}
+
+/// The reference generator of one leg (eq. 1-3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Planner {
+    trajectory: Trajectory,
+    /// phi_i.
+    phase: f64,
+    /// Cycles per tick, V_F / (L_S f_sc).
+    cycles_per_tick: f64,
+    /// Cycles per second, V_F / L_S.
+    cycles_per_second: f64,
+    /// Nominal hip x at t = 0 \[m\].
+    hip_x0: f64,
+    duty_factor: f32,
+    step_length: f32,
+    body_height: f32,
+    foot_clearance: f32,
+    body_velocity: f32,
+    foot_offset: f32,
+    /// Transfer time t_T \[s\].
+    t_transfer: f32,
+}
+
+impl Planner {
+    /// A planner for the leg of `cfg` (the configuration is assumed validated).
+    pub fn new(cfg: &LegConfig) -> Self {
+        let pair = (cfg.leg.saturating_sub(1) / 2) as f64;
+        let cycle_time = cfg.step_length / cfg.body_velocity;
+        Planner {
+            trajectory: cfg.trajectory,
+            phase: leg_phase(cfg.gait, cfg.leg, cfg.n_legs, cfg.duty_factor) as f64,
+            cycles_per_tick: cfg.body_velocity as f64
+                / (cfg.step_length as f64 * cfg.control_rate_hz as f64),
+            cycles_per_second: cfg.body_velocity as f64 / cfg.step_length as f64,
+            hip_x0: -pair * cfg.stroke_pitch as f64,
+            duty_factor: cfg.duty_factor,
+            step_length: cfg.step_length,
+            body_height: cfg.body_height,
+            foot_clearance: cfg.foot_clearance,
+            body_velocity: cfg.body_velocity,
+            foot_offset: cfg.foot_offset,
+            t_transfer: (1.0 - cfg.duty_factor) * cycle_time,
+        }
+    }
+
+    /// The leg's phase phi_i in [0, 1).
+    pub fn phase(&self) -> f32 {
+        self.phase as f32
+    }
+
+    /// The plan at time `t` \[s\].
+    pub fn at(&self, t: f32) -> LegPlan {
+        self.at_cycles(t as f64 * self.cycles_per_second)
+    }
+
+    /// The plan at control tick `tick` (t = tick / f_sc).
+    pub fn at_tick(&self, tick: u32) -> LegPlan {
+        self.at_cycles(tick as f64 * self.cycles_per_tick)
+    }
+
+    /// The plan `cycles` = t / T cycles after t = 0.
+    pub(crate) fn at_cycles(&self, cycles: f64) -> LegPlan {
+        let u = cycles - self.phase; // cycles since leg's lift-off of cycle 0
+        let mut c = u as i64;
+        if (c as f64) > u {
+            c -= 1;
+        }
+        let mut w = (u - c as f64) as f32; // in [0, 1)
+        if w >= 1.0 {
+            w = 0.0;
+            c += 1;
+        }
+        let beta = self.duty_factor;
+        let ls = self.step_length;
+        let hip_x = (self.hip_x0 + self.step_length as f64 * cycles) as f32;
+        // Foot x at the start of this cycle's transfer (the previous touchdown point).
+        let lift_x = (self.hip_x0
+            + ls as f64 * (self.phase + c as f64 - beta as f64 / 2.0)
+            + self.foot_offset as f64) as f32;
+        let hip = Pva {
+            p: [hip_x, self.body_height],
+            v: [self.body_velocity, 0.0],
+            a: [0.0, 0.0],
+        };
+        let transfer_fraction = 1.0 - beta;
+        let (phase, foot_rel_lift, foot_v, foot_a, d_x) = if w < transfer_fraction {
+            let s = w / transfer_fraction;
+            let (fx, fv, fa, y, vy, ay) = self.transfer(s);
+            let d_x = self.foot_offset + ls * (fx - w - beta / 2.0);
+            (Phase::Transfer, [ls * fx, y], [fv, vy], [fa, ay], d_x)
+        } else {
+            let d_x = self.foot_offset + ls * (1.0 - beta / 2.0 - w);
+            (Phase::Support, [ls, 0.0], [0.0, 0.0], [0.0, 0.0], d_x)
+        };
+        let foot = Pva {
+            p: [lift_x + foot_rel_lift[0], foot_rel_lift[1]],
+            v: foot_v,
+            a: foot_a,
+        };
+        let d = Pva {
+            p: [d_x, foot_rel_lift[1] - self.body_height],
+            v: [foot_v[0] - self.body_velocity, foot_v[1]],
+            a: foot_a,
+        };
+        LegPlan {
+            hip,
+            foot,
+            d,
+            phase,
+        }
+    }
+
+    /// Transfer at s = tau / t_T in [0, 1): (x / L_S, x_dot, x_ddot, y, y_dot, y_ddot), eq. (1a)/(1b).
+    #[inline]
+    fn transfer(&self, s: f32) -> (f32, f32, f32, f32, f32, f32) {
+        let tt = self.t_transfer;
+        let two_pi = 2.0 * PI;
+        let (s2, c2) = sin_cos(two_pi * s);
+        let fx = s - s2 / two_pi;
+        let vx = self.step_length / tt * (1.0 - c2);
+        let ax = self.step_length / (tt * tt) * two_pi * s2;
+        let fc = self.foot_clearance;
+        let (y, vy, ay) = match self.trajectory {
+            Trajectory::Cycloid => (
+                0.5 * fc * (1.0 - c2),
+                PI * fc / tt * s2,
+                2.0 * PI * PI * fc / (tt * tt) * c2,
+            ),
+            Trajectory::Sine => {
+                let (sp, sign) = if s < 0.5 { (s, 1.0) } else { (1.0 - s, -1.0) };
+                let (s4, c4) = sin_cos(2.0 * two_pi * sp);
+                (
+                    2.0 * fc * sp - fc / two_pi * s4,
+                    sign * 2.0 * fc / tt * (1.0 - c4),
+                    8.0 * PI * fc / (tt * tt) * s4,
+                )
+            }
+        };
+        (fx, vx, ax, y, vy, ay)
+    }
+}

@@ -1,0 +1,105 @@
+//! `bus.log` in candump `-l` format: `(SECONDS.MICROS) IFACE ID#DATA`.
+
+use crate::error::HilError;
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Writes one line per frame, in the order they crossed the bus.
+pub struct CandumpWriter {
+    path: PathBuf,
+    out: BufWriter<File>,
+    line: String,
+    frames: u64,
+}
+
+impl CandumpWriter {
+    /// Creates the log file.
+    pub fn create(path: &Path) -> Result<Self, HilError> {
+        let file = File::create(path).map_err(|e| HilError::io(path.display().to_string(), e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            out: BufWriter::with_capacity(1 << 20, file),
+            line: String::with_capacity(64),
+            frames: 0,
+        })
+    }
+
+    /// Logs a frame with an 11-bit id at time `t` [s] on interface `iface`.
+    pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
+        self.line.clear();
+        let micros = (t * 1e6).round() as u64;
+        let _ = write!(
+            self.line,
+            "({}.{:06}) {iface} {id:03X}#",
+            micros / 1_000_000,
+            micros % 1_000_000
+        );
+        for b in data {
+            let _ = write!(self.line, "{b:02X}");
+        }
+        self.line.push('\n');
+        self.frames += 1;
+        let p = &self.path;
+        self.out
+            .write_all(self.line.as_bytes())
+            .map_err(|e| HilError::io(p.display().to_string(), e))
+    }
+
+    /// Frames logged so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Flushes to disk.
+    pub fn flush(&mut self) -> Result<(), HilError> {
+        let p = self.path.display().to_string();
+        self.out.flush().map_err(|e| HilError::io(p, e))
+    }
+}
+
+/// Parses one candump `-l` line into (time, iface, id, data).
+pub fn parse_line(line: &str) -> Option<(f64, String, u16, Vec<u8>)> {
+    let rest = line.trim().strip_prefix('(')?;
+    let (ts, rest) = rest.split_once(") ")?;
+    let (iface, frame) = rest.split_once(' ')?;
+    let (id, data) = frame.split_once('#')?;
+    if data.len() % 2 != 0 || data.len() > 16 {
+        return None;
+    }
+    let bytes = (0..data.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&data[i..i + 2], 16).ok())
+        .collect::<Option<Vec<u8>>>()?;
+    Some((
+        ts.parse().ok()?,
+        iface.to_string(),
+        u16::from_str_radix(id, 16).ok().filter(|&i| i < 0x800)?,
+        bytes,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_and_parses_candump_lines() {
+        let dir = std::env::temp_dir().join(format!("hil-candump-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("bus.log");
+        let mut w = CandumpWriter::create(&p).unwrap();
+        w.frame(1.0005, "can0", 0x12, &[0xde, 0xad]).unwrap();
+        w.flush().unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert_eq!(text, "(1.000500) can0 012#DEAD\n");
+        let (t, i, id, d) = parse_line(text.lines().next().unwrap()).unwrap();
+        assert_eq!(
+            (t, i.as_str(), id, d),
+            (1.0005, "can0", 0x12, vec![0xde, 0xad])
+        );
+        assert!(parse_line("(1.0) can0 912#00").is_none());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,6 @@
+//! Logs written as the run goes: `ticks.csv`, `bus.log` (candump -l) and
+//! `summary.json`.
+
+pub mod candump;
+pub mod csv;
+pub mod summary;

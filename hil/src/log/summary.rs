@@ -1,0 +1,163 @@
+//! Running statistics of a walk, turned into `summary.json` at the end.
+
+/// Accumulates per-tick figures; cheap enough to update every tick.
+#[derive(Debug, Clone)]
+pub struct Stats {
+    n_legs: usize,
+    /// Ticks recorded.
+    pub ticks: u64,
+    /// Time [s] after which height statistics are taken (one gait cycle).
+    pub settle_time: f64,
+    /// Body x at the first tick [m].
+    pub body_x0: Option<f64>,
+    /// Body x at the last tick [m].
+    pub body_x_last: f64,
+    height_sum: f64,
+    height_sq: f64,
+    height_n: u64,
+    /// Smallest body height after the first cycle [m].
+    pub height_min: f64,
+    /// Largest body height after the first cycle [m].
+    pub height_max: f64,
+    hip_err_sq: f64,
+    foot_err_sq: f64,
+    joint_err_sq: [f64; 2],
+    err_n: u64,
+    /// Peak |tau command| per joint over all legs [N m].
+    pub peak_tau: [f64; 2],
+    /// Peak |f_x| and f_y of the ground force over all feet [N].
+    pub peak_force: [f64; 2],
+    /// Smallest f_y over all feet (negative = the ground pulls) [N].
+    pub min_fy: f64,
+    power_sum: f64,
+    /// Ticks in which at least one joint command saturated.
+    pub saturated_ticks: u64,
+    /// Ticks in which the plant found a command missing.
+    pub missing_commands: u64,
+}
+
+impl Stats {
+    /// Empty statistics for `n_legs` legs; heights count from `settle_time`.
+    pub fn new(n_legs: usize, settle_time: f64) -> Self {
+        Self {
+            n_legs,
+            ticks: 0,
+            settle_time,
+            body_x0: None,
+            body_x_last: 0.0,
+            height_sum: 0.0,
+            height_sq: 0.0,
+            height_n: 0,
+            height_min: f64::INFINITY,
+            height_max: f64::NEG_INFINITY,
+            hip_err_sq: 0.0,
+            foot_err_sq: 0.0,
+            joint_err_sq: [0.0; 2],
+            err_n: 0,
+            peak_tau: [0.0; 2],
+            peak_force: [0.0; 2],
+            min_fy: f64::INFINITY,
+            power_sum: 0.0,
+            saturated_ticks: 0,
+            missing_commands: 0,
+        }
+    }
+
+    /// Records the body pose (mean of the hips) at time `t`.
+    pub fn body(&mut self, t: f64, x: f64, y: f64) {
+        self.ticks += 1;
+        self.body_x0.get_or_insert(x);
+        self.body_x_last = x;
+        if t >= self.settle_time {
+            self.height_sum += y;
+            self.height_sq += y * y;
+            self.height_n += 1;
+            self.height_min = self.height_min.min(y);
+            self.height_max = self.height_max.max(y);
+        }
+    }
+
+    /// Records one leg's tracking errors: hip and foot position errors [m]
+    /// (Euclidean) and joint errors [rad].
+    pub fn tracking(&mut self, hip_err: f64, foot_err: f64, joint_err: [f64; 2]) {
+        self.hip_err_sq += hip_err * hip_err;
+        self.foot_err_sq += foot_err * foot_err;
+        for (acc, e) in self.joint_err_sq.iter_mut().zip(joint_err) {
+            *acc += e * e;
+        }
+        self.err_n += 1;
+    }
+
+    /// Records one leg's torques [N m], ground force [N] and actuator power [W].
+    pub fn loads(&mut self, tau: [f64; 2], force: [f64; 2], power_abs: f64) {
+        for (peak, t) in self.peak_tau.iter_mut().zip(tau) {
+            *peak = peak.max(t.abs());
+        }
+        self.peak_force[0] = self.peak_force[0].max(force[0].abs());
+        self.peak_force[1] = self.peak_force[1].max(force[1]);
+        self.min_fy = self.min_fy.min(force[1]);
+        self.power_sum += power_abs;
+    }
+
+    /// Distance walked by the body centre [m].
+    pub fn distance(&self) -> f64 {
+        self.body_x_last - self.body_x0.unwrap_or(0.0)
+    }
+
+    /// Mean body height after the first cycle [m] (NaN before it).
+    pub fn mean_height(&self) -> f64 {
+        self.height_sum / self.height_n as f64
+    }
+
+    /// Standard deviation of the body height after the first cycle [m].
+    pub fn height_std(&self) -> f64 {
+        let n = self.height_n as f64;
+        let m = self.mean_height();
+        (self.height_sq / n - m * m).max(0.0).sqrt()
+    }
+
+    /// RMS hip, foot and joint tracking errors.
+    pub fn rms(&self) -> (f64, f64, [f64; 2]) {
+        let n = self.err_n.max(1) as f64;
+        (
+            (self.hip_err_sq / n).sqrt(),
+            (self.foot_err_sq / n).sqrt(),
+            [
+                (self.joint_err_sq[0] / n).sqrt(),
+                (self.joint_err_sq[1] / n).sqrt(),
+            ],
+        )
+    }
+
+    /// Mean over ticks of the summed absolute actuator power of all joints [W].
+    pub fn mean_abs_power(&self) -> f64 {
+        self.power_sum / self.ticks.max(1) as f64
+    }
+
+    /// Legs counted.
+    pub fn n_legs(&self) -> usize {
+        self.n_legs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_height_and_rms() {
+        let mut s = Stats::new(2, 0.5);
+        s.body(0.0, 1.0, 0.0);
+        s.body(0.5, 2.0, 0.8);
+        s.body(1.0, 3.0, 1.0);
+        assert_eq!(s.distance(), 2.0);
+        assert!((s.mean_height() - 0.9).abs() < 1e-12);
+        assert!((s.height_std() - 0.1).abs() < 1e-12);
+        s.tracking(3.0, 4.0, [0.0, 1.0]);
+        s.tracking(3.0, 4.0, [0.0, 1.0]);
+        assert_eq!(s.rms(), (3.0, 4.0, [0.0, 1.0]));
+        s.loads([-5.0, 2.0], [-7.0, -1.0], 3.0);
+        assert_eq!(s.peak_tau, [5.0, 2.0]);
+        assert_eq!(s.min_fy, -1.0);
+    }
+}

@@ -1,0 +1,146 @@
+//! Serial transport (a UART, a USB CDC device, or a pseudo-terminal): the
+//! CAN frames of one tick travel as one packet of the protocol's serial
+//! framing (postcard + CRC-32C + COBS, `protocol::serial`).
+
+use super::{LinkError, LinkStats, Port};
+use protocol::serial::{encode, Batch, Decoder, MAX_FRAMES, MAX_WIRE};
+use protocol::CanFrame;
+use serialport::SerialPort;
+use std::io::{ErrorKind, Read, Write};
+use std::time::{Duration, Instant};
+
+/// One end of a serial link.
+pub struct SerialLink {
+    port: Box<dyn SerialPort>,
+    name: String,
+    decoder: Decoder,
+    wire: Vec<u8>,
+    rx: Vec<u8>,
+    stats: LinkStats,
+    /// The tick of the last batch received (the controller side answers with it).
+    pub last_tick: u32,
+    /// The other end of a PTY pair, held open until this link is dropped so
+    /// the master never reads a hang-up before the peer has opened the slave.
+    _peer: Option<Box<dyn SerialPort>>,
+}
+
+impl SerialLink {
+    /// Wraps an open port; `name` is used in errors (`/dev/pts/3`).
+    pub fn new(port: Box<dyn SerialPort>, name: &str) -> Self {
+        Self {
+            port,
+            name: name.to_string(),
+            decoder: Decoder::new(),
+            wire: vec![0; MAX_WIRE],
+            rx: vec![0; 4096],
+            stats: LinkStats::default(),
+            last_tick: 0,
+            _peer: None,
+        }
+    }
+
+    /// Opens a serial device by path (baud rate ignored on a PTY).
+    pub fn open(path: &str, baud: u32) -> Result<Self, LinkError> {
+        let port = serialport::new(path, baud)
+            .timeout(Duration::from_millis(10))
+            .open()
+            .map_err(|e| LinkError::Io(format!("opening serial port {path}: {e}")))?;
+        Ok(Self::new(port, path))
+    }
+
+    /// Decoder counters (garbage, truncated, bad CRC, malformed, ok).
+    pub fn decoder_stats(&self) -> protocol::serial::DecoderStats {
+        self.decoder.stats()
+    }
+}
+
+impl Port for SerialLink {
+    fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
+        for chunk in frames.chunks(MAX_FRAMES) {
+            let mut batch = Batch {
+                tick,
+                frames: heapless::Vec::new(),
+            };
+            for f in chunk {
+                // chunks() bounds the count by MAX_FRAMES, so push cannot fail.
+                let _ = batch.frames.push(*f);
+            }
+            let n = encode(&batch, &mut self.wire)
+                .map_err(|e| LinkError::Io(format!("{}: encoding a batch: {e:?}", self.name)))?;
+            self.port
+                .write_all(&self.wire[..n])
+                .map_err(|e| match e.kind() {
+                    ErrorKind::BrokenPipe | ErrorKind::UnexpectedEof => {
+                        LinkError::Closed(format!("{}: {e}", self.name))
+                    }
+                    _ => LinkError::Io(format!("{}: write: {e}", self.name)),
+                })?;
+            self.stats.frames_out += chunk.len() as u64;
+            self.stats.bytes_out += n as u64;
+        }
+        self.port
+            .flush()
+            .map_err(|e| LinkError::Io(format!("{}: flush: {e}", self.name)))
+    }
+
+    fn recv(&mut self, deadline: Instant, out: &mut Vec<CanFrame>) -> Result<(), LinkError> {
+        let before = out.len();
+        loop {
+            let now = Instant::now();
+            let left = deadline.saturating_duration_since(now);
+            let _ = self
+                .port
+                .set_timeout(left.clamp(Duration::from_micros(100), Duration::from_millis(50)));
+            match self.port.read(&mut self.rx) {
+                Ok(0) => {
+                    return Err(LinkError::Closed(format!("{}: end of file", self.name)));
+                }
+                Ok(n) => {
+                    self.stats.bytes_in += n as u64;
+                    let (dec, rx) = (&mut self.decoder, &self.rx[..n]);
+                    let mut last_tick = self.last_tick;
+                    let mut errors = 0;
+                    dec.push_slice(rx, |r| match r {
+                        Ok(b) => {
+                            last_tick = b.tick;
+                            out.extend(b.frames.iter().copied());
+                        }
+                        Err(_) => errors += 1,
+                    });
+                    self.last_tick = last_tick;
+                    self.stats.decode_errors += errors;
+                }
+                Err(e) if e.kind() == ErrorKind::TimedOut || e.kind() == ErrorKind::WouldBlock => {}
+                Err(e) if e.kind() == ErrorKind::Interrupted => {}
+                Err(e) => {
+                    return Err(LinkError::Closed(format!("{}: read: {e}", self.name)));
+                }
+            }
+            if out.len() > before || Instant::now() >= deadline {
+                self.stats.frames_in += (out.len() - before) as u64;
+                return Ok(());
+            }
+        }
+    }
+
+    fn iface(&self) -> &str {
+        "serial0"
+    }
+
+    fn stats(&self) -> LinkStats {
+        self.stats
+    }
+}
+
+/// A pseudo-terminal pair: the master end for this process and the path of
+/// the slave end for the other side.
+pub fn pty_pair() -> Result<(SerialLink, String), LinkError> {
+    let (master, slave) = serialport::TTYPort::pair()
+        .map_err(|e| LinkError::Io(format!("creating a pseudo-terminal pair: {e}")))?;
+    let path = slave
+        .name()
+        .ok_or_else(|| LinkError::Io("the pseudo-terminal has no device name".into()))?;
+    let mut link = SerialLink::new(Box::new(master), "pty");
+    link._peer = Some(Box::new(slave));
+    Ok((link, path))
+}

@@ -1,0 +1,81 @@
+//! Bad input: every flag and key error names what is wrong and exits 2,
+//! without a backtrace.
+
+mod common;
+
+fn bad(args: &[&str], must_contain: &[&str]) {
+    let dir = common::scratch(&format!("cli-bad-{}", args.join("_").replace('/', "_")));
+    let mut all = vec!["run", "--quiet", "--out", dir.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let out = common::hil(&all);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "hil {all:?}: {err}");
+    for m in must_contain {
+        assert!(err.contains(m), "hil {all:?}: {err:?} lacks {m:?}");
+    }
+    assert!(
+        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+        "{err}"
+    );
+    assert!(!dir.join("ticks.csv").exists(), "nothing runs on bad input");
+}
+
+#[test]
+fn bad_flags_and_keys_are_named() {
+    bad(
+        &["--beta", "1.5"],
+        &["--beta", "duty_factor", "1.5", "(0, 1)"],
+    );
+    bad(&["--gait", "trot"], &["--gait", "trot", "wg"]);
+    bad(&["--soil", "marble"], &["marble", "compact-clay"]);
+    bad(&["--joint", "rubber"], &["rubber"]);
+    bad(&["--transport", "usb"], &["usb", "pty"]);
+    bad(
+        &["--set", "robot.body_mass_kg=-3"],
+        &["robot.body_mass_kg", "-3"],
+    );
+    bad(&["--set", "robot.wings=2"], &["wings"]);
+    bad(&["--set", "controller.alpha=[0.5, 1.2]"], &["alpha", "1.2"]);
+    bad(&["--duration", "-1"], &["--duration", "-1"]);
+    bad(&["--set", "nodot=1"], &["nodot"]);
+    bad(&["--set", "pade.a=[1, 2, 3, 4, 5]"], &["pade.a", "Pade"]);
+}
+
+#[test]
+fn unreachable_plan_is_refused_before_the_run() {
+    bad(
+        &["--set", "locomotion.step_length_m=1.6"],
+        &["leg", "unreachable", "step_length_m"],
+    );
+}
+
+#[test]
+fn missing_config_file_is_named() {
+    bad(
+        &["--config", "/nonexistent/run.toml"],
+        &["/nonexistent/run.toml"],
+    );
+}
+
+#[test]
+fn pade_prints_table_iii() {
+    let out = common::hil(&["pade", "--alpha", "0.5", "--order", "4"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let a: Vec<f64> = v["a"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let b: Vec<f64> = v["b"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(a, [1.0, -2.25, 1.6875, -0.46875, 0.03515625]);
+    assert_eq!(b, [1.0, -1.75, 0.9375, -0.15625, 0.00390625]);
+    let out = common::hil(&["pade", "--alpha", "1.5"]);
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -1,0 +1,76 @@
+//! The main job: the paper's default experiment walks, and says so truthfully.
+
+mod common;
+
+#[test]
+fn default_run_walks_at_the_planned_speed_and_height() {
+    let dir = common::scratch("walk-default");
+    let s = common::run(&dir, &[]);
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["ticks"], 6000);
+    let planned = s["planned_distance_m"].as_f64().unwrap();
+    let walked = s["distance_m"].as_f64().unwrap();
+    assert!((planned - 3.0).abs() < 1e-9, "V_F t = {planned}");
+    assert!(
+        (walked - planned).abs() <= 0.05 * planned,
+        "walked {walked} m, planned {planned} m"
+    );
+    let h_min = s["body_height_min_m"].as_f64().unwrap();
+    let h_max = s["body_height_max_m"].as_f64().unwrap();
+    assert!(
+        (h_min - 0.9).abs() <= 0.05 && (h_max - 0.9).abs() <= 0.05,
+        "body height after the first cycle in [{h_min}, {h_max}], H_B = 0.9"
+    );
+    assert_eq!(s["fault_count"], 0, "faults: {}", s["faults"]);
+    // The summary's saturation count is the truth of the log.
+    let csv = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let sat: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.ends_with("_sat1") || h.ends_with("_sat2"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(sat.len(), 12);
+    let mut saturated_ticks = 0;
+    let mut rows = 0;
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), header.len());
+        rows += 1;
+        if sat.iter().any(|&i| cells[i] == "1") {
+            saturated_ticks += 1;
+        }
+    }
+    assert_eq!(rows, 6000);
+    assert_eq!(s["saturated_ticks"], saturated_ticks);
+    assert_eq!(
+        s["log_sha256"].as_str().unwrap(),
+        common::sha256(&dir.join("ticks.csv"))
+    );
+    for f in ["bus.log", "config.toml", "summary.json"] {
+        assert!(dir.join(f).is_file(), "{f} written");
+    }
+}
+
+#[test]
+fn required_columns_are_present() {
+    let dir = common::scratch("walk-columns");
+    common::run(&dir, &["--duration", "0.05"]);
+    let csv = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for c in ["t", "body_x", "body_y"] {
+        assert!(header.contains(&c), "{c}");
+    }
+    for i in 1..=6 {
+        for c in [
+            "theta1", "theta2", "foot_x", "foot_y", "fx", "fy", "tau1", "tau2", "contact", "hip_x",
+            "hip_y",
+        ] {
+            let name = format!("leg{i}_{c}");
+            assert!(header.contains(&name.as_str()), "{name}");
+        }
+    }
+    assert_eq!(csv.lines().count(), 1 + 100);
+}

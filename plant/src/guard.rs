@@ -1,0 +1,113 @@
+//! The divergence guard: non-finite state, excessive penetration or joint speed stops the run.
+
+use std::fmt;
+
+/// Which quantity left its bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// A state entry is NaN or infinite (named: `q`, `q'`, `motor`, `motor'`, `output`, `output'`, `energy`).
+    NonFinite(&'static str),
+    /// Foot penetration below y = 0 beyond `plant.max_penetration_m`.
+    Penetration,
+    /// Link, motor or output speed beyond `plant.max_joint_speed_rad_s` (named).
+    JointSpeed(&'static str),
+}
+
+/// The run stopped: the step that would have produced the state, the leg (0-based), the quantity and its value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Divergence {
+    /// Index of the step that failed (the state after `step` steps is still readable).
+    pub step: u64,
+    /// Leg index, 0-based (leg number = leg + 1).
+    pub leg: usize,
+    /// What diverged.
+    pub quantity: Quantity,
+    /// Its value.
+    pub value: f64,
+    /// The bound it broke (NaN for non-finite values).
+    pub bound: f64,
+}
+
+impl fmt::Display for Divergence {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.quantity {
+            Quantity::NonFinite(n) => format!("non-finite {n}"),
+            Quantity::Penetration => "foot penetration [m]".to_string(),
+            Quantity::JointSpeed(n) => format!("{n} speed [rad/s]"),
+        };
+        write!(
+            f,
+            "plant diverged at step {}, leg {}: {what} = {} (bound {})",
+            self.step,
+            self.leg + 1,
+            self.value,
+            self.bound
+        )
+    }
+}
+
+impl std::error::Error for Divergence {}
+
+/// Names of the state blocks, for messages.
+pub const BLOCKS: [(usize, usize, &str); 7] = [
+    (crate::state::Q, 4, "q"),
+    (crate::state::V, 4, "q'"),
+    (crate::state::M, 2, "motor"),
+    (crate::state::MV, 2, "motor'"),
+    (crate::state::T, 2, "output"),
+    (crate::state::TV, 2, "output'"),
+    (crate::state::E, 4, "energy"),
+];
+
+/// Checks one leg's new state; `max_speed` bounds link, motor and output speeds.
+#[inline]
+pub fn check(
+    s: &crate::state::LegState,
+    max_speed: f64,
+    step: u64,
+    leg: usize,
+) -> Result<(), Divergence> {
+    use crate::state::{MV, TV, V};
+    // x * 0 is NaN exactly when x is not finite: one cheap pass, details only on failure.
+    let probe: f64 = s.iter().map(|x| x * 0.0).sum();
+    let fast = s[V + 2]
+        .abs()
+        .max(s[V + 3].abs())
+        .max(s[MV].abs())
+        .max(s[MV + 1].abs())
+        .max(s[TV].abs())
+        .max(s[TV + 1].abs());
+    if probe == 0.0 && fast <= max_speed {
+        return Ok(());
+    }
+    for (start, len, name) in BLOCKS {
+        if let Some(x) = s[start..start + len].iter().find(|x| !x.is_finite()) {
+            return Err(Divergence {
+                step,
+                leg,
+                quantity: Quantity::NonFinite(name),
+                value: *x,
+                bound: f64::NAN,
+            });
+        }
+    }
+    for (idx, name) in [
+        (V + 2, "hip joint"),
+        (V + 3, "knee joint"),
+        (MV, "hip motor"),
+        (MV + 1, "knee motor"),
+        (TV, "hip output"),
+        (TV + 1, "knee output"),
+    ] {
+        if s[idx].abs() > max_speed {
+            return Err(Divergence {
+                step,
+                leg,
+                quantity: Quantity::JointSpeed(name),
+                value: s[idx],
+                bound: max_speed,
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,473 @@
+//! The leg's configuration (`LegParams`) and its parameter table.
+//!
+//! The plant sends one Config frame per [`Param`] (index byte + 32-bit value;
+//! f32 values as their raw IEEE 754 bits, so they arrive exact), then a
+//! ConfigCommit with [`LegParams::hash`]; see [`crate::config`] for the receiver.
+//!
+//! | index | param | type | unit |
+//! |---|---|---|---|
+//! | 0 | GAIT | u32 code: 0 WG, 1 EPHC, 2 EPFC, 3 BW, 4 BEPHC, 5 BEPFC | |
+//! | 1 | TRAJECTORY | u32 code: 0 cycloid (1a), 1 sine (1b) | |
+//! | 2 | LEG_INDEX | u32, = node number, 1..=n_legs | |
+//! | 3 | N_LEGS | u32, 1..=MAX_LEGS | |
+//! | 4 | DUTY_FACTOR | f32, beta | |
+//! | 5, 6 | KP1, KP2 | f32, K_p per joint (eq. 14) | N m/rad |
+//! | 7, 8 | K_ALPHA1, K_ALPHA2 | f32, K_alpha per joint (eq. 14) | N m s^alpha/rad |
+//! | 9, 10 | ALPHA1, ALPHA2 | f32, fractional order per joint (eq. 14) | |
+//! | 11 | TORQUE_MAX | f32, tau_max (eq. 7) | N m |
+//! | 12 | STEP_LENGTH | f32, L_S | m |
+//! | 13 | BODY_HEIGHT | f32, H_B | m |
+//! | 14 | FOOT_CLEARANCE | f32, F_C | m |
+//! | 15 | BODY_VELOCITY | f32, V_F | m/s |
+//! | 16 | STROKE_PITCH | f32, S_P | m |
+//! | 17 | FOOT_OFFSET | f32, O_i | m |
+//! | 18, 19 | LINK_LENGTH1, LINK_LENGTH2 | f32, L_i1, L_i2 | m |
+//! | 20 | FORCE_FEEDBACK | u32, 0 off / 1 on | |
+//! | 21 | K_C2 | f32, G_c2 gain of the force loop | |
+//! | 22 | WATCHDOG_TICKS | u32, >= 1 | tick |
+
+use crate::error::{Error, Field};
+use crate::id::MAX_LEGS;
+
+/// Number of configuration parameters.
+pub const PARAM_COUNT: usize = 23;
+
+/// One configuration parameter (its index is the Config frame's index byte).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(u8)]
+pub enum Param {
+    /// Gait code.
+    Gait = 0,
+    /// Trajectory code.
+    Trajectory,
+    /// Leg index i (= node).
+    LegIndex,
+    /// Number of legs n.
+    NLegs,
+    /// beta.
+    DutyFactor,
+    /// K_p1.
+    Kp1,
+    /// K_p2.
+    Kp2,
+    /// K_alpha1.
+    KAlpha1,
+    /// K_alpha2.
+    KAlpha2,
+    /// alpha_1.
+    Alpha1,
+    /// alpha_2.
+    Alpha2,
+    /// tau_max.
+    TorqueMax,
+    /// L_S.
+    StepLength,
+    /// H_B.
+    BodyHeight,
+    /// F_C.
+    FootClearance,
+    /// V_F.
+    BodyVelocity,
+    /// S_P.
+    StrokePitch,
+    /// O_i.
+    FootOffset,
+    /// L_i1.
+    LinkLength1,
+    /// L_i2.
+    LinkLength2,
+    /// Force feedback on/off.
+    ForceFeedback,
+    /// K_c2.
+    KC2,
+    /// Watchdog, in ticks.
+    WatchdogTicks,
+}
+
+impl Param {
+    /// Every parameter, by index.
+    pub const ALL: [Param; PARAM_COUNT] = [
+        Param::Gait,
+        Param::Trajectory,
+        Param::LegIndex,
+        Param::NLegs,
+        Param::DutyFactor,
+        Param::Kp1,
+        Param::Kp2,
+        Param::KAlpha1,
+        Param::KAlpha2,
+        Param::Alpha1,
+        Param::Alpha2,
+        Param::TorqueMax,
+        Param::StepLength,
+        Param::BodyHeight,
+        Param::FootClearance,
+        Param::BodyVelocity,
+        Param::StrokePitch,
+        Param::FootOffset,
+        Param::LinkLength1,
+        Param::LinkLength2,
+        Param::ForceFeedback,
+        Param::KC2,
+        Param::WatchdogTicks,
+    ];
+
+    /// The parameter of an index byte.
+    pub fn from_index(index: u8) -> Option<Param> {
+        Param::ALL.get(usize::from(index)).copied()
+    }
+
+    /// True when the value is an f32 (raw bits), false for a u32.
+    pub const fn is_float(self) -> bool {
+        !matches!(
+            self,
+            Param::Gait
+                | Param::Trajectory
+                | Param::LegIndex
+                | Param::NLegs
+                | Param::ForceFeedback
+                | Param::WatchdogTicks
+        )
+    }
+
+    /// DBC signal name, unit and comment.
+    pub const fn describe(self) -> (&'static str, &'static str, &'static str) {
+        match self {
+            Param::Gait => (
+                "GAIT",
+                "",
+                "gait code: 0 WG, 1 EPHC, 2 EPFC, 3 BW, 4 BEPHC, 5 BEPFC",
+            ),
+            Param::Trajectory => (
+                "TRAJECTORY",
+                "",
+                "foot trajectory: 0 cycloid (1a), 1 sine (1b)",
+            ),
+            Param::LegIndex => ("LEG_INDEX", "", "leg index i = node number"),
+            Param::NLegs => ("N_LEGS", "", "number of legs n"),
+            Param::DutyFactor => ("DUTY_FACTOR", "", "duty factor beta"),
+            Param::Kp1 => ("KP1", "N.m/rad", "proportional gain K_p, hip (eq. 14)"),
+            Param::Kp2 => ("KP2", "N.m/rad", "proportional gain K_p, knee (eq. 14)"),
+            Param::KAlpha1 => (
+                "K_ALPHA1",
+                "N.m.s^a/rad",
+                "fractional gain K_alpha, hip (eq. 14)",
+            ),
+            Param::KAlpha2 => (
+                "K_ALPHA2",
+                "N.m.s^a/rad",
+                "fractional gain K_alpha, knee (eq. 14)",
+            ),
+            Param::Alpha1 => ("ALPHA1", "", "fractional order alpha, hip (eq. 14)"),
+            Param::Alpha2 => ("ALPHA2", "", "fractional order alpha, knee (eq. 14)"),
+            Param::TorqueMax => ("TORQUE_MAX", "N.m", "actuator limit tau_max (eq. 7)"),
+            Param::StepLength => ("STEP_LENGTH", "m", "step length L_S"),
+            Param::BodyHeight => ("BODY_HEIGHT", "m", "body height H_B"),
+            Param::FootClearance => ("FOOT_CLEARANCE", "m", "foot clearance F_C"),
+            Param::BodyVelocity => ("BODY_VELOCITY", "m/s", "forward body velocity V_F"),
+            Param::StrokePitch => ("STROKE_PITCH", "m", "stroke pitch S_P"),
+            Param::FootOffset => ("FOOT_OFFSET", "m", "foot offset O_i"),
+            Param::LinkLength1 => ("LINK_LENGTH1", "m", "link length L_i1"),
+            Param::LinkLength2 => ("LINK_LENGTH2", "m", "link length L_i2"),
+            Param::ForceFeedback => ("FORCE_FEEDBACK", "", "force feedback: 0 off, 1 on"),
+            Param::KC2 => ("K_C2", "", "force-loop gain K_c2 (G_c2)"),
+            Param::WatchdogTicks => (
+                "WATCHDOG_TICKS",
+                "tick",
+                "ticks without valid sensor data before a fault",
+            ),
+        }
+    }
+}
+
+/// Gait (MODEL.md section 3), code = discriminant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[repr(u8)]
+pub enum Gait {
+    /// 0: wave gait.
+    #[default]
+    Wg = 0,
+    /// 1: equal phase half cycle.
+    Ephc = 1,
+    /// 2: equal phase full cycle.
+    Epfc = 2,
+    /// 3: backward wave.
+    Bw = 3,
+    /// 4: backward equal phase half cycle.
+    Bephc = 4,
+    /// 5: backward equal phase full cycle.
+    Bepfc = 5,
+}
+
+impl Gait {
+    /// Every gait, by code.
+    pub const ALL: [Gait; 6] = [
+        Gait::Wg,
+        Gait::Ephc,
+        Gait::Epfc,
+        Gait::Bw,
+        Gait::Bephc,
+        Gait::Bepfc,
+    ];
+
+    /// The gait of a code.
+    pub fn from_code(code: u32) -> Option<Gait> {
+        Gait::ALL.get(usize::try_from(code).ok()?).copied()
+    }
+}
+
+/// Foot trajectory during transfer (eq. 1), code = discriminant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[repr(u8)]
+pub enum Trajectory {
+    /// 0: cycloid (1a).
+    #[default]
+    Cycloid = 0,
+    /// 1: sinusoid (1b).
+    Sine = 1,
+}
+
+impl Trajectory {
+    /// The trajectory of a code.
+    pub fn from_code(code: u32) -> Option<Trajectory> {
+        match code {
+            0 => Some(Trajectory::Cycloid),
+            1 => Some(Trajectory::Sine),
+            _ => None,
+        }
+    }
+}
+
+/// Everything a leg controller needs for a run (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LegParams {
+    /// Gait.
+    pub gait: Gait,
+    /// Foot trajectory.
+    pub trajectory: Trajectory,
+    /// Leg index i, equal to the node number.
+    pub leg_index: u8,
+    /// Number of legs n.
+    pub n_legs: u8,
+    /// Duty factor beta.
+    pub duty_factor: f32,
+    /// K_p per joint (N m/rad) (eq. 14).
+    pub kp: [f32; 2],
+    /// K_alpha per joint (N m s^alpha/rad) (eq. 14).
+    pub k_alpha: [f32; 2],
+    /// alpha per joint (eq. 14).
+    pub alpha: [f32; 2],
+    /// tau_max (N m) (eq. 7).
+    pub torque_max: f32,
+    /// L_S (m).
+    pub step_length: f32,
+    /// H_B (m).
+    pub body_height: f32,
+    /// F_C (m).
+    pub foot_clearance: f32,
+    /// V_F (m/s).
+    pub body_velocity: f32,
+    /// S_P (m).
+    pub stroke_pitch: f32,
+    /// O_i (m).
+    pub foot_offset: f32,
+    /// L_i1, L_i2 (m).
+    pub link_length: [f32; 2],
+    /// Force feedback cascade on.
+    pub force_feedback: bool,
+    /// K_c2.
+    pub k_c2: f32,
+    /// Ticks without a valid Sensor frame before the Watchdog fault.
+    pub watchdog_ticks: u32,
+}
+
+const CRC32C: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
+
+/// CRC-32C over `index, value (4 bytes little-endian)` for every slot, in index order.
+pub fn raw_hash(raw: &[u32; PARAM_COUNT]) -> u32 {
+    let mut d = CRC32C.digest();
+    for (i, v) in raw.iter().enumerate() {
+        d.update(&[i as u8]);
+        d.update(&v.to_le_bytes());
+    }
+    d.finalize()
+}
+
+impl LegParams {
+    /// The 32-bit value of each parameter, by index.
+    pub fn to_raw(&self) -> [u32; PARAM_COUNT] {
+        let mut raw = [0u32; PARAM_COUNT];
+        for p in Param::ALL {
+            raw[p as usize] = self.raw(p);
+        }
+        raw
+    }
+
+    /// The 32-bit value of one parameter (f32 as raw bits).
+    pub fn raw(&self, p: Param) -> u32 {
+        let f = |v: f32| v.to_bits();
+        match p {
+            Param::Gait => self.gait as u32,
+            Param::Trajectory => self.trajectory as u32,
+            Param::LegIndex => u32::from(self.leg_index),
+            Param::NLegs => u32::from(self.n_legs),
+            Param::DutyFactor => f(self.duty_factor),
+            Param::Kp1 => f(self.kp[0]),
+            Param::Kp2 => f(self.kp[1]),
+            Param::KAlpha1 => f(self.k_alpha[0]),
+            Param::KAlpha2 => f(self.k_alpha[1]),
+            Param::Alpha1 => f(self.alpha[0]),
+            Param::Alpha2 => f(self.alpha[1]),
+            Param::TorqueMax => f(self.torque_max),
+            Param::StepLength => f(self.step_length),
+            Param::BodyHeight => f(self.body_height),
+            Param::FootClearance => f(self.foot_clearance),
+            Param::BodyVelocity => f(self.body_velocity),
+            Param::StrokePitch => f(self.stroke_pitch),
+            Param::FootOffset => f(self.foot_offset),
+            Param::LinkLength1 => f(self.link_length[0]),
+            Param::LinkLength2 => f(self.link_length[1]),
+            Param::ForceFeedback => u32::from(self.force_feedback),
+            Param::KC2 => f(self.k_c2),
+            Param::WatchdogTicks => self.watchdog_ticks,
+        }
+    }
+
+    /// Rebuilds the parameters from raw values, checking every code and value.
+    ///
+    /// Refuses (naming the parameter): unknown gait/trajectory codes, a
+    /// force-feedback flag other than 0/1, `n_legs` outside 1..=MAX_LEGS, a
+    /// leg index other than `node` or above `n_legs`, a zero watchdog, and
+    /// non-finite floats.
+    pub fn from_raw(node: u8, raw: &[u32; PARAM_COUNT]) -> Result<LegParams, Error> {
+        let bad = |p: Param| Error::OutOfRange(Field::Param(p));
+        for p in Param::ALL {
+            if p.is_float() && !f32::from_bits(raw[p as usize]).is_finite() {
+                return Err(bad(p));
+            }
+        }
+        let f = |p: Param| f32::from_bits(raw[p as usize]);
+        let u = |p: Param| raw[p as usize];
+        let n_legs = u8::try_from(u(Param::NLegs))
+            .ok()
+            .filter(|n| (1..=MAX_LEGS).contains(n))
+            .ok_or(bad(Param::NLegs))?;
+        let leg_index = u8::try_from(u(Param::LegIndex))
+            .ok()
+            .filter(|&i| i == node && i >= 1 && i <= n_legs)
+            .ok_or(bad(Param::LegIndex))?;
+        let force_feedback = match u(Param::ForceFeedback) {
+            0 => false,
+            1 => true,
+            _ => return Err(bad(Param::ForceFeedback)),
+        };
+        if u(Param::WatchdogTicks) == 0 {
+            return Err(bad(Param::WatchdogTicks));
+        }
+        Ok(LegParams {
+            gait: Gait::from_code(u(Param::Gait)).ok_or(bad(Param::Gait))?,
+            trajectory: Trajectory::from_code(u(Param::Trajectory))
+                .ok_or(bad(Param::Trajectory))?,
+            leg_index,
+            n_legs,
+            duty_factor: f(Param::DutyFactor),
+            kp: [f(Param::Kp1), f(Param::Kp2)],
+            k_alpha: [f(Param::KAlpha1), f(Param::KAlpha2)],
+            alpha: [f(Param::Alpha1), f(Param::Alpha2)],
+            torque_max: f(Param::TorqueMax),
+            step_length: f(Param::StepLength),
+            body_height: f(Param::BodyHeight),
+            foot_clearance: f(Param::FootClearance),
+            body_velocity: f(Param::BodyVelocity),
+            stroke_pitch: f(Param::StrokePitch),
+            foot_offset: f(Param::FootOffset),
+            link_length: [f(Param::LinkLength1), f(Param::LinkLength2)],
+            force_feedback,
+            k_c2: f(Param::KC2),
+            watchdog_ticks: u(Param::WatchdogTicks),
+        })
+    }
+
+    /// The configuration hash: [`raw_hash`] of [`LegParams::to_raw`].
+    pub fn hash(&self) -> u32 {
+        raw_hash(&self.to_raw())
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// The paper's default hexapod leg (Table I, IV) for leg `i`.
+    pub fn paper_leg(i: u8) -> LegParams {
+        LegParams {
+            gait: Gait::Wg,
+            trajectory: Trajectory::Cycloid,
+            leg_index: i,
+            n_legs: 6,
+            duty_factor: 0.5,
+            kp: [1500.0, 4000.0],
+            k_alpha: [300.0, 10.0],
+            alpha: [0.5, 0.5],
+            torque_max: 400.0,
+            step_length: 1.0,
+            body_height: 0.9,
+            foot_clearance: 0.1,
+            body_velocity: 1.0,
+            stroke_pitch: 1.0,
+            foot_offset: 0.0,
+            link_length: [0.5, 0.5],
+            force_feedback: true,
+            k_c2: 1.0,
+            watchdog_ticks: 20,
+        }
+    }
+
+    #[test]
+    fn raw_round_trip_is_exact() {
+        let p = paper_leg(3);
+        assert_eq!(LegParams::from_raw(3, &p.to_raw()), Ok(p));
+        for (i, q) in Param::ALL.iter().enumerate() {
+            assert_eq!(*q as usize, i);
+            assert_eq!(Param::from_index(i as u8), Some(*q));
+        }
+        assert_eq!(Param::from_index(PARAM_COUNT as u8), None);
+    }
+
+    #[test]
+    fn from_raw_refuses_bad_values() {
+        let p = paper_leg(2);
+        let check = |param: Param, v: u32, node: u8| {
+            let mut raw = p.to_raw();
+            raw[param as usize] = v;
+            assert_eq!(
+                LegParams::from_raw(node, &raw),
+                Err(Error::OutOfRange(Field::Param(param))),
+                "{param:?}"
+            );
+        };
+        check(Param::Gait, 6, 2);
+        check(Param::Trajectory, 2, 2);
+        check(Param::ForceFeedback, 2, 2);
+        check(Param::LegIndex, 2, 3);
+        check(Param::LegIndex, 7, 7);
+        check(Param::NLegs, 0, 2);
+        check(Param::NLegs, 128, 2);
+        check(Param::WatchdogTicks, 0, 2);
+        check(Param::KC2, f32::NAN.to_bits(), 2);
+        check(Param::BodyHeight, f32::INFINITY.to_bits(), 2);
+    }
+
+    #[test]
+    fn hash_sees_every_parameter() {
+        let p = paper_leg(1);
+        let h = p.hash();
+        for q in Param::ALL {
+            let mut raw = p.to_raw();
+            raw[q as usize] ^= 1;
+            assert_ne!(raw_hash(&raw), h, "{q:?}");
+        }
+        // CRC-32C check value ("123456789") proves the algorithm is the catalogued one.
+        assert_eq!(CRC32C.checksum(b"123456789"), 0xE306_9283);
+    }
+}

@@ -1,0 +1,310 @@
+//! Signal descriptors: bit position, width, scale, range, unit.
+//!
+//! Every field of every message is one [`Signal`]. The wire views read and write
+//! through them, the DBC generator prints them, so code and DBC cannot drift.
+//! Bit numbering is little-endian ("Intel", DBC `@1`): bit `b` is bit `b % 8` of
+//! byte `b / 8`, and a signal's `start` is its least significant bit.
+
+use core::fmt;
+
+use crate::error::{Error, Field};
+
+/// A decimal scale `mantissa * 10^exp10`, exact in text and correctly rounded in f64.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Scale {
+    /// Decimal mantissa.
+    pub mantissa: u32,
+    /// Power of ten.
+    pub exp10: i8,
+}
+
+const fn pow10(e: u8) -> f64 {
+    let mut p = 1.0;
+    let mut i = 0;
+    while i < e {
+        p *= 10.0;
+        i += 1;
+    }
+    p
+}
+
+impl Scale {
+    /// Scale 1 (raw value = physical value).
+    pub const ONE: Scale = Scale::new(1, 0);
+
+    /// `mantissa * 10^exp10`.
+    pub const fn new(mantissa: u32, exp10: i8) -> Scale {
+        Scale { mantissa, exp10 }
+    }
+
+    /// Physical value of `raw` in f64, with a single rounding.
+    pub fn physical(self, raw: i64) -> f64 {
+        let m = raw as f64 * self.mantissa as f64;
+        if self.exp10 >= 0 {
+            m * pow10(self.exp10 as u8)
+        } else {
+            m / pow10(self.exp10.unsigned_abs())
+        }
+    }
+
+    /// The scale as an f64.
+    pub fn to_f64(self) -> f64 {
+        self.physical(1)
+    }
+
+    /// `value / scale` before rounding.
+    fn steps(self, value: f64) -> f64 {
+        if self.exp10 >= 0 {
+            value / (self.mantissa as f64 * pow10(self.exp10 as u8))
+        } else {
+            value * pow10(self.exp10.unsigned_abs()) / self.mantissa as f64
+        }
+    }
+
+    /// Writes `raw * scale` as an exact decimal.
+    pub fn write_physical(self, raw: i64, f: &mut impl fmt::Write) -> fmt::Result {
+        let v = raw as i128 * self.mantissa as i128;
+        if self.exp10 >= 0 {
+            let mut v = v;
+            for _ in 0..self.exp10 {
+                v *= 10;
+            }
+            return write!(f, "{v}");
+        }
+        let mut den: i128 = 1;
+        for _ in 0..self.exp10.unsigned_abs() {
+            den *= 10;
+        }
+        let sign = if v < 0 { "-" } else { "" };
+        let (int, mut frac) = (v.abs() / den, v.abs() % den);
+        if frac == 0 {
+            return write!(f, "{sign}{int}");
+        }
+        let mut digits = self.exp10.unsigned_abs() as usize;
+        while frac % 10 == 0 {
+            frac /= 10;
+            digits -= 1;
+        }
+        write!(f, "{sign}{int}.{frac:0digits$}")
+    }
+}
+
+/// How a signal's raw bits are interpreted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// Unsigned integer.
+    Unsigned,
+    /// Two's-complement integer, full range.
+    Signed,
+    /// Two's-complement integer whose most negative raw value means
+    /// "not available / out of range" (J1939-style); valid range is symmetric.
+    SignedNa,
+    /// IEEE 754 binary32 raw bits (32-bit signals only).
+    Float32,
+}
+
+/// What `emit` does with a value outside its field's range (or NaN).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RangePolicy {
+    /// Refuse with [`Error::OutOfRange`] naming the field (the default).
+    #[default]
+    Refuse,
+    /// Send the field's "not available" raw value instead (fields that have one).
+    Flag,
+}
+
+/// One field of a message.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Signal {
+    /// DBC signal name.
+    pub name: &'static str,
+    /// The field, for errors.
+    pub field: Field,
+    /// Least significant bit (little-endian numbering).
+    pub start: u8,
+    /// Width in bits (1..=32).
+    pub bits: u8,
+    /// Interpretation of the raw bits.
+    pub kind: Kind,
+    /// Physical value of one raw step.
+    pub scale: Scale,
+    /// SI unit ("" for codes and counters).
+    pub unit: &'static str,
+    /// One-line description for the DBC.
+    pub comment: &'static str,
+}
+
+/// Rounds half away from zero; `None` for non-finite or huge values.
+fn round(x: f64) -> Option<i64> {
+    if !x.is_finite() || x.abs() > 4.0e18 {
+        return None;
+    }
+    let t = x as i64;
+    let frac = x - t as f64;
+    Some(if frac >= 0.5 {
+        t + 1
+    } else if frac <= -0.5 {
+        t - 1
+    } else {
+        t
+    })
+}
+
+impl Signal {
+    /// Smallest valid raw value.
+    pub const fn raw_min(&self) -> i64 {
+        match self.kind {
+            Kind::Unsigned | Kind::Float32 => 0,
+            Kind::Signed => -(1i64 << (self.bits - 1)),
+            Kind::SignedNa => -(1i64 << (self.bits - 1)) + 1,
+        }
+    }
+
+    /// Largest valid raw value.
+    pub const fn raw_max(&self) -> i64 {
+        match self.kind {
+            Kind::Unsigned | Kind::Float32 => (1i64 << self.bits) - 1,
+            Kind::Signed | Kind::SignedNa => (1i64 << (self.bits - 1)) - 1,
+        }
+    }
+
+    /// The "not available" raw value, for fields that reserve one.
+    pub const fn raw_na(&self) -> Option<i64> {
+        match self.kind {
+            Kind::SignedNa => Some(-(1i64 << (self.bits - 1))),
+            _ => None,
+        }
+    }
+
+    /// Smallest valid physical value.
+    pub fn min(&self) -> f64 {
+        self.scale.physical(self.raw_min())
+    }
+
+    /// Largest valid physical value.
+    pub fn max(&self) -> f64 {
+        self.scale.physical(self.raw_max())
+    }
+
+    /// True for two's-complement kinds.
+    pub const fn is_signed(&self) -> bool {
+        matches!(self.kind, Kind::Signed | Kind::SignedNa)
+    }
+
+    fn mask(&self) -> u64 {
+        (1u64 << self.bits) - 1
+    }
+
+    /// The raw value in `data` (sign-extended; missing bytes read as zero).
+    pub fn read(&self, data: &[u8]) -> i64 {
+        let mut b = [0u8; 8];
+        let n = data.len().min(8);
+        b[..n].copy_from_slice(&data[..n]);
+        let word = (u64::from_le_bytes(b) >> self.start) & self.mask();
+        if self.is_signed() && word >> (self.bits - 1) & 1 == 1 {
+            (word | !self.mask()) as i64
+        } else {
+            word as i64
+        }
+    }
+
+    /// Writes the low `bits` of `raw` into `data` (bytes past `data.len()` are dropped).
+    pub fn write(&self, data: &mut [u8], raw: i64) {
+        let mut b = [0u8; 8];
+        let n = data.len().min(8);
+        b[..n].copy_from_slice(&data[..n]);
+        let mut word = u64::from_le_bytes(b);
+        word &= !(self.mask() << self.start);
+        word |= (raw as u64 & self.mask()) << self.start;
+        data[..n].copy_from_slice(&word.to_le_bytes()[..n]);
+    }
+
+    /// The raw value of a physical value (`None` = not available).
+    pub fn encode(&self, value: Option<f32>, policy: RangePolicy) -> Result<i64, Error> {
+        let raw = value.and_then(|v| round(self.scale.steps(f64::from(v))));
+        match raw {
+            Some(r) if (self.raw_min()..=self.raw_max()).contains(&r) => Ok(r),
+            _ => match (value, policy, self.raw_na()) {
+                (None, _, Some(na)) | (Some(_), RangePolicy::Flag, Some(na)) => Ok(na),
+                _ => Err(Error::OutOfRange(self.field)),
+            },
+        }
+    }
+
+    /// The physical value of a raw value (`None` for the "not available" raw value).
+    pub fn decode(&self, raw: i64) -> Option<f32> {
+        if Some(raw) == self.raw_na() {
+            None
+        } else {
+            Some(self.scale.physical(raw) as f32)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::string::String;
+
+    const T: Signal = Signal {
+        name: "T",
+        field: Field::Theta1,
+        start: 3,
+        bits: 14,
+        kind: Kind::SignedNa,
+        scale: Scale::new(5, -1),
+        unit: "N",
+        comment: "",
+    };
+
+    #[test]
+    fn ranges() {
+        assert_eq!(
+            (T.raw_min(), T.raw_max(), T.raw_na()),
+            (-8191, 8191, Some(-8192))
+        );
+        assert_eq!((T.min(), T.max()), (-4095.5, 4095.5));
+    }
+
+    #[test]
+    fn read_write_sign_extends_and_keeps_neighbours() {
+        let mut d = [0xFFu8; 8];
+        T.write(&mut d, -5);
+        assert_eq!(T.read(&d), -5);
+        assert_eq!(d[0] & 0b111, 0b111);
+        assert_eq!(d[2] & 0b1110_0000, 0b1110_0000);
+        T.write(&mut d, 8191);
+        assert_eq!(T.read(&d), 8191);
+        assert_eq!(T.read(&d[..1]), T.read(&[d[0], 0]));
+    }
+
+    #[test]
+    fn encode_rounds_refuses_and_flags() {
+        assert_eq!(T.encode(Some(1.24), RangePolicy::Refuse), Ok(2));
+        assert_eq!(T.encode(Some(-1.25), RangePolicy::Refuse), Ok(-3));
+        assert_eq!(T.encode(Some(4095.5), RangePolicy::Refuse), Ok(8191));
+        let err = Err(Error::OutOfRange(Field::Theta1));
+        assert_eq!(T.encode(Some(4095.75), RangePolicy::Refuse), err);
+        assert_eq!(T.encode(Some(f32::NAN), RangePolicy::Refuse), err);
+        assert_eq!(T.encode(Some(-5000.0), RangePolicy::Flag), Ok(-8192));
+        assert_eq!(T.encode(None, RangePolicy::Refuse), Ok(-8192));
+        assert_eq!(T.decode(-8192), None);
+        assert_eq!(T.decode(-3), Some(-1.5));
+    }
+
+    #[test]
+    fn decimal_text_is_exact() {
+        let mut s = String::new();
+        for (sc, raw) in [
+            (Scale::new(1, -4), -32767i64),
+            (Scale::new(2, -2), 32767),
+            (Scale::new(5, -1), 10),
+            (Scale::new(1, 2), -3),
+        ] {
+            sc.write_physical(raw, &mut s).unwrap();
+            s.push(' ');
+        }
+        assert_eq!(s, "-3.2767 655.34 5 -300 ");
+    }
+}

@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""Checks protocol/hexapod.dbc with cantools.
+
+Usage: check_dbc.py DBC [FRAMES]
+Loads the DBC (strict), checks every message, and if FRAMES is given decodes each
+line `ID DATAHEX NAME=VALUE ...` and compares with the expected values (numbers
+within 1e-9 relative, enum names exactly).
+"""
+import sys
+
+import cantools
+
+
+def main():
+    db = cantools.database.load_file(sys.argv[1], strict=True)
+    assert len(db.messages) > 0, "no messages"
+    print(f"parsed {len(db.messages)} messages, {len(db.nodes)} nodes")
+    if len(sys.argv) < 3:
+        return 0
+    failures = 0
+    with open(sys.argv[2]) as f:
+        for line in f:
+            parts = line.split()
+            if not parts:
+                continue
+            frame_id, data, expect = int(parts[0], 16), bytes.fromhex(parts[1]), parts[2:]
+            got = db.decode_message(frame_id, data, decode_choices=True)
+            for item in expect:
+                name, want = item.split("=")
+                value = got.get(name)
+                if value is None:
+                    print(f"{frame_id:03X}: {name} missing in {got}")
+                    failures += 1
+                    continue
+                if isinstance(value, (int, float)) and not isinstance(value, bool):
+                    ok = abs(float(value) - float(want)) <= 1e-9 * max(1.0, abs(float(want)))
+                else:
+                    ok = str(value) == want
+                if not ok:
+                    print(f"{frame_id:03X}: {name} = {value!r}, expected {want}")
+                    failures += 1
+    print("decoded sample frames:", "OK" if failures == 0 else f"{failures} mismatches")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,197 @@
+//! The committed DBC is what the crate generates; and it decodes frames as the crate does.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::Command;
+
+use protocol::params::{Gait, Trajectory};
+use protocol::wire::state::StatusByte;
+use protocol::*;
+
+fn dbc_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("hexapod.dbc")
+}
+
+#[test]
+fn committed_dbc_matches_the_generator() {
+    let generated = protocol::dbc::dbc(6).to_string();
+    if std::env::var_os("UPDATE_DBC").is_some() {
+        std::fs::write(dbc_path(), &generated).unwrap();
+    }
+    let committed = std::fs::read_to_string(dbc_path()).expect("protocol/hexapod.dbc missing");
+    assert!(
+        committed == generated,
+        "protocol/hexapod.dbc differs from protocol::dbc::dbc(6); regenerate with UPDATE_DBC=1 cargo test -p protocol --test dbc"
+    );
+}
+
+#[test]
+fn dbc_mentions_every_frame_of_a_hexapod() {
+    let text = protocol::dbc::dbc(6).to_string();
+    for f in Function::ALL {
+        let nodes: Vec<u8> = (0..=6).filter(|&n| f.node_allowed(n)).collect();
+        for n in nodes {
+            let id = protocol::id::pack(f, n).unwrap();
+            assert!(
+                text.contains(&format!("\nBO_ {id} ")),
+                "no BO_ for {f:?} node {n}"
+            );
+        }
+    }
+}
+
+/// Frames with known physical values, as `id data expected-signals` lines for the Python check.
+fn sample_frames() -> String {
+    let mut out = String::new();
+    let mut line = |m: &Message, node: u8, expect: &str| {
+        let f = m.emit(node).unwrap();
+        let hex: String = f.payload().iter().map(|b| format!("{b:02X}")).collect();
+        writeln!(out, "{:03X} {} {}", f.raw_id(), hex, expect).unwrap();
+    };
+    line(
+        &Message::Sync(SyncRepr::for_tick(70_000)),
+        0,
+        "TICK_LOW=4464",
+    );
+    let s = SensorRepr {
+        theta: [Some(0.5123), Some(-1.2345)],
+        force: [Some(-12.5), Some(480.0)],
+        seq: 9,
+    };
+    line(
+        &Message::Sensor(s),
+        3,
+        "THETA1=0.5123 THETA2=-1.2345 FX=-12.5 FY=480 SEQ4=9",
+    );
+    let s = SensorRepr {
+        theta: [None, Some(3.2767)],
+        force: [Some(-4095.5), None],
+        seq: 0,
+    };
+    line(
+        &Message::Sensor(s),
+        6,
+        "THETA1=NOT_AVAILABLE THETA2=3.2767 FX=-4095.5 FY=NOT_AVAILABLE SEQ4=0",
+    );
+    let c = CommandRepr {
+        tau: [Some(-399.98), Some(12.34)],
+        seq: 255,
+        status: StatusByte {
+            state: NodeState::Running,
+            fault: FaultCode::None,
+            saturated: [true, false],
+        },
+    };
+    line(
+        &Message::Command(c),
+        1,
+        "TAU1=-399.98 TAU2=12.34 SEQ8=255 STATE=RUNNING FAULT=NONE SAT1=1 SAT2=0",
+    );
+    let st = StatusRepr {
+        status: StatusByte {
+            state: NodeState::Fault,
+            fault: FaultCode::Watchdog,
+            saturated: [false, true],
+        },
+        event_tick: 123_456,
+        missed: 7,
+        rejected: 2,
+        faults: 1,
+    };
+    line(
+        &Message::Status(st),
+        2,
+        "STATE=FAULT FAULT=WATCHDOG SAT1=0 SAT2=1 EVENT_TICK=123456 MISSED=7 REJECTED=2 FAULTS=1",
+    );
+    let hb = HeartbeatRepr {
+        state: NodeState::Ready,
+        version: 1,
+        tick: 6000,
+    };
+    line(
+        &Message::Heartbeat(hb),
+        0,
+        "STATE=READY PROTO_VERSION=1 TICK=6000",
+    );
+    line(
+        &Message::Heartbeat(hb),
+        5,
+        "STATE=READY PROTO_VERSION=1 TICK=6000",
+    );
+    line(
+        &Message::Config(ConfigRepr::from_f32(Param::DutyFactor, 0.75)),
+        4,
+        "INDEX=DUTY_FACTOR DUTY_FACTOR=0.75",
+    );
+    line(
+        &Message::Config(ConfigRepr {
+            param: Param::Gait,
+            raw: Gait::Bephc as u32,
+        }),
+        4,
+        "INDEX=GAIT GAIT=BEPHC",
+    );
+    line(
+        &Message::Config(ConfigRepr {
+            param: Param::Trajectory,
+            raw: Trajectory::Sine as u32,
+        }),
+        4,
+        "INDEX=TRAJECTORY TRAJECTORY=SINE",
+    );
+    line(
+        &Message::Config(ConfigRepr::from_f32(Param::Kp2, 4000.0)),
+        4,
+        "INDEX=KP2 KP2=4000",
+    );
+    line(
+        &Message::ConfigCommit(CommitRepr {
+            hash: 0xDEAD_BEEF,
+            count: 23,
+        }),
+        4,
+        "HASH=3735928559 COUNT=23",
+    );
+    line(
+        &Message::ConfigAck(AckRepr {
+            hash: 7,
+            result: AckResult::HashMismatch,
+        }),
+        4,
+        "HASH=7 RESULT=HASH_MISMATCH",
+    );
+    out
+}
+
+/// Runs tests/check_dbc.py with python3 and cantools (`.ci/run` installs it);
+/// without them the test fails and says how to get them.
+#[test]
+fn cantools_parses_the_dbc_and_decodes_like_the_crate() {
+    let have = Command::new("python3")
+        .args(["-c", "import cantools"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    assert!(
+        have,
+        "python3 with the cantools package is needed to check the DBC with an independent parser: pip install cantools"
+    );
+    let dir = std::env::temp_dir().join(format!("protocol-dbc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let frames = dir.join("frames.txt");
+    std::fs::write(&frames, sample_frames()).unwrap();
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/check_dbc.py");
+    let out = Command::new("python3")
+        .arg(script)
+        .arg(dbc_path())
+        .arg(&frames)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        out.status.success(),
+        "cantools check failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
