@@ -83,6 +83,8 @@ pub struct Node<const N: usize = 4> {
     last_status_tick: Option<u32>,
     last_saturated: [bool; 2],
     counters: NodeCounters,
+    /// The tick at which the controller last entered the fault state.
+    fault_tick: Option<u32>,
 }
 
 impl<const N: usize> Node<N> {
@@ -99,6 +101,7 @@ impl<const N: usize> Node<N> {
             last_status_tick: None,
             last_saturated: [false; 2],
             counters: NodeCounters::default(),
+            fault_tick: None,
         }
     }
 
@@ -120,6 +123,24 @@ impl<const N: usize> Node<N> {
     /// Forgets configuration and state, as a power cycle would.
     pub fn reset(&mut self) {
         *self = Self::new(self.leg, self.settings);
+    }
+
+    /// A power cycle that announces itself: resets, then returns the
+    /// boot-up Heartbeat (state Init, tick 0) a booting node sends, so the
+    /// plant knows to configure it again.
+    pub fn reboot(&mut self) -> Replies {
+        self.reset();
+        let mut out = Replies::new();
+        push(
+            &mut out,
+            Message::Heartbeat(HeartbeatRepr {
+                state: NodeState::Init,
+                version: PROTOCOL_VERSION,
+                tick: 0,
+            }),
+            self.leg,
+        );
+        out
     }
 
     /// Takes one received frame and returns the frames to send.
@@ -155,7 +176,12 @@ impl<const N: usize> Node<N> {
                 let first = tick.wrapping_sub(missing);
                 missing = missing.min(cap);
                 for i in 0..missing {
-                    ctrl.tick(first.wrapping_add(i), None);
+                    let t = first.wrapping_add(i);
+                    let was = ctrl.state();
+                    if ctrl.tick(t, None).state == State::Faulted && was != State::Faulted {
+                        self.fault_tick = Some(t);
+                        self.counters.faults = self.counters.faults.saturating_add(1);
+                    }
                     self.counters.missed = self.counters.missed.saturating_add(1);
                 }
             }
@@ -184,6 +210,7 @@ impl<const N: usize> Node<N> {
         self.counters.ticks = self.counters.ticks.saturating_add(1);
         if o.state == State::Faulted && !was_faulted {
             self.counters.faults = self.counters.faults.saturating_add(1);
+            self.fault_tick = Some(now);
         }
         self.last_saturated = o.saturated;
         let status = self.status_byte();
@@ -209,7 +236,12 @@ impl<const N: usize> Node<N> {
                 out,
                 Message::Status(StatusRepr {
                     status,
-                    event_tick: now,
+                    // A fault's own tick (it may have happened while the
+                    // node heard nothing); otherwise the tick of the change.
+                    event_tick: match status.state {
+                        NodeState::Fault => self.fault_tick.unwrap_or(now),
+                        _ => now,
+                    },
                     missed: sat8(self.counters.missed),
                     rejected: sat8(self.counters.rejected),
                     faults: sat8(self.counters.faults),
@@ -453,7 +485,8 @@ mod tests {
         // A frame of tick 0 arriving in tick 1 is stale: no command.
         assert!(node.handle(&sensor(1, 0, [0.1, -0.4])).is_empty());
         assert_eq!(node.counters().rejected, 1);
-        // Syncs without sensor frames: the watchdog (4 ticks) faults the leg.
+        // Syncs without sensor frames: the watchdog (4 ticks) faults the leg
+        // at the fifth tick without a sample (ticks 1..=5 missed).
         for k in 2..10 {
             node.handle(&sync(k));
         }
@@ -475,6 +508,7 @@ mod tests {
                         saw_status = true;
                         assert_eq!(s.status.fault, FaultCode::Watchdog);
                         assert!(s.missed >= 5, "{s:?}");
+                        assert_eq!(s.event_tick, 5, "the fault's own tick: {s:?}");
                     }
                     _ => {}
                 }

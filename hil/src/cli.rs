@@ -40,6 +40,16 @@ pub enum Command {
     Pade(PadeArgs),
     /// Print the CAN bus-load budget of the chosen layout.
     Budget(ConfigArgs),
+    /// Run every experiment of the paper's Section V; write its figures and REPRODUCTION.md.
+    Reproduce(ReproduceArgs),
+    /// Plot columns of a run folder's ticks.csv (PNG and SVG).
+    Plot(PlotArgs),
+    /// Say what this machine offers: CAN support, vcan interfaces, serial devices, emulators.
+    Doctor,
+    /// Measure plant, controller, lockstep and real-time speed on this machine; print a table (or --json).
+    Bench(crate::bench::BenchArgs),
+    /// Run a parameter sweep (lockstep, all cores) into one CSV; `sweep merge` joins shards, `sweep plot` draws.
+    Sweep(crate::sweep::SweepArgs),
 }
 
 /// Flags shared by every command that builds a configuration.
@@ -51,7 +61,7 @@ pub struct ConfigArgs {
     /// Override one config key; repeatable; applied after --config and before the named flags.
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub set: Vec<String>,
-    /// Transport: inproc | pty | serial:PATH | can:IFACE.
+    /// Transport: inproc | pty | qemu | serial:PATH | can:IFACE.
     #[arg(long, value_name = "KIND")]
     pub transport: Option<String>,
 }
@@ -104,6 +114,37 @@ pub struct ControllerArgs {
     /// Which legs this process serves, e.g. 1-6 or 1,3,5.
     #[arg(long, default_value = "1-6")]
     pub legs: String,
+}
+
+/// Flags of `hil reproduce`.
+#[derive(Debug, Args, Clone)]
+pub struct ReproduceArgs {
+    /// Output folder for REPRODUCTION.md, the figures and runs/.
+    #[arg(long, value_name = "DIR", default_value = "hil-reproduce")]
+    pub out: PathBuf,
+    /// Experiments run in parallel (default: the machine's cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+/// Flags of `hil plot`.
+#[derive(Debug, Args, Clone)]
+pub struct PlotArgs {
+    /// A run folder (or its ticks.csv); a truncated last line is ignored.
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// A ticks.csv column to plot, one panel each; repeatable (e.g. leg1_fy).
+    #[arg(long = "signal", value_name = "NAME", required = true)]
+    pub signals: Vec<String>,
+    /// Output file, .png or .svg (default: DIR/plots/NAME+NAME.png and .svg).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Start of the time window [s].
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub from: Option<f64>,
+    /// End of the time window [s].
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub to: Option<f64>,
 }
 
 /// Flags of `hil pade`.

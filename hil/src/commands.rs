@@ -29,6 +29,14 @@ pub fn dispatch(cli: Cli) -> Result<(), HilError> {
             Ok(())
         }
         Command::Plant(args) => run_with(&args, false),
+        Command::Reproduce(args) => crate::reproduce::reproduce_cmd(&args),
+        Command::Plot(args) => crate::views::plot_cmd(&args),
+        Command::Bench(args) => crate::bench::bench_cmd(&args),
+        Command::Sweep(args) => crate::sweep::sweep_cmd(&args),
+        Command::Doctor => {
+            print!("{}", crate::doctor::report());
+            Ok(())
+        }
         Command::Controller(args) => controller_cmd(&args),
     }
 }
@@ -47,6 +55,7 @@ fn run_with(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
     };
     let outcome = run::run(&cfg, &opts)?;
     print_summary(&outcome.summary, &opts);
+    crate::views::after_run(&opts.out);
     match outcome.failure {
         Some(e) => Err(e),
         None => Ok(()),
@@ -98,6 +107,7 @@ fn write_summary(
         "ticks.csv sha256 {}",
         s["log_sha256"].as_str().unwrap_or("?")
     )?;
+    crate::transport::qemu::write_figures(out, &s["firmware"])?;
     writeln!(out, "logs in {}", opts.out.display())
 }
 

@@ -26,6 +26,15 @@ pub enum Mode {
     Realtime,
 }
 
+/// What the plant applies for a leg whose command for a tick did not arrive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MissingCommand {
+    /// Keep applying the last command received (zero-order hold).
+    Hold,
+    /// Apply zero torque.
+    Zero,
+}
+
 /// Which link carries the frames.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum TransportKind {
@@ -37,14 +46,17 @@ pub enum TransportKind {
     Serial(String),
     /// A SocketCAN interface (vcan0, can0).
     Can(String),
+    /// The firmware image on an emulated Cortex-M4F (qemu-system-arm), serial framing over its UART.
+    Qemu,
 }
 
 impl TransportKind {
-    /// Parses `inproc | pty | serial:PATH | can:IFACE`.
+    /// Parses `inproc | pty | qemu | serial:PATH | can:IFACE`.
     pub fn parse(s: &str) -> Result<Self, String> {
         match s {
             "inproc" => Ok(Self::Inproc),
             "pty" => Ok(Self::Pty),
+            "qemu" => Ok(Self::Qemu),
             _ => {
                 if let Some(p) = s.strip_prefix("serial:").filter(|p| !p.is_empty()) {
                     Ok(Self::Serial(p.to_string()))
@@ -52,7 +64,7 @@ impl TransportKind {
                     Ok(Self::Can(i.to_string()))
                 } else {
                     Err(format!(
-                        "transport {s:?}: allowed inproc, pty, serial:PATH, can:IFACE"
+                        "transport {s:?}: allowed inproc, pty, qemu, serial:PATH, can:IFACE"
                     ))
                 }
             }
@@ -66,6 +78,7 @@ impl TransportKind {
             Self::Pty => "pty".into(),
             Self::Serial(p) => format!("serial:{p}"),
             Self::Can(i) => format!("can:{i}"),
+            Self::Qemu => "qemu".into(),
         }
     }
 }
@@ -81,6 +94,11 @@ pub struct RunSettings {
     pub transport: TransportKind,
     /// How long the plant waits for a command in lockstep before it gives up [s].
     pub lockstep_timeout_s: f64,
+    /// The missing-command policy (`run.missing_command`, default hold).
+    pub missing_command: MissingCommand,
+    /// With faults injected: how long lockstep waits for one tick's command
+    /// before it applies the missing-command policy [s].
+    pub command_timeout_s: f64,
 }
 
 /// Everything a run needs, validated.
@@ -94,6 +112,8 @@ pub struct RunConfig {
     pub legs: Vec<LegConfig>,
     /// Host settings.
     pub run: RunSettings,
+    /// Fault injection (`[faults]`; all off by default).
+    pub faults: crate::faults::FaultConfig,
 }
 
 impl RunConfig {
@@ -153,11 +173,20 @@ pub fn build(mut doc: Table) -> Result<RunConfig, HilError> {
     let legs = leg_configs(&doc, &model)?;
     let run = run_settings(&doc)?;
     check_rates(&model, &legs)?;
+    check_stability(&model, &legs)?;
+    let faults = crate::faults::parse(&doc, legs.len(), f64::from(legs[0].control_rate_hz))?;
+    if faults.reset.is_some() && run.transport != TransportKind::Inproc {
+        return Err(HilError::BadInput(format!(
+            "faults.reset_leg: resetting a controller needs --transport inproc (over {} the host cannot power-cycle the controller)",
+            run.transport.name()
+        )));
+    }
     Ok(RunConfig {
         doc: original,
         model,
         legs,
         run,
+        faults,
     })
 }
 
@@ -186,6 +215,26 @@ fn check_rates(model: &plant::Model, legs: &[LegConfig]) -> Result<(), HilError>
         )));
     }
     Ok(())
+}
+
+/// Refuses a plant rate below the explicit integrator's stability limit
+/// estimated from the model (`plant::stable_rate_estimate`): the stiff soils
+/// of Table II (concrete, wood) need far more than 20 kHz. The project
+/// refuses rather than sub-stepping silently; the message gives the rate.
+fn check_stability(model: &plant::Model, legs: &[LegConfig]) -> Result<(), HilError> {
+    let est = plant::stability::rate_estimate(model);
+    let rate = 1.0 / model.dt();
+    if rate >= est.rate_hz {
+        return Ok(());
+    }
+    let f_sc = f64::from(legs[0].control_rate_hz);
+    let needed = (est.rate_hz / f_sc).ceil() * f_sc;
+    Err(HilError::BadInput(format!(
+        "plant rate {rate} Hz is below the stability limit of the explicit integrator for this model: about {:.0} Hz, set by the {} (soil {}); use --set controller.plant_rate_hz={needed} (a multiple of the {f_sc} Hz control rate) or a softer soil",
+        est.rate_hz,
+        est.limiting,
+        model.plant.soil.as_deref().unwrap_or("from [ground]"),
+    )))
 }
 
 fn gait_of(s: &str) -> Gait {
@@ -396,13 +445,21 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
     let t = r.string("transport", "inproc")?;
     let transport = TransportKind::parse(&t).map_err(|e| HilError::BadInput(format!("run.{e}")))?;
     let lockstep_timeout_s = r.number("lockstep_timeout_s", 5.0, 0.0, 3600.0, true)?;
+    let missing_command = match r
+        .word("missing_command", "hold", &["hold", "zero"])?
+        .as_str()
+    {
+        "zero" => MissingCommand::Zero,
+        _ => MissingCommand::Hold,
+    };
+    let command_timeout_s = r.number("command_timeout_s", 0.1, 0.0, 3600.0, true)?;
     r.finish()?;
-    // Fault injection is not configurable yet: any [faults] key is refused.
-    Section::open(doc, "faults")?.finish()?;
     Ok(RunSettings {
         duration_s,
         mode,
         transport,
         lockstep_timeout_s,
+        missing_command,
+        command_timeout_s,
     })
 }

@@ -26,6 +26,20 @@ impl ControllerHost {
         }
     }
 
+    /// Power-cycles leg `leg`'s node; its boot-up frame goes to `reply`.
+    /// False if this host does not serve that leg.
+    pub fn reboot(&mut self, leg: u8, mut reply: impl FnMut(CanFrame)) -> bool {
+        match self.nodes.iter_mut().find(|n| n.leg() == leg) {
+            Some(n) => {
+                for f in n.reboot() {
+                    reply(f);
+                }
+                true
+            }
+            None => false,
+        }
+    }
+
     /// The nodes.
     pub fn nodes(&self) -> &[Node] {
         &self.nodes

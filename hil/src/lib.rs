@@ -5,20 +5,30 @@
 
 #![recursion_limit = "256"]
 
+pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod config;
+pub mod doctor;
 pub mod error;
+pub mod faults;
 pub mod host;
 pub mod lockstep;
 pub mod log;
 pub mod overrides;
 pub mod plant_node;
+pub mod plot;
 pub mod preflight;
+pub mod realtime;
 pub mod record;
+pub mod reproduce;
 pub mod run;
 pub mod section;
 pub mod serve;
+pub mod sweep;
+pub mod ticks;
 pub mod transport;
+pub mod viewer;
+pub mod views;
 
 pub use error::HilError;

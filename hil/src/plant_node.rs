@@ -10,8 +10,11 @@ use protocol::{
 /// A fault or state change a leg reported, with the tick it was seen.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FaultEvent {
-    /// The tick in which the plant saw it.
+    /// The tick it happened: for a fault, the tick the leg reported in its
+    /// Status frame; otherwise the tick in which the plant saw it.
     pub tick: u32,
+    /// The tick in which the plant first saw it.
+    pub seen: u32,
     /// The leg (1-based).
     pub leg: u8,
     /// The state reported.
@@ -48,6 +51,11 @@ pub struct PlantNode {
     pub events: Vec<FaultEvent>,
     /// Counters.
     pub stats: PlantNodeStats,
+    /// Legs (1-based) that announced a boot (Heartbeat in state Init) and
+    /// must be configured again.
+    pub needs_config: Vec<u8>,
+    /// Re-configurations: (tick sent, leg, tick acknowledged).
+    pub reconfigured: Vec<(u32, u8, Option<u32>)>,
 }
 
 impl PlantNode {
@@ -60,6 +68,8 @@ impl PlantNode {
             last_state: vec![(NodeState::Init, FaultCode::None); n],
             events: Vec::new(),
             stats: PlantNodeStats::default(),
+            needs_config: Vec::new(),
+            reconfigured: Vec::new(),
         }
     }
 
@@ -109,8 +119,36 @@ impl PlantNode {
             Message::Status(s) if idx < self.n => {
                 self.stats.status_frames += 1;
                 self.note_state(k, idx, s.status.state, s.status.fault);
+                // A fault is dated at the tick the leg says it happened (it
+                // may have happened while the plant could not hear the leg).
+                if s.status.state == NodeState::Fault {
+                    let leg = node;
+                    if let Some(ev) = self.events.iter_mut().rev().find(|e| e.leg == leg) {
+                        if ev.is_fault && s.event_tick < ev.tick {
+                            ev.tick = s.event_tick;
+                        }
+                    }
+                }
             }
-            Message::Heartbeat(_) => self.stats.heartbeats += 1,
+            Message::Heartbeat(h) => {
+                self.stats.heartbeats += 1;
+                if idx < self.n && h.state == NodeState::Init && !self.needs_config.contains(&node)
+                {
+                    self.note_state(k, idx, NodeState::Init, FaultCode::None);
+                    self.needs_config.push(node);
+                }
+            }
+            Message::ConfigAck(a) if idx < self.n => {
+                match self
+                    .reconfigured
+                    .iter_mut()
+                    .rev()
+                    .find(|(_, l, done)| *l == node && done.is_none())
+                {
+                    Some(r) if a.result == protocol::AckResult::Accepted => r.2 = Some(k),
+                    _ => self.stats.rejected += 1,
+                }
+            }
             _ => self.stats.rejected += 1,
         }
     }
@@ -139,11 +177,26 @@ impl PlantNode {
             self.last_state[idx] = (state, fault);
             self.events.push(FaultEvent {
                 tick: k,
+                seen: k,
                 leg: (idx + 1) as u8,
                 state: state.name(),
                 fault: fault.name(),
                 is_fault: fault != FaultCode::None || state == NodeState::Fault,
             });
+        }
+    }
+
+    /// For legs whose command did not arrive this tick: hold the last
+    /// command (`zero = false`) or command zero torque (`zero = true`).
+    /// Either way the slot is marked missing in the log.
+    pub fn apply_missing_policy(&mut self, zero: bool) {
+        for (c, g) in self.cmds.iter_mut().zip(&self.got) {
+            if !*g {
+                c.missing = true;
+                if zero {
+                    c.tau = [0.0; 2];
+                }
+            }
         }
     }
 
@@ -174,8 +227,12 @@ pub fn config_frames(legs: &[LegConfig]) -> Result<Vec<CanFrame>, String> {
     Ok(out)
 }
 
-/// Checks a ConfigAck frame against what was sent; returns the acked leg.
-pub fn check_ack(legs: &[LegConfig], frame: &CanFrame) -> Option<Result<u8, String>> {
+/// Checks a ConfigAck frame against what was sent; returns the acked leg,
+/// or the leg's verdict and a message.
+pub fn check_ack(
+    legs: &[LegConfig],
+    frame: &CanFrame,
+) -> Option<Result<u8, (protocol::AckResult, String)>> {
     let Ok((node, Message::ConfigAck(a))) = Message::parse_addressed(frame) else {
         return None;
     };
@@ -184,11 +241,11 @@ pub fn check_ack(legs: &[LegConfig], frame: &CanFrame) -> Option<Result<u8, Stri
     Some(if p.acked_by(&a) {
         Ok(node)
     } else {
-        Err(format!(
+        Err((a.result, format!(
             "leg {node} refused its configuration: {:?} (hash sent {:#010x}, leg computed {:#010x})",
             a.result,
             p.hash(),
             a.hash
-        ))
+        )))
     })
 }

@@ -1,6 +1,6 @@
 //! `hil run`: one walk, from configuration to logs and summary.
 
-use crate::config::{RunConfig, TransportKind};
+use crate::config::{Mode, RunConfig, TransportKind};
 use crate::error::HilError;
 use crate::host::ControllerHost;
 use crate::lockstep::{self, Sinks};
@@ -12,10 +12,12 @@ use crate::preflight;
 use crate::record;
 use crate::transport::inproc::InprocPort;
 use crate::transport::spawn::SpawnedPort;
-use crate::transport::{can, serial, LinkError, Port};
+use crate::transport::{can, qemu, serial, LinkError, Port};
 use controller::node::NodeSettings;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 /// How to run, beyond the configuration.
@@ -38,6 +40,19 @@ pub struct RunOutcome {
     pub summary: Value,
     /// The run's failure, if it failed after starting (logs are kept).
     pub failure: Option<HilError>,
+}
+
+/// Set by Ctrl-C (SIGINT/SIGTERM); the loop stops at the next tick and the
+/// logs up to it are kept, with the summary marked `interrupted`.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Installs the Ctrl-C handler once per process (later calls do nothing).
+fn catch_interrupts() {
+    static ONCE: OnceLock<()> = OnceLock::new();
+    ONCE.get_or_init(|| {
+        // If a handler is already installed (an embedding program), keep it.
+        let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    });
 }
 
 /// The node settings every leg's firmware runs with.
@@ -81,6 +96,10 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
             Box::new(can::CanLink::open(iface).map_err(link_err)?),
             Some(format!("can:{iface}")),
         ),
+        TransportKind::Qemu => {
+            qemu::check_settings(cfg)?;
+            return Ok(Box::new(qemu::QemuPort::open(&opts.out).map_err(link_err)?));
+        }
     };
     let (true, Some(peer)) = (opts.spawn_controllers, peer) else {
         return Ok(port);
@@ -115,6 +134,9 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
         .map_err(|e| HilError::io(format!("creating {}", opts.out.display()), e))?;
     write_config(&opts.out, cfg)?;
     let mut port = open_port(cfg, opts)?;
+    if cfg.faults.active() {
+        port = Box::new(crate::faults::FaultyPort::new(port, cfg.faults.clone()));
+    }
     let n = cfg.legs.len();
     let mut sinks = Sinks {
         csv: CsvWriter::create(&opts.out.join("ticks.csv"), &record::header(n))?,
@@ -132,28 +154,44 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
         Duration::from_secs_f64(cfg.run.lockstep_timeout_s),
     )?;
     let bar = progress_bar(opts.progress, ticks);
+    catch_interrupts();
     let mut on_tick = |k: u32| {
         if k % 200 == 0 {
             bar.set_position(u64::from(k));
         }
-        true
+        !INTERRUPTED.load(Ordering::Relaxed)
     };
-    let end = lockstep::run_loop(
-        cfg,
-        &mut plant,
-        port.as_mut(),
-        &mut node,
-        &mut sinks,
-        &mut stats,
-        &mut on_tick,
-    )?;
+    let (end, realtime) = match cfg.run.mode {
+        Mode::Lockstep => {
+            let end = lockstep::run_loop(
+                cfg,
+                &mut plant,
+                port.as_mut(),
+                &mut node,
+                &mut sinks,
+                &mut stats,
+                &mut on_tick,
+            )?;
+            (end, Value::Null)
+        }
+        Mode::Realtime => crate::realtime::run_loop(
+            cfg,
+            &mut plant,
+            port.as_mut(),
+            &mut node,
+            &mut sinks,
+            &mut stats,
+            &mut on_tick,
+        )?,
+    };
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     sinks.bus.flush()?;
     let bus_frames = sinks.bus.frames();
     let sha = sinks.csv.finish()?;
+    let firmware = port.firmware();
 
-    let summary = summary_json(
+    let mut summary = summary_json(
         cfg,
         &plant,
         &stats,
@@ -165,13 +203,42 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
         bus_frames,
         energy0,
     );
+    if cfg.run.mode == Mode::Realtime {
+        summary["realtime"] = realtime;
+    }
+    if cfg.faults.active() {
+        let injected = port.injected_faults();
+        crate::faults::write_csv(
+            &opts.out.join("faults.csv"),
+            &injected,
+            cfg.control_rate_hz(),
+        )?;
+        summary["faults_injected"] = crate::faults::counts(&injected);
+        summary["reconfigurations"] = node
+            .reconfigured
+            .iter()
+            .map(|(sent, leg, acked)| json!({"leg": leg, "tick_sent": sent, "tick_acknowledged": acked}))
+            .collect();
+    }
+    if let Some(fw) = firmware {
+        summary["firmware"] = match fw {
+            Ok(f) => serde_json::to_value(f).unwrap_or(Value::Null),
+            Err(e) => json!({ "error": e }),
+        };
+    }
     let text = serde_json::to_string_pretty(&summary).expect("a json value serialises");
     let path = opts.out.join("summary.json");
     std::fs::write(&path, text + "\n").map_err(|e| HilError::io(path.display().to_string(), e))?;
-    Ok(RunOutcome {
-        summary,
-        failure: end.failure,
-    })
+    let failure = match (end.failure, end.interrupted) {
+        (Some(e), _) => Some(e),
+        (None, true) => Some(HilError::RunFailed(format!(
+            "interrupted at tick {}; logs up to it are in {}",
+            end.ticks,
+            opts.out.display()
+        ))),
+        (None, false) => None,
+    };
+    Ok(RunOutcome { summary, failure })
 }
 
 fn write_config(out: &Path, cfg: &RunConfig) -> Result<(), HilError> {
@@ -220,13 +287,13 @@ fn summary_json(
     let state_changes: Vec<Value> = node
         .events
         .iter()
-        .map(|ev| json!({"tick": ev.tick, "leg": ev.leg, "state": ev.state, "fault": ev.fault}))
+        .map(|ev| json!({"tick": ev.tick, "seen_tick": ev.seen, "leg": ev.leg, "state": ev.state, "fault": ev.fault}))
         .collect();
     let faults: Vec<Value> = node
         .events
         .iter()
         .filter(|ev| ev.is_fault)
-        .map(|ev| json!({"tick": ev.tick, "leg": ev.leg, "state": ev.state, "fault": ev.fault}))
+        .map(|ev| json!({"tick": ev.tick, "seen_tick": ev.seen, "leg": ev.leg, "state": ev.state, "fault": ev.fault}))
         .collect();
     let status = match (&end.failure, end.interrupted) {
         (Some(_), _) => "failed",
@@ -240,7 +307,10 @@ fn summary_json(
         "simulated_time_s": sim_time,
         "wall_time_s": wall,
         "real_time_factor": if wall > 0.0 { sim_time / wall } else { 0.0 },
-        "mode": "lockstep",
+        "mode": match cfg.run.mode {
+            Mode::Lockstep => "lockstep",
+            Mode::Realtime => "realtime",
+        },
         "transport": cfg.run.transport.name(),
         "legs": cfg.legs.len(),
         "gait": c0.gait.name(),
@@ -251,8 +321,9 @@ fn summary_json(
         "planned_distance_m": f64::from(c0.body_velocity) * sim_time,
         "mean_body_height_m": stats.mean_height(),
         "body_height_std_m": stats.height_std(),
-        "body_height_min_m": stats.height_min,
-        "body_height_max_m": stats.height_max,
+        "body_height_window": if stats.height_after_settle() { "after the first gait cycle" } else { "whole run (shorter than one cycle)" },
+        "body_height_min_m": if stats.height_after_settle() { json!(stats.height_min) } else { Value::Null },
+        "body_height_max_m": if stats.height_after_settle() { json!(stats.height_max) } else { Value::Null },
         "tracking": {
             "hip_rms_m": hip_rms,
             "foot_rms_m": foot_rms,

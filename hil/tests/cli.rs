@@ -79,3 +79,11 @@ fn pade_prints_table_iii() {
     let out = common::hil(&["pade", "--alpha", "1.5"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn stiff_soil_at_20_khz_is_refused_with_the_rate_needed() {
+    bad(
+        &["--soil", "concrete", "--ground", "linear"],
+        &["stability limit", "concrete", "controller.plant_rate_hz="],
+    );
+}

@@ -74,3 +74,20 @@ fn required_columns_are_present() {
     }
     assert_eq!(csv.lines().count(), 1 + 100);
 }
+
+#[test]
+fn realtime_mode_accounts_for_every_command() {
+    // Figures depend on the machine and are not asserted; the ledger is:
+    // every leg's command of every tick was either used or counted missing.
+    let dir = common::scratch("walk-realtime");
+    let s = common::run(&dir, &["--mode", "realtime", "--duration", "0.25"]);
+    assert_eq!(s["mode"], "realtime");
+    let rt = &s["realtime"];
+    let ticks = s["ticks"].as_u64().unwrap();
+    assert_eq!(ticks, 500);
+    let used = rt["round_trip_us"]["n"].as_u64().unwrap();
+    let missing = rt["missing_commands"].as_u64().unwrap();
+    assert_eq!(used + missing, ticks * 6, "{rt}");
+    assert!(rt["deadline_misses"].as_u64().unwrap() <= ticks);
+    assert_eq!(rt["tick_start_jitter_us"]["n"].as_u64().unwrap(), ticks);
+}

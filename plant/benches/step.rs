@@ -1,6 +1,7 @@
 //! Steps per second of the full plant (backlash joints, non-linear ground, RK2, 20 kHz),
 //! standing on compact clay with constant holding torques, for n = 4, 6, 8, 12 legs.
-//! Prints the median of several runs, the real-time factor and the cost per leg.
+//! Prints the median of several runs, the real-time factor and the cost per leg. Instruction
+//! counts: `PLANT_BENCH_STEPS=5000 PLANT_BENCH_ONLY=rk2:6 valgrind --tool=callgrind` (see README).
 
 use plant::{LegInit, Model, Plant};
 use std::time::Instant;

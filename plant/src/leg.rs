@@ -1,10 +1,11 @@
-//! One leg's right-hand side: joints (7-9), ground (11-12), dynamics (6); outputs as a by-product.
+//! One leg's outputs, constants and step-boundary events (7-9, 11-12); the right-hand side is in `pair.rs`.
 
-use crate::dynamics::{Chain, Trig};
+use crate::dynamics::Chain;
 use crate::ground::{contact_force, spring_energy};
-use crate::joint::{gear_event, rates, JointParams, JointRates};
+use crate::joint::{gear_event, JointParams};
 use crate::model::{EncoderSide, GroundParams, JointLevel, Model};
-use crate::state::{Gear, LegMode, LegState, E, M, MV, NS, Q, T, TV, V};
+use crate::pair::PairState;
+use crate::state::{Gear, LegMode, M, MV, Q, T, TV, V};
 
 /// What the sensors and the logs see of one leg after a step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -103,24 +104,32 @@ fn gear_energy(p: &JointParams, th: f64, mv: f64, t: f64, tv: f64) -> f64 {
     0.5 * (p.j_m * mv * mv + p.j_t * tv * tv) + 0.5 * p.k_t * (t - th) * (t - th)
 }
 
-/// Step-boundary events of one leg: backlash impacts/engagement and ground latch/release.
+/// Step-boundary events of leg `lane` of a pair: backlash impacts/engagement, ground latch/release.
 ///
-/// Needs the foot height and velocity, so it takes the already computed `trig`.
+/// Returns whether a mode, the anchor or a speed changed. Needs the foot height and velocity.
 #[inline(always)]
-fn events(p: &Params, s: &mut LegState, mode: &mut LegMode, foot: [f64; 2], foot_vel: [f64; 2]) {
+pub fn events(
+    p: &Params,
+    ps: &mut PairState,
+    lane: usize,
+    mode: &mut LegMode,
+    foot: [f64; 2],
+    foot_vel: [f64; 2],
+) -> bool {
+    let at = |ps: &PairState, i: usize| ps[i].as_array_ref()[lane];
+    let mut changed = false;
     if p.level == JointLevel::Backlash {
         for j in 0..2 {
             let jp = &p.joints[j];
-            let th = s[Q + 2 + j];
-            let thd = s[V + 2 + j];
-            let tau_t = jp.k_t * (s[T + j] - th) + jp.b_t * (s[TV + j] - thd);
-            let gap_open = (s[M + j] - s[T + j]).abs() < jp.half_gap;
-            if gap_open && mode.gear[j] == Gear::Free {
+            let (m, t) = (at(ps, M + j), at(ps, T + j));
+            let gap = m - t;
+            if gap.abs() < jp.half_gap && mode.gear[j] == Gear::Free {
                 continue;
             }
-            let before = gear_energy(jp, th, s[MV + j], s[T + j], s[TV + j]);
-            let (mut mv, mut tv) = (s[MV + j], s[TV + j]);
-            let gap = s[M + j] - s[T + j];
+            let (th, thd) = (at(ps, Q + 2 + j), at(ps, V + 2 + j));
+            let (mv0, tv0) = (at(ps, MV + j), at(ps, TV + j));
+            let tau_t = jp.k_t * (t - th) + jp.b_t * (tv0 - thd);
+            let (mut mv, mut tv) = (mv0, tv0);
             let ev = gear_event(
                 jp,
                 mode.gear[j],
@@ -132,13 +141,19 @@ fn events(p: &Params, s: &mut LegState, mode: &mut LegMode, foot: [f64; 2], foot
                 &mut mv,
                 &mut tv,
             );
-            (s[MV + j], s[TV + j]) = (mv, tv);
-            let t = s[T + j];
+            changed |= ev.gear != mode.gear[j];
             mode.gear[j] = ev.gear;
             if ev.impact {
                 mode.impacts[j] += 1;
             }
-            mode.event_loss[0] += before - gear_energy(jp, th, mv, t, tv);
+            if mv != mv0 || tv != tv0 {
+                // Speeds changed (impact or engagement): book the kinetic energy lost.
+                let before = gear_energy(jp, th, mv0, t, tv0);
+                mode.event_loss[0] += before - gear_energy(jp, th, mv, t, tv);
+                ps[MV + j].as_array_mut()[lane] = mv;
+                ps[TV + j].as_array_mut()[lane] = tv;
+                changed = true;
+            }
         }
     }
     let g = &p.ground;
@@ -146,9 +161,11 @@ fn events(p: &Params, s: &mut LegState, mode: &mut LegMode, foot: [f64; 2], foot
         mode.contact = true;
         mode.anchor = [foot[0], 0.0];
         mode.event_loss[1] -= spring_energy(g, foot, mode.anchor);
+        changed = true;
     } else if mode.contact && foot[1] > 0.0 {
         mode.contact = false;
         mode.event_loss[1] += spring_energy(g, foot, mode.anchor);
+        changed = true;
     }
     if let (true, Some(mu)) = (mode.contact, g.coulomb) {
         let (f, spring) = contact_force(g, foot, foot_vel, mode.anchor);
@@ -158,163 +175,8 @@ fn events(p: &Params, s: &mut LegState, mode: &mut LegMode, foot: [f64; 2], foot
             let before = spring_energy(g, foot, mode.anchor);
             mode.anchor[0] = foot[0] + spring[0].signum() * limit / g.stiffness[0];
             mode.event_loss[2] += before - spring_energy(g, foot, mode.anchor);
+            changed = true;
         }
     }
-}
-
-/// The right-hand side of one leg; with `OUT` also runs the step-boundary events and fills outputs.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn eval<const OUT: bool>(
-    p: &Params,
-    s: &mut LegState,
-    mode: &mut LegMode,
-    f_body: [f64; 2],
-    out: &mut LegOutputs,
-    energy: &mut LegEnergy,
-) -> LegState {
-    let ch = &p.chain;
-    let trig = Trig::new(s[Q + 2], s[Q + 3]);
-    let rel = ch.foot_rel(&trig);
-    let jac = ch.leg_jacobian(&trig);
-    let foot = [s[Q] + rel[0], s[Q + 1] + rel[1]];
-    let foot_vel = [
-        s[V] + jac[0][0] * s[V + 2] + jac[0][1] * s[V + 3],
-        s[V + 1] + jac[1][0] * s[V + 2] + jac[1][1] * s[V + 3],
-    ];
-    if OUT {
-        events(p, s, mode, foot, foot_vel);
-    }
-    let mut d = [0.0; NS];
-    let mut jr = [JointRates::default(); 2];
-    for j in 0..2 {
-        jr[j] = rates(
-            p.level,
-            &p.joints[j],
-            mode.gear[j],
-            mode.tau_m[j],
-            s[Q + 2 + j],
-            s[V + 2 + j],
-            s[M + j],
-            s[MV + j],
-            s[T + j],
-            s[TV + j],
-        );
-    }
-    let (mut fg, mut p_ground) = ([0.0; 2], 0.0);
-    if mode.contact {
-        let (f, spring) = contact_force(&p.ground, foot, foot_vel, mode.anchor);
-        fg = f;
-        p_ground = (spring[0] - f[0]) * foot_vel[0] + (spring[1] - f[1]) * foot_vel[1];
-    }
-    let force = [
-        f_body[0] + fg[0],
-        f_body[1] + fg[1],
-        jr[0].tau_link + jac[0][0] * fg[0] + jac[1][0] * fg[1],
-        jr[1].tau_link + jac[0][1] * fg[0] + jac[1][1] * fg[1],
-    ];
-    let v = [s[V], s[V + 1], s[V + 2], s[V + 3]];
-    let sol = ch.solve(&trig, &v, &force);
-    d[Q..Q + 4].copy_from_slice(&v);
-    d[V..V + 4].copy_from_slice(&sol.qdd);
-    match p.level {
-        JointLevel::Ideal => {}
-        JointLevel::Flexible => {
-            for j in 0..2 {
-                d[M + j] = s[MV + j];
-                d[MV + j] = jr[j].motor_acc;
-            }
-        }
-        JointLevel::Backlash => {
-            for j in 0..2 {
-                d[M + j] = s[MV + j];
-                d[MV + j] = jr[j].motor_acc;
-                d[T + j] = s[TV + j];
-                d[TV + j] = jr[j].trans_acc;
-            }
-        }
-    }
-    d[E] = jr[0].p_motor + jr[1].p_motor;
-    d[E + 1] = jr[0].p_trans + jr[1].p_trans;
-    d[E + 2] = p_ground;
-    d[E + 3] = jr[0].p_act + jr[1].p_act;
-    if OUT {
-        fill(p, s, mode, &trig, foot, foot_vel, fg, &sol, out, energy);
-    }
-    d
-}
-
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn fill(
-    p: &Params,
-    s: &LegState,
-    mode: &LegMode,
-    trig: &Trig,
-    foot: [f64; 2],
-    foot_vel: [f64; 2],
-    fg: [f64; 2],
-    sol: &crate::dynamics::Solved,
-    out: &mut LegOutputs,
-    en: &mut LegEnergy,
-) {
-    let th = [s[Q + 2], s[Q + 3]];
-    let thd = [s[V + 2], s[V + 3]];
-    let (motor, motor_dot) = match p.level {
-        JointLevel::Ideal => (th, thd),
-        _ => ([s[M], s[M + 1]], [s[MV], s[MV + 1]]),
-    };
-    *out = LegOutputs {
-        theta: th,
-        theta_dot: thd,
-        theta_ddot: [sol.qdd[2], sol.qdd[3]],
-        motor,
-        motor_dot,
-        encoder: match p.encoder {
-            EncoderSide::Link => th,
-            EncoderSide::Motor => motor,
-        },
-        hip: [s[Q], s[Q + 1]],
-        hip_vel: [s[V], s[V + 1]],
-        hip_acc: [sol.qdd[0], sol.qdd[1]],
-        foot,
-        foot_vel,
-        ground_force: fg,
-        contact: mode.contact,
-        tau_cmd: mode.cmd,
-        tau_motor: mode.tau_m,
-        saturated: mode.saturated,
-        tau_inertial: sol.tau_inertial,
-        tau_coriolis: sol.tau_coriolis,
-        tau_gravity: sol.tau_gravity,
-        backlash_impacts: mode.impacts,
-    };
-    let v = [s[V], s[V + 1], s[V + 2], s[V + 3]];
-    let q = [s[Q], s[Q + 1], s[Q + 2], s[Q + 3]];
-    let mut kinetic = p.chain.kinetic_trig(trig, &v);
-    let mut trans = 0.0;
-    for j in 0..2 {
-        let jp = &p.joints[j];
-        match p.level {
-            JointLevel::Ideal => {}
-            JointLevel::Flexible => {
-                kinetic += 0.5 * jp.j_m * s[MV + j] * s[MV + j];
-                trans += 0.5 * jp.k_t * (s[M + j] - th[j]) * (s[M + j] - th[j]);
-            }
-            JointLevel::Backlash => {
-                kinetic += 0.5 * (jp.j_m * s[MV + j] * s[MV + j] + jp.j_t * s[TV + j] * s[TV + j]);
-                trans += 0.5 * jp.k_t * (s[T + j] - th[j]) * (s[T + j] - th[j]);
-            }
-        }
-    }
-    *en = LegEnergy {
-        kinetic,
-        gravity: p.chain.potential_trig(trig, &q),
-        transmissions: trans,
-        ground: if mode.contact {
-            spring_energy(&p.ground, foot, mode.anchor)
-        } else {
-            0.0
-        },
-    };
+    changed
 }

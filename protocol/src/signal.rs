@@ -18,6 +18,16 @@ pub struct Scale {
     pub exp10: i8,
 }
 
+const fn pow10f(e: u8) -> f32 {
+    let mut p = 1.0;
+    let mut i = 0;
+    while i < e {
+        p *= 10.0;
+        i += 1;
+    }
+    p
+}
+
 const fn pow10(e: u8) -> f64 {
     let mut p = 1.0;
     let mut i = 0;
@@ -52,12 +62,27 @@ impl Scale {
         self.physical(1)
     }
 
-    /// `value / scale` before rounding.
-    fn steps(self, value: f64) -> f64 {
+    /// `value / scale` before rounding, in f32 as the Cortex-M4F's FPU
+    /// computes it (f64 is software there: it tripled the codec's cost).
+    /// For the scales used (1e-4, 0.02, 0.5) the factor `10^k / mantissa`
+    /// is exact in f32, so there is one rounding.
+    fn steps(self, value: f32) -> f32 {
         if self.exp10 >= 0 {
-            value / (self.mantissa as f64 * pow10(self.exp10 as u8))
+            value / (self.mantissa as f32 * pow10f(self.exp10 as u8))
         } else {
-            value * pow10(self.exp10.unsigned_abs()) / self.mantissa as f64
+            value * (pow10f(self.exp10.unsigned_abs()) / self.mantissa as f32)
+        }
+    }
+
+    /// Physical value of `raw` in f32: `raw * mantissa` is exact for the
+    /// <= 16-bit scaled fields, and the division by `10^k` (exact in f32)
+    /// is correctly rounded, so the result is the nearest f32.
+    fn physical_f32(self, raw: i64) -> f32 {
+        let m = raw as f32 * self.mantissa as f32;
+        if self.exp10 >= 0 {
+            m * pow10f(self.exp10 as u8)
+        } else {
+            m / pow10f(self.exp10.unsigned_abs())
         }
     }
 
@@ -135,12 +160,12 @@ pub struct Signal {
 }
 
 /// Rounds half away from zero; `None` for non-finite or huge values.
-fn round(x: f64) -> Option<i64> {
-    if !x.is_finite() || x.abs() > 4.0e18 {
+fn round(x: f32) -> Option<i64> {
+    if !x.is_finite() || x.abs() > 2.0e9 {
         return None;
     }
-    let t = x as i64;
-    let frac = x - t as f64;
+    let t = x as i32 as i64;
+    let frac = x - t as f32;
     Some(if frac >= 0.5 {
         t + 1
     } else if frac <= -0.5 {
@@ -221,7 +246,7 @@ impl Signal {
 
     /// The raw value of a physical value (`None` = not available).
     pub fn encode(&self, value: Option<f32>, policy: RangePolicy) -> Result<i64, Error> {
-        let raw = value.and_then(|v| round(self.scale.steps(f64::from(v))));
+        let raw = value.and_then(|v| round(self.scale.steps(v)));
         match raw {
             Some(r) if (self.raw_min()..=self.raw_max()).contains(&r) => Ok(r),
             _ => match (value, policy, self.raw_na()) {
@@ -236,7 +261,7 @@ impl Signal {
         if Some(raw) == self.raw_na() {
             None
         } else {
-            Some(self.scale.physical(raw) as f32)
+            Some(self.scale.physical_f32(raw))
         }
     }
 }

@@ -197,8 +197,9 @@ proptest! {
         let back = s.decode(raw).unwrap();
         let step = s.scale.to_f64();
         let err = (f64::from(back) - f64::from(v)).abs();
-        // Half a step, plus the f32 rounding of the decoded value.
-        prop_assert!(err <= step / 2.0 + f64::from(f32::EPSILON) * f64::from(v.abs()).max(step), "{} {} {}", s.name, v, err);
+        // Half a step, plus one f32 rounding in encode and one in decode
+        // (the codec computes in f32, as the Cortex-M4F does).
+        prop_assert!(err <= step / 2.0 + 2.0 * f64::from(f32::EPSILON) * f64::from(v.abs()).max(step), "{} {} {}", s.name, v, err);
     }
 
     #[test]

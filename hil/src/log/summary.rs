@@ -15,6 +15,8 @@ pub struct Stats {
     height_sum: f64,
     height_sq: f64,
     height_n: u64,
+    all_height_sum: f64,
+    all_height_sq: f64,
     /// Smallest body height after the first cycle [m].
     pub height_min: f64,
     /// Largest body height after the first cycle [m].
@@ -48,6 +50,8 @@ impl Stats {
             height_sum: 0.0,
             height_sq: 0.0,
             height_n: 0,
+            all_height_sum: 0.0,
+            all_height_sq: 0.0,
             height_min: f64::INFINITY,
             height_max: f64::NEG_INFINITY,
             hip_err_sq: 0.0,
@@ -68,6 +72,8 @@ impl Stats {
         self.ticks += 1;
         self.body_x0.get_or_insert(x);
         self.body_x_last = x;
+        self.all_height_sum += y;
+        self.all_height_sq += y * y;
         if t >= self.settle_time {
             self.height_sum += y;
             self.height_sq += y * y;
@@ -104,16 +110,35 @@ impl Stats {
         self.body_x_last - self.body_x0.unwrap_or(0.0)
     }
 
-    /// Mean body height after the first cycle [m] (NaN before it).
-    pub fn mean_height(&self) -> f64 {
-        self.height_sum / self.height_n as f64
+    /// True when the height figures cover the time after the first cycle;
+    /// false when the run was shorter and they cover the whole run.
+    pub fn height_after_settle(&self) -> bool {
+        self.height_n > 0
     }
 
-    /// Standard deviation of the body height after the first cycle [m].
+    fn height_sums(&self) -> (f64, f64, f64) {
+        if self.height_n > 0 {
+            (self.height_sum, self.height_sq, self.height_n as f64)
+        } else {
+            (
+                self.all_height_sum,
+                self.all_height_sq,
+                self.ticks.max(1) as f64,
+            )
+        }
+    }
+
+    /// Mean body height after the first cycle (or over the whole run if shorter) [m].
+    pub fn mean_height(&self) -> f64 {
+        let (s, _, n) = self.height_sums();
+        s / n
+    }
+
+    /// Standard deviation of the body height, same window as [`Self::mean_height`] [m].
     pub fn height_std(&self) -> f64 {
-        let n = self.height_n as f64;
+        let (_, sq, n) = self.height_sums();
         let m = self.mean_height();
-        (self.height_sq / n - m * m).max(0.0).sqrt()
+        (sq / n - m * m).max(0.0).sqrt()
     }
 
     /// RMS hip, foot and joint tracking errors.

@@ -54,6 +54,21 @@ impl Port for InprocPort {
         "can0"
     }
 
+    fn reset_node(&mut self, leg: u8) -> Result<(), LinkError> {
+        let queue = &mut self.queue;
+        if self.host.reboot(leg, |f| queue.push_back(f)) {
+            Ok(())
+        } else {
+            Err(LinkError::Io(format!(
+                "no controller for leg {leg} in this process"
+            )))
+        }
+    }
+
+    fn quiescent(&self) -> bool {
+        self.queue.is_empty()
+    }
+
     fn stats(&self) -> LinkStats {
         self.stats
     }

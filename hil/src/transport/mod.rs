@@ -3,7 +3,9 @@
 //! run is identical over all of them.
 
 pub mod can;
+pub mod firmware;
 pub mod inproc;
+pub mod qemu;
 pub mod serial;
 pub mod spawn;
 
@@ -54,4 +56,26 @@ pub trait Port {
     fn iface(&self) -> &str;
     /// Counters so far.
     fn stats(&self) -> LinkStats;
+    /// After the walk: the figures of the firmware on the other end, for
+    /// transports that run one (qemu); ends that firmware's run.
+    fn firmware(&mut self) -> Option<Result<firmware::FirmwareFigures, String>> {
+        None
+    }
+    /// Power-cycles the controller of `leg` (fault injection); only
+    /// transports that hold the controllers can.
+    fn reset_node(&mut self, leg: u8) -> Result<(), LinkError> {
+        Err(LinkError::Io(format!(
+            "resetting leg {leg}'s controller needs --transport inproc (this transport cannot reach the controller)"
+        )))
+    }
+    /// True when no frame can still arrive for what was sent (the
+    /// in-process link answers within `send`), so a missing reply is known
+    /// to be missing without waiting for a timeout.
+    fn quiescent(&self) -> bool {
+        false
+    }
+    /// The faults injected on this link so far (fault-injection wrapper only).
+    fn injected_faults(&self) -> Vec<crate::faults::Injected> {
+        Vec::new()
+    }
 }

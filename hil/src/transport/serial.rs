@@ -9,9 +9,28 @@ use serialport::SerialPort;
 use std::io::{ErrorKind, Read, Write};
 use std::time::{Duration, Instant};
 
+/// A byte stream the serial framing can run over: a serial port, or a
+/// socket (the qemu transport's UART is a unix socket).
+pub trait ByteStream: Read + Write + Send {
+    /// How long one `read` may block before it fails with `TimedOut`/`WouldBlock`.
+    fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()>;
+}
+
+impl ByteStream for Box<dyn SerialPort> {
+    fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
+        self.set_timeout(timeout).map_err(std::io::Error::other)
+    }
+}
+
+impl ByteStream for std::os::unix::net::UnixStream {
+    fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
+        std::os::unix::net::UnixStream::set_read_timeout(self, Some(timeout))
+    }
+}
+
 /// One end of a serial link.
 pub struct SerialLink {
-    port: Box<dyn SerialPort>,
+    port: Box<dyn ByteStream>,
     name: String,
     decoder: Decoder,
     wire: Vec<u8>,
@@ -27,6 +46,11 @@ pub struct SerialLink {
 impl SerialLink {
     /// Wraps an open port; `name` is used in errors (`/dev/pts/3`).
     pub fn new(port: Box<dyn SerialPort>, name: &str) -> Self {
+        Self::over(Box::new(port), name)
+    }
+
+    /// Runs the framing over any byte stream; `name` is used in errors.
+    pub fn over(port: Box<dyn ByteStream>, name: &str) -> Self {
         Self {
             port,
             name: name.to_string(),
@@ -88,9 +112,9 @@ impl Port for SerialLink {
         loop {
             let now = Instant::now();
             let left = deadline.saturating_duration_since(now);
-            let _ = self
-                .port
-                .set_timeout(left.clamp(Duration::from_micros(100), Duration::from_millis(50)));
+            let _ = self.port.set_read_timeout(
+                left.clamp(Duration::from_micros(100), Duration::from_millis(50)),
+            );
             match self.port.read(&mut self.rx) {
                 Ok(0) => {
                     return Err(LinkError::Closed(format!("{}: end of file", self.name)));

@@ -1,0 +1,137 @@
+//! Real time: the same protocol paced by the wall clock at the control
+//! rate. Tick k opens at `start + k T_s`; commands that arrive before the
+//! tick's deadline (80 % of the period, leaving the rest for the plant's
+//! steps and the log) are applied; a missing command is handled by the
+//! missing-command policy and counted, never waited for.
+
+use crate::config::{MissingCommand, RunConfig};
+use crate::error::HilError;
+use crate::lockstep::{stopped, LoopEnd, Sinks, TickEngine};
+use crate::log::summary::Stats;
+use crate::plant_node::PlantNode;
+use crate::transport::Port;
+use plant::Plant;
+use serde_json::{json, Value};
+use std::time::{Duration, Instant};
+
+/// Share of the control period the plant waits for commands.
+pub const DEADLINE_SHARE: f64 = 0.8;
+
+/// Sleeps until `when`: coarse sleep, then a short spin for the last 200 us.
+fn sleep_until(when: Instant) {
+    loop {
+        let now = Instant::now();
+        if now >= when {
+            return;
+        }
+        let left = when - now;
+        if left > Duration::from_micros(300) {
+            std::thread::sleep(left - Duration::from_micros(200));
+        } else {
+            std::hint::spin_loop();
+        }
+    }
+}
+
+/// Median, 99th percentile and maximum of `v` [us] (sorts `v`).
+pub fn percentiles(v: &mut [f64]) -> Value {
+    if v.is_empty() {
+        return json!({"n": 0});
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    json!({"n": v.len(), "median": at(0.5), "p99": at(0.99), "max": v[v.len() - 1]})
+}
+
+/// Runs the walk paced by the wall clock.
+#[allow(clippy::too_many_arguments)]
+pub fn run_loop(
+    cfg: &RunConfig,
+    plant: &mut Plant,
+    port: &mut dyn Port,
+    node: &mut PlantNode,
+    sinks: &mut Sinks,
+    stats: &mut Stats,
+    progress: &mut dyn FnMut(u32) -> bool,
+) -> Result<(LoopEnd, Value), HilError> {
+    let ticks = cfg.ticks();
+    let period = Duration::from_secs_f64(1.0 / cfg.control_rate_hz());
+    let wait = period.mul_f64(DEADLINE_SHARE);
+    let zero = cfg.run.missing_command == MissingCommand::Zero;
+    let mut eng = TickEngine::new(cfg, port.iface());
+    let mut latency = Vec::with_capacity(ticks as usize * cfg.legs.len());
+    let mut jitter = Vec::with_capacity(ticks as usize);
+    let (mut misses, mut missing_commands, mut overruns) = (0u64, 0u64, 0u64);
+    let start = Instant::now() + Duration::from_millis(5);
+    let mut end = None;
+    for k in 0..ticks {
+        let open_at = start + period * k;
+        if Instant::now() > open_at + period {
+            overruns += 1;
+        }
+        sleep_until(open_at);
+        let opened = Instant::now();
+        jitter.push((opened - open_at).as_secs_f64() * 1e6);
+        let t_wall = (opened - start).as_secs_f64();
+        eng.open(k, t_wall, plant, node, &mut sinks.bus)?;
+        if let Err(e) = port.send(k, &eng.out) {
+            end = Some(stopped(k, HilError::RunFailed(format!("tick {k}: {e}"))));
+            break;
+        }
+        let sent = Instant::now();
+        // A tick that opened late still polls once for what has arrived.
+        let deadline = (open_at + wait).max(Instant::now());
+        let mut polled = false;
+        while !node.complete() && (!polled || Instant::now() < deadline) {
+            polled = true;
+            eng.got.clear();
+            if let Err(e) = port.recv(deadline, &mut eng.got) {
+                end = Some(stopped(k, HilError::RunFailed(format!("tick {k}: {e}"))));
+                break;
+            }
+            let before = node.stats.commands;
+            let at = Instant::now();
+            eng.take(k, (at - start).as_secs_f64(), node, &mut sinks.bus)?;
+            let rtt = (at - sent).as_secs_f64() * 1e6;
+            for _ in before..node.stats.commands {
+                latency.push(rtt);
+            }
+        }
+        if end.is_some() {
+            break;
+        }
+        if !node.complete() {
+            misses += 1;
+            missing_commands += node.missing_legs().len() as u64;
+            node.apply_missing_policy(zero);
+        }
+        if let Some(e) = eng.close(k, plant, node, sinks, stats)? {
+            end = Some(stopped(k + 1, e));
+            break;
+        }
+        if !progress(k + 1) {
+            end = Some(LoopEnd {
+                ticks: k + 1,
+                failure: None,
+                interrupted: true,
+            });
+            break;
+        }
+    }
+    let end = end.unwrap_or(LoopEnd {
+        ticks,
+        failure: None,
+        interrupted: false,
+    });
+    let report = json!({
+        "period_us": period.as_secs_f64() * 1e6,
+        "deadline_us": wait.as_secs_f64() * 1e6,
+        "round_trip_us": percentiles(&mut latency),
+        "tick_start_jitter_us": percentiles(&mut jitter),
+        "deadline_misses": misses,
+        "missing_commands": missing_commands,
+        "missing_command_policy": if zero { "zero" } else { "hold" },
+        "overruns": overruns,
+    });
+    Ok((end, report))
+}

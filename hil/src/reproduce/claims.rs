@@ -1,0 +1,889 @@
+//! Section V's claims, the numbers of this run that test them, and the
+//! verdict each rule gives on those numbers (as printed: values are rounded
+//! to the printed digits before any rule sees them).
+
+use super::experiments::{ff_name, Done, FF_SOILS, FF_TORQUE_MAX_NM};
+use super::figures::{self, Planned};
+use super::metrics as m;
+use std::fmt;
+
+/// How well a claim is reproduced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Every condition of the rule holds.
+    Reproduced,
+    /// Some do.
+    Partly,
+    /// Too few do, or a measurement is missing.
+    Not,
+}
+
+impl fmt::Display for Verdict {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Reproduced => "reproduced",
+            Self::Partly => "partly",
+            Self::Not => "not reproduced",
+        })
+    }
+}
+
+/// One measured number, as printed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measure {
+    /// Stable key (used in the report and its test).
+    pub key: String,
+    /// The printed text of the value.
+    pub text: String,
+    /// The value the rules see (the printed text read back).
+    pub value: f64,
+    /// SI unit ("" if none).
+    pub unit: &'static str,
+    /// What it is.
+    pub what: String,
+}
+
+/// Prints a value with 4 significant digits (scientific below 1e-3).
+pub fn print_value(v: f64) -> String {
+    if !v.is_finite() {
+        return "NaN".into();
+    }
+    let a = v.abs();
+    if v.fract() == 0.0 && a < 1e9 {
+        return format!("{v:.0}");
+    }
+    if a != 0.0 && a < 1e-3 {
+        return format!("{v:.3e}");
+    }
+    let digits = if a == 0.0 {
+        0
+    } else {
+        (3 - a.log10().floor() as i32).max(0) as usize
+    };
+    format!("{v:.digits$}")
+}
+
+/// One claim of the paper and its test on this run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Claim {
+    /// Stable id, e.g. `fx_trajectory`.
+    pub id: &'static str,
+    /// The paper's figures it covers.
+    pub figures: Vec<u8>,
+    /// Short title.
+    pub title: &'static str,
+    /// The paper's claim in one line.
+    pub paper: &'static str,
+    /// The runs (folders under runs/) the numbers come from.
+    pub runs: Vec<String>,
+    /// The numbers.
+    pub measures: Vec<Measure>,
+    /// The rule, in words, over the keys.
+    pub rule: String,
+    /// The verdict of the rule.
+    pub verdict: Verdict,
+    /// Why, in one line.
+    pub reason: String,
+    /// Where this project's reading of the paper (MODEL.md, DESIGN.md) matters.
+    pub model_note: &'static str,
+}
+
+/// Collects measures and looks them up by key.
+#[derive(Debug, Default)]
+struct Ms(Vec<Measure>);
+
+impl Ms {
+    fn put(
+        &mut self,
+        key: impl Into<String>,
+        v: f64,
+        unit: &'static str,
+        what: impl Into<String>,
+    ) -> f64 {
+        let text = print_value(v);
+        let value = text.parse().unwrap_or(f64::NAN);
+        self.0.push(Measure {
+            key: key.into(),
+            text,
+            value,
+            unit,
+            what: what.into(),
+        });
+        value
+    }
+}
+
+/// Counts the conditions that hold: all -> reproduced, at least `partly` -> partly.
+fn grade(conds: &[(bool, &str)], partly: usize, values: &[f64]) -> (Verdict, String) {
+    if values.iter().any(|v| !v.is_finite()) {
+        return (
+            Verdict::Not,
+            "a measurement is missing (a run failed or logged no event)".into(),
+        );
+    }
+    let held = conds.iter().filter(|c| c.0).count();
+    let failed: Vec<&str> = conds.iter().filter(|c| !c.0).map(|c| c.1).collect();
+    let verdict = if held == conds.len() {
+        Verdict::Reproduced
+    } else if held >= partly {
+        Verdict::Partly
+    } else {
+        Verdict::Not
+    };
+    let reason = if failed.is_empty() {
+        format!("all {} conditions hold", conds.len())
+    } else {
+        format!(
+            "{held} of {} conditions hold; fails: {}",
+            conds.len(),
+            failed.join("; ")
+        )
+    };
+    (verdict, reason)
+}
+
+fn col<'a>(d: &'a Done, c: &str) -> &'a [f64] {
+    d.ticks.col(c).unwrap_or(&[])
+}
+
+/// Planned touchdowns and lift-offs of leg 1 [s].
+fn events(d: &Done) -> (Vec<f64>, Vec<f64>) {
+    let (t, s) = (col(d, "t"), col(d, "leg1_support_d"));
+    (m::edges(t, s, true), m::edges(t, s, false))
+}
+
+/// Leg 1 in the air during its planned transfer (no contact).
+fn airborne(d: &Done) -> Vec<bool> {
+    col(d, "leg1_support_d")
+        .iter()
+        .zip(col(d, "leg1_contact"))
+        .map(|(s, c)| *s < 0.5 && *c < 0.5)
+        .collect()
+}
+
+/// Quantile used for the smooth part of a signal in flight: impact spikes
+/// take fewer than 10 % of the airborne samples.
+const SMOOTH_Q: f64 = 0.9;
+
+/// The 90th percentile of |v| while foot 1 is in the air (the smooth part).
+fn air_p90(d: &Done, c: &str) -> f64 {
+    m::quantile_abs(col(d, c), &airborne(d), SMOOTH_Q)
+}
+
+/// Peak |v| from 10 ms before to 40 ms after each planned touchdown.
+fn touchdown_peak(d: &Done, c: &str) -> f64 {
+    m::peak_near(col(d, "t"), col(d, c), &events(d).0, 0.01, 0.04)
+}
+
+/// Figs 4-5: the planned foot height, velocity and acceleration, WG 0.5 vs EPFC 0.35.
+pub fn foot_planning(wg: &Planned, epfc: &Planned, t_t: [f64; 2]) -> Claim {
+    let mut ms = Ms::default();
+    ms.put(
+        "t_transfer_wg",
+        t_t[0],
+        "s",
+        "transfer time t_T = (1 - beta) T, WG beta 0.5",
+    );
+    ms.put(
+        "t_transfer_epfc",
+        t_t[1],
+        "s",
+        "transfer time t_T, EPFC beta 0.35",
+    );
+    let yw = ms.put(
+        "y_peak_wg",
+        m::peak(&wg.foot_y[0]),
+        "m",
+        "peak planned y_1F, WG",
+    );
+    let ye = ms.put(
+        "y_peak_epfc",
+        m::peak(&epfc.foot_y[0]),
+        "m",
+        "peak planned y_1F, EPFC",
+    );
+    let vw = ms.put(
+        "vy_peak_wg",
+        m::peak(&wg.foot_y[1]),
+        "m/s",
+        "peak |dy_1F/dt|, WG",
+    );
+    let ve = ms.put(
+        "vy_peak_epfc",
+        m::peak(&epfc.foot_y[1]),
+        "m/s",
+        "peak |dy_1F/dt|, EPFC",
+    );
+    let aw = ms.put(
+        "ay_peak_wg",
+        m::peak(&wg.foot_y[2]),
+        "m/s^2",
+        "peak |d2y_1F/dt2|, WG",
+    );
+    let ae = ms.put(
+        "ay_peak_epfc",
+        m::peak(&epfc.foot_y[2]),
+        "m/s^2",
+        "peak |d2y_1F/dt2|, EPFC",
+    );
+    let same = (ye - yw).abs() <= 0.01 * yw;
+    let conds = [
+        (same, "same foot clearance (within 1 %)"),
+        (ve < vw, "EPFC velocity lower"),
+        (ae < aw, "EPFC acceleration lower"),
+    ];
+    let (mut verdict, reason) = grade(&conds, 2, &[yw, ye, vw, ve, aw, ae]);
+    if !same && verdict == Verdict::Partly {
+        verdict = Verdict::Not;
+    }
+    Claim {
+        id: "foot_planning",
+        figures: vec![4, 5],
+        title: "Planned foot trajectory, WG 0.5 vs EPFC 0.35",
+        paper: "With EPFC at beta = 0.35 the same foot trajectory is achieved with lower velocity and acceleration, because t_T is longer.",
+        runs: vec!["wg-ideal".into(), "epfc-ideal".into()],
+        measures: ms.0,
+        rule: "reproduced if |y_peak_epfc - y_peak_wg| <= 0.01 y_peak_wg and vy_peak_epfc < vy_peak_wg and ay_peak_epfc < ay_peak_wg; partly if the clearance matches and one of the two is lower; not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "Eq. (1a)/(1b) are printed with the cycle time T where the transfer time t_T belongs (MODEL.md section 3); with the printed T the foot would not finish its stroke in t_T. The claim depends on t_T, so it is tested with the corrected reading.",
+    }
+}
+
+/// Fig. 6: planned hip joint trajectory; null foot velocity at landing and lift-off.
+pub fn joint_planning(wg: &Planned) -> Claim {
+    let mut ms = Ms::default();
+    let lo = wg.theta[0].iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = wg.theta[0]
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    ms.put("theta11_min", lo, "rad", "smallest planned theta_11");
+    ms.put("theta11_max", hi, "rad", "largest planned theta_11");
+    let vpk = m::peak(&wg.theta[1]);
+    ms.put("dtheta11_peak", vpk, "rad/s", "peak |dtheta_11/dt|");
+    ms.put(
+        "ddtheta11_peak",
+        m::peak(&wg.theta[2]),
+        "rad/s^2",
+        "peak |d2theta_11/dt2|",
+    );
+    let mut at_events = 0.0f64;
+    for k in 1..wg.support.len() {
+        if wg.support[k] != wg.support[k - 1] {
+            at_events = at_events.max(wg.foot_speed[k]).max(wg.foot_speed[k - 1]);
+        }
+    }
+    let fpk = m::peak(&wg.foot_speed);
+    let fr = ms.put(
+        "foot_speed_event_ratio",
+        at_events / fpk,
+        "",
+        "planned foot speed on the samples next to touchdown and lift-off / its peak",
+    );
+    let sr = ms.put(
+        "dtheta11_step_ratio",
+        m::max_step(&wg.theta[1]) / vpk,
+        "",
+        "largest change of dtheta_11/dt between 0.5 ms samples / its peak",
+    );
+    let conds = [
+        (
+            fr <= 0.02,
+            "foot velocity null at touchdown and lift-off (<= 2 % of peak)",
+        ),
+        (
+            sr <= 0.05,
+            "joint velocity continuous (no step > 5 % of peak)",
+        ),
+    ];
+    let (verdict, reason) = grade(&conds, 1, &[fr, sr]);
+    Claim {
+        id: "joint_planning",
+        figures: vec![6],
+        title: "Planned hip joint trajectory, WG 0.5",
+        paper: "Planning makes the foot velocity null at landing and lift-off, so the planned joint velocity is continuous.",
+        runs: vec!["wg-ideal".into()],
+        measures: ms.0,
+        rule: "reproduced if foot_speed_event_ratio <= 0.02 and dtheta11_step_ratio <= 0.05; partly if one holds; not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "Joint references by inverse kinematics of the forward-knee branch theta_2 < 0 (MODEL.md section 2); the planned acceleration of the cycloid jumps at touchdown (d2y/dt2 = F_C/2 (2 pi / t_T)^2 at s = 1), which the paper does not discuss.",
+    }
+}
+
+/// Figs 7-8: torque terms, WG 0.5 vs EPFC 0.35.
+pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
+    let mut ms = Ms::default();
+    let iw = ms.put(
+        "tau_i_air_p90_wg",
+        air_p90(wg, "leg1_tau_i1"),
+        "N m",
+        "90th percentile of abs(tau_11I) while foot 1 is in the air (the smooth part), WG",
+    );
+    let ie = ms.put(
+        "tau_i_air_p90_epfc",
+        air_p90(epfc, "leg1_tau_i1"),
+        "N m",
+        "same, EPFC",
+    );
+    let cw = ms.put(
+        "tau_c_air_p90_wg",
+        air_p90(wg, "leg1_tau_c1"),
+        "N m",
+        "90th percentile of abs(tau_11C) while foot 1 is in the air, WG",
+    );
+    let ce = ms.put(
+        "tau_c_air_p90_epfc",
+        air_p90(epfc, "leg1_tau_c1"),
+        "N m",
+        "same, EPFC",
+    );
+    let gw = ms.put(
+        "tau_g_mean_wg",
+        m::mean_abs(col(wg, "leg1_tau_g1")),
+        "N m",
+        "mean abs(tau_11G), WG",
+    );
+    let ge = ms.put(
+        "tau_g_mean_epfc",
+        m::mean_abs(col(epfc, "leg1_tau_g1")),
+        "N m",
+        "mean abs(tau_11G), EPFC",
+    );
+    let tw = ms.put(
+        "tau_i_touchdown_wg",
+        touchdown_peak(wg, "leg1_tau_i1"),
+        "N m",
+        "peak abs(tau_11I) from 10 ms before to 40 ms after a planned touchdown, WG",
+    );
+    let sr = ms.put(
+        "tau_i_spike_ratio_wg",
+        tw / iw,
+        "",
+        "tau_i_touchdown_wg / tau_i_air_p90_wg",
+    );
+    ms.put(
+        "tau_i_peak_wg",
+        m::peak(col(wg, "leg1_tau_i1")),
+        "N m",
+        "peak abs(tau_11I) over the run, WG",
+    );
+    ms.put(
+        "tau_i_peak_epfc",
+        m::peak(col(epfc, "leg1_tau_i1")),
+        "N m",
+        "peak abs(tau_11I) over the run, EPFC",
+    );
+    let gr = ge / gw;
+    let conds = [
+        (iw > ie, "inertial term higher for WG"),
+        (cw > ce, "Coriolis term higher for WG"),
+        (
+            (gr - 1.0).abs() <= 0.25,
+            "gravity term similar (means within 25 %)",
+        ),
+        (sr >= 2.0, "touchdown spike at least twice the smooth part"),
+    ];
+    let (verdict, reason) = grade(&conds, 2, &[iw, ie, cw, ce, gw, ge, sr]);
+    Claim {
+        id: "torque_gait",
+        figures: vec![7, 8],
+        title: "Hip torque terms, WG 0.5 vs EPFC 0.35",
+        paper: "The inertial and Coriolis terms are higher for WG 0.5 (shorter t_T), gravity is similar, and the inertial term spikes at touchdown.",
+        runs: vec!["wg-ideal".into(), "epfc-ideal".into()],
+        measures: ms.0,
+        rule: "four conditions: tau_i_air_p90_wg > tau_i_air_p90_epfc; tau_c_air_p90_wg > tau_c_air_p90_epfc; |tau_g_mean_epfc / tau_g_mean_wg - 1| <= 0.25; tau_i_spike_ratio_wg >= 2. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. Leg 1 touches down at t = (1 - beta) T = 0.5 s (WG) and 0.65 s (EPFC) here (DESIGN.md time base); the paper's spikes are 'around t = 0.9 s', so its clock differs; events are this project's planned touchdowns.",
+    }
+}
+
+/// Fig. 9: f_1xF at touchdown and lift-off, cycloid vs sinusoid.
+pub fn fx_trajectory(cyc: &Done, sine: &Done) -> Claim {
+    let mut ms = Ms::default();
+    let near = |d: &Done, td: bool| {
+        let (a, b) = events(d);
+        if td {
+            m::peak_near(col(d, "t"), col(d, "leg1_fx"), &a, 0.01, 0.05)
+        } else {
+            m::peak_near(col(d, "t"), col(d, "leg1_fx"), &b, 0.05, 0.01)
+        }
+    };
+    let tc = ms.put(
+        "fx_td_cycloid",
+        near(cyc, true),
+        "N",
+        "peak |f_1xF| from 10 ms before to 50 ms after touchdown, cycloid",
+    );
+    let ts = ms.put("fx_td_sine", near(sine, true), "N", "same, sinusoid");
+    let lc = ms.put(
+        "fx_lo_cycloid",
+        near(cyc, false),
+        "N",
+        "peak |f_1xF| from 50 ms before to 10 ms after lift-off, cycloid",
+    );
+    let ls = ms.put("fx_lo_sine", near(sine, false), "N", "same, sinusoid");
+    ms.put(
+        "fx_peak_cycloid",
+        m::peak(col(cyc, "leg1_fx")),
+        "N",
+        "peak |f_1xF| over the run, cycloid",
+    );
+    ms.put(
+        "fx_peak_sine",
+        m::peak(col(sine, "leg1_fx")),
+        "N",
+        "peak |f_1xF| over the run, sinusoid",
+    );
+    let conds = [
+        (ts > tc, "sinusoid higher at touchdown"),
+        (ls > lc, "sinusoid higher at lift-off"),
+    ];
+    let (verdict, reason) = grade(&conds, 1, &[tc, ts, lc, ls]);
+    Claim {
+        id: "fx_trajectory",
+        figures: vec![9],
+        title: "Horizontal ground force, cycloid vs sinusoid",
+        paper: "The sinusoidal foot trajectory imposes higher f_1xF, particularly at landing and take-off.",
+        runs: vec!["wg-ideal".into(), "wg-sine-ideal".into()],
+        measures: ms.0,
+        rule: "reproduced if fx_td_sine > fx_td_cycloid and fx_lo_sine > fx_lo_cycloid; partly if one holds; not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "Eq. (1b) read with t_T for T and s' folded at s = 1/2 (MODEL.md section 3): both trajectories then have zero velocity at lift-off and touchdown, so any difference comes from the acceleration profile.",
+    }
+}
+
+/// Figs 10-11: linear vs non-linear ground.
+pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64) -> Claim {
+    let mut ms = Ms::default();
+    let fl = ms.put(
+        "fy_min_linear",
+        col(lin, "leg1_fy").iter().copied().fold(f64::NAN, f64::min),
+        "N",
+        "smallest f_1yF, linear ground",
+    );
+    let fnl = ms.put(
+        "fy_min_nonlinear",
+        col(nl, "leg1_fy").iter().copied().fold(f64::NAN, f64::min),
+        "N",
+        "smallest f_1yF, non-linear ground",
+    );
+    let jl = ms.put("first_ratio_linear", m::first_contact_ratio(col(lin, "leg1_contact"), col(lin, "leg1_fy")), "", "f_1yF on the first logged contact sample / that contact's peak (largest over landings), linear");
+    let jn = ms.put(
+        "first_ratio_nonlinear",
+        m::first_contact_ratio(col(nl, "leg1_contact"), col(nl, "leg1_fy")),
+        "",
+        "same, non-linear",
+    );
+    let dy = m::rms_diff(col(lin, "leg1_foot_y"), col(nl, "leg1_foot_y"));
+    ms.put(
+        "y_rms_diff",
+        dy,
+        "m",
+        "RMS of y_1F(linear) - y_1F(non-linear)",
+    );
+    let dr = ms.put(
+        "y_rms_diff_ratio",
+        dy / foot_clearance,
+        "",
+        "y_rms_diff / F_C",
+    );
+    let conds = [
+        (fl < 0.0, "linear ground pulls the foot (f_1yF < 0)"),
+        (fnl >= 0.0, "non-linear ground never pulls"),
+        (jl > jn, "linear force jumps more at contact"),
+        (dr <= 0.1, "y_1F similar (RMS difference <= 0.1 F_C)"),
+    ];
+    let (verdict, reason) = grade(&conds, 2, &[fl, fnl, jl, jn, dr]);
+    Claim {
+        id: "ground_model",
+        figures: vec![10, 11],
+        title: "Linear vs non-linear ground",
+        paper: "y_1F is similar for both models, but the linear model gives f_1yF < 0 (the ground pulls) and a jump at contact; the non-linear model has neither.",
+        runs: vec!["wg-linear-ideal".into(), "wg-ideal".into()],
+        measures: ms.0,
+        rule: "four conditions: fy_min_linear < 0; fy_min_nonlinear >= 0; first_ratio_linear > first_ratio_nonlinear; y_rms_diff_ratio <= 0.1. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "The linear run uses Table II's compact clay (its K equals Table I's; B_yF = 3917 N s/m); the non-linear run Table I's B' with v_y = 0.9 (MODEL.md section 6). Forces are logged at 2 kHz, so 'instantaneous' means within 0.5 ms.",
+    }
+}
+
+/// Figs 12-13: friction and flexibility vs ideal joints.
+pub fn flexible(flex: &Done, ideal: &Done) -> Claim {
+    let mut ms = Ms::default();
+    let both: Vec<bool> = airborne(flex)
+        .iter()
+        .zip(airborne(ideal))
+        .map(|(a, b)| *a && b)
+        .collect();
+    let diff = m::rms_diff_masked(col(flex, "leg1_tau_i1"), col(ideal, "leg1_tau_i1"), &both);
+    let base = m::rms_diff_masked(col(ideal, "leg1_tau_i1"), &vec![0.0; both.len()], &both);
+    let dr = ms.put("tau_i_diff_ratio", diff / base, "", "RMS(tau_11I flexible - ideal) / RMS(tau_11I ideal), while foot 1 is in the air in both runs");
+    let err = m::rms_diff(col(flex, "leg1_theta1"), col(flex, "leg1_theta1_d"));
+    ms.put(
+        "theta11_err_flex",
+        err,
+        "rad",
+        "RMS(theta_11 - theta_11d), flexible",
+    );
+    let th_d = col(flex, "leg1_theta1_d");
+    let range = th_d.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - th_d.iter().copied().fold(f64::INFINITY, f64::min);
+    let er = ms.put(
+        "theta11_err_ratio",
+        err / range,
+        "",
+        "theta11_err_flex / range of theta_11d",
+    );
+    let tsr = ms.put(
+        "tau_i_spike_ratio_flex",
+        touchdown_peak(flex, "leg1_tau_i1") / air_p90(flex, "leg1_tau_i1"),
+        "",
+        "peak abs(tau_11I) near touchdown / its 90th percentile in the air, flexible",
+    );
+    let asr = ms.put(
+        "ddtheta_spike_ratio_flex",
+        touchdown_peak(flex, "leg1_theta1_ddot") / air_p90(flex, "leg1_theta1_ddot"),
+        "",
+        "same for d2theta_11/dt2, flexible",
+    );
+    let conds = [
+        (
+            dr <= 0.25,
+            "torque terms almost as with ideal joints (RMS difference <= 25 %)",
+        ),
+        (
+            er <= 0.05,
+            "joint position follows the plan (RMS error <= 5 % of its range)",
+        ),
+        (tsr >= 2.0, "inertial torque spikes at touchdown (>= 2x)"),
+        (asr >= 2.0, "joint acceleration spikes at touchdown (>= 2x)"),
+    ];
+    let (verdict, reason) = grade(&conds, 2, &[dr, er, tsr, asr]);
+    Claim {
+        id: "flexible",
+        figures: vec![12, 13],
+        title: "Joints with friction and flexibility: torque terms and joint motion",
+        paper: "With friction and flexibility the torque terms and joint motion are almost as with ideal joints (Figs 7, 6), with large spikes at landing.",
+        runs: vec!["wg-flexible".into(), "wg-ideal".into()],
+        measures: ms.0,
+        rule: "four conditions: tau_i_diff_ratio <= 0.25; theta11_err_ratio <= 0.05; tau_i_spike_ratio_flex >= 2; ddtheta_spike_ratio_flex >= 2. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "Eq. (8) omits the transmission damping B_T of Table I; it is included (MODEL.md section 5). The encoder reads the link side.",
+    }
+}
+
+/// Leg-1 foot tracking RMS [m].
+fn foot_rms(d: &Done) -> f64 {
+    m::rms(&figures::foot_error(d))
+}
+
+/// Foot 1's rebounds: contact losses more than 50 ms from a planned lift-off.
+fn rebounds(d: &Done) -> (u32, f64) {
+    let t = col(d, "t");
+    let mut lift_offs = events(d).1;
+    if col(d, "leg1_support_d").first() == Some(&0.0) {
+        lift_offs.push(t.first().copied().unwrap_or(0.0)); // transfer starts at t = 0
+    }
+    m::rebounds(
+        t,
+        col(d, "leg1_contact"),
+        &lift_offs,
+        col(d, "leg1_foot_y"),
+        0.05,
+    )
+}
+
+/// Fig. 14: the foot trajectory with flexible joints: smooth, a small rebound.
+pub fn flexible_foot(flex: &Done, foot_clearance: f64) -> Claim {
+    let mut ms = Ms::default();
+    ms.put(
+        "foot_rms_flex",
+        foot_rms(flex),
+        "m",
+        "RMS |P_1F - P_1Fd|, flexible",
+    );
+    let (n, h) = rebounds(flex);
+    let n = ms.put(
+        "rebounds_flex",
+        f64::from(n),
+        "",
+        "times foot 1 leaves the ground more than 50 ms from a planned lift-off",
+    );
+    let h = ms.put(
+        "rebound_height_flex",
+        h,
+        "m",
+        "highest y_1F in those rebounds",
+    );
+    let conds = [
+        (n >= 1.0, "at least one rebound after touchdown"),
+        (h <= 0.1 * foot_clearance, "rebound small (<= 0.1 F_C)"),
+    ];
+    let (verdict, reason) = grade(&conds, 1, &[n, h]);
+    Claim {
+        id: "flexible_foot",
+        figures: vec![14],
+        title: "Foot trajectory with friction and flexibility",
+        paper: "The foot trajectory is quite smooth, with a small rebound of y_1F after touchdown.",
+        runs: vec!["wg-flexible".into()],
+        measures: ms.0,
+        rule: "reproduced if rebounds_flex >= 1 and rebound_height_flex <= 0.1 F_C (0.01 m); partly if one holds; not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "The paper's rebound is at t ~ 0.95 s; leg 1 touches down at 0.5 s and 1.5 s here (DESIGN.md time base).",
+    }
+}
+
+/// Figs 15-16: backlash adds chattering to the inertial torque and joint acceleration.
+pub fn backlash(bl: &Done, flex: &Done) -> Claim {
+    let mut ms = Ms::default();
+    let imp = col(bl, "leg1_impacts1");
+    let count = imp.last().copied().unwrap_or(f64::NAN) - imp.first().copied().unwrap_or(0.0);
+    let n = ms.put(
+        "impacts_backlash",
+        count,
+        "",
+        "leg-1 hip gear impacts during the run",
+    );
+    let af = ms.put(
+        "ddtheta_rms_flex",
+        m::rms(col(flex, "leg1_theta1_ddot")),
+        "rad/s^2",
+        "RMS d2theta_11/dt2, friction and flexibility",
+    );
+    let ab = ms.put(
+        "ddtheta_rms_backlash",
+        m::rms(col(bl, "leg1_theta1_ddot")),
+        "rad/s^2",
+        "same, with backlash",
+    );
+    let sf = ms.put(
+        "tau_i_step_flex",
+        m::rms_step(col(flex, "leg1_tau_i1")),
+        "N m",
+        "RMS change of tau_11I between 0.5 ms samples (chattering), flexible",
+    );
+    let sb = ms.put(
+        "tau_i_step_backlash",
+        m::rms_step(col(bl, "leg1_tau_i1")),
+        "N m",
+        "same, with backlash",
+    );
+    let motor_acc = |d: &Done| {
+        let f = 1.0
+            / col(d, "t")
+                .windows(2)
+                .next()
+                .map_or(f64::NAN, |w| w[1] - w[0]);
+        let q = col(d, "leg1_motor1");
+        let dd: Vec<f64> = q
+            .windows(3)
+            .map(|w| (w[2] - 2.0 * w[1] + w[0]) * f * f)
+            .collect();
+        m::rms(&dd)
+    };
+    ms.put("motor_ddtheta_rms_flex", motor_acc(flex), "rad/s^2", "RMS motor-side acceleration (second differences of theta_11m at 2 kHz), flexible; not in the rule");
+    ms.put(
+        "motor_ddtheta_rms_backlash",
+        motor_acc(bl),
+        "rad/s^2",
+        "same, with backlash; not in the rule",
+    );
+    let conds = [
+        (n > 0.0, "gear impacts occur"),
+        (
+            ab >= 1.2 * af,
+            "joint acceleration RMS >= 1.2x without backlash",
+        ),
+        (
+            sb >= 1.2 * sf,
+            "inertial torque chatter >= 1.2x without backlash",
+        ),
+    ];
+    let (mut verdict, reason) = grade(&conds, 2, &[n, af, ab, sf, sb]);
+    if n <= 0.0 && verdict == Verdict::Partly {
+        verdict = Verdict::Not;
+    }
+    Claim {
+        id: "backlash",
+        figures: vec![15, 16],
+        title: "Backlash: chattering in torque and joint acceleration",
+        paper: "With backlash the inertial torque and the joint acceleration chatter, from the multiple impacts at the gear.",
+        runs: vec!["wg-backlash".into(), "wg-flexible".into()],
+        measures: ms.0,
+        rule: "reproduced if impacts_backlash > 0 and ddtheta_rms_backlash >= 1.2 ddtheta_rms_flex and tau_i_step_backlash >= 1.2 tau_i_step_flex; partly if there are impacts and one of the two holds; not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "Impacts by (9b, 9c) with restitution 0.8 and engagement once repeated impacts decay (MODEL.md section 5: no Zeno chatter). Logged at 2 kHz, so chattering above 1 kHz is aliased in the figures. The paper's figures are link-side quantities; here the link sits behind K_T = 1e5 N m/rad and B_T = 10 N m s/rad, which filter the gear impacts, so the chattering shows mainly on the motor side.",
+    }
+}
+
+/// Fig. 17: backlash degrades the foot trajectory, with several rebounds.
+pub fn backlash_foot(bl: &Done, flex: &Done) -> Claim {
+    let mut ms = Ms::default();
+    let rf = ms.put(
+        "foot_rms_flex",
+        foot_rms(flex),
+        "m",
+        "RMS |P_1F - P_1Fd|, friction and flexibility",
+    );
+    let rb = ms.put(
+        "foot_rms_backlash",
+        foot_rms(bl),
+        "m",
+        "same, with backlash",
+    );
+    let nf = ms.put(
+        "rebounds_flex",
+        f64::from(rebounds(flex).0),
+        "",
+        "rebounds of foot 1 (contact lost > 50 ms from a planned lift-off), flexible",
+    );
+    let nb = ms.put(
+        "rebounds_backlash",
+        f64::from(rebounds(bl).0),
+        "",
+        "same, with backlash",
+    );
+    ms.put(
+        "rebound_height_backlash",
+        rebounds(bl).1,
+        "m",
+        "highest y_1F in those rebounds, with backlash",
+    );
+    let conds = [
+        (rb > rf, "foot tracking worse with backlash"),
+        (nb > nf, "more rebounds with backlash"),
+        (nb >= 2.0, "several (>= 2) rebounds"),
+    ];
+    let (verdict, reason) = grade(&conds, 1, &[rf, rb, nf, nb]);
+    Claim {
+        id: "backlash_foot",
+        figures: vec![17],
+        title: "Foot trajectory with backlash",
+        paper: "With backlash the foot trajectory following degrades and several rebounds occur.",
+        runs: vec!["wg-backlash".into(), "wg-flexible".into()],
+        measures: ms.0,
+        rule: "three conditions: foot_rms_backlash > foot_rms_flex; rebounds_backlash > rebounds_flex; rebounds_backlash >= 2. Reproduced if all hold, partly if 1 or 2, not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "Rebound = foot 1 losing contact more than 50 ms away from a planned lift-off (contact latched per MODEL.md section 6); a foot that lands early and bounces before its planned support counts.",
+    }
+}
+
+/// Section V.1 / ref. 23: force feedback with a saturating actuator on several soils.
+pub fn force_feedback(runs: &[&Done]) -> Claim {
+    let mut ms = Ms::default();
+    let mut conds_held = Vec::new();
+    let mut values = Vec::new();
+    let mut saturated = 0.0;
+    for soil in FF_SOILS {
+        for on in [true, false] {
+            let name = ff_name(soil, on);
+            let d = runs.iter().find(|d| d.exp.name == name);
+            let s = |k: &str| {
+                d.and_then(|d| d.summary.pointer(k))
+                    .and_then(|v| v.as_f64())
+                    .unwrap_or(f64::NAN)
+            };
+            let tag = if on { "on" } else { "off" };
+            let ff = if on { "with" } else { "without" };
+            ms.put(
+                format!("hip_rms_{tag}_{soil}"),
+                s("/tracking/hip_rms_m"),
+                "m",
+                format!("hip tracking RMS, all legs, {ff} force feedback, {soil}"),
+            );
+            let f = ms.put(
+                format!("foot_rms_{tag}_{soil}"),
+                s("/tracking/foot_rms_m"),
+                "m",
+                format!("foot tracking RMS, all legs, {ff}, {soil}"),
+            );
+            ms.put(
+                format!("power_{tag}_{soil}"),
+                s("/mean_abs_power_w"),
+                "W",
+                format!("mean absolute actuator power, {ff}, {soil}"),
+            );
+            saturated += ms.put(
+                format!("saturated_{tag}_{soil}"),
+                s("/saturated_ticks"),
+                "",
+                format!("ticks with a saturated joint, {ff}, {soil}"),
+            );
+            ms.put(
+                format!("distance_{tag}_{soil}"),
+                s("/distance_m"),
+                "m",
+                format!("distance walked (planned 3 m), {ff}, {soil}"),
+            );
+            values.push(f);
+        }
+        let n = values.len();
+        conds_held.push((values[n - 2] < values[n - 1], soil));
+    }
+    let conds: Vec<(bool, String)> = conds_held
+        .iter()
+        .map(|(h, soil)| {
+            (
+                *h,
+                format!("lower foot error with force feedback on {soil}"),
+            )
+        })
+        .collect();
+    let as_ref: Vec<(bool, &str)> = conds.iter().map(|(h, s)| (*h, s.as_str())).collect();
+    let (mut verdict, mut reason) = grade(&as_ref, 1, &values);
+    if saturated <= 0.0 {
+        verdict = Verdict::Not;
+        reason = format!("the weaker actuator never saturated; {reason}");
+    }
+    Claim {
+        id: "force_feedback",
+        figures: vec![],
+        title: "Force feedback, weak actuator, several soils",
+        paper: "Force feedback (the cascade G_c1, G_c2) is superior with non-ideal actuators that saturate and with variable ground (ref. 23).",
+        runs: FF_SOILS
+            .iter()
+            .flat_map(|s| [ff_name(s, true), ff_name(s, false)])
+            .collect(),
+        measures: ms.0,
+        rule: format!(
+            "per soil: foot_rms_on_SOIL < foot_rms_off_SOIL; reproduced if it holds on every soil and some run saturates (tau_max = {FF_TORQUE_MAX_NM} N m), partly if on at least one soil, not otherwise"
+        ),
+        verdict,
+        reason,
+        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F and K_c2 = 0.75 are this project's choice (docs/DESIGN.md); the paper gives neither. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13).",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_print_with_four_digits_and_read_back() {
+        assert_eq!(print_value(123.456), "123.5");
+        assert_eq!(print_value(0.012346), "0.01235");
+        assert_eq!(print_value(12345.6), "12346");
+        assert_eq!(print_value(0.0), "0");
+        assert_eq!(print_value(266.0), "266");
+        assert_eq!(print_value(-2.0e-5), "-2.000e-5");
+        assert_eq!(print_value(f64::NAN), "NaN");
+    }
+
+    #[test]
+    fn grading_counts_conditions() {
+        let c = [(true, "a"), (false, "b"), (true, "c")];
+        assert_eq!(grade(&c, 2, &[1.0]).0, Verdict::Partly);
+        assert_eq!(grade(&c, 3, &[1.0]).0, Verdict::Not);
+        assert_eq!(grade(&c[..1], 1, &[1.0]).0, Verdict::Reproduced);
+        assert_eq!(grade(&c[..1], 1, &[f64::NAN]).0, Verdict::Not);
+    }
+}

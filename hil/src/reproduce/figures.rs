@@ -1,0 +1,236 @@
+//! The pictures: one per figure 4-17 of the paper (same quantities, units;
+//! leg 1, hip joint), and the force-feedback comparison.
+
+use super::experiments::{ff_name, Done, FF_SOILS, FF_TORQUE_MAX_NM};
+use super::metrics;
+use crate::plot::{Figure, Panel, Series};
+use controller::config::LegConfig;
+use controller::kinematics::joint_reference;
+use controller::trajectory::Planner;
+
+/// Window of the planned-trajectory figures: one gait cycle [s].
+pub const PLANNED_WINDOW: (f64, f64) = (0.0, 1.0);
+/// Window of the simulated figures: two gait cycles [s].
+pub const SIMULATED_WINDOW: (f64, f64) = (0.0, 2.0);
+
+/// Leg 1's planned foot y and hip angle, with their first two derivatives, at 2 kHz.
+#[derive(Debug, Clone, Default)]
+pub struct Planned {
+    /// Time [s].
+    pub t: Vec<f64>,
+    /// y_1Fd [m], its velocity [m/s] and acceleration [m/s^2].
+    pub foot_y: [Vec<f64>; 3],
+    /// theta_11d [rad], its velocity [rad/s] and acceleration [rad/s^2].
+    pub theta: [Vec<f64>; 3],
+    /// |planned foot velocity| [m/s].
+    pub foot_speed: Vec<f64>,
+    /// 1 in planned support.
+    pub support: Vec<f64>,
+}
+
+/// Samples the planner (eq. 1-3) and inverse kinematics (4) of `cfg` over [0, T].
+pub fn planned(cfg: &LegConfig) -> Planned {
+    let planner = Planner::new(cfg);
+    let ticks = (PLANNED_WINDOW.1 * f64::from(cfg.control_rate_hz)).round() as u32;
+    let mut p = Planned::default();
+    for k in 0..=ticks {
+        let plan = planner.at_tick(k);
+        let Ok(r) = joint_reference(&plan, cfg.link_lengths) else {
+            continue;
+        };
+        p.t.push(f64::from(k) / f64::from(cfg.control_rate_hz));
+        p.foot_y[0].push(f64::from(plan.foot.p[1]));
+        p.foot_y[1].push(f64::from(plan.foot.v[1]));
+        p.foot_y[2].push(f64::from(plan.foot.a[1]));
+        p.theta[0].push(f64::from(r.theta[0]));
+        p.theta[1].push(f64::from(r.theta_dot[0]));
+        p.theta[2].push(f64::from(r.theta_ddot[0]));
+        p.foot_speed
+            .push(f64::from(plan.foot.v[0]).hypot(f64::from(plan.foot.v[1])));
+        p.support.push(f64::from(u8::from(
+            plan.phase == controller::trajectory::Phase::Support,
+        )));
+    }
+    p
+}
+
+fn fig(title: String, window: (f64, f64), panels: Vec<Panel>) -> Figure {
+    Figure {
+        title,
+        x_label: "t [s]".into(),
+        x_range: Some(window),
+        panels,
+    }
+}
+
+fn col<'a>(d: &'a Done, name: &str) -> &'a [f64] {
+    d.ticks.col(name).unwrap_or(&[])
+}
+
+fn one(label: &str, y_label: &str, t: &[f64], y: &[f64]) -> Panel {
+    Panel::new(y_label, vec![Series::new(label, t, y)])
+}
+
+/// Figs 4 and 5: planned y_1F, its velocity and acceleration.
+pub fn foot_planned(p: &Planned, case: &str) -> Figure {
+    fig(
+        format!("Planned foot 1 height, velocity and acceleration ({case})"),
+        PLANNED_WINDOW,
+        vec![
+            one("y1F", "y1F [m]", &p.t, &p.foot_y[0]),
+            one("dy1F/dt", "dy1F/dt [m/s]", &p.t, &p.foot_y[1]),
+            one("d²y1F/dt²", "d²y1F/dt² [m/s²]", &p.t, &p.foot_y[2]),
+        ],
+    )
+}
+
+/// Fig. 6: planned theta_11, its velocity and acceleration.
+pub fn joint_planned(p: &Planned, case: &str) -> Figure {
+    fig(
+        format!("Planned leg 1 hip joint position, velocity and acceleration ({case})"),
+        PLANNED_WINDOW,
+        vec![
+            one("θ11", "θ11 [rad]", &p.t, &p.theta[0]),
+            one("dθ11/dt", "dθ11/dt [rad/s]", &p.t, &p.theta[1]),
+            one("d²θ11/dt²", "d²θ11/dt² [rad/s²]", &p.t, &p.theta[2]),
+        ],
+    )
+}
+
+/// Figs 7, 8, 12, 15: leg-1 hip torque terms (inertial, Coriolis, gravity).
+pub fn torque_terms(d: &Done, case: &str) -> Figure {
+    let t = col(d, "t");
+    fig(
+        format!("Leg 1 hip joint torque terms ({case})"),
+        SIMULATED_WINDOW,
+        vec![
+            one("τ11I inertial", "τ11I [N m]", t, col(d, "leg1_tau_i1")),
+            one(
+                "τ11C centrifugal/Coriolis",
+                "τ11C [N m]",
+                t,
+                col(d, "leg1_tau_c1"),
+            ),
+            one("τ11G gravitational", "τ11G [N m]", t, col(d, "leg1_tau_g1")),
+        ],
+    )
+}
+
+/// Figs 13, 16: resulting theta_11, its velocity and acceleration (planned overlaid).
+pub fn joint_resulting(d: &Done, case: &str) -> Figure {
+    let t = col(d, "t");
+    fig(
+        format!("Resulting leg 1 hip joint position, velocity and acceleration ({case})"),
+        SIMULATED_WINDOW,
+        vec![
+            Panel::new(
+                "θ11 [rad]",
+                vec![
+                    Series::new("θ11", t, col(d, "leg1_theta1")),
+                    Series::new("θ11d planned", t, col(d, "leg1_theta1_d")),
+                ],
+            ),
+            one("dθ11/dt", "dθ11/dt [rad/s]", t, col(d, "leg1_theta1_dot")),
+            one(
+                "d²θ11/dt²",
+                "d²θ11/dt² [rad/s²]",
+                t,
+                col(d, "leg1_theta1_ddot"),
+            ),
+        ],
+    )
+}
+
+/// Figs 14, 17: Cartesian foot position x_1F, y_1F (planned overlaid).
+pub fn foot_resulting(d: &Done, case: &str) -> Figure {
+    let t = col(d, "t");
+    let pair = |c: &str, y: &str| {
+        Panel::new(
+            format!("{y} [m]"),
+            vec![
+                Series::new(y, t, col(d, &format!("leg1_{c}"))),
+                Series::new(format!("{y}d planned"), t, col(d, &format!("leg1_{c}_d"))),
+            ],
+        )
+    };
+    fig(
+        format!("Cartesian foot 1 position ({case})"),
+        SIMULATED_WINDOW,
+        vec![pair("foot_x", "x1F"), pair("foot_y", "y1F")],
+    )
+}
+
+/// Fig. 9: f_1xF for the cycloid and the sinusoid.
+pub fn fx_cycloid_sine(cyc: &Done, sine: &Done) -> Figure {
+    let (tc, ts) = (col(cyc, "t"), col(sine, "t"));
+    fig(
+        "Ground reaction force f1xF: cycloidal vs sinusoidal foot trajectory (WG, β = 0.5, ideal joints)".into(),
+        SIMULATED_WINDOW,
+        vec![
+            Panel::new(
+                "f1xF [N]",
+                vec![
+                    Series::new("cycloid (1a)", tc, col(cyc, "leg1_fx")),
+                    Series::new("sinusoid (1b)", ts, col(sine, "leg1_fx")),
+                ],
+            ),
+            Panel::new(
+                "y1F [m]",
+                vec![
+                    Series::new("cycloid (1a)", tc, col(cyc, "leg1_foot_y")),
+                    Series::new("sinusoid (1b)", ts, col(sine, "leg1_foot_y")),
+                ],
+            ),
+        ],
+    )
+}
+
+/// Figs 10, 11: y_1F and f_1yF for one ground model.
+pub fn ground(d: &Done, case: &str) -> Figure {
+    let t = col(d, "t");
+    fig(
+        format!("Foot 1 height and vertical ground force ({case})"),
+        SIMULATED_WINDOW,
+        vec![
+            one("y1F", "y1F [m]", t, col(d, "leg1_foot_y")),
+            one("f1yF", "f1yF [N]", t, col(d, "leg1_fy")),
+        ],
+    )
+}
+
+/// Leg-1 foot tracking error |P_1F - P_1Fd| [m] of a run.
+pub fn foot_error(d: &Done) -> Vec<f64> {
+    metrics::distance(
+        col(d, "leg1_foot_x"),
+        col(d, "leg1_foot_y"),
+        col(d, "leg1_foot_x_d"),
+        col(d, "leg1_foot_y_d"),
+    )
+}
+
+/// The force-feedback figure: leg-1 foot tracking error with and without, per soil.
+pub fn force_feedback(runs: &[&Done]) -> Figure {
+    let find = |n: &str| runs.iter().find(|d| d.exp.name == n);
+    let panels = FF_SOILS
+        .iter()
+        .filter_map(|soil| {
+            let on = find(&ff_name(soil, true))?;
+            let off = find(&ff_name(soil, false))?;
+            Some(Panel::new(
+                format!("{soil}: |P1F-P1Fd| [m]"),
+                vec![
+                    Series::new("with force feedback", col(on, "t"), &foot_error(on)),
+                    Series::new("without", col(off, "t"), &foot_error(off)),
+                ],
+            ))
+        })
+        .collect();
+    Figure {
+        title: format!(
+            "Leg 1 foot tracking error with and without force feedback (τmax = {FF_TORQUE_MAX_NM} N m)"
+        ),
+        x_label: "t [s]".into(),
+        x_range: None,
+        panels,
+    }
+}

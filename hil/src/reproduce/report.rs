@@ -1,0 +1,194 @@
+//! REPRODUCTION.md (for people) and reproduction.json (for programs).
+
+use super::claims::{Claim, Verdict};
+use super::experiments::{Done, FF_SOILS, FF_TORQUE_MAX_NM};
+use super::FigureFile;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+
+/// What the report says about the whole command.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunInfo {
+    /// Wall time of the experiments [s].
+    pub runs_wall_s: f64,
+    /// Wall time of the whole command up to the report [s].
+    pub total_wall_s: f64,
+    /// Threads used.
+    pub threads: usize,
+}
+
+fn verdict_of(claims: &[Claim], fig: Option<u8>) -> Option<&Claim> {
+    claims.iter().find(|c| match fig {
+        Some(f) => c.figures.contains(&f),
+        None => c.figures.is_empty(),
+    })
+}
+
+/// Text safe inside a markdown table cell.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// The markdown text.
+pub fn markdown(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &RunInfo) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Reproduction of Section V of Silva, Machado and Lopes (2005)\n"
+    );
+    let _ = writeln!(
+        s,
+        "Written by `hil reproduce`. {} experiments ran through the lockstep HIL path (`hil::run::run`, in-process transport, the controllers' firmware code on the far side of the bus) in {:.1} s on {} threads; the whole command took {:.1} s. Every number below is computed from this run's own logs (`runs/*/ticks.csv`, `runs/*/summary.json`) or, for Figs 4-6, from the controller's planner; every verdict follows from the printed numbers by the rule printed beside them. Numbers are printed with 4 significant digits, and the rules see the printed values.\n",
+        runs.len(),
+        info.runs_wall_s,
+        info.threads,
+        info.total_wall_s
+    );
+    let counts = [Verdict::Reproduced, Verdict::Partly, Verdict::Not]
+        .map(|v| claims.iter().filter(|c| c.verdict == v).count());
+    let _ = writeln!(
+        s,
+        "Claims: {} reproduced, {} partly, {} not reproduced.\n",
+        counts[0], counts[1], counts[2]
+    );
+    s.push_str(
+        "## Summary\n\n| figure | picture | the paper's claim | verdict |\n|---|---|---|---|\n",
+    );
+    for f in figs {
+        let Some(c) = verdict_of(claims, f.number) else {
+            continue;
+        };
+        let label = f.number.map_or("FF".to_string(), |n| n.to_string());
+        let _ = writeln!(
+            s,
+            "| {label} | [{0}.png]({0}.png) ([svg]({0}.svg)) | {1} | {2} |",
+            f.stem,
+            cell(c.paper),
+            c.verdict
+        );
+    }
+    s.push_str("\n## Runs\n\n| run | what | status | simulated [s] | distance [m] | foot RMS [m] | peak hip torque [N m] | saturated ticks | backlash impacts |\n|---|---|---|---|---|---|---|---|---|\n");
+    for d in runs {
+        let g = |k: &str| d.summary.pointer(k).cloned().unwrap_or(Value::Null);
+        let num = |k: &str| g(k).as_f64().map_or("-".into(), |v| format!("{v:.3}"));
+        let status = match &d.failure {
+            Some(f) => format!("failed: {f}"),
+            None => g("/status").as_str().unwrap_or("?").to_string(),
+        };
+        let _ = writeln!(
+            s,
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
+            d.exp.name,
+            cell(&d.exp.what),
+            cell(&status),
+            num("/simulated_time_s"),
+            num("/distance_m"),
+            num("/tracking/foot_rms_m"),
+            g("/peak_torque_nm/0")
+                .as_f64()
+                .map_or("-".into(), |v| format!("{v:.1}")),
+            g("/saturated_ticks"),
+            g("/backlash_impacts")
+        );
+    }
+    for c in claims {
+        let figs_text = match c.figures.as_slice() {
+            [] => "Beyond the figures".to_string(),
+            [one] => format!("Fig. {one}"),
+            many => format!(
+                "Figs. {}",
+                many.iter()
+                    .map(u8::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        let _ = writeln!(s, "\n## {figs_text}: {}\n", c.title);
+        let _ = writeln!(s, "Paper: {}\n", c.paper);
+        let pics: Vec<String> = figs
+            .iter()
+            .filter(|f| match f.number {
+                Some(n) => c.figures.contains(&n),
+                None => c.figures.is_empty(),
+            })
+            .map(|f| format!("[{0}.png]({0}.png)", f.stem))
+            .collect();
+        let _ = writeln!(
+            s,
+            "Pictures: {}. Runs: {}.\n",
+            pics.join(", "),
+            c.runs
+                .iter()
+                .map(|r| format!("`runs/{r}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        s.push_str("| key | value | what |\n|---|---|---|\n");
+        for m in &c.measures {
+            let unit = if m.unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {}", m.unit)
+            };
+            let _ = writeln!(s, "| `{}` | {}{unit} | {} |", m.key, m.text, cell(&m.what));
+        }
+        let _ = writeln!(s, "\nRule: {}\n", c.rule);
+        let _ = writeln!(s, "Verdict: **{}** ({})\n", c.verdict, c.reason);
+        let _ = writeln!(s, "This project's reading: {}", c.model_note);
+        if c.id == "force_feedback" {
+            s.push('\n');
+            s.push_str(&ff_table(c));
+        }
+    }
+    s
+}
+
+/// The force-feedback table, from the claim's printed measures.
+fn ff_table(c: &Claim) -> String {
+    let get = |k: String| {
+        c.measures
+            .iter()
+            .find(|m| m.key == k)
+            .map_or("-".to_string(), |m| m.text.clone())
+    };
+    let mut s = format!(
+        "Weaker actuator: tau_max = {FF_TORQUE_MAX_NM} N m (Table I: 400 N m).\n\n| soil | force feedback | hip RMS [m] | foot RMS [m] | mean abs power [W] | saturated ticks | distance [m] |\n|---|---|---|---|---|---|---|\n"
+    );
+    for soil in FF_SOILS {
+        for (on, tag) in [(true, "on"), (false, "off")] {
+            let _ = writeln!(
+                s,
+                "| {soil} | {} | {} | {} | {} | {} | {} |",
+                if on { "with" } else { "without" },
+                get(format!("hip_rms_{tag}_{soil}")),
+                get(format!("foot_rms_{tag}_{soil}")),
+                get(format!("power_{tag}_{soil}")),
+                get(format!("saturated_{tag}_{soil}")),
+                get(format!("distance_{tag}_{soil}")),
+            );
+        }
+    }
+    s
+}
+
+/// The same content as JSON.
+pub fn json(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &RunInfo) -> Value {
+    json!({
+        "runs_wall_s": info.runs_wall_s,
+        "total_wall_s": info.total_wall_s,
+        "threads": info.threads,
+        "figures": figs.iter().map(|f| json!({"number": f.number, "png": format!("{}.png", f.stem), "svg": format!("{}.svg", f.stem)})).collect::<Vec<_>>(),
+        "runs": runs.iter().map(|d| json!({"name": d.exp.name, "what": d.exp.what, "failure": d.failure, "summary": d.summary})).collect::<Vec<_>>(),
+        "claims": claims.iter().map(|c| json!({
+            "id": c.id,
+            "figures": c.figures,
+            "paper": c.paper,
+            "runs": c.runs,
+            "measures": c.measures.iter().map(|m| json!({"key": m.key, "value": m.value, "text": m.text, "unit": m.unit, "what": m.what})).collect::<Vec<_>>(),
+            "rule": c.rule,
+            "verdict": c.verdict.to_string(),
+            "reason": c.reason,
+            "reading": c.model_note,
+        })).collect::<Vec<_>>(),
+    })
+}

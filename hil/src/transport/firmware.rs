@@ -1,0 +1,293 @@
+//! The firmware image for the qemu transport: where it comes from, how big
+//! it is, and the figures it reports at the end of a run.
+//!
+//! Lookup: the environment variable `HIL_FIRMWARE` names a ready ELF image;
+//! otherwise the image is built with cargo from `controller/firmware/`
+//! (`cargo build --release --target thumbv7em-none-eabihf`, into
+//! `controller/firmware/target/`), which needs the Rust target
+//! (`rustup target add thumbv7em-none-eabihf`).
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The firmware's target triple.
+pub const TARGET: &str = "thumbv7em-none-eabihf";
+/// The per-leg, per-tick instruction budget (issue 5: 3,000 at 2 kHz).
+pub const BUDGET_PER_LEG_TICK: u32 = 3000;
+
+/// The firmware crate's folder in this repository.
+pub fn crate_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../controller/firmware")
+}
+
+/// The lockstep image: `HIL_FIRMWARE`, or built from source.
+pub fn lockstep_image() -> Result<PathBuf, String> {
+    match std::env::var_os("HIL_FIRMWARE") {
+        Some(p) if !p.is_empty() => {
+            let p = PathBuf::from(p);
+            if p.is_file() {
+                Ok(p)
+            } else {
+                Err(format!("HIL_FIRMWARE={}: no such file", p.display()))
+            }
+        }
+        _ => build("controller-firmware"),
+    }
+}
+
+/// Builds binary `bin` of the firmware crate (release) and returns its path.
+pub fn build(bin: &str) -> Result<PathBuf, String> {
+    let dir = crate_dir();
+    let target_dir = dir.join("target");
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let out = Command::new(&cargo)
+        .args([
+            "build",
+            "--release",
+            "--quiet",
+            "--target",
+            TARGET,
+            "--bin",
+            bin,
+        ])
+        .arg("--manifest-path")
+        .arg(dir.join("Cargo.toml"))
+        .arg("--target-dir")
+        .arg(&target_dir)
+        .output()
+        .map_err(|e| format!("building the firmware: cannot run {cargo:?}: {e}"))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let missing_target = err.contains("target may not be installed")
+            || err.contains("can't find crate for `core`");
+        let hint = if missing_target {
+            format!("the Rust target {TARGET} is not installed: run `rustup target add {TARGET}`\n")
+        } else {
+            String::new()
+        };
+        return Err(format!(
+            "building the firmware ({}) failed: {hint}{}",
+            dir.display(),
+            tail(&err, 20)
+        ));
+    }
+    Ok(target_dir.join(TARGET).join("release").join(bin))
+}
+
+/// Flash and RAM of an image, as `size` (Berkeley) counts them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct ImageSizes {
+    /// Allocated read-only sections (vector table, code, constants) [bytes].
+    pub text_bytes: u64,
+    /// Initialised writable data (in flash and in RAM) [bytes].
+    pub data_bytes: u64,
+    /// Zero-initialised and uninitialised statics [bytes].
+    pub bss_bytes: u64,
+}
+
+/// Reads the section headers of a 32-bit little-endian ELF file.
+pub fn image_sizes(path: &Path) -> Result<ImageSizes, String> {
+    let b = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    elf32_sizes(&b).ok_or_else(|| format!("{}: not a 32-bit little-endian ELF", path.display()))
+}
+
+fn elf32_sizes(b: &[u8]) -> Option<ImageSizes> {
+    let u16_at = |o: usize| Some(u16::from_le_bytes(b.get(o..o + 2)?.try_into().ok()?));
+    let u32_at = |o: usize| Some(u32::from_le_bytes(b.get(o..o + 4)?.try_into().ok()?));
+    if b.get(..6)? != b"\x7fELF\x01\x01" {
+        return None;
+    }
+    let shoff = u32_at(0x20)? as usize;
+    let shentsize = usize::from(u16_at(0x2E)?);
+    let shnum = usize::from(u16_at(0x30)?);
+    let mut s = ImageSizes::default();
+    for i in 0..shnum {
+        let h = shoff + i * shentsize;
+        let (kind, flags, size) = (u32_at(h + 4)?, u32_at(h + 8)?, u64::from(u32_at(h + 20)?));
+        const WRITE: u32 = 1;
+        const ALLOC: u32 = 2;
+        const NOBITS: u32 = 8;
+        if flags & ALLOC == 0 {
+            continue;
+        }
+        match (flags & WRITE != 0, kind == NOBITS) {
+            (false, _) => s.text_bytes += size,
+            (true, false) => s.data_bytes += size,
+            (true, true) => s.bss_bytes += size,
+        }
+    }
+    Some(s)
+}
+
+/// One leg's instruction counts per controller tick.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LegCounts {
+    /// Leg number (1-based).
+    pub leg: u8,
+    /// Controller ticks counted.
+    pub ticks: u64,
+    /// Median instructions per tick.
+    pub median: u64,
+    /// Most instructions in one tick.
+    pub max: u64,
+}
+
+/// What a qemu run reports about the firmware (summary.json's `firmware`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FirmwareFigures {
+    /// The image that ran.
+    pub image: String,
+    /// Median instructions per leg per controller tick (all legs pooled).
+    pub instructions_per_tick_median: u64,
+    /// Most instructions of one leg in one controller tick.
+    pub instructions_per_tick_max: u64,
+    /// The budget they are held against.
+    pub instructions_budget_per_tick: u32,
+    /// Max within the budget.
+    pub within_budget: bool,
+    /// Per leg.
+    pub per_leg: Vec<LegCounts>,
+    /// Median instructions per sensor batch (all six legs plus encoding the reply).
+    pub instructions_per_batch_median: u64,
+    /// Most instructions of one batch.
+    pub instructions_per_batch_max: u64,
+    /// Instructions per SysTick count measured at boot (the counts' resolution).
+    pub instructions_per_systick_count: f64,
+    /// Flash: text + data [bytes].
+    pub flash_bytes: u64,
+    /// Text (vector table, code, constants) [bytes].
+    pub text_bytes: u64,
+    /// Data [bytes].
+    pub data_bytes: u64,
+    /// Bss [bytes].
+    pub bss_bytes: u64,
+    /// Static RAM: data + bss (the stack is extra) [bytes].
+    pub ram_bytes: u64,
+    /// Most stack used, painted at reset and scanned at the end [bytes].
+    pub stack_high_water_bytes: u64,
+    /// Batches the firmware handled.
+    pub batches: u64,
+}
+
+/// Parses the firmware's `firmware-report key=value ...` line (see the
+/// firmware's report.rs) and adds the image's sizes.
+pub fn parse_report(
+    output: &str,
+    image: &Path,
+    sizes: ImageSizes,
+) -> Result<FirmwareFigures, String> {
+    let line = output
+        .lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("firmware-report "))
+        .ok_or("the firmware printed no report line")?;
+    let get = |k: &str| -> Result<u64, String> {
+        line.split_whitespace()
+            .find_map(|kv| kv.strip_prefix(k)?.strip_prefix('='))
+            .ok_or_else(|| format!("the firmware report has no {k}"))?
+            .parse()
+            .map_err(|e| format!("firmware report {k}: {e}"))
+    };
+    let per_leg = (1..=6u8)
+        .map(|l| {
+            Ok(LegCounts {
+                leg: l,
+                ticks: get(&format!("leg{l}_ticks"))?,
+                median: get(&format!("leg{l}_median"))?,
+                max: get(&format!("leg{l}_max"))?,
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()?
+        .into_iter()
+        .filter(|c| c.ticks > 0)
+        .collect();
+    let max = get("leg_max")?;
+    let counts = get("calib_counts")?.max(1);
+    Ok(FirmwareFigures {
+        image: image.display().to_string(),
+        instructions_per_tick_median: get("leg_median")?,
+        instructions_per_tick_max: max,
+        instructions_budget_per_tick: BUDGET_PER_LEG_TICK,
+        within_budget: max <= u64::from(BUDGET_PER_LEG_TICK),
+        per_leg,
+        instructions_per_batch_median: get("batch_median")?,
+        instructions_per_batch_max: get("batch_max")?,
+        instructions_per_systick_count: get("calib_instructions")? as f64 / counts as f64,
+        flash_bytes: sizes.text_bytes + sizes.data_bytes,
+        text_bytes: sizes.text_bytes,
+        data_bytes: sizes.data_bytes,
+        bss_bytes: sizes.bss_bytes,
+        ram_bytes: sizes.data_bytes + sizes.bss_bytes,
+        stack_high_water_bytes: get("stack_high_water_bytes")?,
+        batches: get("batches")?,
+    })
+}
+
+/// The last `n` lines of `text`.
+pub fn tail(text: &str, n: usize) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    lines[lines.len().saturating_sub(n)..].join("\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_report_line_parses_and_is_held_against_the_budget() {
+        let mut line = String::from("boot\nfirmware-report calib_instructions=2000000 calib_counts=50000 batches=7 encode_errors=0 stack_high_water_bytes=1234 stack_size_bytes=9");
+        for l in 1..=6 {
+            line += &format!(
+                " leg{l}_ticks={} leg{l}_median={} leg{l}_max={}",
+                10 * (l % 2),
+                100 + l,
+                3000 + l
+            );
+        }
+        line += " leg_ticks=30 leg_median=102 leg_max=3005 batch_ticks=10 batch_median=900 batch_max=950\n";
+        let sizes = ImageSizes {
+            text_bytes: 10,
+            data_bytes: 2,
+            bss_bytes: 5,
+        };
+        let f = parse_report(&line, Path::new("img"), sizes).unwrap();
+        assert_eq!(
+            f.per_leg.iter().map(|c| c.leg).collect::<Vec<_>>(),
+            [1, 3, 5]
+        );
+        assert_eq!(
+            (f.instructions_per_tick_median, f.instructions_per_tick_max),
+            (102, 3005)
+        );
+        assert!(!f.within_budget);
+        assert_eq!(f.instructions_per_systick_count, 40.0);
+        assert_eq!(
+            (f.flash_bytes, f.ram_bytes, f.stack_high_water_bytes),
+            (12, 7, 1234)
+        );
+        assert!(parse_report("no report", Path::new("img"), sizes).is_err());
+        assert!(parse_report("firmware-report batches=x", Path::new("img"), sizes).is_err());
+    }
+
+    #[test]
+    fn elf_sections_are_sorted_like_size_does() {
+        // A minimal ELF32 header with three section headers: .text (alloc,
+        // exec), .data (alloc, write), .bss (alloc, write, nobits).
+        let mut b = vec![0u8; 0x34];
+        b[..6].copy_from_slice(b"\x7fELF\x01\x01");
+        b[0x20..0x24].copy_from_slice(&0x34u32.to_le_bytes());
+        b[0x2E..0x30].copy_from_slice(&40u16.to_le_bytes());
+        b[0x30..0x32].copy_from_slice(&4u16.to_le_bytes());
+        for (kind, flags, size) in [(1u32, 6u32, 100u32), (1, 3, 20), (8, 3, 300), (1, 0, 9999)] {
+            let mut h = [0u8; 40];
+            h[4..8].copy_from_slice(&kind.to_le_bytes());
+            h[8..12].copy_from_slice(&flags.to_le_bytes());
+            h[20..24].copy_from_slice(&size.to_le_bytes());
+            b.extend_from_slice(&h);
+        }
+        let s = elf32_sizes(&b).unwrap();
+        assert_eq!((s.text_bytes, s.data_bytes, s.bss_bytes), (100, 20, 300));
+        assert!(elf32_sizes(&b[..10]).is_none());
+    }
+}

@@ -1,0 +1,88 @@
+//! `hil bench --short`: the JSON object has the required figures and the
+//! table prints every section. No figure is asserted beyond being measured.
+
+use std::process::Command;
+
+fn bench(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_hil"))
+        .arg("bench")
+        .args(args)
+        .output()
+        .expect("the hil binary runs");
+    assert!(
+        out.status.success(),
+        "hil bench {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8")
+}
+
+fn positive(v: &serde_json::Value, what: &str) -> f64 {
+    let x = v
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what} is not a number: {v}"));
+    assert!(x.is_finite() && x > 0.0, "{what} = {x}");
+    x
+}
+
+#[test]
+fn short_json_has_the_required_figures() {
+    let text = bench(&["--short", "--json"]);
+    let r: serde_json::Value = serde_json::from_str(&text).expect("one JSON object");
+    assert!(r.is_object());
+    let steps = positive(&r["plant_steps_per_s"], "plant_steps_per_s");
+    let rtf = positive(&r["plant_rtf"], "plant_rtf");
+    assert!(
+        (steps / rtf - 20_000.0).abs() < 1e-6 * steps,
+        "RTF at 20 kHz"
+    );
+    positive(&r["lockstep_rtf"], "lockstep_rtf");
+    positive(&r["controller_ns_per_tick"], "controller_ns_per_tick");
+    let legs: Vec<u64> = r["plant"]["legs"]
+        .as_array()
+        .expect("plant.legs")
+        .iter()
+        .map(|row| {
+            positive(&row["ns_per_leg_step"], "ns_per_leg_step");
+            row["legs"].as_u64().unwrap()
+        })
+        .collect();
+    assert_eq!(legs, [4, 6, 8, 12]);
+    assert_eq!(r["plant"]["legs"][0]["per_leg_cost_vs_4_legs"], 1.0);
+    // The PTY run either measured its round trips or says why it could not.
+    let pty = &r["realtime_pty"];
+    if pty["error"].is_null() {
+        positive(&pty["round_trip_us"]["p99"], "pty p99");
+        assert!(pty["deadline_misses"].is_u64());
+    }
+    let can = &r["realtime_vcan"];
+    match can["available"].as_bool() {
+        Some(false) => assert!(can["reason"]
+            .as_str()
+            .unwrap()
+            .contains("not available on this kernel")),
+        Some(true) => assert!(can["round_trip_us"].is_object() || can["error"].is_string()),
+        None => panic!("realtime_vcan.available missing: {can}"),
+    }
+}
+
+#[test]
+fn short_table_prints_every_section() {
+    let text = bench(&["--short"]);
+    for part in [
+        "plant:",
+        "hexapod plant:",
+        "controller tick on the host:",
+        "default lockstep walk",
+        "real time over PTY",
+        "real time over vcan",
+    ] {
+        assert!(text.contains(part), "missing {part:?} in\n{text}");
+    }
+    assert_eq!(
+        text.lines()
+            .filter(|l| l.trim_start().starts_with("12 "))
+            .count(),
+        1
+    );
+}

@@ -1,0 +1,55 @@
+//! Ctrl-C stops a run at a tick boundary and leaves complete logs up to it,
+//! with the summary marked interrupted.
+
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+#[test]
+fn sigint_leaves_complete_logs_and_an_interrupted_summary() {
+    let dir = common::scratch("interrupt");
+    let child = Command::new(env!("CARGO_BIN_EXE_hil"))
+        .args(["run", "--quiet", "--duration", "600", "--out"])
+        .arg(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the run has flushed at least one second of ticks.
+    let t0 = Instant::now();
+    while std::fs::metadata(dir.join("ticks.csv")).map_or(0, |m| m.len()) < 100_000 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run never wrote ticks.csv"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("interrupted at tick"), "{err}");
+    let s = common::summary(&dir);
+    assert_eq!(s["status"], "interrupted");
+    let ticks = s["ticks"].as_u64().unwrap();
+    assert!(ticks > 0 && ticks < 1_200_000);
+    let csv = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
+    let mut lines = csv.lines();
+    let columns = lines.next().unwrap().split(',').count();
+    let mut rows = 0;
+    for l in lines {
+        assert_eq!(l.split(',').count(), columns, "row {rows} is incomplete");
+        rows += 1;
+    }
+    assert_eq!(rows, ticks, "every tick up to the interruption is logged");
+    assert!(csv.ends_with('\n'));
+    assert_eq!(
+        s["log_sha256"].as_str().unwrap(),
+        common::sha256(&dir.join("ticks.csv"))
+    );
+}

@@ -1,0 +1,303 @@
+//! `hil reproduce` writes every figure and a REPRODUCTION.md whose verdicts
+//! follow from the numbers printed beside them, and whose numbers are the
+//! run's own (recomputed here from runs/*/ticks.csv and summary.json).
+
+mod common;
+
+use std::collections::HashMap;
+use std::path::Path;
+
+/// One `## ...` section of the report: its measures and verdict.
+#[derive(Debug)]
+struct Section {
+    title: String,
+    values: HashMap<String, f64>,
+    verdict: String,
+}
+
+fn parse(md: &str) -> Vec<Section> {
+    let mut out: Vec<Section> = Vec::new();
+    for line in md.lines() {
+        if let Some(title) = line.strip_prefix("## ") {
+            out.push(Section {
+                title: title.to_string(),
+                values: HashMap::new(),
+                verdict: String::new(),
+            });
+            continue;
+        }
+        let Some(sec) = out.last_mut() else { continue };
+        if line == "| key | value | what |" {
+            sec.verdict = "?".into(); // a claim section: its measure rows follow
+            continue;
+        }
+        if sec.verdict.is_empty() {
+            continue;
+        }
+        if let Some(rest) = line.strip_prefix("| `") {
+            let (key, rest) = rest.split_once("` | ").expect("key cell");
+            let value = rest.split(" | ").next().unwrap();
+            let number = value.split(' ').next().unwrap();
+            let v: f64 = number
+                .parse()
+                .unwrap_or_else(|_| panic!("{key}: {value:?} is not a number"));
+            sec.values.insert(key.to_string(), v);
+        }
+        if let Some(rest) = line.strip_prefix("Verdict: **") {
+            sec.verdict = rest.split("**").next().unwrap().to_string();
+        }
+    }
+    out
+}
+
+fn verdict(all: bool, partly: bool) -> &'static str {
+    if all {
+        "reproduced"
+    } else if partly {
+        "partly"
+    } else {
+        "not reproduced"
+    }
+}
+
+/// The verdict the printed numbers give, by the rule printed in the report.
+fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
+    let v = |k: &str| -> f64 {
+        *sec.values
+            .get(k)
+            .unwrap_or_else(|| panic!("{}: no {k}", sec.title))
+    };
+    if sec.values.values().any(|x| !x.is_finite()) {
+        return "not reproduced";
+    }
+    let count = |c: &[bool]| c.iter().filter(|b| **b).count();
+    let has = |k: &str| sec.values.contains_key(k);
+    if has("y_peak_wg") {
+        let same = (v("y_peak_epfc") - v("y_peak_wg")).abs() <= 0.01 * v("y_peak_wg");
+        let (a, b) = (
+            v("vy_peak_epfc") < v("vy_peak_wg"),
+            v("ay_peak_epfc") < v("ay_peak_wg"),
+        );
+        verdict(same && a && b, same && (a || b))
+    } else if has("foot_speed_event_ratio") {
+        let c = [
+            v("foot_speed_event_ratio") <= 0.02,
+            v("dtheta11_step_ratio") <= 0.05,
+        ];
+        verdict(count(&c) == 2, count(&c) == 1)
+    } else if has("tau_i_air_p90_wg") {
+        let c = [
+            v("tau_i_air_p90_wg") > v("tau_i_air_p90_epfc"),
+            v("tau_c_air_p90_wg") > v("tau_c_air_p90_epfc"),
+            (v("tau_g_mean_epfc") / v("tau_g_mean_wg") - 1.0).abs() <= 0.25,
+            v("tau_i_spike_ratio_wg") >= 2.0,
+        ];
+        verdict(count(&c) == 4, count(&c) >= 2)
+    } else if has("fx_td_cycloid") {
+        let c = [
+            v("fx_td_sine") > v("fx_td_cycloid"),
+            v("fx_lo_sine") > v("fx_lo_cycloid"),
+        ];
+        verdict(count(&c) == 2, count(&c) == 1)
+    } else if has("fy_min_linear") {
+        let c = [
+            v("fy_min_linear") < 0.0,
+            v("fy_min_nonlinear") >= 0.0,
+            v("first_ratio_linear") > v("first_ratio_nonlinear"),
+            v("y_rms_diff_ratio") <= 0.1,
+        ];
+        verdict(count(&c) == 4, count(&c) >= 2)
+    } else if has("tau_i_diff_ratio") {
+        let c = [
+            v("tau_i_diff_ratio") <= 0.25,
+            v("theta11_err_ratio") <= 0.05,
+            v("tau_i_spike_ratio_flex") >= 2.0,
+            v("ddtheta_spike_ratio_flex") >= 2.0,
+        ];
+        verdict(count(&c) == 4, count(&c) >= 2)
+    } else if has("rebound_height_flex") {
+        let c = [
+            v("rebounds_flex") >= 1.0,
+            v("rebound_height_flex") <= 0.1 * foot_clearance,
+        ];
+        verdict(count(&c) == 2, count(&c) == 1)
+    } else if has("impacts_backlash") {
+        let n = v("impacts_backlash") > 0.0;
+        let a = v("ddtheta_rms_backlash") >= 1.2 * v("ddtheta_rms_flex");
+        let s = v("tau_i_step_backlash") >= 1.2 * v("tau_i_step_flex");
+        verdict(n && a && s, n && (a || s))
+    } else if has("foot_rms_backlash") {
+        let c = [
+            v("foot_rms_backlash") > v("foot_rms_flex"),
+            v("rebounds_backlash") > v("rebounds_flex"),
+            v("rebounds_backlash") >= 2.0,
+        ];
+        verdict(count(&c) == 3, count(&c) >= 1)
+    } else if has("foot_rms_on_sand") {
+        let soils: Vec<&str> = sec
+            .values
+            .keys()
+            .filter_map(|k| k.strip_prefix("foot_rms_on_"))
+            .collect();
+        assert!(soils.len() >= 3, "at least three soils: {soils:?}");
+        let better = soils
+            .iter()
+            .filter(|s| v(&format!("foot_rms_on_{s}")) < v(&format!("foot_rms_off_{s}")))
+            .count();
+        let saturated = soils.iter().any(|s| {
+            v(&format!("saturated_on_{s}")) > 0.0 || v(&format!("saturated_off_{s}")) > 0.0
+        });
+        verdict(saturated && better == soils.len(), saturated && better >= 1)
+    } else {
+        panic!("unknown section {:?}", sec.title)
+    }
+}
+
+/// Column `name` of a run's ticks.csv, parsed here (not by hil).
+fn column(dir: &Path, name: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(i).unwrap().parse::<f64>().unwrap())
+        .collect()
+}
+
+fn close(printed: f64, actual: f64, what: &str) {
+    let tol = 1e-3 * actual.abs().max(1e-9);
+    assert!(
+        (printed - actual).abs() <= tol,
+        "{what}: printed {printed}, the run's own number {actual}"
+    );
+}
+
+#[test]
+fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
+    let dir = common::scratch("reproduce");
+    let out = common::hil(&["reproduce", "--out", dir.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "hil reproduce failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for n in 4..=17 {
+        let prefix = format!("fig{n:02}-");
+        let stems: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok()?.file_name().into_string().ok())
+            .filter(|f| f.starts_with(&prefix) && f.ends_with(".png"))
+            .collect();
+        assert_eq!(stems.len(), 1, "one picture for figure {n}: {stems:?}");
+        let png = std::fs::read(dir.join(&stems[0])).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{}", stems[0]);
+        let svg = dir.join(stems[0].replace(".png", ".svg"));
+        let svg = std::fs::read_to_string(&svg).unwrap();
+        assert!(svg.contains("t [s]"), "{}: time axis labelled", stems[0]);
+    }
+    assert!(dir.join("force-feedback.png").is_file());
+
+    let md = std::fs::read_to_string(dir.join("REPRODUCTION.md")).unwrap();
+    let tables: toml::Table = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../reference/paper-tables.toml"),
+    )
+    .unwrap()
+    .parse()
+    .unwrap();
+    let fc = tables["locomotion"]["foot_clearance_m"].as_float().unwrap();
+    let sections: Vec<Section> = parse(&md)
+        .into_iter()
+        .filter(|s| !s.verdict.is_empty())
+        .inspect(|s| assert_ne!(s.verdict, "?", "{:?} has no verdict line", s.title))
+        .collect();
+    assert_eq!(
+        sections.len(),
+        10,
+        "claims: {:?}",
+        sections.iter().map(|s| &s.title).collect::<Vec<_>>()
+    );
+    for s in &sections {
+        assert_eq!(
+            s.verdict,
+            expected(s, fc),
+            "section {:?}: {:?}",
+            s.title,
+            s.values
+        );
+    }
+    // Every figure of the summary carries its section's verdict.
+    for n in 4..=17u8 {
+        let row = md
+            .lines()
+            .find(|l| l.starts_with(&format!("| {n} | ")))
+            .unwrap_or_else(|| panic!("summary row for figure {n}"));
+        let sec = sections
+            .iter()
+            .find(|s| {
+                let nums = s.title.split(':').next().unwrap();
+                nums.trim_start_matches("Figs. ")
+                    .trim_start_matches("Fig. ")
+                    .split(", ")
+                    .any(|x| x == n.to_string())
+            })
+            .unwrap_or_else(|| panic!("section for figure {n}"));
+        assert!(
+            row.trim_end().ends_with(&format!("| {} |", sec.verdict)),
+            "{row}"
+        );
+    }
+
+    // The printed numbers are the run's own.
+    let get = |k: &str| {
+        sections
+            .iter()
+            .find_map(|s| s.values.get(k).copied())
+            .unwrap_or_else(|| panic!("no {k}"))
+    };
+    let runs = dir.join("runs");
+    let imp = column(&runs.join("wg-backlash"), "leg1_impacts1");
+    close(
+        get("impacts_backlash"),
+        imp.last().unwrap() - imp[0],
+        "leg-1 hip impacts",
+    );
+    let fy = column(&runs.join("wg-linear-ideal"), "leg1_fy");
+    close(
+        get("fy_min_linear"),
+        fy.iter().copied().fold(f64::INFINITY, f64::min),
+        "min f1yF linear",
+    );
+    let fx = column(&runs.join("wg-sine-ideal"), "leg1_fx");
+    close(
+        get("fx_peak_sine"),
+        fx.iter().map(|x| x.abs()).fold(0.0, f64::max),
+        "peak f1xF sine",
+    );
+    let ti = column(&runs.join("epfc-ideal"), "leg1_tau_i1");
+    close(
+        get("tau_i_peak_epfc"),
+        ti.iter().map(|x| x.abs()).fold(0.0, f64::max),
+        "peak tau_11I EPFC",
+    );
+    let tt = tables["locomotion"]["duty_factor"].as_float().unwrap();
+    close(get("t_transfer_wg"), 1.0 - tt, "t_T for WG 0.5 (T = 1 s)");
+    close(get("t_transfer_epfc"), 0.65, "t_T for EPFC 0.35 (T = 1 s)");
+    for soil in ["sand", "peat"] {
+        for tag in ["on", "off"] {
+            let s = common::summary(&runs.join(format!("ff-{soil}-{tag}")));
+            close(
+                get(&format!("foot_rms_{tag}_{soil}")),
+                s["tracking"]["foot_rms_m"].as_f64().unwrap(),
+                &format!("foot RMS {soil} {tag}"),
+            );
+            close(
+                get(&format!("saturated_{tag}_{soil}")).max(1e-9),
+                s["saturated_ticks"].as_f64().unwrap().max(1e-9),
+                &format!("saturated ticks {soil} {tag}"),
+            );
+        }
+    }
+    // About 300 MB of logs: removed once checked.
+    std::fs::remove_dir_all(&dir).ok();
+}

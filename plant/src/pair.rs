@@ -1,0 +1,379 @@
+//! The right-hand side of eq. (6-12) for the two legs of a pair at once, one SSE2 lane per leg.
+//!
+//! Every lane performs the same IEEE operations, in the same order, as a scalar evaluation of
+//! one leg would (the lane kernels are checked bit for bit in `lanes.rs`): the pairing changes speed,
+//! not results. Modes that differ between the legs (contact, gear engagement) are lane masks;
+//! settings common to the run (joint level, ground law) are ordinary branches.
+
+use crate::dynamics::Chain;
+use crate::lanes::{mask, pow_pos, sin_cos, splat, F2};
+use crate::leg::{LegEnergy, Params};
+use crate::model::{GroundModel, JointLevel};
+use crate::state::{Gear, LegMode, E, M, MV, NS, Q, T, TV, V};
+
+/// The integrated state of a pair of legs, field-major: `s[field]` holds both legs' values.
+pub type PairState = [F2; NS];
+
+/// Discrete data of a pair as lane vectors, rebuilt whenever a mode or command changes.
+#[derive(Debug, Clone, Copy)]
+pub struct PairMode {
+    /// Foot in contact (lane mask).
+    pub contact: F2,
+    /// Touchdown points x_F0, y_F0.
+    pub anchor: [F2; 2],
+    /// Applied motor torques tau_m, hip and knee.
+    pub tau_m: [F2; 2],
+    /// Backlash gear engaged (lane mask), hip and knee.
+    pub engaged: [F2; 2],
+}
+
+impl PairMode {
+    /// From the scalar modes of the two legs.
+    #[inline(always)]
+    pub fn new(a: &LegMode, b: &LegMode) -> PairMode {
+        let eng = |j: usize| {
+            mask(
+                matches!(a.gear[j], Gear::Engaged(_)),
+                matches!(b.gear[j], Gear::Engaged(_)),
+            )
+        };
+        PairMode {
+            contact: mask(a.contact, b.contact),
+            anchor: [
+                F2::new([a.anchor[0], b.anchor[0]]),
+                F2::new([a.anchor[1], b.anchor[1]]),
+            ],
+            tau_m: [
+                F2::new([a.tau_m[0], b.tau_m[0]]),
+                F2::new([a.tau_m[1], b.tau_m[1]]),
+            ],
+            engaged: [eng(0), eng(1)],
+        }
+    }
+}
+
+/// Scalar constants of the solve, grouped exactly as the closed form evaluates them.
+#[derive(Debug, Clone, Copy)]
+pub struct Consts {
+    inv_m: f64,
+    i1_i2: f64,
+    aa_bb: f64,
+    two_ab: f64,
+    ab: f64,
+    bb: f64,
+    s22: f64,
+    g_mass: f64,
+    g_b: f64,
+}
+
+impl Consts {
+    /// From the chain.
+    pub fn new(ch: &Chain) -> Consts {
+        let (a, b) = (ch.a, ch.b);
+        let inv_m = 1.0 / ch.mass;
+        Consts {
+            inv_m,
+            i1_i2: ch.i1 + ch.i2,
+            aa_bb: a * a + b * b,
+            two_ab: 2.0 * a * b,
+            ab: a * b,
+            bb: b * b,
+            s22: ch.i2 - b * b * inv_m,
+            g_mass: ch.gravity * ch.mass,
+            g_b: ch.gravity * b,
+        }
+    }
+}
+
+/// Link trigonometry and foot kinematics of a pair.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Kin {
+    /// sin, cos of theta1, theta2, theta1 + theta2.
+    pub s1: F2,
+    /// cos theta1.
+    pub c1: F2,
+    /// sin theta2.
+    pub s2: F2,
+    /// cos theta2.
+    pub c2: F2,
+    /// sin(theta1 + theta2).
+    pub s12: F2,
+    /// cos(theta1 + theta2).
+    pub c12: F2,
+    /// Foot position [m].
+    pub foot: [F2; 2],
+    /// Foot velocity [m/s].
+    pub foot_vel: [F2; 2],
+    /// Joint columns of J_F.
+    pub jac: [[F2; 2]; 2],
+}
+
+/// Foot position, velocity and J_F of both legs (MODEL.md section 2).
+#[inline(always)]
+pub fn kinematics(ch: &Chain, s: &PairState) -> Kin {
+    let (s1, c1) = sin_cos(s[Q + 2]);
+    let (s2, c2) = sin_cos(s[Q + 3]);
+    let s12 = s1 * c2 + c1 * s2;
+    let c12 = c1 * c2 - s1 * s2;
+    let (l1, l2) = (ch.l[0], ch.l[1]);
+    let rel = [s1 * l1 + s12 * l2, -(c1 * l1 + c12 * l2)];
+    let jac = [
+        [c1 * l1 + c12 * l2, c12 * l2],
+        [s1 * l1 + s12 * l2, s12 * l2],
+    ];
+    let (w1, w2) = (s[V + 2], s[V + 3]);
+    Kin {
+        s1,
+        c1,
+        s2,
+        c2,
+        s12,
+        c12,
+        foot: [s[Q] + rel[0], s[Q + 1] + rel[1]],
+        foot_vel: [
+            s[V] + jac[0][0] * w1 + jac[0][1] * w2,
+            s[V + 1] + jac[1][0] * w1 + jac[1][1] * w2,
+        ],
+        jac,
+    }
+}
+
+/// By-products of one evaluation that the outputs need (Figs 7, 8, 12, 15).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Extra {
+    /// Ground force on the foot.
+    pub fg: [F2; 2],
+    /// q''.
+    pub qdd: [F2; 4],
+    /// Joint rows of c.
+    pub coriolis: [F2; 2],
+    /// Joint rows of g.
+    pub gravity: [F2; 2],
+    /// Joint rows of H q''.
+    pub inertial: [F2; 2],
+}
+
+/// What the outputs and energies of a pair are built from, kept from the end-of-step evaluation.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Aux {
+    /// Kinematics at the state.
+    pub kin: Kin,
+    /// Torque terms and ground forces.
+    pub extra: Extra,
+}
+
+/// Actuator-side rates of one joint for both legs: (tau_link, motor_acc, trans_acc, p_motor, p_trans, p_act).
+#[inline(always)]
+fn rates(p: &Params, j: usize, s: &PairState, pm: &PairMode) -> [F2; 6] {
+    let jp = &p.joints[j];
+    let tau_m = pm.tau_m[j];
+    let (th, thd, mv) = (s[Q + 2 + j], s[V + 2 + j], s[MV + j]);
+    let zero = splat(0.0);
+    match p.level {
+        JointLevel::Ideal => [tau_m, zero, zero, zero, zero, tau_m * thd],
+        JointLevel::Flexible => {
+            let dv = mv - thd;
+            let tau_t = (s[M + j] - th) * jp.k_t + dv * jp.b_t;
+            let acc = (tau_m - mv * jp.b_m - tau_t) * jp.inv_j_m;
+            [
+                tau_t,
+                acc,
+                zero,
+                mv * jp.b_m * mv,
+                dv * jp.b_t * dv,
+                tau_m * mv,
+            ]
+        }
+        JointLevel::Backlash => {
+            let dv = s[TV + j] - thd;
+            let tau_t = (s[T + j] - th) * jp.k_t + dv * jp.b_t;
+            let drive = tau_m - mv * jp.b_m;
+            let a = (drive - tau_t) * jp.inv_j_sum;
+            let eng = pm.engaged[j];
+            let ma = eng.blend(a, drive * jp.inv_j_m);
+            let ta = eng.blend(a, -tau_t * jp.inv_j_t);
+            [
+                tau_t,
+                ma,
+                ta,
+                mv * jp.b_m * mv,
+                dv * jp.b_t * dv,
+                tau_m * mv,
+            ]
+        }
+    }
+}
+
+/// Eq. (11) or (12) on both feet: (force, power of the ground dampers), zero where not in contact.
+#[inline(always)]
+fn ground(p: &Params, kin: &Kin, pm: &PairMode) -> ([F2; 2], F2) {
+    let g = &p.ground;
+    let (fp, fv) = (kin.foot, kin.foot_vel);
+    let dx = fp[0] - pm.anchor[0];
+    let dy = fp[1] - pm.anchor[1];
+    let spring = [dx * -g.stiffness[0], dy * -g.stiffness[1]];
+    let (bx, by) = match g.model {
+        GroundModel::Linear => (splat(g.damping[0]), splat(g.damping[1])),
+        GroundModel::NonLinear => {
+            let depth = (-dy).fast_max(splat(0.0));
+            let dp = |v: f64| if v == 1.0 { depth } else { pow_pos(depth, v) };
+            (
+                dp(g.exponent[0]) * g.damping[0],
+                dp(g.exponent[1]) * g.damping[1],
+            )
+        }
+    };
+    let mut f = [spring[0] - bx * fv[0], spring[1] - by * fv[1]];
+    if let Some(mu) = g.coulomb {
+        let limit = f[1].fast_max(splat(0.0)) * mu;
+        f[0] = f[0].fast_max(-limit).fast_min(limit);
+    }
+    let power = (spring[0] - f[0]) * fv[0] + (spring[1] - f[1]) * fv[1];
+    let zero = splat(0.0);
+    (
+        [pm.contact.blend(f[0], zero), pm.contact.blend(f[1], zero)],
+        pm.contact.blend(power, zero),
+    )
+}
+
+/// The state derivative of both legs and the torque terms; `f_body` is eq. (10) on each hip.
+#[inline(always)]
+pub fn rhs(
+    p: &Params,
+    k: &Consts,
+    s: &PairState,
+    pm: &PairMode,
+    f_body: [F2; 2],
+    kin: &Kin,
+) -> (PairState, Extra) {
+    let ch = &p.chain;
+    let jr = [rates(p, 0, s, pm), rates(p, 1, s, pm)];
+    let (fg, p_ground) = ground(p, kin, pm);
+    let jac = &kin.jac;
+    let force = [
+        f_body[0] + fg[0],
+        f_body[1] + fg[1],
+        jr[0][0] + jac[0][0] * fg[0] + jac[1][0] * fg[1],
+        jr[1][0] + jac[0][1] * fg[0] + jac[1][1] * fg[1],
+    ];
+    // c(q, q') and g(q) of eq. (6).
+    let (a, b, dd) = (ch.a, ch.b, ch.d);
+    let (v2, v3) = (s[V + 2], s[V + 3]);
+    let w = v2 + v3;
+    let (w1s, ws) = (v2 * v2, w * w);
+    let c = [
+        -(kin.s1 * a * w1s + kin.s12 * b * ws),
+        kin.c1 * a * w1s + kin.c12 * b * ws,
+        kin.s2 * -dd * v3 * (v2 * 2.0 + v3),
+        kin.s2 * dd * w1s,
+    ];
+    let g2 = (kin.s1 * a + kin.s12 * b) * ch.gravity;
+    let g3 = kin.s12 * k.g_b;
+    let r = [
+        force[0] - c[0] - 0.0,
+        force[1] - c[1] - k.g_mass,
+        force[2] - c[2] - g2,
+        force[3] - c[3] - g3,
+    ];
+    // Hip-block Schur complement of H, 2x2 joint block (dynamics.rs, `Chain::solve`).
+    let inv_m = k.inv_m;
+    let (cx1, cx2) = (kin.c1 * a + kin.c12 * b, kin.c12 * b);
+    let (cy1, cy2) = (kin.s1 * a + kin.s12 * b, kin.s12 * b);
+    let dc2 = kin.c2 * dd;
+    let s11 = splat(k.i1_i2) + dc2 * 2.0 - (kin.c2 * k.two_ab + k.aa_bb) * inv_m;
+    let s12 = dc2 + ch.i2 - (kin.c2 * k.ab + k.bb) * inv_m;
+    let s22 = k.s22;
+    let r1 = r[2] - (cx1 * r[0] + cy1 * r[1]) * inv_m;
+    let r2 = r[3] - (cx2 * r[0] + cy2 * r[1]) * inv_m;
+    let inv_det = splat(1.0) / (s11 * s22 - s12 * s12);
+    let t1dd = (r1 * s22 - s12 * r2) * inv_det;
+    let t2dd = (s11 * r2 - s12 * r1) * inv_det;
+    let xdd = (r[0] - cx1 * t1dd - cx2 * t2dd) * inv_m;
+    let ydd = (r[1] - cy1 * t1dd - cy2 * t2dd) * inv_m;
+    let zero = splat(0.0);
+    let mut d = [zero; NS];
+    d[Q..Q + 4].copy_from_slice(&s[V..V + 4]);
+    d[V..V + 4].copy_from_slice(&[xdd, ydd, t1dd, t2dd]);
+    match p.level {
+        JointLevel::Ideal => {}
+        JointLevel::Flexible => {
+            for j in 0..2 {
+                d[M + j] = s[MV + j];
+                d[MV + j] = jr[j][1];
+            }
+        }
+        JointLevel::Backlash => {
+            for j in 0..2 {
+                d[M + j] = s[MV + j];
+                d[MV + j] = jr[j][1];
+                d[T + j] = s[TV + j];
+                d[TV + j] = jr[j][2];
+            }
+        }
+    }
+    d[E] = jr[0][3] + jr[1][3];
+    d[E + 1] = jr[0][4] + jr[1][4];
+    d[E + 2] = p_ground;
+    d[E + 3] = jr[0][5] + jr[1][5];
+    let extra = Extra {
+        fg,
+        qdd: [xdd, ydd, t1dd, t2dd],
+        coriolis: [c[2], c[3]],
+        gravity: [g2, g3],
+        inertial: [r[2], r[3]],
+    };
+    (d, extra)
+}
+
+/// Stored energies of both legs at the evaluated state.
+#[inline(always)]
+pub fn energy(p: &Params, s: &PairState, kin: &Kin, pm: &PairMode) -> [LegEnergy; 2] {
+    let ch = &p.chain;
+    let (v0, v1, w1) = (s[V], s[V + 1], s[V + 2]);
+    let w = w1 + s[V + 3];
+    let px = kin.c1 * ch.a * w1 + kin.c12 * ch.b * w;
+    let py = kin.s1 * ch.a * w1 + kin.s12 * ch.b * w;
+    let mut kinetic = (v0 * v0 + v1 * v1) * (0.5 * ch.mass)
+        + v0 * px
+        + v1 * py
+        + w1 * (0.5 * ch.i1) * w1
+        + w * (0.5 * ch.i2) * w
+        + kin.c2 * ch.d * w1 * w;
+    let mut trans = splat(0.0);
+    for j in 0..2 {
+        let jp = &p.joints[j];
+        let (th, mv) = (s[Q + 2 + j], s[MV + j]);
+        match p.level {
+            JointLevel::Ideal => {}
+            JointLevel::Flexible => {
+                kinetic += mv * (0.5 * jp.j_m) * mv;
+                let e = s[M + j] - th;
+                trans += e * (0.5 * jp.k_t) * e;
+            }
+            JointLevel::Backlash => {
+                let tv = s[TV + j];
+                kinetic += (mv * jp.j_m * mv + tv * jp.j_t * tv) * 0.5;
+                let e = s[T + j] - th;
+                trans += e * (0.5 * jp.k_t) * e;
+            }
+        }
+    }
+    let gravity = (s[Q + 1] * ch.mass - kin.c1 * ch.a - kin.c12 * ch.b) * ch.gravity;
+    let g = &p.ground;
+    let dx = kin.foot[0] - pm.anchor[0];
+    let dy = kin.foot[1] - pm.anchor[1];
+    let spring = (dx * g.stiffness[0] * dx + dy * g.stiffness[1] * dy) * 0.5;
+    let ground = pm.contact.blend(spring, splat(0.0));
+    let (ka, ga, ta, sa) = (
+        kinetic.to_array(),
+        gravity.to_array(),
+        trans.to_array(),
+        ground.to_array(),
+    );
+    [0, 1].map(|l| LegEnergy {
+        kinetic: ka[l],
+        gravity: ga[l],
+        transmissions: ta[l],
+        ground: sa[l],
+    })
+}

@@ -1,0 +1,185 @@
+//! The SocketCAN HIL over virtual CAN: plant and controllers as two
+//! processes on vcan0, lockstep, must give the in-process log bit for bit.
+//!
+//! Route: where the running kernel can create vcan interfaces the test runs
+//! natively; where it cannot (this project's CI kernels have no CAN at all)
+//! it boots the small VM of `tests/vm` (Debian's stock kernel with the CAN
+//! modules) and runs the same command there. It prints the route it took and
+//! is never skipped.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const VM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/vm");
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+
+/// SHA-256 of ticks.csv of the default walk run in-process through the library.
+fn inproc_hash(out: &Path) -> String {
+    let cfg = hil::config::build(toml::Table::new()).expect("default config");
+    let opts = hil::run::RunOptions {
+        out: out.to_path_buf(),
+        progress: false,
+        spawn_controllers: true,
+        controller_exe: None,
+    };
+    let o = hil::run::run(&cfg, &opts).expect("in-process run");
+    assert!(o.failure.is_none(), "{:?}", o.failure);
+    o.summary["log_sha256"].as_str().unwrap().to_string()
+}
+
+/// A static hil for the VM (or the host), built on demand into its own target dir.
+fn musl_hil() -> PathBuf {
+    if let Ok(p) = std::env::var("HIL_MUSL_BIN") {
+        return PathBuf::from(p);
+    }
+    let target_dir = format!("{ROOT}/target/musl");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .args([
+            "build",
+            "--release",
+            "-p",
+            "hil",
+            "--target",
+            "x86_64-unknown-linux-musl",
+        ])
+        .env("CARGO_TARGET_DIR", &target_dir)
+        .current_dir(ROOT)
+        .status()
+        .expect("cargo runs");
+    assert!(
+        status.success(),
+        "building hil for x86_64-unknown-linux-musl failed (is the target installed? rustup target add x86_64-unknown-linux-musl)"
+    );
+    PathBuf::from(format!(
+        "{target_dir}/x86_64-unknown-linux-musl/release/hil"
+    ))
+}
+
+fn hash_of(path: &Path) -> String {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Why run-in-vm.sh failed, one distinct message per exit code.
+fn vm_failure(code: Option<i32>, stderr: &str) -> String {
+    let what = match code {
+        Some(1) => "the HIL run inside the VM failed (payload exit status non-zero)",
+        Some(2) => "the VM harness was called wrongly or not prepared",
+        Some(3) => "CAN setup failed in the guest (a module or vcan0)",
+        Some(4) => "no verdict line from the guest: kernel panic or crash",
+        Some(5) => "timeout: the VM did not finish in time",
+        Some(6) => "files returned from the guest do not match its manifest",
+        _ => "the VM harness failed in an unexpected way",
+    };
+    let tail: Vec<&str> = stderr.lines().rev().take(25).collect();
+    let tail: Vec<&str> = tail.into_iter().rev().collect();
+    format!("{what} (exit {code:?}):\n{}", tail.join("\n"))
+}
+
+#[test]
+fn vcan_lockstep_two_processes_match_the_inproc_log() {
+    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("vcan");
+    let _ = std::fs::remove_dir_all(&scratch);
+    std::fs::create_dir_all(&scratch).unwrap();
+    let want = inproc_hash(&scratch.join("inproc"));
+
+    let probe = Command::new("sh")
+        .arg(format!("{VM}/host-can.sh"))
+        .output()
+        .expect("sh runs");
+    let native = probe.status.success();
+    let bin = musl_hil();
+    let got = if native {
+        eprintln!("vcan route: native (this kernel has vcan)");
+        let _ = Command::new("ip")
+            .args(["link", "add", "dev", "vcan0", "type", "vcan"])
+            .status();
+        let _ = Command::new("ip")
+            .args(["link", "set", "up", "vcan0"])
+            .status();
+        let out = scratch.join("native");
+        let o = Command::new(&bin)
+            .args(["run", "--quiet", "--transport", "can:vcan0", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "hil over vcan0 failed: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        hash_of(&out.join("ticks.csv"))
+    } else {
+        eprintln!(
+            "vcan route: vm (this kernel has no CAN: {})",
+            String::from_utf8_lossy(&probe.stdout)
+                .lines()
+                .filter(|l| l.starts_with("vcan") || l.starts_with("can-"))
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+        let prep = Command::new("bash")
+            .arg(format!("{VM}/prepare.sh"))
+            .output()
+            .expect("bash runs");
+        assert!(
+            prep.status.success(),
+            "preparing the VM failed:\n{}",
+            String::from_utf8_lossy(&prep.stderr)
+        );
+        let share = scratch.join("vm");
+        std::fs::create_dir_all(&share).unwrap();
+        let o = Command::new("bash")
+            .arg(format!("{VM}/run-in-vm.sh"))
+            .arg(&bin)
+            .args([
+                "run",
+                "--quiet",
+                "--transport",
+                "can:vcan0",
+                "--out",
+                "/out/run",
+            ])
+            .env("VM_OUT_HOST", &share)
+            .env("VM_TIMEOUT", "240")
+            .output()
+            .expect("bash runs");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{}",
+            vm_failure(o.status.code(), &stderr)
+        );
+        assert!(
+            stdout.contains("completed 6000 ticks"),
+            "the run in the VM did not complete: {stdout}"
+        );
+        let controller_log = std::fs::read_to_string(share.join("run/controller.log"))
+            .expect("the controller process wrote its log");
+        assert!(
+            controller_log.contains("can:vcan0"),
+            "the controllers ran as a second process on vcan0: {controller_log}"
+        );
+        hash_of(&share.join("run/ticks.csv"))
+    };
+    eprintln!("inproc {want}\nvcan   {got}");
+    // .ci/run prints this, so the route taken shows in CI's log too.
+    let route = if native { "native" } else { "vm" };
+    let _ = std::fs::write(
+        format!("{ROOT}/target/vcan-route.txt"),
+        format!(
+            "vcan test route: {route}; inproc {want}; vcan {got}; equal: {}\n",
+            got == want
+        ),
+    );
+    assert_eq!(
+        got, want,
+        "the vcan lockstep log differs from the in-process log"
+    );
+}
