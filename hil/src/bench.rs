@@ -244,7 +244,12 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
         .cloned()
         .unwrap_or(Value::Null);
     let ctrl = controller_cost(&p)?;
-    let lock = lockstep(&p, opts)?;
+    let mut lock = lockstep(&p, opts)?;
+    // The plant's share of the lockstep wall time, if a walking plant step
+    // costs what a standing one does: (steps / plant rate) / wall.
+    let share = lock["real_time_factor"].as_f64().unwrap_or(f64::NAN)
+        / hexapod["real_time_factor"].as_f64().unwrap_or(f64::NAN);
+    lock["plant_share_estimate"] = json!(share);
     let pty = realtime("pty", p.realtime_s, opts, "pty");
     let can = vcan(p.realtime_s, opts);
     let _ = std::fs::remove_dir_all(&opts.scratch);
@@ -341,10 +346,11 @@ pub fn table(r: &Value) -> String {
     let lrtf = f(&r["lockstep_rtf"]);
     let _ = writeln!(
         s,
-        "\ndefault lockstep walk, in-process, logs included: {lrtf:.1}x real time ({} s simulated, {} runs; loop alone {:.1}x) (target {}x): {}",
+        "\ndefault lockstep walk, in-process, logs included: {lrtf:.1}x real time ({} s simulated, {} runs; loop alone {:.1}x; the plant is about {:.0} % of it) (target {}x): {}",
         l["simulated_s"],
         l["runs"],
         f(&l["loop_real_time_factor"]),
+        100.0 * f(&l["plant_share_estimate"]),
         TARGETS.1,
         ok(lrtf >= TARGETS.1)
     );

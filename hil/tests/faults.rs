@@ -86,7 +86,7 @@ fn fifty_ms_of_silence_makes_that_leg_go_safe_within_the_watchdog() {
         ],
     );
     assert_eq!(s["status"], "completed");
-    assert_eq!(injected(&s, "silence") > 0, true);
+    assert!(injected(&s, "silence") > 0);
     let faults = s["faults"].as_array().unwrap();
     assert_eq!(faults.len(), 1, "only leg 3 faults: {faults:?}");
     let f = &faults[0];

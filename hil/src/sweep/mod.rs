@@ -155,6 +155,12 @@ impl SweepRunArgs {
     }
 }
 
+/// Prints a line; a closed stdout (e.g. `| head`) is not an error.
+fn say(text: String) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stdout().lock(), "{text}");
+}
+
 /// The index the end-of-sweep message ranks points by.
 pub const DEFAULT_INDEX: &str = "tracking.foot_rms_m";
 
@@ -173,11 +179,11 @@ pub fn sweep_cmd(args: &SweepArgs) -> Result<(), HilError> {
     match &args.action {
         Some(SweepAction::Merge(m)) => {
             let n = table::merge(&m.inputs, &m.out)?;
-            println!(
+            say(format!(
                 "{n} points from {} tables into {}",
                 m.inputs.len(),
                 m.out.display()
-            );
+            ));
             Ok(())
         }
         Some(SweepAction::Plot(p)) => plot_cmd(p),
@@ -185,13 +191,13 @@ pub fn sweep_cmd(args: &SweepArgs) -> Result<(), HilError> {
             let sweep = args.run.sweep()?;
             let opts = args.run.options()?;
             let r = run_sweep(&sweep, &opts)?;
-            println!(
+            say(format!(
                 "{} points in the sweep, {} in this shard: {} run now, {} already done; {} rows not completed; table {}",
                 r.total, r.in_shard, r.ran, r.skipped, r.not_completed, r.csv.display()
-            );
+            ));
             let res = figures::Results::read(&r.csv)?;
             if let Some(b) = res.best(DEFAULT_INDEX, false)? {
-                println!("{}", describe(&b, DEFAULT_INDEX));
+                say(describe(&b, DEFAULT_INDEX));
             }
             Ok(())
         }
@@ -216,7 +222,7 @@ fn plot_cmd(p: &PlotArgs) -> Result<(), HilError> {
                 default(format!("{}-{}-{}.png", safe(&p.index), safe(&p.x), safe(y)))
             });
             let h = figures::heatmap(&res, &p.index, &p.x, y, p.max, &out)?;
-            println!(
+            say(format!(
                 "heat-map of {} over {} x {} ({} of {} cells with a value{}) in {}",
                 p.index,
                 p.x,
@@ -225,7 +231,7 @@ fn plot_cmd(p: &PlotArgs) -> Result<(), HilError> {
                 h.filled.1,
                 if h.log { ", log colour scale" } else { "" },
                 out.display()
-            );
+            ));
         }
         None => {
             let out = p
@@ -233,17 +239,17 @@ fn plot_cmd(p: &PlotArgs) -> Result<(), HilError> {
                 .clone()
                 .unwrap_or_else(|| default(format!("{}-{}.png", safe(&p.index), safe(&p.x))));
             let n = figures::line_plot(&res, &p.index, &p.x, &out)?;
-            println!(
+            say(format!(
                 "line plot of {} against {} ({n} lines) in {}",
                 p.index,
                 p.x,
                 out.display()
-            );
+            ));
         }
     }
     match res.best(&p.index, p.max)? {
-        Some(b) => println!("{}", describe(&b, &p.index)),
-        None => println!("no completed point has a value of {}", p.index),
+        Some(b) => say(describe(&b, &p.index)),
+        None => say(format!("no completed point has a value of {}", p.index)),
     }
     Ok(())
 }
