@@ -268,14 +268,20 @@ pub fn run_loop(
         let t = f64::from(k) / rate;
         eng.open(k, t, plant, node, &mut sinks.bus)?;
         if let Err(e) = port.send(k, &eng.out) {
-            return Ok(stopped(k, HilError::RunFailed(format!("tick {k}: {e}"))));
+            return Ok(stopped(
+                k,
+                HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
+            ));
         }
         let deadline = Instant::now() + per_tick;
         let mut heard = false;
         while !node.complete() {
             eng.got.clear();
             if let Err(e) = port.recv(deadline, &mut eng.got) {
-                return Ok(stopped(k, HilError::RunFailed(format!("tick {k}: {e}"))));
+                return Ok(stopped(
+                    k,
+                    HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
+                ));
             }
             let empty = eng.got.is_empty();
             heard |= !empty;

@@ -75,7 +75,10 @@ pub fn run_loop(
         let t_wall = (opened - start).as_secs_f64();
         eng.open(k, t_wall, plant, node, &mut sinks.bus)?;
         if let Err(e) = port.send(k, &eng.out) {
-            end = Some(stopped(k, HilError::RunFailed(format!("tick {k}: {e}"))));
+            end = Some(stopped(
+                k,
+                HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
+            ));
             break;
         }
         let sent = Instant::now();
@@ -86,7 +89,10 @@ pub fn run_loop(
             polled = true;
             eng.got.clear();
             if let Err(e) = port.recv(deadline, &mut eng.got) {
-                end = Some(stopped(k, HilError::RunFailed(format!("tick {k}: {e}"))));
+                end = Some(stopped(
+                    k,
+                    HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
+                ));
                 break;
             }
             let before = node.stats.commands;

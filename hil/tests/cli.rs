@@ -87,3 +87,8 @@ fn stiff_soil_at_20_khz_is_refused_with_the_rate_needed() {
         &["stability limit", "concrete", "controller.plant_rate_hz="],
     );
 }
+
+#[test]
+fn a_leg_count_the_bus_cannot_address_is_refused() {
+    bad(&["--set", "robot.legs=130"], &["robot.legs", "130"]);
+}
