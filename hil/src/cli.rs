@@ -101,6 +101,10 @@ pub struct RunArgs {
     /// Force feedback cascade: on | off (controller.force_feedback).
     #[arg(long = "force-feedback", value_name = "on|off")]
     pub force_feedback: Option<String>,
+    /// Inject a fault, e.g. `--fault down_loss=0.05` or `--fault silence_leg=3`
+    /// (the keys of the [faults] section; same as `--set faults.KEY=VALUE`).
+    #[arg(long = "fault", value_name = "KEY=VALUE")]
+    pub fault: Vec<String>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -208,6 +212,15 @@ impl RunArgs {
                 "--force-feedback",
             ),
         ];
+        for f in &self.fault {
+            Override::parse(&format!("faults.{f}"), "--fault")
+                .map_err(|_| {
+                    HilError::BadInput(format!(
+                        "--fault {f:?}: expected KEY=VALUE, e.g. --fault down_loss=0.05"
+                    ))
+                })?
+                .apply(&mut doc)?;
+        }
         for (value, section, key, flag) in named {
             if let Some(v) = value {
                 // Named flags take words and numbers; quote words so that

@@ -195,6 +195,11 @@ fn lockstep_gives_up_with_a_clear_error_when_no_leg_answers() {
         "--quiet",
         "--out",
         dir.to_str().unwrap(),
+        // Over a PTY every tick really waits for its commands, so the run
+        // cannot outpace the timeout (in-process it knows at once that
+        // nothing will come and finishes the walk with every command missing).
+        "--transport",
+        "pty",
         "--set",
         "faults.up_loss=1.0",
         "--set",
@@ -236,4 +241,26 @@ fn bad_fault_keys_are_refused() {
         assert_eq!(out.status.code(), Some(2), "{set}: {err}");
         assert!(err.contains(want), "{set}: {err}");
     }
+}
+
+#[test]
+fn the_fault_flag_is_the_faults_section() {
+    let dir = common::scratch("faults-flag");
+    let s = common::run(
+        &dir,
+        &[
+            "--fault",
+            "up_loss=0.05",
+            "--fault",
+            "seed=7",
+            "--duration",
+            "0.5",
+        ],
+    );
+    assert!(injected(&s, "loss") > 0, "{}", s["faults_injected"]);
+    let (_, same) = with_faults(
+        "faults-flag-set",
+        &["faults.up_loss=0.05", "faults.seed=7", "run.duration_s=0.5"],
+    );
+    assert_eq!(s["log_sha256"], same["log_sha256"]);
 }

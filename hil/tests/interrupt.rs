@@ -53,3 +53,49 @@ fn sigint_leaves_complete_logs_and_an_interrupted_summary() {
         common::sha256(&dir.join("ticks.csv"))
     );
 }
+
+#[test]
+fn sigkill_leaves_a_log_whose_complete_rows_read_back() {
+    let dir = common::scratch("sigkill");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hil"))
+        .args(["run", "--quiet", "--duration", "600", "--out"])
+        .arg(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while std::fs::metadata(dir.join("ticks.csv")).map_or(0, |m| m.len()) < 100_000 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run never wrote ticks.csv"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // No summary: the process had no chance. The log is flushed once per
+    // simulated second, so it holds whole rows (the last may be cut).
+    let csv = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
+    let mut lines = csv.lines();
+    let columns = lines.next().unwrap().split(',').count();
+    let complete: Vec<&str> = lines.filter(|l| l.split(',').count() == columns).collect();
+    assert!(
+        complete.len() >= 2000,
+        "at least one flushed second: {}",
+        complete.len()
+    );
+    for l in &complete {
+        assert!(
+            l.split(',').all(|c| c.parse::<f64>().is_ok()),
+            "row {l:.60}..."
+        );
+    }
+    // hil reads it back for plots.
+    let out = common::hil(&["plot", dir.to_str().unwrap(), "--signal", "body_y"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
