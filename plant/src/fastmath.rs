@@ -15,6 +15,16 @@ fn round_fast(x: f64) -> f64 {
 const PIO2_HI: f64 = 1.570_796_326_734_125_6; // 33 significant bits of pi/2
 const PIO2_LO: f64 = 6.077_100_506_506_192e-11; // pi/2 - PIO2_HI
 
+/// `c[0] x^(n-1) + ... + c[n-1]` by Horner's rule, highest coefficient first.
+#[inline(always)]
+fn horner(c: &[f64], x: f64) -> f64 {
+    let mut p = c[0];
+    for &k in &c[1..] {
+        p = k + x * p;
+    }
+    p
+}
+
 /// (sin x, cos x); polynomial on [-pi/4, pi/4] after a two-constant reduction for |x| < 1e5.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
@@ -25,24 +35,31 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let r2 = r * r;
     // Taylor coefficients 1/n! up to r^15 (sin) and r^16 (cos): truncation < 5e-17 on |r| <= pi/4.
-    let s = r
-        * (1.0
-            + r2 * (-1.0 / 6.0
-                + r2 * (1.0 / 120.0
-                    + r2 * (-1.0 / 5040.0
-                        + r2 * (1.0 / 362_880.0
-                            + r2 * (-1.0 / 39_916_800.0
-                                + r2 * (1.0 / 6_227_020_800.0
-                                    + r2 * (-1.0 / 1_307_674_368_000.0))))))));
-    let c = 1.0
-        + r2 * (-0.5
-            + r2 * (1.0 / 24.0
-                + r2 * (-1.0 / 720.0
-                    + r2 * (1.0 / 40_320.0
-                        + r2 * (-1.0 / 3_628_800.0
-                            + r2 * (1.0 / 479_001_600.0
-                                + r2 * (-1.0 / 87_178_291_200.0
-                                    + r2 * (1.0 / 20_922_789_888_000.0))))))));
+    // Horner from the highest term down (the same operations in the same
+    // order as the nested form, which rustfmt takes half a minute to format).
+    const SIN: [f64; 8] = [
+        -1.0 / 1_307_674_368_000.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 362_880.0,
+        -1.0 / 5040.0,
+        1.0 / 120.0,
+        -1.0 / 6.0,
+        1.0,
+    ];
+    const COS: [f64; 9] = [
+        1.0 / 20_922_789_888_000.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 40_320.0,
+        -1.0 / 720.0,
+        1.0 / 24.0,
+        -0.5,
+        1.0,
+    ];
+    let s = r * horner(&SIN, r2);
+    let c = horner(&COS, r2);
     match (k as i64).rem_euclid(4) {
         0 => (s, c),
         1 => (c, -s),
@@ -63,16 +80,22 @@ fn ln_pos(x: f64) -> f64 {
     }
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
-    // |s| <= 0.1716: terms to s^21 leave < 1e-18.
-    let p = 1.0
-        + s2 * (1.0 / 3.0
-            + s2 * (1.0 / 5.0
-                + s2 * (1.0 / 7.0
-                    + s2 * (1.0 / 9.0
-                        + s2 * (1.0 / 11.0
-                            + s2 * (1.0 / 13.0
-                                + s2 * (1.0 / 15.0
-                                    + s2 * (1.0 / 17.0 + s2 * (1.0 / 19.0 + s2 / 21.0)))))))));
+    // |s| <= 0.1716: terms to s^21 leave < 1e-18 (1 + s2/3 + s2^2/5 + ...).
+    const LN: [f64; 9] = [
+        1.0 / 17.0,
+        1.0 / 15.0,
+        1.0 / 13.0,
+        1.0 / 11.0,
+        1.0 / 9.0,
+        1.0 / 7.0,
+        1.0 / 5.0,
+        1.0 / 3.0,
+        1.0,
+    ];
+    let mut p = 1.0 / 19.0 + s2 / 21.0;
+    for c in LN {
+        p = c + s2 * p;
+    }
     2.0 * s * p + e as f64 * LN_2
 }
 
