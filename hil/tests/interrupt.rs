@@ -74,16 +74,26 @@ fn sigkill_leaves_a_log_whose_complete_rows_read_back() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    // No summary: the process had no chance. The log is flushed once per
-    // simulated second, so it holds whole rows (the last may be cut).
+    // No summary: the process had no chance. The kill may land in the
+    // middle of a write, so the last line may be cut; every complete row
+    // before it must be valid.
     let csv = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
     let mut lines = csv.lines();
     let columns = lines.next().unwrap().split(',').count();
-    let complete: Vec<&str> = lines.filter(|l| l.split(',').count() == columns).collect();
+    let all: Vec<&str> = lines.collect();
+    let complete: Vec<&str> = all
+        .iter()
+        .copied()
+        .filter(|l| l.split(',').count() == columns)
+        .collect();
+    assert!(!complete.is_empty());
     assert!(
-        complete.len() >= 2000,
-        "at least one flushed second: {}",
-        complete.len()
+        all.len() - complete.len() <= 1,
+        "only the last line may be cut"
+    );
+    assert!(
+        all[..complete.len()] == complete[..],
+        "the cut line, if any, is the last"
     );
     for l in &complete {
         assert!(
