@@ -4,7 +4,6 @@
 mod common;
 
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 #[test]
 fn sigint_leaves_complete_logs_and_an_interrupted_summary() {
@@ -16,15 +15,7 @@ fn sigint_leaves_complete_logs_and_an_interrupted_summary() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until the run has flushed at least one second of ticks.
-    let t0 = Instant::now();
-    while std::fs::metadata(dir.join("ticks.csv")).map_or(0, |m| m.len()) < 100_000 {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "the run never wrote ticks.csv"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    common::wait_for_ticks(&dir);
     let ok = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -64,14 +55,7 @@ fn sigkill_leaves_a_log_whose_complete_rows_read_back() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let t0 = Instant::now();
-    while std::fs::metadata(dir.join("ticks.csv")).map_or(0, |m| m.len()) < 100_000 {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "the run never wrote ticks.csv"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    common::wait_for_ticks(&dir);
     child.kill().unwrap();
     child.wait().unwrap();
     // No summary: the process had no chance. The kill may land in the

@@ -4,7 +4,6 @@
 mod common;
 
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 #[test]
 fn a_dead_controller_process_ends_the_run_with_its_name_and_keeps_the_logs() {
@@ -24,14 +23,7 @@ fn a_dead_controller_process_ends_the_run_with_its_name_and_keeps_the_logs() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let t0 = Instant::now();
-    while std::fs::metadata(dir.join("ticks.csv")).map_or(0, |m| m.len()) < 100_000 {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "the run never wrote ticks.csv"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    common::wait_for_ticks(&dir);
     // Kill the controller side (the `hil controller` child serving the PTY).
     let config = dir.join("config.toml");
     let killed = Command::new("pkill")

@@ -49,3 +49,15 @@ pub fn sha256(path: &Path) -> String {
         .map(|b| format!("{b:02x}"))
         .collect()
 }
+
+/// Waits (at most 60 s) until a run writing into `dir` has flushed ticks.csv past 100 kB.
+pub fn wait_for_ticks(dir: &Path) {
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(dir.join("ticks.csv")).map_or(0, |m| m.len()) < 100_000 {
+        assert!(
+            t0.elapsed() < std::time::Duration::from_secs(60),
+            "the run never wrote ticks.csv"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
