@@ -185,10 +185,11 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
         )?,
     };
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
     sinks.bus.flush()?;
     let bus_frames = sinks.bus.frames();
     let sha = sinks.csv.finish()?;
+    // After the last row is written: the figure includes the logging.
+    let wall = started.elapsed().as_secs_f64();
     let firmware = port.firmware();
 
     let mut summary = summary_json(

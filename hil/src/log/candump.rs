@@ -1,7 +1,6 @@
 //! `bus.log` in candump `-l` format: `(SECONDS.MICROS) IFACE ID#DATA`.
 
 use crate::error::HilError;
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -30,14 +29,18 @@ impl CandumpWriter {
     pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
         self.line.clear();
         let micros = (t * 1e6).round() as u64;
-        let _ = write!(
-            self.line,
-            "({}.{:06}) {iface} {id:03X}#",
-            micros / 1_000_000,
-            micros % 1_000_000
-        );
-        for b in data {
-            let _ = write!(self.line, "{b:02X}");
+        self.line.push('(');
+        self.line
+            .push_str(itoa::Buffer::new().format(micros / 1_000_000));
+        self.line.push('.');
+        push_digits(&mut self.line, micros % 1_000_000, 6, 10);
+        self.line.push_str(") ");
+        self.line.push_str(iface);
+        self.line.push(' ');
+        push_digits(&mut self.line, u64::from(id), 3, 16);
+        self.line.push('#');
+        for &b in data {
+            push_digits(&mut self.line, u64::from(b), 2, 16);
         }
         self.line.push('\n');
         self.frames += 1;
@@ -57,6 +60,18 @@ impl CandumpWriter {
         let p = self.path.display().to_string();
         self.out.flush().map_err(|e| HilError::io(p, e))
     }
+}
+
+/// Appends the last `width` digits of `v` in `radix` (10 or 16, upper-case),
+/// zero-padded: `{v:06}`, `{v:03X}`, `{v:02X}` without the formatter.
+fn push_digits(out: &mut String, mut v: u64, width: usize, radix: u64) {
+    let mut buf = [b'0'; 8];
+    for d in buf[..width].iter_mut().rev() {
+        *d = b"0123456789ABCDEF"[(v % radix) as usize];
+        v /= radix;
+    }
+    // ASCII digits only, so this never fails.
+    out.push_str(std::str::from_utf8(&buf[..width]).unwrap_or(""));
 }
 
 /// Parses one candump `-l` line into (time, iface, id, data).
@@ -83,6 +98,22 @@ pub fn parse_line(line: &str) -> Option<(f64, String, u16, Vec<u8>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn digits_match_the_formatter() {
+        let text = |v, w, r| {
+            let mut s = String::new();
+            push_digits(&mut s, v, w, r);
+            s
+        };
+        for v in 0..0x800u64 {
+            assert_eq!(text(v, 3, 16), format!("{v:03X}"));
+            assert_eq!(text(v & 0xff, 2, 16), format!("{:02X}", v & 0xff));
+        }
+        for v in [0u64, 7, 42, 999, 1000, 123_456, 999_999] {
+            assert_eq!(text(v, 6, 10), format!("{v:06}"));
+        }
+    }
 
     #[test]
     fn writes_and_parses_candump_lines() {

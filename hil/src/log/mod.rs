@@ -3,4 +3,5 @@
 
 pub mod candump;
 pub mod csv;
+pub mod decimal;
 pub mod summary;

@@ -1,0 +1,308 @@
+//! Shortest round-trip decimal text of a float, laid out exactly as Rust's
+//! `Display` lays it out (`{x}`: positional, never an exponent, no trailing
+//! `.0`, `-0` for negative zero), but several times faster.
+//!
+//! `ticks.csv` holds about 190 floats per row, and `std`'s formatter
+//! (Grisu with a Dragon fallback) was the largest single cost of a lockstep
+//! run. `zmij` (Schubfach) finds the same shortest, closest digits; this
+//! module only moves its decimal point, with two exceptions:
+//! - a tie (the exact value halfway between the two closest shortest
+//!   candidates): `std` takes the larger magnitude, zmij the even digit. A
+//!   tie needs an exact binary value `m 2^e` (`m` odd, `e < 0`) with exactly
+//!   one fractional digit more than the shortest text (it has `-e`, the last
+//!   a 5); that is detected exactly from the bits and the upper candidate is
+//!   written from the exact integer `m 5^-e`. Ties are common in the log:
+//!   every f32 widened to f64 (the bus-quantised torques) has about 17
+//!   significant digits.
+//! - whole numbers are written from the integer itself.
+//!
+//! The tests compare the text with `format!("{x}")` over millions of values,
+//! ties included, so `log_sha256` is unchanged.
+
+use std::fmt::Write as _;
+
+/// A float that `zmij` can print (f32 or f64).
+pub trait Shortest: zmij::Float + std::fmt::Display + Copy {
+    /// Whether the value is neither infinite nor NaN.
+    fn finite(self) -> bool;
+    /// `|x| = m 2^e` with `m` odd: `(m, e)` (`x` finite, non-zero).
+    fn odd_parts(self) -> (u64, i32);
+    /// Whether `|x|` is below `2^(mantissa bits + 1)`, where every integer
+    /// is representable and its shortest text is the integer itself.
+    fn exact_integers(self) -> bool;
+}
+
+/// Shifts the trailing zero bits of `m` into the exponent.
+fn odd(m: u64, e: i32) -> (u64, i32) {
+    let z = m.trailing_zeros();
+    (m >> z, e + z as i32)
+}
+
+impl Shortest for f64 {
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+    fn odd_parts(self) -> (u64, i32) {
+        let b = self.to_bits();
+        let field = ((b >> 52) & 0x7ff) as i32;
+        let frac = b & ((1 << 52) - 1);
+        match field {
+            0 => odd(frac, -1074),
+            _ => odd(frac | 1 << 52, field - 1075),
+        }
+    }
+    fn exact_integers(self) -> bool {
+        self.abs() < 9_007_199_254_740_992.0
+    }
+}
+
+impl Shortest for f32 {
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+    fn odd_parts(self) -> (u64, i32) {
+        let b = u64::from(self.to_bits());
+        let field = ((b >> 23) & 0xff) as i32;
+        let frac = b & ((1 << 23) - 1);
+        match field {
+            0 => odd(frac, -149),
+            _ => odd(frac | 1 << 23, field - 150),
+        }
+    }
+    fn exact_integers(self) -> bool {
+        self.abs() < 16_777_216.0
+    }
+}
+
+/// Appends `x` to `out` as `format!("{x}")` would.
+pub fn push<F: Shortest>(out: &mut String, x: F) {
+    if !x.finite() {
+        let _ = write!(out, "{x}");
+        return;
+    }
+    let mut buf = zmij::Buffer::new();
+    let text = buf.format_finite(x);
+    let (neg, body) = match text.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, text),
+    };
+    if neg {
+        out.push('-');
+    }
+    if body == "0.0" {
+        out.push('0');
+        return;
+    }
+    let (m, e) = x.odd_parts();
+    if e >= 0 {
+        if x.exact_integers() {
+            out.push_str(itoa::Buffer::new().format(m << e));
+        } else {
+            // Beyond 2^53 (2^24): rare enough for std.
+            out.truncate(out.len() - usize::from(neg));
+            let _ = write!(out, "{x}");
+        }
+        return;
+    }
+    let digits = body.contains('e').then(|| Digits::of(body));
+    let frac = match &digits {
+        Some(d) => (d.n - d.point).max(0),
+        None => body.find('.').map_or(0, |p| body.len() - p - 1) as i32,
+    };
+    if -e == frac + 1 {
+        if let Some(upper) = tie_upper(m, -e) {
+            push_scaled(out, upper, frac as usize);
+            return;
+        }
+    }
+    match digits {
+        Some(d) => d.positional(out),
+        None => out.push_str(body),
+    }
+}
+
+/// The upper of the two tied candidates for `m 2^-k`, in units of
+/// `10^-(k-1)`: the exact value times `10^k` is `m 5^k` (last digit 5).
+fn tie_upper(m: u64, k: i32) -> Option<u128> {
+    let mut n = u128::from(m);
+    for _ in 0..k {
+        n = n.checked_mul(5)?;
+    }
+    Some(n / 10 + 1)
+}
+
+/// Writes `v 10^-frac` in positional notation.
+fn push_scaled(out: &mut String, v: u128, frac: usize) {
+    let mut buf = itoa::Buffer::new();
+    let digits = buf.format(v);
+    if digits.len() <= frac {
+        out.push_str("0.");
+        (digits.len()..frac).for_each(|_| out.push('0'));
+        out.push_str(digits);
+    } else {
+        let (a, b) = digits.split_at(digits.len() - frac);
+        out.push_str(a);
+        if !b.is_empty() {
+            out.push('.');
+            out.push_str(b);
+        }
+    }
+}
+
+/// The significant digits of zmij's text: value = 0.DIGITS * 10^point.
+struct Digits {
+    /// The digits, ASCII, without leading or trailing zeros.
+    d: [u8; 24],
+    /// How many of `d` are used.
+    n: i32,
+    /// Where the decimal point sits relative to the first digit.
+    point: i32,
+}
+
+impl Digits {
+    /// Reads exponent forms such as `1.234e+33` or `1e-07`.
+    fn of(text: &str) -> Self {
+        let (mantissa, exp) = match text.split_once('e') {
+            Some((m, e)) => (m, e.trim_start_matches('+').parse::<i32>().unwrap_or(0)),
+            None => (text, 0),
+        };
+        let int_len = mantissa.find('.').unwrap_or(mantissa.len()) as i32;
+        let mut d = [0u8; 24];
+        let (mut n, mut lead, mut seen) = (0usize, 0i32, false);
+        for &c in mantissa.as_bytes() {
+            if c == b'.' {
+                continue;
+            }
+            if !seen && c == b'0' {
+                lead += 1;
+                continue;
+            }
+            seen = true;
+            if n < d.len() {
+                d[n] = c;
+                n += 1;
+            }
+        }
+        while n > 0 && d[n - 1] == b'0' {
+            n -= 1;
+        }
+        Self {
+            d,
+            n: n as i32,
+            point: int_len + exp - lead,
+        }
+    }
+
+    /// Writes the digits in positional notation (no exponent).
+    fn positional(&self, out: &mut String) {
+        let digits = &self.d[..self.n as usize];
+        // Every byte is an ASCII digit, so this never fails.
+        let text = std::str::from_utf8(digits).unwrap_or("");
+        let zeros = |out: &mut String, k: i32| (0..k).for_each(|_| out.push('0'));
+        if self.point <= 0 {
+            out.push_str("0.");
+            zeros(out, -self.point);
+            out.push_str(text);
+        } else if self.point >= self.n {
+            out.push_str(text);
+            zeros(out, self.point - self.n);
+        } else {
+            let (a, b) = text.split_at(self.point as usize);
+            out.push_str(a);
+            out.push('.');
+            out.push_str(b);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same<F: Shortest>(x: F) {
+        let mut s = String::new();
+        push(&mut s, x);
+        assert_eq!(s, format!("{x}"), "formatting {x}");
+    }
+
+    /// xorshift64*: a fixed sequence of bit patterns.
+    fn bits(n: usize) -> impl Iterator<Item = u64> {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        (0..n).map(move |_| {
+            s ^= s >> 12;
+            s ^= s << 25;
+            s ^= s >> 27;
+            s.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        })
+    }
+
+    #[test]
+    fn special_values_match_display() {
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            0.5,
+            100.0,
+            1e21,
+            1e22,
+            1e23,
+            1e-7,
+            123.456,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            2.964072188249304,
+            0.895,
+        ] {
+            same(x);
+            same(x as f32);
+        }
+        for e in -330..310 {
+            same(10f64.powi(e));
+            same(-(2f64.powi(e / 2)));
+        }
+    }
+
+    #[test]
+    fn random_bit_patterns_match_display() {
+        for b in bits(300_000) {
+            same(f64::from_bits(b));
+            same(f32::from_bits(b as u32));
+            same(f32::from_bits((b >> 32) as u32));
+        }
+    }
+
+    #[test]
+    fn ties_match_display() {
+        // Every f32 widened to f64 is a candidate for a tie in the f64 text.
+        let mut ties = 0;
+        for b in bits(300_000) {
+            let x = f32::from_bits(b as u32);
+            let (m, e) = f64::from(x).odd_parts();
+            let text = format!("{}", f64::from(x));
+            let frac = text.find('.').map_or(0, |p| text.len() - p - 1) as i32;
+            ties += usize::from(x.is_finite() && m > 0 && -e == frac + 1);
+            same(f64::from(x));
+        }
+        assert!(ties > 1_000, "only {ties} ties exercised");
+    }
+
+    #[test]
+    fn values_of_the_log_scale_match_display() {
+        // Plant-like magnitudes: angles, forces, energies, quantised torques.
+        for (i, b) in bits(300_000).enumerate() {
+            let u = (b >> 11) as f64 / (1u64 << 53) as f64;
+            let scale = 10f64.powi((i % 12) as i32 - 6);
+            same((u - 0.5) * scale);
+            same(((u - 0.5) * 4000.0).round() / 100.0);
+            same(((u - 0.5) * scale) as f32);
+        }
+    }
+}
