@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 pub struct CandumpWriter {
     path: PathBuf,
     out: BufWriter<File>,
-    line: String,
+    line: Vec<u8>,
     frames: u64,
 }
 
@@ -20,7 +20,7 @@ impl CandumpWriter {
         Ok(Self {
             path: path.to_path_buf(),
             out: BufWriter::with_capacity(1 << 20, file),
-            line: String::with_capacity(64),
+            line: Vec::with_capacity(64),
             frames: 0,
         })
     }
@@ -29,24 +29,24 @@ impl CandumpWriter {
     pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
         self.line.clear();
         let micros = (t * 1e6).round() as u64;
-        self.line.push('(');
+        self.line.push(b'(');
         self.line
-            .push_str(itoa::Buffer::new().format(micros / 1_000_000));
-        self.line.push('.');
-        push_digits(&mut self.line, micros % 1_000_000, 6, 10);
-        self.line.push_str(") ");
-        self.line.push_str(iface);
-        self.line.push(' ');
-        push_digits(&mut self.line, u64::from(id), 3, 16);
-        self.line.push('#');
+            .extend_from_slice(itoa::Buffer::new().format(micros / 1_000_000).as_bytes());
+        self.line.push(b'.');
+        push_decimal(&mut self.line, micros % 1_000_000, 6);
+        self.line.extend_from_slice(b") ");
+        self.line.extend_from_slice(iface.as_bytes());
+        self.line.push(b' ');
+        push_hex(&mut self.line, u64::from(id), 3);
+        self.line.push(b'#');
         for &b in data {
-            push_digits(&mut self.line, u64::from(b), 2, 16);
+            push_hex(&mut self.line, u64::from(b), 2);
         }
-        self.line.push('\n');
+        self.line.push(b'\n');
         self.frames += 1;
         let p = &self.path;
         self.out
-            .write_all(self.line.as_bytes())
+            .write_all(&self.line)
             .map_err(|e| HilError::io(p.display().to_string(), e))
     }
 
@@ -62,16 +62,22 @@ impl CandumpWriter {
     }
 }
 
-/// Appends the last `width` digits of `v` in `radix` (10 or 16, upper-case),
-/// zero-padded: `{v:06}`, `{v:03X}`, `{v:02X}` without the formatter.
-fn push_digits(out: &mut String, mut v: u64, width: usize, radix: u64) {
-    let mut buf = [b'0'; 8];
-    for d in buf[..width].iter_mut().rev() {
-        *d = b"0123456789ABCDEF"[(v % radix) as usize];
-        v /= radix;
+/// Appends the last `width` hex digits of `v`, upper-case, zero-padded
+/// (`{v:03X}`, `{v:02X}` without the formatter).
+fn push_hex(out: &mut Vec<u8>, v: u64, width: u32) {
+    for k in (0..width).rev() {
+        out.push(b"0123456789ABCDEF"[((v >> (4 * k)) & 0xf) as usize]);
     }
-    // ASCII digits only, so this never fails.
-    out.push_str(std::str::from_utf8(&buf[..width]).unwrap_or(""));
+}
+
+/// Appends the last `width` decimal digits of `v`, zero-padded (`{v:06}`).
+fn push_decimal(out: &mut Vec<u8>, mut v: u64, width: usize) {
+    let mut buf = [b'0'; 20];
+    for d in buf[..width].iter_mut().rev() {
+        *d = b'0' + (v % 10) as u8;
+        v /= 10;
+    }
+    out.extend_from_slice(&buf[..width]);
 }
 
 /// Parses one candump `-l` line into (time, iface, id, data).
@@ -101,17 +107,19 @@ mod tests {
 
     #[test]
     fn digits_match_the_formatter() {
-        let text = |v, w, r| {
-            let mut s = String::new();
-            push_digits(&mut s, v, w, r);
-            s
+        let hex = |v, w| {
+            let mut s = Vec::new();
+            push_hex(&mut s, v, w);
+            String::from_utf8(s).unwrap()
         };
         for v in 0..0x800u64 {
-            assert_eq!(text(v, 3, 16), format!("{v:03X}"));
-            assert_eq!(text(v & 0xff, 2, 16), format!("{:02X}", v & 0xff));
+            assert_eq!(hex(v, 3), format!("{v:03X}"));
+            assert_eq!(hex(v & 0xff, 2), format!("{:02X}", v & 0xff));
         }
         for v in [0u64, 7, 42, 999, 1000, 123_456, 999_999] {
-            assert_eq!(text(v, 6, 10), format!("{v:06}"));
+            let mut s = Vec::new();
+            push_decimal(&mut s, v, 6);
+            assert_eq!(String::from_utf8(s).unwrap(), format!("{v:06}"));
         }
     }
 
