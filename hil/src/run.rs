@@ -5,7 +5,7 @@ use crate::error::HilError;
 use crate::host::ControllerHost;
 use crate::lockstep::{self, Sinks};
 use crate::log::candump::CandumpWriter;
-use crate::log::csv::CsvWriter;
+use crate::log::csv::{CsvWriter, Writer};
 use crate::log::summary::Stats;
 use crate::plant_node::PlantNode;
 use crate::preflight;
@@ -138,8 +138,13 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
         port = Box::new(crate::faults::FaultyPort::new(port, cfg.faults.clone()));
     }
     let n = cfg.legs.len();
+    // Lockstep: format on a second core; real time: keep that core for the controllers.
+    let csv_writer = match cfg.run.mode {
+        Mode::Lockstep => Writer::Thread,
+        Mode::Realtime => Writer::Inline,
+    };
     let mut sinks = Sinks {
-        csv: CsvWriter::create(&opts.out.join("ticks.csv"), &record::header(n))?,
+        csv: CsvWriter::create(&opts.out.join("ticks.csv"), &record::header(n), csv_writer)?,
         bus: CandumpWriter::create(&opts.out.join("bus.log"))?,
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);

@@ -19,7 +19,8 @@ impl CandumpWriter {
         let file = File::create(path).map_err(|e| HilError::io(path.display().to_string(), e))?;
         Ok(Self {
             path: path.to_path_buf(),
-            out: BufWriter::with_capacity(1 << 20, file),
+            // Small, so that no real-time tick copies a megabyte at once.
+            out: BufWriter::with_capacity(64 << 10, file),
             line: Vec::with_capacity(64),
             frames: 0,
         })

@@ -1,9 +1,12 @@
 //! `ticks.csv`: one row per control tick, written and hashed as it goes.
 //!
-//! The loop hands each row's values over as they are (no text); a writer
-//! thread turns them into text, hashes and writes them. On a machine with a
-//! second core the formatting (about 190 floats a row) then overlaps the
-//! simulation instead of adding to it; the bytes are the same either way.
+//! In lockstep the loop hands each row's values over as they are (no text);
+//! a writer thread turns them into text, hashes and writes them. On a
+//! machine with a second core the formatting (about 190 floats a row) then
+//! overlaps the simulation instead of adding to it. In real time the rows
+//! are written on the loop's own thread, one at a time, so that the second
+//! core stays free for the controller process. The bytes are the same
+//! either way.
 
 use crate::error::HilError;
 use crate::log::decimal;
@@ -17,6 +20,10 @@ use std::thread::JoinHandle;
 
 /// Rows handed to the writer thread at a time.
 const BATCH_ROWS: usize = 100;
+
+/// Bytes the file buffer holds before a write (small: a real-time tick
+/// never copies megabytes at once).
+const FILE_BUFFER: usize = 64 << 10;
 
 /// Batches in flight before the loop waits for the writer (bounds memory).
 const BATCHES_IN_FLIGHT: usize = 8;
@@ -40,44 +47,68 @@ enum Job {
     Flush,
 }
 
+/// Where rows are turned into text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Writer {
+    /// On a thread of its own, in batches (lockstep: the fastest run).
+    Thread,
+    /// On the caller's thread, row by row (real time: the steadiest tick).
+    Inline,
+}
+
 /// A CSV writer that hashes what it writes (SHA-256 of the whole file).
 pub struct CsvWriter {
     cells: Vec<Cell>,
     rows: usize,
+    batch_rows: usize,
     columns: usize,
     in_row: usize,
+    inline: Option<Sink>,
     jobs: Option<SyncSender<Job>>,
     writer: Option<JoinHandle<Result<String, HilError>>>,
 }
 
 impl CsvWriter {
-    /// Creates the file, writes the header row and starts the writer thread.
-    pub fn create(path: &Path, header: &[String]) -> Result<Self, HilError> {
+    /// Creates the file, writes the header row and, for [`Writer::Thread`],
+    /// starts the writer thread.
+    pub fn create(path: &Path, header: &[String], writer: Writer) -> Result<Self, HilError> {
         let file = File::create(path).map_err(|e| HilError::io(path.display().to_string(), e))?;
         let mut text = String::with_capacity(1 << 22);
         text.push_str(&header.join(","));
         text.push('\n');
         let sink = Sink {
             path: path.to_path_buf(),
-            out: BufWriter::with_capacity(1 << 20, file),
+            out: BufWriter::with_capacity(FILE_BUFFER, file),
             hash: Sha256::new(),
             text,
             rows_pending: 0,
             columns: header.len(),
         };
-        let (tx, rx) = sync_channel::<Job>(BATCHES_IN_FLIGHT);
-        let writer = std::thread::Builder::new()
-            .name("ticks.csv".into())
-            .spawn(move || sink.serve(rx))
-            .map_err(|e| HilError::io("starting the ticks.csv writer thread", e))?;
-        Ok(Self {
-            cells: Vec::with_capacity(BATCH_ROWS * header.len()),
+        let mut w = Self {
+            cells: Vec::new(),
             rows: 0,
+            batch_rows: 1,
             columns: header.len(),
             in_row: 0,
-            jobs: Some(tx),
-            writer: Some(writer),
-        })
+            inline: None,
+            jobs: None,
+            writer: None,
+        };
+        match writer {
+            Writer::Inline => w.inline = Some(sink),
+            Writer::Thread => {
+                let (tx, rx) = sync_channel::<Job>(BATCHES_IN_FLIGHT);
+                let handle = std::thread::Builder::new()
+                    .name("ticks.csv".into())
+                    .spawn(move || sink.serve(rx))
+                    .map_err(|e| HilError::io("starting the ticks.csv writer thread", e))?;
+                w.batch_rows = BATCH_ROWS;
+                w.jobs = Some(tx);
+                w.writer = Some(handle);
+            }
+        }
+        w.cells.reserve(w.batch_rows * w.columns);
+        Ok(w)
     }
 
     fn cell(&mut self, c: Cell) {
@@ -110,16 +141,22 @@ impl CsvWriter {
         }
         self.in_row = 0;
         self.rows += 1;
-        if self.rows >= BATCH_ROWS {
+        if self.rows >= self.batch_rows {
             self.hand_over()?;
         }
         Ok(())
     }
 
-    /// Sends the complete rows so far to the writer thread.
+    /// Sends the complete rows so far to the writer thread (or writes them).
     fn hand_over(&mut self) -> Result<(), HilError> {
         if self.rows == 0 {
             return Ok(());
+        }
+        if let Some(sink) = &mut self.inline {
+            self.rows = 0;
+            let result = sink.rows(&self.cells);
+            self.cells.clear();
+            return result;
         }
         let batch = std::mem::replace(
             &mut self.cells,
@@ -135,13 +172,20 @@ impl CsvWriter {
             Ok(())
         } else {
             // The writer stopped: its own error says why.
-            Err(self.join().err().unwrap_or_else(|| {
+            Err(self.join_thread().err().unwrap_or_else(|| {
                 HilError::RunFailed("internal: the ticks.csv writer stopped".into())
             }))
         }
     }
 
     fn join(&mut self) -> Result<String, HilError> {
+        match self.inline.take() {
+            Some(sink) => sink.finish(),
+            None => self.join_thread(),
+        }
+    }
+
+    fn join_thread(&mut self) -> Result<String, HilError> {
         self.jobs = None;
         match self.writer.take().map(|w| w.join()) {
             Some(Ok(result)) => result,
@@ -157,7 +201,10 @@ impl CsvWriter {
     /// Writes every complete row so far to the file.
     pub fn flush(&mut self) -> Result<(), HilError> {
         self.hand_over()?;
-        self.send(Job::Flush)
+        match &mut self.inline {
+            Some(sink) => sink.flush(),
+            None => self.send(Job::Flush),
+        }
     }
 
     /// Flushes and returns the SHA-256 of the file as lowercase hex.
@@ -170,7 +217,7 @@ impl CsvWriter {
 impl Drop for CsvWriter {
     /// An early return (an error elsewhere) still writes the rows logged.
     fn drop(&mut self) {
-        if self.writer.is_some() {
+        if self.writer.is_some() || self.inline.is_some() {
             let _ = self.hand_over();
             let _ = self.join();
         }
@@ -192,17 +239,27 @@ impl Sink {
     fn serve(mut self, jobs: std::sync::mpsc::Receiver<Job>) -> Result<String, HilError> {
         for job in jobs {
             match job {
-                Job::Rows(cells) => {
-                    for row in cells.chunks(self.columns) {
-                        self.row(row);
-                    }
-                    if self.rows_pending >= FLUSH_ROWS {
-                        self.flush()?;
-                    }
-                }
+                Job::Rows(cells) => self.rows(&cells)?,
                 Job::Flush => self.flush()?,
             }
         }
+        self.finish()
+    }
+
+    /// Formats whole rows, hashes and buffers them; flushes once per second of ticks.
+    fn rows(&mut self, cells: &[Cell]) -> Result<(), HilError> {
+        for row in cells.chunks(self.columns) {
+            self.row(row);
+        }
+        self.drain()?;
+        if self.rows_pending >= FLUSH_ROWS {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Flushes; returns the hash of the whole file.
+    fn finish(mut self) -> Result<String, HilError> {
         self.flush()?;
         Ok(hex(&self.hash.finalize()))
     }
@@ -222,16 +279,21 @@ impl Sink {
         self.rows_pending += 1;
     }
 
-    fn flush(&mut self) -> Result<(), HilError> {
+    /// Hashes the text so far and hands it to the file buffer.
+    fn drain(&mut self) -> Result<(), HilError> {
         self.hash.update(self.text.as_bytes());
-        let p = self.path.display().to_string();
-        self.out
-            .write_all(self.text.as_bytes())
-            .and_then(|_| self.out.flush())
-            .map_err(|e| HilError::io(p, e))?;
+        let result = self.out.write_all(self.text.as_bytes());
         self.text.clear();
+        result.map_err(|e| HilError::io(self.path.display().to_string(), e))
+    }
+
+    /// Writes everything so far to the file.
+    fn flush(&mut self) -> Result<(), HilError> {
+        self.drain()?;
         self.rows_pending = 0;
-        Ok(())
+        self.out
+            .flush()
+            .map_err(|e| HilError::io(self.path.display().to_string(), e))
     }
 }
 
@@ -251,19 +313,50 @@ mod tests {
     fn hash_matches_file_and_column_count_is_checked() {
         let dir = std::env::temp_dir().join(format!("hil-csv-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("t.csv");
-        let mut w = CsvWriter::create(&p, &["a".into(), "b".into()]).unwrap();
-        w.f64(0.5);
-        w.f32(0.1);
-        w.end_row().unwrap();
-        w.int(3);
-        assert!(w.end_row().is_err());
-        w.int(4);
-        w.end_row().unwrap();
-        let h = w.finish().unwrap();
-        let text = std::fs::read(&p).unwrap();
-        assert_eq!(String::from_utf8_lossy(&text), "a,b\n0.5,0.1\n3,4\n");
-        assert_eq!(h, hex(&Sha256::digest(&text)));
+        let mut files = Vec::new();
+        for writer in [Writer::Thread, Writer::Inline] {
+            let p = dir.join(format!("{writer:?}.csv"));
+            let mut w = CsvWriter::create(&p, &["a".into(), "b".into()], writer).unwrap();
+            w.f64(0.5);
+            w.f32(0.1);
+            w.end_row().unwrap();
+            w.int(3);
+            assert!(w.end_row().is_err());
+            w.int(4);
+            w.end_row().unwrap();
+            // More than a batch and more than a flush.
+            for k in 0..2 * FLUSH_ROWS + 7 {
+                w.int(k as u64);
+                w.f64(k as f64 / 3.0);
+                w.end_row().unwrap();
+            }
+            let h = w.finish().unwrap();
+            let text = std::fs::read(&p).unwrap();
+            assert!(String::from_utf8_lossy(&text)
+                .starts_with("a,b\n0.5,0.1\n3,4\n0,0\n1,0.3333333333333333\n"));
+            assert!(String::from_utf8_lossy(&text).ends_with("\n4006,1335.3333333333333\n"));
+            assert_eq!(h, hex(&Sha256::digest(&text)));
+            files.push(text);
+        }
+        assert_eq!(files[0], files[1]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn rows_logged_before_an_early_drop_are_written() {
+        let dir = std::env::temp_dir().join(format!("hil-csv-drop-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for writer in [Writer::Thread, Writer::Inline] {
+            let p = dir.join(format!("{writer:?}.csv"));
+            let mut w = CsvWriter::create(&p, &["a".into()], writer).unwrap();
+            for k in 0..150 {
+                w.int(k);
+                w.end_row().unwrap();
+            }
+            drop(w);
+            let text = std::fs::read_to_string(&p).unwrap();
+            assert_eq!(text.lines().count(), 151, "{writer:?}");
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
