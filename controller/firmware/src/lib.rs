@@ -9,6 +9,7 @@
 //! | [`uart`] | the [`uart::ByteLink`] trait and the CMSDK APB UART behind it (MMIO) |
 //! | [`engine`] | batches in, node replies out, per-leg and per-batch counts (no hardware) |
 //! | [`meter`] | SysTick as an instruction counter: calibration, histograms, medians |
+//! | [`profile`] | the self-test's per-part instruction profile of one leg's tick |
 //! | [`stack`] | the stack high-water mark (the stack is painted by cortex-m-rt) |
 //! | [`report`] | the end-of-run report line on semihosting stdout |
 //!
@@ -20,6 +21,7 @@
 
 pub mod engine;
 pub mod meter;
+pub mod profile;
 pub mod report;
 pub mod stack;
 pub mod uart;

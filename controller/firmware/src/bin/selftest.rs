@@ -6,11 +6,9 @@
 #![no_main]
 
 use controller::math;
-use controller_firmware::meter::{self, Histogram};
-use core::hint::black_box;
+use controller_firmware::meter;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use protocol::{CommandRepr, FaultCode, Message, NodeState, SensorRepr, StatusByte};
 
 mod reference {
     include!(concat!(env!("OUT_DIR"), "/reference.rs"));
@@ -153,67 +151,12 @@ fn tick_mismatches() -> u32 {
 
 /// Prints what one leg's tick costs, part by part (SysTick, calibrated).
 fn profile() {
-    let mut core = match cortex_m::Peripherals::take() {
-        Some(c) => c,
-        None => return,
+    let Some(mut core) = cortex_m::Peripherals::take() else {
+        return;
     };
     meter::start(&mut core.SYST);
     let cal = meter::calibrate();
-    let mut cfg = controller::LegConfig::paper_default(2, 6);
-    cfg.force_feedback = true;
-    let Ok(mut ctl) = controller::LegController::<4>::new(cfg) else {
-        return;
-    };
-    ctl.start();
-    let mut tick = Histogram::<1024>::new();
-    let mut parse = Histogram::<1024>::new();
-    let mut emit = Histogram::<1024>::new();
-    for (k, x) in reference::TICK_INPUTS.iter().enumerate() {
-        let k = k as u32;
-        let sensor = Message::Sensor(SensorRepr {
-            theta: [Some(x[0]), Some(x[1])],
-            force: [Some(x[2]), Some(x[3])],
-            seq: protocol::seq::seq4(k),
-        });
-        let Ok(frame) = sensor.emit(2) else { return };
-        let t0 = meter::now();
-        let parsed = black_box(Message::parse_addressed(black_box(&frame)));
-        parse.record(meter::elapsed(t0, meter::now()));
-        let _ = parsed;
-        let sample = controller::Sample {
-            tick: k,
-            theta: [x[0], x[1]],
-            foot_force: [x[2], x[3]],
-        };
-        let t0 = meter::now();
-        let o = black_box(ctl.tick(k, Some(black_box(&sample))));
-        tick.record(meter::elapsed(t0, meter::now()));
-        let cmd = Message::Command(CommandRepr {
-            tau: [Some(o.tau[0]), Some(o.tau[1])],
-            seq: protocol::seq::seq8(k),
-            status: StatusByte {
-                state: NodeState::Running,
-                fault: FaultCode::None,
-                saturated: o.saturated,
-            },
-        });
-        let t0 = meter::now();
-        let _ = black_box(black_box(&cmd).emit(2));
-        emit.record(meter::elapsed(t0, meter::now()));
-    }
-    for (name, h) in [
-        ("LegController::tick", &tick),
-        ("Message::parse_addressed(sensor)", &parse),
-        ("Message::emit(command)", &emit),
-    ] {
-        hprintln!(
-            "profile {}: median {} max {} instructions (resolution {} instructions)",
-            name,
-            cal.instructions_of(h.median()),
-            cal.instructions_of(h.max()),
-            cal.instructions_of(1)
-        );
-    }
+    controller_firmware::profile::print(&cal, &reference::TICK_INPUTS);
 }
 
 #[panic_handler]

@@ -1,0 +1,116 @@
+//! The self-test's cost profile: what one leg's tick costs, part by part,
+//! in instructions (SysTick under `-icount shift=0`, calibrated), over a
+//! vector of samples. The last line times the whole node as the lockstep
+//! engine does (Sync and Sensor frame in, Command frame out), so the
+//! per-leg figure of a walk can be checked in seconds.
+
+use crate::meter::{self, Calibration, Histogram};
+use controller::node::{leg_config, leg_params, Node, NodeSettings};
+use controller::{joint_reference, LegConfig, LegController, Sample};
+use core::hint::black_box;
+use cortex_m_semihosting::hprintln;
+use protocol::{
+    CommandRepr, FaultCode, Message, NodeState, SensorRepr, StatusByte, SyncRepr, PLANT,
+};
+
+/// Bins of each part's histogram (one SysTick count each).
+const BINS: usize = 1024;
+
+/// The leg the profile runs (paper defaults, force feedback on).
+const LEG: u8 = 2;
+
+/// The parts timed, in print order.
+#[derive(Default)]
+struct Parts {
+    plan: Histogram<BINS>,
+    jref: Histogram<BINS>,
+    tick: Histogram<BINS>,
+    parse: Histogram<BINS>,
+    emit: Histogram<BINS>,
+    node: Histogram<BINS>,
+}
+
+/// Prints the profile of `inputs` (theta1, theta2, force_x, force_y per tick).
+pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
+    let mut cfg = LegConfig::paper_default(LEG, 6);
+    cfg.force_feedback = true;
+    let Ok(mut ctl) = LegController::<4>::new(cfg) else {
+        return;
+    };
+    ctl.start();
+    let Some(mut node) = configured_node(&cfg) else {
+        return;
+    };
+    let mut p = Parts::default();
+    for (k, x) in inputs.iter().enumerate() {
+        let k = k as u32;
+        let sensor = Message::Sensor(SensorRepr {
+            theta: [Some(x[0]), Some(x[1])],
+            force: [Some(x[2]), Some(x[3])],
+            seq: protocol::seq::seq4(k),
+        });
+        let Ok(frame) = sensor.emit(LEG) else { return };
+        let t0 = meter::now();
+        let _ = black_box(Message::parse_addressed(black_box(&frame)));
+        p.parse.record(meter::elapsed(t0, meter::now()));
+        let t0 = meter::now();
+        let plan = black_box(ctl.planner().at_tick(black_box(k)));
+        p.plan.record(meter::elapsed(t0, meter::now()));
+        let t0 = meter::now();
+        let _ = black_box(joint_reference(black_box(&plan), cfg.link_lengths));
+        p.jref.record(meter::elapsed(t0, meter::now()));
+        let sample = Sample {
+            tick: k,
+            theta: [x[0], x[1]],
+            foot_force: [x[2], x[3]],
+        };
+        let t0 = meter::now();
+        let o = black_box(ctl.tick(k, Some(black_box(&sample))));
+        p.tick.record(meter::elapsed(t0, meter::now()));
+        let cmd = Message::Command(CommandRepr {
+            tau: [Some(o.tau[0]), Some(o.tau[1])],
+            seq: protocol::seq::seq8(k),
+            status: StatusByte {
+                state: NodeState::Running,
+                fault: FaultCode::None,
+                saturated: o.saturated,
+            },
+        });
+        let t0 = meter::now();
+        let _ = black_box(black_box(&cmd).emit(LEG));
+        p.emit.record(meter::elapsed(t0, meter::now()));
+        let Ok(sync) = Message::Sync(SyncRepr::for_tick(k)).emit(PLANT) else {
+            return;
+        };
+        let t0 = meter::now();
+        let _ = black_box(node.handle(black_box(&sync)));
+        let _ = black_box(node.handle(black_box(&frame)));
+        p.node.record(meter::elapsed(t0, meter::now()));
+    }
+    for (name, h) in [
+        ("Planner::at_tick", &p.plan),
+        ("joint_reference", &p.jref),
+        ("LegController::tick", &p.tick),
+        ("Message::parse_addressed(sensor)", &p.parse),
+        ("Message::emit(command)", &p.emit),
+        ("Node::handle(sync + sensor)", &p.node),
+    ] {
+        hprintln!(
+            "profile {}: median {} max {} instructions (resolution {} instructions)",
+            name,
+            cal.instructions_of(h.median()),
+            cal.instructions_of(h.max()),
+            cal.instructions_of(1)
+        );
+    }
+}
+
+/// A node configured through the config exchange, as the plant does it.
+fn configured_node(cfg: &LegConfig) -> Option<Node> {
+    let mut node = Node::new(LEG, NodeSettings::default());
+    for f in leg_params(cfg).to_frames(LEG).ok()? {
+        let _ = node.handle(&f);
+    }
+    let want = leg_config(&leg_params(cfg), &NodeSettings::default());
+    (node.controller()?.config() == &want).then_some(node)
+}
