@@ -6,6 +6,7 @@
 //! | module | contents | paper |
 //! |---|---|---|
 //! | [`config`] | [`LegConfig`] (Tables I, IV), validation | |
+//! | [`clock`] | the exact integer [`GaitClock`]: a tick's cycle and phase | time base of eq. 1-3 |
 //! | [`gait`] | leg phases phi_i of the six gaits, support counts | section II.1 |
 //! | [`trajectory`] | the [`Planner`]: hip, foot transfer and support references with analytic derivatives | eq. 1a, 1b, 2, 3 |
 //! | [`kinematics`] | forward map, Jacobian, forward-knee IK, joint reference | eq. 4a-4c |
@@ -65,6 +66,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod clock;
 pub mod config;
 pub mod fo;
 pub mod gait;
@@ -76,6 +78,7 @@ pub mod node;
 pub mod pade;
 pub mod trajectory;
 
+pub use clock::{CyclePosition, GaitClock};
 pub use config::{
     ConfigError, ConfigField, Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory,
 };

@@ -3,10 +3,13 @@
 //! Time base (docs/DESIGN.md): tick k is at t = k / f_sc; leg i lifts off at
 //! `t = phi_i T (mod T)` and touches down `t_T = (1 - beta) T` later. During
 //! support the foot stays where it touched down, placed so that the hip
-//! passes over it (plus the offset O_i) at mid-stance. The cycle count is
-//! taken in f64, so that a long run loses no precision in the phase; the
-//! foot-hip vector [`LegPlan::d`] is formed from cycle-local quantities in f32.
+//! passes over it (plus the offset O_i) at mid-stance. A tick's cycle and
+//! the fraction of it come from the exact integer [`GaitClock`], so a long
+//! run loses no precision in the phase, and the tick needs no f64 (software
+//! on the Cortex-M4F); the foot-hip vector [`LegPlan::d`] is formed from
+//! cycle-local quantities in f32.
 
+use crate::clock::GaitClock;
 use crate::config::{LegConfig, Trajectory};
 use crate::gait::leg_phase;
 use crate::math::sin_cos;
@@ -49,14 +52,16 @@ pub struct LegPlan {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Planner {
     trajectory: Trajectory,
+    /// The exact cycle position of a tick.
+    clock: GaitClock,
     /// phi_i.
-    phase: f64,
-    /// Cycles per tick, V_F / (L_S f_sc).
-    cycles_per_tick: f64,
-    /// Cycles per second, V_F / L_S.
+    phase: f32,
+    /// Cycles per second, V_F / L_S (for [`Planner::at`] only).
     cycles_per_second: f64,
-    /// Nominal hip x at t = 0 \[m\].
-    hip_x0: f64,
+    /// Hip x at the leg's first lift-off, t = phi_i T: x_H(0) + L_S phi_i \[m\] (eq. 3).
+    hip_x_lift: f32,
+    /// Foot x at a lift-off minus hip x at it: O_i - L_S beta / 2 \[m\] (eq. 2).
+    foot_x_lift: f32,
     duty_factor: f32,
     step_length: f32,
     body_height: f32,
@@ -72,13 +77,20 @@ impl Planner {
     pub fn new(cfg: &LegConfig) -> Self {
         let pair = (cfg.leg.saturating_sub(1) / 2) as f64;
         let cycle_time = cfg.step_length / cfg.body_velocity;
+        let phase = leg_phase(cfg.gait, cfg.leg, cfg.n_legs, cfg.duty_factor);
+        let ls = cfg.step_length as f64;
         Planner {
             trajectory: cfg.trajectory,
-            phase: leg_phase(cfg.gait, cfg.leg, cfg.n_legs, cfg.duty_factor) as f64,
-            cycles_per_tick: cfg.body_velocity as f64
-                / (cfg.step_length as f64 * cfg.control_rate_hz as f64),
-            cycles_per_second: cfg.body_velocity as f64 / cfg.step_length as f64,
-            hip_x0: -pair * cfg.stroke_pitch as f64,
+            clock: GaitClock::new(
+                cfg.step_length,
+                cfg.control_rate_hz,
+                cfg.body_velocity,
+                phase,
+            ),
+            phase,
+            cycles_per_second: cfg.body_velocity as f64 / ls,
+            hip_x_lift: (-pair * cfg.stroke_pitch as f64 + ls * phase as f64) as f32,
+            foot_x_lift: (cfg.foot_offset as f64 - ls * cfg.duty_factor as f64 / 2.0) as f32,
             duty_factor: cfg.duty_factor,
             step_length: cfg.step_length,
             body_height: cfg.body_height,
@@ -91,22 +103,29 @@ impl Planner {
 
     /// The leg's phase phi_i in [0, 1).
     pub fn phase(&self) -> f32 {
-        self.phase as f32
+        self.phase
     }
 
-    /// The plan at time `t` \[s\].
+    /// The exact gait clock of this leg.
+    pub fn clock(&self) -> &GaitClock {
+        &self.clock
+    }
+
+    /// The plan at time `t` \[s\] (f64 arithmetic: for checks and plots, not the tick).
     pub fn at(&self, t: f32) -> LegPlan {
         self.at_cycles(t as f64 * self.cycles_per_second)
     }
 
-    /// The plan at control tick `tick` (t = tick / f_sc).
+    /// The plan at control tick `tick` (t = tick / f_sc), from the exact [`GaitClock`].
+    #[inline]
     pub fn at_tick(&self, tick: u32) -> LegPlan {
-        self.at_cycles(tick as f64 * self.cycles_per_tick)
+        let pos = self.clock.at(tick);
+        self.at_position(pos.lap as f32 - 1.0, pos.w)
     }
 
     /// The plan `cycles` = t / T cycles after t = 0.
     pub(crate) fn at_cycles(&self, cycles: f64) -> LegPlan {
-        let u = cycles - self.phase; // cycles since leg's lift-off of cycle 0
+        let u = cycles - self.phase as f64; // cycles since leg's lift-off of cycle 0
         let mut c = u as i64;
         if (c as f64) > u {
             c -= 1;
@@ -116,13 +135,19 @@ impl Planner {
             w = 0.0;
             c += 1;
         }
+        self.at_position(c as f32, w)
+    }
+
+    /// The plan at fraction `w` in [0, 1) of the leg's cycle `cycle` (cycle 0
+    /// begins with the lift-off at t = phi_i T): eq. 1a/1b in transfer, 2 in support, 3 for the hip.
+    #[inline]
+    fn at_position(&self, cycle: f32, w: f32) -> LegPlan {
         let beta = self.duty_factor;
         let ls = self.step_length;
-        let hip_x = (self.hip_x0 + self.step_length as f64 * cycles) as f32;
-        // Foot x at the start of this cycle's transfer (the previous touchdown point).
-        let lift_x = (self.hip_x0
-            + ls as f64 * (self.phase + c as f64 - beta as f64 / 2.0)
-            + self.foot_offset as f64) as f32;
+        // Hip x at this cycle's lift-off; the foot's is foot_x_lift ahead (the previous touchdown point).
+        let hip_lift = self.hip_x_lift + ls * cycle;
+        let hip_x = hip_lift + ls * w;
+        let lift_x = hip_lift + self.foot_x_lift;
         let hip = Pva {
             p: [hip_x, self.body_height],
             v: [self.body_velocity, 0.0],
