@@ -306,6 +306,8 @@ fn sat8(x: u32) -> u8 {
     u8::try_from(x).unwrap_or(u8::MAX)
 }
 
+// Inlined so that each call site's message kind is known and its encoder folds.
+#[inline(always)]
 fn push(out: &mut Replies, msg: Message, node: u8) {
     if let Ok(f) = msg.emit(node) {
         // MAX_REPLIES covers every path above; a full vector drops the frame.

@@ -57,6 +57,7 @@ impl TryFrom<RawFrame> for CanFrame {
 
 impl CanFrame {
     /// A frame with identifier `id` (<= 0x7FF) and `data` (<= 8 bytes).
+    #[inline]
     pub fn new(id: u16, data: &[u8]) -> Result<Self, Error> {
         if id > MAX_STANDARD_ID || data.len() > 8 {
             return Err(Error::NotStandardData);
@@ -67,6 +68,22 @@ impl CanFrame {
             id,
             len: data.len() as u8,
             data: buf,
+        })
+    }
+
+    /// A frame with identifier `id` (<= 0x7FF) and the first `len` (<= 8)
+    /// bytes of `data` (the rest is cleared): [`CanFrame::new`] without a
+    /// slice copy, for encoders that fill a whole buffer.
+    #[inline]
+    pub fn from_array(id: u16, data: [u8; 8], len: u8) -> Result<Self, Error> {
+        if id > MAX_STANDARD_ID || len > 8 {
+            return Err(Error::NotStandardData);
+        }
+        let keep = u64::MAX.checked_shr(64 - 8 * u32::from(len)).unwrap_or(0);
+        Ok(CanFrame {
+            id,
+            len,
+            data: (u64::from_le_bytes(data) & keep).to_le_bytes(),
         })
     }
 
@@ -86,6 +103,7 @@ impl CanFrame {
     }
 
     /// The data bytes (`len` of them).
+    #[inline]
     pub fn payload(&self) -> &[u8] {
         &self.data[..usize::from(self.len)]
     }
@@ -143,6 +161,25 @@ mod tests {
         assert!(CanFrame::new(0x7FF, &[0; 8]).is_ok());
         assert_eq!(CanFrame::new(0x800, &[]), Err(Error::NotStandardData));
         assert_eq!(CanFrame::new(1, &[0; 9]), Err(Error::NotStandardData));
+    }
+
+    #[test]
+    fn from_array_clears_the_bytes_past_len() {
+        let f = CanFrame::from_array(0x123, [1, 2, 3, 4, 5, 6, 7, 8], 3).unwrap();
+        assert_eq!(f, CanFrame::new(0x123, &[1, 2, 3]).unwrap());
+        assert_eq!(
+            CanFrame::from_array(0x7FF, [9; 8], 8).unwrap().payload(),
+            &[9; 8]
+        );
+        assert!(CanFrame::from_array(0x7FF, [9; 8], 0).unwrap().is_empty());
+        assert_eq!(
+            CanFrame::from_array(0x800, [0; 8], 0),
+            Err(Error::NotStandardData)
+        );
+        assert_eq!(
+            CanFrame::from_array(1, [0; 8], 9),
+            Err(Error::NotStandardData)
+        );
     }
 
     #[test]

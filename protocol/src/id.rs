@@ -69,11 +69,13 @@ impl Function {
     ];
 
     /// The function of a 4-bit code.
+    #[inline]
     pub fn from_code(code: u8) -> Option<Function> {
         Function::ALL.get(usize::from(code)).copied()
     }
 
     /// Which nodes may appear in this function's identifier.
+    #[inline]
     pub fn node_allowed(self, node: u8) -> bool {
         match self {
             Function::Sync => node == PLANT,
@@ -84,6 +86,7 @@ impl Function {
 }
 
 /// The identifier of `function` for `node`, refusing nodes the function does not allow.
+#[inline]
 pub fn pack(function: Function, node: u8) -> Result<u16, Error> {
     if !function.node_allowed(node) {
         return Err(Error::BadNode(node));
@@ -92,6 +95,7 @@ pub fn pack(function: Function, node: u8) -> Result<u16, Error> {
 }
 
 /// Function and node of an identifier.
+#[inline]
 pub fn unpack(id: u16) -> Result<(Function, u8), Error> {
     if id > crate::frame::MAX_STANDARD_ID {
         return Err(Error::UnknownId(id));

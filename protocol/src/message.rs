@@ -34,6 +34,7 @@ pub enum Message {
 
 impl Message {
     /// The function code of this message.
+    #[inline]
     pub fn function(&self) -> Function {
         match self {
             Message::Sync(_) => Function::Sync,
@@ -53,6 +54,7 @@ impl Message {
     }
 
     /// Parses a frame and returns the node its identifier names with the message.
+    #[inline]
     pub fn parse_addressed(frame: &CanFrame) -> Result<(u8, Message), Error> {
         let (function, node) = unpack(frame.raw_id())?;
         let d = frame.payload();
@@ -70,6 +72,7 @@ impl Message {
     }
 
     /// The frame of this message for `node`, refusing out-of-range values.
+    #[inline]
     pub fn emit(&self, node: u8) -> Result<CanFrame, Error> {
         self.emit_with(node, RangePolicy::Refuse)
     }
@@ -78,6 +81,7 @@ impl Message {
     ///
     /// `node` is the sender for leg -> plant messages and Heartbeat, the
     /// destination leg for plant -> leg messages, and must be 0 for Sync.
+    #[inline]
     pub fn emit_with(&self, node: u8, policy: RangePolicy) -> Result<CanFrame, Error> {
         let id = pack(self.function(), node)?;
         let mut buf = [0u8; 8];
@@ -107,7 +111,7 @@ impl Message {
                 .emit(&mut buf[..usize::from(config::LEN)])
                 .map(|_| config::LEN),
         }?;
-        CanFrame::new(id, &buf[..usize::from(len)])
+        CanFrame::from_array(id, buf, len)
     }
 }
 

@@ -18,6 +18,7 @@ pub struct Scale {
     pub exp10: i8,
 }
 
+#[inline]
 const fn pow10f(e: u8) -> f32 {
     let mut p = 1.0;
     let mut i = 0;
@@ -66,6 +67,7 @@ impl Scale {
     /// computes it (f64 is software there: it tripled the codec's cost).
     /// For the scales used (1e-4, 0.02, 0.5) the factor `10^k / mantissa`
     /// is exact in f32, so there is one rounding.
+    #[inline]
     fn steps(self, value: f32) -> f32 {
         if self.exp10 >= 0 {
             value / (self.mantissa as f32 * pow10f(self.exp10 as u8))
@@ -77,8 +79,15 @@ impl Scale {
     /// Physical value of `raw` in f32: `raw * mantissa` is exact for the
     /// <= 16-bit scaled fields, and the division by `10^k` (exact in f32)
     /// is correctly rounded, so the result is the nearest f32.
+    #[inline]
     fn physical_f32(self, raw: i64) -> f32 {
-        let m = raw as f32 * self.mantissa as f32;
+        // Through i32 when it fits: the same correctly rounded value, but one
+        // FPU instruction instead of the M4F's software i64 conversion.
+        let r = match i32::try_from(raw) {
+            Ok(r) => r as f32,
+            Err(_) => raw as f32,
+        };
+        let m = r * self.mantissa as f32;
         if self.exp10 >= 0 {
             m * pow10f(self.exp10 as u8)
         } else {
@@ -160,6 +169,7 @@ pub struct Signal {
 }
 
 /// Rounds half away from zero; `None` for non-finite or huge values.
+#[inline]
 fn round(x: f32) -> Option<i64> {
     if !x.is_finite() || x.abs() > 2.0e9 {
         return None;
@@ -177,6 +187,7 @@ fn round(x: f32) -> Option<i64> {
 
 impl Signal {
     /// Smallest valid raw value.
+    #[inline]
     pub const fn raw_min(&self) -> i64 {
         match self.kind {
             Kind::Unsigned | Kind::Float32 => 0,
@@ -186,6 +197,7 @@ impl Signal {
     }
 
     /// Largest valid raw value.
+    #[inline]
     pub const fn raw_max(&self) -> i64 {
         match self.kind {
             Kind::Unsigned | Kind::Float32 => (1i64 << self.bits) - 1,
@@ -194,6 +206,7 @@ impl Signal {
     }
 
     /// The "not available" raw value, for fields that reserve one.
+    #[inline]
     pub const fn raw_na(&self) -> Option<i64> {
         match self.kind {
             Kind::SignedNa => Some(-(1i64 << (self.bits - 1))),
@@ -212,20 +225,37 @@ impl Signal {
     }
 
     /// True for two's-complement kinds.
+    #[inline]
     pub const fn is_signed(&self) -> bool {
         matches!(self.kind, Kind::Signed | Kind::SignedNa)
     }
 
+    #[inline(always)]
     fn mask(&self) -> u64 {
         (1u64 << self.bits) - 1
     }
 
+    /// Indices of the first and the last byte the signal touches.
+    #[inline(always)]
+    fn byte_span(&self) -> (usize, usize) {
+        let end = self.start + self.bits.max(1) - 1;
+        (usize::from(self.start / 8), usize::from(end / 8))
+    }
+
     /// The raw value in `data` (sign-extended; missing bytes read as zero).
+    ///
+    /// Reads only the bytes the signal spans, so a constant signal (every
+    /// call in [`crate::wire`]) compiles to a few loads and shifts.
+    #[inline(always)]
     pub fn read(&self, data: &[u8]) -> i64 {
-        let mut b = [0u8; 8];
-        let n = data.len().min(8);
-        b[..n].copy_from_slice(&data[..n]);
-        let word = (u64::from_le_bytes(b) >> self.start) & self.mask();
+        let (first, last) = self.byte_span();
+        let mut word = 0u64;
+        let mut i = last + 1;
+        while i > first {
+            i -= 1;
+            word = word << 8 | u64::from(data.get(i).copied().unwrap_or(0));
+        }
+        let word = (word >> (self.start % 8)) & self.mask();
         if self.is_signed() && word >> (self.bits - 1) & 1 == 1 {
             (word | !self.mask()) as i64
         } else {
@@ -234,17 +264,22 @@ impl Signal {
     }
 
     /// Writes the low `bits` of `raw` into `data` (bytes past `data.len()` are dropped).
+    #[inline(always)]
     pub fn write(&self, data: &mut [u8], raw: i64) {
-        let mut b = [0u8; 8];
-        let n = data.len().min(8);
-        b[..n].copy_from_slice(&data[..n]);
-        let mut word = u64::from_le_bytes(b);
-        word &= !(self.mask() << self.start);
-        word |= (raw as u64 & self.mask()) << self.start;
-        data[..n].copy_from_slice(&word.to_le_bytes()[..n]);
+        let (first, last) = self.byte_span();
+        let shift = self.start % 8;
+        let value = (raw as u64 & self.mask()) << shift;
+        let keep = !(self.mask() << shift);
+        for i in first..=last {
+            if let Some(b) = data.get_mut(i) {
+                let s = 8 * (i - first);
+                *b = (*b & (keep >> s) as u8) | (value >> s) as u8;
+            }
+        }
     }
 
     /// The raw value of a physical value (`None` = not available).
+    #[inline(always)]
     pub fn encode(&self, value: Option<f32>, policy: RangePolicy) -> Result<i64, Error> {
         let raw = value.and_then(|v| round(self.scale.steps(v)));
         match raw {
@@ -257,6 +292,7 @@ impl Signal {
     }
 
     /// The physical value of a raw value (`None` for the "not available" raw value).
+    #[inline(always)]
     pub fn decode(&self, raw: i64) -> Option<f32> {
         if Some(raw) == self.raw_na() {
             None

@@ -1,8 +1,9 @@
 //! The self-test's cost profile: what one leg's tick costs, part by part,
 //! in instructions (SysTick under `-icount shift=0`, calibrated), over a
-//! vector of samples. The last line times the whole node as the lockstep
-//! engine does (Sync and Sensor frame in, Command frame out), so the
-//! per-leg figure of a walk can be checked in seconds.
+//! vector of samples fed to leg 1 (in transfer over the first half cycle)
+//! and leg 2 (in support). The last line times the whole node as the
+//! lockstep engine does (Sync and Sensor frame in, Command frame out), so
+//! the per-leg figure of a walk can be checked in seconds.
 
 use crate::meter::{self, Calibration, Histogram};
 use controller::node::{leg_config, leg_params, Node, NodeSettings};
@@ -16,8 +17,8 @@ use protocol::{
 /// Bins of each part's histogram (one SysTick count each).
 const BINS: usize = 1024;
 
-/// The leg the profile runs (paper defaults, force feedback on).
-const LEG: u8 = 2;
+/// The legs the profile runs (paper defaults, force feedback on).
+const LEGS: [u8; 2] = [1, 2];
 
 /// The parts timed, in print order.
 #[derive(Default)]
@@ -32,7 +33,32 @@ struct Parts {
 
 /// Prints the profile of `inputs` (theta1, theta2, force_x, force_y per tick).
 pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
-    let mut cfg = LegConfig::paper_default(LEG, 6);
+    let mut p = Parts::default();
+    for leg in LEGS {
+        run(&mut p, leg, inputs);
+    }
+    for (name, h) in [
+        ("Planner::at_tick", &p.plan),
+        ("joint_reference", &p.jref),
+        ("LegController::tick", &p.tick),
+        ("Message::parse_addressed(sensor)", &p.parse),
+        ("Message::emit(command)", &p.emit),
+        ("Node::handle(sync + sensor)", &p.node),
+    ] {
+        hprintln!(
+            "profile {}: median {} max {} instructions over {} ticks (resolution {} instructions)",
+            name,
+            cal.instructions_of(h.median()),
+            cal.instructions_of(h.max()),
+            h.len(),
+            cal.instructions_of(1)
+        );
+    }
+}
+
+/// Times every part for `leg` over `inputs` (ticks 0, 1, ...).
+fn run(p: &mut Parts, leg: u8, inputs: &[[f32; 4]]) {
+    let mut cfg = LegConfig::paper_default(leg, 6);
     cfg.force_feedback = true;
     let Ok(mut ctl) = LegController::<4>::new(cfg) else {
         return;
@@ -41,7 +67,6 @@ pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
     let Some(mut node) = configured_node(&cfg) else {
         return;
     };
-    let mut p = Parts::default();
     for (k, x) in inputs.iter().enumerate() {
         let k = k as u32;
         let sensor = Message::Sensor(SensorRepr {
@@ -49,7 +74,7 @@ pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
             force: [Some(x[2]), Some(x[3])],
             seq: protocol::seq::seq4(k),
         });
-        let Ok(frame) = sensor.emit(LEG) else { return };
+        let Ok(frame) = sensor.emit(leg) else { return };
         let t0 = meter::now();
         let _ = black_box(Message::parse_addressed(black_box(&frame)));
         p.parse.record(meter::elapsed(t0, meter::now()));
@@ -77,7 +102,7 @@ pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
             },
         });
         let t0 = meter::now();
-        let _ = black_box(black_box(&cmd).emit(LEG));
+        let _ = black_box(black_box(&cmd).emit(leg));
         p.emit.record(meter::elapsed(t0, meter::now()));
         let Ok(sync) = Message::Sync(SyncRepr::for_tick(k)).emit(PLANT) else {
             return;
@@ -87,28 +112,12 @@ pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
         let _ = black_box(node.handle(black_box(&frame)));
         p.node.record(meter::elapsed(t0, meter::now()));
     }
-    for (name, h) in [
-        ("Planner::at_tick", &p.plan),
-        ("joint_reference", &p.jref),
-        ("LegController::tick", &p.tick),
-        ("Message::parse_addressed(sensor)", &p.parse),
-        ("Message::emit(command)", &p.emit),
-        ("Node::handle(sync + sensor)", &p.node),
-    ] {
-        hprintln!(
-            "profile {}: median {} max {} instructions (resolution {} instructions)",
-            name,
-            cal.instructions_of(h.median()),
-            cal.instructions_of(h.max()),
-            cal.instructions_of(1)
-        );
-    }
 }
 
-/// A node configured through the config exchange, as the plant does it.
+/// A node for `cfg.leg` configured through the config exchange, as the plant does it.
 fn configured_node(cfg: &LegConfig) -> Option<Node> {
-    let mut node = Node::new(LEG, NodeSettings::default());
-    for f in leg_params(cfg).to_frames(LEG).ok()? {
+    let mut node = Node::new(cfg.leg, NodeSettings::default());
+    for f in leg_params(cfg).to_frames(cfg.leg).ok()? {
         let _ = node.handle(&f);
     }
     let want = leg_config(&leg_params(cfg), &NodeSettings::default());

@@ -81,6 +81,7 @@ pub struct CommandRepr {
 
 impl CommandRepr {
     /// Parses the data bytes.
+    #[inline]
     pub fn parse(data: &[u8]) -> Result<CommandRepr, Error> {
         let p = Packet::new_checked(data, LEN)?;
         Ok(CommandRepr {
@@ -91,6 +92,7 @@ impl CommandRepr {
     }
 
     /// Writes the data bytes; out-of-range torques follow `policy`.
+    #[inline]
     pub fn emit(&self, buf: &mut [u8], policy: RangePolicy) -> Result<(), Error> {
         let mut p = Packet::new_checked(buf, LEN)?;
         let t1 = TAU1.encode(self.tau[0], policy)?;

@@ -80,6 +80,7 @@ pub struct HeartbeatRepr {
 
 impl HeartbeatRepr {
     /// Parses the data bytes.
+    #[inline]
     pub fn parse(data: &[u8]) -> Result<HeartbeatRepr, Error> {
         let p = Packet::new_checked(data, LEN)?;
         Ok(HeartbeatRepr {
@@ -90,6 +91,7 @@ impl HeartbeatRepr {
     }
 
     /// Writes the data bytes.
+    #[inline]
     pub fn emit(&self, buf: &mut [u8]) -> Result<(), Error> {
         let mut p = Packet::new_checked(buf, LEN)?;
         p.set(&STATE, self.state as i64);

@@ -27,6 +27,7 @@ impl<T: AsRef<[u8]>> Packet<T> {
     }
 
     /// Wraps `buffer`, which must be exactly `len` bytes long.
+    #[inline]
     pub fn new_checked(buffer: T, len: u8) -> Result<Packet<T>, Error> {
         let actual = buffer.as_ref().len();
         if actual != usize::from(len) {
@@ -39,6 +40,7 @@ impl<T: AsRef<[u8]>> Packet<T> {
     }
 
     /// The raw value of `signal`.
+    #[inline]
     pub fn get(&self, signal: &Signal) -> i64 {
         signal.read(self.buffer.as_ref())
     }
@@ -51,11 +53,13 @@ impl<T: AsRef<[u8]>> Packet<T> {
 
 impl<T: AsRef<[u8]> + AsMut<[u8]>> Packet<T> {
     /// Writes the raw value of `signal`.
+    #[inline]
     pub fn set(&mut self, signal: &Signal, raw: i64) {
         signal.write(self.buffer.as_mut(), raw)
     }
 
     /// Writes an integer, refusing values outside the signal's raw range.
+    #[inline]
     pub fn set_int(&mut self, signal: &Signal, raw: i64) -> Result<(), Error> {
         if !(signal.raw_min()..=signal.raw_max()).contains(&raw) {
             return Err(Error::OutOfRange(signal.field));

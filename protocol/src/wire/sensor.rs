@@ -102,6 +102,7 @@ pub struct SensorRepr {
 
 impl SensorRepr {
     /// Parses the data bytes.
+    #[inline]
     pub fn parse(data: &[u8]) -> Result<SensorRepr, Error> {
         let p = Packet::new_checked(data, LEN)?;
         Ok(SensorRepr {
@@ -112,6 +113,7 @@ impl SensorRepr {
     }
 
     /// Writes the data bytes; out-of-range values follow `policy`.
+    #[inline]
     pub fn emit(&self, buf: &mut [u8], policy: RangePolicy) -> Result<(), Error> {
         let mut p = Packet::new_checked(buf, LEN)?;
         let raw = [

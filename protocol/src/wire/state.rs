@@ -29,6 +29,7 @@ impl NodeState {
     ];
 
     /// The state of a code.
+    #[inline]
     pub fn from_code(code: i64) -> Result<NodeState, Error> {
         usize::try_from(code)
             .ok()
@@ -84,6 +85,7 @@ impl FaultCode {
     ];
 
     /// The fault of a code.
+    #[inline]
     pub fn from_code(code: i64) -> Result<FaultCode, Error> {
         usize::try_from(code)
             .ok()
@@ -159,6 +161,7 @@ pub const fn status_signals(start: u8) -> [Signal; 4] {
 
 impl StatusByte {
     /// Reads a status byte laid out by `signals`.
+    #[inline(always)]
     pub fn parse<T: AsRef<[u8]>>(p: &Packet<T>, signals: &[Signal; 4]) -> Result<Self, Error> {
         Ok(StatusByte {
             state: NodeState::from_code(p.get(&signals[0]))?,
@@ -168,6 +171,7 @@ impl StatusByte {
     }
 
     /// Writes a status byte laid out by `signals`.
+    #[inline(always)]
     pub fn emit<T: AsRef<[u8]> + AsMut<[u8]>>(&self, p: &mut Packet<T>, signals: &[Signal; 4]) {
         p.set(&signals[0], self.state as i64);
         p.set(&signals[1], self.fault as i64);

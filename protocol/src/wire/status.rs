@@ -103,6 +103,7 @@ pub struct StatusRepr {
 
 impl StatusRepr {
     /// Parses the data bytes.
+    #[inline]
     pub fn parse(data: &[u8]) -> Result<StatusRepr, Error> {
         let p = Packet::new_checked(data, LEN)?;
         Ok(StatusRepr {
@@ -115,6 +116,7 @@ impl StatusRepr {
     }
 
     /// Writes the data bytes.
+    #[inline]
     pub fn emit(&self, buf: &mut [u8]) -> Result<(), Error> {
         let mut p = Packet::new_checked(buf, LEN)?;
         self.status.emit(&mut p, &STATUS);

@@ -45,6 +45,7 @@ impl SyncRepr {
     }
 
     /// Parses the data bytes.
+    #[inline]
     pub fn parse(data: &[u8]) -> Result<SyncRepr, Error> {
         let p = Packet::new_checked(data, LEN)?;
         Ok(SyncRepr {
@@ -53,6 +54,7 @@ impl SyncRepr {
     }
 
     /// Writes the data bytes (`buf` is `LEN` bytes).
+    #[inline]
     pub fn emit(&self, buf: &mut [u8]) -> Result<(), Error> {
         let mut p = Packet::new_checked(buf, LEN)?;
         p.set(&TICK_LOW, i64::from(self.tick_low));
