@@ -19,11 +19,13 @@
 //! default cycle is a whole number of ticks (D = 2000, q = 1), where a tick
 //! costs one 32-bit division; any other D takes 128-bit arithmetic.
 
+use core::num::{NonZeroU128, NonZeroU32, NonZeroU64};
+
 /// The exact cycle position of a leg, tick by tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GaitClock {
     /// The cycle is `p / q` ticks (`p`, `q` coprime).
-    p: u64,
+    p: NonZeroU64,
     /// See `p`.
     q: u64,
     /// `(p - lift-off) mod p`, the integer part (see the module doc).
@@ -34,8 +36,8 @@ pub struct GaitClock {
     frac: f32,
     /// `p` in f32.
     p_f32: f32,
-    /// `q == 1` and `p <= u32::MAX / 2`: the tick needs only 32-bit integers.
-    whole: bool,
+    /// `p` when `q == 1` and `p <= u32::MAX / 2`: the tick needs only 32-bit integers.
+    whole: Option<NonZeroU32>,
 }
 
 /// Where tick k lies: `lap` cycles have begun (lift-offs at or before k,
@@ -54,52 +56,53 @@ impl GaitClock {
     /// and finite, as `LegConfig::validate` ensures; other inputs give a clock
     /// of the nearest whole number of ticks instead of an exact one).
     pub fn new(step_length: f32, control_rate_hz: f32, body_velocity: f32, phase: f32) -> Self {
-        let (p, q) =
-            cycle_ratio(step_length, control_rate_hz, body_velocity).unwrap_or_else(|| {
-                let d = step_length as f64 * control_rate_hz as f64 / body_velocity as f64;
-                let d = if d.is_finite() { d + 0.5 } else { 2.0 };
-                ((d as u64).clamp(2, 1 << 31), 1)
-            });
+        let (p, q) = cycle_ratio(step_length, control_rate_hz, body_velocity)
+            .unwrap_or_else(|| nearest_whole(step_length, control_rate_hz, body_velocity));
         let phase = crate::gait::frac(if phase.is_nan() { 0.0 } else { phase });
-        let (a_int, a_rem, shift) = scaled(phase, p);
-        // (u + 1) p = k q + p - a_int - a_rem / 2^shift.
+        let (a_int, a_rem, shift) = scaled(phase, p.get());
+        // (u + 1) p = k q + p - a_int - a_rem / 2^shift, with a_int < p.
         let (b, frac) = if a_rem == 0 {
-            (p - a_int, 0.0)
+            (p.get() - a_int, 0.0)
         } else {
-            (p - a_int - 1, complement(a_rem, shift))
+            (p.get() - a_int - 1, complement(a_rem, shift))
         };
+        let whole = u32::try_from(p.get())
+            .ok()
+            .filter(|&p| q == 1 && p <= u32::MAX / 2)
+            .and_then(NonZeroU32::new);
         GaitClock {
             p,
             q,
             base: b % p,
             lap0: (b / p) as u32,
             frac,
-            p_f32: p as f32,
-            whole: q == 1 && p <= u64::from(u32::MAX / 2),
+            p_f32: p.get() as f32,
+            whole,
         }
     }
 
     /// The cycle length `(p, q)`: a cycle is exactly `p / q` ticks.
     pub fn cycle_ticks(&self) -> (u64, u64) {
-        (self.p, self.q)
+        (self.p.get(), self.q)
     }
 
     /// The position at tick `tick`.
     #[inline]
     pub fn at(&self, tick: u32) -> CyclePosition {
-        let (lap, r) = if self.whole {
-            // p, base < 2^31: no intermediate overflows.
-            let p = self.p as u32;
-            let (d, m) = (tick / p, tick % p + self.base as u32);
-            if m >= p {
-                (d + 1, (m - p) as f32)
-            } else {
-                (d, m as f32)
+        let (lap, r) = match self.whole {
+            Some(p) => {
+                // p, base < 2^31: no intermediate overflows.
+                let (d, m) = (tick / p, tick % p + self.base as u32);
+                match m.checked_sub(p.get()) {
+                    Some(m) => (d + 1, m as f32),
+                    None => (d, m as f32),
+                }
             }
-        } else {
-            let n = u128::from(tick) * u128::from(self.q) + u128::from(self.base);
-            let p = u128::from(self.p);
-            ((n / p) as u32, (n % p) as u64 as f32)
+            None => {
+                let n = u128::from(tick) * u128::from(self.q) + u128::from(self.base);
+                let p = NonZeroU128::from(self.p);
+                ((n / p) as u32, (n % p) as u64 as f32)
+            }
         };
         let lap = lap.wrapping_add(self.lap0);
         let w = (r + self.frac) / self.p_f32;
@@ -113,6 +116,15 @@ impl GaitClock {
             CyclePosition { lap, w }
         }
     }
+}
+
+/// The fallback for inputs outside the validated ranges: the nearest whole
+/// number of ticks in [2, 2^31].
+fn nearest_whole(step_length: f32, control_rate_hz: f32, body_velocity: f32) -> (NonZeroU64, u64) {
+    let d = step_length as f64 * control_rate_hz as f64 / body_velocity as f64;
+    let d = if d.is_finite() { d + 0.5 } else { 2.0 };
+    let d = (d as u64).clamp(2, 1 << 31);
+    (NonZeroU64::new(d).unwrap_or(NonZeroU64::MIN), 1)
 }
 
 /// `x = m 2^e` with `m` odd, for finite x > 0.
@@ -132,21 +144,28 @@ fn dyadic(x: f32) -> Option<(u64, i32)> {
     Some((m >> tz, e + tz as i32))
 }
 
-fn gcd(mut a: u64, mut b: u64) -> u64 {
-    while b != 0 {
-        (a, b) = (b, a % b);
+/// gcd(a, b) for a, b > 0.
+fn gcd(a: NonZeroU64, b: NonZeroU64) -> NonZeroU64 {
+    let (mut a, mut b) = (a, b.get());
+    while let Some(nb) = NonZeroU64::new(b) {
+        (a, b) = (nb, a.get() % nb);
     }
     a
 }
 
 /// D = L_S f_sc / V_F as the reduced fraction p / q (`None` if it does not fit u64).
-fn cycle_ratio(step_length: f32, control_rate_hz: f32, body_velocity: f32) -> Option<(u64, u64)> {
+fn cycle_ratio(
+    step_length: f32,
+    control_rate_hz: f32,
+    body_velocity: f32,
+) -> Option<(NonZeroU64, u64)> {
     let (ml, el) = dyadic(step_length)?;
     let (mf, ef) = dyadic(control_rate_hz)?;
     let (mv, ev) = dyadic(body_velocity)?;
-    let (num, den) = (ml * mf, mv); // odd, < 2^48 and < 2^24
-    let g = gcd(num, den);
-    let (num, den) = (num / g, den / g);
+    // Odd, < 2^48 and < 2^24.
+    let (num, den) = (ml.checked_mul(mf)?, NonZeroU64::new(mv)?);
+    let g = gcd(NonZeroU64::new(num)?, den);
+    let (num, den) = (num / g, den.get() / g);
     let pow2 = |m: u64, e: i32| -> Option<u64> {
         let e = u32::try_from(e).ok()?;
         (e < 64 && m.leading_zeros() > e).then(|| m << e)
@@ -158,7 +177,7 @@ fn cycle_ratio(step_length: f32, control_rate_hz: f32, body_velocity: f32) -> Op
         (num, pow2(den, -e)?)
     };
     // A cycle of at least 2 ticks keeps `lap` within u32 (validate checks it too).
-    (p >= 2 * q).then_some((p, q))
+    NonZeroU64::new(p).filter(|_| p / 2 >= q).map(|p| (p, q))
 }
 
 /// `phase p` for phase in [0, 1): (integer part, remainder numerator, remainder shift),

@@ -101,7 +101,9 @@ impl Engine {
             }
             let d = meter::elapsed(t0, meter::now());
             if node.counters().ticks != before {
-                self.counts.leg[i].record(d);
+                if let Some(h) = self.counts.leg.get_mut(i) {
+                    h.record(d);
+                }
                 ticked = true;
             }
         }
