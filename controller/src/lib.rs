@@ -1,6 +1,6 @@
 //! One leg's joint controller, written as it runs on a Cortex-M4F at 2 kHz and
 //! usable on the host: `#![no_std]`, `#![forbid(unsafe_code)]`, f32, no heap,
-//! no panics on any input, all state inline in [`LegController<N>`] (440 bytes
+//! no panics on any input, all state inline in [`LegController<N>`] (472 bytes
 //! for `N = 4`). It follows `shared/spec/MODEL.md` sections 2, 3 and 7.
 //!
 //! | module | contents | paper |
@@ -19,6 +19,9 @@
 //! # Time base
 //! Tick `k` is at `t = k / f_sc`; the reference of tick `now` comes from `now`
 //! and the configuration alone. Leg 1 lifts off at `t = 0` (docs/DESIGN.md).
+//! The tick's cycle and the fraction of it come from [`GaitClock`] in exact
+//! integer arithmetic (the cycle L_S f_sc / V_F as a fraction of integers),
+//! so the phase does not drift over any run and the tick uses no f64.
 //!
 //! # Force-feedback cascade (docs/DESIGN.md, MODEL.md section 7)
 //! Per joint `e = theta_d - theta`, `u = K_p e + K_alpha D^alpha e` (G_c1).

@@ -43,6 +43,14 @@ fn qemu_walk_logs_the_same_ticks_as_the_in_process_run() {
     let median = f["instructions_per_tick_median"].as_u64().unwrap();
     let max = f["instructions_per_tick_max"].as_u64().unwrap();
     assert!(0 < median && median <= max, "median {median}, max {max}");
+    // Issue 5's budget, per leg and tick, over every tick of the walk.
+    let budget = f["instructions_budget_per_tick"].as_u64().unwrap();
+    assert_eq!(budget, 3000);
+    assert!(
+        max <= budget,
+        "max {max} instructions per leg per tick > {budget}"
+    );
+    assert_eq!(f["within_budget"], true);
     let per_leg = f["per_leg"].as_array().unwrap();
     assert_eq!(per_leg.len(), 6);
     for leg in per_leg {
