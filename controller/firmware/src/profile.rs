@@ -7,7 +7,7 @@
 
 use crate::meter::{self, Calibration, Histogram};
 use controller::node::{leg_config, leg_params, Node, NodeSettings};
-use controller::{joint_reference, LegConfig, LegController, Sample};
+use controller::{joint_reference, GaitClock, LegConfig, LegController, Sample};
 use core::hint::black_box;
 use cortex_m_semihosting::hprintln;
 use protocol::{
@@ -29,6 +29,8 @@ struct Parts {
     parse: Histogram<BINS>,
     emit: Histogram<BINS>,
     node: Histogram<BINS>,
+    clock_whole: Histogram<BINS>,
+    clock_general: Histogram<BINS>,
 }
 
 /// Prints the profile of `inputs` (theta1, theta2, force_x, force_y per tick).
@@ -37,7 +39,10 @@ pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
     for leg in LEGS {
         run(&mut p, leg, inputs);
     }
+    clocks(&mut p, inputs.len() as u32);
     for (name, h) in [
+        ("GaitClock::at, 2,000 ticks per cycle", &p.clock_whole),
+        ("GaitClock::at, V_F = 0.3 (not whole)", &p.clock_general),
         ("Planner::at_tick", &p.plan),
         ("joint_reference", &p.jref),
         ("LegController::tick", &p.tick),
@@ -111,6 +116,23 @@ fn run(p: &mut Parts, leg: u8, inputs: &[[f32; 4]]) {
         let _ = black_box(node.handle(black_box(&sync)));
         let _ = black_box(node.handle(black_box(&frame)));
         p.node.record(meter::elapsed(t0, meter::now()));
+    }
+}
+
+/// Times the gait clock of the paper's whole cycle and of one that is not whole.
+fn clocks(p: &mut Parts, ticks: u32) {
+    let whole = GaitClock::new(1.0, 2000.0, 1.0, 0.5);
+    let general = GaitClock::new(1.0, 2000.0, 0.3, 1.0 / 3.0);
+    for k in 0..ticks {
+        let k = k * 7919;
+        for (clock, h) in [
+            (&whole, &mut p.clock_whole),
+            (&general, &mut p.clock_general),
+        ] {
+            let t0 = meter::now();
+            let _ = black_box(black_box(clock).at(black_box(k)));
+            h.record(meter::elapsed(t0, meter::now()));
+        }
     }
 }
 
