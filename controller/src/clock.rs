@@ -14,8 +14,10 @@
 //! w   = u - floor(u) = ((k q + base) mod p + frac) / p
 //! ```
 //!
-//! `lap` is exact and `w` is rounded once to f32 for every tick up to
-//! `u32::MAX`: nothing accumulates, however long the run. The paper's
+//! `lap` is exact and `w` carries only the f32 rounding of this one
+//! expression (the nearest f32 when p < 2^24 and frac = 0; within 2^-22 in
+//! general, `tests/clock.rs`) for every tick up to `u32::MAX`: nothing
+//! accumulates, however long the run. The paper's
 //! default cycle is a whole number of ticks (D = 2000, q = 1), where a tick
 //! costs one 32-bit division; any other D takes 128-bit arithmetic.
 
