@@ -1,11 +1,12 @@
 //! One leg's joint controller, written as it runs on a Cortex-M4F at 2 kHz and
 //! usable on the host: `#![no_std]`, `#![forbid(unsafe_code)]`, f32, no heap,
-//! no panics on any input, all state inline in [`LegController<N>`] (440 bytes
+//! no panics on any input, all state inline in [`LegController<N>`] (472 bytes
 //! for `N = 4`). It follows `shared/spec/MODEL.md` sections 2, 3 and 7.
 //!
 //! | module | contents | paper |
 //! |---|---|---|
 //! | [`config`] | [`LegConfig`] (Tables I, IV), validation | |
+//! | [`clock`] | the exact integer [`GaitClock`]: a tick's cycle and phase | time base of eq. 1-3 |
 //! | [`gait`] | leg phases phi_i of the six gaits, support counts | section II.1 |
 //! | [`trajectory`] | the [`Planner`]: hip, foot transfer and support references with analytic derivatives | eq. 1a, 1b, 2, 3 |
 //! | [`kinematics`] | forward map, Jacobian, forward-knee IK, joint reference | eq. 4a-4c |
@@ -18,6 +19,9 @@
 //! # Time base
 //! Tick `k` is at `t = k / f_sc`; the reference of tick `now` comes from `now`
 //! and the configuration alone. Leg 1 lifts off at `t = 0` (docs/DESIGN.md).
+//! The tick's cycle and the fraction of it come from [`GaitClock`] in exact
+//! integer arithmetic (the cycle L_S f_sc / V_F as a fraction of integers),
+//! so the phase does not drift over any run and the tick uses no f64.
 //!
 //! # Force-feedback cascade (docs/DESIGN.md, MODEL.md section 7)
 //! Per joint `e = theta_d - theta`, `u = K_p e + K_alpha D^alpha e` (G_c1).
@@ -65,6 +69,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod clock;
 pub mod config;
 pub mod fo;
 pub mod gait;
@@ -76,6 +81,7 @@ pub mod node;
 pub mod pade;
 pub mod trajectory;
 
+pub use clock::{CyclePosition, GaitClock};
 pub use config::{
     ConfigError, ConfigField, Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory,
 };
