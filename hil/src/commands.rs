@@ -130,10 +130,15 @@ fn controller_cmd(args: &ControllerArgs) -> Result<(), HilError> {
         }
     };
     let mut host = ControllerHost::new(&legs, crate::run::node_settings(&cfg));
+    let sched = match cfg.run.mode {
+        crate::config::Mode::Realtime => crate::rt::enter(cfg.run.rt_priority, "hil controller"),
+        crate::config::Mode::Lockstep => crate::rt::Sched::Normal("lockstep".into()),
+    };
     eprintln!(
-        "hil controller: legs {:?} on {}",
+        "hil controller: legs {:?} on {} ({})",
         legs,
-        cfg.run.transport.name()
+        cfg.run.transport.name(),
+        sched.json()
     );
     let end = serve(
         port.as_mut(),

@@ -99,6 +99,9 @@ pub struct RunSettings {
     /// With faults injected: how long lockstep waits for one tick's command
     /// before it applies the missing-command policy [s].
     pub command_timeout_s: f64,
+    /// Real time only: `SCHED_FIFO` priority of the loop and the controller
+    /// process (`run.rt_priority`, 1-99; 0 keeps normal scheduling).
+    pub rt_priority: u8,
 }
 
 /// Everything a run needs, validated.
@@ -453,6 +456,7 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
         _ => MissingCommand::Hold,
     };
     let command_timeout_s = r.number("command_timeout_s", 0.1, 0.0, 3600.0, true)?;
+    let rt_priority = r.integer("rt_priority", 50, 0, 99)? as u8;
     r.finish()?;
     Ok(RunSettings {
         duration_s,
@@ -461,5 +465,6 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
         lockstep_timeout_s,
         missing_command,
         command_timeout_s,
+        rt_priority,
     })
 }

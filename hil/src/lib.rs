@@ -22,6 +22,7 @@ pub mod preflight;
 pub mod realtime;
 pub mod record;
 pub mod reproduce;
+pub mod rt;
 pub mod run;
 pub mod section;
 pub mod serve;

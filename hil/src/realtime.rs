@@ -62,6 +62,9 @@ pub fn run_loop(
     let mut latency = Vec::with_capacity(ticks as usize * cfg.legs.len());
     let mut jitter = Vec::with_capacity(ticks as usize);
     let (mut misses, mut missing_commands, mut overruns) = (0u64, 0u64, 0u64);
+    let sched = crate::rt::enter(cfg.run.rt_priority, "hil plant");
+    // Every way out of the loop, errors included, drops the priority again.
+    let _restore = crate::rt::Restore::after(&sched);
     let start = Instant::now() + Duration::from_millis(5);
     let mut end = None;
     for k in 0..ticks {
@@ -138,6 +141,7 @@ pub fn run_loop(
         "missing_commands": missing_commands,
         "missing_command_policy": if zero { "zero" } else { "hold" },
         "overruns": overruns,
+        "scheduling": sched.json(),
     });
     Ok((end, report))
 }

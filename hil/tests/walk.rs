@@ -90,4 +90,45 @@ fn realtime_mode_accounts_for_every_command() {
     assert_eq!(used + missing, ticks * 6, "{rt}");
     assert!(rt["deadline_misses"].as_u64().unwrap() <= ticks);
     assert_eq!(rt["tick_start_jitter_us"]["n"].as_u64().unwrap(), ticks);
+    // The loop asked for SCHED_FIFO 50 (the default) and says what it got.
+    let sched = &rt["scheduling"];
+    match sched["policy"].as_str().unwrap() {
+        "SCHED_FIFO" => assert_eq!(sched["priority"], 50, "{sched}"),
+        "SCHED_OTHER" => assert!(
+            sched["reason"].as_str().unwrap().contains("refused"),
+            "{sched}"
+        ),
+        other => panic!("policy {other}"),
+    }
+}
+
+#[test]
+fn realtime_priority_zero_keeps_normal_scheduling_and_bad_values_are_refused() {
+    let dir = common::scratch("walk-realtime-normal");
+    let s = common::run(
+        &dir,
+        &[
+            "--mode",
+            "realtime",
+            "--duration",
+            "0.05",
+            "--set",
+            "run.rt_priority=0",
+        ],
+    );
+    assert_eq!(s["realtime"]["scheduling"]["policy"], "SCHED_OTHER");
+    let bad = common::scratch("walk-rt-bad");
+    let out = common::hil(&[
+        "run",
+        "--set",
+        "run.rt_priority=120",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("run.rt_priority") && err.contains("[0, 99]"),
+        "{err}"
+    );
 }
