@@ -30,7 +30,13 @@ fn setup(n: usize, integrator: &str) -> Plant {
             theta_dot: [0.0; 2],
         })
         .collect();
-    let mut p = Plant::new(m.clone(), &init).unwrap();
+    // PLANT_BENCH_DISPATCH=sse2 runs the fallback path (default: the widest this CPU has).
+    let dispatch = match std::env::var("PLANT_BENCH_DISPATCH").as_deref() {
+        Ok("sse2") => plant::Dispatch::Sse2,
+        Ok("avx2") => plant::Dispatch::Avx2,
+        _ => plant::Dispatch::detect(),
+    };
+    let mut p = Plant::with_dispatch(m.clone(), &init, dispatch).unwrap();
     let q = [0.0, 0.0, theta[0], theta[1]];
     let g = ch.gravity(&q);
     let jf = ch.foot_jacobian(&q);
@@ -52,6 +58,7 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(200_000);
     println!("plant step benchmark: backlash joints, non-linear ground (compact clay), 20 kHz, {steps} steps x 7 runs, median");
+    println!("SIMD path: {:?}", setup(4, "rk2").dispatch());
     println!(
         "{:>10} {:>4} {:>14} {:>12} {:>12} {:>14}",
         "integrator", "n", "steps/s", "ns/step", "ns/leg/step", "real-time x"

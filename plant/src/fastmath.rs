@@ -37,27 +37,6 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     // Taylor coefficients 1/n! up to r^15 (sin) and r^16 (cos): truncation < 5e-17 on |r| <= pi/4.
     // Horner from the highest term down (the same operations in the same
     // order as the nested form, which rustfmt takes half a minute to format).
-    const SIN: [f64; 8] = [
-        -1.0 / 1_307_674_368_000.0,
-        1.0 / 6_227_020_800.0,
-        -1.0 / 39_916_800.0,
-        1.0 / 362_880.0,
-        -1.0 / 5040.0,
-        1.0 / 120.0,
-        -1.0 / 6.0,
-        1.0,
-    ];
-    const COS: [f64; 9] = [
-        1.0 / 20_922_789_888_000.0,
-        -1.0 / 87_178_291_200.0,
-        1.0 / 479_001_600.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 40_320.0,
-        -1.0 / 720.0,
-        1.0 / 24.0,
-        -0.5,
-        1.0,
-    ];
     let s = r * horner(&SIN, r2);
     let c = horner(&COS, r2);
     match (k as i64).rem_euclid(4) {
@@ -67,6 +46,62 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         _ => (-c, s),
     }
 }
+
+/// Taylor coefficients of sin(r) / r in r^2, highest first (to r^15).
+pub(crate) const SIN: [f64; 8] = [
+    -1.0 / 1_307_674_368_000.0,
+    1.0 / 6_227_020_800.0,
+    -1.0 / 39_916_800.0,
+    1.0 / 362_880.0,
+    -1.0 / 5040.0,
+    1.0 / 120.0,
+    -1.0 / 6.0,
+    1.0,
+];
+
+/// Taylor coefficients of cos(r) in r^2, highest first (to r^16).
+pub(crate) const COS: [f64; 9] = [
+    1.0 / 20_922_789_888_000.0,
+    -1.0 / 87_178_291_200.0,
+    1.0 / 479_001_600.0,
+    -1.0 / 3_628_800.0,
+    1.0 / 40_320.0,
+    -1.0 / 720.0,
+    1.0 / 24.0,
+    -0.5,
+    1.0,
+];
+
+/// Coefficients 1/17, ..., 1/3, 1 of the atanh series in s^2 (after 1/19 + s^2/21).
+pub(crate) const LN: [f64; 9] = [
+    1.0 / 17.0,
+    1.0 / 15.0,
+    1.0 / 13.0,
+    1.0 / 11.0,
+    1.0 / 9.0,
+    1.0 / 7.0,
+    1.0 / 5.0,
+    1.0 / 3.0,
+    1.0,
+];
+
+/// Factorials 13!, ..., 1!, 0! dividing the Taylor terms of exp (after 1/14!).
+pub(crate) const EXP_DIV: [f64; 14] = [
+    6_227_020_800.0,
+    479_001_600.0,
+    39_916_800.0,
+    3_628_800.0,
+    362_880.0,
+    40_320.0,
+    5040.0,
+    720.0,
+    120.0,
+    24.0,
+    6.0,
+    2.0,
+    1.0,
+    1.0,
+];
 
 /// Natural log for positive normal x: 2 atanh((m - 1)/(m + 1)) series plus e ln 2.
 #[inline(always)]
@@ -81,17 +116,6 @@ fn ln_pos(x: f64) -> f64 {
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
     // |s| <= 0.1716: terms to s^21 leave < 1e-18 (1 + s2/3 + s2^2/5 + ...).
-    const LN: [f64; 9] = [
-        1.0 / 17.0,
-        1.0 / 15.0,
-        1.0 / 13.0,
-        1.0 / 11.0,
-        1.0 / 9.0,
-        1.0 / 7.0,
-        1.0 / 5.0,
-        1.0 / 3.0,
-        1.0,
-    ];
     let mut p = 1.0 / 19.0 + s2 / 21.0;
     for c in LN {
         p = c + s2 * p;
@@ -105,22 +129,7 @@ fn exp_small(x: f64) -> f64 {
     let k = round_fast(x * (1.0 / LN_2));
     let r = x - k * LN_2;
     let mut p = 1.0 / 87_178_291_200.0; // 1/14!
-    for d in [
-        6_227_020_800.0,
-        479_001_600.0,
-        39_916_800.0,
-        3_628_800.0,
-        362_880.0,
-        40_320.0,
-        5040.0,
-        720.0,
-        120.0,
-        24.0,
-        6.0,
-        2.0,
-        1.0,
-        1.0,
-    ] {
+    for d in EXP_DIV {
         p = p * r + 1.0 / d;
     }
     p * f64::from_bits(((k as i64 + 1023) as u64) << 52)

@@ -112,30 +112,31 @@ pub fn check(
     Ok(())
 }
 
-/// Checks both legs of a pair (legs `leg0` and `leg0 + 1`) at once; on failure names the leg.
-#[inline]
-pub fn check_pair(
-    s: &crate::pair::PairState,
+/// Checks the first `legs` lanes of a block (legs `leg0`, `leg0 + 1`, ...) at once; on failure names the leg.
+#[inline(always)]
+pub fn check_block<const N: usize>(
+    s: &crate::block::BlockState<N>,
     max_speed: f64,
     step: u64,
     leg0: usize,
+    legs: usize,
 ) -> Result<(), Divergence> {
+    use crate::simd::F;
     use crate::state::{MV, TV, V};
-    use wide::f64x2;
-    let probe: f64x2 = s.iter().fold(f64x2::splat(0.0), |a, x| a + *x * 0.0);
+    let probe = s.iter().fold(F::<N>::splat(0.0), |a, x| a + *x * 0.0);
     let fast = s[V + 2]
         .abs()
-        .max(s[V + 3].abs())
-        .max(s[MV].abs())
-        .max(s[MV + 1].abs())
-        .max(s[TV].abs())
-        .max(s[TV + 1].abs());
-    let (p, f) = (probe.to_array(), fast.to_array());
-    if p[0] == 0.0 && p[1] == 0.0 && f[0] <= max_speed && f[1] <= max_speed {
+        .fast_max(s[V + 3].abs())
+        .fast_max(s[MV].abs())
+        .fast_max(s[MV + 1].abs())
+        .fast_max(s[TV].abs())
+        .fast_max(s[TV + 1].abs());
+    let ok = (0..legs).all(|l| probe.0[l] == 0.0 && fast.0[l] <= max_speed);
+    if ok {
         return Ok(());
     }
-    for lane in 0..2 {
-        let leg: crate::state::LegState = std::array::from_fn(|j| s[j].as_array_ref()[lane]);
+    for lane in 0..legs {
+        let leg: crate::state::LegState = std::array::from_fn(|j| s[j].0[lane]);
         check(&leg, max_speed, step, leg0 + lane)?;
     }
     Ok(())

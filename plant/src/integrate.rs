@@ -4,98 +4,111 @@
 //! guard on the candidate state; then one evaluation at the candidate state that runs the
 //! events (contact latch/release, backlash impacts/engagement), fills the outputs and the
 //! energies, and gives k1 of the next step. Nothing is committed unless all checks pass.
-//! Legs are evaluated two at a time (`pair.rs`), one SIMD lane each.
+//! Legs are evaluated N at a time (`block.rs`), one SIMD lane each; `dispatch.rs` picks N.
 
+use crate::block::{kinematics, rhs, BlockMode, BlockState};
+use crate::blocks::{Blocks, Core};
 use crate::body::Body;
-use crate::energy::{Dissipated, Energy};
-use crate::guard::{check_pair, Divergence, Quantity};
-use crate::lanes::F2;
-use crate::leg::{events, LegOutputs, Params};
-use crate::model::{EncoderSide, Integrator, JointLevel};
-use crate::pair::{energy, kinematics, rhs, Aux, Consts, Extra, Kin, PairMode, PairState};
-use crate::plant::Plant;
-use crate::state::{LegMode, E, M, MV, NS, Q, V};
-use std::sync::OnceLock;
+use crate::boundary::candidates;
+use crate::guard::{check_block, Divergence, Quantity};
+use crate::leg::events;
+use crate::model::Integrator;
+use crate::simd::F;
+use crate::state::{NS, Q, V};
 
-/// Eq. (10) on the hips of `states` into `f` (per pair, per axis); returns the body-damper power.
+/// Eq. (10) on the hips of `states` into `f` (per pair of legs, per axis); returns the body-damper power.
 ///
 /// The ladder of `Body::new`: the rung inside each pair, and each pair to the next one on both
 /// sides at once (rest offset one stroke pitch). Accumulation order and the power sum follow the
 /// edge list of `Body::forces`, so the results are the same bits.
 #[inline(always)]
-fn body_forces(body: &Body, states: &[PairState], f: &mut [[F2; 2]]) -> f64 {
+fn body_forces<const N: usize>(body: &Body, states: &[BlockState<N>], f: &mut [[F<2>; 2]]) -> f64 {
     let (k, b) = (body.stiffness, body.damping);
     let rest = body
         .edges
         .iter()
         .find(|e| e.j == e.i + 2)
         .map_or(0.0, |e| e.rest[0]);
-    let swap = |x: F2| {
-        let a = x.to_array();
-        F2::new([a[1], a[0]])
+    // Field j of pair i (lanes 2i, 2i + 1 of the legs).
+    let get = |i: usize, j: usize| {
+        let (blk, o) = (2 * i / N, 2 * i % N);
+        let x = &states[blk][j].0;
+        F([x[o], x[o + 1]])
     };
-    let zero = F2::splat(0.0);
+    let swap = |x: F<2>| F([x.0[1], x.0[0]]);
+    let zero = F::splat(0.0);
     let mut power = 0.0;
     for x in f.iter_mut() {
         *x = [zero; 2];
     }
-    for i in 0..states.len() {
-        let s = &states[i];
+    for i in 0..f.len() {
         let mut pw = [zero; 2];
         for a in 0..2 {
-            let dv = s[V + a] - swap(s[V + a]);
-            let fa = (s[Q + a] - swap(s[Q + a]) - 0.0) * -k[a] - dv * b[a];
+            let (q, v) = (get(i, Q + a), get(i, V + a));
+            let dv = v - swap(v);
+            let fa = (q - swap(q) - 0.0) * -k[a] - dv * b[a];
             f[i][a] += fa;
             pw[a] = dv * b[a] * dv;
         }
-        power += pw[0].as_array_ref()[0];
-        power += pw[1].as_array_ref()[0];
-        if let Some(t) = states.get(i + 1) {
+        power += pw[0].0[0];
+        power += pw[1].0[0];
+        if i + 1 < f.len() {
             let r = [rest, 0.0];
             for a in 0..2 {
-                let dv = s[V + a] - t[V + a];
-                let fa = (s[Q + a] - t[Q + a] - r[a]) * -k[a] - dv * b[a];
+                let dv = get(i, V + a) - get(i + 1, V + a);
+                let fa = (get(i, Q + a) - get(i + 1, Q + a) - r[a]) * -k[a] - dv * b[a];
                 f[i][a] += fa;
                 f[i + 1][a] -= fa;
                 pw[a] = dv * b[a] * dv;
             }
             for l in 0..2 {
-                power += pw[0].as_array_ref()[l];
-                power += pw[1].as_array_ref()[l];
+                power += pw[0].0[l];
+                power += pw[1].0[l];
             }
         }
     }
     power
 }
 
-/// The body forces of pair `i`.
+/// The body forces of block `b` from the per-pair forces (a padding half mirrors the pair before it).
 #[inline(always)]
-fn pair_force(f: &[[F2; 2]], i: usize) -> [F2; 2] {
-    f[i]
+fn block_force<const N: usize>(f: &[[F<2>; 2]], b: usize) -> [F<N>; 2] {
+    let mut out = [F::<N>::splat(0.0); 2];
+    for h in 0..N / 2 {
+        let i = (b * N / 2 + h).min(f.len() - 1);
+        for a in 0..2 {
+            out[a].0[2 * h] = f[i][a].0[0];
+            out[a].0[2 * h + 1] = f[i][a].0[1];
+        }
+    }
+    out
 }
 
-/// Evaluates the right-hand side of every pair at `states` into `k`; returns the body-damper power.
+/// Evaluates the right-hand side of every block at `states` into `k`; returns the body-damper power.
 #[inline(always)]
-fn stage(
-    p: &Params,
-    c: &Consts,
-    body: &Body,
-    states: &[PairState],
-    pm: &[PairMode],
-    f: &mut [[F2; 2]],
-    k: &mut [PairState],
+fn stage<const N: usize>(
+    core: &Core,
+    states: &[BlockState<N>],
+    bm: &[BlockMode<N>],
+    f: &mut [[F<2>; 2]],
+    k: &mut [BlockState<N>],
 ) -> f64 {
-    let power = body_forces(body, states, f);
-    for (i, ((s, m), k)) in states.iter().zip(pm).zip(k.iter_mut()).enumerate() {
-        let kin = kinematics(&p.chain, s);
-        *k = rhs(p, c, s, m, pair_force(f, i), &kin).0;
+    let power = body_forces(&core.body, states, f);
+    for (i, ((s, m), k)) in states.iter().zip(bm).zip(k.iter_mut()).enumerate() {
+        let kin = kinematics(&core.params.chain, s);
+        rhs(&core.params, &core.consts, s, m, block_force(f, i), &kin, k);
     }
     power
 }
 
-/// `dst = base + h * k` for every pair.
+/// `dst = base + h * k` for every block.
 #[inline(always)]
-fn axpy(dst: &mut [PairState], base: &[PairState], h: f64, k: &[PairState]) {
+fn axpy<const N: usize>(
+    dst: &mut [BlockState<N>],
+    base: &[BlockState<N>],
+    h: f64,
+    k: &[BlockState<N>],
+) {
     for ((d, b), k) in dst.iter_mut().zip(base).zip(k) {
         for j in 0..NS {
             d[j] = b[j] + k[j] * h;
@@ -103,267 +116,175 @@ fn axpy(dst: &mut [PairState], base: &[PairState], h: f64, k: &[PairState]) {
     }
 }
 
-impl Plant {
-    /// Advances one step of 1 / f_sr; on divergence the state of the previous step stays.
-    pub fn step(&mut self) -> Result<(), Divergence> {
-        if self.any_dirty {
-            self.refresh_dirty();
-        }
-        let dt = self.dt;
-        let Plant {
-            params,
-            consts,
-            body,
-            state,
-            next,
-            tmp,
-            k,
-            f_tmp,
-            pair_mode,
-            ..
-        } = self;
-        let [k1, k2, k3, k4] = k;
-        let body_diss_next = match self.integrator {
-            Integrator::Rk2 => {
-                axpy(tmp, state, dt, k1);
-                let p2 = stage(params, consts, body, tmp, pair_mode, f_tmp, k2);
-                let h = 0.5 * dt;
-                for (((n, s), a), b) in next
-                    .iter_mut()
-                    .zip(state.iter())
-                    .zip(k1.iter())
-                    .zip(k2.iter())
-                {
-                    for j in 0..NS {
-                        n[j] = s[j] + (a[j] + b[j]) * h;
-                    }
-                }
-                self.body_diss + 0.5 * dt * (self.body_power[0] + p2)
-            }
-            Integrator::Rk4 => {
-                axpy(tmp, state, 0.5 * dt, k1);
-                let p2 = stage(params, consts, body, tmp, pair_mode, f_tmp, k2);
-                axpy(tmp, state, 0.5 * dt, k2);
-                let p3 = stage(params, consts, body, tmp, pair_mode, f_tmp, k3);
-                axpy(tmp, state, dt, k3);
-                let p4 = stage(params, consts, body, tmp, pair_mode, f_tmp, k4);
-                let h = dt / 6.0;
-                for ((((n, s), a), b), (c, d)) in next
-                    .iter_mut()
-                    .zip(state.iter())
-                    .zip(k1.iter())
-                    .zip(k2.iter())
-                    .zip(k3.iter().zip(k4.iter()))
-                {
-                    for j in 0..NS {
-                        n[j] = s[j] + (a[j] + (b[j] + c[j]) * 2.0 + d[j]) * h;
-                    }
-                }
-                self.body_diss + h * (self.body_power[0] + 2.0 * (p2 + p3) + p4)
-            }
-        };
-        let max_speed = self.model.plant.guard.max_joint_speed_rad_s;
-        for (i, s) in self.next.iter().enumerate() {
-            check_pair(s, max_speed, self.steps, 2 * i)?;
-        }
-        self.mode_next.copy_from_slice(&self.mode);
-        if let Err(e) = self.finish_eval() {
-            // k[0] was overwritten by the failed evaluation: recompute it if stepping resumes.
-            self.dirty.iter_mut().for_each(|d| *d = true);
-            self.any_dirty = true;
-            return Err(e);
-        }
-        self.body_diss = body_diss_next;
-        self.commit();
-        self.steps += 1;
-        Ok(())
-    }
-
-    /// Recomputes k1 for pairs whose held torque changed since the last evaluation.
-    fn refresh_dirty(&mut self) {
-        for i in 0..self.state.len() {
-            if self.dirty[2 * i] || self.dirty[2 * i + 1] {
-                let pm = PairMode::new(&self.mode[2 * i], &self.mode[2 * i + 1]);
-                self.pair_mode[i] = pm;
-                let s = &self.state[i];
-                let kin = kinematics(&self.params.chain, s);
-                let fb = pair_force(&self.f_body, i);
-                self.k[0][i] = rhs(&self.params, &self.consts, s, &pm, fb, &kin).0;
-                self.dirty[2 * i] = false;
-                self.dirty[2 * i + 1] = false;
-            }
-        }
-        self.any_dirty = false;
-    }
-
-    /// Evaluation at `next` with events, outputs, energies and k1 of the next step.
-    pub(crate) fn finish_eval(&mut self) -> Result<(), Divergence> {
-        let Plant {
-            params,
-            consts,
-            body,
-            next,
-            k,
-            f_tmp,
-            mode_next,
-            pair_mode,
-            pair_mode_next,
-            aux_next,
-            ..
-        } = self;
-        self.body_power_next = body_forces(body, next, f_tmp);
-        let bound = self.model.plant.guard.max_penetration_m;
-        for i in 0..next.len() {
-            let s = &mut next[i];
-            let kin = kinematics(&params.chain, s);
-            let (fa, fva) = (
-                kin.foot.map(|x| x.to_array()),
-                kin.foot_vel.map(|x| x.to_array()),
-            );
-            let mut changed = false;
-            for l in 0..2 {
-                let leg = 2 * i + l;
-                let depth = -fa[1][l];
-                if depth > bound {
-                    return Err(Divergence {
-                        step: self.steps,
-                        leg,
-                        quantity: Quantity::Penetration,
-                        value: depth,
-                        bound,
-                    });
-                }
-                let foot = [fa[0][l], fa[1][l]];
-                let foot_vel = [fva[0][l], fva[1][l]];
-                changed |= events(params, s, l, &mut mode_next[leg], foot, foot_vel);
-            }
-            let pm = if changed {
-                PairMode::new(&mode_next[2 * i], &mode_next[2 * i + 1])
-            } else {
-                pair_mode[i]
-            };
-            pair_mode_next[i] = pm;
-            let (d, extra) = rhs(params, consts, s, &pm, pair_force(f_tmp, i), &kin);
-            k[0][i] = d;
-            aux_next[i] = Aux { kin, extra };
-        }
-        Ok(())
-    }
-
-    /// Makes the candidate state current.
-    pub(crate) fn commit(&mut self) {
-        std::mem::swap(&mut self.state, &mut self.next);
-        std::mem::swap(&mut self.mode, &mut self.mode_next);
-        std::mem::swap(&mut self.pair_mode, &mut self.pair_mode_next);
-        std::mem::swap(&mut self.aux, &mut self.aux_next);
-        self.out = OnceLock::new();
-        self.energy = OnceLock::new();
-        std::mem::swap(&mut self.f_body, &mut self.f_tmp);
-        self.body_power[0] = self.body_power_next;
-    }
-
-    /// Sums the stored, dissipated and supplied energies at the current state.
-    pub(crate) fn total_energy(&self) -> Energy {
-        let states = &self.state;
-        let body_diss = self.body_diss;
-        let pos = |i: usize| {
-            let (s, l) = (&states[i / 2], i % 2);
-            [s[Q].as_array_ref()[l], s[Q + 1].as_array_ref()[l]]
-        };
-        let mut e = Energy {
-            body_springs: self.body.energy(pos),
-            ..Energy::default()
-        };
-        let mut d = Dissipated {
-            body_dampers: body_diss,
-            ..Dissipated::default()
-        };
-        let leg_energy = (0..states.len()).flat_map(|i| {
-            let aux = &self.aux[i];
-            energy(&self.params, &states[i], &aux.kin, &self.pair_mode[i])
-        });
-        for (le, m) in leg_energy.zip(&self.mode) {
-            e.kinetic += le.kinetic;
-            e.gravity += le.gravity;
-            e.transmissions += le.transmissions;
-            e.ground_springs += le.ground;
-            d.backlash_impacts += m.event_loss[0];
-            d.ground_events += m.event_loss[1];
-            d.coulomb_slip += m.event_loss[2];
-        }
-        for (leg, _) in self.mode.iter().enumerate() {
-            let (s, l) = (&states[leg / 2], leg % 2);
-            let at = |j: usize| s[j].as_array_ref()[l];
-            d.motor_friction += at(E);
-            d.transmission_dampers += at(E + 1);
-            d.ground_dampers += at(E + 2);
-            e.actuator_work += at(E + 3);
-        }
-        e.dissipated = d;
-        e
-    }
-}
-
-/// The outputs of every leg at the current state of `p`.
-pub(crate) fn outputs(p: &Plant) -> Vec<LegOutputs> {
-    (0..p.mode.len())
-        .map(|leg| {
-            let (i, l) = (leg / 2, leg % 2);
-            let aux = &p.aux[i];
-            leg_outputs(
-                &p.params,
-                &p.state[i],
-                l,
-                &p.mode[leg],
-                &aux.kin,
-                &aux.extra,
-            )
-        })
-        .collect()
-}
-
-/// The outputs of leg `l` of a pair at the evaluated state.
+/// Advances one step of 1 / f_sr; on divergence the state of the previous step stays.
 #[inline(always)]
-fn leg_outputs(
-    p: &Params,
-    s: &PairState,
-    l: usize,
-    mode: &LegMode,
-    kin: &Kin,
-    x: &Extra,
-) -> LegOutputs {
-    let at = |j: usize| s[j].as_array_ref()[l];
-    let lane = |v: F2| v.as_array_ref()[l];
-    let pair = |v: [F2; 2]| [lane(v[0]), lane(v[1])];
-    let th = [at(Q + 2), at(Q + 3)];
-    let thd = [at(V + 2), at(V + 3)];
-    let (motor, motor_dot) = match p.level {
-        JointLevel::Ideal => (th, thd),
-        _ => ([at(M), at(M + 1)], [at(MV), at(MV + 1)]),
-    };
-    LegOutputs {
-        theta: th,
-        theta_dot: thd,
-        theta_ddot: [lane(x.qdd[2]), lane(x.qdd[3])],
-        motor,
-        motor_dot,
-        encoder: match p.encoder {
-            EncoderSide::Link => th,
-            EncoderSide::Motor => motor,
-        },
-        hip: [at(Q), at(Q + 1)],
-        hip_vel: [at(V), at(V + 1)],
-        hip_acc: [lane(x.qdd[0]), lane(x.qdd[1])],
-        foot: pair(kin.foot),
-        foot_vel: pair(kin.foot_vel),
-        ground_force: pair(x.fg),
-        contact: mode.contact,
-        tau_cmd: mode.cmd,
-        tau_motor: mode.tau_m,
-        saturated: mode.saturated,
-        tau_inertial: pair(x.inertial),
-        tau_coriolis: pair(x.coriolis),
-        tau_gravity: pair(x.gravity),
-        backlash_impacts: mode.impacts,
+pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Result<(), Divergence> {
+    if core.any_dirty {
+        refresh_dirty(core, bl);
     }
+    let dt = core.dt;
+    let Blocks {
+        state,
+        next,
+        tmp,
+        k,
+        f_tmp,
+        mode,
+        ..
+    } = bl;
+    let [k1, k2, k3, k4] = k;
+    let body_diss_next = match core.integrator {
+        Integrator::Rk2 => {
+            axpy(tmp, state, dt, k1);
+            let p2 = stage(core, tmp, mode, f_tmp, k2);
+            let h = 0.5 * dt;
+            for (((n, s), a), b) in next
+                .iter_mut()
+                .zip(state.iter())
+                .zip(k1.iter())
+                .zip(k2.iter())
+            {
+                for j in 0..NS {
+                    n[j] = s[j] + (a[j] + b[j]) * h;
+                }
+            }
+            core.body_diss + 0.5 * dt * (core.body_power + p2)
+        }
+        Integrator::Rk4 => {
+            axpy(tmp, state, 0.5 * dt, k1);
+            let p2 = stage(core, tmp, mode, f_tmp, k2);
+            axpy(tmp, state, 0.5 * dt, k2);
+            let p3 = stage(core, tmp, mode, f_tmp, k3);
+            axpy(tmp, state, dt, k3);
+            let p4 = stage(core, tmp, mode, f_tmp, k4);
+            let h = dt / 6.0;
+            for ((((n, s), a), b), (c, d)) in next
+                .iter_mut()
+                .zip(state.iter())
+                .zip(k1.iter())
+                .zip(k2.iter())
+                .zip(k3.iter().zip(k4.iter()))
+            {
+                for j in 0..NS {
+                    n[j] = s[j] + (a[j] + (b[j] + c[j]) * 2.0 + d[j]) * h;
+                }
+            }
+            core.body_diss + h * (core.body_power + 2.0 * (p2 + p3) + p4)
+        }
+    };
+    let max_speed = core.model.plant.guard.max_joint_speed_rad_s;
+    for (i, s) in bl.next.iter().enumerate() {
+        check_block(s, max_speed, core.steps, N * i, bl.lanes(i))?;
+    }
+    core.mode_next.copy_from_slice(&core.mode);
+    if let Err(e) = finish_eval(core, bl) {
+        // k[0] was overwritten by the failed evaluation: recompute it if stepping resumes.
+        core.dirty.iter_mut().for_each(|d| *d = true);
+        core.any_dirty = true;
+        return Err(e);
+    }
+    core.body_diss = body_diss_next;
+    commit(core, bl);
+    core.steps += 1;
+    Ok(())
+}
+
+/// Recomputes k1 for blocks whose held torque changed since the last evaluation.
+#[inline(always)]
+fn refresh_dirty<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) {
+    for i in 0..bl.state.len() {
+        let legs = N * i..N * i + bl.lanes(i);
+        if core.dirty[legs.clone()].iter().any(|d| *d) {
+            let pm = Blocks::block_mode(bl.legs, &core.mode, i);
+            bl.mode[i] = pm;
+            let s = &bl.state[i];
+            let kin = kinematics(&core.params.chain, s);
+            let fb = block_force(&bl.f_body, i);
+            rhs(
+                &core.params,
+                &core.consts,
+                s,
+                &pm,
+                fb,
+                &kin,
+                &mut bl.k[0][i],
+            );
+            core.dirty[legs].iter_mut().for_each(|d| *d = false);
+        }
+    }
+    core.any_dirty = false;
+}
+
+/// Evaluation at `next` with events, outputs, energies and k1 of the next step.
+#[inline(always)]
+pub(crate) fn finish_eval<const N: usize>(
+    core: &mut Core,
+    bl: &mut Blocks<N>,
+) -> Result<(), Divergence> {
+    core.body_power_next = body_forces(&core.body, &bl.next, &mut bl.f_tmp);
+    let bound = core.model.plant.guard.max_penetration_m;
+    let params = &core.params;
+    for i in 0..bl.next.len() {
+        let lanes = bl.lanes(i);
+        let s = &mut bl.next[i];
+        let aux = &mut bl.aux_next[i];
+        aux.kin = kinematics(&params.chain, s);
+        let kin = &aux.kin;
+        let depth = -kin.foot[1];
+        if depth.gt(F::splat(bound)).any() {
+            if let Some(l) = (0..lanes).find(|&l| depth.0[l] > bound) {
+                return Err(Divergence {
+                    step: core.steps,
+                    leg: N * i + l,
+                    quantity: Quantity::Penetration,
+                    value: depth.0[l],
+                    bound,
+                });
+            }
+        }
+        let maybe = candidates(params, s, &bl.mode[i], kin);
+        let mut changed = false;
+        if maybe.any() {
+            for l in (0..lanes).filter(|&l| maybe.lane(l)) {
+                let (foot, foot_vel) = (
+                    [kin.foot[0].0[l], kin.foot[1].0[l]],
+                    [kin.foot_vel[0].0[l], kin.foot_vel[1].0[l]],
+                );
+                changed |= events(params, s, l, &mut core.mode_next[N * i + l], foot, foot_vel);
+            }
+        }
+        bl.mode_next[i] = if changed {
+            // Padding lanes mirror the legs before them (same state, same modes).
+            for l in lanes..N {
+                for x in s.iter_mut() {
+                    x.0[l] = x.0[l - 2];
+                }
+            }
+            Blocks::block_mode(bl.legs, &core.mode_next, i)
+        } else {
+            bl.mode[i]
+        };
+        let fb = block_force(&bl.f_tmp, i);
+        aux.extra = rhs(
+            params,
+            &core.consts,
+            s,
+            &bl.mode_next[i],
+            fb,
+            kin,
+            &mut bl.k[0][i],
+        );
+    }
+    Ok(())
+}
+
+/// Makes the candidate state current.
+#[inline(always)]
+pub(crate) fn commit<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) {
+    std::mem::swap(&mut bl.state, &mut bl.next);
+    std::mem::swap(&mut core.mode, &mut core.mode_next);
+    std::mem::swap(&mut bl.mode, &mut bl.mode_next);
+    std::mem::swap(&mut bl.aux, &mut bl.aux_next);
+    std::mem::swap(&mut bl.f_body, &mut bl.f_tmp);
+    core.body_power = core.body_power_next;
 }

@@ -1,10 +1,10 @@
-//! One leg's outputs, constants and step-boundary events (7-9, 11-12); the right-hand side is in `pair.rs`.
+//! One leg's outputs, constants and step-boundary events (7-9, 11-12); the right-hand side is in `block.rs`.
 
+use crate::block::BlockState;
 use crate::dynamics::Chain;
 use crate::ground::{contact_force, spring_energy};
 use crate::joint::{gear_event, JointParams};
 use crate::model::{EncoderSide, GroundParams, JointLevel, Model};
-use crate::pair::PairState;
 use crate::state::{Gear, LegMode, M, MV, Q, T, TV, V};
 
 /// What the sensors and the logs see of one leg after a step.
@@ -104,19 +104,21 @@ fn gear_energy(p: &JointParams, th: f64, mv: f64, t: f64, tv: f64) -> f64 {
     0.5 * (p.j_m * mv * mv + p.j_t * tv * tv) + 0.5 * p.k_t * (t - th) * (t - th)
 }
 
-/// Step-boundary events of leg `lane` of a pair: backlash impacts/engagement, ground latch/release.
+/// Step-boundary events of leg `lane` of a block: backlash impacts/engagement, ground latch/release.
 ///
 /// Returns whether a mode, the anchor or a speed changed. Needs the foot height and velocity.
-#[inline(always)]
-pub fn events(
+/// Not inlined: called only where `boundary::candidates` flags a leg, and kept out of the AVX2
+/// code (valgrind 3.19, used for the instruction counts, cannot decode one VEX move LLVM emits here).
+#[inline(never)]
+pub fn events<const N: usize>(
     p: &Params,
-    ps: &mut PairState,
+    ps: &mut BlockState<N>,
     lane: usize,
     mode: &mut LegMode,
     foot: [f64; 2],
     foot_vel: [f64; 2],
 ) -> bool {
-    let at = |ps: &PairState, i: usize| ps[i].as_array_ref()[lane];
+    let at = |ps: &BlockState<N>, i: usize| ps[i].0[lane];
     let mut changed = false;
     if p.level == JointLevel::Backlash {
         for j in 0..2 {
@@ -150,8 +152,8 @@ pub fn events(
                 // Speeds changed (impact or engagement): book the kinetic energy lost.
                 let before = gear_energy(jp, th, mv0, t, tv0);
                 mode.event_loss[0] += before - gear_energy(jp, th, mv, t, tv);
-                ps[MV + j].as_array_mut()[lane] = mv;
-                ps[TV + j].as_array_mut()[lane] = tv;
+                ps[MV + j].0[lane] = mv;
+                ps[TV + j].0[lane] = tv;
                 changed = true;
             }
         }

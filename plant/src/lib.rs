@@ -5,8 +5,12 @@
 //! springs of eq. (10), ground of eq. (11-13), RK2/RK4 at a fixed step with hybrid
 //! events at step boundaries. The crate knows nothing of the controller or the bus.
 
+mod block;
+mod blocks;
 pub mod body;
+mod boundary;
 pub mod config;
+mod dispatch;
 pub mod dynamics;
 pub mod energy;
 pub mod fastmath;
@@ -17,12 +21,13 @@ pub mod joint;
 mod lanes;
 pub mod leg;
 pub mod model;
-mod pair;
 mod plant;
+mod simd;
 pub mod stability;
 pub mod state;
 
 pub use config::ConfigError;
+pub use dispatch::Dispatch;
 pub use energy::{Dissipated, Energy};
 pub use ground::{Soil, TABLE_II};
 pub use guard::{Divergence, Quantity};

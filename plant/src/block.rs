@@ -1,53 +1,52 @@
-//! The right-hand side of eq. (6-12) for the two legs of a pair at once, one SSE2 lane per leg.
+//! The right-hand side of eq. (6-12) for the N legs of a block at once, one SIMD lane per leg.
 //!
 //! Every lane performs the same IEEE operations, in the same order, as a scalar evaluation of
-//! one leg would (the lane kernels are checked bit for bit in `lanes.rs`): the pairing changes speed,
-//! not results. Modes that differ between the legs (contact, gear engagement) are lane masks;
+//! one leg would (the lane kernels are checked bit for bit in `lanes.rs`): the blocking changes
+//! speed, not results (N = 2 with SSE2, N = 4 with AVX2, see `dispatch.rs`). Modes that differ between the legs (contact, gear engagement) are lane masks;
 //! settings common to the run (joint level, ground law) are ordinary branches.
 
 use crate::dynamics::Chain;
-use crate::lanes::{mask, pow_pos, sin_cos, splat, F2};
+use crate::lanes::{pow_pos, sin_cos, splat};
 use crate::leg::{LegEnergy, Params};
 use crate::model::{GroundModel, JointLevel};
+use crate::simd::F;
 use crate::state::{Gear, LegMode, E, M, MV, NS, Q, T, TV, V};
 
-/// The integrated state of a pair of legs, field-major: `s[field]` holds both legs' values.
-pub type PairState = [F2; NS];
+/// The integrated state of a block of legs, field-major: `s[field]` holds every leg's value.
+pub type BlockState<const N: usize> = [F<N>; NS];
 
-/// Discrete data of a pair as lane vectors, rebuilt whenever a mode or command changes.
+/// Discrete data of a block as lane vectors, rebuilt whenever a mode or command changes.
 #[derive(Debug, Clone, Copy)]
-pub struct PairMode {
+pub struct BlockMode<const N: usize> {
     /// Foot in contact (lane mask).
-    pub contact: F2,
+    pub contact: F<N>,
     /// Touchdown points x_F0, y_F0.
-    pub anchor: [F2; 2],
+    pub anchor: [F<N>; 2],
     /// Applied motor torques tau_m, hip and knee.
-    pub tau_m: [F2; 2],
+    pub tau_m: [F<N>; 2],
     /// Backlash gear engaged (lane mask), hip and knee.
-    pub engaged: [F2; 2],
+    pub engaged: [F<N>; 2],
+    /// Contact side of an engaged gear (+1, -1; 0 when free), hip and knee.
+    pub side: [F<N>; 2],
 }
 
-impl PairMode {
-    /// From the scalar modes of the two legs.
+impl<const N: usize> BlockMode<N> {
+    /// From the scalar modes of the block's legs (lane l is leg `legs[l]`).
     #[inline(always)]
-    pub fn new(a: &LegMode, b: &LegMode) -> PairMode {
-        let eng = |j: usize| {
-            mask(
-                matches!(a.gear[j], Gear::Engaged(_)),
-                matches!(b.gear[j], Gear::Engaged(_)),
-            )
+    pub fn new(m: [&LegMode; N]) -> BlockMode<N> {
+        let eng = |j: usize| F::mask(m.map(|m| matches!(m.gear[j], Gear::Engaged(_))));
+        let side = |j: usize| {
+            F(m.map(|m| match m.gear[j] {
+                Gear::Engaged(s) => f64::from(s),
+                Gear::Free => 0.0,
+            }))
         };
-        PairMode {
-            contact: mask(a.contact, b.contact),
-            anchor: [
-                F2::new([a.anchor[0], b.anchor[0]]),
-                F2::new([a.anchor[1], b.anchor[1]]),
-            ],
-            tau_m: [
-                F2::new([a.tau_m[0], b.tau_m[0]]),
-                F2::new([a.tau_m[1], b.tau_m[1]]),
-            ],
+        BlockMode {
+            contact: F::mask(m.map(|m| m.contact)),
+            anchor: [F(m.map(|m| m.anchor[0])), F(m.map(|m| m.anchor[1]))],
+            tau_m: [F(m.map(|m| m.tau_m[0])), F(m.map(|m| m.tau_m[1]))],
             engaged: [eng(0), eng(1)],
+            side: [side(0), side(1)],
         }
     }
 }
@@ -85,32 +84,32 @@ impl Consts {
     }
 }
 
-/// Link trigonometry and foot kinematics of a pair.
+/// Link trigonometry and foot kinematics of a block.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct Kin {
+pub struct Kin<const N: usize> {
     /// sin, cos of theta1, theta2, theta1 + theta2.
-    pub s1: F2,
+    pub s1: F<N>,
     /// cos theta1.
-    pub c1: F2,
+    pub c1: F<N>,
     /// sin theta2.
-    pub s2: F2,
+    pub s2: F<N>,
     /// cos theta2.
-    pub c2: F2,
+    pub c2: F<N>,
     /// sin(theta1 + theta2).
-    pub s12: F2,
+    pub s12: F<N>,
     /// cos(theta1 + theta2).
-    pub c12: F2,
+    pub c12: F<N>,
     /// Foot position [m].
-    pub foot: [F2; 2],
+    pub foot: [F<N>; 2],
     /// Foot velocity [m/s].
-    pub foot_vel: [F2; 2],
+    pub foot_vel: [F<N>; 2],
     /// Joint columns of J_F.
-    pub jac: [[F2; 2]; 2],
+    pub jac: [[F<N>; 2]; 2],
 }
 
-/// Foot position, velocity and J_F of both legs (MODEL.md section 2).
+/// Foot position, velocity and J_F of every leg (MODEL.md section 2).
 #[inline(always)]
-pub fn kinematics(ch: &Chain, s: &PairState) -> Kin {
+pub fn kinematics<const N: usize>(ch: &Chain, s: &BlockState<N>) -> Kin<N> {
     let (s1, c1) = sin_cos(s[Q + 2]);
     let (s2, c2) = sin_cos(s[Q + 3]);
     let s12 = s1 * c2 + c1 * s2;
@@ -140,31 +139,31 @@ pub fn kinematics(ch: &Chain, s: &PairState) -> Kin {
 
 /// By-products of one evaluation that the outputs need (Figs 7, 8, 12, 15).
 #[derive(Debug, Clone, Copy, Default)]
-pub struct Extra {
+pub struct Extra<const N: usize> {
     /// Ground force on the foot.
-    pub fg: [F2; 2],
+    pub fg: [F<N>; 2],
     /// q''.
-    pub qdd: [F2; 4],
+    pub qdd: [F<N>; 4],
     /// Joint rows of c.
-    pub coriolis: [F2; 2],
+    pub coriolis: [F<N>; 2],
     /// Joint rows of g.
-    pub gravity: [F2; 2],
+    pub gravity: [F<N>; 2],
     /// Joint rows of H q''.
-    pub inertial: [F2; 2],
+    pub inertial: [F<N>; 2],
 }
 
-/// What the outputs and energies of a pair are built from, kept from the end-of-step evaluation.
+/// What the outputs and energies of a block are built from, kept from the end-of-step evaluation.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct Aux {
+pub struct Aux<const N: usize> {
     /// Kinematics at the state.
-    pub kin: Kin,
+    pub kin: Kin<N>,
     /// Torque terms and ground forces.
-    pub extra: Extra,
+    pub extra: Extra<N>,
 }
 
-/// Actuator-side rates of one joint for both legs: (tau_link, motor_acc, trans_acc, p_motor, p_trans, p_act).
+/// Eq. (7-9): actuator-side rates of one joint for every leg: (tau_link, motor_acc, trans_acc, p_motor, p_trans, p_act).
 #[inline(always)]
-fn rates(p: &Params, j: usize, s: &PairState, pm: &PairMode) -> [F2; 6] {
+fn rates<const N: usize>(p: &Params, j: usize, s: &BlockState<N>, pm: &BlockMode<N>) -> [F<N>; 6] {
     let jp = &p.joints[j];
     let tau_m = pm.tau_m[j];
     let (th, thd, mv) = (s[Q + 2 + j], s[V + 2 + j], s[MV + j]);
@@ -204,9 +203,9 @@ fn rates(p: &Params, j: usize, s: &PairState, pm: &PairMode) -> [F2; 6] {
     }
 }
 
-/// Eq. (11) or (12) on both feet: (force, power of the ground dampers), zero where not in contact.
+/// Eq. (11) or (12) on every foot: (force, power of the ground dampers), zero where not in contact.
 #[inline(always)]
-fn ground(p: &Params, kin: &Kin, pm: &PairMode) -> ([F2; 2], F2) {
+fn ground<const N: usize>(p: &Params, kin: &Kin<N>, pm: &BlockMode<N>) -> ([F<N>; 2], F<N>) {
     let g = &p.ground;
     let (fp, fv) = (kin.foot, kin.foot_vel);
     let dx = fp[0] - pm.anchor[0];
@@ -236,16 +235,17 @@ fn ground(p: &Params, kin: &Kin, pm: &PairMode) -> ([F2; 2], F2) {
     )
 }
 
-/// The state derivative of both legs and the torque terms; `f_body` is eq. (10) on each hip.
+/// Eq. (6): the state derivative `d` of every leg and the torque terms; `f_body` is eq. (10) on each hip.
 #[inline(always)]
-pub fn rhs(
+pub fn rhs<const N: usize>(
     p: &Params,
     k: &Consts,
-    s: &PairState,
-    pm: &PairMode,
-    f_body: [F2; 2],
-    kin: &Kin,
-) -> (PairState, Extra) {
+    s: &BlockState<N>,
+    pm: &BlockMode<N>,
+    f_body: [F<N>; 2],
+    kin: &Kin<N>,
+    d: &mut BlockState<N>,
+) -> Extra<N> {
     let ch = &p.chain;
     let jr = [rates(p, 0, s, pm), rates(p, 1, s, pm)];
     let (fg, p_ground) = ground(p, kin, pm);
@@ -290,17 +290,16 @@ pub fn rhs(
     let t2dd = (s11 * r2 - s12 * r1) * inv_det;
     let xdd = (r[0] - cx1 * t1dd - cx2 * t2dd) * inv_m;
     let ydd = (r[1] - cy1 * t1dd - cy2 * t2dd) * inv_m;
-    let zero = splat(0.0);
-    let mut d = [zero; NS];
     d[Q..Q + 4].copy_from_slice(&s[V..V + 4]);
     d[V..V + 4].copy_from_slice(&[xdd, ydd, t1dd, t2dd]);
     match p.level {
-        JointLevel::Ideal => {}
+        JointLevel::Ideal => d[M..E].fill(splat(0.0)),
         JointLevel::Flexible => {
             for j in 0..2 {
                 d[M + j] = s[MV + j];
                 d[MV + j] = jr[j][1];
             }
+            d[T..E].fill(splat(0.0));
         }
         JointLevel::Backlash => {
             for j in 0..2 {
@@ -315,19 +314,23 @@ pub fn rhs(
     d[E + 1] = jr[0][4] + jr[1][4];
     d[E + 2] = p_ground;
     d[E + 3] = jr[0][5] + jr[1][5];
-    let extra = Extra {
+    Extra {
         fg,
         qdd: [xdd, ydd, t1dd, t2dd],
         coriolis: [c[2], c[3]],
         gravity: [g2, g3],
         inertial: [r[2], r[3]],
-    };
-    (d, extra)
+    }
 }
 
-/// Stored energies of both legs at the evaluated state.
+/// Stored energies of every leg at the evaluated state.
 #[inline(always)]
-pub fn energy(p: &Params, s: &PairState, kin: &Kin, pm: &PairMode) -> [LegEnergy; 2] {
+pub fn energy<const N: usize>(
+    p: &Params,
+    s: &BlockState<N>,
+    kin: &Kin<N>,
+    pm: &BlockMode<N>,
+) -> [LegEnergy; N] {
     let ch = &p.chain;
     let (v0, v1, w1) = (s[V], s[V + 1], s[V + 2]);
     let w = w1 + s[V + 3];
@@ -364,16 +367,10 @@ pub fn energy(p: &Params, s: &PairState, kin: &Kin, pm: &PairMode) -> [LegEnergy
     let dy = kin.foot[1] - pm.anchor[1];
     let spring = (dx * g.stiffness[0] * dx + dy * g.stiffness[1] * dy) * 0.5;
     let ground = pm.contact.blend(spring, splat(0.0));
-    let (ka, ga, ta, sa) = (
-        kinetic.to_array(),
-        gravity.to_array(),
-        trans.to_array(),
-        ground.to_array(),
-    );
-    [0, 1].map(|l| LegEnergy {
-        kinetic: ka[l],
-        gravity: ga[l],
-        transmissions: ta[l],
-        ground: sa[l],
+    std::array::from_fn(|l| LegEnergy {
+        kinetic: kinetic.0[l],
+        gravity: gravity.0[l],
+        transmissions: trans.0[l],
+        ground: ground.0[l],
     })
 }

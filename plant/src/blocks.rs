@@ -1,0 +1,209 @@
+//! The plant's data: the lane-independent part (`Core`) and the per-block SIMD state (`Blocks<N>`).
+//!
+//! Leg `g` is lane `g % N` of block `g / N`. When N does not divide the leg count (N = 4 with
+//! n = 6, 10, ...) the last block's upper half pads: it mirrors the pair before it (same state,
+//! modes and forces, so the same bits) and is never read back.
+
+use crate::block::{energy, Aux, BlockMode, BlockState, Consts, Extra, Kin};
+use crate::body::Body;
+use crate::energy::{Dissipated, Energy};
+use crate::leg::{LegOutputs, Params};
+use crate::model::{EncoderSide, Integrator, JointLevel, Model};
+use crate::simd::F;
+use crate::state::{LegMode, LegState, E, M, MV, NS, Q, V};
+
+/// Everything of the plant that does not depend on the lane width.
+#[derive(Debug, Clone)]
+pub(crate) struct Core {
+    pub(crate) model: Model,
+    pub(crate) params: Params,
+    pub(crate) consts: Consts,
+    pub(crate) body: Body,
+    pub(crate) integrator: Integrator,
+    pub(crate) dt: f64,
+    pub(crate) tau_max: f64,
+    /// Body-damper power at the current state and at the candidate [W].
+    pub(crate) body_power: f64,
+    pub(crate) body_power_next: f64,
+    /// Body-damper dissipation so far [J].
+    pub(crate) body_diss: f64,
+    pub(crate) mode: Vec<LegMode>,
+    pub(crate) mode_next: Vec<LegMode>,
+    pub(crate) dirty: Vec<bool>,
+    pub(crate) any_dirty: bool,
+    pub(crate) steps: u64,
+}
+
+/// The integrated state and its by-products, N legs per block.
+#[derive(Debug, Clone)]
+pub(crate) struct Blocks<const N: usize> {
+    /// Number of legs (the lanes beyond it pad).
+    pub(crate) legs: usize,
+    /// Current state.
+    pub(crate) state: Vec<BlockState<N>>,
+    /// Candidate next state.
+    pub(crate) next: Vec<BlockState<N>>,
+    /// Stage state scratch.
+    pub(crate) tmp: Vec<BlockState<N>>,
+    /// Stage derivatives; k[0] is the derivative at `state` (valid unless dirty).
+    pub(crate) k: [Vec<BlockState<N>>; 4],
+    /// Body forces per pair of legs at the current state and scratch.
+    pub(crate) f_body: Vec<[F<2>; 2]>,
+    pub(crate) f_tmp: Vec<[F<2>; 2]>,
+    /// Leg modes as lane vectors, per block.
+    pub(crate) mode: Vec<BlockMode<N>>,
+    pub(crate) mode_next: Vec<BlockMode<N>>,
+    /// Kinematics and torque terms of the last evaluation (the outputs are built from them).
+    pub(crate) aux: Vec<Aux<N>>,
+    pub(crate) aux_next: Vec<Aux<N>>,
+}
+
+impl<const N: usize> Blocks<N> {
+    /// From one state per leg (an even number) and the leg modes.
+    pub(crate) fn new(legs: &[LegState], mode: &[LegMode]) -> Blocks<N> {
+        let n = legs.len();
+        let nb = n.div_ceil(N);
+        let leg_of = |g: usize| if g < n { g } else { g - 2 };
+        let state: Vec<BlockState<N>> = (0..nb)
+            .map(|b| {
+                std::array::from_fn(|j| F(std::array::from_fn(|l| legs[leg_of(N * b + l)][j])))
+            })
+            .collect();
+        let zero = vec![[F::splat(0.0); NS]; nb];
+        let mut bl = Blocks {
+            legs: n,
+            next: state.clone(),
+            tmp: state.clone(),
+            state,
+            k: [zero.clone(), zero.clone(), zero.clone(), zero],
+            f_body: vec![[F::splat(0.0); 2]; n / 2],
+            f_tmp: vec![[F::splat(0.0); 2]; n / 2],
+            mode: Vec::with_capacity(nb),
+            mode_next: Vec::new(),
+            aux: vec![Aux::default(); nb],
+            aux_next: vec![Aux::default(); nb],
+        };
+        bl.mode = (0..nb).map(|b| Self::block_mode(n, mode, b)).collect();
+        bl.mode_next.clone_from(&bl.mode);
+        bl
+    }
+
+    /// Real legs in block `b`.
+    #[inline(always)]
+    pub(crate) fn lanes(&self, b: usize) -> usize {
+        (self.legs - N * b).min(N)
+    }
+
+    /// The lane modes of block `b` from the leg modes (padding lanes mirror).
+    #[inline(always)]
+    pub(crate) fn block_mode(n: usize, mode: &[LegMode], b: usize) -> BlockMode<N> {
+        BlockMode::new(std::array::from_fn(|l| {
+            let g = N * b + l;
+            &mode[if g < n { g } else { g - 2 }]
+        }))
+    }
+
+    /// Field `j` of leg `leg` in the current state.
+    #[inline(always)]
+    pub(crate) fn at(&self, leg: usize, j: usize) -> f64 {
+        self.state[leg / N][j].0[leg % N]
+    }
+
+    /// Stored, dissipated and supplied energies at the current state.
+    pub(crate) fn total_energy(&self, core: &Core) -> Energy {
+        let pos = |g: usize| [self.at(g, Q), self.at(g, Q + 1)];
+        let mut e = Energy {
+            body_springs: core.body.energy(pos),
+            ..Energy::default()
+        };
+        let mut d = Dissipated {
+            body_dampers: core.body_diss,
+            ..Dissipated::default()
+        };
+        let leg_energy = (0..self.state.len()).flat_map(|i| {
+            let aux = &self.aux[i];
+            energy(&core.params, &self.state[i], &aux.kin, &self.mode[i])
+                .into_iter()
+                .take(self.lanes(i))
+        });
+        for (le, m) in leg_energy.zip(&core.mode) {
+            e.kinetic += le.kinetic;
+            e.gravity += le.gravity;
+            e.transmissions += le.transmissions;
+            e.ground_springs += le.ground;
+            d.backlash_impacts += m.event_loss[0];
+            d.ground_events += m.event_loss[1];
+            d.coulomb_slip += m.event_loss[2];
+        }
+        for g in 0..core.mode.len() {
+            d.motor_friction += self.at(g, E);
+            d.transmission_dampers += self.at(g, E + 1);
+            d.ground_dampers += self.at(g, E + 2);
+            e.actuator_work += self.at(g, E + 3);
+        }
+        e.dissipated = d;
+        e
+    }
+
+    /// The outputs of every leg at the current state.
+    pub(crate) fn outputs(&self, core: &Core) -> Vec<LegOutputs> {
+        (0..self.legs)
+            .map(|g| {
+                let aux = &self.aux[g / N];
+                leg_outputs(
+                    &core.params,
+                    &self.state[g / N],
+                    g % N,
+                    &core.mode[g],
+                    &aux.kin,
+                    &aux.extra,
+                )
+            })
+            .collect()
+    }
+}
+
+/// The outputs of lane `l` of a block at the evaluated state.
+fn leg_outputs<const N: usize>(
+    p: &Params,
+    s: &BlockState<N>,
+    l: usize,
+    mode: &LegMode,
+    kin: &Kin<N>,
+    x: &Extra<N>,
+) -> LegOutputs {
+    let at = |j: usize| s[j].0[l];
+    let lane = |v: F<N>| v.0[l];
+    let pair = |v: [F<N>; 2]| [lane(v[0]), lane(v[1])];
+    let th = [at(Q + 2), at(Q + 3)];
+    let thd = [at(V + 2), at(V + 3)];
+    let (motor, motor_dot) = match p.level {
+        JointLevel::Ideal => (th, thd),
+        _ => ([at(M), at(M + 1)], [at(MV), at(MV + 1)]),
+    };
+    LegOutputs {
+        theta: th,
+        theta_dot: thd,
+        theta_ddot: [lane(x.qdd[2]), lane(x.qdd[3])],
+        motor,
+        motor_dot,
+        encoder: match p.encoder {
+            EncoderSide::Link => th,
+            EncoderSide::Motor => motor,
+        },
+        hip: [at(Q), at(Q + 1)],
+        hip_vel: [at(V), at(V + 1)],
+        hip_acc: [lane(x.qdd[0]), lane(x.qdd[1])],
+        foot: pair(kin.foot),
+        foot_vel: pair(kin.foot_vel),
+        ground_force: pair(x.fg),
+        contact: mode.contact,
+        tau_cmd: mode.cmd,
+        tau_motor: mode.tau_m,
+        saturated: mode.saturated,
+        tau_inertial: pair(x.inertial),
+        tau_coriolis: pair(x.coriolis),
+        tau_gravity: pair(x.gravity),
+        backlash_impacts: mode.impacts,
+    }
+}

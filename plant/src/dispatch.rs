@@ -1,0 +1,126 @@
+//! Run-time choice of the lane width: blocks of four legs in AVX2 registers when the CPU has
+//! AVX2, else pairs in SSE2 registers (the x86_64 baseline; other targets run the same code).
+//!
+//! Both paths are the same generic source (`integrate.rs`, `block.rs`, `lanes.rs`) on `F<N>`
+//! lanes: element-wise IEEE operations without FMA, so they give the same bits (tested).
+
+use crate::blocks::{Blocks, Core};
+use crate::guard::Divergence;
+use crate::integrate::{finish_eval, step};
+
+/// Which SIMD path steps the plant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dispatch {
+    /// Two legs per register (SSE2, any x86_64; portable elsewhere).
+    Sse2,
+    /// Four legs per register (AVX2, detected at run time).
+    Avx2,
+}
+
+impl Dispatch {
+    /// The widest path this CPU runs.
+    pub fn detect() -> Dispatch {
+        if Dispatch::Avx2.available() {
+            Dispatch::Avx2
+        } else {
+            Dispatch::Sse2
+        }
+    }
+
+    /// Whether this CPU can run the path.
+    pub fn available(self) -> bool {
+        match self {
+            Dispatch::Sse2 => true,
+            #[cfg(target_arch = "x86_64")]
+            Dispatch::Avx2 => std::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            Dispatch::Avx2 => false,
+        }
+    }
+}
+
+/// The per-block data at the chosen width. Only [`Engine::new`] builds it.
+#[derive(Debug, Clone)]
+pub(crate) enum Engine {
+    Sse2(Blocks<2>),
+    /// Invariant: built only after `Dispatch::Avx2.available()` returned true.
+    Avx2(Blocks<4>),
+}
+
+impl Engine {
+    /// Blocks for `d`. Panics if the CPU cannot run `d`.
+    pub(crate) fn new(
+        d: Dispatch,
+        legs: &[crate::state::LegState],
+        mode: &[crate::state::LegMode],
+    ) -> Engine {
+        assert!(
+            d.available(),
+            "{d:?} requested but this CPU does not support it"
+        );
+        match d {
+            Dispatch::Sse2 => Engine::Sse2(Blocks::new(legs, mode)),
+            Dispatch::Avx2 => Engine::Avx2(Blocks::new(legs, mode)),
+        }
+    }
+
+    /// The path in use.
+    pub(crate) fn dispatch(&self) -> Dispatch {
+        match self {
+            Engine::Sse2(_) => Dispatch::Sse2,
+            Engine::Avx2(_) => Dispatch::Avx2,
+        }
+    }
+
+    /// One integration step.
+    #[inline]
+    pub(crate) fn step(&mut self, core: &mut Core) -> Result<(), Divergence> {
+        match self {
+            Engine::Sse2(b) => step(core, b),
+            // SAFETY: sound: an `Avx2` engine exists only if `Dispatch::available` detected
+            // AVX2 at run time (`Engine::new` asserts it), so the CPU executes AVX2 code.
+            Engine::Avx2(b) => unsafe { avx2::step4(core, b) },
+        }
+    }
+
+    /// The end-of-step evaluation alone (events, outputs, k1), as after a step.
+    pub(crate) fn finish_eval(&mut self, core: &mut Core) -> Result<(), Divergence> {
+        match self {
+            Engine::Sse2(b) => finish_eval(core, b),
+            // SAFETY: sound: as in `step`, AVX2 was detected before this engine was built.
+            Engine::Avx2(b) => unsafe { avx2::finish4(core, b) },
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::*;
+
+    /// `integrate::step` on blocks of four, compiled for AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn step4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
+        step(core, b)
+    }
+
+    /// `integrate::finish_eval` on blocks of four, compiled for AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn finish4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
+        finish_eval(core, b)
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+mod avx2 {
+    use super::*;
+
+    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
+    pub(super) unsafe fn step4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
+        step(core, b)
+    }
+
+    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
+    pub(super) unsafe fn finish4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
+        finish_eval(core, b)
+    }
+}
