@@ -1,8 +1,8 @@
 //! The plant's data: the lane-independent part (`Core`) and the per-block SIMD state (`Blocks<N>`).
 //!
-//! Leg `g` is lane `g % N` of block `g / N`. When N does not divide the leg count (N = 4 with
-//! n = 6, 10, ...) the last block's upper half pads: it mirrors the pair before it (same state,
-//! modes and forces, so the same bits) and is never read back.
+//! Leg `g` is lane `g % N` of block `g / N`. When N does not divide the leg count (N = 8 with
+//! n = 6, ...) the last block's upper lanes pad: they mirror the last pair (same state, modes
+//! and forces, so the same bits) and are never read back.
 
 use crate::block::{energy, Aux, BlockMode, BlockState, Consts, Extra, Kin};
 use crate::body::Body;
@@ -11,6 +11,16 @@ use crate::leg::{LegOutputs, Params};
 use crate::model::{EncoderSide, Integrator, JointLevel, Model};
 use crate::simd::F;
 use crate::state::{LegMode, LegState, E, M, MV, NS, Q, V};
+
+/// The leg lane `g` holds: itself, or for a padding lane the same side of the last pair.
+#[inline(always)]
+fn mirror(n: usize, g: usize) -> usize {
+    if g < n {
+        g
+    } else {
+        n - 2 + g % 2
+    }
+}
 
 /// Everything of the plant that does not depend on the lane width.
 #[derive(Debug, Clone)]
@@ -63,10 +73,9 @@ impl<const N: usize> Blocks<N> {
     pub(crate) fn new(legs: &[LegState], mode: &[LegMode]) -> Blocks<N> {
         let n = legs.len();
         let nb = n.div_ceil(N);
-        let leg_of = |g: usize| if g < n { g } else { g - 2 };
         let state: Vec<BlockState<N>> = (0..nb)
             .map(|b| {
-                std::array::from_fn(|j| F(std::array::from_fn(|l| legs[leg_of(N * b + l)][j])))
+                std::array::from_fn(|j| F(std::array::from_fn(|l| legs[mirror(n, N * b + l)][j])))
             })
             .collect();
         let zero = vec![[F::splat(0.0); NS]; nb];
@@ -99,7 +108,7 @@ impl<const N: usize> Blocks<N> {
     pub(crate) fn block_mode(n: usize, mode: &[LegMode], b: usize) -> BlockMode<N> {
         BlockMode::new(std::array::from_fn(|l| {
             let g = N * b + l;
-            &mode[if g < n { g } else { g - 2 }]
+            &mode[mirror(n, g)]
         }))
     }
 

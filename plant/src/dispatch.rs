@@ -43,8 +43,12 @@ impl Dispatch {
 #[derive(Debug, Clone)]
 pub(crate) enum Engine {
     Sse2(Blocks<2>),
-    /// Invariant: built only after `Dispatch::Avx2.available()` returned true.
+    /// Invariant (both AVX2 variants): built only after `Dispatch::Avx2.available()` returned true.
     Avx2(Blocks<4>),
+    /// Eight legs per block (two registers whose dependency chains interleave), n = 6, 8 and n > 12.
+    Avx2x8(Blocks<8>),
+    /// Twelve legs per block (three registers), n = 10, 12.
+    Avx2x12(Blocks<12>),
 }
 
 impl Engine {
@@ -60,7 +64,11 @@ impl Engine {
         );
         match d {
             Dispatch::Sse2 => Engine::Sse2(Blocks::new(legs, mode)),
-            Dispatch::Avx2 => Engine::Avx2(Blocks::new(legs, mode)),
+            Dispatch::Avx2 if legs.len() <= 4 => Engine::Avx2(Blocks::new(legs, mode)),
+            Dispatch::Avx2 if (9..=12).contains(&legs.len()) => {
+                Engine::Avx2x12(Blocks::new(legs, mode))
+            }
+            Dispatch::Avx2 => Engine::Avx2x8(Blocks::new(legs, mode)),
         }
     }
 
@@ -68,7 +76,7 @@ impl Engine {
     pub(crate) fn dispatch(&self) -> Dispatch {
         match self {
             Engine::Sse2(_) => Dispatch::Sse2,
-            Engine::Avx2(_) => Dispatch::Avx2,
+            Engine::Avx2(_) | Engine::Avx2x8(_) | Engine::Avx2x12(_) => Dispatch::Avx2,
         }
     }
 
@@ -80,6 +88,10 @@ impl Engine {
             // SAFETY: sound: an `Avx2` engine exists only if `Dispatch::available` detected
             // AVX2 at run time (`Engine::new` asserts it), so the CPU executes AVX2 code.
             Engine::Avx2(b) => unsafe { avx2::step4(core, b) },
+            // SAFETY: sound for the same reason.
+            Engine::Avx2x8(b) => unsafe { avx2::step8(core, b) },
+            // SAFETY: sound for the same reason.
+            Engine::Avx2x12(b) => unsafe { avx2::step12(core, b) },
         }
     }
 
@@ -89,6 +101,10 @@ impl Engine {
             Engine::Sse2(b) => finish_eval(core, b),
             // SAFETY: sound: as in `step`, AVX2 was detected before this engine was built.
             Engine::Avx2(b) => unsafe { avx2::finish4(core, b) },
+            // SAFETY: sound for the same reason.
+            Engine::Avx2x8(b) => unsafe { avx2::finish8(core, b) },
+            // SAFETY: sound for the same reason.
+            Engine::Avx2x12(b) => unsafe { avx2::finish12(core, b) },
         }
     }
 }
@@ -108,6 +124,30 @@ mod avx2 {
     pub(super) fn finish4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
         finish_eval(core, b)
     }
+
+    /// `integrate::step` on blocks of eight, compiled for AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn step8(core: &mut Core, b: &mut Blocks<8>) -> Result<(), Divergence> {
+        step(core, b)
+    }
+
+    /// `integrate::finish_eval` on blocks of eight, compiled for AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn finish8(core: &mut Core, b: &mut Blocks<8>) -> Result<(), Divergence> {
+        finish_eval(core, b)
+    }
+
+    /// `integrate::step` on blocks of twelve, compiled for AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn step12(core: &mut Core, b: &mut Blocks<12>) -> Result<(), Divergence> {
+        step(core, b)
+    }
+
+    /// `integrate::finish_eval` on blocks of twelve, compiled for AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn finish12(core: &mut Core, b: &mut Blocks<12>) -> Result<(), Divergence> {
+        finish_eval(core, b)
+    }
 }
 
 #[cfg(not(target_arch = "x86_64"))]
@@ -121,6 +161,26 @@ mod avx2 {
 
     /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
     pub(super) unsafe fn finish4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
+        finish_eval(core, b)
+    }
+
+    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
+    pub(super) unsafe fn step8(core: &mut Core, b: &mut Blocks<8>) -> Result<(), Divergence> {
+        step(core, b)
+    }
+
+    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
+    pub(super) unsafe fn finish8(core: &mut Core, b: &mut Blocks<8>) -> Result<(), Divergence> {
+        finish_eval(core, b)
+    }
+
+    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
+    pub(super) unsafe fn step12(core: &mut Core, b: &mut Blocks<12>) -> Result<(), Divergence> {
+        step(core, b)
+    }
+
+    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
+    pub(super) unsafe fn finish12(core: &mut Core, b: &mut Blocks<12>) -> Result<(), Divergence> {
         finish_eval(core, b)
     }
 }

@@ -254,7 +254,7 @@ pub(crate) fn finish_eval<const N: usize>(
             }
         }
         bl.mode_next[i] = if changed {
-            // Padding lanes mirror the legs before them (same state, same modes).
+            // Padding lanes mirror the last pair (same state, same modes).
             for l in lanes..N {
                 for x in s.iter_mut() {
                     x.0[l] = x.0[l - 2];

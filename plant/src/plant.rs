@@ -69,6 +69,8 @@ macro_rules! with_blocks {
         match $e {
             Engine::Sse2($b) => $body,
             Engine::Avx2($b) => $body,
+            Engine::Avx2x8($b) => $body,
+            Engine::Avx2x12($b) => $body,
         }
     };
 }
