@@ -131,8 +131,13 @@ pub fn check_block<const N: usize>(
         .fast_max(s[MV + 1].abs())
         .fast_max(s[TV].abs())
         .fast_max(s[TV + 1].abs());
-    let ok = (0..legs).all(|l| probe.0[l] == 0.0 && fast.0[l] <= max_speed);
-    if ok {
+    // Padding lanes (beyond `legs`) mirror real ones, so all lanes are tested at once.
+    let zero = F::splat(0.0);
+    let ok = probe
+        .ge(zero)
+        .and(zero.ge(probe))
+        .and(F::splat(max_speed).ge(fast));
+    if ok.all() {
         return Ok(());
     }
     for lane in 0..legs {

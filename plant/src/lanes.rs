@@ -45,7 +45,8 @@ const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
 /// (sin x, cos x) per lane, identical to [`fastmath::sin_cos`].
 #[inline(always)]
 pub fn sin_cos<const N: usize>(x: F<N>) -> (F<N>, F<N>) {
-    if x.abs().0.iter().any(|a| *a >= 1.0e5 || !a.is_finite()) {
+    // |x| < 1e5 on every lane (false for NaN), else std per lane as the scalar kernel.
+    if !splat(1.0e5).gt(x.abs()).all() {
         let (mut s, mut c) = (x, x);
         for l in 0..N {
             (s.0[l], c.0[l]) = fastmath::sin_cos(x.0[l]);
@@ -76,8 +77,11 @@ pub fn sin_cos<const N: usize>(x: F<N>) -> (F<N>, F<N>) {
 /// x^v per lane for x > 0 (0 for x <= 0), identical to [`fastmath::pow_pos`].
 #[inline(always)]
 pub fn pow_pos<const N: usize>(x: F<N>, v: f64) -> F<N> {
-    let normal = |x: f64| x <= 0.0 || (1e-300..=1e300).contains(&x);
-    if !x.0.iter().all(|a| normal(*a)) || v.abs() > 8.0 {
+    // Every lane x <= 0 or 1e-300 <= x <= 1e300 (false for NaN), else the scalar kernel per lane.
+    let normal = splat(0.0)
+        .ge(x)
+        .or(x.ge(splat(1e-300)).and(splat(1e300).ge(x)));
+    if !normal.all() || v.abs() > 8.0 {
         return F(x.0.map(|a| fastmath::pow_pos(a, v)));
     }
     // ln: exponent and mantissa from the bits (lanes with x <= 0 are masked at the end).

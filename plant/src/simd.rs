@@ -87,6 +87,22 @@ impl<const N: usize> F<N> {
         F::from_bits(self.bits().map(|a| !a))
     }
 
+    /// Whether every lane of the mask `self` is set.
+    #[inline(always)]
+    pub fn all(self) -> bool {
+        self.bits().iter().fold(u64::MAX, |a, b| a & b) == u64::MAX
+    }
+
+    /// Mask of `self >= o` (clear where either is NaN).
+    #[inline(always)]
+    pub fn ge(self, o: F<N>) -> F<N> {
+        let mut b = [false; N];
+        for i in 0..N {
+            b[i] = self.0[i] >= o.0[i];
+        }
+        F::mask(b)
+    }
+
     /// Whether lane `l` of the mask `self` is set.
     #[inline(always)]
     pub fn lane(self, l: usize) -> bool {
