@@ -38,7 +38,9 @@ pub(crate) struct Core {
     /// Body-damper dissipation so far [J].
     pub(crate) body_diss: f64,
     pub(crate) mode: Vec<LegMode>,
+    /// Modes after the events of the candidate step, valid for the legs in `touched`.
     pub(crate) mode_next: Vec<LegMode>,
+    pub(crate) touched: Vec<usize>,
     pub(crate) dirty: Vec<bool>,
     pub(crate) any_dirty: bool,
     pub(crate) steps: u64,
@@ -62,7 +64,9 @@ pub(crate) struct Blocks<const N: usize> {
     pub(crate) f_tmp: Vec<[F<2>; 2]>,
     /// Leg modes as lane vectors, per block.
     pub(crate) mode: Vec<BlockMode<N>>,
+    /// Lane modes after the events, valid where `remode` is set.
     pub(crate) mode_next: Vec<BlockMode<N>>,
+    pub(crate) remode: Vec<bool>,
     /// Kinematics and torque terms of the last evaluation (the outputs are built from them).
     pub(crate) aux: Vec<Aux<N>>,
     pub(crate) aux_next: Vec<Aux<N>>,
@@ -89,6 +93,7 @@ impl<const N: usize> Blocks<N> {
             f_tmp: vec![[F::splat(0.0); 2]; n / 2],
             mode: Vec::with_capacity(nb),
             mode_next: Vec::new(),
+            remode: vec![false; nb],
             aux: vec![Aux::default(); nb],
             aux_next: vec![Aux::default(); nb],
         };

@@ -176,7 +176,6 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
     for (i, s) in bl.next.iter().enumerate() {
         check_block(s, max_speed, core.steps, N * i, bl.lanes(i))?;
     }
-    core.mode_next.copy_from_slice(&core.mode);
     if let Err(e) = finish_eval(core, bl) {
         // k[0] was overwritten by the failed evaluation: recompute it if stepping resumes.
         core.dirty.iter_mut().for_each(|d| *d = true);
@@ -222,6 +221,8 @@ pub(crate) fn finish_eval<const N: usize>(
     bl: &mut Blocks<N>,
 ) -> Result<(), Divergence> {
     core.body_power_next = body_forces(&core.body, &bl.next, &mut bl.f_tmp);
+    core.touched.clear();
+    bl.remode.fill(false);
     let bound = core.model.plant.guard.max_penetration_m;
     let params = &core.params;
     for i in 0..bl.next.len() {
@@ -245,6 +246,11 @@ pub(crate) fn finish_eval<const N: usize>(
         let maybe = candidates(params, s, &bl.mode[i], kin);
         let mut changed = false;
         if maybe.any() {
+            // Candidates of the step: legs whose modes `commit` takes from `mode_next`.
+            for g in N * i..N * i + lanes {
+                core.mode_next[g] = core.mode[g];
+                core.touched.push(g);
+            }
             for l in (0..lanes).filter(|&l| maybe.lane(l)) {
                 let (foot, foot_vel) = (
                     [kin.foot[0].0[l], kin.foot[1].0[l]],
@@ -253,23 +259,26 @@ pub(crate) fn finish_eval<const N: usize>(
                 changed |= events(params, s, l, &mut core.mode_next[N * i + l], foot, foot_vel);
             }
         }
-        bl.mode_next[i] = if changed {
+        if changed {
             // Padding lanes mirror the last pair (same state, same modes).
             for l in lanes..N {
                 for x in s.iter_mut() {
                     x.0[l] = x.0[l - 2];
                 }
             }
-            Blocks::block_mode(bl.legs, &core.mode_next, i)
-        } else {
-            bl.mode[i]
-        };
+            bl.mode_next[i] = Blocks::block_mode(bl.legs, &core.mode_next, i);
+            bl.remode[i] = true;
+        }
         let fb = block_force(&bl.f_tmp, i);
         aux.extra = rhs(
             params,
             &core.consts,
             s,
-            &bl.mode_next[i],
+            if changed {
+                &bl.mode_next[i]
+            } else {
+                &bl.mode[i]
+            },
             fb,
             kin,
             &mut bl.k[0][i],
@@ -282,8 +291,14 @@ pub(crate) fn finish_eval<const N: usize>(
 #[inline(always)]
 pub(crate) fn commit<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) {
     std::mem::swap(&mut bl.state, &mut bl.next);
-    std::mem::swap(&mut core.mode, &mut core.mode_next);
-    std::mem::swap(&mut bl.mode, &mut bl.mode_next);
+    for &g in &core.touched {
+        core.mode[g] = core.mode_next[g];
+    }
+    for (i, r) in bl.remode.iter().enumerate() {
+        if *r {
+            bl.mode[i] = bl.mode_next[i];
+        }
+    }
     std::mem::swap(&mut bl.aux, &mut bl.aux_next);
     std::mem::swap(&mut bl.f_body, &mut bl.f_tmp);
     core.body_power = core.body_power_next;

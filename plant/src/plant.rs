@@ -140,6 +140,7 @@ impl Plant {
                 body_power_next: 0.0,
                 body_diss: 0.0,
                 mode_next: mode.clone(),
+                touched: Vec::with_capacity(n),
                 mode,
                 dirty: vec![false; n],
                 any_dirty: false,
