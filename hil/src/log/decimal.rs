@@ -34,6 +34,9 @@ pub trait Shortest: zmij::Float + std::fmt::Display + Copy {
 
 /// Shifts the trailing zero bits of `m` into the exponent.
 fn odd(m: u64, e: i32) -> (u64, i32) {
+    if m == 0 {
+        return (0, e);
+    }
     let z = m.trailing_zeros();
     (m >> z, e + z as i32)
 }
@@ -89,11 +92,11 @@ pub fn push<F: Shortest>(out: &mut String, x: F) {
     if neg {
         out.push('-');
     }
-    if body == "0.0" {
+    let (m, e) = x.odd_parts();
+    if m == 0 {
         out.push('0');
         return;
     }
-    let (m, e) = x.odd_parts();
     if e >= 0 {
         if x.exact_integers() {
             out.push_str(itoa::Buffer::new().format(m << e));
@@ -104,10 +107,21 @@ pub fn push<F: Shortest>(out: &mut String, x: F) {
         }
         return;
     }
-    let digits = body.contains('e').then(|| Digits::of(body));
+    // One pass over the (at most 25) bytes: where the point is, and whether
+    // zmij chose exponent notation.
+    let (mut dot, mut exponent) = (body.len(), false);
+    for (i, &c) in body.as_bytes().iter().enumerate() {
+        if c == b'.' {
+            dot = i;
+        } else if c == b'e' {
+            exponent = true;
+            break;
+        }
+    }
+    let digits = exponent.then(|| Digits::of(body));
     let frac = match &digits {
         Some(d) => (d.n - d.point).max(0),
-        None => body.find('.').map_or(0, |p| body.len() - p - 1) as i32,
+        None => body.len().saturating_sub(dot + 1) as i32,
     };
     if -e == frac + 1 {
         if let Some(upper) = tie_upper(m, -e) {
