@@ -119,7 +119,9 @@ fn controller_cmd(args: &ControllerArgs) -> Result<(), HilError> {
         |e: LinkError| HilError::RunFailed(format!("transport {}: {e}", cfg.run.transport.name()));
     let mut port: Box<dyn Port> = match &cfg.run.transport {
         TransportKind::Serial(path) => {
-            Box::new(SerialLink::open(path, 1_000_000).map_err(link_err)?)
+            let mut link = SerialLink::open(path, 1_000_000).map_err(link_err)?;
+            link.set_busy_poll(crate::run::busy_poll(&cfg));
+            Box::new(link)
         }
         TransportKind::Can(iface) => Box::new(CanLink::open(iface).map_err(link_err)?),
         other => {

@@ -100,8 +100,21 @@ pub struct RunSettings {
     /// before it applies the missing-command policy [s].
     pub command_timeout_s: f64,
     /// Real time only: `SCHED_FIFO` priority of the loop and the controller
-    /// process (`run.rt_priority`, 1-99; 0 keeps normal scheduling).
+    /// process (`run.rt_priority`, 1-99; 0, the default, keeps normal
+    /// scheduling).
     pub rt_priority: u8,
+    /// Real time only: how both sides wait (`run.wait`, default spin).
+    pub wait: Wait,
+}
+
+/// How a real-time run waits for the next tick and for replies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wait {
+    /// Busy-wait and poll without blocking: two cores spin, but no sleeping
+    /// CPU has to be woken (on a VM that wake-up alone costs 100s of us).
+    Spin,
+    /// Sleep until 200 us before a tick and block in poll for replies.
+    Sleep,
 }
 
 /// Everything a run needs, validated.
@@ -456,7 +469,11 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
         _ => MissingCommand::Hold,
     };
     let command_timeout_s = r.number("command_timeout_s", 0.1, 0.0, 3600.0, true)?;
-    let rt_priority = r.integer("rt_priority", 50, 0, 99)? as u8;
+    let rt_priority = r.integer("rt_priority", 0, 0, 99)? as u8;
+    let wait = match r.word("wait", "spin", &["spin", "sleep"])?.as_str() {
+        "sleep" => Wait::Sleep,
+        _ => Wait::Spin,
+    };
     r.finish()?;
     Ok(RunSettings {
         duration_s,
@@ -466,5 +483,6 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
         missing_command,
         command_timeout_s,
         rt_priority,
+        wait,
     })
 }

@@ -4,7 +4,7 @@
 //! steps and the log) are applied; a missing command is handled by the
 //! missing-command policy and counted, never waited for.
 
-use crate::config::{MissingCommand, RunConfig};
+use crate::config::{MissingCommand, RunConfig, Wait};
 use crate::error::HilError;
 use crate::lockstep::{stopped, LoopEnd, Sinks, TickEngine};
 use crate::log::summary::Stats;
@@ -17,18 +17,20 @@ use std::time::{Duration, Instant};
 /// Share of the control period the plant waits for commands.
 pub const DEADLINE_SHARE: f64 = 0.8;
 
-/// Sleeps until `when`: coarse sleep, then a short spin for the last 200 us.
-fn sleep_until(when: Instant) {
+/// Waits until `when`: with `Wait::Sleep` a coarse sleep, then a short spin
+/// for the last 200 us; with `Wait::Spin` a spin all the way.
+fn sleep_until(when: Instant, wait: Wait) {
     loop {
         let now = Instant::now();
         if now >= when {
             return;
         }
         let left = when - now;
-        if left > Duration::from_micros(300) {
+        if wait == Wait::Sleep && left > Duration::from_micros(300) {
             std::thread::sleep(left - Duration::from_micros(200));
         } else {
-            std::hint::spin_loop();
+            // Spinning, but a runnable kernel worker (the PTY's) gets the core.
+            std::thread::yield_now();
         }
     }
 }
@@ -72,7 +74,7 @@ pub fn run_loop(
         if Instant::now() > open_at + period {
             overruns += 1;
         }
-        sleep_until(open_at);
+        sleep_until(open_at, cfg.run.wait);
         let opened = Instant::now();
         jitter.push((opened - open_at).as_secs_f64() * 1e6);
         let t_wall = (opened - start).as_secs_f64();
@@ -142,6 +144,10 @@ pub fn run_loop(
         "missing_command_policy": if zero { "zero" } else { "hold" },
         "overruns": overruns,
         "scheduling": sched.json(),
+        "wait": match cfg.run.wait {
+            Wait::Spin => "spin",
+            Wait::Sleep => "sleep",
+        },
     });
     Ok((end, report))
 }

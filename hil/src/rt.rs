@@ -1,12 +1,15 @@
-//! Real-time scheduling for `run.mode = "realtime"`: the plant's loop
-//! thread and the `hil controller` process ask Linux for `SCHED_FIFO` at
-//! `run.rt_priority` (1-99; 0 keeps normal scheduling), as a HIL rig on a
-//! PREEMPT_RT host would. A FIFO thread is not preempted by ordinary
-//! processes (a build on the other core, say), which is where deadline
-//! misses on a shared machine come from. The kernel's real-time throttling
-//! (`/proc/sys/kernel/sched_rt_runtime_us`) still leaves other tasks their
-//! share. Without the privilege (CAP_SYS_NICE or an rtprio limit) the run
-//! goes on at normal priority, says so on stderr and in `summary.json`.
+//! Real-time scheduling for `run.mode = "realtime"`: with `run.rt_priority`
+//! set (1-99; 0, the default, keeps normal scheduling) the plant's loop
+//! thread and the `hil controller` process ask Linux for `SCHED_FIFO`, as a
+//! HIL rig on a PREEMPT_RT host with isolated cores would. A FIFO thread is
+//! not preempted by ordinary processes. It is off by default because on this
+//! project's 2-core VM it did not help: the stalls that cause deadline misses
+//! there come from the hypervisor, and two FIFO threads that spin
+//! (`run.wait = "spin"`) run into the kernel's real-time throttling
+//! (`/proc/sys/kernel/sched_rt_runtime_us`, 95 %), which stalls them for
+//! milliseconds (README, measured figures). Without the privilege
+//! (CAP_SYS_NICE or an rtprio limit) the run goes on at normal priority and
+//! says so on stderr and in `summary.json`.
 
 use serde_json::{json, Value};
 

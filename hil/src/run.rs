@@ -67,10 +67,16 @@ pub fn node_settings(cfg: &RunConfig) -> NodeSettings {
 
 /// Opens the plant's end of the configured transport and, for `hil run`,
 /// starts `hil controller` on the other end of a PTY or CAN interface.
+/// Whether serial links poll without blocking: real time with `run.wait = "spin"`.
+pub fn busy_poll(cfg: &RunConfig) -> bool {
+    cfg.run.mode == Mode::Realtime && cfg.run.wait == crate::config::Wait::Spin
+}
+
 fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilError> {
     let legs: Vec<u8> = cfg.legs.iter().map(|c| c.leg).collect();
     let link_err =
         |e: LinkError| HilError::RunFailed(format!("transport {}: {e}", cfg.run.transport.name()));
+    let spin = busy_poll(cfg);
     let (port, peer): (Box<dyn Port>, Option<String>) = match &cfg.run.transport {
         TransportKind::Inproc => {
             if !opts.spawn_controllers {
@@ -82,16 +88,18 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
             return Ok(Box::new(InprocPort::new(host)));
         }
         TransportKind::Pty => {
-            let (link, slave) = serial::pty_pair().map_err(link_err)?;
+            let (mut link, slave) = serial::pty_pair().map_err(link_err)?;
+            link.set_busy_poll(spin);
             if !opts.spawn_controllers {
                 eprintln!("hil plant: serving on a pseudo-terminal; start the controllers with\n  hil controller --transport serial:{slave} --legs 1-{}", legs.len());
             }
             (Box::new(link), Some(format!("serial:{slave}")))
         }
-        TransportKind::Serial(path) => (
-            Box::new(serial::SerialLink::open(path, 1_000_000).map_err(link_err)?),
-            None,
-        ),
+        TransportKind::Serial(path) => {
+            let mut link = serial::SerialLink::open(path, 1_000_000).map_err(link_err)?;
+            link.set_busy_poll(spin);
+            (Box::new(link), None)
+        }
         TransportKind::Can(iface) => (
             Box::new(can::CanLink::open(iface).map_err(link_err)?),
             Some(format!("can:{iface}")),

@@ -90,21 +90,14 @@ fn realtime_mode_accounts_for_every_command() {
     assert_eq!(used + missing, ticks * 6, "{rt}");
     assert!(rt["deadline_misses"].as_u64().unwrap() <= ticks);
     assert_eq!(rt["tick_start_jitter_us"]["n"].as_u64().unwrap(), ticks);
-    // The loop asked for SCHED_FIFO 50 (the default) and says what it got.
-    let sched = &rt["scheduling"];
-    match sched["policy"].as_str().unwrap() {
-        "SCHED_FIFO" => assert_eq!(sched["priority"], 50, "{sched}"),
-        "SCHED_OTHER" => assert!(
-            sched["reason"].as_str().unwrap().contains("refused"),
-            "{sched}"
-        ),
-        other => panic!("policy {other}"),
-    }
+    // Defaults: normal scheduling, spinning waits.
+    assert_eq!(rt["scheduling"]["policy"], "SCHED_OTHER", "{rt}");
+    assert_eq!(rt["wait"], "spin", "{rt}");
 }
 
 #[test]
-fn realtime_priority_zero_keeps_normal_scheduling_and_bad_values_are_refused() {
-    let dir = common::scratch("walk-realtime-normal");
+fn realtime_priority_is_granted_or_refused_with_the_reason_and_bad_values_are_refused() {
+    let dir = common::scratch("walk-realtime-fifo");
     let s = common::run(
         &dir,
         &[
@@ -113,10 +106,21 @@ fn realtime_priority_zero_keeps_normal_scheduling_and_bad_values_are_refused() {
             "--duration",
             "0.05",
             "--set",
-            "run.rt_priority=0",
+            "run.rt_priority=20",
+            "--set",
+            "run.wait=\"sleep\"",
         ],
     );
-    assert_eq!(s["realtime"]["scheduling"]["policy"], "SCHED_OTHER");
+    let sched = &s["realtime"]["scheduling"];
+    match sched["policy"].as_str().unwrap() {
+        "SCHED_FIFO" => assert_eq!(sched["priority"], 20, "{sched}"),
+        "SCHED_OTHER" => assert!(
+            sched["reason"].as_str().unwrap().contains("refused"),
+            "{sched}"
+        ),
+        other => panic!("policy {other}"),
+    }
+    assert_eq!(s["realtime"]["wait"], "sleep");
     let bad = common::scratch("walk-rt-bad");
     let out = common::hil(&[
         "run",

@@ -24,7 +24,9 @@ impl ByteStream for Box<dyn SerialPort> {
 
 impl ByteStream for std::os::unix::net::UnixStream {
     fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
-        std::os::unix::net::UnixStream::set_read_timeout(self, Some(timeout))
+        // A unix socket refuses a zero timeout: the shortest it takes.
+        let t = timeout.max(Duration::from_micros(1));
+        std::os::unix::net::UnixStream::set_read_timeout(self, Some(t))
     }
 }
 
@@ -41,6 +43,8 @@ pub struct SerialLink {
     /// The other end of a PTY pair, held open until this link is dropped so
     /// the master never reads a hang-up before the peer has opened the slave.
     _peer: Option<Box<dyn SerialPort>>,
+    /// Poll without blocking (`run.wait = "spin"`): no wake-up latency.
+    busy_poll: bool,
 }
 
 impl SerialLink {
@@ -60,7 +64,14 @@ impl SerialLink {
             stats: LinkStats::default(),
             last_tick: 0,
             _peer: None,
+            busy_poll: false,
         }
+    }
+
+    /// Makes `recv` poll without blocking until its deadline (a core spins,
+    /// but a reply is seen within microseconds instead of after a wake-up).
+    pub fn set_busy_poll(&mut self, on: bool) {
+        self.busy_poll = on;
     }
 
     /// Opens a serial device by path (baud rate ignored on a PTY).
@@ -112,9 +123,13 @@ impl Port for SerialLink {
         loop {
             let now = Instant::now();
             let left = deadline.saturating_duration_since(now);
-            let _ = self.port.set_read_timeout(
-                left.clamp(Duration::from_micros(100), Duration::from_millis(50)),
-            );
+            let timeout = match self.busy_poll {
+                // A zero timeout is a non-blocking poll (ppoll on a TTY);
+                // never past the deadline, never more than 50 ms.
+                true => Duration::ZERO,
+                false => left.clamp(Duration::from_micros(100), Duration::from_millis(50)),
+            };
+            let _ = self.port.set_read_timeout(timeout);
             match self.port.read(&mut self.rx) {
                 Ok(0) => {
                     return Err(LinkError::Closed(format!("{}: end of file", self.name)));
@@ -134,7 +149,13 @@ impl Port for SerialLink {
                     self.last_tick = last_tick;
                     self.stats.decode_errors += errors;
                 }
-                Err(e) if e.kind() == ErrorKind::TimedOut || e.kind() == ErrorKind::WouldBlock => {}
+                Err(e) if e.kind() == ErrorKind::TimedOut || e.kind() == ErrorKind::WouldBlock => {
+                    if self.busy_poll {
+                        // The PTY's bytes are moved by a kernel worker thread:
+                        // a spinning reader must let it run.
+                        std::thread::yield_now();
+                    }
+                }
                 Err(e) if e.kind() == ErrorKind::Interrupted => {}
                 Err(e) => {
                     return Err(LinkError::Closed(format!("{}: read: {e}", self.name)));
