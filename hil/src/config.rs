@@ -103,15 +103,18 @@ pub struct RunSettings {
     /// process (`run.rt_priority`, 1-99; 0, the default, keeps normal
     /// scheduling).
     pub rt_priority: u8,
-    /// Real time only: how both sides wait (`run.wait`, default spin).
+    /// Real time only: how the plant waits for a tick, and how serial links
+    /// (pty, serial:PATH) wait for bytes on both sides (`run.wait`, default
+    /// spin). CAN and qemu links block for replies either way.
     pub wait: Wait,
 }
 
 /// How a real-time run waits for the next tick and for replies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Wait {
-    /// Busy-wait and poll without blocking: two cores spin, but no sleeping
-    /// CPU has to be woken (on a VM that wake-up alone costs 100s of us).
+    /// Busy-wait for the tick; serial links poll without blocking. Two cores
+    /// spin, but no sleeping CPU has to be woken (on a VM that wake-up alone
+    /// costs 100s of us).
     Spin,
     /// Sleep until 200 us before a tick and block in poll for replies.
     Sleep,
@@ -474,6 +477,11 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
         "sleep" => Wait::Sleep,
         _ => Wait::Spin,
     };
+    if rt_priority > 0 && wait == Wait::Spin {
+        return Err(HilError::BadInput(format!(
+            "run.rt_priority = {rt_priority} needs run.wait = \"sleep\": a SCHED_FIFO thread that spins starves the kernel worker that moves the link's bytes and is throttled by the kernel for milliseconds"
+        )));
+    }
     r.finish()?;
     Ok(RunSettings {
         duration_s,

@@ -29,7 +29,8 @@ fn sleep_until(when: Instant, wait: Wait) {
         if wait == Wait::Sleep && left > Duration::from_micros(300) {
             std::thread::sleep(left - Duration::from_micros(200));
         } else {
-            // Spinning, but a runnable kernel worker (the PTY's) gets the core.
+            // Spinning, but a runnable kernel worker (the PTY's) gets the
+            // core (normal priority: the config refuses spin with FIFO).
             std::thread::yield_now();
         }
     }

@@ -1,15 +1,17 @@
 //! Real-time scheduling for `run.mode = "realtime"`: with `run.rt_priority`
 //! set (1-99; 0, the default, keeps normal scheduling) the plant's loop
-//! thread and the `hil controller` process ask Linux for `SCHED_FIFO`, as a
-//! HIL rig on a PREEMPT_RT host with isolated cores would. A FIFO thread is
-//! not preempted by ordinary processes. It is off by default because on this
-//! project's 2-core VM it did not help: the stalls that cause deadline misses
-//! there come from the hypervisor, and two FIFO threads that spin
-//! (`run.wait = "spin"`) run into the kernel's real-time throttling
+//! thread and the main thread of the `hil controller` process ask Linux for
+//! `SCHED_FIFO`, as a HIL rig on a PREEMPT_RT host with isolated cores
+//! would. A FIFO thread is not preempted by ordinary processes. It is off by
+//! default because on this project's 2-core VM it did not help, and it needs
+//! `run.wait = "sleep"` (the config refuses it with spinning): two FIFO
+//! threads that spin starve the normal-priority kernel worker that moves a
+//! PTY's bytes and run into the kernel's real-time throttling
 //! (`/proc/sys/kernel/sched_rt_runtime_us`, 95 %), which stalls them for
-//! milliseconds (README, measured figures). Without the privilege
-//! (CAP_SYS_NICE or an rtprio limit) the run goes on at normal priority and
-//! says so on stderr and in `summary.json`.
+//! milliseconds. Without the privilege (CAP_SYS_NICE or an rtprio limit) the
+//! run goes on at normal priority and says so on stderr; the plant's
+//! scheduling is in `summary.json` (`realtime.scheduling`), the controller
+//! process's in its `controller.log`.
 
 use serde_json::{json, Value};
 
@@ -32,35 +34,41 @@ impl Sched {
     }
 }
 
+/// Sets the calling thread's policy and priority (`pthread_setschedparam`,
+/// which glibc and musl both implement; musl's `sched_setscheduler` is a
+/// stub that always fails).
+fn set_policy(policy: libc::c_int, priority: libc::c_int) -> std::io::Result<()> {
+    // SAFETY: `sched_param` is a plain C struct of integers (on musl also
+    // `timespec`s, likewise integers): the all-zero bytes are a valid value.
+    let mut param: libc::sched_param = unsafe { std::mem::zeroed() };
+    param.sched_priority = priority;
+    // SAFETY: `pthread_self()` is always a valid handle of the calling
+    // thread; the pointer points to a live, initialised local for the whole
+    // call, which only reads it. No other memory of this process is touched,
+    // so no Rust invariant can break.
+    let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), policy, &param) };
+    match rc {
+        0 => Ok(()),
+        e => Err(std::io::Error::from_raw_os_error(e)),
+    }
+}
+
 /// Asks for `SCHED_FIFO` at `priority` for the calling thread (0: don't ask).
 pub fn request_fifo(priority: u8) -> Sched {
     if priority == 0 {
         return Sched::Normal("run.rt_priority = 0".into());
     }
-    let param = libc::sched_param {
-        sched_priority: i32::from(priority),
-    };
-    // SAFETY: `sched_setscheduler` reads one `sched_param` through the
-    // pointer, which points to a live, initialised local for the whole
-    // call; pid 0 names the calling thread. It touches no other memory of
-    // this process, so it cannot break any Rust invariant.
-    let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
-    if rc == 0 {
-        Sched::Fifo(i32::from(priority))
-    } else {
-        let e = std::io::Error::last_os_error();
-        Sched::Normal(format!("SCHED_FIFO {priority} refused: {e}"))
+    match set_policy(libc::SCHED_FIFO, libc::c_int::from(priority)) {
+        Ok(()) => Sched::Fifo(i32::from(priority)),
+        Err(e) => Sched::Normal(format!("SCHED_FIFO {priority} refused: {e}")),
     }
 }
 
-/// Returns the calling thread to normal scheduling (after the loop: the
-/// summary and plots need no priority).
+/// Returns the calling thread to normal scheduling (`SCHED_OTHER`; after
+/// the loop: the summary and plots need no priority). A failure leaves the
+/// policy as it was, which is harmless here.
 pub fn leave() {
-    let param = libc::sched_param { sched_priority: 0 };
-    // SAFETY: as in `request_fifo`: one read of a live local through the
-    // pointer, pid 0 is the calling thread. A failure leaves the policy as
-    // it was, which is harmless here.
-    let _ = unsafe { libc::sched_setscheduler(0, libc::SCHED_OTHER, &param) };
+    let _ = set_policy(libc::SCHED_OTHER, 0);
 }
 
 /// Returns the thread to normal scheduling when dropped, if it got FIFO.

@@ -65,13 +65,13 @@ pub fn node_settings(cfg: &RunConfig) -> NodeSettings {
     }
 }
 
-/// Opens the plant's end of the configured transport and, for `hil run`,
-/// starts `hil controller` on the other end of a PTY or CAN interface.
 /// Whether serial links poll without blocking: real time with `run.wait = "spin"`.
 pub fn busy_poll(cfg: &RunConfig) -> bool {
     cfg.run.mode == Mode::Realtime && cfg.run.wait == crate::config::Wait::Spin
 }
 
+/// Opens the plant's end of the configured transport and, for `hil run`,
+/// starts `hil controller` on the other end of a PTY or CAN interface.
 fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilError> {
     let legs: Vec<u8> = cfg.legs.iter().map(|c| c.leg).collect();
     let link_err =

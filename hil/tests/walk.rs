@@ -135,4 +135,20 @@ fn realtime_priority_is_granted_or_refused_with_the_reason_and_bad_values_are_re
         err.contains("run.rt_priority") && err.contains("[0, 99]"),
         "{err}"
     );
+    // FIFO with spinning (the default wait) is refused, naming both keys.
+    let out = common::hil(&[
+        "run",
+        "--mode",
+        "realtime",
+        "--set",
+        "run.rt_priority=20",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("run.rt_priority = 20") && err.contains("run.wait"),
+        "{err}"
+    );
 }

@@ -28,6 +28,7 @@ impl CandumpWriter {
 
     /// Logs a frame with an 11-bit id at time `t` [s] on interface `iface`.
     pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
+        debug_assert!(id <= 0x7ff, "an 11-bit id: {id:#x}");
         self.line.clear();
         let micros = (t * 1e6).round() as u64;
         self.line.push(b'(');

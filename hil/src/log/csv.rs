@@ -28,7 +28,8 @@ const FILE_BUFFER: usize = 64 << 10;
 /// Batches in flight before the loop waits for the writer (bounds memory).
 const BATCHES_IN_FLIGHT: usize = 8;
 
-/// Rows buffered before they are written (one second of ticks at 2 kHz).
+/// Rows after which the file is flushed (one second of ticks at 2 kHz);
+/// between flushes text reaches the file whenever its buffer fills.
 const FLUSH_ROWS: usize = 2000;
 
 /// One cell of a row, as the loop produced it.
@@ -72,6 +73,12 @@ impl CsvWriter {
     /// Creates the file, writes the header row and, for [`Writer::Thread`],
     /// starts the writer thread.
     pub fn create(path: &Path, header: &[String], writer: Writer) -> Result<Self, HilError> {
+        if header.is_empty() {
+            return Err(HilError::RunFailed(format!(
+                "internal: {} has no columns",
+                path.display()
+            )));
+        }
         let file = File::create(path).map_err(|e| HilError::io(path.display().to_string(), e))?;
         let mut text = String::with_capacity(1 << 22);
         text.push_str(&header.join(","));
@@ -131,12 +138,16 @@ impl CsvWriter {
         self.cell(Cell::Int(x));
     }
 
-    /// Ends the row; checks the column count; hands full batches over.
+    /// Ends the row; checks the column count (a row of the wrong length is
+    /// dropped, the rows before it stay); hands full batches over.
     pub fn end_row(&mut self) -> Result<(), HilError> {
         if self.in_row != self.columns {
+            let cells = self.in_row;
+            self.cells.truncate(self.rows * self.columns);
+            self.in_row = 0;
             return Err(HilError::RunFailed(format!(
-                "internal: ticks.csv row has {} cells for {} columns",
-                self.in_row, self.columns
+                "internal: ticks.csv row has {cells} cells for {} columns; the row is dropped",
+                self.columns
             )));
         }
         self.in_row = 0;
@@ -147,8 +158,11 @@ impl CsvWriter {
         Ok(())
     }
 
-    /// Sends the complete rows so far to the writer thread (or writes them).
+    /// Sends the complete rows so far to the writer thread (or writes them);
+    /// a row still being filled stays out of the file.
     fn hand_over(&mut self) -> Result<(), HilError> {
+        self.cells.truncate(self.rows * self.columns);
+        self.in_row = 0;
         if self.rows == 0 {
             return Ok(());
         }
@@ -198,7 +212,9 @@ impl CsvWriter {
         }
     }
 
-    /// Writes every complete row so far to the file.
+    /// Writes every complete row so far to the file (inline), or queues that
+    /// for the writer thread (whose errors surface at the next batch or at
+    /// `finish`).
     pub fn flush(&mut self) -> Result<(), HilError> {
         self.hand_over()?;
         match &mut self.inline {
@@ -215,7 +231,8 @@ impl CsvWriter {
 }
 
 impl Drop for CsvWriter {
-    /// An early return (an error elsewhere) still writes the rows logged.
+    /// An early return (an error elsewhere) still writes the complete rows
+    /// logged; a row left half-filled is not written.
     fn drop(&mut self) {
         if self.writer.is_some() || self.inline.is_some() {
             let _ = self.hand_over();
@@ -321,7 +338,12 @@ mod tests {
             w.f32(0.1);
             w.end_row().unwrap();
             w.int(3);
-            assert!(w.end_row().is_err());
+            assert!(w.end_row().is_err(), "short row");
+            w.int(3);
+            w.int(4);
+            w.int(5);
+            assert!(w.end_row().is_err(), "long row");
+            w.int(3);
             w.int(4);
             w.end_row().unwrap();
             // More than a batch and more than a flush.
@@ -353,10 +375,33 @@ mod tests {
                 w.int(k);
                 w.end_row().unwrap();
             }
+            w.int(999); // cells of a row never ended: not written
             drop(w);
             let text = std::fs::read_to_string(&p).unwrap();
             assert_eq!(text.lines().count(), 151, "{writer:?}");
         }
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_write_error_is_reported_with_the_path() {
+        for writer in [Writer::Thread, Writer::Inline] {
+            let p = Path::new("/dev/full");
+            let mut w = CsvWriter::create(p, &["a".into(), "b".into()], writer).unwrap();
+            let mut failed = None;
+            for k in 0..3 * FLUSH_ROWS {
+                w.f64(k as f64 / 7.0);
+                w.f64(k as f64 / 11.0);
+                if let Err(e) = w.end_row() {
+                    failed = Some(e);
+                    break;
+                }
+            }
+            let e = match failed {
+                Some(e) => e,
+                None => w.finish().unwrap_err(),
+            };
+            assert!(e.to_string().contains("/dev/full"), "{writer:?}: {e}");
+        }
     }
 }

@@ -7,8 +7,8 @@
 //! run. `zmij` (Schubfach) finds the same shortest, closest digits; this
 //! module only moves its decimal point, with two exceptions:
 //! - a tie (the exact value halfway between the two closest shortest
-//!   candidates): `std` takes the larger magnitude, zmij the even digit. A
-//!   tie needs an exact binary value `m 2^e` (`m` odd, `e < 0`) with exactly
+//!   candidates): `std` takes the larger magnitude, zmij the even digit
+//!   (or, at a power of two, the lower). A tie needs an exact binary value `m 2^e` (`m` odd, `e < 0`) with exactly
 //!   one fractional digit more than the shortest text (it has `-e`, the last
 //!   a 5); that is detected exactly from the bits and the upper candidate is
 //!   written from the exact integer `m 5^-e`. Ties are common in the log:
@@ -277,6 +277,33 @@ mod tests {
         ] {
             same(x);
             same(x as f32);
+        }
+        // Powers of two take zmij's own branch; and their neighbours, and
+        // the ends of the exact-integer range.
+        for e in -149..=127 {
+            let x = 2f32.powi(e);
+            for y in [x, x.next_up(), x.next_down()] {
+                same(y);
+                same(-y);
+                same(f64::from(y));
+            }
+        }
+        for e in -1074..=1023 {
+            let x = 2f64.powi(e);
+            for y in [x, x.next_up(), x.next_down()] {
+                same(y);
+                same(-y);
+            }
+        }
+        for x in [
+            9_007_199_254_740_991.0,
+            9_007_199_254_740_992.0,
+            9_007_199_254_740_994.0,
+        ] {
+            same(x);
+        }
+        for x in [16_777_215.0f32, 16_777_216.0, 16_777_218.0] {
+            same(x);
         }
         for e in -330..310 {
             same(10f64.powi(e));

@@ -14,19 +14,34 @@ use std::time::{Duration, Instant};
 pub trait ByteStream: Read + Write + Send {
     /// How long one `read` may block before it fails with `TimedOut`/`WouldBlock`.
     fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()>;
+    /// Prepares for a write (a stream whose one timeout also bounds writes
+    /// restores a write timeout here).
+    fn before_write(&mut self) {}
 }
+
+/// How long a write may wait for room in the device's queue.
+const WRITE_TIMEOUT: Duration = Duration::from_millis(50);
 
 impl ByteStream for Box<dyn SerialPort> {
     fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
         self.set_timeout(timeout).map_err(std::io::Error::other)
     }
+    /// serialport's one timeout bounds reads, writes and flushes: a busy-poll
+    /// read leaves it at zero, which would fail any write that has to wait.
+    fn before_write(&mut self) {
+        let _ = self.set_timeout(WRITE_TIMEOUT);
+    }
 }
 
 impl ByteStream for std::os::unix::net::UnixStream {
     fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
-        // A unix socket refuses a zero timeout: the shortest it takes.
-        let t = timeout.max(Duration::from_micros(1));
-        std::os::unix::net::UnixStream::set_read_timeout(self, Some(t))
+        // A unix socket refuses a zero timeout (and rounds a tiny one up to
+        // a clock tick): zero means non-blocking instead.
+        if timeout.is_zero() {
+            return self.set_nonblocking(true);
+        }
+        self.set_nonblocking(false)?;
+        std::os::unix::net::UnixStream::set_read_timeout(self, Some(timeout))
     }
 }
 
@@ -91,6 +106,7 @@ impl SerialLink {
 
 impl Port for SerialLink {
     fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
+        self.port.before_write();
         for chunk in frames.chunks(MAX_FRAMES) {
             let mut batch = Batch {
                 tick,
@@ -124,9 +140,9 @@ impl Port for SerialLink {
             let now = Instant::now();
             let left = deadline.saturating_duration_since(now);
             let timeout = match self.busy_poll {
-                // A zero timeout is a non-blocking poll (ppoll on a TTY);
-                // never past the deadline, never more than 50 ms.
+                // A zero timeout is a non-blocking poll (ppoll on a TTY).
                 true => Duration::ZERO,
+                // Never past the deadline by much, never more than 50 ms.
                 false => left.clamp(Duration::from_micros(100), Duration::from_millis(50)),
             };
             let _ = self.port.set_read_timeout(timeout);
@@ -152,7 +168,8 @@ impl Port for SerialLink {
                 Err(e) if e.kind() == ErrorKind::TimedOut || e.kind() == ErrorKind::WouldBlock => {
                     if self.busy_poll {
                         // The PTY's bytes are moved by a kernel worker thread:
-                        // a spinning reader must let it run.
+                        // a spinning reader lets it run (at normal priority;
+                        // the config refuses spinning with SCHED_FIFO).
                         std::thread::yield_now();
                     }
                 }
