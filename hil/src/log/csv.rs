@@ -40,13 +40,8 @@ enum Cell {
     Int(u64),
 }
 
-/// What the writer thread is sent.
-enum Job {
-    /// Whole rows of `columns` cells each.
-    Rows(Vec<Cell>),
-    /// Write everything received so far to the file now.
-    Flush,
-}
+/// What the writer thread is sent: whole rows of `columns` cells each.
+type Job = Vec<Cell>;
 
 /// Where rows are turned into text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -177,7 +172,7 @@ impl CsvWriter {
             Vec::with_capacity(BATCH_ROWS * self.columns),
         );
         self.rows = 0;
-        self.send(Job::Rows(batch))
+        self.send(batch)
     }
 
     fn send(&mut self, job: Job) -> Result<(), HilError> {
@@ -212,17 +207,6 @@ impl CsvWriter {
         }
     }
 
-    /// Writes every complete row so far to the file (inline), or queues that
-    /// for the writer thread (whose errors surface at the next batch or at
-    /// `finish`).
-    pub fn flush(&mut self) -> Result<(), HilError> {
-        self.hand_over()?;
-        match &mut self.inline {
-            Some(sink) => sink.flush(),
-            None => self.send(Job::Flush),
-        }
-    }
-
     /// Flushes and returns the SHA-256 of the file as lowercase hex.
     pub fn finish(mut self) -> Result<String, HilError> {
         self.hand_over()?;
@@ -252,13 +236,10 @@ struct Sink {
 }
 
 impl Sink {
-    /// Formats and writes every job until the loop hangs up; returns the hash.
+    /// Formats and writes every batch until the loop hangs up; returns the hash.
     fn serve(mut self, jobs: std::sync::mpsc::Receiver<Job>) -> Result<String, HilError> {
-        for job in jobs {
-            match job {
-                Job::Rows(cells) => self.rows(&cells)?,
-                Job::Flush => self.flush()?,
-            }
+        for cells in jobs {
+            self.rows(&cells)?;
         }
         self.finish()
     }
