@@ -38,15 +38,13 @@ impl IkError {
     }
 }
 
-/// Joint-space reference: theta_d (4b), theta_d_dot (4c) and theta_d_ddot \[rad, rad/s, rad/s^2\].
+/// Joint-space reference: theta_d (4b) and theta_d_dot (4c) \[rad, rad/s\].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct JointRef {
     /// theta_d \[rad\].
     pub theta: [f32; 2],
     /// theta_d_dot \[rad/s\].
     pub theta_dot: [f32; 2],
-    /// theta_d_ddot \[rad/s^2\].
-    pub theta_ddot: [f32; 2],
 }
 
 /// Forward kinematics Psi(theta) = foot - hip \[m\] (eq. 4b).
@@ -103,8 +101,53 @@ pub fn inverse(d: [f32; 2], l: [f32; 2]) -> Result<[f32; 2], IkError> {
     Ok([theta1, theta2])
 }
 
-/// Joint reference from a plan: 4a (d = foot - hip), 4b (IK), 4c (J^-1 d_dot) and J^-1 (d_ddot - J_dot theta_dot).
+/// Joint reference from a plan: 4a (d = foot - hip), 4b (IK) and 4c (J^-1 d_dot).
+/// This is what the tick needs; [`joint_reference_with_acceleration`] adds theta_d_ddot.
+#[inline]
 pub fn joint_reference(plan: &LegPlan, l: [f32; 2]) -> Result<JointRef, IkError> {
+    Ok(reference_parts(plan, l)?.0)
+}
+
+/// As [`joint_reference`], plus theta_d_ddot = J^-1 (d_ddot - J_dot theta_dot) \[rad/s^2\].
+pub fn joint_reference_with_acceleration(
+    plan: &LegPlan,
+    l: [f32; 2],
+) -> Result<(JointRef, [f32; 2]), IkError> {
+    let (r, p) = reference_parts(plan, l)?;
+    let w1 = r.theta_dot[0];
+    let w12 = r.theta_dot[0] + r.theta_dot[1];
+    // J_dot theta_dot (centripetal terms of the second derivative of Psi).
+    let jd = [
+        -l[0] * p.s1 * w1 * w1 - l[1] * p.s12 * w12 * w12,
+        l[0] * p.c1 * w1 * w1 + l[1] * p.c12 * w12 * w12,
+    ];
+    Ok((r, p.solve([plan.d.a[0] - jd[0], plan.d.a[1] - jd[1]])))
+}
+
+/// The sines, cosines and Jacobian at theta_d, kept for the second derivative.
+struct Parts {
+    s1: f32,
+    c1: f32,
+    s12: f32,
+    c12: f32,
+    j: [[f32; 2]; 2],
+    inv_det: f32,
+}
+
+impl Parts {
+    /// J^-1 r.
+    #[inline]
+    fn solve(&self, r: [f32; 2]) -> [f32; 2] {
+        let j = &self.j;
+        [
+            self.inv_det * (j[1][1] * r[0] - j[0][1] * r[1]),
+            self.inv_det * (-j[1][0] * r[0] + j[0][0] * r[1]),
+        ]
+    }
+}
+
+#[inline]
+fn reference_parts(plan: &LegPlan, l: [f32; 2]) -> Result<(JointRef, Parts), IkError> {
     let theta = inverse(plan.d.p, l)?;
     let (s1, c1) = sin_cos(theta[0]);
     let (s12, c12) = sin_cos(theta[0] + theta[1]);
@@ -114,26 +157,14 @@ pub fn joint_reference(plan: &LegPlan, l: [f32; 2]) -> Result<JointRef, IkError>
             distance: sqrt(plan.d.p[0] * plan.d.p[0] + plan.d.p[1] * plan.d.p[1]),
         });
     }
-    let j = jacobian_sc(s1, c1, s12, c12, l);
-    let inv_det = 1.0 / (l[0] * l[1] * s2);
-    let solve = |r: [f32; 2]| {
-        [
-            inv_det * (j[1][1] * r[0] - j[0][1] * r[1]),
-            inv_det * (-j[1][0] * r[0] + j[0][0] * r[1]),
-        ]
+    let p = Parts {
+        s1,
+        c1,
+        s12,
+        c12,
+        j: jacobian_sc(s1, c1, s12, c12, l),
+        inv_det: 1.0 / (l[0] * l[1] * s2),
     };
-    let theta_dot = solve(plan.d.v);
-    let w1 = theta_dot[0];
-    let w12 = theta_dot[0] + theta_dot[1];
-    // J_dot theta_dot (centripetal terms of the second derivative of Psi).
-    let jd = [
-        -l[0] * s1 * w1 * w1 - l[1] * s12 * w12 * w12,
-        l[0] * c1 * w1 * w1 + l[1] * c12 * w12 * w12,
-    ];
-    let theta_ddot = solve([plan.d.a[0] - jd[0], plan.d.a[1] - jd[1]]);
-    Ok(JointRef {
-        theta,
-        theta_dot,
-        theta_ddot,
-    })
+    let theta_dot = p.solve(plan.d.v);
+    Ok((JointRef { theta, theta_dot }, p))
 }

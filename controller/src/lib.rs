@@ -87,7 +87,10 @@ pub use config::{
 };
 pub use fo::FoDerivative;
 pub use gait::{leg_phase, min_support_count, support_count};
-pub use kinematics::{forward, inverse, jacobian, joint_reference, IkError, JointRef};
+pub use kinematics::{
+    forward, inverse, jacobian, joint_reference, joint_reference_with_acceleration, IkError,
+    JointRef,
+};
 pub use leg::{Fault, InputField, LegController, Output, Reference, Sample, State};
 pub use pade::{pade, pade_coefficients, PadeError, PadeTable};
 pub use trajectory::{LegPlan, Phase, Planner, Pva};

@@ -143,9 +143,22 @@ impl<const N: usize> Node<N> {
         out
     }
 
+    /// The acceptance filter (what a CAN controller's ID filter would pass):
+    /// frames whose node field is the plant's or this leg's. Every other
+    /// frame (another leg's sensor, command, status or heartbeat) is one
+    /// [`Node::handle`] would ignore after parsing, so it is dropped unparsed.
+    #[inline]
+    pub fn accepts(&self, id: u16) -> bool {
+        let node = (id & u16::from(protocol::MAX_LEGS)) as u8;
+        node == PLANT || node == self.leg
+    }
+
     /// Takes one received frame and returns the frames to send.
     pub fn handle(&mut self, frame: &CanFrame) -> Replies {
         let mut out = Replies::new();
+        if !self.accepts(frame.raw_id()) {
+            return out;
+        }
         let Ok((node, msg)) = Message::parse_addressed(frame) else {
             // Malformed or unknown: a real bus carries other traffic too.
             return out;
@@ -448,6 +461,29 @@ mod tests {
         })
         .emit(leg)
         .unwrap()
+    }
+
+    #[test]
+    fn acceptance_filter_passes_the_plant_and_this_leg_only() {
+        let node: Node = Node::new(3, NodeSettings::default());
+        for f in protocol::Function::ALL {
+            for n in 0..=protocol::MAX_LEGS {
+                if let Ok(id) = protocol::id::pack(f, n) {
+                    assert_eq!(node.accepts(id), n == PLANT || n == 3, "{f:?} node {n}");
+                }
+            }
+        }
+        // Another leg's sensor frames change nothing: the node still
+        // answers its own in the same tick.
+        let mut node = configured(3);
+        node.handle(&sync(0));
+        let before = node.counters();
+        for other in [1u8, 2, 4, 5, 6] {
+            assert!(node.handle(&sensor(other, 0, [0.1, -0.4])).is_empty());
+        }
+        assert_eq!(node.counters(), before);
+        assert!(!node.handle(&sensor(3, 0, [0.1, -0.4])).is_empty());
+        assert_eq!(node.counters().ticks, 1);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Kinematics (eq. 4): IK/FK round trip over every gait's plan, f32 vs f64, Jacobian, eq. 4c.
 
 use controller::{
-    forward, inverse, jacobian, joint_reference, Gait, IkError, LegConfig, Planner, Trajectory,
+    forward, inverse, jacobian, joint_reference, joint_reference_with_acceleration, Gait, IkError,
+    LegConfig, Planner, Trajectory,
 };
 
 /// f64 reference IK, forward-knee branch, straight from MODEL.md section 2.
@@ -97,7 +98,8 @@ fn joint_reference_velocity_and_acceleration_are_consistent() {
             if (t - 0.25).abs() < 2.0 * h {
                 continue;
             }
-            let r = joint_reference(&p.at(t), l).unwrap();
+            let (r, theta_ddot) = joint_reference_with_acceleration(&p.at(t), l).unwrap();
+            assert_eq!(joint_reference(&p.at(t), l).unwrap(), r);
             let rm = joint_reference(&p.at(t - h), l).unwrap();
             let rp = joint_reference(&p.at(t + h), l).unwrap();
             // Eq. 4c: J theta_dot = d_dot.
@@ -112,9 +114,9 @@ fn joint_reference_velocity_and_acceleration_are_consistent() {
                 let a_fd = (rp.theta_dot[k] - rm.theta_dot[k]) / (2.0 * h);
                 assert!((v_fd - r.theta_dot[k]).abs() < 2e-3 * (1.0 + r.theta_dot[k].abs()));
                 assert!(
-                    (a_fd - r.theta_ddot[k]).abs() < 1e-2 * (1.0 + r.theta_ddot[k].abs()),
+                    (a_fd - theta_ddot[k]).abs() < 1e-2 * (1.0 + theta_ddot[k].abs()),
                     "t {t} joint {k}: {a_fd} vs {}",
-                    r.theta_ddot[k]
+                    theta_ddot[k]
                 );
             }
         }

@@ -9,7 +9,10 @@ use std::path::{Path, PathBuf};
 pub struct CandumpWriter {
     path: PathBuf,
     out: BufWriter<File>,
+    /// The line prefix of the last frame's time and interface.
     line: Vec<u8>,
+    prefix_t: Option<u64>,
+    prefix_iface: String,
     frames: u64,
 }
 
@@ -22,6 +25,8 @@ impl CandumpWriter {
             // Small, so that no real-time tick copies a megabyte at once.
             out: BufWriter::with_capacity(64 << 10, file),
             line: Vec::with_capacity(64),
+            prefix_t: None,
+            prefix_iface: String::new(),
             frames: 0,
         })
     }
@@ -29,26 +34,37 @@ impl CandumpWriter {
     /// Logs a frame with an 11-bit id at time `t` [s] on interface `iface`.
     pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
         debug_assert!(id <= 0x7ff, "an 11-bit id: {id:#x}");
-        self.line.clear();
-        let micros = (t * 1e6).round() as u64;
-        self.line.push(b'(');
-        self.line
-            .extend_from_slice(itoa::Buffer::new().format(micros / 1_000_000).as_bytes());
-        self.line.push(b'.');
-        push_decimal(&mut self.line, micros % 1_000_000, 6);
-        self.line.extend_from_slice(b") ");
-        self.line.extend_from_slice(iface.as_bytes());
-        self.line.push(b' ');
-        push_hex(&mut self.line, u64::from(id), 3);
-        self.line.push(b'#');
-        for &b in data {
-            push_hex(&mut self.line, u64::from(b), 2);
+        // `(SECONDS.MICROS) IFACE `: the same for every frame of a tick.
+        if self.prefix_t != Some(t.to_bits()) || self.prefix_iface != iface {
+            self.prefix_t = Some(t.to_bits());
+            self.prefix_iface.clear();
+            self.prefix_iface.push_str(iface);
+            self.line.clear();
+            let micros = (t * 1e6).round() as u64;
+            self.line.push(b'(');
+            self.line
+                .extend_from_slice(itoa::Buffer::new().format(micros / 1_000_000).as_bytes());
+            self.line.push(b'.');
+            push_decimal(&mut self.line, micros % 1_000_000, 6);
+            self.line.extend_from_slice(b") ");
+            self.line.extend_from_slice(iface.as_bytes());
+            self.line.push(b' ');
         }
-        self.line.push(b'\n');
+        // `ID#DATA\n`: 3 + 1 + 16 + 1 bytes at most.
+        let mut tail = [0u8; 21];
+        let data = &data[..data.len().min(8)];
+        put_hex(&mut tail[..3], u64::from(id));
+        tail[3] = b'#';
+        for (i, &b) in data.iter().enumerate() {
+            put_hex(&mut tail[4 + 2 * i..6 + 2 * i], u64::from(b));
+        }
+        let end = 4 + 2 * data.len();
+        tail[end] = b'\n';
         self.frames += 1;
         let p = &self.path;
         self.out
             .write_all(&self.line)
+            .and_then(|()| self.out.write_all(&tail[..=end]))
             .map_err(|e| HilError::io(p.display().to_string(), e))
     }
 
@@ -64,11 +80,12 @@ impl CandumpWriter {
     }
 }
 
-/// Appends the last `width` hex digits of `v`, upper-case, zero-padded
-/// (`{v:03X}`, `{v:02X}` without the formatter).
-fn push_hex(out: &mut Vec<u8>, v: u64, width: u32) {
-    for k in (0..width).rev() {
-        out.push(b"0123456789ABCDEF"[((v >> (4 * k)) & 0xf) as usize]);
+/// Fills `out` with the last `out.len()` hex digits of `v`, upper-case,
+/// zero-padded (`{v:03X}`, `{v:02X}` without the formatter).
+fn put_hex(out: &mut [u8], v: u64) {
+    let n = out.len();
+    for (k, d) in out.iter_mut().enumerate() {
+        *d = b"0123456789ABCDEF"[((v >> (4 * (n - 1 - k))) & 0xf) as usize];
     }
 }
 
@@ -110,8 +127,8 @@ mod tests {
     #[test]
     fn digits_match_the_formatter() {
         let hex = |v, w| {
-            let mut s = Vec::new();
-            push_hex(&mut s, v, w);
+            let mut s = vec![0u8; w];
+            put_hex(&mut s, v);
             String::from_utf8(s).unwrap()
         };
         for v in 0..0x800u64 {
@@ -135,6 +152,23 @@ mod tests {
         w.flush().unwrap();
         let text = std::fs::read_to_string(&p).unwrap();
         assert_eq!(text, "(1.000500) can0 012#DEAD\n");
+        // The cached prefix follows the time and the interface.
+        let mut expected = text.clone();
+        let lines: [(f64, &str, u16, &[u8]); 5] = [
+            (1.0005, "can0", 0x7ff, &[]),
+            (1.0005, "vcan1", 0x181, &[1, 2, 3, 4, 5, 6, 7, 8]),
+            (2.5, "vcan1", 0x0, &[0xab]),
+            (2.5, "can0", 0x100, &[0x0f, 0xf0]),
+            (1234.000001, "can0", 0x3ff, &[0]),
+        ];
+        for (t, iface, id, data) in lines {
+            w.frame(t, iface, id, data).unwrap();
+            let hex: String = data.iter().map(|b| format!("{b:02X}")).collect();
+            expected.push_str(&format!("({t:.6}) {iface} {id:03X}#{hex}\n"));
+        }
+        w.flush().unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), expected);
+        assert_eq!(w.frames(), 6);
         let (t, i, id, d) = parse_line(text.lines().next().unwrap()).unwrap();
         assert_eq!(
             (t, i.as_str(), id, d),

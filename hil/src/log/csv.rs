@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{sync_channel, SyncSender};
+use std::sync::mpsc::{sync_channel, SyncSender, TrySendError};
 use std::thread::JoinHandle;
 
 /// Rows handed to the writer thread at a time.
@@ -40,8 +40,14 @@ enum Cell {
     Int(u64),
 }
 
-/// What the writer thread is sent: whole rows of `columns` cells each.
-type Job = Vec<Cell>;
+/// What the writer thread is sent, in file order.
+enum Job {
+    /// Whole rows of `columns` cells each, to format.
+    Cells(Vec<Cell>),
+    /// Rows the loop formatted itself while the writer was behind: their
+    /// text and how many there are.
+    Text(String, usize),
+}
 
 /// Where rows are turned into text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -172,11 +178,29 @@ impl CsvWriter {
             Vec::with_capacity(BATCH_ROWS * self.columns),
         );
         self.rows = 0;
-        self.send(batch)
+        self.send(Job::Cells(batch))
     }
 
+    /// Hands `job` to the writer. When the writer is behind (the queue is
+    /// full) the loop formats the batch itself instead of waiting idle, so
+    /// the two cores share the formatting; the bytes are the same.
     fn send(&mut self, job: Job) -> Result<(), HilError> {
-        let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
+        let sent = match &self.jobs {
+            None => false,
+            Some(tx) => match tx.try_send(job) {
+                Ok(()) => true,
+                Err(TrySendError::Full(Job::Cells(cells))) => {
+                    let mut text = String::with_capacity(cells.len() * 16);
+                    let rows = cells.chunks(self.columns).len();
+                    for row in cells.chunks(self.columns) {
+                        format_row(&mut text, row);
+                    }
+                    tx.send(Job::Text(text, rows)).is_ok()
+                }
+                Err(TrySendError::Full(job)) => tx.send(job).is_ok(),
+                Err(TrySendError::Disconnected(_)) => false,
+            },
+        };
         if sent {
             Ok(())
         } else {
@@ -238,8 +262,11 @@ struct Sink {
 impl Sink {
     /// Formats and writes every batch until the loop hangs up; returns the hash.
     fn serve(mut self, jobs: std::sync::mpsc::Receiver<Job>) -> Result<String, HilError> {
-        for cells in jobs {
-            self.rows(&cells)?;
+        for job in jobs {
+            match job {
+                Job::Cells(cells) => self.rows(&cells)?,
+                Job::Text(text, rows) => self.text_rows(&text, rows)?,
+            }
         }
         self.finish()
     }
@@ -256,6 +283,17 @@ impl Sink {
         Ok(())
     }
 
+    /// Hashes and buffers rows already formatted; flushes as [`Sink::rows`] does.
+    fn text_rows(&mut self, text: &str, rows: usize) -> Result<(), HilError> {
+        self.text.push_str(text);
+        self.rows_pending += rows;
+        self.drain()?;
+        if self.rows_pending >= FLUSH_ROWS {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
     /// Flushes; returns the hash of the whole file.
     fn finish(mut self) -> Result<String, HilError> {
         self.flush()?;
@@ -263,17 +301,7 @@ impl Sink {
     }
 
     fn row(&mut self, row: &[Cell]) {
-        for (i, c) in row.iter().enumerate() {
-            if i > 0 {
-                self.text.push(',');
-            }
-            match *c {
-                Cell::F64(x) => decimal::push(&mut self.text, x),
-                Cell::F32(x) => decimal::push(&mut self.text, x),
-                Cell::Int(x) => self.text.push_str(itoa::Buffer::new().format(x)),
-            }
-        }
-        self.text.push('\n');
+        format_row(&mut self.text, row);
         self.rows_pending += 1;
     }
 
@@ -293,6 +321,21 @@ impl Sink {
             .flush()
             .map_err(|e| HilError::io(self.path.display().to_string(), e))
     }
+}
+
+/// Appends one row's text (cells joined by commas, then a newline).
+fn format_row(text: &mut String, row: &[Cell]) {
+    for (i, c) in row.iter().enumerate() {
+        if i > 0 {
+            text.push(',');
+        }
+        match *c {
+            Cell::F64(x) => decimal::push(text, x),
+            Cell::F32(x) => decimal::push(text, x),
+            Cell::Int(x) => text.push_str(itoa::Buffer::new().format(x)),
+        }
+    }
+    text.push('\n');
 }
 
 /// Lowercase hex of bytes.

@@ -30,7 +30,19 @@ pub trait Shortest: zmij::Float + std::fmt::Display + Copy {
     /// Whether `|x|` is below `2^(mantissa bits + 1)`, where every integer
     /// is representable and its shortest text is the integer itself.
     fn exact_integers(self) -> bool;
+    /// Whether `|x|` is well inside the range zmij writes without an
+    /// exponent (decimal exponents -5..=15 for f64, -6..=12 for f32; the
+    /// tests against `format!` would catch a zmij that changed them).
+    fn positional(self) -> bool;
+    /// The sign bit (set for `-0`).
+    fn negative(self) -> bool;
 }
+
+/// Above this many binary places (`x = m 2^-k`, `k > 24`) a value in the
+/// positional range cannot be a tie: there it has at most 21 fractional
+/// digits (17 significant ones after at most four zeros), and a tie needs
+/// `k` = fractional digits + 1.
+const MAX_TIE_PLACES: i32 = 24;
 
 /// Shifts the trailing zero bits of `m` into the exponent.
 fn odd(m: u64, e: i32) -> (u64, i32) {
@@ -57,6 +69,12 @@ impl Shortest for f64 {
     fn exact_integers(self) -> bool {
         self.abs() < 9_007_199_254_740_992.0
     }
+    fn positional(self) -> bool {
+        (1e-4..1e15).contains(&self.abs())
+    }
+    fn negative(self) -> bool {
+        self.is_sign_negative()
+    }
 }
 
 impl Shortest for f32 {
@@ -75,6 +93,12 @@ impl Shortest for f32 {
     fn exact_integers(self) -> bool {
         self.abs() < 16_777_216.0
     }
+    fn positional(self) -> bool {
+        (1e-4..1e12).contains(&self.abs())
+    }
+    fn negative(self) -> bool {
+        self.is_sign_negative()
+    }
 }
 
 /// Appends `x` to `out` as `format!("{x}")` would.
@@ -83,29 +107,34 @@ pub fn push<F: Shortest>(out: &mut String, x: F) {
         let _ = write!(out, "{x}");
         return;
     }
+    let (m, e) = x.odd_parts();
+    if e >= 0 || m == 0 {
+        // Zero and whole numbers, written from the integer.
+        if m != 0 && !x.exact_integers() {
+            // Beyond 2^53 (2^24): rare enough for std.
+            let _ = write!(out, "{x}");
+            return;
+        }
+        if x.negative() {
+            out.push('-');
+        }
+        out.push_str(itoa::Buffer::new().format(m << e.max(0)));
+        return;
+    }
     let mut buf = zmij::Buffer::new();
     let text = buf.format_finite(x);
+    // Most values: too many binary places for a tie, and in zmij's
+    // positional range, so its text is already `Display`'s.
+    if e < -MAX_TIE_PLACES && x.positional() {
+        out.push_str(text);
+        return;
+    }
     let (neg, body) = match text.strip_prefix('-') {
         Some(rest) => (true, rest),
         None => (false, text),
     };
     if neg {
         out.push('-');
-    }
-    let (m, e) = x.odd_parts();
-    if m == 0 {
-        out.push('0');
-        return;
-    }
-    if e >= 0 {
-        if x.exact_integers() {
-            out.push_str(itoa::Buffer::new().format(m << e));
-        } else {
-            // Beyond 2^53 (2^24): rare enough for std.
-            out.truncate(out.len() - usize::from(neg));
-            let _ = write!(out, "{x}");
-        }
-        return;
     }
     // One pass over the (at most 25) bytes: where the point is, and whether
     // zmij chose exponent notation.
@@ -317,6 +346,33 @@ mod tests {
             same(f64::from_bits(b));
             same(f32::from_bits(b as u32));
             same(f32::from_bits((b >> 32) as u32));
+        }
+    }
+
+    #[test]
+    fn fast_path_edges_match_display() {
+        // Around the ends of the range written straight from zmij's text,
+        // and values with few binary places (ties possible) in every decade.
+        for x in [1e-4, 1e-5, 1e12, 1e15, 1e16, 9.999_999_999_999_999e14] {
+            for y in [x, f64::next_up(x), f64::next_down(x)] {
+                same(y);
+                same(-y);
+                same(y as f32);
+                same(f64::from(y as f32));
+            }
+        }
+        for (i, b) in bits(200_000).enumerate() {
+            let decade = (i % 30) as i32 - 10;
+            let scale = 10f64.powi(decade);
+            let x = (b >> 11) as f64 / (1u64 << 53) as f64 * scale;
+            same(x);
+            same(x as f32);
+            same(f64::from(x as f32));
+            // Few binary places: k = 1..=40.
+            let k = (b % 40) as i32 + 1;
+            let y = ((b >> 40) as f64) * 2f64.powi(-k);
+            same(y);
+            same(-y);
         }
     }
 

@@ -5,7 +5,7 @@ use super::experiments::{ff_name, Done, FF_SOILS, FF_TORQUE_MAX_NM};
 use super::metrics;
 use crate::plot::{Figure, Panel, Series};
 use controller::config::LegConfig;
-use controller::kinematics::joint_reference;
+use controller::kinematics::joint_reference_with_acceleration;
 use controller::trajectory::Planner;
 
 /// Window of the planned-trajectory figures: one gait cycle [s].
@@ -35,7 +35,7 @@ pub fn planned(cfg: &LegConfig) -> Planned {
     let mut p = Planned::default();
     for k in 0..=ticks {
         let plan = planner.at_tick(k);
-        let Ok(r) = joint_reference(&plan, cfg.link_lengths) else {
+        let Ok((r, theta_ddot)) = joint_reference_with_acceleration(&plan, cfg.link_lengths) else {
             continue;
         };
         p.t.push(f64::from(k) / f64::from(cfg.control_rate_hz));
@@ -44,7 +44,7 @@ pub fn planned(cfg: &LegConfig) -> Planned {
         p.foot_y[2].push(f64::from(plan.foot.a[1]));
         p.theta[0].push(f64::from(r.theta[0]));
         p.theta[1].push(f64::from(r.theta_dot[0]));
-        p.theta[2].push(f64::from(r.theta_ddot[0]));
+        p.theta[2].push(f64::from(theta_ddot[0]));
         p.foot_speed
             .push(f64::from(plan.foot.v[0]).hypot(f64::from(plan.foot.v[1])));
         p.support.push(f64::from(u8::from(
