@@ -109,14 +109,13 @@ fn joint_reference_velocity_and_acceleration_are_consistent() {
                 let jv = j[row][0] * r.theta_dot[0] + j[row][1] * r.theta_dot[1];
                 assert!((jv - d_dot[row]).abs() < 1e-4);
             }
-            for k in 0..2 {
+            for (k, &a) in theta_ddot.iter().enumerate() {
                 let v_fd = (rp.theta[k] - rm.theta[k]) / (2.0 * h);
                 let a_fd = (rp.theta_dot[k] - rm.theta_dot[k]) / (2.0 * h);
                 assert!((v_fd - r.theta_dot[k]).abs() < 2e-3 * (1.0 + r.theta_dot[k].abs()));
                 assert!(
-                    (a_fd - theta_ddot[k]).abs() < 1e-2 * (1.0 + theta_ddot[k].abs()),
-                    "t {t} joint {k}: {a_fd} vs {}",
-                    theta_ddot[k]
+                    (a_fd - a).abs() < 1e-2 * (1.0 + a.abs()),
+                    "t {t} joint {k}: {a_fd} vs {a}"
                 );
             }
         }
