@@ -110,6 +110,7 @@ impl Ticks {
             return Err(TicksError::NoHeader("ticks.csv".into()));
         }
         let mut columns = vec![Vec::new(); header.len()];
+        let mut cells = Vec::with_capacity(header.len());
         let mut pending: Option<TicksError> = None;
         let (mut number, mut rows) = (1usize, 0usize);
         let mut ignored_tail = 0;
@@ -133,10 +134,10 @@ impl Ticks {
                 ignored_tail += 1;
                 break;
             }
-            match parse_row(row, header.len()) {
-                Ok(cells) => {
+            match parse_row(row, header.len(), &mut cells) {
+                Ok(()) => {
                     if rows % stride == 0 {
-                        for (c, v) in columns.iter_mut().zip(cells) {
+                        for (c, &v) in columns.iter_mut().zip(&cells) {
                             c.push(v);
                         }
                     }
@@ -190,19 +191,32 @@ impl Ticks {
     }
 }
 
-fn parse_row(row: &str, n: usize) -> Result<Vec<f64>, String> {
-    let cells: Vec<&str> = row.split(',').collect();
-    if cells.len() != n {
-        return Err(format!("{} cells for {n} columns", cells.len()));
+fn parse_row(row: &str, n: usize, out: &mut Vec<f64>) -> Result<(), String> {
+    out.clear();
+    let (mut cells, mut bad) = (0usize, None);
+    let mut cell = |text: &str| {
+        if cells < n && bad.is_none() {
+            match text.parse::<f64>() {
+                Ok(v) => out.push(v),
+                Err(_) => bad = Some(format!("cell {} is not a number: {text:?}", cells + 1)),
+            }
+        }
+        cells += 1;
+    };
+    // A byte scan for the separators: fields are short, so this beats a
+    // memchr call per field. Slicing at an ASCII comma is on a char boundary.
+    let mut start = 0;
+    for (i, &b) in row.as_bytes().iter().enumerate() {
+        if b == b',' {
+            cell(&row[start..i]);
+            start = i + 1;
+        }
     }
-    cells
-        .iter()
-        .enumerate()
-        .map(|(j, c)| {
-            c.parse::<f64>()
-                .map_err(|_| format!("cell {} is not a number: {c:?}", j + 1))
-        })
-        .collect()
+    cell(&row[start..]);
+    if cells != n {
+        return Err(format!("{cells} cells for {n} columns"));
+    }
+    bad.map_or(Ok(()), Err)
 }
 
 /// The SI unit of a `ticks.csv` column, from its name (empty if dimensionless).

@@ -111,10 +111,12 @@ pub fn write(dir: &Path, ticks: &Ticks, opts: &ViewerOptions) -> Result<PathBuf,
     Ok(path)
 }
 
-/// A number as JSON (f32 precision is plenty for a picture; non-finite = null).
+/// A number as JSON (f32 precision is plenty for a picture; beyond f32's range or non-finite = null).
 fn number(out: &mut String, v: f64) {
-    if v.is_finite() {
-        let _ = write!(out, "{}", v as f32);
+    let x = v as f32;
+    if x.is_finite() {
+        // The same text as `{x}`, several times faster.
+        crate::log::decimal::push(out, x);
     } else {
         out.push_str("null");
     }
