@@ -385,7 +385,7 @@ fn realtime_line(name: &str, v: &Value) -> String {
         ""
     };
     format!(
-        "real time over {name}, {} s at {:.0} Hz: round trip median {:.0} us, p99 {:.0} us, max {:.0} us ({} commands); deadline misses {}; tick start jitter p99 {:.0} us{verdict}\n",
+        "real time over {name}, {} s at {:.0} Hz: round trip median {:.0} us, p99 {:.0} us, max {:.0} us ({} commands); deadline misses {}; tick start jitter p99 {:.0} us; hypervisor steal {:.0} ms, load {:.2} at start{verdict}\n",
         v["simulated_s"],
         1e6 / f(&v["period_us"]),
         f(&rt["median"]),
@@ -394,6 +394,8 @@ fn realtime_line(name: &str, v: &Value) -> String {
         rt["n"],
         v["deadline_misses"],
         f(&v["tick_start_jitter_us"]["p99"]),
+        f(&v["machine"]["steal_ms"]),
+        f(&v["machine"]["load_1m_at_start"]),
     )
 }
 

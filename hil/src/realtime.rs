@@ -68,6 +68,7 @@ pub fn run_loop(
     let sched = crate::rt::enter(cfg.run.rt_priority, "hil plant");
     // Every way out of the loop, errors included, drops the priority again.
     let _restore = crate::rt::Restore::after(&sched);
+    let machine = crate::rt::MachineLoad::start();
     let start = Instant::now() + Duration::from_millis(5);
     let mut end = None;
     for k in 0..ticks {
@@ -145,6 +146,7 @@ pub fn run_loop(
         "missing_command_policy": if zero { "zero" } else { "hold" },
         "overruns": overruns,
         "scheduling": sched.json(),
+        "machine": machine.json(),
         "wait": match cfg.run.wait {
             Wait::Spin => "spin",
             Wait::Sleep => "sleep",

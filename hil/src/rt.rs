@@ -102,6 +102,48 @@ pub fn enter(priority: u8, who: &str) -> Sched {
     s
 }
 
+/// What the rest of the machine did to a real-time run: time the hypervisor
+/// took from this VM's CPUs (`steal` in `/proc/stat`) and the load average
+/// when the run started. A stall no process in the VM could prevent shows
+/// up as steal; other runnable work shows up as load.
+#[derive(Debug, Clone, Copy)]
+pub struct MachineLoad {
+    steal_ticks: Option<u64>,
+    load_1m: Option<f64>,
+}
+
+impl MachineLoad {
+    /// Reads the counters at the start of a run (`None` fields off Linux).
+    pub fn start() -> Self {
+        Self {
+            steal_ticks: steal_ticks(),
+            load_1m: std::fs::read_to_string("/proc/loadavg")
+                .ok()
+                .and_then(|s| s.split_whitespace().next()?.parse().ok()),
+        }
+    }
+
+    /// The summary's `realtime.machine` object: steal over the run [ms] and
+    /// the 1-minute load average at its start (null where unknown).
+    pub fn json(&self) -> Value {
+        // SAFETY: sound: sysconf only reads a constant of the C library; it
+        // takes no pointers and has no preconditions.
+        let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+        let steal_ms = match (self.steal_ticks, steal_ticks()) {
+            (Some(a), Some(b)) if hz > 0 => Some(b.saturating_sub(a) as f64 * 1e3 / hz as f64),
+            _ => None,
+        };
+        json!({"steal_ms": steal_ms, "load_1m_at_start": self.load_1m})
+    }
+}
+
+/// The `steal` column of the `cpu` line of `/proc/stat` [clock ticks].
+fn steal_ticks() -> Option<u64> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let cpu = stat.lines().next()?.strip_prefix("cpu ")?;
+    cpu.split_whitespace().nth(7)?.parse().ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,5 +162,18 @@ mod tests {
             Sched::Normal(why) => assert!(why.contains("refused"), "{why}"),
         }
         assert!(s.json()["policy"].is_string());
+    }
+
+    #[test]
+    fn machine_load_reads_steal_and_load_on_linux() {
+        let m = MachineLoad::start();
+        let j = m.json();
+        if cfg!(target_os = "linux") {
+            assert!(j["steal_ms"].as_f64().is_some_and(|v| v >= 0.0), "{j}");
+            assert!(
+                j["load_1m_at_start"].as_f64().is_some_and(|v| v >= 0.0),
+                "{j}"
+            );
+        }
     }
 }
