@@ -6,7 +6,7 @@
 //! settings common to the run (joint level, ground law) are ordinary branches.
 
 use crate::dynamics::Chain;
-use crate::lanes::{pow_pos, sin_cos, splat};
+use crate::lanes::{pow_pos, sin_cos_cached, splat, TrigRef};
 use crate::leg::{LegEnergy, Params};
 use crate::model::{GroundModel, JointLevel};
 use crate::simd::F;
@@ -107,11 +107,16 @@ pub struct Kin<const N: usize> {
     pub jac: [[F<N>; 2]; 2],
 }
 
-/// Foot position, velocity and J_F of every leg (MODEL.md section 2).
+/// Foot position, velocity and J_F of every leg (MODEL.md section 2); `trig` caches the
+/// reference angles of the link angles theta1, theta2 (`lanes::sin_cos_cached`).
 #[inline(always)]
-pub fn kinematics<const N: usize>(ch: &Chain, s: &BlockState<N>) -> Kin<N> {
-    let (s1, c1) = sin_cos(s[Q + 2]);
-    let (s2, c2) = sin_cos(s[Q + 3]);
+pub fn kinematics<const N: usize>(
+    ch: &Chain,
+    s: &BlockState<N>,
+    trig: &mut [TrigRef<N>; 2],
+) -> Kin<N> {
+    let (s1, c1) = sin_cos_cached(s[Q + 2], &mut trig[0]);
+    let (s2, c2) = sin_cos_cached(s[Q + 3], &mut trig[1]);
     let s12 = s1 * c2 + c1 * s2;
     let c12 = c1 * c2 - s1 * s2;
     let (l1, l2) = (ch.l[0], ch.l[1]);

@@ -11,6 +11,7 @@ use crate::blocks::{Blocks, Core};
 use crate::body::Body;
 use crate::boundary::candidates;
 use crate::guard::{check_block, Divergence, Quantity};
+use crate::lanes::TrigRef;
 use crate::leg::events;
 use crate::model::Integrator;
 use crate::simd::F;
@@ -90,12 +91,19 @@ fn stage<const N: usize>(
     core: &Core,
     states: &[BlockState<N>],
     bm: &[BlockMode<N>],
+    trig: &mut [[TrigRef<N>; 2]],
     f: &mut [[F<2>; 2]],
     k: &mut [BlockState<N>],
 ) -> f64 {
     let power = body_forces(&core.body, states, f);
-    for (i, ((s, m), k)) in states.iter().zip(bm).zip(k.iter_mut()).enumerate() {
-        let kin = kinematics(&core.params.chain, s);
+    for (i, (((s, m), k), tr)) in states
+        .iter()
+        .zip(bm)
+        .zip(k.iter_mut())
+        .zip(trig.iter_mut())
+        .enumerate()
+    {
+        let kin = kinematics(&core.params.chain, s, tr);
         rhs(&core.params, &core.consts, s, m, block_force(f, i), &kin, k);
     }
     power
@@ -130,13 +138,14 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
         k,
         f_tmp,
         mode,
+        trig,
         ..
     } = bl;
     let [k1, k2, k3, k4] = k;
     let body_diss_next = match core.integrator {
         Integrator::Rk2 => {
             axpy(tmp, state, dt, k1);
-            let p2 = stage(core, tmp, mode, f_tmp, k2);
+            let p2 = stage(core, tmp, mode, trig, f_tmp, k2);
             let h = 0.5 * dt;
             for (((n, s), a), b) in next
                 .iter_mut()
@@ -152,11 +161,11 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
         }
         Integrator::Rk4 => {
             axpy(tmp, state, 0.5 * dt, k1);
-            let p2 = stage(core, tmp, mode, f_tmp, k2);
+            let p2 = stage(core, tmp, mode, trig, f_tmp, k2);
             axpy(tmp, state, 0.5 * dt, k2);
-            let p3 = stage(core, tmp, mode, f_tmp, k3);
+            let p3 = stage(core, tmp, mode, trig, f_tmp, k3);
             axpy(tmp, state, dt, k3);
-            let p4 = stage(core, tmp, mode, f_tmp, k4);
+            let p4 = stage(core, tmp, mode, trig, f_tmp, k4);
             let h = dt / 6.0;
             for ((((n, s), a), b), (c, d)) in next
                 .iter_mut()
@@ -196,16 +205,15 @@ fn refresh_dirty<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) {
         if core.dirty[legs.clone()].iter().any(|d| *d) {
             let pm = Blocks::block_mode(bl.legs, &core.mode, i);
             bl.mode[i] = pm;
-            let s = &bl.state[i];
-            let kin = kinematics(&core.params.chain, s);
+            // The kinematics at the current state are those of its last evaluation.
             let fb = block_force(&bl.f_body, i);
             rhs(
                 &core.params,
                 &core.consts,
-                s,
+                &bl.state[i],
                 &pm,
                 fb,
-                &kin,
+                &bl.aux[i].kin,
                 &mut bl.k[0][i],
             );
             core.dirty[legs].iter_mut().for_each(|d| *d = false);
@@ -229,7 +237,7 @@ pub(crate) fn finish_eval<const N: usize>(
         let lanes = bl.lanes(i);
         let s = &mut bl.next[i];
         let aux = &mut bl.aux_next[i];
-        aux.kin = kinematics(&params.chain, s);
+        aux.kin = kinematics(&params.chain, s, &mut bl.trig[i]);
         let kin = &aux.kin;
         let depth = -kin.foot[1];
         if depth.gt(F::splat(bound)).any() {

@@ -74,6 +74,80 @@ pub fn sin_cos<const N: usize>(x: F<N>) -> (F<N>, F<N>) {
     (F::from_bits(so), F::from_bits(co))
 }
 
+/// Grid of the reference angles of [`sin_cos_cached`]: k / `GRID` rad, k an integer.
+const GRID: f64 = 128.0;
+
+/// |k| bound of the grid path (|x| below about 1e5 rad, as [`fastmath::sin_cos`]'s own range).
+const GRID_MAX: f64 = 1.0e5 * GRID;
+
+/// sin and cos at the reference angles k / `GRID` of the lanes: a cache of pure values.
+///
+/// `key[l]` is k as a float (NaN: nothing cached); `s`, `c` are `fastmath::sin_cos(k / GRID)`.
+#[derive(Debug, Clone, Copy)]
+pub struct TrigRef<const N: usize> {
+    key: F<N>,
+    s: F<N>,
+    c: F<N>,
+}
+
+impl<const N: usize> Default for TrigRef<N> {
+    fn default() -> Self {
+        TrigRef {
+            key: splat(f64::NAN),
+            s: splat(0.0),
+            c: splat(0.0),
+        }
+    }
+}
+
+/// (sin x, cos x) per lane from the nearest grid angle: with k = round(GRID x), d = x - k / GRID,
+/// sin x = s_k + (s_k (cos d - 1) + c_k sin d), cos x = c_k + (c_k (cos d - 1) - s_k sin d),
+/// where (s_k, c_k) = `fastmath::sin_cos(k / GRID)` and |d| <= 1 / 256 (Taylor to d^5 and d^4:
+/// truncation below 5e-18). Lanes with |k| >= `GRID_MAX` (or NaN) take `fastmath::sin_cos(x)`.
+///
+/// Each lane's result is a function of its own x alone: `cache` only saves recomputing
+/// (s_k, c_k) while k stays the same, which it does for many steps (the angles move by about
+/// 1e-4 rad per step), so the result does not depend on the block width or on the history.
+#[inline(always)]
+pub fn sin_cos_cached<const N: usize>(x: F<N>, cache: &mut TrigRef<N>) -> (F<N>, F<N>) {
+    let (k, _) = round_fast(x * GRID);
+    // Keys are stored only inside the grid range, so equal keys mean every lane is inside.
+    if k.eq(cache.key).all() {
+        return from_grid(x, k, cache);
+    }
+    refresh(x, k, cache)
+}
+
+/// The grid formula of [`sin_cos_cached`] with the cached (s_k, c_k).
+#[inline(always)]
+fn from_grid<const N: usize>(x: F<N>, k: F<N>, cache: &TrigRef<N>) -> (F<N>, F<N>) {
+    let d = x - k * (1.0 / GRID);
+    let z = d * d;
+    let cm1 = z * (z * (1.0 / 24.0) - 0.5);
+    let sd = d + d * z * (z * (1.0 / 120.0) - 1.0 / 6.0);
+    let (sk, ck) = (cache.s, cache.c);
+    (sk + (sk * cm1 + ck * sd), ck + (ck * cm1 - sk * sd))
+}
+
+/// [`sin_cos_cached`] when a key changed: recomputes the grid values (NaN keys outside the
+/// grid range, whose lanes take `fastmath::sin_cos(x)`).
+#[inline(never)]
+fn refresh<const N: usize>(x: F<N>, k: F<N>, cache: &mut TrigRef<N>) -> (F<N>, F<N>) {
+    let inside = splat(GRID_MAX).gt(k.abs());
+    let (s, c) = sin_cos(inside.blend(k, splat(0.0)) * (1.0 / GRID));
+    *cache = TrigRef {
+        key: inside.blend(k, splat(f64::NAN)),
+        s,
+        c,
+    };
+    let (gs, gc) = from_grid(x, inside.blend(k, splat(0.0)), cache);
+    if inside.all() {
+        return (gs, gc);
+    }
+    let (fs, fc) = sin_cos(x);
+    (inside.blend(gs, fs), inside.blend(gc, fc))
+}
+
 /// x^v per lane for x > 0 (0 for x <= 0), identical to [`fastmath::pow_pos`].
 #[inline(always)]
 pub fn pow_pos<const N: usize>(x: F<N>, v: f64) -> F<N> {
@@ -151,6 +225,36 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn grid_sin_cos_is_accurate_and_independent_of_the_cache() {
+        let mut cache = TrigRef::<4>::default();
+        let mut worst = 0.0f64;
+        for i in -200_000..200_000 {
+            let base = i as f64 * 1.37e-4 + (i as f64 * 0.1).sin() * 1e-3;
+            let xs = [base, base * -0.7 + 0.01, base * 1e-3, base * 3.1 - 2.0];
+            let (s, c) = sin_cos_cached(F(xs), &mut cache);
+            let (s0, c0) = sin_cos_cached(F(xs), &mut TrigRef::default());
+            assert_eq!((s.bits(), c.bits()), (s0.bits(), c0.bits()), "{xs:?}");
+            for (l, x) in xs.into_iter().enumerate() {
+                worst = worst
+                    .max((s.0[l] - x.sin()).abs())
+                    .max((c.0[l] - x.cos()).abs());
+            }
+        }
+        assert!(worst < 4e-16, "grid sin_cos error {worst:e}");
+        // Outside the grid range and non-finite lanes: fastmath's own kernel, lane by lane.
+        let xs = [1.0e5, -3.0e7, f64::NAN, 0.5];
+        let (s, c) = sin_cos_cached(F(xs), &mut cache);
+        for (l, x) in xs.into_iter().enumerate().take(3) {
+            let (ss, cc) = fastmath::sin_cos(x);
+            assert_eq!(
+                (s.0[l].to_bits(), c.0[l].to_bits()),
+                (ss.to_bits(), cc.to_bits())
+            );
+        }
+        assert!((s.0[3] - 0.5f64.sin()).abs() < 4e-16);
     }
 
     #[test]

@@ -103,6 +103,16 @@ impl<const N: usize> F<N> {
         F::mask(b)
     }
 
+    /// Mask of `self == o` (clear where either is NaN).
+    #[inline(always)]
+    pub fn eq(self, o: F<N>) -> F<N> {
+        let mut b = [false; N];
+        for i in 0..N {
+            b[i] = self.0[i] == o.0[i];
+        }
+        F::mask(b)
+    }
+
     /// Whether lane `l` of the mask `self` is set.
     #[inline(always)]
     pub fn lane(self, l: usize) -> bool {
