@@ -72,38 +72,35 @@ pub(crate) const COS: [f64; 9] = [
     1.0,
 ];
 
-/// Coefficients 1/17, ..., 1/3, 1 of the atanh series in s^2 (after 1/19 + s^2/21).
-pub(crate) const LN: [f64; 9] = [
-    1.0 / 17.0,
-    1.0 / 15.0,
-    1.0 / 13.0,
-    1.0 / 11.0,
-    1.0 / 9.0,
-    1.0 / 7.0,
-    1.0 / 5.0,
-    1.0 / 3.0,
+/// ln m = 2s + 2s z P(z) with s = (m - 1)/(m + 1), z = s^2 <= (3 - 2 sqrt 2)^2: a Chebyshev fit
+/// (mpmath, degree 5) of P(z) = (atanh(s)/s - 1)/z, highest coefficient first; its error in ln m
+/// is below 3e-16 (the Taylor series needed 11 terms for the same).
+pub(crate) const LN: [f64; 6] = [
+    0.083_109_085_764_294_64,
+    0.090_700_969_014_329_96,
+    0.111_114_311_400_543_58,
+    0.142_857_120_691_620_8,
+    0.200_000_000_056_032_52,
+    0.333_333_333_333_310_4,
+];
+
+/// exp(r) on |r| <= ln 2 / 2: a Chebyshev fit (mpmath, degree 10), highest coefficient first;
+/// relative error below 4e-16 (Taylor needed degree 14).
+pub(crate) const EXP: [f64; 11] = [
+    2.762_635_737_968_284e-7,
+    2.764_018_096_215_644e-6,
+    2.480_150_434_666_561_5e-5,
+    1.984_117_027_004_143e-4,
+    1.388_888_893_248_886e-3,
+    8.333_333_385_668_096e-3,
+    4.166_666_666_657_314e-2,
+    1.666_666_666_655_440_3e-1,
+    5.000_000_000_000_006e-1,
+    1.000_000_000_000_006_7,
     1.0,
 ];
 
-/// Factorials 13!, ..., 1!, 0! dividing the Taylor terms of exp (after 1/14!).
-pub(crate) const EXP_DIV: [f64; 14] = [
-    6_227_020_800.0,
-    479_001_600.0,
-    39_916_800.0,
-    3_628_800.0,
-    362_880.0,
-    40_320.0,
-    5040.0,
-    720.0,
-    120.0,
-    24.0,
-    6.0,
-    2.0,
-    1.0,
-    1.0,
-];
-
-/// Natural log for positive normal x: 2 atanh((m - 1)/(m + 1)) series plus e ln 2.
+/// Natural log for positive normal x: e ln 2 + 2 atanh((m - 1)/(m + 1)), m in [sqrt(1/2), sqrt 2].
 #[inline(always)]
 fn ln_pos(x: f64) -> f64 {
     let bits = x.to_bits();
@@ -114,25 +111,17 @@ fn ln_pos(x: f64) -> f64 {
         e += 1;
     }
     let s = (m - 1.0) / (m + 1.0);
-    let s2 = s * s;
-    // |s| <= 0.1716: terms to s^21 leave < 1e-18 (1 + s2/3 + s2^2/5 + ...).
-    let mut p = 1.0 / 19.0 + s2 / 21.0;
-    for c in LN {
-        p = c + s2 * p;
-    }
-    2.0 * s * p + e as f64 * LN_2
+    let t = s * 2.0;
+    let z = s * s;
+    e as f64 * LN_2 + (t + t * z * horner(&LN, z))
 }
 
-/// exp(x) for |x| < 700: x = k ln 2 + r, Taylor to r^14 on |r| <= ln2 / 2.
+/// exp(x) for |x| < 700: x = k ln 2 + r, |r| <= ln2 / 2, polynomial `EXP` in r.
 #[inline(always)]
 fn exp_small(x: f64) -> f64 {
     let k = round_fast(x * (1.0 / LN_2));
     let r = x - k * LN_2;
-    let mut p = 1.0 / 87_178_291_200.0; // 1/14!
-    for d in EXP_DIV {
-        p = p * r + 1.0 / d;
-    }
-    p * f64::from_bits(((k as i64 + 1023) as u64) << 52)
+    horner(&EXP, r) * f64::from_bits(((k as i64 + 1023) as u64) << 52)
 }
 
 /// x^v for x > 0 (0 for x <= 0), as used by eq. (12); std outside the normal range.

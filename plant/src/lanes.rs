@@ -173,20 +173,14 @@ pub fn pow_pos<const N: usize>(x: F<N>, v: f64) -> F<N> {
     let m = big.blend(m0 * 0.5, m0);
     let e = big.blend(e0 + 1.0, e0);
     let s = (m - 1.0) / (m + 1.0);
-    let s2 = s * s;
-    let mut p = s2 / 21.0 + 1.0 / 19.0;
-    for c in fastmath::LN {
-        p = s2 * p + c;
-    }
-    let ln = s * 2.0 * p + e * LN_2;
+    let t = s * 2.0;
+    let z = s * s;
+    let ln = e * LN_2 + (t + t * z * horner(&fastmath::LN, z));
     // exp of v ln x.
     let y = ln * v;
     let (k, ki) = round_fast(y * (1.0 / LN_2));
     let r = y - k * LN_2;
-    let mut q = splat(1.0 / 87_178_291_200.0);
-    for d in fastmath::EXP_DIV {
-        q = q * r + 1.0 / d;
-    }
+    let q = horner(&fastmath::EXP, r);
     let mut sc = [0; N];
     for l in 0..N {
         sc[l] = ki[l].wrapping_add(1023) << 52;
