@@ -6,7 +6,7 @@
 //! settings common to the run (joint level, ground law) are ordinary branches.
 
 use crate::dynamics::Chain;
-use crate::lanes::{pow_pos, sin_cos_cached, splat, TrigRef};
+use crate::lanes::{pow_pos, sin_cos_cached, splat, Tables, TrigRef, TABLES};
 use crate::leg::{LegEnergy, Params};
 use crate::model::{GroundModel, JointLevel};
 use crate::simd::F;
@@ -63,6 +63,8 @@ pub struct Consts {
     s22: f64,
     g_mass: f64,
     g_b: f64,
+    /// Coefficient rows of the lane kernels (`lanes::TABLES`).
+    tables: &'static Tables,
 }
 
 impl Consts {
@@ -80,6 +82,7 @@ impl Consts {
             s22: ch.i2 - b * b * inv_m,
             g_mass: ch.gravity * ch.mass,
             g_b: ch.gravity * b,
+            tables: &TABLES,
         }
     }
 }
@@ -112,11 +115,12 @@ pub struct Kin<const N: usize> {
 #[inline(always)]
 pub fn kinematics<const N: usize>(
     ch: &Chain,
+    k: &Consts,
     s: &BlockState<N>,
     trig: &mut [TrigRef<N>; 2],
 ) -> Kin<N> {
-    let (s1, c1) = sin_cos_cached(s[Q + 2], &mut trig[0]);
-    let (s2, c2) = sin_cos_cached(s[Q + 3], &mut trig[1]);
+    let (s1, c1) = sin_cos_cached(s[Q + 2], &mut trig[0], k.tables);
+    let (s2, c2) = sin_cos_cached(s[Q + 3], &mut trig[1], k.tables);
     let s12 = s1 * c2 + c1 * s2;
     let c12 = c1 * c2 - s1 * s2;
     let (l1, l2) = (ch.l[0], ch.l[1]);
@@ -210,7 +214,12 @@ fn rates<const N: usize>(p: &Params, j: usize, s: &BlockState<N>, pm: &BlockMode
 
 /// Eq. (11) or (12) on every foot: (force, power of the ground dampers), zero where not in contact.
 #[inline(always)]
-fn ground<const N: usize>(p: &Params, kin: &Kin<N>, pm: &BlockMode<N>) -> ([F<N>; 2], F<N>) {
+fn ground<const N: usize>(
+    p: &Params,
+    k: &Consts,
+    kin: &Kin<N>,
+    pm: &BlockMode<N>,
+) -> ([F<N>; 2], F<N>) {
     let g = &p.ground;
     let (fp, fv) = (kin.foot, kin.foot_vel);
     let dx = fp[0] - pm.anchor[0];
@@ -220,7 +229,13 @@ fn ground<const N: usize>(p: &Params, kin: &Kin<N>, pm: &BlockMode<N>) -> ([F<N>
         GroundModel::Linear => (splat(g.damping[0]), splat(g.damping[1])),
         GroundModel::NonLinear => {
             let depth = (-dy).fast_max(splat(0.0));
-            let dp = |v: f64| if v == 1.0 { depth } else { pow_pos(depth, v) };
+            let dp = |v: f64| {
+                if v == 1.0 {
+                    depth
+                } else {
+                    pow_pos(depth, v, k.tables)
+                }
+            };
             (
                 dp(g.exponent[0]) * g.damping[0],
                 dp(g.exponent[1]) * g.damping[1],
@@ -253,7 +268,7 @@ pub fn rhs<const N: usize>(
 ) -> Extra<N> {
     let ch = &p.chain;
     let jr = [rates(p, 0, s, pm), rates(p, 1, s, pm)];
-    let (fg, p_ground) = ground(p, kin, pm);
+    let (fg, p_ground) = ground(p, k, kin, pm);
     let jac = &kin.jac;
     let force = [
         f_body[0] + fg[0],

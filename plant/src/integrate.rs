@@ -103,7 +103,7 @@ fn stage<const N: usize>(
         .zip(trig.iter_mut())
         .enumerate()
     {
-        let kin = kinematics(&core.params.chain, s, tr);
+        let kin = kinematics(&core.params.chain, &core.consts, s, tr);
         rhs(&core.params, &core.consts, s, m, block_force(f, i), &kin, k);
     }
     power
@@ -237,7 +237,7 @@ pub(crate) fn finish_eval<const N: usize>(
         let lanes = bl.lanes(i);
         let s = &mut bl.next[i];
         let aux = &mut bl.aux_next[i];
-        aux.kin = kinematics(&params.chain, s, &mut bl.trig[i]);
+        aux.kin = kinematics(&params.chain, &core.consts, s, &mut bl.trig[i]);
         let kin = &aux.kin;
         let depth = -kin.foot[1];
         if depth.gt(F::splat(bound)).any() {

@@ -15,6 +15,64 @@ pub fn splat<const N: usize>(x: f64) -> F<N> {
     F::splat(x)
 }
 
+/// Lanes of a row of [`Tables`]: the widest block.
+const W: usize = 16;
+
+/// Polynomial coefficients as rows of `W` equal lanes, read through a pointer the compiler
+/// cannot see through (`Consts::tables`), so that each coefficient is an operand in memory
+/// of the multiply-add instead of a broadcast into a register of its own.
+#[derive(Debug)]
+#[repr(align(64))]
+pub struct Tables {
+    ln: [[f64; W]; fastmath::LN.len()],
+    exp: [[f64; W]; fastmath::EXP.len()],
+    /// GRID, SHIFT, 1 / GRID, 1/24, 1/2, 1/120, 1/6 for [`sin_cos_cached`].
+    grid: [[f64; W]; 7],
+}
+
+/// Rows of `W` copies of each coefficient.
+const fn rows<const K: usize>(c: [f64; K]) -> [[f64; W]; K] {
+    let mut r = [[0.0; W]; K];
+    let mut i = 0;
+    while i < K {
+        r[i] = [c[i]; W];
+        i += 1;
+    }
+    r
+}
+
+/// The coefficient rows of `fastmath`'s kernels.
+pub static TABLES: Tables = Tables {
+    ln: rows(fastmath::LN),
+    exp: rows(fastmath::EXP),
+    grid: rows([
+        GRID,
+        SHIFT,
+        1.0 / GRID,
+        1.0 / 24.0,
+        0.5,
+        1.0 / 120.0,
+        1.0 / 6.0,
+    ]),
+};
+
+/// The first N lanes of a row.
+#[inline(always)]
+fn load<const N: usize>(r: &[f64; W]) -> F<N> {
+    const { assert!(N <= W) };
+    F(std::array::from_fn(|l| r[l]))
+}
+
+/// Horner's rule on coefficient rows, highest first (the operations of [`horner`]).
+#[inline(always)]
+fn horner_rows<const N: usize>(c: &[[f64; W]], x: F<N>) -> F<N> {
+    let mut p = load(&c[0]);
+    for k in &c[1..] {
+        p = x * p + load(k);
+    }
+    p
+}
+
 /// The round-to-nearest shifter 1.5 * 2^52: for |x| < 2^51, `x + SHIFT` holds round(x) in its low bits.
 const SHIFT: f64 = 6_755_399_441_055_744.0;
 
@@ -109,22 +167,25 @@ impl<const N: usize> Default for TrigRef<N> {
 /// (s_k, c_k) while k stays the same, which it does for many steps (the angles move by about
 /// 1e-4 rad per step), so the result does not depend on the block width or on the history.
 #[inline(always)]
-pub fn sin_cos_cached<const N: usize>(x: F<N>, cache: &mut TrigRef<N>) -> (F<N>, F<N>) {
-    let (k, _) = round_fast(x * GRID);
+pub fn sin_cos_cached<const N: usize>(x: F<N>, cache: &mut TrigRef<N>, t: &Tables) -> (F<N>, F<N>) {
+    let g = |i: usize| load::<N>(&t.grid[i]);
+    // k = round(GRID x) by the shifter, as `round_fast`.
+    let k = (x * g(0) + g(1)) - g(1);
     // Keys are stored only inside the grid range, so equal keys mean every lane is inside.
     if k.eq(cache.key).all() {
-        return from_grid(x, k, cache);
+        return from_grid(x, k, cache, t);
     }
-    refresh(x, k, cache)
+    refresh(x, k, cache, t)
 }
 
 /// The grid formula of [`sin_cos_cached`] with the cached (s_k, c_k).
 #[inline(always)]
-fn from_grid<const N: usize>(x: F<N>, k: F<N>, cache: &TrigRef<N>) -> (F<N>, F<N>) {
-    let d = x - k * (1.0 / GRID);
+fn from_grid<const N: usize>(x: F<N>, k: F<N>, cache: &TrigRef<N>, t: &Tables) -> (F<N>, F<N>) {
+    let g = |i: usize| load::<N>(&t.grid[i]);
+    let d = x - k * g(2);
     let z = d * d;
-    let cm1 = z * (z * (1.0 / 24.0) - 0.5);
-    let sd = d + d * z * (z * (1.0 / 120.0) - 1.0 / 6.0);
+    let cm1 = z * (z * g(3) - g(4));
+    let sd = d + d * z * (z * g(5) - g(6));
     let (sk, ck) = (cache.s, cache.c);
     (sk + (sk * cm1 + ck * sd), ck + (ck * cm1 - sk * sd))
 }
@@ -132,7 +193,7 @@ fn from_grid<const N: usize>(x: F<N>, k: F<N>, cache: &TrigRef<N>) -> (F<N>, F<N
 /// [`sin_cos_cached`] when a key changed: recomputes the grid values (NaN keys outside the
 /// grid range, whose lanes take `fastmath::sin_cos(x)`).
 #[inline(never)]
-fn refresh<const N: usize>(x: F<N>, k: F<N>, cache: &mut TrigRef<N>) -> (F<N>, F<N>) {
+fn refresh<const N: usize>(x: F<N>, k: F<N>, cache: &mut TrigRef<N>, t: &Tables) -> (F<N>, F<N>) {
     let inside = splat(GRID_MAX).gt(k.abs());
     let (s, c) = sin_cos(inside.blend(k, splat(0.0)) * (1.0 / GRID));
     *cache = TrigRef {
@@ -140,7 +201,7 @@ fn refresh<const N: usize>(x: F<N>, k: F<N>, cache: &mut TrigRef<N>) -> (F<N>, F
         s,
         c,
     };
-    let (gs, gc) = from_grid(x, inside.blend(k, splat(0.0)), cache);
+    let (gs, gc) = from_grid(x, inside.blend(k, splat(0.0)), cache, t);
     if inside.all() {
         return (gs, gc);
     }
@@ -150,7 +211,7 @@ fn refresh<const N: usize>(x: F<N>, k: F<N>, cache: &mut TrigRef<N>) -> (F<N>, F
 
 /// x^v per lane for x > 0 (0 for x <= 0), identical to [`fastmath::pow_pos`].
 #[inline(always)]
-pub fn pow_pos<const N: usize>(x: F<N>, v: f64) -> F<N> {
+pub fn pow_pos<const N: usize>(x: F<N>, v: f64, tables: &Tables) -> F<N> {
     // Every lane x <= 0 or 1e-300 <= x <= 1e300 (false for NaN), else the scalar kernel per lane.
     let normal = splat(0.0)
         .ge(x)
@@ -175,12 +236,12 @@ pub fn pow_pos<const N: usize>(x: F<N>, v: f64) -> F<N> {
     let s = (m - 1.0) / (m + 1.0);
     let t = s * 2.0;
     let z = s * s;
-    let ln = e * LN_2 + (t + t * z * horner(&fastmath::LN, z));
+    let ln = e * LN_2 + (t + t * z * horner_rows(&tables.ln, z));
     // exp of v ln x.
     let y = ln * v;
     let (k, ki) = round_fast(y * (1.0 / LN_2));
     let r = y - k * LN_2;
-    let q = horner(&fastmath::EXP, r);
+    let q = horner_rows(&tables.exp, r);
     let mut sc = [0; N];
     for l in 0..N {
         sc[l] = ki[l].wrapping_add(1023) << 52;
@@ -212,7 +273,7 @@ mod tests {
                 _ => -xs[l] * 1e-4,
             });
             for v in [0.9, 1.5, 0.5] {
-                let p = pow_pos(F(ds), v);
+                let p = pow_pos(F(ds), v, &TABLES);
                 for (l, d) in ds.into_iter().enumerate() {
                     let want = fastmath::pow_pos(d, v);
                     assert_eq!(p.0[l].to_bits(), want.to_bits(), "{d}^{v}");
@@ -228,8 +289,8 @@ mod tests {
         for i in -200_000..200_000 {
             let base = i as f64 * 1.37e-4 + (i as f64 * 0.1).sin() * 1e-3;
             let xs = [base, base * -0.7 + 0.01, base * 1e-3, base * 3.1 - 2.0];
-            let (s, c) = sin_cos_cached(F(xs), &mut cache);
-            let (s0, c0) = sin_cos_cached(F(xs), &mut TrigRef::default());
+            let (s, c) = sin_cos_cached(F(xs), &mut cache, &TABLES);
+            let (s0, c0) = sin_cos_cached(F(xs), &mut TrigRef::default(), &TABLES);
             assert_eq!((s.bits(), c.bits()), (s0.bits(), c0.bits()), "{xs:?}");
             for (l, x) in xs.into_iter().enumerate() {
                 worst = worst
@@ -240,7 +301,7 @@ mod tests {
         assert!(worst < 4e-16, "grid sin_cos error {worst:e}");
         // Outside the grid range and non-finite lanes: fastmath's own kernel, lane by lane.
         let xs = [1.0e5, -3.0e7, f64::NAN, 0.5];
-        let (s, c) = sin_cos_cached(F(xs), &mut cache);
+        let (s, c) = sin_cos_cached(F(xs), &mut cache, &TABLES);
         for (l, x) in xs.into_iter().enumerate().take(3) {
             let (ss, cc) = fastmath::sin_cos(x);
             assert_eq!(
