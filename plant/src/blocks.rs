@@ -30,6 +30,8 @@ pub(crate) struct Core {
     pub(crate) params: Params,
     pub(crate) consts: Consts,
     pub(crate) body: Body,
+    /// Rest offset of the ladder's edges between pairs (`integrate::ladder_rest`).
+    pub(crate) body_rest: f64,
     pub(crate) integrator: Integrator,
     pub(crate) dt: f64,
     pub(crate) tau_max: f64,

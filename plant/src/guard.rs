@@ -123,7 +123,9 @@ pub fn check_block<const N: usize>(
 ) -> Result<(), Divergence> {
     use crate::simd::F;
     use crate::state::{MV, TV, V};
-    let probe = s.iter().fold(F::<N>::splat(0.0), |a, x| a + *x * 0.0);
+    // The sum of the entries times 0 is NaN if any entry is not finite (or the sum overflows:
+    // then the lane-by-lane check below decides).
+    let probe = s.iter().fold(F::<N>::splat(0.0), |a, x| a + *x) * 0.0;
     let fast = s[V + 2]
         .abs()
         .fast_max(s[V + 3].abs())

@@ -15,7 +15,15 @@ use crate::lanes::TrigRef;
 use crate::leg::events;
 use crate::model::Integrator;
 use crate::simd::F;
-use crate::state::{NS, Q, V};
+use crate::state::{E, NS, Q, V};
+
+/// The rest offset of the edges between consecutive pairs (`Body::new`'s ladder; 0 without any).
+pub(crate) fn ladder_rest(body: &Body) -> f64 {
+    body.edges
+        .iter()
+        .find(|e| e.j == e.i + 2)
+        .map_or(0.0, |e| e.rest[0])
+}
 
 /// Eq. (10) on the hips of `states` into `f` (per pair of legs, per axis); returns the body-damper power.
 ///
@@ -23,13 +31,13 @@ use crate::state::{NS, Q, V};
 /// sides at once (rest offset one stroke pitch). Accumulation order and the power sum follow the
 /// edge list of `Body::forces`, so the results are the same bits.
 #[inline(always)]
-fn body_forces<const N: usize>(body: &Body, states: &[BlockState<N>], f: &mut [[F<2>; 2]]) -> f64 {
+fn body_forces<const N: usize>(
+    body: &Body,
+    rest: f64,
+    states: &[BlockState<N>],
+    f: &mut [[F<2>; 2]],
+) -> f64 {
     let (k, b) = (body.stiffness, body.damping);
-    let rest = body
-        .edges
-        .iter()
-        .find(|e| e.j == e.i + 2)
-        .map_or(0.0, |e| e.rest[0]);
     // Field j of pair i (lanes 2i, 2i + 1 of the legs).
     let get = |i: usize, j: usize| {
         let (blk, o) = (2 * i / N, 2 * i % N);
@@ -95,7 +103,7 @@ fn stage<const N: usize>(
     f: &mut [[F<2>; 2]],
     k: &mut [BlockState<N>],
 ) -> f64 {
-    let power = body_forces(&core.body, states, f);
+    let power = body_forces(&core.body, core.body_rest, states, f);
     for (i, (((s, m), k), tr)) in states
         .iter()
         .zip(bm)
@@ -109,7 +117,7 @@ fn stage<const N: usize>(
     power
 }
 
-/// `dst = base + h * k` for every block.
+/// `dst = base + h * k` for every block, but for the energy quadratures (no right-hand side reads them).
 #[inline(always)]
 fn axpy<const N: usize>(
     dst: &mut [BlockState<N>],
@@ -118,7 +126,7 @@ fn axpy<const N: usize>(
     k: &[BlockState<N>],
 ) {
     for ((d, b), k) in dst.iter_mut().zip(base).zip(k) {
-        for j in 0..NS {
+        for j in 0..E {
             d[j] = b[j] + k[j] * h;
         }
     }
@@ -228,7 +236,7 @@ pub(crate) fn finish_eval<const N: usize>(
     core: &mut Core,
     bl: &mut Blocks<N>,
 ) -> Result<(), Divergence> {
-    core.body_power_next = body_forces(&core.body, &bl.next, &mut bl.f_tmp);
+    core.body_power_next = body_forces(&core.body, core.body_rest, &bl.next, &mut bl.f_tmp);
     core.touched.clear();
     bl.remode.fill(false);
     let bound = core.model.plant.guard.max_penetration_m;

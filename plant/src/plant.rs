@@ -131,6 +131,7 @@ impl Plant {
             core: Core {
                 consts: Consts::new(&params.chain),
                 params,
+                body_rest: crate::integrate::ladder_rest(&Body::new(&model)),
                 body: Body::new(&model),
                 integrator: model.plant.integrator,
                 dt: model.dt(),
