@@ -255,6 +255,39 @@ fn ground<const N: usize>(
     )
 }
 
+/// Where [`rhs`] puts the derivative of field `j`.
+pub trait Out<const N: usize> {
+    /// Takes the derivative `v` of field `j`.
+    fn set(&mut self, j: usize, v: F<N>);
+}
+
+/// The derivative itself.
+impl<const N: usize> Out<N> for &mut BlockState<N> {
+    #[inline(always)]
+    fn set(&mut self, j: usize, v: F<N>) {
+        self[j] = v;
+    }
+}
+
+/// The last stage of Heun's method: `next = state + (k1 + v) h`, without storing the stage derivative.
+pub struct Heun<'a, const N: usize> {
+    /// Where the new state goes.
+    pub next: &'a mut BlockState<N>,
+    /// The state at the start of the step.
+    pub state: &'a BlockState<N>,
+    /// Its derivative.
+    pub k1: &'a BlockState<N>,
+    /// Half the step.
+    pub h: f64,
+}
+
+impl<const N: usize> Out<N> for Heun<'_, N> {
+    #[inline(always)]
+    fn set(&mut self, j: usize, v: F<N>) {
+        self.next[j] = self.state[j] + (self.k1[j] + v) * self.h;
+    }
+}
+
 /// Eq. (6): the state derivative `d` of every leg and the torque terms; `f_body` is eq. (10) on each hip.
 #[inline(always)]
 pub fn rhs<const N: usize>(
@@ -264,7 +297,7 @@ pub fn rhs<const N: usize>(
     pm: &BlockMode<N>,
     f_body: [F<N>; 2],
     kin: &Kin<N>,
-    d: &mut BlockState<N>,
+    mut d: impl Out<N>,
 ) -> Extra<N> {
     let ch = &p.chain;
     let jr = [rates(p, 0, s, pm), rates(p, 1, s, pm)];
@@ -310,30 +343,28 @@ pub fn rhs<const N: usize>(
     let t2dd = (s11 * r2 - s12 * r1) * inv_det;
     let xdd = (r[0] - cx1 * t1dd - cx2 * t2dd) * inv_m;
     let ydd = (r[1] - cy1 * t1dd - cy2 * t2dd) * inv_m;
-    d[Q..Q + 4].copy_from_slice(&s[V..V + 4]);
-    d[V..V + 4].copy_from_slice(&[xdd, ydd, t1dd, t2dd]);
-    match p.level {
-        JointLevel::Ideal => d[M..E].fill(splat(0.0)),
-        JointLevel::Flexible => {
-            for j in 0..2 {
-                d[M + j] = s[MV + j];
-                d[MV + j] = jr[j][1];
-            }
-            d[T..E].fill(splat(0.0));
-        }
-        JointLevel::Backlash => {
-            for j in 0..2 {
-                d[M + j] = s[MV + j];
-                d[MV + j] = jr[j][1];
-                d[T + j] = s[TV + j];
-                d[TV + j] = jr[j][2];
-            }
-        }
+    for i in 0..4 {
+        d.set(Q + i, s[V + i]);
     }
-    d[E] = jr[0][3] + jr[1][3];
-    d[E + 1] = jr[0][4] + jr[1][4];
-    d[E + 2] = p_ground;
-    d[E + 3] = jr[0][5] + jr[1][5];
+    for (i, x) in [xdd, ydd, t1dd, t2dd].into_iter().enumerate() {
+        d.set(V + i, x);
+    }
+    let zero = splat(0.0);
+    for j in 0..2 {
+        let (dm, dmv, dt, dtv) = match p.level {
+            JointLevel::Ideal => (zero, zero, zero, zero),
+            JointLevel::Flexible => (s[MV + j], jr[j][1], zero, zero),
+            JointLevel::Backlash => (s[MV + j], jr[j][1], s[TV + j], jr[j][2]),
+        };
+        d.set(M + j, dm);
+        d.set(MV + j, dmv);
+        d.set(T + j, dt);
+        d.set(TV + j, dtv);
+    }
+    d.set(E, jr[0][3] + jr[1][3]);
+    d.set(E + 1, jr[0][4] + jr[1][4]);
+    d.set(E + 2, p_ground);
+    d.set(E + 3, jr[0][5] + jr[1][5]);
     Extra {
         fg,
         qdd: [xdd, ydd, t1dd, t2dd],

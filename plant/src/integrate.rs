@@ -6,7 +6,7 @@
 //! energies, and gives k1 of the next step. Nothing is committed unless all checks pass.
 //! Legs are evaluated N at a time (`block.rs`), one SIMD lane each; `dispatch.rs` picks N.
 
-use crate::block::{kinematics, rhs, BlockMode, BlockState};
+use crate::block::{kinematics, rhs, BlockMode, BlockState, Heun, Out};
 use crate::blocks::{Blocks, Core};
 use crate::body::Body;
 use crate::boundary::candidates;
@@ -95,19 +95,19 @@ fn block_force<const N: usize>(f: &[[F<2>; 2]], b: usize) -> [F<N>; 2] {
 
 /// Evaluates the right-hand side of every block at `states` into `k`; returns the body-damper power.
 #[inline(always)]
-fn stage<const N: usize>(
+fn stage<const N: usize, O: Out<N>>(
     core: &Core,
     states: &[BlockState<N>],
     bm: &[BlockMode<N>],
     trig: &mut [[TrigRef<N>; 2]],
     f: &mut [[F<2>; 2]],
-    k: &mut [BlockState<N>],
+    k: impl Iterator<Item = O>,
 ) -> f64 {
     let power = body_forces(&core.body, core.body_rest, states, f);
     for (i, (((s, m), k), tr)) in states
         .iter()
         .zip(bm)
-        .zip(k.iter_mut())
+        .zip(k)
         .zip(trig.iter_mut())
         .enumerate()
     {
@@ -153,27 +153,23 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
     let body_diss_next = match core.integrator {
         Integrator::Rk2 => {
             axpy(tmp, state, dt, k1);
-            let p2 = stage(core, tmp, mode, trig, f_tmp, k2);
             let h = 0.5 * dt;
-            for (((n, s), a), b) in next
+            // The second stage goes straight into `next`.
+            let heun = next
                 .iter_mut()
                 .zip(state.iter())
                 .zip(k1.iter())
-                .zip(k2.iter())
-            {
-                for j in 0..NS {
-                    n[j] = s[j] + (a[j] + b[j]) * h;
-                }
-            }
+                .map(|((next, state), k1)| Heun { next, state, k1, h });
+            let p2 = stage(core, tmp, mode, trig, f_tmp, heun);
             core.body_diss + 0.5 * dt * (core.body_power + p2)
         }
         Integrator::Rk4 => {
             axpy(tmp, state, 0.5 * dt, k1);
-            let p2 = stage(core, tmp, mode, trig, f_tmp, k2);
+            let p2 = stage(core, tmp, mode, trig, f_tmp, k2.iter_mut());
             axpy(tmp, state, 0.5 * dt, k2);
-            let p3 = stage(core, tmp, mode, trig, f_tmp, k3);
+            let p3 = stage(core, tmp, mode, trig, f_tmp, k3.iter_mut());
             axpy(tmp, state, dt, k3);
-            let p4 = stage(core, tmp, mode, trig, f_tmp, k4);
+            let p4 = stage(core, tmp, mode, trig, f_tmp, k4.iter_mut());
             let h = dt / 6.0;
             for ((((n, s), a), b), (c, d)) in next
                 .iter_mut()
