@@ -6,8 +6,11 @@
 //! settings common to the run (joint level, ground law) are ordinary branches.
 
 use crate::dynamics::Chain;
-use crate::lanes::{pow_pos, sin_cos_cached, splat, Tables, TrigRef, TABLES};
+use crate::lanes::{
+    binomial_rows, pow_cached, sin_cos_cached, splat, PowRef, Tables, TrigRef, TABLES, W,
+};
 use crate::leg::{LegEnergy, Params};
+use crate::model::GroundParams;
 use crate::model::{GroundModel, JointLevel};
 use crate::simd::F;
 use crate::state::{Gear, LegMode, E, M, MV, NS, Q, T, TV, V};
@@ -65,11 +68,13 @@ pub struct Consts {
     g_b: f64,
     /// Coefficient rows of the lane kernels (`lanes::TABLES`).
     tables: &'static Tables,
+    /// Binomial rows of the ground exponents (`lanes::pow_cached`).
+    binom: [[[f64; W]; 6]; 2],
 }
 
 impl Consts {
-    /// From the chain.
-    pub fn new(ch: &Chain) -> Consts {
+    /// From the chain and the ground.
+    pub fn new(ch: &Chain, g: &GroundParams) -> Consts {
         let (a, b) = (ch.a, ch.b);
         let inv_m = 1.0 / ch.mass;
         Consts {
@@ -83,6 +88,7 @@ impl Consts {
             g_mass: ch.gravity * ch.mass,
             g_b: ch.gravity * b,
             tables: &TABLES,
+            binom: g.exponent.map(binomial_rows),
         }
     }
 }
@@ -219,6 +225,7 @@ fn ground<const N: usize>(
     k: &Consts,
     kin: &Kin<N>,
     pm: &BlockMode<N>,
+    pow: &mut [PowRef<N>; 2],
 ) -> ([F<N>; 2], F<N>) {
     let g = &p.ground;
     let (fp, fv) = (kin.foot, kin.foot_vel);
@@ -229,17 +236,18 @@ fn ground<const N: usize>(
         GroundModel::Linear => (splat(g.damping[0]), splat(g.damping[1])),
         GroundModel::NonLinear => {
             let depth = (-dy).fast_max(splat(0.0));
-            let dp = |v: f64| {
-                if v == 1.0 {
-                    depth
-                } else {
-                    pow_pos(depth, v, k.tables)
-                }
+            let [px, py] = pow;
+            let bx = if g.exponent[0] == 1.0 {
+                depth
+            } else {
+                pow_cached(depth, g.exponent[0], &k.binom[0], px, k.tables)
             };
-            (
-                dp(g.exponent[0]) * g.damping[0],
-                dp(g.exponent[1]) * g.damping[1],
-            )
+            let by = if g.exponent[1] == 1.0 {
+                depth
+            } else {
+                pow_cached(depth, g.exponent[1], &k.binom[1], py, k.tables)
+            };
+            (bx * g.damping[0], by * g.damping[1])
         }
     };
     let mut f = [spring[0] - bx * fv[0], spring[1] - by * fv[1]];
@@ -290,6 +298,7 @@ impl<const N: usize> Out<N> for Heun<'_, N> {
 
 /// Eq. (6): the state derivative `d` of every leg and the torque terms; `f_body` is eq. (10) on each hip.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn rhs<const N: usize>(
     p: &Params,
     k: &Consts,
@@ -297,11 +306,12 @@ pub fn rhs<const N: usize>(
     pm: &BlockMode<N>,
     f_body: [F<N>; 2],
     kin: &Kin<N>,
+    pow: &mut [PowRef<N>; 2],
     mut d: impl Out<N>,
 ) -> Extra<N> {
     let ch = &p.chain;
     let jr = [rates(p, 0, s, pm), rates(p, 1, s, pm)];
-    let (fg, p_ground) = ground(p, k, kin, pm);
+    let (fg, p_ground) = ground(p, k, kin, pm, pow);
     let jac = &kin.jac;
     let force = [
         f_body[0] + fg[0],

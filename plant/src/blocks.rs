@@ -7,7 +7,7 @@
 use crate::block::{energy, Aux, BlockMode, BlockState, Consts, Extra, Kin};
 use crate::body::Body;
 use crate::energy::{Dissipated, Energy};
-use crate::lanes::TrigRef;
+use crate::lanes::Cache;
 use crate::leg::{LegOutputs, Params};
 use crate::model::{EncoderSide, Integrator, JointLevel, Model};
 use crate::simd::F;
@@ -73,8 +73,8 @@ pub(crate) struct Blocks<const N: usize> {
     /// Kinematics and torque terms of the last evaluation (the outputs are built from them).
     pub(crate) aux: Vec<Aux<N>>,
     pub(crate) aux_next: Vec<Aux<N>>,
-    /// Reference angles of the link trigonometry, per block (a cache of pure values).
-    pub(crate) trig: Vec<[TrigRef<N>; 2]>,
+    /// Reference angles and depths of the lane kernels, per block (caches of pure values).
+    pub(crate) cache: Vec<Cache<N>>,
 }
 
 impl<const N: usize> Blocks<N> {
@@ -101,7 +101,7 @@ impl<const N: usize> Blocks<N> {
             remode: vec![false; nb],
             aux: vec![Aux::default(); nb],
             aux_next: vec![Aux::default(); nb],
-            trig: vec![[TrigRef::default(); 2]; nb],
+            cache: vec![Cache::default(); nb],
         };
         bl.mode = (0..nb).map(|b| Self::block_mode(n, mode, b)).collect();
         bl.mode_next.clone_from(&bl.mode);

@@ -11,7 +11,7 @@ use crate::blocks::{Blocks, Core};
 use crate::body::Body;
 use crate::boundary::candidates;
 use crate::guard::{check_block, Divergence, Quantity};
-use crate::lanes::TrigRef;
+use crate::lanes::Cache;
 use crate::leg::events;
 use crate::model::Integrator;
 use crate::simd::F;
@@ -99,7 +99,7 @@ fn stage<const N: usize, O: Out<N>>(
     core: &Core,
     states: &[BlockState<N>],
     bm: &[BlockMode<N>],
-    trig: &mut [[TrigRef<N>; 2]],
+    cache: &mut [Cache<N>],
     f: &mut [[F<2>; 2]],
     k: impl Iterator<Item = O>,
 ) -> f64 {
@@ -108,11 +108,20 @@ fn stage<const N: usize, O: Out<N>>(
         .iter()
         .zip(bm)
         .zip(k)
-        .zip(trig.iter_mut())
+        .zip(cache.iter_mut())
         .enumerate()
     {
-        let kin = kinematics(&core.params.chain, &core.consts, s, tr);
-        rhs(&core.params, &core.consts, s, m, block_force(f, i), &kin, k);
+        let kin = kinematics(&core.params.chain, &core.consts, s, &mut tr.trig);
+        rhs(
+            &core.params,
+            &core.consts,
+            s,
+            m,
+            block_force(f, i),
+            &kin,
+            &mut tr.pow,
+            k,
+        );
     }
     power
 }
@@ -146,7 +155,7 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
         k,
         f_tmp,
         mode,
-        trig,
+        cache,
         ..
     } = bl;
     let [k1, k2, k3, k4] = k;
@@ -160,16 +169,16 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
                 .zip(state.iter())
                 .zip(k1.iter())
                 .map(|((next, state), k1)| Heun { next, state, k1, h });
-            let p2 = stage(core, tmp, mode, trig, f_tmp, heun);
+            let p2 = stage(core, tmp, mode, cache, f_tmp, heun);
             core.body_diss + 0.5 * dt * (core.body_power + p2)
         }
         Integrator::Rk4 => {
             axpy(tmp, state, 0.5 * dt, k1);
-            let p2 = stage(core, tmp, mode, trig, f_tmp, k2.iter_mut());
+            let p2 = stage(core, tmp, mode, cache, f_tmp, k2.iter_mut());
             axpy(tmp, state, 0.5 * dt, k2);
-            let p3 = stage(core, tmp, mode, trig, f_tmp, k3.iter_mut());
+            let p3 = stage(core, tmp, mode, cache, f_tmp, k3.iter_mut());
             axpy(tmp, state, dt, k3);
-            let p4 = stage(core, tmp, mode, trig, f_tmp, k4.iter_mut());
+            let p4 = stage(core, tmp, mode, cache, f_tmp, k4.iter_mut());
             let h = dt / 6.0;
             for ((((n, s), a), b), (c, d)) in next
                 .iter_mut()
@@ -218,6 +227,7 @@ fn refresh_dirty<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) {
                 &pm,
                 fb,
                 &bl.aux[i].kin,
+                &mut bl.cache[i].pow,
                 &mut bl.k[0][i],
             );
             core.dirty[legs].iter_mut().for_each(|d| *d = false);
@@ -241,7 +251,7 @@ pub(crate) fn finish_eval<const N: usize>(
         let lanes = bl.lanes(i);
         let s = &mut bl.next[i];
         let aux = &mut bl.aux_next[i];
-        aux.kin = kinematics(&params.chain, &core.consts, s, &mut bl.trig[i]);
+        aux.kin = kinematics(&params.chain, &core.consts, s, &mut bl.cache[i].trig);
         let kin = &aux.kin;
         let depth = -kin.foot[1];
         if depth.gt(F::splat(bound)).any() {
@@ -293,6 +303,7 @@ pub(crate) fn finish_eval<const N: usize>(
             },
             fb,
             kin,
+            &mut bl.cache[i].pow,
             &mut bl.k[0][i],
         );
     }

@@ -4,6 +4,14 @@
 //! of the scalar kernel, so results are bit-identical to `fastmath`. Rounding, quadrant and
 //! exponent handling use the bits of the 1.5 * 2^52 shifter instead of float-integer
 //! conversions, so they stay in vector registers.
+//!
+//! The step itself uses [`sin_cos_cached`] and [`pow_cached`]: short polynomials around a
+//! reference point (a grid angle, the centre of a depth cell) whose `fastmath` value is cached
+//! per block. They are not `fastmath`'s bits, but each lane's result is a function of its own
+//! argument alone, so they too do not depend on the block width or on the history.
+
+// Index loops over 0..N: the form LLVM turns into one vector instruction per operation.
+#![allow(clippy::needless_range_loop)]
 
 use crate::fastmath;
 use crate::simd::F;
@@ -16,7 +24,7 @@ pub fn splat<const N: usize>(x: f64) -> F<N> {
 }
 
 /// Lanes of a row of [`Tables`]: the widest block.
-const W: usize = 16;
+pub const W: usize = 16;
 
 /// Polynomial coefficients as rows of `W` equal lanes, read through a pointer the compiler
 /// cannot see through (`Consts::tables`), so that each coefficient is an operand in memory
@@ -31,7 +39,7 @@ pub struct Tables {
 }
 
 /// Rows of `W` copies of each coefficient.
-const fn rows<const K: usize>(c: [f64; K]) -> [[f64; W]; K] {
+pub const fn rows<const K: usize>(c: [f64; K]) -> [[f64; W]; K] {
     let mut r = [[0.0; W]; K];
     let mut i = 0;
     while i < K {
@@ -209,6 +217,120 @@ fn refresh<const N: usize>(x: F<N>, k: F<N>, cache: &mut TrigRef<N>, t: &Tables)
     (inside.blend(gs, fs), inside.blend(gc, fc))
 }
 
+/// Per-block caches of [`sin_cos_cached`] (theta1, theta2) and [`pow_cached`] (x and y damping).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Cache<const N: usize> {
+    /// Reference angles of the link angles.
+    pub trig: [TrigRef<N>; 2],
+    /// Reference depths of the two ground axes.
+    pub pow: [PowRef<N>; 2],
+}
+
+/// Bits of x dropped by the key of [`pow_cached`]: the key is sign, exponent and 7 mantissa bits.
+const POW_SHIFT: u32 = 45;
+
+/// A key no x has (keys are below 2^19).
+const NO_KEY: u64 = u64::MAX;
+
+/// x0^v and 1 / x0 at the reference depths x0 of the lanes: a cache of pure values.
+#[derive(Debug, Clone, Copy)]
+pub struct PowRef<const N: usize> {
+    key: [u64; N],
+    p: F<N>,
+    inv: F<N>,
+}
+
+impl<const N: usize> Default for PowRef<N> {
+    fn default() -> Self {
+        PowRef {
+            key: [NO_KEY; N],
+            p: splat(0.0),
+            inv: splat(0.0),
+        }
+    }
+}
+
+/// Rows of binom(v, 6), ..., binom(v, 1), highest first: (1 + u)^v = 1 + u q(u) to degree 6.
+pub fn binomial_rows(v: f64) -> [[f64; W]; 6] {
+    let mut c = [1.0; 7];
+    for i in 1..7 {
+        c[i] = c[i - 1] * (v - (i - 1) as f64) / i as f64;
+    }
+    rows([c[6], c[5], c[4], c[3], c[2], c[1]])
+}
+
+/// x^v per lane for x >= 0 from the reference depth of x's cell, for 0 < v <= 3 (the validated
+/// range of the ground exponents): the cells are the 128 equal parts of each binade (the key:
+/// x's bits above the top 7 of the mantissa), x0 the cell's centre, u = x / x0 - 1 (|u| <= 1/257),
+/// x^v = x0^v + x0^v (u q(u)) with `binom` = [`binomial_rows`]`(v)` (truncation below 3e-19);
+/// x0^v is [`pow_pos`]. The cell of +0 (x below 2^-1029) gives 0; subnormal, negative,
+/// infinite and NaN lanes take `fastmath::pow_pos(x, v)`.
+///
+/// As in [`sin_cos_cached`], each lane's result is a function of its own x alone; the cache only
+/// saves recomputing x0^v while x stays in its cell.
+#[inline(always)]
+pub fn pow_cached<const N: usize>(
+    x: F<N>,
+    v: f64,
+    binom: &[[f64; W]; 6],
+    cache: &mut PowRef<N>,
+    t: &Tables,
+) -> F<N> {
+    let xb = x.bits();
+    let key: [u64; N] = std::array::from_fn(|l| xb[l] >> POW_SHIFT);
+    let mut diff = 0;
+    for l in 0..N {
+        diff |= key[l] ^ cache.key[l];
+    }
+    if diff == 0 {
+        return pow_grid(x, binom, cache);
+    }
+    pow_refresh(x, v, key, binom, cache, t)
+}
+
+/// The cell formula of [`pow_cached`] with the cached x0^v and 1 / x0.
+#[inline(always)]
+fn pow_grid<const N: usize>(x: F<N>, binom: &[[f64; W]; 6], cache: &PowRef<N>) -> F<N> {
+    let u = x * cache.inv - 1.0;
+    let q = horner_rows(binom, u);
+    cache.p + cache.p * (u * q)
+}
+
+/// [`pow_cached`] when a key changed: recomputes the cells (`NO_KEY` where x is off the grid).
+#[inline(never)]
+fn pow_refresh<const N: usize>(
+    x: F<N>,
+    v: f64,
+    key: [u64; N],
+    binom: &[[f64; W]; 6],
+    cache: &mut PowRef<N>,
+    t: &Tables,
+) -> F<N> {
+    let zero: [bool; N] = std::array::from_fn(|l| key[l] == 0);
+    // Sign 0 and a normal exponent (1..=2046).
+    let grid: [bool; N] = std::array::from_fn(|l| zero[l] || (1..=2046).contains(&(key[l] >> 7)));
+    let x0 = F::from_bits(std::array::from_fn(|l| {
+        if grid[l] && !zero[l] {
+            (key[l] << POW_SHIFT) | (1 << (POW_SHIFT - 1))
+        } else {
+            1.0f64.to_bits()
+        }
+    }));
+    let z = F::mask(zero);
+    *cache = PowRef {
+        key: std::array::from_fn(|l| if grid[l] { key[l] } else { NO_KEY }),
+        p: z.blend(splat(0.0), pow_pos(x0, v, t)),
+        inv: z.blend(splat(0.0), splat(1.0) / x0),
+    };
+    let mut out = pow_grid(x, binom, cache);
+    for l in 0..N {
+        if !grid[l] {
+            out.0[l] = fastmath::pow_pos(x.0[l], v);
+        }
+    }
+    out
+}
+
 /// x^v per lane for x > 0 (0 for x <= 0), identical to [`fastmath::pow_pos`].
 #[inline(always)]
 pub fn pow_pos<const N: usize>(x: F<N>, v: f64, tables: &Tables) -> F<N> {
@@ -310,6 +432,58 @@ mod tests {
             );
         }
         assert!((s.0[3] - 0.5f64.sin()).abs() < 4e-16);
+    }
+
+    #[test]
+    fn cached_pow_is_accurate_and_independent_of_the_cache() {
+        for v in [0.9, 1.5, 0.5, 0.25, 2.0, 3.0] {
+            let binom = binomial_rows(v);
+            let mut cache = PowRef::<4>::default();
+            let mut worst = 0.0f64;
+            for i in 1..100_000 {
+                let a = (i as f64 * 1.7e-5).powi(3);
+                let xs = [a, a * 1.001, 2e-3 * (i as f64 * 1e-3).sin().abs(), a * 0.37];
+                let p = pow_cached(F(xs), v, &binom, &mut cache, &TABLES);
+                let p0 = pow_cached(F(xs), v, &binom, &mut PowRef::default(), &TABLES);
+                assert_eq!(p.bits(), p0.bits(), "{xs:?}");
+                for (l, x) in xs.into_iter().enumerate() {
+                    let want = x.powf(v);
+                    if want != 0.0 {
+                        worst = worst.max(((p.0[l] - want) / want).abs());
+                    }
+                }
+            }
+            assert!(worst < 2e-14, "pow error {worst:e} (v = {v})");
+        }
+        // Zero gives 0; negative, subnormal, infinite and NaN lanes fastmath's own kernel.
+        let xs = [0.0, -1.0, 1e-309, f64::INFINITY];
+        let p = pow_cached(
+            F(xs),
+            0.9,
+            &binomial_rows(0.9),
+            &mut PowRef::default(),
+            &TABLES,
+        );
+        assert_eq!(p.0[0], 0.0);
+        for (l, x) in xs.into_iter().enumerate().skip(1) {
+            assert_eq!(p.0[l].to_bits(), fastmath::pow_pos(x, 0.9).to_bits(), "{x}");
+        }
+        let tiny = pow_cached(
+            F([1e-310; 2]),
+            0.9,
+            &binomial_rows(0.9),
+            &mut PowRef::default(),
+            &TABLES,
+        );
+        assert_eq!(tiny.0[0], 0.0, "below 2^-1029: the cell of 0");
+        let p = pow_cached(
+            F([f64::NAN; 2]),
+            0.9,
+            &binomial_rows(0.9),
+            &mut PowRef::default(),
+            &TABLES,
+        );
+        assert!(p.0[0].is_nan());
     }
 
     #[test]

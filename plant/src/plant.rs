@@ -129,7 +129,7 @@ impl Plant {
         let engine = Engine::new(dispatch, &legs, &mode);
         let mut p = Plant {
             core: Core {
-                consts: Consts::new(&params.chain),
+                consts: Consts::new(&params.chain, &params.ground),
                 params,
                 body_rest: crate::integrate::ladder_rest(&Body::new(&model)),
                 body: Body::new(&model),
