@@ -59,10 +59,14 @@ impl<const N: usize> F<N> {
     /// `self` is a mask: `t` where set, `f` elsewhere (bitwise select).
     #[inline(always)]
     pub fn blend(self, t: F<N>, f: F<N>) -> F<N> {
+        // Masks are all ones or all zeros per lane: the sign bit decides (x86 `blendvpd`).
         let mut r = [0.0; N];
         for i in 0..N {
-            let m = self.0[i].to_bits();
-            r[i] = f64::from_bits((t.0[i].to_bits() & m) | (f.0[i].to_bits() & !m));
+            r[i] = if (self.0[i].to_bits() as i64) < 0 {
+                t.0[i]
+            } else {
+                f.0[i]
+            };
         }
         F(r)
     }
