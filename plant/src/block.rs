@@ -54,15 +54,16 @@ impl<const N: usize> BlockMode<N> {
     }
 }
 
-/// Scalar constants of the solve, grouped exactly as the closed form evaluates them.
+/// Scalar constants of the solve, with the parts of the Schur complement that do not depend on q.
 #[derive(Debug, Clone, Copy)]
 pub struct Consts {
     inv_m: f64,
-    i1_i2: f64,
-    aa_bb: f64,
-    two_ab: f64,
-    ab: f64,
-    bb: f64,
+    /// S11 = s11_0 + s11_c cos theta2, with I1 + I2 - (A^2 + B^2)/M and 2 D - 2 A B / M.
+    s11_0: f64,
+    s11_c: f64,
+    /// S12 = s12_0 + s12_c cos theta2, with I2 - B^2/M and D - A B / M.
+    s12_0: f64,
+    s12_c: f64,
     s22: f64,
     g_mass: f64,
     g_b: f64,
@@ -79,11 +80,10 @@ impl Consts {
         let inv_m = 1.0 / ch.mass;
         Consts {
             inv_m,
-            i1_i2: ch.i1 + ch.i2,
-            aa_bb: a * a + b * b,
-            two_ab: 2.0 * a * b,
-            ab: a * b,
-            bb: b * b,
+            s11_0: ch.i1 + ch.i2 - (a * a + b * b) * inv_m,
+            s11_c: 2.0 * ch.d - 2.0 * a * b * inv_m,
+            s12_0: ch.i2 - b * b * inv_m,
+            s12_c: ch.d - a * b * inv_m,
             s22: ch.i2 - b * b * inv_m,
             g_mass: ch.gravity * ch.mass,
             g_b: ch.gravity * b,
@@ -342,9 +342,8 @@ pub fn rhs<const N: usize>(
     let inv_m = k.inv_m;
     let (cx1, cx2) = (kin.c1 * a + kin.c12 * b, kin.c12 * b);
     let (cy1, cy2) = (kin.s1 * a + kin.s12 * b, kin.s12 * b);
-    let dc2 = kin.c2 * dd;
-    let s11 = splat(k.i1_i2) + dc2 * 2.0 - (kin.c2 * k.two_ab + k.aa_bb) * inv_m;
-    let s12 = dc2 + ch.i2 - (kin.c2 * k.ab + k.bb) * inv_m;
+    let s11 = kin.c2 * k.s11_c + k.s11_0;
+    let s12 = kin.c2 * k.s12_c + k.s12_0;
     let s22 = k.s22;
     let r1 = r[2] - (cx1 * r[0] + cy1 * r[1]) * inv_m;
     let r2 = r[3] - (cx2 * r[0] + cy2 * r[1]) * inv_m;
