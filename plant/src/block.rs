@@ -6,8 +6,11 @@
 //! settings common to the run (joint level, ground law) are ordinary branches.
 
 use crate::dynamics::Chain;
-use crate::lanes::{pow_pos, sin_cos, splat};
+use crate::lanes::{
+    binomial_rows, pow_cached, sin_cos_cached, splat, PowRef, Tables, TrigRef, TABLES, W,
+};
 use crate::leg::{LegEnergy, Params};
+use crate::model::GroundParams;
 use crate::model::{GroundModel, JointLevel};
 use crate::simd::F;
 use crate::state::{Gear, LegMode, E, M, MV, NS, Q, T, TV, V};
@@ -51,35 +54,41 @@ impl<const N: usize> BlockMode<N> {
     }
 }
 
-/// Scalar constants of the solve, grouped exactly as the closed form evaluates them.
+/// Scalar constants of the solve, with the parts of the Schur complement that do not depend on q.
 #[derive(Debug, Clone, Copy)]
 pub struct Consts {
     inv_m: f64,
-    i1_i2: f64,
-    aa_bb: f64,
-    two_ab: f64,
-    ab: f64,
-    bb: f64,
+    /// S11 = s11_0 + s11_c cos theta2, with I1 + I2 - (A^2 + B^2)/M and 2 D - 2 A B / M.
+    s11_0: f64,
+    s11_c: f64,
+    /// S12 = s12_0 + s12_c cos theta2, with I2 - B^2/M and D - A B / M.
+    s12_0: f64,
+    s12_c: f64,
     s22: f64,
     g_mass: f64,
     g_b: f64,
+    /// Coefficient rows of the lane kernels (`lanes::TABLES`).
+    tables: &'static Tables,
+    /// Binomial rows of the ground exponents (`lanes::pow_cached`).
+    binom: [[[f64; W]; 6]; 2],
 }
 
 impl Consts {
-    /// From the chain.
-    pub fn new(ch: &Chain) -> Consts {
+    /// From the chain and the ground.
+    pub fn new(ch: &Chain, g: &GroundParams) -> Consts {
         let (a, b) = (ch.a, ch.b);
         let inv_m = 1.0 / ch.mass;
         Consts {
             inv_m,
-            i1_i2: ch.i1 + ch.i2,
-            aa_bb: a * a + b * b,
-            two_ab: 2.0 * a * b,
-            ab: a * b,
-            bb: b * b,
+            s11_0: ch.i1 + ch.i2 - (a * a + b * b) * inv_m,
+            s11_c: 2.0 * ch.d - 2.0 * a * b * inv_m,
+            s12_0: ch.i2 - b * b * inv_m,
+            s12_c: ch.d - a * b * inv_m,
             s22: ch.i2 - b * b * inv_m,
             g_mass: ch.gravity * ch.mass,
             g_b: ch.gravity * b,
+            tables: &TABLES,
+            binom: g.exponent.map(binomial_rows),
         }
     }
 }
@@ -107,11 +116,17 @@ pub struct Kin<const N: usize> {
     pub jac: [[F<N>; 2]; 2],
 }
 
-/// Foot position, velocity and J_F of every leg (MODEL.md section 2).
+/// Foot position, velocity and J_F of every leg (MODEL.md section 2); `trig` caches the
+/// reference angles of the link angles theta1, theta2 (`lanes::sin_cos_cached`).
 #[inline(always)]
-pub fn kinematics<const N: usize>(ch: &Chain, s: &BlockState<N>) -> Kin<N> {
-    let (s1, c1) = sin_cos(s[Q + 2]);
-    let (s2, c2) = sin_cos(s[Q + 3]);
+pub fn kinematics<const N: usize>(
+    ch: &Chain,
+    k: &Consts,
+    s: &BlockState<N>,
+    trig: &mut [TrigRef<N>; 2],
+) -> Kin<N> {
+    let (s1, c1) = sin_cos_cached(s[Q + 2], &mut trig[0], k.tables);
+    let (s2, c2) = sin_cos_cached(s[Q + 3], &mut trig[1], k.tables);
     let s12 = s1 * c2 + c1 * s2;
     let c12 = c1 * c2 - s1 * s2;
     let (l1, l2) = (ch.l[0], ch.l[1]);
@@ -205,7 +220,13 @@ fn rates<const N: usize>(p: &Params, j: usize, s: &BlockState<N>, pm: &BlockMode
 
 /// Eq. (11) or (12) on every foot: (force, power of the ground dampers), zero where not in contact.
 #[inline(always)]
-fn ground<const N: usize>(p: &Params, kin: &Kin<N>, pm: &BlockMode<N>) -> ([F<N>; 2], F<N>) {
+fn ground<const N: usize>(
+    p: &Params,
+    k: &Consts,
+    kin: &Kin<N>,
+    pm: &BlockMode<N>,
+    pow: &mut [PowRef<N>; 2],
+) -> ([F<N>; 2], F<N>) {
     let g = &p.ground;
     let (fp, fv) = (kin.foot, kin.foot_vel);
     let dx = fp[0] - pm.anchor[0];
@@ -215,11 +236,18 @@ fn ground<const N: usize>(p: &Params, kin: &Kin<N>, pm: &BlockMode<N>) -> ([F<N>
         GroundModel::Linear => (splat(g.damping[0]), splat(g.damping[1])),
         GroundModel::NonLinear => {
             let depth = (-dy).fast_max(splat(0.0));
-            let dp = |v: f64| if v == 1.0 { depth } else { pow_pos(depth, v) };
-            (
-                dp(g.exponent[0]) * g.damping[0],
-                dp(g.exponent[1]) * g.damping[1],
-            )
+            let [px, py] = pow;
+            let bx = if g.exponent[0] == 1.0 {
+                depth
+            } else {
+                pow_cached(depth, g.exponent[0], &k.binom[0], px, k.tables)
+            };
+            let by = if g.exponent[1] == 1.0 {
+                depth
+            } else {
+                pow_cached(depth, g.exponent[1], &k.binom[1], py, k.tables)
+            };
+            (bx * g.damping[0], by * g.damping[1])
         }
     };
     let mut f = [spring[0] - bx * fv[0], spring[1] - by * fv[1]];
@@ -235,8 +263,42 @@ fn ground<const N: usize>(p: &Params, kin: &Kin<N>, pm: &BlockMode<N>) -> ([F<N>
     )
 }
 
+/// Where [`rhs`] puts the derivative of field `j`.
+pub trait Out<const N: usize> {
+    /// Takes the derivative `v` of field `j`.
+    fn set(&mut self, j: usize, v: F<N>);
+}
+
+/// The derivative itself.
+impl<const N: usize> Out<N> for &mut BlockState<N> {
+    #[inline(always)]
+    fn set(&mut self, j: usize, v: F<N>) {
+        self[j] = v;
+    }
+}
+
+/// The last stage of Heun's method: `next = state + (k1 + v) h`, without storing the stage derivative.
+pub struct Heun<'a, const N: usize> {
+    /// Where the new state goes.
+    pub next: &'a mut BlockState<N>,
+    /// The state at the start of the step.
+    pub state: &'a BlockState<N>,
+    /// Its derivative.
+    pub k1: &'a BlockState<N>,
+    /// Half the step.
+    pub h: f64,
+}
+
+impl<const N: usize> Out<N> for Heun<'_, N> {
+    #[inline(always)]
+    fn set(&mut self, j: usize, v: F<N>) {
+        self.next[j] = self.state[j] + (self.k1[j] + v) * self.h;
+    }
+}
+
 /// Eq. (6): the state derivative `d` of every leg and the torque terms; `f_body` is eq. (10) on each hip.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn rhs<const N: usize>(
     p: &Params,
     k: &Consts,
@@ -244,11 +306,12 @@ pub fn rhs<const N: usize>(
     pm: &BlockMode<N>,
     f_body: [F<N>; 2],
     kin: &Kin<N>,
-    d: &mut BlockState<N>,
+    pow: &mut [PowRef<N>; 2],
+    mut d: impl Out<N>,
 ) -> Extra<N> {
     let ch = &p.chain;
     let jr = [rates(p, 0, s, pm), rates(p, 1, s, pm)];
-    let (fg, p_ground) = ground(p, kin, pm);
+    let (fg, p_ground) = ground(p, k, kin, pm, pow);
     let jac = &kin.jac;
     let force = [
         f_body[0] + fg[0],
@@ -279,9 +342,8 @@ pub fn rhs<const N: usize>(
     let inv_m = k.inv_m;
     let (cx1, cx2) = (kin.c1 * a + kin.c12 * b, kin.c12 * b);
     let (cy1, cy2) = (kin.s1 * a + kin.s12 * b, kin.s12 * b);
-    let dc2 = kin.c2 * dd;
-    let s11 = splat(k.i1_i2) + dc2 * 2.0 - (kin.c2 * k.two_ab + k.aa_bb) * inv_m;
-    let s12 = dc2 + ch.i2 - (kin.c2 * k.ab + k.bb) * inv_m;
+    let s11 = kin.c2 * k.s11_c + k.s11_0;
+    let s12 = kin.c2 * k.s12_c + k.s12_0;
     let s22 = k.s22;
     let r1 = r[2] - (cx1 * r[0] + cy1 * r[1]) * inv_m;
     let r2 = r[3] - (cx2 * r[0] + cy2 * r[1]) * inv_m;
@@ -290,30 +352,28 @@ pub fn rhs<const N: usize>(
     let t2dd = (s11 * r2 - s12 * r1) * inv_det;
     let xdd = (r[0] - cx1 * t1dd - cx2 * t2dd) * inv_m;
     let ydd = (r[1] - cy1 * t1dd - cy2 * t2dd) * inv_m;
-    d[Q..Q + 4].copy_from_slice(&s[V..V + 4]);
-    d[V..V + 4].copy_from_slice(&[xdd, ydd, t1dd, t2dd]);
-    match p.level {
-        JointLevel::Ideal => d[M..E].fill(splat(0.0)),
-        JointLevel::Flexible => {
-            for j in 0..2 {
-                d[M + j] = s[MV + j];
-                d[MV + j] = jr[j][1];
-            }
-            d[T..E].fill(splat(0.0));
-        }
-        JointLevel::Backlash => {
-            for j in 0..2 {
-                d[M + j] = s[MV + j];
-                d[MV + j] = jr[j][1];
-                d[T + j] = s[TV + j];
-                d[TV + j] = jr[j][2];
-            }
-        }
+    for i in 0..4 {
+        d.set(Q + i, s[V + i]);
     }
-    d[E] = jr[0][3] + jr[1][3];
-    d[E + 1] = jr[0][4] + jr[1][4];
-    d[E + 2] = p_ground;
-    d[E + 3] = jr[0][5] + jr[1][5];
+    for (i, x) in [xdd, ydd, t1dd, t2dd].into_iter().enumerate() {
+        d.set(V + i, x);
+    }
+    let zero = splat(0.0);
+    for j in 0..2 {
+        let (dm, dmv, dt, dtv) = match p.level {
+            JointLevel::Ideal => (zero, zero, zero, zero),
+            JointLevel::Flexible => (s[MV + j], jr[j][1], zero, zero),
+            JointLevel::Backlash => (s[MV + j], jr[j][1], s[TV + j], jr[j][2]),
+        };
+        d.set(M + j, dm);
+        d.set(MV + j, dmv);
+        d.set(T + j, dt);
+        d.set(TV + j, dtv);
+    }
+    d.set(E, jr[0][3] + jr[1][3]);
+    d.set(E + 1, jr[0][4] + jr[1][4]);
+    d.set(E + 2, p_ground);
+    d.set(E + 3, jr[0][5] + jr[1][5]);
     Extra {
         fg,
         qdd: [xdd, ydd, t1dd, t2dd],

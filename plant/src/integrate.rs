@@ -6,15 +6,24 @@
 //! energies, and gives k1 of the next step. Nothing is committed unless all checks pass.
 //! Legs are evaluated N at a time (`block.rs`), one SIMD lane each; `dispatch.rs` picks N.
 
-use crate::block::{kinematics, rhs, BlockMode, BlockState};
+use crate::block::{kinematics, rhs, BlockMode, BlockState, Heun, Out};
 use crate::blocks::{Blocks, Core};
 use crate::body::Body;
 use crate::boundary::candidates;
 use crate::guard::{check_block, Divergence, Quantity};
+use crate::lanes::Cache;
 use crate::leg::events;
 use crate::model::Integrator;
 use crate::simd::F;
-use crate::state::{NS, Q, V};
+use crate::state::{E, NS, Q, V};
+
+/// The rest offset of the edges between consecutive pairs (`Body::new`'s ladder; 0 without any).
+pub(crate) fn ladder_rest(body: &Body) -> f64 {
+    body.edges
+        .iter()
+        .find(|e| e.j == e.i + 2)
+        .map_or(0.0, |e| e.rest[0])
+}
 
 /// Eq. (10) on the hips of `states` into `f` (per pair of legs, per axis); returns the body-damper power.
 ///
@@ -22,13 +31,13 @@ use crate::state::{NS, Q, V};
 /// sides at once (rest offset one stroke pitch). Accumulation order and the power sum follow the
 /// edge list of `Body::forces`, so the results are the same bits.
 #[inline(always)]
-fn body_forces<const N: usize>(body: &Body, states: &[BlockState<N>], f: &mut [[F<2>; 2]]) -> f64 {
+fn body_forces<const N: usize>(
+    body: &Body,
+    rest: f64,
+    states: &[BlockState<N>],
+    f: &mut [[F<2>; 2]],
+) -> f64 {
     let (k, b) = (body.stiffness, body.damping);
-    let rest = body
-        .edges
-        .iter()
-        .find(|e| e.j == e.i + 2)
-        .map_or(0.0, |e| e.rest[0]);
     // Field j of pair i (lanes 2i, 2i + 1 of the legs).
     let get = |i: usize, j: usize| {
         let (blk, o) = (2 * i / N, 2 * i % N);
@@ -86,22 +95,38 @@ fn block_force<const N: usize>(f: &[[F<2>; 2]], b: usize) -> [F<N>; 2] {
 
 /// Evaluates the right-hand side of every block at `states` into `k`; returns the body-damper power.
 #[inline(always)]
-fn stage<const N: usize>(
+fn stage<const N: usize, O: Out<N>>(
     core: &Core,
     states: &[BlockState<N>],
     bm: &[BlockMode<N>],
+    cache: &mut [Cache<N>],
     f: &mut [[F<2>; 2]],
-    k: &mut [BlockState<N>],
+    k: impl Iterator<Item = O>,
 ) -> f64 {
-    let power = body_forces(&core.body, states, f);
-    for (i, ((s, m), k)) in states.iter().zip(bm).zip(k.iter_mut()).enumerate() {
-        let kin = kinematics(&core.params.chain, s);
-        rhs(&core.params, &core.consts, s, m, block_force(f, i), &kin, k);
+    let power = body_forces(&core.body, core.body_rest, states, f);
+    for (i, (((s, m), k), tr)) in states
+        .iter()
+        .zip(bm)
+        .zip(k)
+        .zip(cache.iter_mut())
+        .enumerate()
+    {
+        let kin = kinematics(&core.params.chain, &core.consts, s, &mut tr.trig);
+        rhs(
+            &core.params,
+            &core.consts,
+            s,
+            m,
+            block_force(f, i),
+            &kin,
+            &mut tr.pow,
+            k,
+        );
     }
     power
 }
 
-/// `dst = base + h * k` for every block.
+/// `dst = base + h * k` for every block, but for the energy quadratures (no right-hand side reads them).
 #[inline(always)]
 fn axpy<const N: usize>(
     dst: &mut [BlockState<N>],
@@ -110,7 +135,7 @@ fn axpy<const N: usize>(
     k: &[BlockState<N>],
 ) {
     for ((d, b), k) in dst.iter_mut().zip(base).zip(k) {
-        for j in 0..NS {
+        for j in 0..E {
             d[j] = b[j] + k[j] * h;
         }
     }
@@ -130,33 +155,30 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
         k,
         f_tmp,
         mode,
+        cache,
         ..
     } = bl;
     let [k1, k2, k3, k4] = k;
     let body_diss_next = match core.integrator {
         Integrator::Rk2 => {
             axpy(tmp, state, dt, k1);
-            let p2 = stage(core, tmp, mode, f_tmp, k2);
             let h = 0.5 * dt;
-            for (((n, s), a), b) in next
+            // The second stage goes straight into `next`.
+            let heun = next
                 .iter_mut()
                 .zip(state.iter())
                 .zip(k1.iter())
-                .zip(k2.iter())
-            {
-                for j in 0..NS {
-                    n[j] = s[j] + (a[j] + b[j]) * h;
-                }
-            }
+                .map(|((next, state), k1)| Heun { next, state, k1, h });
+            let p2 = stage(core, tmp, mode, cache, f_tmp, heun);
             core.body_diss + 0.5 * dt * (core.body_power + p2)
         }
         Integrator::Rk4 => {
             axpy(tmp, state, 0.5 * dt, k1);
-            let p2 = stage(core, tmp, mode, f_tmp, k2);
+            let p2 = stage(core, tmp, mode, cache, f_tmp, k2.iter_mut());
             axpy(tmp, state, 0.5 * dt, k2);
-            let p3 = stage(core, tmp, mode, f_tmp, k3);
+            let p3 = stage(core, tmp, mode, cache, f_tmp, k3.iter_mut());
             axpy(tmp, state, dt, k3);
-            let p4 = stage(core, tmp, mode, f_tmp, k4);
+            let p4 = stage(core, tmp, mode, cache, f_tmp, k4.iter_mut());
             let h = dt / 6.0;
             for ((((n, s), a), b), (c, d)) in next
                 .iter_mut()
@@ -196,16 +218,16 @@ fn refresh_dirty<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) {
         if core.dirty[legs.clone()].iter().any(|d| *d) {
             let pm = Blocks::block_mode(bl.legs, &core.mode, i);
             bl.mode[i] = pm;
-            let s = &bl.state[i];
-            let kin = kinematics(&core.params.chain, s);
+            // The kinematics at the current state are those of its last evaluation.
             let fb = block_force(&bl.f_body, i);
             rhs(
                 &core.params,
                 &core.consts,
-                s,
+                &bl.state[i],
                 &pm,
                 fb,
-                &kin,
+                &bl.aux[i].kin,
+                &mut bl.cache[i].pow,
                 &mut bl.k[0][i],
             );
             core.dirty[legs].iter_mut().for_each(|d| *d = false);
@@ -220,7 +242,7 @@ pub(crate) fn finish_eval<const N: usize>(
     core: &mut Core,
     bl: &mut Blocks<N>,
 ) -> Result<(), Divergence> {
-    core.body_power_next = body_forces(&core.body, &bl.next, &mut bl.f_tmp);
+    core.body_power_next = body_forces(&core.body, core.body_rest, &bl.next, &mut bl.f_tmp);
     core.touched.clear();
     bl.remode.fill(false);
     let bound = core.model.plant.guard.max_penetration_m;
@@ -229,7 +251,7 @@ pub(crate) fn finish_eval<const N: usize>(
         let lanes = bl.lanes(i);
         let s = &mut bl.next[i];
         let aux = &mut bl.aux_next[i];
-        aux.kin = kinematics(&params.chain, s);
+        aux.kin = kinematics(&params.chain, &core.consts, s, &mut bl.cache[i].trig);
         let kin = &aux.kin;
         let depth = -kin.foot[1];
         if depth.gt(F::splat(bound)).any() {
@@ -281,6 +303,7 @@ pub(crate) fn finish_eval<const N: usize>(
             },
             fb,
             kin,
+            &mut bl.cache[i].pow,
             &mut bl.k[0][i],
         );
     }
