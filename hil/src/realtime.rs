@@ -1,8 +1,16 @@
 //! Real time: the same protocol paced by the wall clock at the control
-//! rate. Tick k opens at `start + k T_s`; commands that arrive before the
-//! tick's deadline (80 % of the period, leaving the rest for the plant's
-//! steps and the log) are applied; a missing command is handled by the
-//! missing-command policy and counted, never waited for.
+//! rate. Tick k opens at `start + k T_s + slip`; commands that arrive before
+//! the tick's deadline (80 % of the period after it opened, leaving the rest
+//! for the plant's steps and the log) are applied; a missing command is
+//! handled by the missing-command policy and counted, never waited for.
+//!
+//! The plant is the rig's clock. When the plant itself is late (its process
+//! got no CPU: a kernel thread, hypervisor steal), opening a tick more than
+//! the slack `T_s - deadline` late, that is a plant stall, not the
+//! controller's miss: the schedule slips by the lateness, the controller
+//! still gets its whole window, and the stall is counted and timed
+//! (`plant_stalls`, `max_stall_us`, `slip_ms`). Without the slip, one 5 ms
+//! stall would count as ten misses of ticks sent too late to be answered.
 
 use crate::config::{MissingCommand, RunConfig, Wait};
 use crate::error::HilError;
@@ -70,15 +78,24 @@ pub fn run_loop(
     let _restore = crate::rt::Restore::after(&sched);
     let machine = crate::rt::MachineLoad::start();
     let start = Instant::now() + Duration::from_millis(5);
+    let slack = period - wait;
+    let (mut slip, mut stalls, mut max_stall) = (Duration::ZERO, 0u64, Duration::ZERO);
     let mut end = None;
     for k in 0..ticks {
-        let open_at = start + period * k;
+        let mut open_at = start + period * k + slip;
         if Instant::now() > open_at + period {
             overruns += 1;
         }
         sleep_until(open_at, cfg.run.wait);
         let opened = Instant::now();
-        jitter.push((opened - open_at).as_secs_f64() * 1e6);
+        let late = opened - open_at;
+        jitter.push(late.as_secs_f64() * 1e6);
+        if late > slack {
+            stalls += 1;
+            max_stall = max_stall.max(late);
+            slip += late;
+            open_at = opened;
+        }
         let t_wall = (opened - start).as_secs_f64();
         eng.open(k, t_wall, plant, node, &mut sinks.bus)?;
         if let Err(e) = port.send(k, &eng.out) {
@@ -89,7 +106,7 @@ pub fn run_loop(
             break;
         }
         let sent = Instant::now();
-        // A tick that opened late still polls once for what has arrived.
+        // A tick whose frames took long to send still polls once.
         let deadline = (open_at + wait).max(Instant::now());
         let mut polled = false;
         while !node.complete() && (!polled || Instant::now() < deadline) {
@@ -145,6 +162,9 @@ pub fn run_loop(
         "missing_commands": missing_commands,
         "missing_command_policy": if zero { "zero" } else { "hold" },
         "overruns": overruns,
+        "plant_stalls": stalls,
+        "max_stall_us": max_stall.as_secs_f64() * 1e6,
+        "slip_ms": slip.as_secs_f64() * 1e3,
         "scheduling": sched.json(),
         "machine": machine.json(),
         "wait": match cfg.run.wait {

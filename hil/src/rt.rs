@@ -103,38 +103,89 @@ pub fn enter(priority: u8, who: &str) -> Sched {
 }
 
 /// What the rest of the machine did to a real-time run: time the hypervisor
-/// took from this VM's CPUs (`steal` in `/proc/stat`) and the load average
-/// when the run started. A stall no process in the VM could prevent shows
-/// up as steal; other runnable work shows up as load.
-#[derive(Debug, Clone, Copy)]
+/// took from this VM's CPUs (`steal` in `/proc/stat`), the load average when
+/// the run started, and the CPU time other processes and kernel threads used
+/// meanwhile (on this project's VM, `kdamond.0` takes 2-4 ms at a time). A
+/// stall no process of the run could prevent shows up here.
+#[derive(Debug, Clone)]
 pub struct MachineLoad {
     steal_ticks: Option<u64>,
     load_1m: Option<f64>,
+    others: Vec<(u32, String, u64)>,
 }
 
+/// Processes listed in `realtime.machine.other_cpu_ms` (the busiest).
+const OTHERS_LISTED: usize = 5;
+
 impl MachineLoad {
-    /// Reads the counters at the start of a run (`None` fields off Linux).
+    /// Reads the counters at the start of a run (empty off Linux).
     pub fn start() -> Self {
         Self {
             steal_ticks: steal_ticks(),
             load_1m: std::fs::read_to_string("/proc/loadavg")
                 .ok()
                 .and_then(|s| s.split_whitespace().next()?.parse().ok()),
+            others: other_cpu_ticks(),
         }
     }
 
-    /// The summary's `realtime.machine` object: steal over the run [ms] and
-    /// the 1-minute load average at its start (null where unknown).
+    /// The summary's `realtime.machine` object: steal over the run [ms], the
+    /// 1-minute load average at its start, and the CPU time [ms] of the
+    /// busiest other processes during the run (null where unknown).
     pub fn json(&self) -> Value {
         // SAFETY: sound: sysconf only reads a constant of the C library; it
         // takes no pointers and has no preconditions.
         let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+        let ms = |ticks: u64| ticks as f64 * 1e3 / hz.max(1) as f64;
         let steal_ms = match (self.steal_ticks, steal_ticks()) {
-            (Some(a), Some(b)) if hz > 0 => Some(b.saturating_sub(a) as f64 * 1e3 / hz as f64),
+            (Some(a), Some(b)) if hz > 0 => Some(ms(b.saturating_sub(a))),
             _ => None,
         };
-        json!({"steal_ms": steal_ms, "load_1m_at_start": self.load_1m})
+        let mut used: Vec<(String, u64)> = other_cpu_ticks()
+            .into_iter()
+            .filter_map(|(pid, name, t)| {
+                let before = self.others.iter().find(|o| o.0 == pid && o.1 == name);
+                let d = t.saturating_sub(before.map_or(0, |o| o.2));
+                (d > 0).then(|| (format!("{name} ({pid})"), d))
+            })
+            .collect();
+        used.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+        let others: serde_json::Map<String, Value> = used
+            .into_iter()
+            .take(OTHERS_LISTED)
+            .map(|(n, d)| (n, json!(ms(d))))
+            .collect();
+        json!({
+            "steal_ms": steal_ms,
+            "load_1m_at_start": self.load_1m,
+            "other_cpu_ms": others,
+        })
     }
+}
+
+/// (pid, name, user + system clock ticks) of every process but this one
+/// and its children (the run's own controller process), from `/proc`.
+fn other_cpu_ticks() -> Vec<(u32, String, u64)> {
+    let me = std::process::id();
+    let Ok(dir) = std::fs::read_dir("/proc") else {
+        return Vec::new();
+    };
+    dir.filter_map(|e| {
+        let pid: u32 = e.ok()?.file_name().to_str()?.parse().ok()?;
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+        // `pid (comm) state ppid ...`: comm may hold spaces and parentheses.
+        let (head, rest) = stat.rsplit_once(") ")?;
+        let name = head.split_once(" (")?.1.to_string();
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        let ppid: u32 = f.get(1)?.parse().ok()?;
+        if pid == me || ppid == me {
+            return None;
+        }
+        // Fields 14 and 15 of the line (utime, stime) are 11 and 12 after comm.
+        let t = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
+        Some((pid, name, t))
+    })
+    .collect()
 }
 
 /// The `steal` column of the `cpu` line of `/proc/stat` [clock ticks].

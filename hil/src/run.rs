@@ -65,7 +65,12 @@ pub fn node_settings(cfg: &RunConfig) -> NodeSettings {
     }
 }
 
-/// Whether serial links poll without blocking: real time with `run.wait = "spin"`.
+/// Whether the controller side's serial link polls without blocking: real
+/// time with `run.wait = "spin"`. The plant's end always blocks on its reads:
+/// a reader that polls the PTY master in a loop contends with the kernel
+/// worker that moves the controller's replies (measured on this project's
+/// VM, 10 s at 2 kHz: 55-126 deadline misses with both ends polling, 3-8
+/// with the plant blocking).
 pub fn busy_poll(cfg: &RunConfig) -> bool {
     cfg.run.mode == Mode::Realtime && cfg.run.wait == crate::config::Wait::Spin
 }
@@ -76,7 +81,6 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
     let legs: Vec<u8> = cfg.legs.iter().map(|c| c.leg).collect();
     let link_err =
         |e: LinkError| HilError::RunFailed(format!("transport {}: {e}", cfg.run.transport.name()));
-    let spin = busy_poll(cfg);
     let (port, peer): (Box<dyn Port>, Option<String>) = match &cfg.run.transport {
         TransportKind::Inproc => {
             if !opts.spawn_controllers {
@@ -88,16 +92,15 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
             return Ok(Box::new(InprocPort::new(host)));
         }
         TransportKind::Pty => {
-            let (mut link, slave) = serial::pty_pair().map_err(link_err)?;
-            link.set_busy_poll(spin);
+            // The plant's end blocks on its reads (see `busy_poll`).
+            let (link, slave) = serial::pty_pair().map_err(link_err)?;
             if !opts.spawn_controllers {
                 eprintln!("hil plant: serving on a pseudo-terminal; start the controllers with\n  hil controller --transport serial:{slave} --legs 1-{}", legs.len());
             }
             (Box::new(link), Some(format!("serial:{slave}")))
         }
         TransportKind::Serial(path) => {
-            let mut link = serial::SerialLink::open(path, 1_000_000).map_err(link_err)?;
-            link.set_busy_poll(spin);
+            let link = serial::SerialLink::open(path, 1_000_000).map_err(link_err)?;
             (Box::new(link), None)
         }
         TransportKind::Can(iface) => (

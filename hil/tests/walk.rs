@@ -90,6 +90,19 @@ fn realtime_mode_accounts_for_every_command() {
     assert_eq!(used + missing, ticks * 6, "{rt}");
     assert!(rt["deadline_misses"].as_u64().unwrap() <= ticks);
     assert_eq!(rt["tick_start_jitter_us"]["n"].as_u64().unwrap(), ticks);
+    // Plant stalls slip the schedule by at least the longest of them; the
+    // slack before a tick counts as a stall is the period minus the deadline.
+    let stalls = rt["plant_stalls"].as_u64().unwrap();
+    let (slip_ms, max_us) = (
+        rt["slip_ms"].as_f64().unwrap(),
+        rt["max_stall_us"].as_f64().unwrap(),
+    );
+    assert!(stalls <= ticks, "{rt}");
+    match stalls {
+        0 => assert_eq!((slip_ms, max_us), (0.0, 0.0), "{rt}"),
+        _ => assert!(max_us > 100.0 && slip_ms * 1e3 >= max_us, "{rt}"),
+    }
+    assert!(rt["machine"]["other_cpu_ms"].is_object(), "{rt}");
     // Defaults: normal scheduling, spinning waits.
     assert_eq!(rt["scheduling"]["policy"], "SCHED_OTHER", "{rt}");
     assert_eq!(rt["wait"], "spin", "{rt}");
