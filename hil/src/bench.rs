@@ -374,18 +374,21 @@ fn realtime_line(name: &str, v: &Value) -> String {
     }
     let rt = &v["round_trip_us"];
     let misses = v["deadline_misses"].as_u64().unwrap_or(u64::MAX);
+    let stalls = v["plant_stalls"].as_u64().unwrap_or(u64::MAX);
     let p99 = f(&rt["p99"]);
+    // A plant stall is the rig missing its own 2 kHz schedule: it counts
+    // against the target as much as a controller's miss.
     let verdict = if name == "PTY" {
-        if misses == 0 && p99 < TARGETS.2 {
-            " (target: 0 misses, p99 < 250 us): meets target"
+        if misses == 0 && stalls == 0 && p99 < TARGETS.2 {
+            " (target: 0 misses and 0 stalls, p99 < 250 us): meets target"
         } else {
-            " (target: 0 misses, p99 < 250 us): BELOW TARGET"
+            " (target: 0 misses and 0 stalls, p99 < 250 us): BELOW TARGET"
         }
     } else {
         ""
     };
     format!(
-        "real time over {name}, {} s at {:.0} Hz: round trip median {:.0} us, p99 {:.0} us, max {:.0} us ({} commands); deadline misses {}; tick start jitter p99 {:.0} us; hypervisor steal {:.0} ms, load {:.2} at start{verdict}\n",
+        "real time over {name}, {} s at {:.0} Hz: round trip median {:.0} us, p99 {:.0} us, max {:.0} us ({} commands); deadline misses {} ({} commands late); plant stalls {} (longest {:.0} us, slip {:.1} ms); tick start jitter p99 {:.0} us; hypervisor steal {:.0} ms, load {:.2} at start{verdict}\n",
         v["simulated_s"],
         1e6 / f(&v["period_us"]),
         f(&rt["median"]),
@@ -393,6 +396,10 @@ fn realtime_line(name: &str, v: &Value) -> String {
         f(&rt["max"]),
         rt["n"],
         v["deadline_misses"],
+        v["late_commands"],
+        v["plant_stalls"],
+        f(&v["max_stall_us"]),
+        f(&v["slip_ms"]),
         f(&v["tick_start_jitter_us"]["p99"]),
         f(&v["machine"]["steal_ms"]),
         f(&v["machine"]["load_1m_at_start"]),

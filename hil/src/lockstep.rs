@@ -198,6 +198,27 @@ impl<'a> TickEngine<'a> {
         Ok(())
     }
 
+    /// As [`TickEngine::take`] for frames read after the tick's deadline:
+    /// every frame is logged, but command frames are not applied (their
+    /// tick missed them); returns how many were dropped.
+    pub fn take_late(
+        &mut self,
+        k: u32,
+        t: f64,
+        node: &mut PlantNode,
+        bus: &mut CandumpWriter,
+    ) -> Result<usize, HilError> {
+        log_frames(bus, t, &self.iface, &self.got)?;
+        let mut dropped = 0;
+        for f in &self.got {
+            match protocol::id::unpack(f.raw_id()) {
+                Ok((protocol::Function::Command, _)) => dropped += 1,
+                _ => node.on_frame(k, f),
+            }
+        }
+        Ok(dropped)
+    }
+
     /// Writes tick `k`'s row, applies its commands and steps the plant one
     /// control period. A divergence is returned as the run's failure.
     pub fn close(

@@ -5,12 +5,15 @@
 //! handled by the missing-command policy and counted, never waited for.
 //!
 //! The plant is the rig's clock. When the plant itself is late (its process
-//! got no CPU: a kernel thread, hypervisor steal), opening a tick more than
-//! the slack `T_s - deadline` late, that is a plant stall, not the
-//! controller's miss: the schedule slips by the lateness, the controller
-//! still gets its whole window, and the stall is counted and timed
-//! (`plant_stalls`, `max_stall_us`, `slip_ms`). Without the slip, one 5 ms
-//! stall would count as ten misses of ticks sent too late to be answered.
+//! got no CPU: a kernel thread, hypervisor steal; or its own work of the
+//! last tick ran long), opening a tick more than the slack `T_s - deadline`
+//! late, that is a plant stall, not the controller's miss: the schedule
+//! slips by the lateness, the controller still gets its whole window, and
+//! the stall is counted and timed (`plant_stalls`, `max_stall_us`,
+//! `slip_ms`; `overruns` counts the stalls longer than a whole period).
+//! Without the slip, one 5 ms stall would count as ten misses of ticks sent
+//! too late to be answered. A command read after its deadline (a late
+//! wake-up) is logged but not applied, and counted (`late_commands`).
 
 use crate::config::{MissingCommand, RunConfig, Wait};
 use crate::error::HilError;
@@ -73,6 +76,7 @@ pub fn run_loop(
     let mut latency = Vec::with_capacity(ticks as usize * cfg.legs.len());
     let mut jitter = Vec::with_capacity(ticks as usize);
     let (mut misses, mut missing_commands, mut overruns) = (0u64, 0u64, 0u64);
+    let mut late_commands = 0u64;
     let sched = crate::rt::enter(cfg.run.rt_priority, "hil plant");
     // Every way out of the loop, errors included, drops the priority again.
     let _restore = crate::rt::Restore::after(&sched);
@@ -106,7 +110,8 @@ pub fn run_loop(
             break;
         }
         let sent = Instant::now();
-        // A tick whose frames took long to send still polls once.
+        // A tick whose frames took long to send still polls once (a
+        // non-blocking read at the deadline).
         let deadline = (open_at + wait).max(Instant::now());
         let mut polled = false;
         while !node.complete() && (!polled || Instant::now() < deadline) {
@@ -121,7 +126,14 @@ pub fn run_loop(
             }
             let before = node.stats.commands;
             let at = Instant::now();
-            eng.take(k, (at - start).as_secs_f64(), node, &mut sinks.bus)?;
+            let t = (at - start).as_secs_f64();
+            if at > deadline {
+                // Read after the deadline (a wake-up that came late): the
+                // frames are logged, but a command in them missed its tick.
+                late_commands += eng.take_late(k, t, node, &mut sinks.bus)? as u64;
+            } else {
+                eng.take(k, t, node, &mut sinks.bus)?;
+            }
             let rtt = (at - sent).as_secs_f64() * 1e6;
             for _ in before..node.stats.commands {
                 latency.push(rtt);
@@ -162,6 +174,7 @@ pub fn run_loop(
         "missing_commands": missing_commands,
         "missing_command_policy": if zero { "zero" } else { "hold" },
         "overruns": overruns,
+        "late_commands": late_commands,
         "plant_stalls": stalls,
         "max_stall_us": max_stall.as_secs_f64() * 1e6,
         "slip_ms": slip.as_secs_f64() * 1e3,

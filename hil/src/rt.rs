@@ -136,9 +136,9 @@ impl MachineLoad {
         // SAFETY: sound: sysconf only reads a constant of the C library; it
         // takes no pointers and has no preconditions.
         let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
-        let ms = |ticks: u64| ticks as f64 * 1e3 / hz.max(1) as f64;
+        let ms = |ticks: u64| (hz > 0).then(|| ticks as f64 * 1e3 / hz as f64);
         let steal_ms = match (self.steal_ticks, steal_ticks()) {
-            (Some(a), Some(b)) if hz > 0 => Some(ms(b.saturating_sub(a))),
+            (Some(a), Some(b)) => ms(b.saturating_sub(a)),
             _ => None,
         };
         let mut used: Vec<(String, u64)> = other_cpu_ticks()

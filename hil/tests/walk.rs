@@ -100,9 +100,13 @@ fn realtime_mode_accounts_for_every_command() {
     assert!(stalls <= ticks, "{rt}");
     match stalls {
         0 => assert_eq!((slip_ms, max_us), (0.0, 0.0), "{rt}"),
-        _ => assert!(max_us > 100.0 && slip_ms * 1e3 >= max_us, "{rt}"),
+        _ => {
+            let slack = rt["period_us"].as_f64().unwrap() - rt["deadline_us"].as_f64().unwrap();
+            assert!(max_us > slack && slip_ms * 1e3 >= max_us, "{rt}");
+        }
     }
     assert!(rt["machine"]["other_cpu_ms"].is_object(), "{rt}");
+    assert!(rt["late_commands"].is_u64(), "{rt}");
     // Defaults: normal scheduling, spinning waits.
     assert_eq!(rt["scheduling"]["policy"], "SCHED_OTHER", "{rt}");
     assert_eq!(rt["wait"], "spin", "{rt}");

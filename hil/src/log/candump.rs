@@ -52,6 +52,12 @@ impl CandumpWriter {
         }
         // `ID#DATA\n`: 3 + 1 + 16 + 1 bytes at most.
         let mut tail = [0u8; 21];
+        // Classic CAN: `CanFrame::payload` is at most 8 bytes by construction.
+        debug_assert!(
+            data.len() <= 8,
+            "a classic CAN payload: {} bytes",
+            data.len()
+        );
         let data = &data[..data.len().min(8)];
         put_hex(&mut tail[..3], u64::from(id));
         tail[3] = b'#';

@@ -389,6 +389,60 @@ mod tests {
     }
 
     #[test]
+    fn batches_formatted_by_the_loop_keep_their_place_and_bytes() {
+        // The writer's side of `Job::Text`: a mix of text and cell batches
+        // gives the file (and hash) that cell batches alone give.
+        let dir = std::env::temp_dir().join(format!("hil-csv-text-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let row = |k: usize| {
+            [
+                Cell::F64(k as f64 / 3.0),
+                Cell::F32(k as f32 * 0.1),
+                Cell::Int(k as u64),
+            ]
+        };
+        let batch = |b: usize| -> Vec<Cell> { (100 * b..100 * b + 100).flat_map(row).collect() };
+        let mut out = Vec::new();
+        for mixed in [false, true] {
+            let p = dir.join(format!("{mixed}.csv"));
+            let sink = Sink {
+                path: p.clone(),
+                out: BufWriter::with_capacity(FILE_BUFFER, File::create(&p).unwrap()),
+                hash: Sha256::new(),
+                text: "a,b,c\n".to_string(),
+                rows_pending: 0,
+                columns: 3,
+            };
+            let (tx, rx) = sync_channel::<Job>(64);
+            for b in 0..45 {
+                let cells = batch(b);
+                let job = if mixed && b % 2 == 1 {
+                    let mut text = String::new();
+                    cells.chunks(3).for_each(|r| format_row(&mut text, r));
+                    Job::Text(text, 100)
+                } else {
+                    Job::Cells(cells)
+                };
+                tx.send(job).unwrap();
+            }
+            drop(tx);
+            let hash = sink.serve(rx).unwrap();
+            let bytes = std::fs::read(&p).unwrap();
+            assert_eq!(hash, hex(&Sha256::digest(&bytes)));
+            assert_eq!(bytes.iter().filter(|&&c| c == b'\n').count(), 1 + 4500);
+            out.push(bytes);
+        }
+        assert_eq!(out[0], out[1]);
+        let text = String::from_utf8_lossy(&out[1]).to_string();
+        let last = text.lines().last().unwrap();
+        assert!(
+            last.starts_with("1499.6666666666667,") && last.ends_with(",4499"),
+            "{last}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn rows_logged_before_an_early_drop_are_written() {
         let dir = std::env::temp_dir().join(format!("hil-csv-drop-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

@@ -142,8 +142,10 @@ impl Port for SerialLink {
             let timeout = match self.busy_poll {
                 // A zero timeout is a non-blocking poll (ppoll on a TTY).
                 true => Duration::ZERO,
-                // Never past the deadline by much, never more than 50 ms.
-                false => left.clamp(Duration::from_micros(100), Duration::from_millis(50)),
+                // Never past the deadline (ppoll has nanosecond timeouts; at
+                // the deadline this is a last non-blocking poll), never more
+                // than 50 ms.
+                false => left.min(Duration::from_millis(50)),
             };
             let _ = self.port.set_read_timeout(timeout);
             match self.port.read(&mut self.rx) {
