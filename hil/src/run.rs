@@ -65,12 +65,10 @@ pub fn node_settings(cfg: &RunConfig) -> NodeSettings {
     }
 }
 
-/// Whether the controller side's serial link polls without blocking: real
-/// time with `run.wait = "spin"`. The plant's end always blocks on its reads:
-/// a reader that polls the PTY master in a loop contends with the kernel
-/// worker that moves the controller's replies (measured on this project's
-/// VM, 10 s at 2 kHz: 55-126 deadline misses with both ends polling, 3-8
-/// with the plant blocking).
+/// Whether serial links poll without blocking: real time with `run.wait =
+/// "spin"`. (Tried: the plant's end blocking on its reads while the
+/// controller polls. On this project's VM it gave as many misses, 46-137 per
+/// 10 s against 67-159, and a worse p99, 139-176 us against 97-114.)
 pub fn busy_poll(cfg: &RunConfig) -> bool {
     cfg.run.mode == Mode::Realtime && cfg.run.wait == crate::config::Wait::Spin
 }
@@ -92,15 +90,16 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
             return Ok(Box::new(InprocPort::new(host)));
         }
         TransportKind::Pty => {
-            // The plant's end blocks on its reads (see `busy_poll`).
-            let (link, slave) = serial::pty_pair().map_err(link_err)?;
+            let (mut link, slave) = serial::pty_pair().map_err(link_err)?;
+            link.set_busy_poll(busy_poll(cfg));
             if !opts.spawn_controllers {
                 eprintln!("hil plant: serving on a pseudo-terminal; start the controllers with\n  hil controller --transport serial:{slave} --legs 1-{}", legs.len());
             }
             (Box::new(link), Some(format!("serial:{slave}")))
         }
         TransportKind::Serial(path) => {
-            let link = serial::SerialLink::open(path, 1_000_000).map_err(link_err)?;
+            let mut link = serial::SerialLink::open(path, 1_000_000).map_err(link_err)?;
+            link.set_busy_poll(busy_poll(cfg));
             (Box::new(link), None)
         }
         TransportKind::Can(iface) => (
