@@ -79,6 +79,7 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
     let legs: Vec<u8> = cfg.legs.iter().map(|c| c.leg).collect();
     let link_err =
         |e: LinkError| HilError::RunFailed(format!("transport {}: {e}", cfg.run.transport.name()));
+    let spin = busy_poll(cfg);
     let (port, peer): (Box<dyn Port>, Option<String>) = match &cfg.run.transport {
         TransportKind::Inproc => {
             if !opts.spawn_controllers {
@@ -91,7 +92,7 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
         }
         TransportKind::Pty => {
             let (mut link, slave) = serial::pty_pair().map_err(link_err)?;
-            link.set_busy_poll(busy_poll(cfg));
+            link.set_busy_poll(spin);
             if !opts.spawn_controllers {
                 eprintln!("hil plant: serving on a pseudo-terminal; start the controllers with\n  hil controller --transport serial:{slave} --legs 1-{}", legs.len());
             }
@@ -99,7 +100,7 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
         }
         TransportKind::Serial(path) => {
             let mut link = serial::SerialLink::open(path, 1_000_000).map_err(link_err)?;
-            link.set_busy_poll(busy_poll(cfg));
+            link.set_busy_poll(spin);
             (Box::new(link), None)
         }
         TransportKind::Can(iface) => (
