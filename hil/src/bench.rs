@@ -28,6 +28,10 @@ pub struct BenchArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// A config override for the real-time runs only, e.g. `--rt-set run.cpu=1
+    /// --rt-set run.nice=10` on a CPU prepared by `hil rt-host --apply`; repeatable.
+    #[arg(long = "rt-set", value_name = "SECTION.KEY=VALUE")]
+    pub rt_set: Vec<String>,
 }
 
 /// How much to measure, and where runs write their logs.
@@ -39,6 +43,8 @@ pub struct BenchOptions {
     pub controller_exe: Option<PathBuf>,
     /// A scratch folder for the runs' logs (removed afterwards).
     pub scratch: PathBuf,
+    /// Config overrides for the real-time runs (`--rt-set`).
+    pub rt_set: Vec<String>,
 }
 
 /// The leg counts of the plant table.
@@ -192,11 +198,12 @@ fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
 
 /// A real-time run of `seconds` over `transport`; its latency report.
 fn realtime(transport: &str, seconds: f64, opts: &BenchOptions, dir: &str) -> Value {
-    let sets = [
+    let mut sets = vec![
         "run.mode=\"realtime\"".to_string(),
         format!("run.transport={transport:?}"),
         format!("run.duration_s={seconds}"),
     ];
+    sets.extend(opts.rt_set.iter().cloned());
     let result = config_with(&sets).and_then(|cfg| timed_run(&cfg, opts, opts.scratch.join(dir)));
     match result {
         Ok((s, _)) => {
@@ -388,7 +395,7 @@ fn realtime_line(name: &str, v: &Value) -> String {
         ""
     };
     format!(
-        "real time over {name}, {} s at {:.0} Hz: round trip median {:.0} us, p99 {:.0} us, max {:.0} us ({} commands); deadline misses {} ({} commands late); plant stalls {} (longest {:.0} us, slip {:.1} ms); tick start jitter p99 {:.0} us; hypervisor steal {:.0} ms, load {:.2} at start{verdict}\n",
+        "real time over {name}, {} s at {:.0} Hz: round trip median {:.0} us, p99 {:.0} us, max {:.0} us ({} commands); deadline misses {} ({} commands late); plant stalls {} (longest {:.0} us, slip {:.1} ms); tick start jitter p99 {:.0} us; hypervisor steal {:.0} ms, load {:.2} at start; CPU {}, nice {}, unbound kernel workers on CPUs {}{verdict}\n",
         v["simulated_s"],
         1e6 / f(&v["period_us"]),
         f(&rt["median"]),
@@ -403,6 +410,9 @@ fn realtime_line(name: &str, v: &Value) -> String {
         f(&v["tick_start_jitter_us"]["p99"]),
         f(&v["machine"]["steal_ms"]),
         f(&v["machine"]["load_1m_at_start"]),
+        v["cpu"]["pinned"].as_u64().map_or("any".into(), |c| c.to_string()),
+        v["nice"],
+        v["cpu"]["unbound_workers"].as_str().unwrap_or("?"),
     )
 }
 
@@ -412,6 +422,7 @@ pub fn bench_cmd(args: &BenchArgs) -> Result<(), HilError> {
         short: args.short,
         controller_exe: None,
         scratch: std::env::temp_dir().join(format!("hil-bench-{}", std::process::id())),
+        rt_set: args.rt_set.clone(),
     };
     let report = run_bench(&opts)?;
     let text = if args.json {

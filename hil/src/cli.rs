@@ -48,6 +48,8 @@ pub enum Command {
     Doctor,
     /// Measure plant, controller, lockstep and real-time speed on this machine; print a table (or --json).
     Bench(crate::bench::BenchArgs),
+    /// Prepare one CPU for real-time runs (kernel threads off it, the PTY's kernel workers on it) or undo it; shows the plan without --apply.
+    RtHost(crate::rt_host::RtHostArgs),
     /// Run a parameter sweep (lockstep, all cores) into one CSV; `sweep merge` joins shards, `sweep plot` draws.
     Sweep(crate::sweep::SweepArgs),
 }

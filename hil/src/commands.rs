@@ -32,6 +32,7 @@ pub fn dispatch(cli: Cli) -> Result<(), HilError> {
         Command::Reproduce(args) => crate::reproduce::reproduce_cmd(&args),
         Command::Plot(args) => crate::views::plot_cmd(&args),
         Command::Bench(args) => crate::bench::bench_cmd(&args),
+        Command::RtHost(args) => crate::rt_host::rt_host_cmd(&args),
         Command::Sweep(args) => crate::sweep::sweep_cmd(&args),
         Command::Doctor => {
             print!("{}", crate::doctor::report());
@@ -132,6 +133,9 @@ fn controller_cmd(args: &ControllerArgs) -> Result<(), HilError> {
         }
     };
     let mut host = ControllerHost::new(&legs, crate::run::node_settings(&cfg));
+    let realtime = cfg.run.mode == crate::config::Mode::Realtime;
+    let _pin = crate::rt::Pin::to(cfg.run.cpu.filter(|_| realtime))?;
+    let _nice = crate::rt::Nice::set(if realtime { cfg.run.nice } else { 0 })?;
     let sched = match cfg.run.mode {
         crate::config::Mode::Realtime => crate::rt::enter(cfg.run.rt_priority, "hil controller"),
         crate::config::Mode::Lockstep => crate::rt::Sched::Normal("lockstep".into()),

@@ -103,6 +103,15 @@ pub struct RunSettings {
     /// process (`run.rt_priority`, 1-99; 0, the default, keeps normal
     /// scheduling).
     pub rt_priority: u8,
+    /// Real time only: the CPU the plant's loop and the controller process
+    /// are pinned to, both on the same one (`run.cpu`; absent or -1, the
+    /// default: not pinned). See `hil rt-host` for preparing that CPU.
+    pub cpu: Option<usize>,
+    /// Real time only: the nice value of the plant's loop and the
+    /// controller process (`run.nice`, -20..19, default 0). With both
+    /// spinning on one prepared CPU, 10 lets the kernel worker that moves
+    /// their PTY bytes run at once instead of queueing behind them.
+    pub nice: i8,
     /// Real time only: how the plant waits for a tick, and how serial links
     /// (pty, serial:PATH) wait for bytes on both sides (`run.wait`, default
     /// spin). CAN and qemu links block for replies either way.
@@ -473,6 +482,8 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
     };
     let command_timeout_s = r.number("command_timeout_s", 0.1, 0.0, 3600.0, true)?;
     let rt_priority = r.integer("rt_priority", 0, 0, 99)? as u8;
+    let nice = r.integer("nice", 0, -20, 19)? as i8;
+    let cpu = usize::try_from(r.integer("cpu", -1, -1, crate::affinity::MAX_CPUS as i64 - 1)?).ok();
     let wait = match r.word("wait", "spin", &["spin", "sleep"])?.as_str() {
         "sleep" => Wait::Sleep,
         _ => Wait::Spin,
@@ -491,6 +502,8 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
         missing_command,
         command_timeout_s,
         rt_priority,
+        cpu,
+        nice,
         wait,
     })
 }

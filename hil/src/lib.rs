@@ -5,6 +5,7 @@
 
 #![recursion_limit = "256"]
 
+pub mod affinity;
 pub mod bench;
 pub mod cli;
 pub mod commands;
@@ -23,6 +24,7 @@ pub mod realtime;
 pub mod record;
 pub mod reproduce;
 pub mod rt;
+pub mod rt_host;
 pub mod run;
 pub mod section;
 pub mod serve;

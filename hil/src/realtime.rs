@@ -77,6 +77,9 @@ pub fn run_loop(
     let mut jitter = Vec::with_capacity(ticks as usize);
     let (mut misses, mut missing_commands, mut overruns) = (0u64, 0u64, 0u64);
     let mut late_commands = 0u64;
+    // Pinned first, so that the priority is asked for on the loop's CPU.
+    let _pin = crate::rt::Pin::to(cfg.run.cpu)?;
+    let _nice = crate::rt::Nice::set(cfg.run.nice)?;
     let sched = crate::rt::enter(cfg.run.rt_priority, "hil plant");
     // Every way out of the loop, errors included, drops the priority again.
     let _restore = crate::rt::Restore::after(&sched);
@@ -179,6 +182,8 @@ pub fn run_loop(
         "max_stall_us": max_stall.as_secs_f64() * 1e6,
         "slip_ms": slip.as_secs_f64() * 1e3,
         "scheduling": sched.json(),
+        "cpu": crate::rt::Pin::json(cfg.run.cpu),
+        "nice": cfg.run.nice,
         "machine": machine.json(),
         "wait": match cfg.run.wait {
             Wait::Spin => "spin",

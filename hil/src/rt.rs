@@ -102,6 +102,90 @@ pub fn enter(priority: u8, who: &str) -> Sched {
     s
 }
 
+/// Pins the calling thread to `run.cpu` for the loop and lets it run where
+/// it could before when dropped (threads started after the loop, such as
+/// the plot pool, must not inherit the pin).
+pub struct Pin(Option<Vec<usize>>);
+
+impl Pin {
+    /// Pins to `cpu` (None: leaves the thread as it is); the error names
+    /// `run.cpu` and the CPUs this process may use.
+    pub fn to(cpu: Option<usize>) -> Result<Self, crate::HilError> {
+        let Some(cpu) = cpu else {
+            return Ok(Self(None));
+        };
+        let before = crate::affinity::get(0).ok();
+        crate::affinity::pin_current(cpu)
+            .map_err(|e| crate::HilError::BadInput(format!("run.cpu = {cpu}: {e}")))?;
+        Ok(Self(before))
+    }
+
+    /// The summary's `realtime.cpu` object: the pinned CPU (null: not
+    /// pinned) and where the unbound kernel workers may run (`hil rt-host`).
+    pub fn json(cpu: Option<usize>) -> Value {
+        json!({
+            "pinned": cpu,
+            "unbound_workers": crate::rt_host::unbound_mask().map(|c| crate::affinity::list(&c)),
+        })
+    }
+}
+
+impl Drop for Pin {
+    fn drop(&mut self) {
+        if let Some(before) = &self.0 {
+            // A failure leaves the thread pinned, which only slows the
+            // plots afterwards.
+            let _ = crate::affinity::set(0, before);
+        }
+    }
+}
+
+/// Sets the calling thread's nice value for the loop (`run.nice`) and puts
+/// the old one back when dropped. On Linux, `setpriority(PRIO_PROCESS, 0)`
+/// sets the calling thread's own value.
+pub struct Nice(Option<i32>);
+
+impl Nice {
+    /// Sets nice `n` (0 with the default 0: nothing is changed); the error
+    /// names `run.nice` (a negative value needs CAP_SYS_NICE).
+    pub fn set(n: i8) -> Result<Self, crate::HilError> {
+        if n == 0 {
+            return Ok(Self(None));
+        }
+        // The value before, from `/proc/thread-self/stat` (getpriority's
+        // -1 is ambiguous without errno).
+        let before = std::fs::read_to_string("/proc/thread-self/stat")
+            .ok()
+            .and_then(|st| {
+                st.rsplit_once(") ")?
+                    .1
+                    .split_whitespace()
+                    .nth(16)?
+                    .parse()
+                    .ok()
+            });
+        // SAFETY: sound: setpriority takes three integers and no pointers.
+        let rc = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, libc::c_int::from(n)) };
+        if rc != 0 {
+            let e = std::io::Error::last_os_error();
+            return Err(crate::HilError::BadInput(format!(
+                "run.nice = {n}: refused: {e} (below 0 needs CAP_SYS_NICE)"
+            )));
+        }
+        Ok(Self(before))
+    }
+}
+
+impl Drop for Nice {
+    fn drop(&mut self) {
+        if let Some(before) = self.0 {
+            // SAFETY: as in `set`. Raising the value back may be refused
+            // without privilege; the thread then stays nicer, harmless.
+            let _ = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, before) };
+        }
+    }
+}
+
 /// What the rest of the machine did to a real-time run: time the hypervisor
 /// took from this VM's CPUs (`steal` in `/proc/stat`), the load average when
 /// the run started, and the CPU time other processes and kernel threads used
@@ -111,7 +195,18 @@ pub fn enter(priority: u8, who: &str) -> Sched {
 pub struct MachineLoad {
     steal_ticks: Option<u64>,
     load_1m: Option<f64>,
-    others: Vec<(u32, String, u64)>,
+    others: Vec<Proc>,
+}
+
+/// A process's CPU time so far: pid, start time [clock ticks since boot]
+/// (with the pid, it names one process: pids are reused), name, user +
+/// system time [clock ticks].
+#[derive(Debug, Clone)]
+struct Proc {
+    pid: u32,
+    start: u64,
+    name: String,
+    ticks: u64,
 }
 
 /// Processes listed in `realtime.machine.other_cpu_ms` (the busiest).
@@ -141,12 +236,17 @@ impl MachineLoad {
             (Some(a), Some(b)) => ms(b.saturating_sub(a)),
             _ => None,
         };
+        // By pid and start time, not name: a kernel worker's name carries
+        // the work it does at the moment.
         let mut used: Vec<(String, u64)> = other_cpu_ticks()
             .into_iter()
-            .filter_map(|(pid, name, t)| {
-                let before = self.others.iter().find(|o| o.0 == pid && o.1 == name);
-                let d = t.saturating_sub(before.map_or(0, |o| o.2));
-                (d > 0).then(|| (format!("{name} ({pid})"), d))
+            .filter_map(|p| {
+                let before = self
+                    .others
+                    .iter()
+                    .find(|o| o.pid == p.pid && o.start == p.start);
+                let d = p.ticks.saturating_sub(before.map_or(0, |o| o.ticks));
+                (d > 0).then(|| (format!("{} ({})", p.name, p.pid), d))
             })
             .collect();
         used.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
@@ -163,9 +263,9 @@ impl MachineLoad {
     }
 }
 
-/// (pid, name, user + system clock ticks) of every process but this one
-/// and its children (the run's own controller process), from `/proc`.
-fn other_cpu_ticks() -> Vec<(u32, String, u64)> {
+/// The CPU time of every process but this one and its children (the run's
+/// own controller process), from `/proc`.
+fn other_cpu_ticks() -> Vec<Proc> {
     let me = std::process::id();
     let Ok(dir) = std::fs::read_dir("/proc") else {
         return Vec::new();
@@ -181,9 +281,16 @@ fn other_cpu_ticks() -> Vec<(u32, String, u64)> {
         if pid == me || ppid == me {
             return None;
         }
-        // Fields 14 and 15 of the line (utime, stime) are 11 and 12 after comm.
-        let t = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
-        Some((pid, name, t))
+        // Fields 14, 15 and 22 of the line (utime, stime, starttime) are
+        // 11, 12 and 19 after comm.
+        let ticks = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
+        let start = f.get(19)?.parse().ok()?;
+        Some(Proc {
+            pid,
+            start,
+            name,
+            ticks,
+        })
     })
     .collect()
 }
@@ -213,6 +320,38 @@ mod tests {
             Sched::Normal(why) => assert!(why.contains("refused"), "{why}"),
         }
         assert!(s.json()["policy"].is_string());
+    }
+
+    #[test]
+    fn nice_is_set_for_the_loop_and_a_bad_value_names_the_key() {
+        let nice = || {
+            let st = std::fs::read_to_string("/proc/thread-self/stat").unwrap();
+            let n: i32 = st
+                .rsplit_once(") ")
+                .unwrap()
+                .1
+                .split_whitespace()
+                .nth(16)
+                .unwrap()
+                .parse()
+                .unwrap();
+            n
+        };
+        std::thread::spawn(move || {
+            let before = nice();
+            {
+                let _n = Nice::set(5).unwrap();
+                assert_eq!(nice(), 5);
+            }
+            // Back without privilege only if it was not lower than 5.
+            assert!(nice() == before || nice() == 5, "{}", nice());
+            let e = Nice::set(-20).map(|_| ()).map_err(|e| e.to_string());
+            if let Err(e) = e {
+                assert!(e.contains("run.nice = -20"), "{e}");
+            }
+        })
+        .join()
+        .unwrap();
     }
 
     #[test]

@@ -144,6 +144,11 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
     std::fs::create_dir_all(&opts.out)
         .map_err(|e| HilError::io(format!("creating {}", opts.out.display()), e))?;
     write_config(&opts.out, cfg)?;
+    if let (Mode::Realtime, Some(cpu)) = (cfg.run.mode, cfg.run.cpu) {
+        // Before the controller process starts on the same CPU.
+        crate::affinity::check(cpu)
+            .map_err(|e| HilError::BadInput(format!("run.cpu = {cpu}: {e}")))?;
+    }
     let mut port = open_port(cfg, opts)?;
     if cfg.faults.active() {
         port = Box::new(crate::faults::FaultyPort::new(port, cfg.faults.clone()));

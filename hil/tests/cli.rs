@@ -92,3 +92,29 @@ fn stiff_soil_at_20_khz_is_refused_with_the_rate_needed() {
 fn a_leg_count_the_bus_cannot_address_is_refused() {
     bad(&["--set", "robot.legs=130"], &["robot.legs", "130"]);
 }
+
+#[test]
+fn rt_host_shows_its_plan_without_changing_anything_and_refuses_a_missing_cpu() {
+    let mask = std::fs::read_to_string("/sys/devices/virtual/workqueue/cpumask").ok();
+    let out = common::hil(&["rt-host", "--cpu", "0"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let err = String::from_utf8_lossy(&out.stderr);
+    // One CPU: refused, naming it; two or more: the plan, nothing changed.
+    match out.status.code() {
+        Some(0) => assert!(
+            text.contains("CPU 0 for real-time runs") && text.contains("nothing changed"),
+            "{text}"
+        ),
+        _ => assert!(err.contains("one CPU"), "{err}"),
+    }
+    assert_eq!(
+        std::fs::read_to_string("/sys/devices/virtual/workqueue/cpumask").ok(),
+        mask
+    );
+    let out = common::hil(&["rt-host", "--cpu", "4000"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not an online CPU"));
+    let out = common::hil(&["rt-host", "--workers", "sideways"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("on-cpu or off-cpu"));
+}

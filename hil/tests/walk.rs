@@ -169,3 +169,56 @@ fn realtime_priority_is_granted_or_refused_with_the_reason_and_bad_values_are_re
         "{err}"
     );
 }
+
+#[test]
+fn realtime_pinning_and_nice_reach_both_ends_and_bad_values_are_refused() {
+    // Over a PTY, so the controller process (pinned by itself from the same
+    // config) serves the plant from CPU 0 too.
+    let dir = common::scratch("walk-realtime-pinned");
+    let s = common::run(
+        &dir,
+        &[
+            "--mode",
+            "realtime",
+            "--transport",
+            "pty",
+            "--duration",
+            "0.1",
+            "--set",
+            "run.cpu=0",
+            "--set",
+            "run.nice=5",
+        ],
+    );
+    let rt = &s["realtime"];
+    assert_eq!(rt["cpu"]["pinned"], 0, "{rt}");
+    assert_eq!(rt["nice"], 5, "{rt}");
+    assert!(rt["cpu"]["unbound_workers"].is_string(), "{rt}");
+    assert_eq!(
+        rt["round_trip_us"]["n"].as_u64().unwrap() + rt["missing_commands"].as_u64().unwrap(),
+        200 * 6,
+        "{rt}"
+    );
+    let bad = common::scratch("walk-rt-cpu-bad");
+    for (set, want) in [
+        (
+            "run.cpu=1023",
+            "run.cpu = 1023: CPU 1023 is not one this process may run on",
+        ),
+        ("run.cpu=5000", "run.cpu"),
+        ("run.nice=30", "[-20, 19]"),
+    ] {
+        let out = common::hil(&[
+            "run",
+            "--mode",
+            "realtime",
+            "--set",
+            set,
+            "--out",
+            bad.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{set}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{set}: {err}");
+    }
+}
