@@ -47,6 +47,46 @@ fn sleep_until(when: Instant, wait: Wait) {
     }
 }
 
+/// Events listed in `realtime.events`, of each kind (the first ones).
+const EVENTS_LISTED: usize = 32;
+
+/// The first plant stalls and deadline misses of a run, with their times,
+/// to lay beside a kernel trace (`perf sched record -k CLOCK_MONOTONIC`).
+#[derive(Default)]
+struct Events {
+    stalls: Vec<Value>,
+    misses: Vec<Value>,
+}
+
+impl Events {
+    /// A stall of tick `k`, opened at `t` [s] after the start, `late` [s].
+    fn stall(&mut self, k: u32, t: f64, late: f64) {
+        if self.stalls.len() < EVENTS_LISTED {
+            self.stalls
+                .push(json!({"tick": k, "t_ms": t * 1e3, "late_us": late * 1e6}));
+        }
+    }
+
+    /// A miss of tick `k`, decided at `t` [s], `legs` legs without a command.
+    fn miss(&mut self, k: u32, t: f64, legs: usize) {
+        if self.misses.len() < EVENTS_LISTED {
+            self.misses
+                .push(json!({"tick": k, "t_ms": t * 1e3, "legs": legs}));
+        }
+    }
+
+    /// The summary's `realtime.events`: the start on `CLOCK_MONOTONIC` [s]
+    /// and the first stalls and misses.
+    fn json(&self, start_monotonic_s: f64) -> Value {
+        json!({
+            "start_monotonic_s": start_monotonic_s,
+            "listed": EVENTS_LISTED,
+            "stalls": self.stalls,
+            "misses": self.misses,
+        })
+    }
+}
+
 /// Median, 99th percentile and maximum of `v` [us] (sorts `v`).
 pub fn percentiles(v: &mut [f64]) -> Value {
     if v.is_empty() {
@@ -85,6 +125,8 @@ pub fn run_loop(
     let _restore = crate::rt::Restore::after(&sched);
     let machine = crate::rt::MachineLoad::start();
     let start = Instant::now() + Duration::from_millis(5);
+    let start_monotonic = crate::rt::monotonic_s() + 0.005;
+    let mut events = Events::default();
     let slack = period - wait;
     let (mut slip, mut stalls, mut max_stall) = (Duration::ZERO, 0u64, Duration::ZERO);
     let mut end = None;
@@ -99,6 +141,7 @@ pub fn run_loop(
         jitter.push(late.as_secs_f64() * 1e6);
         if late > slack {
             stalls += 1;
+            events.stall(k, (opened - start).as_secs_f64(), late.as_secs_f64());
             max_stall = max_stall.max(late);
             slip += late;
             open_at = opened;
@@ -146,8 +189,10 @@ pub fn run_loop(
             break;
         }
         if !node.complete() {
+            let legs = node.missing_legs().len();
             misses += 1;
-            missing_commands += node.missing_legs().len() as u64;
+            missing_commands += legs as u64;
+            events.miss(k, (Instant::now() - start).as_secs_f64(), legs);
             node.apply_missing_policy(zero);
         }
         if let Some(e) = eng.close(k, plant, node, sinks, stats)? {
@@ -181,6 +226,7 @@ pub fn run_loop(
         "plant_stalls": stalls,
         "max_stall_us": max_stall.as_secs_f64() * 1e6,
         "slip_ms": slip.as_secs_f64() * 1e3,
+        "events": events.json(start_monotonic),
         "scheduling": sched.json(),
         "cpu": crate::rt::Pin::json(cfg.run.cpu),
         "nice": cfg.run.nice,

@@ -186,6 +186,19 @@ impl Drop for Nice {
     }
 }
 
+/// Now on `CLOCK_MONOTONIC` [s] (the clock of `Instant` and of kernel
+/// traces taken with `perf ... -k CLOCK_MONOTONIC`).
+pub fn monotonic_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: the pointer is to a live local timespec that clock_gettime
+    // only writes; CLOCK_MONOTONIC is always available on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
 /// What the rest of the machine did to a real-time run: time the hypervisor
 /// took from this VM's CPUs (`steal` in `/proc/stat`), the load average when
 /// the run started, and the CPU time other processes and kernel threads used

@@ -107,6 +107,23 @@ fn realtime_mode_accounts_for_every_command() {
     }
     assert!(rt["machine"]["other_cpu_ms"].is_object(), "{rt}");
     assert!(rt["late_commands"].is_u64(), "{rt}");
+    // The first stalls and misses are listed (at most 32 of each).
+    let ev = &rt["events"];
+    assert!(
+        ev["start_monotonic_s"].as_f64().is_some_and(|t| t > 0.0),
+        "{ev}"
+    );
+    assert_eq!(
+        ev["stalls"].as_array().unwrap().len() as u64,
+        stalls.min(32),
+        "{ev}"
+    );
+    let misses = rt["deadline_misses"].as_u64().unwrap();
+    assert_eq!(
+        ev["misses"].as_array().unwrap().len() as u64,
+        misses.min(32),
+        "{ev}"
+    );
     // Defaults: normal scheduling, spinning waits.
     assert_eq!(rt["scheduling"]["policy"], "SCHED_OTHER", "{rt}");
     assert_eq!(rt["wait"], "spin", "{rt}");
