@@ -418,6 +418,13 @@ fn realtime_line(name: &str, v: &Value) -> String {
 
 /// `hil bench [--short] [--json]`.
 pub fn bench_cmd(args: &BenchArgs) -> Result<(), HilError> {
+    // A bad --rt-set fails here, not as an error row after minutes of runs.
+    let mut sets = vec!["run.mode=\"realtime\"".to_string()];
+    sets.extend(args.rt_set.iter().cloned());
+    config_with(&sets).map_err(|e| match e {
+        HilError::BadInput(m) => HilError::BadInput(format!("--rt-set: {m}")),
+        e => e,
+    })?;
     let opts = BenchOptions {
         short: args.short,
         controller_exe: None,

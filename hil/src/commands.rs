@@ -140,11 +140,13 @@ fn controller_cmd(args: &ControllerArgs) -> Result<(), HilError> {
         crate::config::Mode::Realtime => crate::rt::enter(cfg.run.rt_priority, "hil controller"),
         crate::config::Mode::Lockstep => crate::rt::Sched::Normal("lockstep".into()),
     };
+    let cpus = crate::affinity::get(0).map_or("?".into(), |c| crate::affinity::list(&c));
     eprintln!(
-        "hil controller: legs {:?} on {} ({})",
+        "hil controller: legs {:?} on {} ({}, nice {}, CPUs {cpus})",
         legs,
         cfg.run.transport.name(),
-        sched.json()
+        sched.json(),
+        if realtime { cfg.run.nice } else { 0 },
     );
     let end = serve(
         port.as_mut(),

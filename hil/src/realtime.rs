@@ -120,6 +120,7 @@ pub fn run_loop(
     // Pinned first, so that the priority is asked for on the loop's CPU.
     let _pin = crate::rt::Pin::to(cfg.run.cpu)?;
     let _nice = crate::rt::Nice::set(cfg.run.nice)?;
+    let cpu = crate::rt::Pin::json(cfg.run.cpu);
     let sched = crate::rt::enter(cfg.run.rt_priority, "hil plant");
     // Every way out of the loop, errors included, drops the priority again.
     let _restore = crate::rt::Restore::after(&sched);
@@ -228,7 +229,7 @@ pub fn run_loop(
         "slip_ms": slip.as_secs_f64() * 1e3,
         "events": events.json(start_monotonic),
         "scheduling": sched.json(),
-        "cpu": crate::rt::Pin::json(cfg.run.cpu),
+        "cpu": cpu,
         "nice": cfg.run.nice,
         "machine": machine.json(),
         "wait": match cfg.run.wait {

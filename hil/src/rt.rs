@@ -121,7 +121,8 @@ impl Pin {
     }
 
     /// The summary's `realtime.cpu` object: the pinned CPU (null: not
-    /// pinned) and where the unbound kernel workers may run (`hil rt-host`).
+    /// pinned) and where the unbound kernel workers may run (`hil rt-host`),
+    /// read now (call it when the loop starts).
     pub fn json(cpu: Option<usize>) -> Value {
         json!({
             "pinned": cpu,
@@ -168,11 +169,18 @@ impl Nice {
         let rc = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, libc::c_int::from(n)) };
         if rc != 0 {
             let e = std::io::Error::last_os_error();
+            let why = match e.raw_os_error() {
+                Some(libc::EACCES) | Some(libc::EPERM) => {
+                    " (a value below the current one needs CAP_SYS_NICE or an RLIMIT_NICE)"
+                }
+                _ => "",
+            };
             return Err(crate::HilError::BadInput(format!(
-                "run.nice = {n}: refused: {e} (below 0 needs CAP_SYS_NICE)"
+                "run.nice = {n}: refused: {e}{why}"
             )));
         }
-        Ok(Self(before))
+        // Unknown before (no /proc): back to 0, the default, afterwards.
+        Ok(Self(Some(before.unwrap_or(0))))
     }
 }
 
@@ -351,13 +359,14 @@ mod tests {
             n
         };
         std::thread::spawn(move || {
+            // 19, the highest: any process may raise its own value to it.
             let before = nice();
             {
-                let _n = Nice::set(5).unwrap();
-                assert_eq!(nice(), 5);
+                let _n = Nice::set(19).unwrap();
+                assert_eq!(nice(), 19);
             }
-            // Back without privilege only if it was not lower than 5.
-            assert!(nice() == before || nice() == 5, "{}", nice());
+            // Back down only with privilege (CI runs as root).
+            assert!(nice() == before || nice() == 19, "{}", nice());
             let e = Nice::set(-20).map(|_| ()).map_err(|e| e.to_string());
             if let Err(e) = e {
                 assert!(e.contains("run.nice = -20"), "{e}");

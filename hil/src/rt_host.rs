@@ -61,6 +61,9 @@ pub struct Task {
     pub pid: i32,
     /// Its name (`comm`).
     pub name: String,
+    /// Its start time [clock ticks since boot]; with the pid it names one
+    /// task (pids are reused).
+    pub start: u64,
     /// Its `/proc/PID/stat` flags (`PF_*`).
     pub flags: u64,
     /// The CPUs it may run on.
@@ -72,8 +75,10 @@ pub struct Task {
 pub struct Move {
     /// Its pid.
     pub pid: i32,
-    /// Its name, checked again before a restore (pids are reused).
+    /// Its name.
     pub name: String,
+    /// Its start time, checked again before a restore (pids are reused).
+    pub start: u64,
     /// The CPUs before.
     pub from: Cpus,
     /// The CPUs after.
@@ -127,6 +132,7 @@ pub fn plan(
         moves.push(Move {
             pid: t.pid,
             name: t.name.clone(),
+            start: t.start,
             from: t.allowed.clone(),
             to,
         });
@@ -151,12 +157,16 @@ pub fn tasks() -> Vec<Task> {
         let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
         let (head, rest) = stat.rsplit_once(") ")?;
         let name = head.split_once(" (")?.1.to_string();
-        // After comm: state ppid pgrp session tty_nr tpgid flags ...
-        let flags = rest.split_whitespace().nth(6)?.parse().ok()?;
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        // After comm: state ppid pgrp session tty_nr tpgid flags (field 9
+        // of the line) ... starttime (field 22).
+        let flags = f.get(6)?.parse().ok()?;
+        let start = f.get(19)?.parse().ok()?;
         let allowed = affinity::get(pid).ok()?;
         Some(Task {
             pid,
             name,
+            start,
             flags,
             allowed,
         })
@@ -187,7 +197,7 @@ fn record(p: &Plan) -> Value {
         "cpu": p.cpu,
         "unbound_before": p.unbound.as_ref().map(|(f, _)| affinity::list(f)),
         "moved": p.moves.iter().map(|m| json!({
-            "pid": m.pid, "name": m.name, "before": affinity::list(&m.from),
+            "pid": m.pid, "name": m.name, "start": m.start, "before": affinity::list(&m.from),
         })).collect::<Vec<_>>(),
     })
 }
@@ -195,14 +205,22 @@ fn record(p: &Plan) -> Value {
 /// Applies `p`, after writing its record to `state`; the problems met
 /// (threads that refused or ended meanwhile are skipped, not fatal).
 pub fn apply(p: &Plan, state: &Path) -> Result<Vec<String>, HilError> {
-    if state.exists() {
-        return Err(HilError::BadInput(format!(
-            "{}: an earlier --apply is still in place; run `hil rt-host --restore` first",
-            state.display()
-        )));
-    }
     let text = serde_json::to_string_pretty(&record(p)).unwrap_or_default();
-    std::fs::write(state, text + "\n")
+    // create_new: an earlier --apply's record is never overwritten.
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(state)
+        .map_err(|e| match e.kind() {
+            std::io::ErrorKind::AlreadyExists => HilError::BadInput(format!(
+                "{}: an earlier --apply is still in place; run `hil rt-host --restore` first",
+                state.display()
+            )),
+            _ => HilError::io(format!("writing the record {}", state.display()), e),
+        })?;
+    use std::io::Write as _;
+    f.write_all((text + "\n").as_bytes())
+        .and_then(|()| f.sync_all())
         .map_err(|e| HilError::io(format!("writing the record {}", state.display()), e))?;
     let mut problems = Vec::new();
     if let Some((_, to)) = &p.unbound {
@@ -230,29 +248,53 @@ pub fn restore(state: &Path) -> Result<Vec<String>, HilError> {
     })?;
     let bad = |what: &str| HilError::BadInput(format!("{}: {what}", state.display()));
     let r: Value = serde_json::from_str(&text).map_err(|e| bad(&format!("not JSON: {e}")))?;
+    let cpus_of = |v: &str| match affinity::parse_list(v) {
+        Ok(c) if !c.is_empty() => Ok(c),
+        Ok(_) => Err(bad(&format!("{v:?}: an empty CPU list"))),
+        Err(e) => Err(bad(&e)),
+    };
+    // Everything is read and checked before anything is changed.
+    let unbound = match r["unbound_before"].as_str() {
+        Some(before) => Some(cpus_of(before)?),
+        None => None,
+    };
+    let mut moves = Vec::new();
+    for m in r["moved"].as_array().map_or(&[][..], |v| v) {
+        let (Some(pid), Some(name), Some(start), Some(before)) = (
+            m["pid"]
+                .as_i64()
+                .and_then(|p| i32::try_from(p).ok())
+                .filter(|&p| p > 0),
+            m["name"].as_str(),
+            m["start"].as_u64(),
+            m["before"].as_str(),
+        ) else {
+            return Err(bad(&format!(
+                "a moved entry without a positive pid, name, start, before: {m}"
+            )));
+        };
+        moves.push((pid, name.to_string(), start, cpus_of(before)?));
+    }
     let mut problems = Vec::new();
-    if let Some(before) = r["unbound_before"].as_str() {
-        let cpus = affinity::parse_list(before).map_err(|e| bad(&e))?;
+    if let Some(cpus) = unbound {
         if let Err(e) = write_unbound(&cpus) {
             problems.push(e);
         }
     }
-    for m in r["moved"].as_array().map_or(&[][..], |v| v) {
-        let (Some(pid), Some(name), Some(before)) =
-            (m["pid"].as_i64(), m["name"].as_str(), m["before"].as_str())
-        else {
-            return Err(bad(&format!(
-                "a moved entry without pid, name, before: {m}"
-            )));
-        };
-        let cpus = affinity::parse_list(before).map_err(|e| bad(&e))?;
-        let now = std::fs::read_to_string(format!("/proc/{pid}/comm")).unwrap_or_default();
-        if now.trim_end() != name {
-            continue; // ended; its pid is gone or someone else's now
+    let now: Vec<Task> = tasks();
+    for (pid, name, start, cpus) in moves {
+        // Ended meanwhile: its pid is gone or another task's now.
+        if !now.iter().any(|t| t.pid == pid && t.start == start) {
+            continue;
         }
-        if let Err(e) = affinity::set(pid as i32, &cpus) {
+        if let Err(e) = affinity::set(pid, &cpus) {
             problems.push(format!("{name} ({pid}): {e}"));
         }
+    }
+    if !problems.is_empty() {
+        // Kept, so that --restore can be tried again (as root, say).
+        problems.push(format!("the record {} is kept", state.display()));
+        return Ok(problems);
     }
     std::fs::remove_file(state)
         .map_err(|e| HilError::io(format!("removing {}", state.display()), e))?;
@@ -265,7 +307,7 @@ pub fn describe(p: &Plan) -> String {
     match &p.unbound {
         Some((f, t)) => {
             s += &format!(
-                "  unbound kernel workers ({UNBOUND_MASK}): CPUs {} -> {}\n",
+                "  unbound kernel workers, all their work (a PTY's bytes, log writeback, ...) ({UNBOUND_MASK}): CPUs {} -> {}\n",
                 affinity::list(f),
                 affinity::list(t)
             )
@@ -339,6 +381,7 @@ mod tests {
         Task {
             pid,
             name: name.into(),
+            start: 100 + pid as u64,
             flags,
             allowed: allowed.to_vec(),
         }
@@ -359,6 +402,7 @@ mod tests {
             vec![Move {
                 pid: 349,
                 name: "kdamond.0".into(),
+                start: 449,
                 from: vec![0, 1],
                 to: vec![0],
             }]
@@ -392,6 +436,33 @@ mod tests {
         assert!(e.contains("not JSON"), "{e}");
         let e = restore(&dir.join("none.json")).unwrap_err().to_string();
         assert!(e.contains("was --apply run?"), "{e}");
+        // Hand-edited records are refused before anything is changed.
+        for (text, want) in [
+            (r#"{"unbound_before": ""}"#, "an empty CPU list"),
+            (r#"{"unbound_before": "x"}"#, "not a CPU list"),
+            (
+                r#"{"moved": [{"pid": 0, "name": "a", "start": 1, "before": "0"}]}"#,
+                "positive pid",
+            ),
+            (
+                r#"{"moved": [{"pid": 2, "name": "a", "before": "0"}]}"#,
+                "start",
+            ),
+        ] {
+            std::fs::write(&state, text).unwrap();
+            let e = restore(&state).unwrap_err().to_string();
+            assert!(e.contains(want), "{text}: {e}");
+            assert!(state.exists(), "{text}: the record is kept");
+        }
+        // A moved task that ended is skipped: no task started at the last
+        // clock tick there is.
+        std::fs::write(
+            &state,
+            r#"{"moved": [{"pid": 1, "name": "init", "start": 18446744073709551615, "before": "0"}]}"#,
+        )
+        .unwrap();
+        assert!(restore(&state).unwrap().is_empty());
+        assert!(!state.exists());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

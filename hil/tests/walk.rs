@@ -190,7 +190,8 @@ fn realtime_priority_is_granted_or_refused_with_the_reason_and_bad_values_are_re
 #[test]
 fn realtime_pinning_and_nice_reach_both_ends_and_bad_values_are_refused() {
     // Over a PTY, so the controller process (pinned by itself from the same
-    // config) serves the plant from CPU 0 too.
+    // config) serves the plant from the same CPU: the first this test may use.
+    let cpu = hil::affinity::get(0).unwrap()[0];
     let dir = common::scratch("walk-realtime-pinned");
     let s = common::run(
         &dir,
@@ -202,14 +203,16 @@ fn realtime_pinning_and_nice_reach_both_ends_and_bad_values_are_refused() {
             "--duration",
             "0.1",
             "--set",
-            "run.cpu=0",
+            &format!("run.cpu={cpu}"),
             "--set",
             "run.nice=5",
         ],
     );
     let rt = &s["realtime"];
-    assert_eq!(rt["cpu"]["pinned"], 0, "{rt}");
+    assert_eq!(rt["cpu"]["pinned"], cpu, "{rt}");
     assert_eq!(rt["nice"], 5, "{rt}");
+    let log = std::fs::read_to_string(dir.join("controller.log")).unwrap();
+    assert!(log.contains(&format!("nice 5, CPUs {cpu})")), "{log}");
     assert!(rt["cpu"]["unbound_workers"].is_string(), "{rt}");
     assert_eq!(
         rt["round_trip_us"]["n"].as_u64().unwrap() + rt["missing_commands"].as_u64().unwrap(),
