@@ -20,6 +20,7 @@ pub mod overrides;
 pub mod plant_node;
 pub mod plot;
 pub mod preflight;
+pub mod procfs;
 pub mod realtime;
 pub mod record;
 pub mod reproduce;

@@ -155,16 +155,8 @@ impl Nice {
         }
         // The value before, from `/proc/thread-self/stat` (getpriority's
         // -1 is ambiguous without errno).
-        let before = std::fs::read_to_string("/proc/thread-self/stat")
-            .ok()
-            .and_then(|st| {
-                st.rsplit_once(") ")?
-                    .1
-                    .split_whitespace()
-                    .nth(16)?
-                    .parse()
-                    .ok()
-            });
+        let before = crate::procfs::Stat::read("thread-self")
+            .and_then(|st| st.field(crate::procfs::field::NICE));
         // SAFETY: sound: setpriority takes three integers and no pointers.
         let rc = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, libc::c_int::from(n)) };
         if rc != 0 {
@@ -287,33 +279,24 @@ impl MachineLoad {
 /// The CPU time of every process but this one and its children (the run's
 /// own controller process), from `/proc`.
 fn other_cpu_ticks() -> Vec<Proc> {
+    use crate::procfs::{field, Stat};
     let me = std::process::id();
-    let Ok(dir) = std::fs::read_dir("/proc") else {
-        return Vec::new();
-    };
-    dir.filter_map(|e| {
-        let pid: u32 = e.ok()?.file_name().to_str()?.parse().ok()?;
-        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-        // `pid (comm) state ppid ...`: comm may hold spaces and parentheses.
-        let (head, rest) = stat.rsplit_once(") ")?;
-        let name = head.split_once(" (")?.1.to_string();
-        let f: Vec<&str> = rest.split_whitespace().collect();
-        let ppid: u32 = f.get(1)?.parse().ok()?;
-        if pid == me || ppid == me {
-            return None;
-        }
-        // Fields 14, 15 and 22 of the line (utime, stime, starttime) are
-        // 11, 12 and 19 after comm.
-        let ticks = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
-        let start = f.get(19)?.parse().ok()?;
-        Some(Proc {
-            pid,
-            start,
-            name,
-            ticks,
+    crate::procfs::pids()
+        .into_iter()
+        .filter_map(|pid| {
+            let st = Stat::read(&pid.to_string())?;
+            let ppid: u32 = st.field(field::PPID)?;
+            if pid == me || ppid == me {
+                return None;
+            }
+            Some(Proc {
+                pid,
+                start: st.field(field::STARTTIME)?,
+                ticks: st.field::<u64>(field::UTIME)? + st.field::<u64>(field::STIME)?,
+                name: st.name,
+            })
         })
-    })
-    .collect()
+        .collect()
 }
 
 /// The `steal` column of the `cpu` line of `/proc/stat` [clock ticks].
@@ -346,17 +329,8 @@ mod tests {
     #[test]
     fn nice_is_set_for_the_loop_and_a_bad_value_names_the_key() {
         let nice = || {
-            let st = std::fs::read_to_string("/proc/thread-self/stat").unwrap();
-            let n: i32 = st
-                .rsplit_once(") ")
-                .unwrap()
-                .1
-                .split_whitespace()
-                .nth(16)
-                .unwrap()
-                .parse()
-                .unwrap();
-            n
+            let st = crate::procfs::Stat::read("thread-self").unwrap();
+            st.field::<i32>(crate::procfs::field::NICE).unwrap()
         };
         std::thread::spawn(move || {
             // 19, the highest: any process may raise its own value to it.

@@ -149,29 +149,21 @@ pub fn plan(
 /// Every process of `/proc` (threads of user processes are not listed:
 /// only kernel threads are moved, and each is its own process).
 pub fn tasks() -> Vec<Task> {
-    let Ok(dir) = std::fs::read_dir("/proc") else {
-        return Vec::new();
-    };
-    dir.filter_map(|e| {
-        let pid: i32 = e.ok()?.file_name().to_str()?.parse().ok()?;
-        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-        let (head, rest) = stat.rsplit_once(") ")?;
-        let name = head.split_once(" (")?.1.to_string();
-        let f: Vec<&str> = rest.split_whitespace().collect();
-        // After comm: state ppid pgrp session tty_nr tpgid flags (field 9
-        // of the line) ... starttime (field 22).
-        let flags = f.get(6)?.parse().ok()?;
-        let start = f.get(19)?.parse().ok()?;
-        let allowed = affinity::get(pid).ok()?;
-        Some(Task {
-            pid,
-            name,
-            start,
-            flags,
-            allowed,
+    use crate::procfs::{field, Stat};
+    crate::procfs::pids()
+        .into_iter()
+        .filter_map(|pid| {
+            let pid = i32::try_from(pid).ok()?;
+            let st = Stat::read(&pid.to_string())?;
+            Some(Task {
+                pid,
+                start: st.field(field::STARTTIME)?,
+                flags: st.field(field::FLAGS)?,
+                allowed: affinity::get(pid).ok()?,
+                name: st.name,
+            })
         })
-    })
-    .collect()
+        .collect()
 }
 
 /// The online CPUs (`/sys/devices/system/cpu/online`).
