@@ -71,6 +71,34 @@ pub fn pin_current(cpu: usize) -> Result<(), String> {
     set(0, &[cpu]).map_err(|e| format!("pinning to CPU {cpu}: {e}"))
 }
 
+/// The CPU the calling thread runs on now (None if unknown).
+pub fn current() -> Option<usize> {
+    // SAFETY: sound: sched_getcpu takes no arguments and only returns a
+    // number (-1 on failure).
+    let c = unsafe { libc::sched_getcpu() };
+    usize::try_from(c).ok()
+}
+
+/// Moves the calling thread off `cpu` now, if it may run elsewhere, and then
+/// lets it run wherever it could before. A new thread starts on its parent's
+/// CPU; on a VM whose idle vCPUs halt, the scheduler took up to 30 ms to
+/// move the `ticks.csv` writer to the idle one, the two threads taking turns
+/// on one CPU meanwhile. Failures leave the thread where it is.
+pub fn start_off(cpu: usize) {
+    let Ok(all) = get(0) else {
+        return;
+    };
+    let others: Cpus = all.iter().copied().filter(|&c| c != cpu).collect();
+    if others.is_empty() || !all.contains(&cpu) {
+        return;
+    }
+    // Setting the mask migrates the thread at once; restoring it does not
+    // move it back.
+    if set(0, &others).is_ok() {
+        let _ = set(0, &all);
+    }
+}
+
 /// Parses a `/sys` CPU mask (`3`, `ff,ffffffff`; a trailing newline is allowed).
 pub fn parse_mask(s: &str) -> Result<Cpus, String> {
     let groups: Vec<&str> = s.trim().split(',').collect();
@@ -166,6 +194,13 @@ mod tests {
             let last = *all.last().unwrap();
             pin_current(last).unwrap();
             assert_eq!(get(0).unwrap(), vec![last]);
+            set(0, &all).unwrap();
+            if all.len() > 1 {
+                start_off(all[0]);
+                assert_ne!(current(), Some(all[0]));
+                assert_eq!(get(0).unwrap(), all, "the mask is restored");
+            }
+            pin_current(last).unwrap();
             let e = pin_current(MAX_CPUS - 1).unwrap_err();
             assert!(e.contains("not one this process may run on"), "{e}");
             set(0, &all).unwrap();

@@ -106,9 +106,16 @@ impl CsvWriter {
             Writer::Inline => w.inline = Some(sink),
             Writer::Thread => {
                 let (tx, rx) = sync_channel::<Job>(BATCHES_IN_FLIGHT);
+                let loop_cpu = crate::affinity::current();
                 let handle = std::thread::Builder::new()
                     .name("ticks.csv".into())
-                    .spawn(move || sink.serve(rx))
+                    .spawn(move || {
+                        // Off the loop's CPU from the start (see start_off).
+                        if let Some(cpu) = loop_cpu {
+                            crate::affinity::start_off(cpu);
+                        }
+                        sink.serve(rx)
+                    })
                     .map_err(|e| HilError::io("starting the ticks.csv writer thread", e))?;
                 w.batch_rows = BATCH_ROWS;
                 w.jobs = Some(tx);
