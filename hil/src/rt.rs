@@ -12,6 +12,10 @@
 //! run goes on at normal priority and says so on stderr; the plant's
 //! scheduling is in `summary.json` (`realtime.scheduling`), the controller
 //! process's in its `controller.log`.
+//!
+//! Also here: `run.cpu` ([`Pin`]: the loop and the controller process on
+//! one CPU, best one prepared by `hil rt-host`), `run.nice` ([`Nice`]), and
+//! what the rest of the machine did meanwhile ([`MachineLoad`]).
 
 use serde_json::{json, Value};
 
