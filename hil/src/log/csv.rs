@@ -2,7 +2,7 @@
 //!
 //! In lockstep the loop hands each row's values over as they are (no text);
 //! a writer thread turns them into text, hashes and writes them. On a
-//! machine with a second core the formatting (about 190 floats a row) then
+//! machine with a second core the formatting (about 180 floats a row) then
 //! overlaps the simulation instead of adding to it. In real time the rows
 //! are written on the loop's own thread, one at a time, so that the second
 //! core stays free for the controller process. The bytes are the same

@@ -2,7 +2,7 @@
 //! `Display` lays it out (`{x}`: positional, never an exponent, no trailing
 //! `.0`, `-0` for negative zero), but several times faster.
 //!
-//! `ticks.csv` holds about 190 floats per row, and `std`'s formatter
+//! `ticks.csv` holds about 180 floats per row, and `std`'s formatter
 //! (Grisu with a Dragon fallback) was the largest single cost of a lockstep
 //! run. `zmij` (Schubfach) finds the same shortest, closest digits; this
 //! module only moves its decimal point, with two exceptions:
