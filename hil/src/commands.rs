@@ -20,8 +20,8 @@ pub fn dispatch(cli: Cli) -> Result<(), HilError> {
         Command::Budget(args) => {
             let cfg = args.build()?;
             let layout = protocol::budget::BusLayout::default();
-            println!("{}", protocol::budget::budget(&layout));
-            println!(
+            crate::say!("{}", protocol::budget::budget(&layout));
+            crate::say!(
                 "legs: {} (one bus per leg; the identifier layout addresses at most {})",
                 cfg.legs.len(),
                 protocol::MAX_LEGS
@@ -35,7 +35,7 @@ pub fn dispatch(cli: Cli) -> Result<(), HilError> {
         Command::RtHost(args) => crate::rt_host::rt_host_cmd(&args),
         Command::Sweep(args) => crate::sweep::sweep_cmd(&args),
         Command::Doctor => {
-            print!("{}", crate::doctor::report());
+            crate::say!("{}", crate::doctor::report().trim_end());
             Ok(())
         }
         Command::Controller(args) => controller_cmd(&args),
@@ -167,6 +167,6 @@ fn pade_cmd(a: &PadeArgs) -> Result<(), HilError> {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    println!("{{\"a\": [{}], \"b\": [{}]}}", list(t.a()), list(t.b()));
+    crate::say!("{{\"a\": [{}], \"b\": [{}]}}", list(t.a()), list(t.b()));
     Ok(())
 }

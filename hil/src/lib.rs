@@ -5,6 +5,16 @@
 
 #![recursion_limit = "256"]
 
+/// `println!` for what a command reports: a closed stdout (`hil run | head
+/// -1`) is not an error, and must not turn a finished run into a panic.
+#[macro_export]
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($t)*);
+    }};
+}
+
 pub mod affinity;
 pub mod bench;
 pub mod cli;

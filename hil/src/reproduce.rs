@@ -253,9 +253,9 @@ pub fn reproduce_cmd(args: &crate::cli::ReproduceArgs) -> Result<(), HilError> {
                     .join(", ")
             )
         };
-        println!("{figs}: {} ({})", c.verdict, c.reason);
+        crate::say!("{figs}: {} ({})", c.verdict, c.reason);
     }
-    println!(
+    crate::say!(
         "{} pictures, report {} (runs {:.1} s, total {:.1} s on {threads} threads)",
         r.figures.len(),
         r.report.display(),

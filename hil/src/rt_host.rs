@@ -326,7 +326,7 @@ pub fn describe(p: &Plan) -> String {
 pub fn rt_host_cmd(a: &RtHostArgs) -> Result<(), HilError> {
     if a.restore {
         let problems = restore(&a.state)?;
-        println!("restored the host from {}", a.state.display());
+        crate::say!("restored the host from {}", a.state.display());
         return report(problems);
     }
     let on_cpu = match a.workers.as_str() {
@@ -341,13 +341,13 @@ pub fn rt_host_cmd(a: &RtHostArgs) -> Result<(), HilError> {
     let online = online().map_err(HilError::RunFailed)?;
     let cpu = a.cpu.unwrap_or(*online.last().unwrap_or(&0));
     let p = plan(cpu, &online, unbound_mask(), &tasks(), on_cpu).map_err(HilError::BadInput)?;
-    print!("{}", describe(&p));
+    crate::say!("{}", describe(&p).trim_end());
     if !a.apply {
-        println!("nothing changed; --apply makes these changes, --restore undoes them");
+        crate::say!("nothing changed; --apply makes these changes, --restore undoes them");
         return Ok(());
     }
     let problems = apply(&p, &a.state)?;
-    println!(
+    crate::say!(
         "applied; the values before are in {} (`hil rt-host --restore` puts them back)",
         a.state.display()
     );

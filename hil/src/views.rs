@@ -248,7 +248,7 @@ pub fn plot_cmd(args: &crate::cli::PlotArgs) -> Result<(), HilError> {
         window,
     };
     for p in plot_signals(&req)? {
-        println!("{}", p.display());
+        crate::say!("{}", p.display());
     }
     Ok(())
 }
@@ -257,7 +257,7 @@ pub fn plot_cmd(args: &crate::cli::PlotArgs) -> Result<(), HilError> {
 /// logs; a failure here is reported on stderr and does not fail the run.
 pub fn after_run(dir: &Path) {
     match write_run_views(dir) {
-        Ok(files) => println!(
+        Ok(files) => crate::say!(
             "plots in {} ({} files), viewer {}",
             dir.join("plots").display(),
             files.len().saturating_sub(1),

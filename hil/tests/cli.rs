@@ -118,3 +118,22 @@ fn rt_host_shows_its_plan_without_changing_anything_and_refuses_a_missing_cpu() 
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("on-cpu or off-cpu"));
 }
+
+#[test]
+fn a_closed_stdout_does_not_fail_a_finished_run() {
+    // `hil run | head -0`: the reader is gone before the summary is printed.
+    let dir = common::scratch("cli-closed-stdout");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hil"))
+        .args(["run", "--quiet", "--duration", "0.05", "--out"])
+        .arg(&dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(dir.join("summary.json").exists() && dir.join("viewer.html").exists());
+}
