@@ -3,53 +3,105 @@
 //! `/sys` (comma-separated 32-bit hex groups, highest first: `3`, `ff,ffffffff`)
 //! and of `/proc/PID/status` lists (`0-1,4`).
 
-use std::io;
-
 /// The highest CPU number + 1 a mask here can hold (glibc's `CPU_SETSIZE`).
 pub const MAX_CPUS: usize = 1024;
 
 /// A sorted, deduplicated list of CPU numbers below [`MAX_CPUS`].
 pub type Cpus = Vec<usize>;
 
-/// The CPUs thread or process `pid` may run on (0: the calling thread).
-pub fn get(pid: libc::pid_t) -> io::Result<Cpus> {
-    // SAFETY: `cpu_set_t` is a plain array of integers: all-zero is the
-    // empty set, a valid value.
-    let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
-    // SAFETY: the pointer and size describe the live local `set`, which the
-    // kernel writes within that size only; no other memory is touched.
-    let rc =
-        unsafe { libc::sched_getaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &mut set) };
-    if rc != 0 {
-        return Err(io::Error::last_os_error());
+/// A thread or process id as the kernel takes it (0: the calling thread).
+pub type Pid = i32;
+
+pub use sys::{current, get, set};
+
+/// Linux: `sched_getaffinity`, `sched_setaffinity`, `sched_getcpu`.
+#[cfg(target_os = "linux")]
+mod sys {
+    use super::{Cpus, Pid, MAX_CPUS};
+    use std::io;
+
+    /// The CPUs thread or process `pid` may run on (0: the calling thread).
+    pub fn get(pid: Pid) -> io::Result<Cpus> {
+        // SAFETY: `cpu_set_t` is a plain array of integers: all-zero is the
+        // empty set, a valid value.
+        let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+        // SAFETY: the pointer and size describe the live local `set`, which the
+        // kernel writes within that size only; no other memory is touched.
+        let rc = unsafe {
+            libc::sched_getaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &mut set)
+        };
+        if rc != 0 {
+            return Err(io::Error::last_os_error());
+        }
+        // SAFETY: every index is below MAX_CPUS = CPU_SETSIZE, the set's size.
+        Ok((0..MAX_CPUS)
+            .filter(|&c| unsafe { libc::CPU_ISSET(c, &set) })
+            .collect())
     }
-    // SAFETY: every index is below MAX_CPUS = CPU_SETSIZE, the set's size.
-    Ok((0..MAX_CPUS)
-        .filter(|&c| unsafe { libc::CPU_ISSET(c, &set) })
-        .collect())
+
+    /// Lets thread or process `pid` (0: the calling thread) run on `cpus` only.
+    pub fn set(pid: Pid, cpus: &[usize]) -> io::Result<()> {
+        if let Some(c) = cpus.iter().find(|&&c| c >= MAX_CPUS) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("CPU {c} is beyond {MAX_CPUS}"),
+            ));
+        }
+        // SAFETY: as in `get`: the all-zero set is valid.
+        let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+        for &c in cpus {
+            // SAFETY: `c < MAX_CPUS` (checked above), inside the set.
+            unsafe { libc::CPU_SET(c, &mut set) };
+        }
+        // SAFETY: the pointer and size describe the live local `set`, which the
+        // kernel only reads.
+        let rc =
+            unsafe { libc::sched_setaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &set) };
+        if rc != 0 {
+            return Err(io::Error::last_os_error());
+        }
+        Ok(())
+    }
+
+    /// The CPU the calling thread runs on now (None if unknown).
+    pub fn current() -> Option<usize> {
+        // SAFETY: sound: sched_getcpu takes no arguments and only returns a
+        // number (-1 on failure).
+        let c = unsafe { libc::sched_getcpu() };
+        usize::try_from(c).ok()
+    }
 }
 
-/// Lets thread or process `pid` (0: the calling thread) run on `cpus` only.
-pub fn set(pid: libc::pid_t, cpus: &[usize]) -> io::Result<()> {
-    if let Some(c) = cpus.iter().find(|&&c| c >= MAX_CPUS) {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("CPU {c} is beyond {MAX_CPUS}"),
-        ));
+/// Other hosts: no CPU affinity (every call says so; `current` is unknown).
+#[cfg(not(target_os = "linux"))]
+mod sys {
+    use super::{Cpus, Pid};
+    use std::io;
+
+    fn unsupported() -> io::Error {
+        io::Error::new(
+            io::ErrorKind::Unsupported,
+            format!(
+                "CPU affinity needs Linux (this host is {})",
+                std::env::consts::OS
+            ),
+        )
     }
-    // SAFETY: as in `get`: the all-zero set is valid.
-    let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
-    for &c in cpus {
-        // SAFETY: `c < MAX_CPUS` (checked above), inside the set.
-        unsafe { libc::CPU_SET(c, &mut set) };
+
+    /// Unsupported here.
+    pub fn get(_pid: Pid) -> io::Result<Cpus> {
+        Err(unsupported())
     }
-    // SAFETY: the pointer and size describe the live local `set`, which the
-    // kernel only reads.
-    let rc = unsafe { libc::sched_setaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &set) };
-    if rc != 0 {
-        return Err(io::Error::last_os_error());
+
+    /// Unsupported here.
+    pub fn set(_pid: Pid, _cpus: &[usize]) -> io::Result<()> {
+        Err(unsupported())
     }
-    Ok(())
+
+    /// Unknown here.
+    pub fn current() -> Option<usize> {
+        None
+    }
 }
 
 /// Whether the calling thread may run on `cpu`; the error names the CPUs
@@ -69,14 +121,6 @@ pub fn check(cpu: usize) -> Result<(), String> {
 pub fn pin_current(cpu: usize) -> Result<(), String> {
     check(cpu)?;
     set(0, &[cpu]).map_err(|e| format!("pinning to CPU {cpu}: {e}"))
-}
-
-/// The CPU the calling thread runs on now (None if unknown).
-pub fn current() -> Option<usize> {
-    // SAFETY: sound: sched_getcpu takes no arguments and only returns a
-    // number (-1 on failure).
-    let c = unsafe { libc::sched_getcpu() };
-    usize::try_from(c).ok()
 }
 
 /// Moves the calling thread off `cpu` now, if it may run elsewhere, and then

@@ -108,6 +108,7 @@ fn write_summary(
         "ticks.csv sha256 {}",
         s["log_sha256"].as_str().unwrap_or("?")
     )?;
+    #[cfg(unix)]
     crate::transport::qemu::write_figures(out, &s["firmware"])?;
     writeln!(out, "logs in {}", opts.out.display())
 }

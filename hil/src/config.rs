@@ -15,7 +15,7 @@ use std::path::Path;
 use toml::{Table, Value};
 
 /// The sections this module owns (the plant is told they are foreign).
-pub const HOST_SECTIONS: &[&str] = &["locomotion", "controller", "pade", "run", "faults"];
+pub const HOST_SECTIONS: &[&str] = &["locomotion", "controller", "pade", "run", "faults", "qemu"];
 
 /// How the plant and the controllers are paced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -142,6 +142,36 @@ pub struct RunConfig {
     pub run: RunSettings,
     /// Fault injection (`[faults]`; all off by default).
     pub faults: crate::faults::FaultConfig,
+    /// The emulated firmware (`[qemu]`, used by `--transport qemu`).
+    pub qemu: QemuSettings,
+}
+
+/// Settings of `--transport qemu` (`[qemu]`).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct QemuSettings {
+    /// The firmware ELF image to run (`qemu.firmware`, a path; relative to
+    /// the current folder). Absent: `HIL_FIRMWARE`, else built from the
+    /// source tree when there is one.
+    pub firmware: Option<std::path::PathBuf>,
+}
+
+fn qemu_settings(doc: &Table) -> Result<QemuSettings, HilError> {
+    let mut q = Section::open(doc, "qemu")?;
+    let firmware = q.string("firmware", "")?;
+    q.finish()?;
+    if firmware.is_empty() {
+        return Ok(QemuSettings::default());
+    }
+    let path = std::path::PathBuf::from(&firmware);
+    if !path.is_file() {
+        return Err(HilError::BadInput(format!(
+            "qemu.firmware = {firmware:?}: no such file (an ELF image of the firmware; build one with `hil firmware build` in a source checkout)"
+        )));
+    }
+    let path = std::path::absolute(&path).unwrap_or(path);
+    Ok(QemuSettings {
+        firmware: Some(path),
+    })
 }
 
 impl RunConfig {
@@ -209,12 +239,14 @@ pub fn build(mut doc: Table) -> Result<RunConfig, HilError> {
             run.transport.name()
         )));
     }
+    let qemu = qemu_settings(&doc)?;
     Ok(RunConfig {
         doc: original,
         model,
         legs,
         run,
         faults,
+        qemu,
     })
 }
 

@@ -1,6 +1,5 @@
 //! `hil doctor`: what this machine offers the transports, said plainly.
 
-use socketcan::Socket;
 use std::path::Path;
 use std::process::Command;
 
@@ -24,7 +23,22 @@ fn finding(what: &'static str, answer: &'static str, detail: impl Into<String>) 
 }
 
 /// Whether the kernel has the CAN socket family (a raw CAN socket opens).
+#[cfg(not(target_os = "linux"))]
 pub fn can_sockets() -> Finding {
+    finding(
+        "CAN support (AF_CAN sockets)",
+        "no",
+        format!(
+            "SocketCAN is Linux's; this host is {}",
+            std::env::consts::OS
+        ),
+    )
+}
+
+/// Whether the kernel has the CAN socket family (a raw CAN socket opens).
+#[cfg(target_os = "linux")]
+pub fn can_sockets() -> Finding {
+    use socketcan::Socket;
     match socketcan::CanSocket::open_iface(0) {
         Ok(_) => finding("CAN support (AF_CAN sockets)", "yes", "a raw CAN socket opened"),
         Err(e) if e.raw_os_error() == Some(97) => finding(
@@ -100,6 +114,16 @@ pub fn serial() -> (Vec<String>, Finding) {
         .map(|v| v.into_iter().map(|p| p.port_name).collect())
         .unwrap_or_default();
     ports.sort();
+    #[cfg(not(unix))]
+    let pty = finding(
+        "pseudo-terminals (--transport pty)",
+        "no",
+        format!(
+            "pseudo-terminals are unix's; this host is {}",
+            std::env::consts::OS
+        ),
+    );
+    #[cfg(unix)]
     let pty = match serialport::TTYPort::pair() {
         Ok(_) => finding(
             "pseudo-terminals (--transport pty)",

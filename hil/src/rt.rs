@@ -38,31 +38,12 @@ impl Sched {
     }
 }
 
-/// Sets the calling thread's policy and priority (`pthread_setschedparam`,
-/// which glibc and musl both implement; musl's `sched_setscheduler` is a
-/// stub that always fails).
-fn set_policy(policy: libc::c_int, priority: libc::c_int) -> std::io::Result<()> {
-    // SAFETY: `sched_param` is a plain C struct of integers (on musl also
-    // `timespec`s, likewise integers): the all-zero bytes are a valid value.
-    let mut param: libc::sched_param = unsafe { std::mem::zeroed() };
-    param.sched_priority = priority;
-    // SAFETY: `pthread_self()` is always a valid handle of the calling
-    // thread; the pointer points to a live, initialised local for the whole
-    // call, which only reads it. No other memory of this process is touched,
-    // so no Rust invariant can break.
-    let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), policy, &param) };
-    match rc {
-        0 => Ok(()),
-        e => Err(std::io::Error::from_raw_os_error(e)),
-    }
-}
-
 /// Asks for `SCHED_FIFO` at `priority` for the calling thread (0: don't ask).
 pub fn request_fifo(priority: u8) -> Sched {
     if priority == 0 {
         return Sched::Normal("run.rt_priority = 0".into());
     }
-    match set_policy(libc::SCHED_FIFO, libc::c_int::from(priority)) {
+    match sys::set_fifo(i32::from(priority)) {
         Ok(()) => Sched::Fifo(i32::from(priority)),
         Err(e) => Sched::Normal(format!("SCHED_FIFO {priority} refused: {e}")),
     }
@@ -72,7 +53,7 @@ pub fn request_fifo(priority: u8) -> Sched {
 /// the loop: the summary and plots need no priority). A failure leaves the
 /// policy as it was, which is harmless here.
 pub fn leave() {
-    let _ = set_policy(libc::SCHED_OTHER, 0);
+    let _ = sys::set_normal();
 }
 
 /// Returns the thread to normal scheduling when dropped, if it got FIFO.
@@ -161,12 +142,9 @@ impl Nice {
         // -1 is ambiguous without errno).
         let before = crate::procfs::Stat::read("thread-self")
             .and_then(|st| st.field(crate::procfs::field::NICE));
-        // SAFETY: sound: setpriority takes three integers and no pointers.
-        let rc = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, libc::c_int::from(n)) };
-        if rc != 0 {
-            let e = std::io::Error::last_os_error();
-            let why = match e.raw_os_error() {
-                Some(libc::EACCES) | Some(libc::EPERM) => {
+        if let Err(e) = sys::set_nice(i32::from(n)) {
+            let why = match e.kind() {
+                std::io::ErrorKind::PermissionDenied => {
                     " (a value below the current one needs CAP_SYS_NICE or an RLIMIT_NICE)"
                 }
                 _ => "",
@@ -183,24 +161,18 @@ impl Nice {
 impl Drop for Nice {
     fn drop(&mut self) {
         if let Some(before) = self.0 {
-            // SAFETY: as in `set`. Raising the value back may be refused
-            // without privilege; the thread then stays nicer, harmless.
-            let _ = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, before) };
+            // Raising the value back may be refused without privilege; the
+            // thread then stays nicer, harmless.
+            let _ = sys::set_nice(before);
         }
     }
 }
 
 /// Now on `CLOCK_MONOTONIC` [s] (the clock of `Instant` and of kernel
-/// traces taken with `perf ... -k CLOCK_MONOTONIC`).
+/// traces taken with `perf ... -k CLOCK_MONOTONIC`; off Linux, seconds
+/// since this process first asked).
 pub fn monotonic_s() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: the pointer is to a live local timespec that clock_gettime
-    // only writes; CLOCK_MONOTONIC is always available on Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+    sys::monotonic_s()
 }
 
 /// What the rest of the machine did to a real-time run: time the hypervisor
@@ -245,10 +217,8 @@ impl MachineLoad {
     /// 1-minute load average at its start, and the CPU time [ms] of the
     /// busiest other processes during the run (null where unknown).
     pub fn json(&self) -> Value {
-        // SAFETY: sound: sysconf only reads a constant of the C library; it
-        // takes no pointers and has no preconditions.
-        let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
-        let ms = |ticks: u64| (hz > 0).then(|| ticks as f64 * 1e3 / hz as f64);
+        let hz = sys::clock_ticks_per_s();
+        let ms = |ticks: u64| hz.map(|hz| ticks as f64 * 1e3 / hz);
         let steal_ms = match (self.steal_ticks, steal_ticks()) {
             (Some(a), Some(b)) => ms(b.saturating_sub(a)),
             _ => None,
@@ -308,6 +278,101 @@ fn steal_ticks() -> Option<u64> {
     let stat = std::fs::read_to_string("/proc/stat").ok()?;
     let cpu = stat.lines().next()?.strip_prefix("cpu ")?;
     cpu.split_whitespace().nth(7)?.parse().ok()
+}
+
+/// The operating system's side: Linux calls here, a clear refusal elsewhere.
+#[cfg(target_os = "linux")]
+mod sys {
+    /// Sets the calling thread's policy and priority (`pthread_setschedparam`,
+    /// which glibc and musl both implement; musl's `sched_setscheduler` is a
+    /// stub that always fails).
+    fn set_policy(policy: libc::c_int, priority: libc::c_int) -> std::io::Result<()> {
+        // SAFETY: `sched_param` is a plain C struct of integers (on musl also
+        // `timespec`s, likewise integers): the all-zero bytes are a valid value.
+        let mut param: libc::sched_param = unsafe { std::mem::zeroed() };
+        param.sched_priority = priority;
+        // SAFETY: `pthread_self()` is always a valid handle of the calling
+        // thread; the pointer points to a live, initialised local for the whole
+        // call, which only reads it. No other memory of this process is touched,
+        // so no Rust invariant can break.
+        let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), policy, &param) };
+        match rc {
+            0 => Ok(()),
+            e => Err(std::io::Error::from_raw_os_error(e)),
+        }
+    }
+
+    pub(super) fn set_fifo(priority: i32) -> std::io::Result<()> {
+        set_policy(libc::SCHED_FIFO, priority)
+    }
+
+    pub(super) fn set_normal() -> std::io::Result<()> {
+        set_policy(libc::SCHED_OTHER, 0)
+    }
+
+    /// The calling thread's nice value (on Linux `setpriority(PRIO_PROCESS,
+    /// 0)` sets the calling thread's own value).
+    pub(super) fn set_nice(n: i32) -> std::io::Result<()> {
+        // SAFETY: sound: setpriority takes three integers and no pointers.
+        let rc = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, n) };
+        match rc {
+            0 => Ok(()),
+            _ => Err(std::io::Error::last_os_error()),
+        }
+    }
+
+    pub(super) fn monotonic_s() -> f64 {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: the pointer is to a live local timespec that clock_gettime
+        // only writes; CLOCK_MONOTONIC is always available on Linux.
+        unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+        ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+    }
+
+    /// The kernel's clock tick of `/proc` times [1/s].
+    pub(super) fn clock_ticks_per_s() -> Option<f64> {
+        // SAFETY: sound: sysconf only reads a constant of the C library; it
+        // takes no pointers and has no preconditions.
+        let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+        (hz > 0).then_some(hz as f64)
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+mod sys {
+    fn unsupported(what: &str) -> std::io::Error {
+        std::io::Error::new(
+            std::io::ErrorKind::Unsupported,
+            format!("{what} needs Linux (this host is {})", std::env::consts::OS),
+        )
+    }
+
+    pub(super) fn set_fifo(_priority: i32) -> std::io::Result<()> {
+        Err(unsupported("SCHED_FIFO"))
+    }
+
+    pub(super) fn set_normal() -> std::io::Result<()> {
+        Ok(())
+    }
+
+    pub(super) fn set_nice(_n: i32) -> std::io::Result<()> {
+        Err(unsupported("run.nice"))
+    }
+
+    pub(super) fn monotonic_s() -> f64 {
+        static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+        START
+            .get_or_init(std::time::Instant::now)
+            .elapsed()
+            .as_secs_f64()
+    }
+
+    pub(super) fn clock_ticks_per_s() -> Option<f64> {
+        None
+    }
 }
 
 #[cfg(test)]

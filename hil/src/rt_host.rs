@@ -32,6 +32,8 @@ pub const UNBOUND_MASK: &str = "/sys/devices/virtual/workqueue/cpumask";
 const PF_KTHREAD: u64 = 0x0020_0000;
 /// `PF_NO_SETAFFINITY`: the kernel manages its CPUs (unbound kworkers).
 const PF_NO_SETAFFINITY: u64 = 0x0400_0000;
+/// Linux's "no such process" errno.
+const ESRCH: i32 = 3;
 
 /// Flags of `hil rt-host`.
 #[derive(Debug, clap::Args, Clone, Default)]
@@ -222,7 +224,8 @@ pub fn apply(p: &Plan, state: &Path) -> Result<Vec<String>, HilError> {
     }
     for m in &p.moves {
         if let Err(e) = affinity::set(m.pid, &m.to) {
-            if e.raw_os_error() != Some(libc::ESRCH) {
+            // A thread that exited meanwhile (ESRCH) has nothing to move.
+            if e.raw_os_error() != Some(ESRCH) {
                 problems.push(format!("{} ({}): {e}", m.name, m.pid));
             }
         }
@@ -324,6 +327,12 @@ pub fn describe(p: &Plan) -> String {
 
 /// `hil rt-host`.
 pub fn rt_host_cmd(a: &RtHostArgs) -> Result<(), HilError> {
+    if !cfg!(target_os = "linux") {
+        return Err(HilError::BadInput(format!(
+            "hil rt-host prepares a CPU of a Linux host (kernel threads, the unbound workqueue); this host is {}",
+            std::env::consts::OS
+        )));
+    }
     if a.restore {
         let problems = restore(&a.state)?;
         crate::say!("restored the host from {}", a.state.display());

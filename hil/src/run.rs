@@ -11,8 +11,10 @@ use crate::plant_node::PlantNode;
 use crate::preflight;
 use crate::record;
 use crate::transport::inproc::InprocPort;
+#[cfg(unix)]
+use crate::transport::qemu;
 use crate::transport::spawn::SpawnedPort;
-use crate::transport::{can, qemu, serial, LinkError, Port};
+use crate::transport::{can, serial, LinkError, Port};
 use controller::node::NodeSettings;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -107,9 +109,19 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
             Box::new(can::CanLink::open(iface).map_err(link_err)?),
             Some(format!("can:{iface}")),
         ),
+        #[cfg(unix)]
         TransportKind::Qemu => {
             qemu::check_settings(cfg)?;
-            return Ok(Box::new(qemu::QemuPort::open(&opts.out).map_err(link_err)?));
+            return Ok(Box::new(
+                qemu::QemuPort::open(cfg.qemu.firmware.as_deref(), &opts.out).map_err(link_err)?,
+            ));
+        }
+        #[cfg(not(unix))]
+        TransportKind::Qemu => {
+            return Err(HilError::BadInput(format!(
+                "--transport qemu needs a unix host (the emulator's UART is a unix socket); this host is {}",
+                std::env::consts::OS
+            )))
         }
     };
     let (true, Some(peer)) = (opts.spawn_controllers, peer) else {

@@ -10,7 +10,7 @@ fn bus_log_decodes_with_the_dbc_to_the_csv_values() {
     let dir = common::scratch("dbc-walk");
     common::run(&dir, &["--duration", "0.5"]);
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
-    let out = Command::new("python3")
+    let out = Command::new(testkit::python(&["cantools"]))
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/tests/scripts/decode_candump.py"
@@ -18,13 +18,9 @@ fn bus_log_decodes_with_the_dbc_to_the_csv_values() {
         .arg(format!("{root}/protocol/hexapod.dbc"))
         .arg(&dir)
         .output()
-        .expect("python3 runs (needed for the independent DBC check)");
+        .expect("the test environment's python runs");
     let text = String::from_utf8_lossy(&out.stdout);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !err.contains("No module named 'cantools'"),
-        "python3 lacks cantools, the independent DBC parser: pip install cantools"
-    );
     assert!(out.status.success(), "{text}\n{err}");
     assert!(text.contains(" 0 failed"), "{text}");
     // 1000 ticks x 6 legs, 2 command signals + 4 sensor signals each.

@@ -18,7 +18,7 @@ fn require_qemu() {
         .is_ok_and(|o| o.status.success());
     assert!(
         found,
-        "{program} is missing: these tests run the firmware under QEMU; install it with `{QEMU_INSTALL}`"
+        "{program} is missing: these tests run the firmware under QEMU; run `./dev setup`, or `{QEMU_INSTALL}`"
     );
 }
 

@@ -1,31 +1,14 @@
 //! viewer.html opens in headless Chromium without console errors, and the
 //! drawing changes between two times (`viewer.html#t=...`).
 //!
-//! Needs Debian's `chromium` (`apt-get install -y --no-install-recommends
-//! chromium`); the test fails, naming that command, if it is missing.
+//! Needs Debian's `chromium` (`./dev setup` installs it); the test fails,
+//! naming the command, if it is missing.
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-const INSTALL: &str = "apt-get install -y --no-install-recommends chromium";
-
-fn chromium() -> PathBuf {
-    let names = ["chromium", "chromium-browser"];
-    let found = std::env::var_os("PATH").and_then(|paths| {
-        std::env::split_paths(&paths)
-            .flat_map(|d| names.iter().map(move |n| d.join(n)))
-            .find(|p| p.is_file())
-    });
-    match found {
-        Some(p) => p,
-        None => panic!(
-            "headless Chromium is needed for the viewer test and was not found on PATH; install it with `{INSTALL}`"
-        ),
-    }
-}
 
 /// Loads the page at `url` and returns (dumped DOM, chromium's stderr).
 /// Output goes to files, not pipes: the DOM is megabytes and chromium would
@@ -34,7 +17,7 @@ fn dump_dom(url: &str, profile: &Path) -> (String, String) {
     let out_path = profile.join("dom.html");
     let err_path = profile.join("stderr.txt");
     let file = |p: &Path| std::fs::File::create(p).expect("scratch file");
-    let mut child = Command::new(chromium())
+    let mut child = Command::new(testkit::chromium())
         .args([
             "--headless",
             "--no-sandbox",
@@ -57,7 +40,7 @@ fn dump_dom(url: &str, profile: &Path) -> (String, String) {
         .stdout(Stdio::from(file(&out_path)))
         .stderr(Stdio::from(file(&err_path)))
         .spawn()
-        .unwrap_or_else(|e| panic!("chromium does not start ({e}); install it with `{INSTALL}`"));
+        .unwrap_or_else(|e| panic!("chromium does not start ({e}); run `./dev setup`"));
     let deadline = Instant::now() + Duration::from_secs(120);
     let status = loop {
         if let Some(s) = child.try_wait().expect("waiting for chromium") {

@@ -163,25 +163,18 @@ fn sample_frames() -> String {
     out
 }
 
-/// Runs tests/check_dbc.py with python3 and cantools (`.ci/run` installs it);
-/// without them the test fails and says how to get them.
+/// Runs tests/check_dbc.py with the test environment's Python and cantools
+/// (`./dev setup` installs them); without them the test fails and says how
+/// to get them.
 #[test]
 fn cantools_parses_the_dbc_and_decodes_like_the_crate() {
-    let have = Command::new("python3")
-        .args(["-c", "import cantools"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    assert!(
-        have,
-        "python3 with the cantools package is needed to check the DBC with an independent parser: pip install cantools"
-    );
+    let python = testkit::python(&["cantools"]);
     let dir = std::env::temp_dir().join(format!("protocol-dbc-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let frames = dir.join("frames.txt");
     std::fs::write(&frames, sample_frames()).unwrap();
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/check_dbc.py");
-    let out = Command::new("python3")
+    let out = Command::new(python)
         .arg(script)
         .arg(dbc_path())
         .arg(&frames)

@@ -280,7 +280,8 @@ proptest! {
         d.push_slice(&garbage, |r| got.push(r));
         got.clear();
         d.push_slice(&wire(&b), |r| got.push(r));
-        prop_assert_eq!(got.last(), Some(&Ok(b)));
+        let want = Ok(b);
+        prop_assert_eq!(got.last(), Some(&want));
         prop_assert!(got.len() <= 2);
     }
 }

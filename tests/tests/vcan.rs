@@ -49,7 +49,8 @@ fn musl_hil() -> PathBuf {
         .expect("cargo runs");
     assert!(
         status.success(),
-        "building hil for x86_64-unknown-linux-musl failed (is the target installed? rustup target add x86_64-unknown-linux-musl)"
+        "building hil for x86_64-unknown-linux-musl failed (if {})",
+        testkit::target_hint("x86_64-unknown-linux-musl")
     );
     PathBuf::from(format!(
         "{target_dir}/x86_64-unknown-linux-musl/release/hil"

@@ -1,11 +1,13 @@
 //! The firmware image for the qemu transport: where it comes from, how big
 //! it is, and the figures it reports at the end of a run.
 //!
-//! Lookup: the environment variable `HIL_FIRMWARE` names a ready ELF image;
-//! otherwise the image is built with cargo from `controller/firmware/`
+//! Lookup, first match wins: the config key `qemu.firmware` (an ELF path),
+//! the environment variable `HIL_FIRMWARE`, or, when this binary runs from a
+//! source checkout, an image built with cargo from `controller/firmware/`
 //! (`cargo build --release --target thumbv7em-none-eabihf`, into
-//! `controller/firmware/target/`), which needs the Rust target
-//! (`rustup target add thumbv7em-none-eabihf`).
+//! `controller/firmware/target/`; needs `rustup target add
+//! thumbv7em-none-eabihf`). An installed `hil` far from its sources needs
+//! one of the first two.
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -21,8 +23,17 @@ pub fn crate_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../controller/firmware")
 }
 
-/// The lockstep image: `HIL_FIRMWARE`, or built from source.
-pub fn lockstep_image() -> Result<PathBuf, String> {
+/// Whether the firmware's sources are where this binary was built from.
+pub fn source_tree() -> bool {
+    crate_dir().join("Cargo.toml").is_file()
+}
+
+/// The lockstep image: `configured` (`qemu.firmware`), `HIL_FIRMWARE`, or
+/// built from the source tree.
+pub fn lockstep_image(configured: Option<&Path>) -> Result<PathBuf, String> {
+    if let Some(p) = configured {
+        return Ok(p.to_path_buf());
+    }
     match std::env::var_os("HIL_FIRMWARE") {
         Some(p) if !p.is_empty() => {
             let p = PathBuf::from(p);
@@ -32,7 +43,11 @@ pub fn lockstep_image() -> Result<PathBuf, String> {
                 Err(format!("HIL_FIRMWARE={}: no such file", p.display()))
             }
         }
-        _ => build("controller-firmware"),
+        _ if source_tree() => build("controller-firmware"),
+        _ => Err(format!(
+            "no firmware image: this hil runs away from its source tree ({} is gone), so it cannot build one; give an ELF image with --set qemu.firmware=PATH (or HIL_FIRMWARE=PATH); in a source checkout `cargo build --release --target {TARGET} --manifest-path controller/firmware/Cargo.toml` builds it into controller/firmware/target/{TARGET}/release/controller-firmware",
+            crate_dir().display()
+        )),
     }
 }
 

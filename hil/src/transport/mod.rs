@@ -5,6 +5,8 @@
 pub mod can;
 pub mod firmware;
 pub mod inproc;
+/// Unix hosts only: the emulator's UART is a unix socket.
+#[cfg(unix)]
 pub mod qemu;
 pub mod serial;
 pub mod spawn;

@@ -91,9 +91,10 @@ fn socket_path() -> PathBuf {
 }
 
 impl QemuPort {
-    /// Finds or builds the image and starts the emulator; `out` gets qemu.log.
-    pub fn open(out: &Path) -> Result<Self, LinkError> {
-        let image = firmware::lockstep_image().map_err(LinkError::Io)?;
+    /// Finds or builds the image (`configured`: `qemu.firmware`) and starts
+    /// the emulator; `out` gets qemu.log.
+    pub fn open(configured: Option<&Path>, out: &Path) -> Result<Self, LinkError> {
+        let image = firmware::lockstep_image(configured).map_err(LinkError::Io)?;
         Self::start(&image, &out.join("qemu.log"))
     }
 

@@ -33,6 +33,7 @@ impl ByteStream for Box<dyn SerialPort> {
     }
 }
 
+#[cfg(unix)]
 impl ByteStream for std::os::unix::net::UnixStream {
     fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
         // A unix socket refuses a zero timeout (and rounds a tiny one up to
@@ -197,7 +198,18 @@ impl Port for SerialLink {
 }
 
 /// A pseudo-terminal pair: the master end for this process and the path of
+/// the slave end for the other side (unix hosts only).
+#[cfg(not(unix))]
+pub fn pty_pair() -> Result<(SerialLink, String), LinkError> {
+    Err(LinkError::Io(format!(
+        "--transport pty needs a unix host (pseudo-terminals); this host is {}: use serial:PATH with a null-modem pair",
+        std::env::consts::OS
+    )))
+}
+
+/// A pseudo-terminal pair: the master end for this process and the path of
 /// the slave end for the other side.
+#[cfg(unix)]
 pub fn pty_pair() -> Result<(SerialLink, String), LinkError> {
     let (master, slave) = serialport::TTYPort::pair()
         .map_err(|e| LinkError::Io(format!("creating a pseudo-terminal pair: {e}")))?;
