@@ -85,6 +85,75 @@ impl Function {
     }
 }
 
+/// Who sends a function's frames and whom its node field names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Addressing {
+    /// Plant to every leg; the node field is the plant's ([`PLANT`]).
+    Broadcast,
+    /// Plant to one leg; the node field is that leg.
+    ToLeg,
+    /// One leg to the plant; the node field is that leg.
+    FromLeg,
+    /// Sent by every node; the node field is the sender.
+    FromAny,
+}
+
+impl Function {
+    /// How this function's frames are addressed (the direction column of the
+    /// message table in the crate docs).
+    #[inline]
+    pub const fn addressing(self) -> Addressing {
+        match self {
+            Function::Sync => Addressing::Broadcast,
+            Function::Sensor | Function::Config | Function::ConfigCommit => Addressing::ToLeg,
+            Function::Status | Function::Command | Function::ConfigAck => Addressing::FromLeg,
+            Function::Heartbeat => Addressing::FromAny,
+        }
+    }
+}
+
+/// An acceptance filter entry: a frame with identifier `x` passes when
+/// `x & mask == id & mask` (the form of bxCAN's and FDCAN's mask filters).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Acceptance {
+    /// The identifier to match (11 bits).
+    pub id: u16,
+    /// The bits that must match (1 = compared), 11 bits.
+    pub mask: u16,
+}
+
+impl Acceptance {
+    /// True when the identifier `id` passes this entry.
+    #[inline]
+    pub const fn passes(&self, id: u16) -> bool {
+        id & self.mask == self.id & self.mask
+    }
+}
+
+/// The frames leg `node` must receive, as hardware acceptance filters: every
+/// identifier the plant sends to this leg or to all legs, each matched
+/// exactly (mask 0x7FF). Computed from [`pack`] and [`Function::addressing`],
+/// so the filters follow the identifier plan when it changes. Empty for a
+/// node that is not a leg (0 or above [`MAX_LEGS`]).
+pub fn acceptance(node: u8) -> impl Iterator<Item = Acceptance> + Clone {
+    let leg = (1..=MAX_LEGS).contains(&node);
+    Function::ALL.into_iter().filter_map(move |f| {
+        let addressee = match f.addressing() {
+            Addressing::Broadcast => PLANT,
+            Addressing::ToLeg => node,
+            // A leg listens to the plant's heartbeat only (it learns the
+            // tick from it); other legs' heartbeats are not for it.
+            Addressing::FromAny => PLANT,
+            Addressing::FromLeg => return None,
+        };
+        let id = pack(f, addressee).ok().filter(|_| leg)?;
+        Some(Acceptance {
+            id,
+            mask: crate::frame::MAX_STANDARD_ID,
+        })
+    })
+}
+
 /// The identifier of `function` for `node`, refusing nodes the function does not allow.
 #[inline]
 pub fn pack(function: Function, node: u8) -> Result<u16, Error> {
@@ -135,6 +204,43 @@ mod tests {
         let sensor = pack(Function::Sensor, 1).unwrap();
         let hb = pack(Function::Heartbeat, 0).unwrap();
         assert!(sync < status && status < cmd && cmd_last < sensor && sensor < hb);
+    }
+
+    #[test]
+    fn acceptance_passes_exactly_the_frames_the_plant_sends_a_leg() {
+        for node in 1..=MAX_LEGS {
+            let filters: heapless::Vec<Acceptance, 8> = acceptance(node).collect();
+            assert_eq!(filters.len(), 5, "node {node}");
+            for id in 0..=crate::frame::MAX_STANDARD_ID {
+                let passes = filters.iter().any(|f| f.passes(id));
+                let wanted = match unpack(id) {
+                    Ok((f, n)) => match f.addressing() {
+                        Addressing::Broadcast | Addressing::FromAny => n == PLANT,
+                        Addressing::ToLeg => n == node,
+                        Addressing::FromLeg => false,
+                    },
+                    Err(_) => false,
+                };
+                assert_eq!(passes, wanted, "node {node}, id {id:#05x}");
+            }
+        }
+        assert_eq!(acceptance(0).count(), 0);
+        assert_eq!(acceptance(MAX_LEGS + 1).count(), 0);
+    }
+
+    #[test]
+    fn acceptance_follows_pack() {
+        // Today's plan: Sync 0x000, Sensor/Config/Commit 0x180/0x200/0x280 + n,
+        // the plant's Heartbeat 0x380.
+        let ids: heapless::Vec<u16, 8> = acceptance(3).map(|a| a.id).collect();
+        let want = [
+            pack(Function::Sync, PLANT).unwrap(),
+            pack(Function::Sensor, 3).unwrap(),
+            pack(Function::Config, 3).unwrap(),
+            pack(Function::ConfigCommit, 3).unwrap(),
+            pack(Function::Heartbeat, PLANT).unwrap(),
+        ];
+        assert_eq!(ids.as_slice(), want);
     }
 
     #[test]
