@@ -135,6 +135,17 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
 
 /// Runs the walk and writes ticks.csv, bus.log, config.toml and summary.json into `opts.out`.
 pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
+    run_over(cfg, opts, &mut open_port)
+}
+
+/// [`run`] over the port `open` makes, called where `run` opens the
+/// configured transport (after config.toml is written): a transport hil
+/// does not know, such as a test's in-memory CAN bus.
+pub fn run_over(
+    cfg: &RunConfig,
+    opts: &RunOptions,
+    open: &mut dyn FnMut(&RunConfig, &RunOptions) -> Result<Box<dyn Port>, HilError>,
+) -> Result<RunOutcome, HilError> {
     let ticks = cfg.ticks();
     preflight::check_reachable(&cfg.legs, ticks)?;
     let init = preflight::initial_state(&cfg.legs)?;
@@ -149,7 +160,7 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
         crate::affinity::check(cpu)
             .map_err(|e| HilError::BadInput(format!("run.cpu = {cpu}: {e}")))?;
     }
-    let mut port = open_port(cfg, opts)?;
+    let mut port = open(cfg, opts)?;
     if cfg.faults.active() {
         port = Box::new(crate::faults::FaultyPort::new(port, cfg.faults.clone()));
     }

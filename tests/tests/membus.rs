@@ -1,0 +1,275 @@
+//! The portable firmware core over the CAN frame link, in the loop: the 3 s
+//! default walk with the leg controllers as `firmware_core` devices on an
+//! in-memory `embedded-can` bus (hardware acceptance filters from the
+//! identifier plan, three-frame receive FIFOs, three transmit mailboxes,
+//! arbitration by identifier) gives the same ticks.csv as the in-process
+//! run, byte for byte.
+//!
+//! The plant's end of the bus is a `hil::transport::Port`; after every
+//! frame on the bus each device's RX interrupt runs (it moves the frame
+//! from the controller's FIFO to its queue), then its tick work (frames to
+//! the engine, replies to the mailboxes), as on a board where both take
+//! far less than one frame time.
+
+use controller::node::NodeSettings;
+use embedded_can::nb::Can as _;
+use firmware_core::can::{serve, CanLink, LinkCounters};
+use firmware_core::engine::Engine;
+use firmware_core::filter::Filters;
+use firmware_core::membus::{MemBus, MemCan};
+use firmware_core::meter::NoMeter;
+use firmware_core::tick::{frame_time, Lockstep, TickStats};
+use hil::transport::{LinkError, LinkStats, Port};
+use protocol::CanFrame;
+use protocol::Function;
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::time::Instant;
+
+/// A lockstep answer is due in time for the command frame to end before
+/// the next tick frame: 500 us - 115 us [us].
+const DEADLINE_US: u32 = 385;
+
+/// One controller board on the bus: an engine for its legs, its CAN link.
+struct Device {
+    engine: Engine<NoMeter, 6>,
+    link: CanLink<MemCan>,
+    lockstep: Lockstep,
+}
+
+/// What the devices counted, read after the run.
+#[derive(Default, Debug)]
+struct Seen {
+    links: Vec<LinkCounters>,
+    ticks: Vec<TickStats>,
+    overruns: Vec<u64>,
+    filters_match: Vec<bool>,
+    controller_ticks: Vec<u32>,
+}
+
+/// The plant's end of the in-memory bus.
+struct MemBusPort {
+    bus: MemBus,
+    plant: MemCan,
+    devices: Vec<Device>,
+    /// A virtual clock for the RX timestamps [us]: each frame advances it
+    /// by its worst-case time at 1 Mbit/s.
+    now: u32,
+    stats: LinkStats,
+    seen: Rc<RefCell<Seen>>,
+}
+
+impl MemBusPort {
+    /// Devices for `groups` of legs (one group per controller board).
+    fn new(groups: &[&[u8]], seen: Rc<RefCell<Seen>>) -> Self {
+        let bus = MemBus::new();
+        // The plant's socket queues a whole tick (and the configuration burst).
+        let plant = bus.attach(4096, 4096, 0);
+        let devices = groups
+            .iter()
+            .map(|legs| {
+                let mut engine = Engine::new();
+                engine.boot(legs, NodeSettings::default()).unwrap();
+                // bxCAN and FDCAN: a 3-frame FIFO, 3 mailboxes, 28 filter entries.
+                let link = CanLink::new(bus.attach(3, 3, 28), legs).unwrap();
+                Device {
+                    engine,
+                    link,
+                    lockstep: Lockstep::new(DEADLINE_US),
+                }
+            })
+            .collect();
+        Self {
+            bus,
+            plant,
+            devices,
+            now: 0,
+            stats: LinkStats::default(),
+            seen,
+        }
+    }
+
+    /// Moves frames until every mailbox is empty.
+    fn settle(&mut self) {
+        while let Some((_, f)) = self.bus.step() {
+            let function = protocol::id::unpack(f.raw_id()).map_or(Function::Sensor, |(f, _)| f);
+            self.now = self
+                .now
+                .wrapping_add(frame_time(function, 1_000_000, 1_000_000));
+            let now = self.now;
+            for d in &mut self.devices {
+                d.link.on_rx_interrupt(now);
+                serve(
+                    &mut d.engine,
+                    &mut d.link,
+                    Some(&mut d.lockstep),
+                    &mut || now + 20,
+                );
+            }
+        }
+    }
+}
+
+impl Port for MemBusPort {
+    fn send(&mut self, _tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
+        for f in frames {
+            self.plant
+                .transmit(f)
+                .map_err(|e| LinkError::Io(format!("plant transmit: {e:?}")))?;
+            self.stats.frames_out += 1;
+            self.stats.bytes_out += u64::from(f.len());
+        }
+        self.settle();
+        Ok(())
+    }
+
+    fn recv(&mut self, _deadline: Instant, out: &mut Vec<CanFrame>) -> Result<(), LinkError> {
+        while let Ok(f) = self.plant.receive() {
+            self.stats.frames_in += 1;
+            self.stats.bytes_in += u64::from(f.len());
+            out.push(f);
+        }
+        Ok(())
+    }
+
+    fn iface(&self) -> &str {
+        "membus0"
+    }
+
+    fn stats(&self) -> LinkStats {
+        self.stats
+    }
+
+    fn quiescent(&self) -> bool {
+        self.bus.idle() && self.plant.rx_pending() == 0
+    }
+}
+
+impl Drop for MemBusPort {
+    fn drop(&mut self) {
+        let mut s = self.seen.borrow_mut();
+        for d in &mut self.devices {
+            let legs: Vec<u8> = d.engine.nodes().iter().map(|n| n.leg()).collect();
+            let want = Filters::for_legs(&legs).unwrap();
+            s.filters_match
+                .push(d.link.controller().filters().as_deref() == Some(want.entries()));
+            s.overruns.push(d.link.controller().overruns());
+            s.links.push(d.link.counters);
+            s.ticks.push(d.lockstep.stats);
+            s.controller_ticks
+                .extend(d.engine.nodes().iter().map(|n| n.counters().ticks));
+        }
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let p = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&p);
+    p
+}
+
+fn opts(out: &Path) -> hil::run::RunOptions {
+    hil::run::RunOptions {
+        out: out.to_path_buf(),
+        progress: false,
+        spawn_controllers: true,
+        controller_exe: None,
+    }
+}
+
+/// The default walk in-process, and over the bus with `groups`; returns both summaries.
+fn walk(groups: &[&[u8]], name: &str) -> (Summary, Summary, Seen) {
+    let cfg = hil::config::build(toml::Table::new()).expect("default config");
+    let inproc = scratch(&format!("{name}-inproc"));
+    let h = hil::run::run(&cfg, &opts(&inproc)).expect("in-process run");
+    assert!(h.failure.is_none(), "{:?}", h.failure);
+    let bus = scratch(&format!("{name}-membus"));
+    let seen = Rc::new(RefCell::new(Seen::default()));
+    let s2 = seen.clone();
+    let groups: Vec<Vec<u8>> = groups.iter().map(|g| g.to_vec()).collect();
+    let b = hil::run::run_over(&cfg, &opts(&bus), &mut |_, _| {
+        let g: Vec<&[u8]> = groups.iter().map(|g| g.as_slice()).collect();
+        Ok(Box::new(MemBusPort::new(&g, s2.clone())))
+    })
+    .expect("membus run");
+    drop(s2);
+    assert!(b.failure.is_none(), "{:?}", b.failure);
+    let same = std::fs::read(inproc.join("ticks.csv")).unwrap()
+        == std::fs::read(bus.join("ticks.csv")).unwrap();
+    assert!(
+        same,
+        "ticks.csv over the in-memory CAN bus differs from in-process"
+    );
+    let seen = Rc::try_unwrap(seen)
+        .expect("the port was dropped")
+        .into_inner();
+    (summary(&h.summary), summary(&b.summary), seen)
+}
+
+/// The summary fields the tests compare.
+#[derive(Debug, PartialEq)]
+struct Summary {
+    status: String,
+    ticks: u64,
+    sha: String,
+}
+
+fn summary(v: &serde_json::Value) -> Summary {
+    Summary {
+        status: v["status"].as_str().unwrap_or("?").into(),
+        ticks: v["ticks"].as_u64().unwrap_or(0),
+        sha: v["log_sha256"].as_str().unwrap_or("?").into(),
+    }
+}
+
+#[test]
+fn six_one_leg_boards_on_one_bus_walk_as_in_process() {
+    let (h, b, seen) = walk(&[&[1], &[2], &[3], &[4], &[5], &[6]], "membus-six");
+    assert_eq!(h.status, "completed");
+    assert_eq!(b, h, "same status, ticks and log_sha256");
+    eprintln!(
+        "ticks.csv sha256 over the in-memory CAN bus and in-process: {}",
+        b.sha
+    );
+    assert_eq!(b.ticks, 6000);
+    assert_eq!(seen.links.len(), 6);
+    for (i, c) in seen.links.iter().enumerate() {
+        // The hardware filters kept every other leg's frames out, nothing was lost.
+        assert_eq!(
+            (
+                c.refused,
+                c.hw_overruns,
+                c.rx_queue_full,
+                c.tx_dropped,
+                c.errors
+            ),
+            (0, 0, 0, 0, 0),
+            "board {i}: {c:?}"
+        );
+        // Its own frames only: configuration (24), then a tick frame and a sensor frame a tick.
+        assert_eq!(c.received, 24 + 2 * 6000, "board {i}");
+        assert!(seen.filters_match[i]);
+        assert_eq!(seen.overruns[i], 0);
+        assert_eq!(seen.ticks[i].ticks, 6000);
+    }
+    // Six legs share one bus here (as on vcan0); the budget (protocol::budget)
+    // gives each leg its own: leg 1 answers in time, leg 6's sensor frame
+    // comes after five sensor and five command frames, past the deadline.
+    assert_eq!(seen.ticks[0].late, 0, "{:?}", seen.ticks[0]);
+    assert_eq!(seen.ticks[5].late, 6000, "{:?}", seen.ticks[5]);
+    assert_eq!(seen.controller_ticks, vec![6000; 6]);
+}
+
+#[test]
+fn one_board_serving_six_legs_walks_as_in_process() {
+    let (h, b, seen) = walk(&[&[1, 2, 3, 4, 5, 6]], "membus-one");
+    assert_eq!(b, h);
+    let c = seen.links[0];
+    assert_eq!(
+        (c.refused, c.hw_overruns, c.rx_queue_full),
+        (0, 0, 0),
+        "{c:?}"
+    );
+    assert_eq!(seen.controller_ticks, vec![6000; 6]);
+}
