@@ -138,13 +138,16 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
     run_over(cfg, opts, &mut open_port)
 }
 
+/// Opens the plant's end of a link for [`run_over`].
+pub type OpenPort<'a> = dyn FnMut(&RunConfig, &RunOptions) -> Result<Box<dyn Port>, HilError> + 'a;
+
 /// [`run`] over the port `open` makes, called where `run` opens the
 /// configured transport (after config.toml is written): a transport hil
 /// does not know, such as a test's in-memory CAN bus.
 pub fn run_over(
     cfg: &RunConfig,
     opts: &RunOptions,
-    open: &mut dyn FnMut(&RunConfig, &RunOptions) -> Result<Box<dyn Port>, HilError>,
+    open: &mut OpenPort<'_>,
 ) -> Result<RunOutcome, HilError> {
     let ticks = cfg.ticks();
     preflight::check_reachable(&cfg.legs, ticks)?;
