@@ -3,8 +3,8 @@
 //!
 //! Lookup: the environment variable `HIL_FIRMWARE` names a ready ELF image;
 //! otherwise the image is built with cargo from `controller/firmware/`
-//! (`cargo build --release --target thumbv7em-none-eabihf`, into
-//! `controller/firmware/target/`), which needs the Rust target
+//! (`cargo build --release --target thumbv7em-none-eabihf` of
+//! `controller/firmware/boards/mps2-an386`, into `controller/firmware/target/`), which needs the Rust target
 //! (`rustup target add thumbv7em-none-eabihf`).
 
 use serde::{Deserialize, Serialize};
@@ -16,8 +16,13 @@ pub const TARGET: &str = "thumbv7em-none-eabihf";
 /// The per-leg, per-tick instruction budget (issue 5: 3,000 at 2 kHz).
 pub const BUDGET_PER_LEG_TICK: u32 = 3000;
 
-/// The firmware crate's folder in this repository.
+/// The QEMU board's crate folder in this repository.
 pub fn crate_dir() -> PathBuf {
+    workspace_dir().join("boards/mps2-an386")
+}
+
+/// The firmware workspace (all boards; one target/ folder).
+pub fn workspace_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../controller/firmware")
 }
 
@@ -39,7 +44,7 @@ pub fn lockstep_image() -> Result<PathBuf, String> {
 /// Builds binary `bin` of the firmware crate (release) and returns its path.
 pub fn build(bin: &str) -> Result<PathBuf, String> {
     let dir = crate_dir();
-    let target_dir = dir.join("target");
+    let target_dir = workspace_dir().join("target");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let out = Command::new(&cargo)
         .args([

@@ -176,7 +176,9 @@ impl QemuPort {
                 Err(e) => return Err(format!("waiting for qemu: {e}")),
             }
         };
-        let output = std::fs::read_to_string(&self.log).unwrap_or_default();
+        // Lossy: the firmware's defmt log frames (binary) share its stdout.
+        let output =
+            String::from_utf8_lossy(&std::fs::read(&self.log).unwrap_or_default()).into_owned();
         if !status.success() {
             return Err(format!(
                 "qemu exited ({status}); its last output:\n{}",
@@ -218,7 +220,10 @@ fn accept(listener: &UnixListener, child: &mut Child, log: &Path) -> Result<Unix
 }
 
 fn log_tail(log: &Path) -> String {
-    firmware::tail(&std::fs::read_to_string(log).unwrap_or_default(), 20)
+    firmware::tail(
+        &String::from_utf8_lossy(&std::fs::read(log).unwrap_or_default()),
+        20,
+    )
 }
 
 impl Port for QemuPort {

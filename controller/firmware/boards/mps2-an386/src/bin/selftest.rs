@@ -6,7 +6,7 @@
 #![no_main]
 
 use controller::math;
-use controller_firmware::meter;
+use firmware_arm::meter::{self, SysTickMeter};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 
@@ -156,10 +156,20 @@ fn profile() {
     };
     meter::start(&mut core.SYST);
     let cal = meter::calibrate();
-    controller_firmware::profile::print(&cal, &reference::TICK_INPUTS);
+    let _ = firmware_core::profile::print::<SysTickMeter>(&mut Semihosting, &cal, &reference::TICK_INPUTS);
+}
+
+/// Semihosting stdout as a `core::fmt::Write` sink.
+struct Semihosting;
+
+impl core::fmt::Write for Semihosting {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        cortex_m_semihosting::hprint!("{}", s);
+        Ok(())
+    }
 }
 
 #[panic_handler]
 fn panic(info: &core::panic::PanicInfo) -> ! {
-    controller_firmware::fail(info)
+    board_mps2_an386::fail(info)
 }

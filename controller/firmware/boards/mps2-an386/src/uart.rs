@@ -1,17 +1,7 @@
-//! The byte link to the plant. The firmware needs only [`ByteLink`]; the
-//! CMSDK APB UART of the MPS2 boards implements it here, and a real board's
-//! UART driver would implement the same three methods.
+//! The byte link to the plant: the CMSDK APB UART of the MPS2 machines
+//! behind `firmware_core::serial::ByteLink`.
 
-/// A full-duplex byte link whose reception is interrupt driven.
-pub trait ByteLink {
-    /// Enables transmit, receive and the receive interrupt, and drops any stale byte.
-    fn enable(&mut self);
-    /// Moves every received byte to `sink` and acknowledges the receive
-    /// interrupt (the body of the receive interrupt handler).
-    fn drain_rx(&mut self, sink: &mut dyn FnMut(u8));
-    /// Sends `bytes`, waiting while the transmitter is full.
-    fn write_all(&mut self, bytes: &[u8]);
-}
+use firmware_core::serial::ByteLink;
 
 /// ARM CMSDK APB UART (as emulated by QEMU on mps2-an385/an386: one byte
 /// each way, no FIFO).

@@ -5,13 +5,20 @@
 //! interrupt moves bytes into a ring; the main loop decodes them into
 //! batches, hands each to the [`Engine`] and writes the reply. An empty
 //! batch with tick `u32::MAX` asks for the report: it is printed on
-//! semihosting stdout and the firmware exits QEMU with status 0.
+//! semihosting stdout and the firmware exits QEMU with status 0. Ticks are
+//! lockstep: one per received sensor batch.
 #![no_std]
 #![no_main]
 
-use controller_firmware::engine::Engine;
-use controller_firmware::uart::{ByteLink, CmsdkUart, UART0_BASE, UART0_RX_IRQ};
-use controller_firmware::{meter, report, stack, REPORT_REQUEST_TICK};
+use board_mps2_an386::uart::{CmsdkUart, UART0_BASE, UART0_RX_IRQ};
+use board_mps2_an386::LEGS;
+use controller::node::NodeSettings;
+use firmware_arm::meter::{self, SysTickMeter};
+use firmware_arm::stack;
+use firmware_core::engine::Engine;
+use firmware_core::report::SerialReport;
+use firmware_core::serial::{ByteLink, RX_RING};
+use firmware_core::REPORT_REQUEST_TICK;
 use core::cell::RefCell;
 use core::ptr::addr_of_mut;
 use cortex_m::interrupt::InterruptNumber;
@@ -23,12 +30,9 @@ use heapless::Deque;
 use protocol::serial::Decoder;
 
 /// The nodes and their counters (only `main` uses it, see there).
-static mut ENGINE: Engine = Engine::new();
+static mut ENGINE: Engine<SysTickMeter, LEGS> = Engine::new();
 /// The serial decoder (only `main` uses it).
 static mut DECODER: Decoder = Decoder::new();
-
-/// Bytes the ring holds (two largest packets).
-const RX_RING: usize = 2048;
 
 /// UART0, shared by the main loop (transmit) and the receive interrupt.
 static UART: Mutex<RefCell<Option<CmsdkUart>>> = Mutex::new(RefCell::new(None));
@@ -60,9 +64,12 @@ fn main() -> ! {
     // reference ever made to ENGINE and DECODER; no interrupt handler names
     // them. Both are const-initialised statics (in .bss, not built on the stack).
     let (engine, decoder) = unsafe { (&mut *addr_of_mut!(ENGINE), &mut *addr_of_mut!(DECODER)) };
-    engine.boot();
-    hprintln!(
-        "firmware: 6 legs on UART0, {} instructions per {} SysTick counts",
+    if engine.boot(&[1, 2, 3, 4, 5, 6], NodeSettings::default()).is_err() {
+        panic!("six legs fit the engine");
+    }
+    firmware_core::info!(
+        "firmware: {} legs on UART0, {} instructions per {} SysTick counts",
+        LEGS,
         cal.instructions,
         cal.counts
     );
@@ -104,9 +111,17 @@ fn main() -> ! {
         if batch.tick == REPORT_REQUEST_TICK && batch.frames.is_empty() {
             let dropped = critical_section::with(|cs| *RX_DROPPED.borrow_ref(cs));
             if dropped > 0 {
-                hprintln!("firmware: {} received bytes dropped", dropped);
+                firmware_core::warn!("firmware: {} received bytes dropped", dropped);
             }
-            report::print(engine, &cal, stack::high_water_bytes(), stack::size_bytes());
+            firmware_core::report::log_engine(engine, &cal);
+            let report = SerialReport {
+                engine,
+                cal,
+                stack_high_water: stack::high_water_bytes(),
+                stack_size: stack::size_bytes(),
+            };
+            // A line of its own: defmt frames may precede it on stdout.
+            hprintln!("\n{}", report);
             debug::exit(debug::EXIT_SUCCESS);
         }
         engine.on_batch(&batch, &mut send);
@@ -134,5 +149,5 @@ unsafe fn DefaultHandler(irqn: i16) {
 
 #[panic_handler]
 fn panic(info: &core::panic::PanicInfo) -> ! {
-    controller_firmware::fail(info)
+    board_mps2_an386::fail(info)
 }

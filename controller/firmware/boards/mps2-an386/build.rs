@@ -10,9 +10,10 @@ fn main() {
     std::fs::write(out.join("memory.x"), include_bytes!("memory.x")).expect("write memory.x");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rustc-link-arg-bins=-Tlink.x");
+    println!("cargo:rustc-link-arg-bins=-Tdefmt.x");
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=build.rs");
-    let tables = "../../reference/paper-tables.toml";
+    let tables = "../../../../reference/paper-tables.toml";
     println!("cargo:rerun-if-changed={tables}");
     let text = std::fs::read_to_string(tables).expect("read reference/paper-tables.toml");
     let (a, b) = table_iii(&text);
