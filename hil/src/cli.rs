@@ -52,6 +52,8 @@ pub enum Command {
     RtHost(crate::rt_host::RtHostArgs),
     /// Run a parameter sweep (lockstep, all cores) into one CSV; `sweep merge` joins shards, `sweep plot` draws.
     Sweep(crate::sweep::SweepArgs),
+    /// The firmware's board images: `firmware boards` lists them, `firmware build --board NAME` builds one.
+    Firmware(crate::firmware_cmd::FirmwareArgs),
 }
 
 /// Flags shared by every command that builds a configuration.

@@ -34,6 +34,7 @@ pub fn dispatch(cli: Cli) -> Result<(), HilError> {
         Command::Bench(args) => crate::bench::bench_cmd(&args),
         Command::RtHost(args) => crate::rt_host::rt_host_cmd(&args),
         Command::Sweep(args) => crate::sweep::sweep_cmd(&args),
+        Command::Firmware(args) => crate::firmware_cmd::firmware_cmd(&args),
         Command::Doctor => {
             crate::say!("{}", crate::doctor::report().trim_end());
             Ok(())

@@ -23,6 +23,7 @@ pub mod config;
 pub mod doctor;
 pub mod error;
 pub mod faults;
+pub mod firmware_cmd;
 pub mod host;
 pub mod lockstep;
 pub mod log;

@@ -49,9 +49,8 @@ pub fn set_filters(
     }
     can.set_global_filter(fdcan::config::GlobalFilter::reject_all());
     for (i, a) in entries.iter().enumerate() {
-        let Some(slot) = StandardFilterSlot::from_index(i as u8) else {
-            return Err(FilterError::NoRoom { need: entries.len(), have: i });
-        };
+        // i < FILTER_ELEMENTS (checked above): a slot that exists.
+        let slot = StandardFilterSlot::from(i as u8);
         can.set_standard_filter(
             slot,
             StandardFilter {

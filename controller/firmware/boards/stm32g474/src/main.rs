@@ -26,6 +26,7 @@ use firmware_core::meter::Calibration;
 use firmware_core::tick::{FreeRunConfig, FreeRunning, Lockstep, TickStart};
 use hal::pac::{self, interrupt, Interrupt};
 use hal::prelude::*;
+use hal::time::RateExtU32 as _;
 use panic_probe as _;
 use stm32g4xx_hal as hal;
 
@@ -92,7 +93,7 @@ fn main() -> ! {
         .vos(hal::pwr::VoltageScale::Range1 { enable_boost: true })
         .freeze();
     let pll = hal::rcc::PllConfig {
-        mux: hal::rcc::PllSrc::HSE(24.MHz()),
+        mux: hal::rcc::PllSrc::HSE(24_u32.MHz()),
         m: hal::rcc::PllMDiv::DIV_6,
         n: hal::rcc::PllNMul::MUL_85,
         r: Some(hal::rcc::PllRDiv::DIV_2),
@@ -125,10 +126,10 @@ fn main() -> ! {
     can.set_nominal_bit_timing(fdcan_link::bit_timing_24mhz_1mbit());
     let filters = match Filters::for_legs(&[LEG]) {
         Ok(f) => f,
-        Err(e) => panic!("filters for leg {}: {}", LEG, defmt::Debug2Format(&e)),
+        Err(e) => panic!("filters for leg {}: {:?}", LEG, e),
     };
     if let Err(e) = fdcan_link::set_filters(&mut can, filters.entries()) {
-        panic!("FDCAN filters: {}", defmt::Debug2Format(&e));
+        panic!("FDCAN filters: {:?}", e);
     }
     can.enable_interrupt_line(fdcan::interrupt::InterruptLine::_0, true);
     can.enable_interrupt(fdcan::interrupt::Interrupt::RxFifo0NewMsg);
@@ -160,9 +161,9 @@ fn main() -> ! {
     // SAFETY: the handlers touch only the critical-section statics above,
     // which are set; no critical section relies on these lines being masked.
     unsafe {
-        cp.NVIC.set_priority(Interrupt::FDCAN1_INTR0_IT, 0x00);
+        cp.NVIC.set_priority(Interrupt::FDCAN1_IT0, 0x00);
         cp.NVIC.set_priority(Interrupt::TIM2, 0x10);
-        NVIC::unmask(Interrupt::FDCAN1_INTR0_IT);
+        NVIC::unmask(Interrupt::FDCAN1_IT0);
         if free {
             (*pac::TIM2::ptr()).dier().write(|w| w.bits(1 << 1));
             NVIC::unmask(Interrupt::TIM2);
@@ -216,7 +217,7 @@ fn main() -> ! {
 }
 
 #[interrupt]
-fn FDCAN1_INTR0_IT() {
+fn FDCAN1_IT0() {
     let now = micros();
     critical_section::with(|cs| {
         let mut link = LINK.borrow_ref_mut(cs);
