@@ -142,7 +142,11 @@ pub fn memory_length(script: &str, region: &str) -> Option<u64> {
     let line = script
         .lines()
         .find(|l| l.trim_start().starts_with(region) && l.contains("LENGTH"))?;
-    let v = line.split("LENGTH").nth(1)?.trim_start_matches([' ', '=']).trim();
+    let v = line
+        .split("LENGTH")
+        .nth(1)?
+        .trim_start_matches([' ', '='])
+        .trim();
     let v = v.trim_end_matches([',', ' ']);
     let (num, mult) = match v.chars().last()? {
         'K' | 'k' => (&v[..v.len() - 1], 1024),
@@ -240,8 +244,13 @@ pub fn build(a: &BuildArgs) -> Result<(PathBuf, Board), HilError> {
         .map_err(|e| HilError::RunFailed(format!("cannot run {cargo:?}: {e}")))?;
     if !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr);
-        let hint = if err.contains("target may not be installed") || err.contains("can't find crate for `core`") {
-            format!("the Rust target {} is not installed: run `rustup target add {}`\n", b.target, b.target)
+        let hint = if err.contains("target may not be installed")
+            || err.contains("can't find crate for `core`")
+        {
+            format!(
+                "the Rust target {} is not installed: run `rustup target add {}`\n",
+                b.target, b.target
+            )
         } else {
             String::new()
         };
@@ -264,7 +273,10 @@ mod tests {
         assert_eq!(memory_length(m, "FLASH"), Some(512 * 1024));
         assert_eq!(memory_length(m, "RAM"), Some(4 * 1024 * 1024));
         assert_eq!(memory_length(m, "CCM"), None);
-        assert_eq!(memory_length("  RAM : ORIGIN = 0, LENGTH = 0x1000", "RAM"), Some(4096));
+        assert_eq!(
+            memory_length("  RAM : ORIGIN = 0, LENGTH = 0x1000", "RAM"),
+            Some(4096)
+        );
     }
 
     #[test]
@@ -278,7 +290,12 @@ mod tests {
             assert_eq!(x.target, "thumbv7em-none-eabihf", "{}", x.name);
             assert!(x.flash_bytes > 0 && x.ram_bytes > 0, "{x:?}");
         }
-        let err = build(&BuildArgs { board: "nope".into(), leg: None, features: None }).unwrap_err();
+        let err = build(&BuildArgs {
+            board: "nope".into(),
+            leg: None,
+            features: None,
+        })
+        .unwrap_err();
         assert!(err.to_string().contains("mps2-an386"), "{err}");
     }
 }

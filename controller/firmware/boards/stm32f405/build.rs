@@ -15,5 +15,9 @@ fn main() {
         Ok(n) if (1..=127).contains(&n) => n,
         _ => panic!("HIL_LEG={leg:?}: expected a leg node number 1..=127"),
     };
-    std::fs::write(out.join("leg.rs"), format!("/// The leg this image serves (HIL_LEG).\npub const LEG: u8 = {n};\n")).expect("write leg.rs");
+    std::fs::write(
+        out.join("leg.rs"),
+        format!("/// The leg this image serves (HIL_LEG).\npub const LEG: u8 = {n};\n"),
+    )
+    .expect("write leg.rs");
 }

@@ -13,12 +13,6 @@
 use board_mps2_an386::uart::{CmsdkUart, UART0_BASE, UART0_RX_IRQ};
 use board_mps2_an386::LEGS;
 use controller::node::NodeSettings;
-use firmware_arm::meter::{self, SysTickMeter};
-use firmware_arm::stack;
-use firmware_core::engine::Engine;
-use firmware_core::report::SerialReport;
-use firmware_core::serial::{ByteLink, RX_RING};
-use firmware_core::REPORT_REQUEST_TICK;
 use core::cell::RefCell;
 use core::ptr::addr_of_mut;
 use cortex_m::interrupt::InterruptNumber;
@@ -26,6 +20,12 @@ use cortex_m::peripheral::NVIC;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
 use critical_section::Mutex;
+use firmware_arm::meter::{self, SysTickMeter};
+use firmware_arm::stack;
+use firmware_core::engine::Engine;
+use firmware_core::report::SerialReport;
+use firmware_core::serial::{ByteLink, RX_RING};
+use firmware_core::REPORT_REQUEST_TICK;
 use heapless::Deque;
 use protocol::serial::Decoder;
 
@@ -64,7 +64,10 @@ fn main() -> ! {
     // reference ever made to ENGINE and DECODER; no interrupt handler names
     // them. Both are const-initialised statics (in .bss, not built on the stack).
     let (engine, decoder) = unsafe { (&mut *addr_of_mut!(ENGINE), &mut *addr_of_mut!(DECODER)) };
-    if engine.boot(&[1, 2, 3, 4, 5, 6], NodeSettings::default()).is_err() {
+    if engine
+        .boot(&[1, 2, 3, 4, 5, 6], NodeSettings::default())
+        .is_err()
+    {
         panic!("six legs fit the engine");
     }
     firmware_core::info!(

@@ -3,7 +3,6 @@
 
 use bxcan::filter::Mask16;
 use bxcan::{Fifo, StandardId};
-use embedded_can::nb::Can as _;
 use firmware_core::filter::FilterError;
 use protocol::id::Acceptance;
 use protocol::CanFrame;
@@ -38,7 +37,10 @@ pub fn set_filters(can: &mut Can1, entries: &[Acceptance]) -> Result<(), FilterE
     }
     let mask = |a: &Acceptance| {
         let (Some(id), Some(m)) = (StandardId::new(a.id), StandardId::new(a.mask)) else {
-            return Err(FilterError::NoRoom { need: entries.len(), have: 0 });
+            return Err(FilterError::NoRoom {
+                need: entries.len(),
+                have: 0,
+            });
         };
         Ok(Mask16::frames_with_std_id(id, m))
     };
@@ -73,11 +75,11 @@ impl embedded_can::nb::Can for Bx {
     type Error = bxcan::OverrunError;
 
     fn transmit(&mut self, frame: &bxcan::Frame) -> nb::Result<Option<bxcan::Frame>, Self::Error> {
-        self.can.transmit(frame)
+        embedded_can::nb::Can::transmit(&mut self.can, frame)
     }
 
     fn receive(&mut self) -> nb::Result<bxcan::Frame, Self::Error> {
-        self.can.receive()
+        embedded_can::nb::Can::receive(&mut self.can)
     }
 }
 

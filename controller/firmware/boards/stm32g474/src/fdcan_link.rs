@@ -92,12 +92,16 @@ pub struct Fdcan {
 impl Fdcan {
     /// The adapter over a started controller.
     pub fn new(can: FdCan<Can<FDCAN1>, NormalOperationMode>) -> Self {
-        Self { can, overrun: false }
+        Self {
+            can,
+            overrun: false,
+        }
     }
 
     /// Clears the RX FIFO 0 new-message interrupt flag.
     pub fn acknowledge_rx(&mut self) {
-        self.can.clear_interrupt(fdcan::interrupt::Interrupt::RxFifo0NewMsg);
+        self.can
+            .clear_interrupt(fdcan::interrupt::Interrupt::RxFifo0NewMsg);
     }
 }
 
@@ -106,7 +110,8 @@ impl embedded_can::nb::Can for Fdcan {
     type Error = FdcanError;
 
     fn transmit(&mut self, frame: &CanFrame) -> nb::Result<Option<CanFrame>, FdcanError> {
-        let id = fdcan::id::StandardId::new(frame.raw_id()).ok_or(nb::Error::Other(FdcanError::NotStandard))?;
+        let id = fdcan::id::StandardId::new(frame.raw_id())
+            .ok_or(nb::Error::Other(FdcanError::NotStandard))?;
         let header = TxFrameHeader {
             len: frame.len(),
             frame_format: FrameFormat::Standard,
@@ -116,7 +121,9 @@ impl embedded_can::nb::Can for Fdcan {
         };
         // The TX queue sends by identifier; a full queue gives up its
         // lowest-priority frame (not returned by this driver call).
-        self.can.transmit(header, frame.payload()).map(|_| None)
+        self.can
+            .transmit(header, frame.payload())
+            .map(|_| None)
             .map_err(|e| match e {
                 nb::Error::WouldBlock => nb::Error::WouldBlock,
                 nb::Error::Other(never) => match never {},

@@ -118,8 +118,14 @@ fn main() -> ! {
     }
 
     let gpioa = dp.GPIOA.split(&mut rcc);
-    let rx = gpioa.pa11.into_alternate().speed(hal::gpio::Speed::VeryHigh);
-    let tx = gpioa.pa12.into_alternate().speed(hal::gpio::Speed::VeryHigh);
+    let rx = gpioa
+        .pa11
+        .into_alternate()
+        .speed(hal::gpio::Speed::VeryHigh);
+    let tx = gpioa
+        .pa12
+        .into_alternate()
+        .speed(hal::gpio::Speed::VeryHigh);
     let mut can = hal::can::CanExt::fdcan(dp.FDCAN1, tx, rx, &mut rcc);
     can.set_protocol_exception_handling(false);
     can.set_frame_transmit(fdcan::config::FrameTransmissionConfig::ClassicCanOnly);

@@ -6,9 +6,9 @@
 #![no_main]
 
 use controller::math;
-use firmware_arm::meter::{self, SysTickMeter};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
+use firmware_arm::meter::{self, SysTickMeter};
 
 mod reference {
     include!(concat!(env!("OUT_DIR"), "/reference.rs"));
@@ -156,7 +156,11 @@ fn profile() {
     };
     meter::start(&mut core.SYST);
     let cal = meter::calibrate();
-    let _ = firmware_core::profile::print::<SysTickMeter>(&mut Semihosting, &cal, &reference::TICK_INPUTS);
+    let _ = firmware_core::profile::print::<SysTickMeter>(
+        &mut Semihosting,
+        &cal,
+        &reference::TICK_INPUTS,
+    );
 }
 
 /// Semihosting stdout as a `core::fmt::Write` sink.
