@@ -297,7 +297,7 @@ impl LegConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         use ConfigField as F;
         check(F::NLegs, self.n_legs as f32, 4.0, 254.0)?;
-        if self.n_legs % 2 != 0 {
+        if !self.n_legs.is_multiple_of(2) {
             return Err(ConfigError::OutOfRange {
                 field: F::NLegs,
                 value: self.n_legs as f32,

@@ -32,7 +32,7 @@ pub fn leg_phase(gait: Gait, leg: u8, n_legs: u8, duty_factor: f32) -> f32 {
         Gait::Epfc => frac(-m / p),
         Gait::Bepfc => frac(m / p),
     };
-    if i % 2 == 0 {
+    if i.is_multiple_of(2) {
         left
     } else {
         frac(left + 0.5)
@@ -61,7 +61,7 @@ pub fn support_count(gait: Gait, n_legs: u8, duty_factor: f32, w: f32) -> u8 {
 pub fn min_support_count(gait: Gait, n_legs: u8, duty_factor: f32) -> u8 {
     let event = |k: u8| {
         let phase = leg_phase(gait, k / 2 + 1, n_legs, duty_factor);
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             phase
         } else {
             frac(phase + 1.0 - duty_factor)

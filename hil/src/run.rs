@@ -147,6 +147,20 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
 
 /// Runs the walk and writes ticks.csv, bus.log, config.toml and summary.json into `opts.out`.
 pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
+    run_over(cfg, opts, &mut open_port)
+}
+
+/// Opens the plant's end of a link for [`run_over`].
+pub type OpenPort<'a> = dyn FnMut(&RunConfig, &RunOptions) -> Result<Box<dyn Port>, HilError> + 'a;
+
+/// [`run`] over the port `open` makes, called where `run` opens the
+/// configured transport (after config.toml is written): a transport hil
+/// does not know, such as a test's in-memory CAN bus.
+pub fn run_over(
+    cfg: &RunConfig,
+    opts: &RunOptions,
+    open: &mut OpenPort<'_>,
+) -> Result<RunOutcome, HilError> {
     let ticks = cfg.ticks();
     preflight::check_reachable(&cfg.legs, ticks)?;
     let init = preflight::initial_state(&cfg.legs)?;
@@ -161,7 +175,7 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
         crate::affinity::check(cpu)
             .map_err(|e| HilError::BadInput(format!("run.cpu = {cpu}: {e}")))?;
     }
-    let mut port = open_port(cfg, opts)?;
+    let mut port = open(cfg, opts)?;
     if cfg.faults.active() {
         port = Box::new(crate::faults::FaultyPort::new(port, cfg.faults.clone()));
     }
@@ -189,7 +203,7 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
     let bar = progress_bar(opts.progress, ticks);
     catch_interrupts();
     let mut on_tick = |k: u32| {
-        if k % 200 == 0 {
+        if k.is_multiple_of(200) {
             bar.set_position(u64::from(k));
         }
         !INTERRUPTED.load(Ordering::Relaxed)

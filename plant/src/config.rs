@@ -264,7 +264,7 @@ fn range2(key: &str, x: [f64; 2], lo: f64, lo_open: bool, hi: f64) -> Result<(),
 /// Rejects every non-physical value, naming the key, the value and the allowed range.
 pub fn validate(m: &Model) -> Result<(), ConfigError> {
     let r = &m.robot;
-    if r.legs < 4 || r.legs % 2 != 0 || r.legs > 1000 {
+    if r.legs < 4 || !r.legs.is_multiple_of(2) || r.legs > 1000 {
         return Err(invalid(
             "robot.legs",
             r.legs,

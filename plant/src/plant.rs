@@ -102,7 +102,7 @@ impl Plant {
         dispatch: Dispatch,
     ) -> Result<Plant, InitError> {
         let n = model.n_legs();
-        if n % 2 != 0 {
+        if !n.is_multiple_of(2) {
             return Err(InitError::OddLegs { legs: n });
         }
         if init.len() != n {

@@ -3,11 +3,11 @@
 //!
 //! Lookup, first match wins: the config key `qemu.firmware` (an ELF path),
 //! the environment variable `HIL_FIRMWARE`, or, when this binary runs from a
-//! source checkout, an image built with cargo from `controller/firmware/`
-//! (`cargo build --release --target thumbv7em-none-eabihf`, into
-//! `controller/firmware/target/`; needs `rustup target add
-//! thumbv7em-none-eabihf`). An installed `hil` far from its sources needs
-//! one of the first two.
+//! source checkout, an image built with cargo from
+//! `controller/firmware/boards/mps2-an386` (`cargo build --release --target
+//! thumbv7em-none-eabihf`, into `controller/firmware/target/`; needs
+//! `rustup target add thumbv7em-none-eabihf`). An installed `hil` far from
+//! its sources needs one of the first two.
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -18,8 +18,13 @@ pub const TARGET: &str = "thumbv7em-none-eabihf";
 /// The per-leg, per-tick instruction budget (issue 5: 3,000 at 2 kHz).
 pub const BUDGET_PER_LEG_TICK: u32 = 3000;
 
-/// The firmware crate's folder in this repository.
+/// The QEMU board's crate folder in this repository.
 pub fn crate_dir() -> PathBuf {
+    workspace_dir().join("boards/mps2-an386")
+}
+
+/// The firmware workspace (all boards; one target/ folder).
+pub fn workspace_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../controller/firmware")
 }
 
@@ -45,7 +50,7 @@ pub fn lockstep_image(configured: Option<&Path>) -> Result<PathBuf, String> {
         }
         _ if source_tree() => build("controller-firmware"),
         _ => Err(format!(
-            "no firmware image: this hil runs away from its source tree ({} is gone), so it cannot build one; give an ELF image with --set qemu.firmware=PATH (or HIL_FIRMWARE=PATH); in a source checkout `cargo build --release --target {TARGET} --manifest-path controller/firmware/Cargo.toml` builds it into controller/firmware/target/{TARGET}/release/controller-firmware",
+            "no firmware image: this hil runs away from its source tree ({} is gone), so it cannot build one; give an ELF image with --set qemu.firmware=PATH (or HIL_FIRMWARE=PATH); in a source checkout `hil firmware build --board mps2-an386` builds it into controller/firmware/target/{TARGET}/release/controller-firmware",
             crate_dir().display()
         )),
     }
@@ -54,7 +59,7 @@ pub fn lockstep_image(configured: Option<&Path>) -> Result<PathBuf, String> {
 /// Builds binary `bin` of the firmware crate (release) and returns its path.
 pub fn build(bin: &str) -> Result<PathBuf, String> {
     let dir = crate_dir();
-    let target_dir = dir.join("target");
+    let target_dir = workspace_dir().join("target");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let out = Command::new(&cargo)
         .args([

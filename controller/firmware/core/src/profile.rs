@@ -5,11 +5,11 @@
 //! lockstep engine does (Sync and Sensor frame in, Command frame out), so
 //! the per-leg figure of a walk can be checked in seconds.
 
-use crate::meter::{self, Calibration, Histogram};
+use crate::meter::{elapsed, Calibration, Histogram, Meter};
 use controller::node::{leg_config, leg_params, Node, NodeSettings};
 use controller::{joint_reference, GaitClock, LegConfig, LegController, Sample};
+use core::fmt::Write;
 use core::hint::black_box;
-use cortex_m_semihosting::hprintln;
 use protocol::{
     CommandRepr, FaultCode, Message, NodeState, SensorRepr, StatusByte, SyncRepr, PLANT,
 };
@@ -33,13 +33,18 @@ struct Parts {
     clock_general: Histogram<BINS>,
 }
 
-/// Prints the profile of `inputs` (theta1, theta2, force_x, force_y per tick).
-pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
+/// Writes the profile of `inputs` (theta1, theta2, force_x, force_y per
+/// tick), measured on meter `M`, to `out`: one line per part.
+pub fn print<M: Meter>(
+    out: &mut dyn Write,
+    cal: &Calibration,
+    inputs: &[[f32; 4]],
+) -> core::fmt::Result {
     let mut p = Parts::default();
     for leg in LEGS {
-        run(&mut p, leg, inputs);
+        run::<M>(&mut p, leg, inputs);
     }
-    clocks(&mut p, inputs.len() as u32);
+    clocks::<M>(&mut p, inputs.len() as u32);
     for (name, h) in [
         ("GaitClock::at, 2,000 ticks per cycle", &p.clock_whole),
         ("GaitClock::at, V_F = 0.3 (not whole)", &p.clock_general),
@@ -50,19 +55,21 @@ pub fn print(cal: &Calibration, inputs: &[[f32; 4]]) {
         ("Message::emit(command)", &p.emit),
         ("Node::handle(sync + sensor)", &p.node),
     ] {
-        hprintln!(
+        writeln!(
+            out,
             "profile {}: median {} max {} instructions over {} ticks (resolution {} instructions)",
             name,
             cal.instructions_of(h.median()),
             cal.instructions_of(h.max()),
             h.len(),
             cal.instructions_of(1)
-        );
+        )?;
     }
+    Ok(())
 }
 
 /// Times every part for `leg` over `inputs` (ticks 0, 1, ...).
-fn run(p: &mut Parts, leg: u8, inputs: &[[f32; 4]]) {
+fn run<M: Meter>(p: &mut Parts, leg: u8, inputs: &[[f32; 4]]) {
     let mut cfg = LegConfig::paper_default(leg, 6);
     cfg.force_feedback = true;
     let Ok(mut ctl) = LegController::<4>::new(cfg) else {
@@ -80,23 +87,23 @@ fn run(p: &mut Parts, leg: u8, inputs: &[[f32; 4]]) {
             seq: protocol::seq::seq4(k),
         });
         let Ok(frame) = sensor.emit(leg) else { return };
-        let t0 = meter::now();
+        let t0 = M::now();
         let _ = black_box(Message::parse_addressed(black_box(&frame)));
-        p.parse.record(meter::elapsed(t0, meter::now()));
-        let t0 = meter::now();
+        p.parse.record(elapsed::<M>(t0, M::now()));
+        let t0 = M::now();
         let plan = black_box(ctl.planner().at_tick(black_box(k)));
-        p.plan.record(meter::elapsed(t0, meter::now()));
-        let t0 = meter::now();
+        p.plan.record(elapsed::<M>(t0, M::now()));
+        let t0 = M::now();
         let _ = black_box(joint_reference(black_box(&plan), cfg.link_lengths));
-        p.jref.record(meter::elapsed(t0, meter::now()));
+        p.jref.record(elapsed::<M>(t0, M::now()));
         let sample = Sample {
             tick: k,
             theta: [x[0], x[1]],
             foot_force: [x[2], x[3]],
         };
-        let t0 = meter::now();
+        let t0 = M::now();
         let o = black_box(ctl.tick(k, Some(black_box(&sample))));
-        p.tick.record(meter::elapsed(t0, meter::now()));
+        p.tick.record(elapsed::<M>(t0, M::now()));
         let cmd = Message::Command(CommandRepr {
             tau: [Some(o.tau[0]), Some(o.tau[1])],
             seq: protocol::seq::seq8(k),
@@ -106,21 +113,21 @@ fn run(p: &mut Parts, leg: u8, inputs: &[[f32; 4]]) {
                 saturated: o.saturated,
             },
         });
-        let t0 = meter::now();
+        let t0 = M::now();
         let _ = black_box(black_box(&cmd).emit(leg));
-        p.emit.record(meter::elapsed(t0, meter::now()));
+        p.emit.record(elapsed::<M>(t0, M::now()));
         let Ok(sync) = Message::Sync(SyncRepr::for_tick(k)).emit(PLANT) else {
             return;
         };
-        let t0 = meter::now();
+        let t0 = M::now();
         let _ = black_box(node.handle(black_box(&sync)));
         let _ = black_box(node.handle(black_box(&frame)));
-        p.node.record(meter::elapsed(t0, meter::now()));
+        p.node.record(elapsed::<M>(t0, M::now()));
     }
 }
 
 /// Times the gait clock of the paper's whole cycle and of one that is not whole.
-fn clocks(p: &mut Parts, ticks: u32) {
+fn clocks<M: Meter>(p: &mut Parts, ticks: u32) {
     let whole = GaitClock::new(1.0, 2000.0, 1.0, 0.5);
     let general = GaitClock::new(1.0, 2000.0, 0.3, 1.0 / 3.0);
     for k in 0..ticks {
@@ -129,9 +136,9 @@ fn clocks(p: &mut Parts, ticks: u32) {
             (&whole, &mut p.clock_whole),
             (&general, &mut p.clock_general),
         ] {
-            let t0 = meter::now();
+            let t0 = M::now();
             let _ = black_box(black_box(clock).at(black_box(k)));
-            h.record(meter::elapsed(t0, meter::now()));
+            h.record(elapsed::<M>(t0, M::now()));
         }
     }
 }
