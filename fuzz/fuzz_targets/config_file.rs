@@ -11,7 +11,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(doc) = text.parse::<toml::Table>() else {
         return;
     };
-    if let Err(e) = hil::config::build(doc) {
+    if let Err(e) = hil_engine::config::build(doc) {
         assert!(!e.to_string().is_empty());
     }
 });

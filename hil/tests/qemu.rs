@@ -6,8 +6,8 @@
 
 mod common;
 
-use hil::transport::firmware;
-use hil::transport::qemu::{qemu_command, spawn_logged, QEMU, QEMU_INSTALL};
+use hil_engine::transport::firmware;
+use hil_engine::transport::qemu::{qemu_command, spawn_logged, QEMU, QEMU_INSTALL};
 use std::time::{Duration, Instant};
 
 fn require_qemu() {

@@ -51,7 +51,7 @@ fn sweep(out: &Path, extra: &[&str]) -> String {
 
 fn rows(csv: &Path) -> Vec<Vec<String>> {
     let text = std::fs::read_to_string(csv).unwrap();
-    text.lines().map(hil::sweep::table::fields).collect()
+    text.lines().map(hil_report::sweep::table::fields).collect()
 }
 
 #[test]

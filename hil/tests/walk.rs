@@ -191,7 +191,7 @@ fn realtime_priority_is_granted_or_refused_with_the_reason_and_bad_values_are_re
 fn realtime_pinning_and_nice_reach_both_ends_and_bad_values_are_refused() {
     // Over a PTY, so the controller process (pinned by itself from the same
     // config) serves the plant from the same CPU: the first this test may use.
-    let cpu = hil::affinity::get(0).unwrap()[0];
+    let cpu = hil_engine::os::affinity::get(0).unwrap()[0];
     let dir = common::scratch("walk-realtime-pinned");
     let s = common::run(
         &dir,

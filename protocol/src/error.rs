@@ -2,7 +2,7 @@
 
 use core::fmt;
 
-use crate::params::Param;
+use crate::param::Param;
 
 /// A named field of a message, for errors that say which value is wrong.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

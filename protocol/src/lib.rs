@@ -39,6 +39,7 @@ pub mod error;
 pub mod frame;
 pub mod id;
 pub mod message;
+pub mod param;
 pub mod params;
 pub mod seq;
 pub mod serial;

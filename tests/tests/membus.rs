@@ -5,7 +5,7 @@
 //! arbitration by identifier) gives the same ticks.csv as the in-process
 //! run, byte for byte.
 //!
-//! The plant's end of the bus is a `hil::transport::Port`; after every
+//! The plant's end of the bus is a `hil_engine::transport::Port`; after every
 //! frame on the bus each device's RX interrupt runs (it moves the frame
 //! from the controller's FIFO to its queue), then its tick work (frames to
 //! the engine, replies to the mailboxes), as on a board where both take
@@ -19,7 +19,7 @@ use firmware_core::filter::Filters;
 use firmware_core::membus::{MemBus, MemCan};
 use firmware_core::meter::NoMeter;
 use firmware_core::tick::{frame_time, Lockstep, TickStats};
-use hil::transport::{LinkError, LinkStats, Port};
+use hil_engine::transport::{Link, LinkError, LinkStats, Port, PortInfo};
 use protocol::CanFrame;
 use protocol::Function;
 use std::cell::RefCell;
@@ -133,16 +133,12 @@ impl Port for MemBusPort {
         Ok(())
     }
 
-    fn iface(&self) -> &str {
-        "membus0"
-    }
-
-    fn stats(&self) -> LinkStats {
-        self.stats
-    }
-
-    fn quiescent(&self) -> bool {
-        self.bus.idle() && self.plant.rx_pending() == 0
+    fn info(&self) -> PortInfo<'_> {
+        PortInfo {
+            iface: "membus0",
+            stats: self.stats,
+            quiescent: self.bus.idle() && self.plant.rx_pending() == 0,
+        }
     }
 }
 
@@ -169,28 +165,30 @@ fn scratch(name: &str) -> PathBuf {
     p
 }
 
-fn opts(out: &Path) -> hil::run::RunOptions {
-    hil::run::RunOptions {
+fn opts(out: &Path) -> hil_engine::run::RunOptions {
+    hil_engine::run::RunOptions {
         out: out.to_path_buf(),
-        progress: false,
+        progress: None,
         spawn_controllers: true,
         controller_exe: None,
+        stop: None,
+        notify: None,
     }
 }
 
 /// The default walk in-process, and over the bus with `groups`; returns both summaries.
 fn walk(groups: &[&[u8]], name: &str) -> (Summary, Summary, Seen) {
-    let cfg = hil::config::build(toml::Table::new()).expect("default config");
+    let cfg = hil_engine::config::build(toml::Table::new()).expect("default config");
     let inproc = scratch(&format!("{name}-inproc"));
-    let h = hil::run::run(&cfg, &opts(&inproc)).expect("in-process run");
+    let h = hil_engine::run::run(&cfg, &opts(&inproc)).expect("in-process run");
     assert!(h.failure.is_none(), "{:?}", h.failure);
     let bus = scratch(&format!("{name}-membus"));
     let seen = Rc::new(RefCell::new(Seen::default()));
     let s2 = seen.clone();
     let groups: Vec<Vec<u8>> = groups.iter().map(|g| g.to_vec()).collect();
-    let b = hil::run::run_over(&cfg, &opts(&bus), &mut |_, _| {
+    let b = hil_engine::run::run_over(&cfg, &opts(&bus), &mut |_, _| {
         let g: Vec<&[u8]> = groups.iter().map(|g| g.as_slice()).collect();
-        Ok(Box::new(MemBusPort::new(&g, s2.clone())))
+        Ok(Link::of(Box::new(MemBusPort::new(&g, s2.clone()))))
     })
     .expect("membus run");
     drop(s2);

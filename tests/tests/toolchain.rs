@@ -6,12 +6,17 @@ use std::process::Command;
 
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 
-fn version(s: &str) -> Vec<u32> {
-    s.split('.').map(|p| p.parse().unwrap_or(0)).collect()
+/// `1.88` and `1.88.0` alike: [major, minor, patch].
+fn version(s: &str) -> [u32; 3] {
+    let mut v = [0; 3];
+    for (slot, p) in v.iter_mut().zip(s.split('.')) {
+        *slot = p.parse().unwrap_or(0);
+    }
+    v
 }
 
 /// (highest rust_version of any package, which) in the lock of `manifest`.
-fn highest_floor(manifest: &str) -> (Vec<u32>, String) {
+fn highest_floor(manifest: &str) -> ([u32; 3], String) {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args([
@@ -49,7 +54,7 @@ fn highest_floor(manifest: &str) -> (Vec<u32>, String) {
         .expect("some package states a rust-version")
 }
 
-fn stated() -> Vec<u32> {
+fn stated() -> [u32; 3] {
     let text = std::fs::read_to_string(format!("{ROOT}/Cargo.toml")).unwrap();
     let t: toml::Table = text.parse().unwrap();
     version(

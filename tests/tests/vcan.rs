@@ -15,14 +15,16 @@ const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 
 /// SHA-256 of ticks.csv of the default walk run in-process through the library.
 fn inproc_hash(out: &Path) -> String {
-    let cfg = hil::config::build(toml::Table::new()).expect("default config");
-    let opts = hil::run::RunOptions {
+    let cfg = hil_engine::config::build(toml::Table::new()).expect("default config");
+    let opts = hil_engine::run::RunOptions {
         out: out.to_path_buf(),
-        progress: false,
+        progress: None,
         spawn_controllers: true,
         controller_exe: None,
+        stop: None,
+        notify: None,
     };
-    let o = hil::run::run(&cfg, &opts).expect("in-process run");
+    let o = hil_engine::run::run(&cfg, &opts).expect("in-process run");
     assert!(o.failure.is_none(), "{:?}", o.failure);
     o.summary["log_sha256"].as_str().unwrap().to_string()
 }

@@ -1,0 +1,439 @@
+//! `hil run`: one walk, from configuration to logs and summary.
+
+use crate::config::{Mode, RunConfig};
+use crate::error::HilError;
+
+use crate::faults::FaultInjector;
+use crate::lockstep::{self, Sinks};
+use crate::log::candump::CandumpWriter;
+use crate::log::csv::{CsvWriter, Writer};
+use crate::log::summary::Stats;
+use crate::plant_node::PlantNode;
+use crate::preflight;
+use crate::record;
+use crate::transport::{self, Link, LinkError, LinkStats, OpenRequest, Port, Side, TransportKind};
+use controller::node::NodeSettings;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Called now and then with (ticks done, ticks of the run).
+pub type Progress = Arc<dyn Fn(u32, u32) + Send + Sync>;
+
+/// Called with what the run waits for.
+pub type Notify = Arc<dyn Fn(Event) + Send + Sync>;
+
+/// Something a person at the terminal needs to know while the run waits.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Event {
+    /// `hil plant`: the plant is up and waits for the controllers to be
+    /// started at `peer` (`serial:/dev/pts/3`, `can:vcan0`).
+    WaitingForControllers {
+        /// Where the controllers' end is.
+        peer: String,
+        /// How many legs.
+        legs: usize,
+    },
+}
+
+/// How to run, beyond the configuration.
+#[derive(Clone, Default)]
+pub struct RunOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Told the progress every 200 ticks (a progress bar, for the CLI).
+    pub progress: Option<Progress>,
+    /// Set from outside (Ctrl-C) to stop at the next tick, logs complete
+    /// and the summary marked `interrupted`.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Told what the run waits for (a caller prints it).
+    pub notify: Option<Notify>,
+    /// Start the controllers' side too (`hil run`); `hil plant` leaves it to the user.
+    pub spawn_controllers: bool,
+    /// The `hil` executable that serves the controllers' side (default: this one).
+    pub controller_exe: Option<PathBuf>,
+}
+
+/// The outcome of a run whose logs were written.
+#[derive(Debug)]
+pub struct RunOutcome {
+    /// The summary as written to summary.json.
+    pub summary: Value,
+    /// The run's failure, if it failed after starting (logs are kept).
+    pub failure: Option<HilError>,
+}
+
+/// The node settings every leg's firmware runs with.
+pub fn node_settings(cfg: &RunConfig) -> NodeSettings {
+    let c = &cfg.legs[0];
+    NodeSettings {
+        control_rate_hz: c.control_rate_hz,
+        safe_output: c.safe_output,
+        recovery: c.recovery,
+    }
+}
+
+/// Whether serial links poll without blocking: real time with `run.wait =
+/// "spin"`. (Tried: the plant's end blocking on its reads while the
+/// controller polls. On this project's VM it gave as many misses, 46-137 per
+/// 10 s against 67-159, and a worse p99, 139-176 us against 97-114.)
+pub fn busy_poll(cfg: &RunConfig) -> bool {
+    cfg.run.mode == Mode::Realtime && cfg.run.wait == crate::config::Wait::Spin
+}
+
+/// The firmware image serves legs 1..=6 with the default node settings
+/// (2 kHz, zero torque in fault, latched recovery); a run that asks for
+/// others is refused before the emulator starts.
+fn check_qemu_settings(cfg: &RunConfig) -> Result<(), HilError> {
+    let s = node_settings(cfg);
+    if s != NodeSettings::default() {
+        return Err(HilError::BadInput(format!(
+            "--transport qemu: the firmware runs the default node settings (2000 Hz, safe output zero, latched recovery); this run asks for {s:?}"
+        )));
+    }
+    if cfg.legs.len() > 6 {
+        return Err(HilError::BadInput(format!(
+            "--transport qemu: the firmware serves at most 6 legs, the run has {}",
+            cfg.legs.len()
+        )));
+    }
+    Ok(())
+}
+
+/// Opens the plant's end of the configured transport and, for `hil run`,
+/// starts `hil controller` on the other end of a PTY or CAN interface.
+pub fn open_link(cfg: &RunConfig, opts: &RunOptions) -> Result<Link, HilError> {
+    if cfg.run.transport == TransportKind::Qemu {
+        check_qemu_settings(cfg)?;
+    }
+    let legs: Vec<u8> = cfg.legs.iter().map(|c| c.leg).collect();
+    let exe = match &opts.controller_exe {
+        Some(p) => Ok(p.clone()),
+        None => std::env::current_exe(),
+    };
+    let config_path = opts.out.join("config.toml");
+    let start = |peer: &str| {
+        let mut cmd =
+            std::process::Command::new(exe.as_ref().map_or_else(|_| "hil".into(), Clone::clone));
+        cmd.arg("controller")
+            .arg("--config")
+            .arg(&config_path)
+            .arg("--transport")
+            .arg(peer)
+            .arg("--legs")
+            .arg(format!("1-{}", legs.len()));
+        cmd
+    };
+    let req = OpenRequest {
+        kind: &cfg.run.transport,
+        side: Side::Plant {
+            start_controllers: opts
+                .spawn_controllers
+                .then_some(&start as &dyn Fn(&str) -> _),
+        },
+        legs: &legs,
+        node_settings: node_settings(cfg),
+        busy_poll: busy_poll(cfg),
+        qemu_firmware: cfg.qemu.firmware.as_deref(),
+        out: &opts.out,
+    };
+    transport::open(&req).map_err(|e| match e {
+        LinkError::Unavailable(m) => HilError::BadInput(m),
+        e => HilError::RunFailed(format!("transport {}: {e}", cfg.run.transport.name())),
+    })
+}
+
+/// The link as the loop drives it: plain, or with faults injected.
+enum Wire {
+    Plain(Box<dyn Port>),
+    Faulty(Box<FaultInjector<Box<dyn Port>>>),
+}
+
+impl Wire {
+    fn port(&mut self) -> &mut dyn Port {
+        match self {
+            Wire::Plain(p) => p,
+            Wire::Faulty(f) => f,
+        }
+    }
+
+    fn injected(&self) -> &[crate::faults::Injected] {
+        match self {
+            Wire::Plain(_) => &[],
+            Wire::Faulty(f) => f.injected(),
+        }
+    }
+}
+
+/// Runs the walk and writes ticks.csv, bus.log, config.toml and summary.json into `opts.out`.
+pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
+    run_over(cfg, opts, &mut open_link)
+}
+
+/// Opens the plant's end of a link for [`run_over`].
+pub type OpenPort<'a> = dyn FnMut(&RunConfig, &RunOptions) -> Result<Link, HilError> + 'a;
+
+/// [`run`] over the port `open` makes, called where `run` opens the
+/// configured transport (after config.toml is written): a transport hil
+/// does not know, such as a test's in-memory CAN bus.
+pub fn run_over(
+    cfg: &RunConfig,
+    opts: &RunOptions,
+    open: &mut OpenPort<'_>,
+) -> Result<RunOutcome, HilError> {
+    let ticks = cfg.ticks();
+    preflight::check_reachable(&cfg.legs, ticks)?;
+    let init = preflight::initial_state(&cfg.legs)?;
+    let mut plant = plant::Plant::new(cfg.model.clone(), &init)
+        .map_err(|e| HilError::BadInput(format!("initial state: {e}")))?;
+    let energy0 = plant.energy().balance();
+    std::fs::create_dir_all(&opts.out)
+        .map_err(|e| HilError::io(format!("creating {}", opts.out.display()), e))?;
+    write_config(&opts.out, cfg)?;
+    if let (Mode::Realtime, Some(cpu)) = (cfg.run.mode, cfg.run.cpu) {
+        // Before the controller process starts on the same CPU.
+        crate::os::affinity::check(cpu)
+            .map_err(|e| HilError::BadInput(format!("run.cpu = {cpu}: {e}")))?;
+    }
+    let link = open(cfg, opts)?;
+    if let (Some(peer), Some(notify)) = (&link.peer, &opts.notify) {
+        notify(Event::WaitingForControllers {
+            peer: peer.clone(),
+            legs: cfg.legs.len(),
+        });
+    }
+    #[cfg(unix)]
+    let firmware = link.firmware;
+    let mut wire = if cfg.faults.active() {
+        Wire::Faulty(Box::new(FaultInjector::new(
+            link.port,
+            cfg.faults.clone(),
+            link.reset,
+        )))
+    } else {
+        Wire::Plain(link.port)
+    };
+    let port = wire.port();
+    let n = cfg.legs.len();
+    // Lockstep: format on a second core; real time: keep that core for the controllers.
+    let csv_writer = match cfg.run.mode {
+        Mode::Lockstep => Writer::Thread,
+        Mode::Realtime => Writer::Inline,
+    };
+    let mut sinks = Sinks {
+        csv: CsvWriter::create(&opts.out.join("ticks.csv"), &record::header(n), csv_writer)?,
+        bus: CandumpWriter::create(&opts.out.join("bus.log"))?,
+    };
+    let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
+    let mut stats = Stats::new(n, cycle);
+    let mut node = PlantNode::new(n);
+
+    let started = Instant::now();
+    lockstep::configure(
+        cfg,
+        port,
+        &mut sinks.bus,
+        Duration::from_secs_f64(cfg.run.lockstep_timeout_s),
+    )?;
+    let mut on_tick = |k: u32| {
+        if k.is_multiple_of(200) {
+            if let Some(p) = &opts.progress {
+                p(k, ticks);
+            }
+        }
+        !opts
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+    };
+    let (end, realtime) = match cfg.run.mode {
+        Mode::Lockstep => {
+            let end = lockstep::run_loop(
+                cfg,
+                &mut plant,
+                port,
+                &mut node,
+                &mut sinks,
+                &mut stats,
+                &mut on_tick,
+            )?;
+            (end, Value::Null)
+        }
+        Mode::Realtime => crate::realtime::run_loop(
+            cfg,
+            &mut plant,
+            port,
+            &mut node,
+            &mut sinks,
+            &mut stats,
+            &mut on_tick,
+        )?,
+    };
+    sinks.bus.flush()?;
+    let bus_frames = sinks.bus.frames();
+    let sha = sinks.csv.finish()?;
+    // After the last row is written: the figure includes the logging.
+    let wall = started.elapsed().as_secs_f64();
+    #[cfg(unix)]
+    let firmware = firmware.map(|f| f.figures());
+    #[cfg(not(unix))]
+    let firmware: Option<Result<crate::transport::firmware::FirmwareFigures, String>> = None;
+
+    let mut summary = summary_json(
+        cfg,
+        &plant,
+        &stats,
+        &node,
+        wire.port().info().stats,
+        &end,
+        &sha,
+        wall,
+        bus_frames,
+        energy0,
+    );
+    if cfg.run.mode == Mode::Realtime {
+        summary["realtime"] = realtime;
+    }
+    if cfg.faults.active() {
+        let injected = wire.injected().to_vec();
+        crate::faults::write_csv(
+            &opts.out.join("faults.csv"),
+            &injected,
+            cfg.control_rate_hz(),
+        )?;
+        summary["faults_injected"] = crate::faults::counts(&injected);
+        summary["reconfigurations"] = node
+            .reconfigured
+            .iter()
+            .map(|(sent, leg, acked)| json!({"leg": leg, "tick_sent": sent, "tick_acknowledged": acked}))
+            .collect();
+    }
+    if let Some(fw) = firmware {
+        summary["firmware"] = match fw {
+            Ok(f) => serde_json::to_value(f).unwrap_or(Value::Null),
+            Err(e) => json!({ "error": e }),
+        };
+    }
+    let text = serde_json::to_string_pretty(&summary).expect("a json value serialises");
+    let path = opts.out.join("summary.json");
+    std::fs::write(&path, text + "\n").map_err(|e| HilError::io(path.display().to_string(), e))?;
+    let failure = match (end.failure, end.interrupted) {
+        (Some(e), _) => Some(e),
+        (None, true) => Some(HilError::RunFailed(format!(
+            "interrupted at tick {}; logs up to it are in {}",
+            end.ticks,
+            opts.out.display()
+        ))),
+        (None, false) => None,
+    };
+    Ok(RunOutcome { summary, failure })
+}
+
+fn write_config(out: &Path, cfg: &RunConfig) -> Result<(), HilError> {
+    let path = out.join("config.toml");
+    let text = format!(
+        "# The configuration of this run as given (defaults: the paper's Tables I-IV).\n{}",
+        toml::to_string(&cfg.doc).unwrap_or_default()
+    );
+    std::fs::write(&path, text).map_err(|e| HilError::io(path.display().to_string(), e))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summary_json(
+    cfg: &RunConfig,
+    plant: &plant::Plant,
+    stats: &Stats,
+    node: &PlantNode,
+    link: LinkStats,
+    end: &lockstep::LoopEnd,
+    sha: &str,
+    wall: f64,
+    bus_frames: u64,
+    energy0: f64,
+) -> Value {
+    let c0 = &cfg.legs[0];
+    let sim_time = f64::from(end.ticks) / cfg.control_rate_hz();
+    let (hip_rms, foot_rms, joint_rms) = stats.rms();
+    let e = plant.energy();
+    let impacts: u64 = (0..cfg.legs.len())
+        .map(|i| plant.leg(i).backlash_impacts.iter().sum::<u64>())
+        .sum();
+    let state_changes: Vec<Value> = node
+        .events
+        .iter()
+        .map(|ev| json!({"tick": ev.tick, "seen_tick": ev.seen, "leg": ev.leg, "state": ev.state, "fault": ev.fault}))
+        .collect();
+    let faults: Vec<Value> = node
+        .events
+        .iter()
+        .filter(|ev| ev.is_fault)
+        .map(|ev| json!({"tick": ev.tick, "seen_tick": ev.seen, "leg": ev.leg, "state": ev.state, "fault": ev.fault}))
+        .collect();
+    let status = match (&end.failure, end.interrupted) {
+        (Some(_), _) => "failed",
+        (None, true) => "interrupted",
+        (None, false) => "completed",
+    };
+    json!({
+        "status": status,
+        "failure": end.failure.as_ref().map(|f| f.to_string()),
+        "ticks": end.ticks,
+        "simulated_time_s": sim_time,
+        "wall_time_s": wall,
+        "real_time_factor": if wall > 0.0 { sim_time / wall } else { 0.0 },
+        "mode": match cfg.run.mode {
+            Mode::Lockstep => "lockstep",
+            Mode::Realtime => "realtime",
+        },
+        "transport": cfg.run.transport.name(),
+        "legs": cfg.legs.len(),
+        "gait": c0.gait.name(),
+        "duty_factor": c0.duty_factor,
+        "trajectory": c0.trajectory.name(),
+        "force_feedback": c0.force_feedback,
+        "distance_m": stats.distance(),
+        "planned_distance_m": f64::from(c0.body_velocity) * sim_time,
+        "mean_body_height_m": stats.mean_height(),
+        "body_height_std_m": stats.height_std(),
+        "body_height_window": if stats.height_after_settle() { "after the first gait cycle" } else { "whole run (shorter than one cycle)" },
+        "body_height_min_m": if stats.height_after_settle() { json!(stats.height_min) } else { Value::Null },
+        "body_height_max_m": if stats.height_after_settle() { json!(stats.height_max) } else { Value::Null },
+        "tracking": {
+            "hip_rms_m": hip_rms,
+            "foot_rms_m": foot_rms,
+            "joint_rms_rad": joint_rms,
+        },
+        "peak_torque_nm": stats.peak_tau,
+        "peak_ground_force_n": {"fx_abs": stats.peak_force[0], "fy": stats.peak_force[1], "fy_min": stats.min_fy},
+        "energy_j": {
+            "kinetic": e.kinetic,
+            "potential": e.potential(),
+            "dissipated": e.dissipated.total(),
+            "actuator_work": e.actuator_work,
+            "balance_drift": e.balance() - energy0,
+        },
+        "mean_abs_power_w": stats.mean_abs_power(),
+        "saturated_ticks": stats.saturated_ticks,
+        "missing_commands": stats.missing_commands,
+        "backlash_impacts": impacts,
+        "faults": faults,
+        "fault_count": faults.len(),
+        "state_changes": state_changes,
+        "bus": {
+            "frames_logged": bus_frames,
+            "frames_to_controllers": link.frames_out,
+            "frames_from_controllers": link.frames_in,
+            "bytes_out": link.bytes_out,
+            "bytes_in": link.bytes_in,
+            "decode_errors": link.decode_errors,
+            "commands_used": node.stats.commands,
+            "frames_rejected": node.stats.rejected,
+            "status_frames": node.stats.status_frames,
+            "heartbeats": node.stats.heartbeats,
+            "sensor_values_flagged": node.stats.flagged_sensor_values,
+        },
+        "log_sha256": sha,
+    })
+}

@@ -1,0 +1,103 @@
+//! Transports: how frames get between the plant side and the controller
+//! side. Every transport carries the same classic CAN frames, so a lockstep
+//! run is identical over all of them.
+//!
+//! A [`Port`] does only what every link does: send a tick's frames, receive
+//! what arrived, and say what it is. What one kind of link has beyond that
+//! lives on its own type: the in-process controllers' power switch
+//! ([`inproc::ResetHandle`]), the emulator's figures
+//! ([`qemu::FirmwareHandle`]), the fault log of the injector
+//! (`faults::FaultInjector`), which is itself a `Port` over another.
+//! [`open`] is the one place that makes a link from a [`TransportKind`].
+
+pub mod can;
+pub mod firmware;
+pub mod inproc;
+mod kind;
+pub mod open;
+/// Unix hosts only: the emulator's UART is a unix socket.
+#[cfg(unix)]
+pub mod qemu;
+pub mod serial;
+pub mod spawn;
+
+pub use kind::TransportKind;
+pub use open::{open, Link, OpenRequest, Side};
+
+use protocol::CanFrame;
+use std::time::Instant;
+
+/// Why a transport stopped working.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LinkError {
+    /// The other side went away (PTY closed, interface down, process dead).
+    Closed(String),
+    /// An operating-system error on the link.
+    Io(String),
+    /// This host or machine cannot make this link (no SocketCAN, no PTYs,
+    /// no emulator): a missing facility, known before anything runs.
+    Unavailable(String),
+}
+
+impl std::fmt::Display for LinkError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LinkError::Closed(m) => write!(f, "link closed: {m}"),
+            LinkError::Io(m) => write!(f, "link error: {m}"),
+            LinkError::Unavailable(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for LinkError {}
+
+/// Counters every transport keeps.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LinkStats {
+    /// Frames sent by this side.
+    pub frames_out: u64,
+    /// Frames received by this side.
+    pub frames_in: u64,
+    /// Bytes on the wire sent (serial: encoded bytes; CAN: data bytes).
+    pub bytes_out: u64,
+    /// Bytes on the wire received.
+    pub bytes_in: u64,
+    /// Receive-side decode failures (serial: garbage, truncated, bad CRC).
+    pub decode_errors: u64,
+}
+
+/// What a port is, as the loop and the logs need it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PortInfo<'a> {
+    /// The interface name written in bus.log (`can0`, `vcan0`, `serial0`).
+    pub iface: &'a str,
+    /// Counters so far.
+    pub stats: LinkStats,
+    /// No frame can still arrive for what was sent (the in-process link
+    /// answers within `send`): a missing reply is known to be missing
+    /// without waiting for a deadline.
+    pub quiescent: bool,
+}
+
+/// One end of a link between the plant and the controllers.
+pub trait Port {
+    /// Sends the frames that belong to tick `tick` (one batch on serial links).
+    fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError>;
+    /// Waits until at least one frame arrived or `deadline` passed, and
+    /// appends what arrived to `out`.
+    fn recv(&mut self, deadline: Instant, out: &mut Vec<CanFrame>) -> Result<(), LinkError>;
+    /// The interface, the counters, whether replies come within `send`.
+    fn info(&self) -> PortInfo<'_>;
+}
+
+impl<P: Port + ?Sized> Port for Box<P> {
+    fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
+        (**self).send(tick, frames)
+    }
+    fn recv(&mut self, deadline: Instant, out: &mut Vec<CanFrame>) -> Result<(), LinkError> {
+        (**self).recv(deadline, out)
+    }
+    fn info(&self) -> PortInfo<'_> {
+        (**self).info()
+    }
+}

@@ -1,0 +1,417 @@
+//! `hil bench`: how fast the parts and the whole run on this machine.
+//!
+//! Plant steps per second for n = 4, 6, 8, 12 legs (backlash joints,
+//! eq. 7-9; non-linear ground, eq. 12; RK2 at 20 kHz), the controller's tick
+//! cost per leg (eq. 14, 16 and the force cascade), the paper's default
+//! lockstep walk in-process with its logs, and a real-time run over a PTY
+//! (and vcan where the kernel has one). Every figure is the median of
+//! repeated runs; the report is one JSON value, printed as a table or as is.
+
+pub mod workload;
+
+use hil_engine::config;
+use hil_engine::error::HilError;
+use hil_engine::run::{self, RunOptions};
+use serde_json::{json, Value};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+use toml::Table;
+use workload::{standing_plant, ControllerWorkload};
+
+/// How much to measure, and where runs write their logs.
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// The short mode (CI): fewer repetitions, 1 s real time.
+    pub short: bool,
+    /// The `hil` executable that serves the controllers over PTY/vcan (default: this one).
+    pub controller_exe: Option<PathBuf>,
+    /// A scratch folder for the runs' logs (removed afterwards).
+    pub scratch: PathBuf,
+    /// Config overrides for the real-time runs (`--rt-set`).
+    pub rt_set: Vec<String>,
+}
+
+/// The leg counts of the plant table.
+pub const LEG_COUNTS: [usize; 4] = [4, 6, 8, 12];
+
+/// The targets of issue 9 on one core: plant real-time factor, lockstep
+/// real-time factor, p99 round trip over a PTY [us].
+pub const TARGETS: (f64, f64, f64) = (100.0, 50.0, 250.0);
+
+/// Repetition counts of one mode.
+struct Plan {
+    plant_steps: u64,
+    plant_runs: usize,
+    controller_ticks: u32,
+    controller_runs: usize,
+    lockstep_runs: usize,
+    realtime_s: f64,
+}
+
+impl Plan {
+    fn of(short: bool) -> Self {
+        if short {
+            Self {
+                plant_steps: 50_000,
+                plant_runs: 3,
+                controller_ticks: 2_000,
+                controller_runs: 5,
+                lockstep_runs: 1,
+                realtime_s: 1.0,
+            }
+        } else {
+            Self {
+                plant_steps: 200_000,
+                plant_runs: 7,
+                controller_ticks: 8_000,
+                controller_runs: 15,
+                lockstep_runs: 5,
+                realtime_s: 10.0,
+            }
+        }
+    }
+}
+
+/// The median of `v` (upper median for even lengths); NaN when empty.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Plant steps per second for each of [`LEG_COUNTS`], with the cost per leg
+/// relative to n = 4 (1.0 everywhere means a cost linear in n).
+fn plant_table(p: &Plan) -> Result<Value, HilError> {
+    let mut rows = Vec::new();
+    let mut base_per_leg = None;
+    for n in LEG_COUNTS {
+        let mut rates = Vec::with_capacity(p.plant_runs);
+        let mut rate_hz = 0.0;
+        for _ in 0..p.plant_runs {
+            let mut plant = standing_plant(n).map_err(|e| HilError::RunFailed(e.to_string()))?;
+            rate_hz = 1.0 / plant.model().dt();
+            let t0 = Instant::now();
+            for _ in 0..p.plant_steps {
+                plant
+                    .step()
+                    .map_err(|d| HilError::RunFailed(format!("bench plant diverged: {d}")))?;
+            }
+            let el = t0.elapsed().as_secs_f64();
+            black_box(plant.leg(0).theta);
+            rates.push(p.plant_steps as f64 / el);
+        }
+        let r = median(rates);
+        let ns_leg = 1e9 / r / n as f64;
+        let base = *base_per_leg.get_or_insert(ns_leg);
+        rows.push(json!({
+            "legs": n,
+            "steps_per_s": r,
+            "real_time_factor": r / rate_hz,
+            "ns_per_step": 1e9 / r,
+            "ns_per_leg_step": ns_leg,
+            "per_leg_cost_vs_4_legs": ns_leg / base,
+        }));
+    }
+    Ok(Value::Array(rows))
+}
+
+/// Median ns per leg per tick of the hexapod's six controllers.
+fn controller_cost(p: &Plan) -> Result<f64, HilError> {
+    let mut w = ControllerWorkload::hexapod(p.controller_ticks)
+        .map_err(|e| HilError::RunFailed(e.to_string()))?;
+    let per = (w.ticks() * w.legs.len()) as f64;
+    let mut v = Vec::with_capacity(p.controller_runs);
+    for _ in 0..p.controller_runs {
+        let t0 = Instant::now();
+        black_box(w.run());
+        v.push(t0.elapsed().as_nanos() as f64 / per);
+    }
+    Ok(median(v))
+}
+
+/// The default configuration with `sets` (`SECTION.KEY=VALUE`) applied.
+/// The default configuration with `sets` (`SECTION.KEY=VALUE`) applied.
+pub fn config_with(sets: &[String]) -> Result<config::RunConfig, HilError> {
+    let mut doc = Table::new();
+    for s in sets {
+        hil_engine::config::overrides::Override::parse(s, "bench")?.apply(&mut doc)?;
+    }
+    config::build(doc)
+}
+
+/// Runs `cfg` with logs under `dir`; returns the summary and the wall time [s].
+fn timed_run(
+    cfg: &config::RunConfig,
+    opts: &BenchOptions,
+    dir: PathBuf,
+) -> Result<(Value, f64), HilError> {
+    let ro = RunOptions {
+        out: dir,
+        progress: None,
+        spawn_controllers: true,
+        controller_exe: opts.controller_exe.clone(),
+        stop: None,
+        notify: None,
+    };
+    let t0 = Instant::now();
+    let outcome = run::run(cfg, &ro)?;
+    let wall = t0.elapsed().as_secs_f64();
+    if let Some(e) = outcome.failure {
+        return Err(e);
+    }
+    Ok((outcome.summary, wall))
+}
+
+/// The default walk, lockstep in-process with ticks.csv and bus.log, timed
+/// from the call to `run::run` to its return.
+fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
+    let cfg = config_with(&[])?;
+    let sim = cfg.run.duration_s;
+    let (mut whole, mut inner) = (Vec::new(), Vec::new());
+    for i in 0..p.lockstep_runs {
+        let (s, wall) = timed_run(&cfg, opts, opts.scratch.join(format!("lockstep{i}")))?;
+        whole.push(sim / wall);
+        inner.push(s["real_time_factor"].as_f64().unwrap_or(f64::NAN));
+    }
+    Ok(json!({
+        "simulated_s": sim,
+        "runs": p.lockstep_runs,
+        "real_time_factor": median(whole),
+        "loop_real_time_factor": median(inner),
+    }))
+}
+
+/// A real-time run of `seconds` over `transport`; its latency report.
+fn realtime(transport: &str, seconds: f64, opts: &BenchOptions, dir: &str) -> Value {
+    let mut sets = vec![
+        "run.mode=\"realtime\"".to_string(),
+        format!("run.transport={transport:?}"),
+        format!("run.duration_s={seconds}"),
+    ];
+    sets.extend(opts.rt_set.iter().cloned());
+    let result = config_with(&sets).and_then(|cfg| timed_run(&cfg, opts, opts.scratch.join(dir)));
+    match result {
+        Ok((s, _)) => {
+            let mut r = s["realtime"].clone();
+            r["transport"] = json!(transport);
+            r["simulated_s"] = json!(seconds);
+            r["status"] = s["status"].clone();
+            r
+        }
+        Err(e) => json!({"transport": transport, "simulated_s": seconds, "error": e.to_string()}),
+    }
+}
+
+/// The vcan run if this machine has a CAN interface up, else why not.
+fn vcan(seconds: f64, opts: &BenchOptions) -> Value {
+    let ifaces = hil_engine::doctor::can_interfaces();
+    let Some(iface) = ifaces
+        .iter()
+        .find(|i| i.starts_with("vcan"))
+        .or(ifaces.first())
+    else {
+        let family = hil_engine::doctor::can_sockets();
+        return json!({
+            "available": false,
+            "reason": format!(
+                "not available on this kernel: no CAN interface is up (CAN sockets: {}; {})",
+                family.answer, family.detail
+            ),
+        });
+    };
+    let mut r = realtime(&format!("can:{iface}"), seconds, opts, "vcan");
+    r["available"] = json!(true);
+    r
+}
+
+/// Measures everything; the report as one JSON object.
+pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
+    let p = Plan::of(opts.short);
+    std::fs::create_dir_all(&opts.scratch)
+        .map_err(|e| HilError::io(format!("creating {}", opts.scratch.display()), e))?;
+    let plant = plant_table(&p)?;
+    let hexapod = plant
+        .as_array()
+        .and_then(|rows| rows.iter().find(|r| r["legs"] == 6))
+        .cloned()
+        .unwrap_or(Value::Null);
+    let ctrl = controller_cost(&p)?;
+    let mut lock = lockstep(&p, opts)?;
+    // The plant's share of the lockstep wall time, if a walking plant step
+    // costs what a standing one does: (steps / plant rate) / wall.
+    let share = lock["real_time_factor"].as_f64().unwrap_or(f64::NAN)
+        / hexapod["real_time_factor"].as_f64().unwrap_or(f64::NAN);
+    lock["plant_share_estimate"] = json!(share);
+    let pty = realtime("pty", p.realtime_s, opts, "pty");
+    let can = vcan(p.realtime_s, opts);
+    let _ = std::fs::remove_dir_all(&opts.scratch);
+    Ok(json!({
+        "short": opts.short,
+        "machine": {
+            "cpus": std::thread::available_parallelism().map_or(1, |n| n.get()),
+            "os": std::env::consts::OS,
+            "arch": std::env::consts::ARCH,
+            "build": if cfg!(debug_assertions) { "debug" } else { "release" },
+        },
+        "plant_steps_per_s": hexapod["steps_per_s"],
+        "plant_rtf": hexapod["real_time_factor"],
+        "controller_ns_per_tick": ctrl,
+        "lockstep_rtf": lock["real_time_factor"],
+        "plant": {
+            "model": "backlash joints (eq. 7-9), non-linear compact clay (eq. 12), RK2, 20 kHz, standing under load",
+            "steps_per_run": p.plant_steps,
+            "runs": p.plant_runs,
+            "legs": plant,
+        },
+        "controller": {
+            "what": "LegController<4>::tick, hexapod, Table IV gains, wave gait, force feedback on",
+            "ticks_per_run": p.controller_ticks,
+            "runs": p.controller_runs,
+            "ns_per_leg_per_tick": ctrl,
+        },
+        "lockstep": lock,
+        "realtime_pty": pty,
+        "realtime_vcan": can,
+        "targets": {
+            "plant_rtf_min": TARGETS.0,
+            "lockstep_rtf_min": TARGETS.1,
+            "pty_round_trip_p99_us_max": TARGETS.2,
+            "pty_deadline_misses_max": 0,
+        },
+    }))
+}
+
+/// The report as a human-readable table.
+pub fn table(r: &Value) -> String {
+    use std::fmt::Write as _;
+    let f = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let ok = |b: bool| if b { "meets target" } else { "BELOW TARGET" };
+    let mut s = String::new();
+    let m = &r["machine"];
+    let _ = writeln!(
+        s,
+        "hil bench ({} mode, {} build, {} cpus, {} {}); medians of repeated runs",
+        if r["short"] == true { "short" } else { "full" },
+        m["build"].as_str().unwrap_or("?"),
+        m["cpus"],
+        m["os"].as_str().unwrap_or("?"),
+        m["arch"].as_str().unwrap_or("?")
+    );
+    let _ = writeln!(
+        s,
+        "\nplant: {} ({} steps x {} runs)",
+        r["plant"]["model"].as_str().unwrap_or("?"),
+        r["plant"]["steps_per_run"],
+        r["plant"]["runs"]
+    );
+    let _ = writeln!(
+        s,
+        "{:>5} {:>12} {:>10} {:>10} {:>12} {:>14}",
+        "legs", "steps/s", "x real", "ns/step", "ns/leg/step", "per leg vs n=4"
+    );
+    for row in r["plant"]["legs"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            s,
+            "{:>5} {:>12.0} {:>10.1} {:>10.0} {:>12.1} {:>14.2}",
+            row["legs"].as_u64().unwrap_or(0),
+            f(&row["steps_per_s"]),
+            f(&row["real_time_factor"]),
+            f(&row["ns_per_step"]),
+            f(&row["ns_per_leg_step"]),
+            f(&row["per_leg_cost_vs_4_legs"])
+        );
+    }
+    let rtf = f(&r["plant_rtf"]);
+    let _ = writeln!(
+        s,
+        "hexapod plant: {rtf:.1}x real time (target {}x): {}",
+        TARGETS.0,
+        ok(rtf >= TARGETS.0)
+    );
+    let _ = writeln!(
+        s,
+        "\ncontroller tick on the host: {:.1} ns per leg per tick ({})",
+        f(&r["controller_ns_per_tick"]),
+        r["controller"]["what"].as_str().unwrap_or("?")
+    );
+    let l = &r["lockstep"];
+    let lrtf = f(&r["lockstep_rtf"]);
+    let _ = writeln!(
+        s,
+        "\ndefault lockstep walk, in-process, logs included: {lrtf:.1}x real time ({} s simulated, {} runs; loop alone {:.1}x; the plant is about {:.0} % of it) (target {}x): {}",
+        l["simulated_s"],
+        l["runs"],
+        f(&l["loop_real_time_factor"]),
+        100.0 * f(&l["plant_share_estimate"]),
+        TARGETS.1,
+        ok(lrtf >= TARGETS.1)
+    );
+    for (name, key) in [("PTY", "realtime_pty"), ("vcan", "realtime_vcan")] {
+        s.push('\n');
+        s.push_str(&realtime_line(name, &r[key]));
+    }
+    s
+}
+
+fn realtime_line(name: &str, v: &Value) -> String {
+    let f = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    if v["available"] == false {
+        return format!(
+            "real time over {name}: {}\n",
+            v["reason"].as_str().unwrap_or("?")
+        );
+    }
+    if let Some(e) = v["error"].as_str() {
+        return format!("real time over {name}: failed: {e}\n");
+    }
+    let rt = &v["round_trip_us"];
+    let misses = v["deadline_misses"].as_u64().unwrap_or(u64::MAX);
+    let stalls = v["plant_stalls"].as_u64().unwrap_or(u64::MAX);
+    let p99 = f(&rt["p99"]);
+    // A plant stall is the rig missing its own 2 kHz schedule: it counts
+    // against the target as much as a controller's miss.
+    let verdict = if name == "PTY" {
+        if misses == 0 && stalls == 0 && p99 < TARGETS.2 {
+            " (target: 0 misses and 0 stalls, p99 < 250 us): meets target"
+        } else {
+            " (target: 0 misses and 0 stalls, p99 < 250 us): BELOW TARGET"
+        }
+    } else {
+        ""
+    };
+    format!(
+        "real time over {name}, {} s at {:.0} Hz: round trip median {:.0} us, p99 {:.0} us, max {:.0} us ({} commands); deadline misses {} ({} commands late); plant stalls {} (longest {:.0} us, slip {:.1} ms); tick start jitter p99 {:.0} us; hypervisor steal {:.0} ms, load {:.2} at start; CPU {}, nice {}, unbound kernel workers on CPUs {}{verdict}\n",
+        v["simulated_s"],
+        1e6 / f(&v["period_us"]),
+        f(&rt["median"]),
+        p99,
+        f(&rt["max"]),
+        rt["n"],
+        v["deadline_misses"],
+        v["late_commands"],
+        v["plant_stalls"],
+        f(&v["max_stall_us"]),
+        f(&v["slip_ms"]),
+        f(&v["tick_start_jitter_us"]["p99"]),
+        f(&v["machine"]["steal_ms"]),
+        f(&v["machine"]["load_1m_at_start"]),
+        v["cpu"]["pinned"].as_u64().map_or("any".into(), |c| c.to_string()),
+        v["nice"],
+        v["cpu"]["unbound_workers"].as_str().unwrap_or("?"),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::median;
+
+    #[test]
+    fn median_of_odd_even_and_empty() {
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), 3.0);
+        assert!(median(vec![]).is_nan());
+    }
+}

@@ -1,0 +1,230 @@
+//! `hil reproduce --out DIR`: every experiment of Section V through the real
+//! lockstep path, one picture per figure 4-17 (PNG and SVG), the
+//! force-feedback comparison, and REPRODUCTION.md with the paper's claim,
+//! this run's numbers and a verdict per figure.
+
+pub mod claims;
+pub mod experiments;
+pub mod figures;
+pub mod metrics;
+pub mod report;
+
+use crate::plot::{self, Figure};
+use claims::Claim;
+use experiments::Done;
+use hil_engine::error::HilError;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How to reproduce.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReproduceOptions {
+    /// Output folder (REPRODUCTION.md, the pictures, runs/).
+    pub out: PathBuf,
+    /// Threads running experiments in parallel (at least 1).
+    pub threads: usize,
+}
+
+/// A picture written by the command.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FigureFile {
+    /// The paper's figure number (`None`: the force-feedback comparison).
+    pub number: Option<u8>,
+    /// File stem under the output folder (`.png` and `.svg`).
+    pub stem: &'static str,
+}
+
+/// What the command produced.
+#[derive(Debug)]
+pub struct Reproduction {
+    /// The claims with their numbers and verdicts.
+    pub claims: Vec<Claim>,
+    /// The pictures.
+    pub figures: Vec<FigureFile>,
+    /// Path of REPRODUCTION.md.
+    pub report: PathBuf,
+    /// Wall time of the experiments [s].
+    pub runs_wall_s: f64,
+    /// Wall time of the whole command [s].
+    pub total_wall_s: f64,
+}
+
+fn find<'a>(runs: &'a [Done], name: &str) -> Result<&'a Done, HilError> {
+    runs.iter()
+        .find(|d| d.exp.name == name)
+        .ok_or_else(|| HilError::RunFailed(format!("experiment {name} missing")))
+}
+
+/// Runs everything and writes the report; fails only if a run cannot start or a file cannot be written.
+pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
+    let started = Instant::now();
+    std::fs::create_dir_all(&opts.out)
+        .map_err(|e| HilError::io(format!("creating {}", opts.out.display()), e))?;
+    let mut exps = experiments::paper_experiments();
+    exps.extend(experiments::ff_experiments());
+    let runs = experiments::run_all(&exps, &opts.out, opts.threads)?;
+    let runs_wall_s = started.elapsed().as_secs_f64();
+
+    let wg = find(&runs, "wg-ideal")?;
+    let epfc = find(&runs, "epfc-ideal")?;
+    let sine = find(&runs, "wg-sine-ideal")?;
+    let lin = find(&runs, "wg-linear-ideal")?;
+    let flex = find(&runs, "wg-flexible")?;
+    let bl = find(&runs, "wg-backlash")?;
+    let ff: Vec<&Done> = runs
+        .iter()
+        .filter(|d| d.exp.name.starts_with("ff-"))
+        .collect();
+    let leg = |d: &Done| d.cfg.legs[0];
+    let p_wg = figures::planned(&leg(wg));
+    let p_epfc = figures::planned(&leg(epfc));
+    let t_transfer = |d: &Done| {
+        let c = leg(d);
+        f64::from((1.0 - c.duty_factor) * c.step_length / c.body_velocity)
+    };
+    let fc = f64::from(leg(wg).foot_clearance);
+
+    let ideal = "WG, β = 0.5, ideal joints";
+    let pictures: Vec<(Option<u8>, &'static str, Figure)> = vec![
+        (
+            Some(4),
+            "fig04-foot-planned-wg",
+            figures::foot_planned(&p_wg, "WG, β = 0.5"),
+        ),
+        (
+            Some(5),
+            "fig05-foot-planned-epfc",
+            figures::foot_planned(&p_epfc, "EPFC, β = 0.35"),
+        ),
+        (
+            Some(6),
+            "fig06-joint-planned-wg",
+            figures::joint_planned(&p_wg, "WG, β = 0.5"),
+        ),
+        (
+            Some(7),
+            "fig07-torque-terms-wg",
+            figures::torque_terms(wg, ideal),
+        ),
+        (
+            Some(8),
+            "fig08-torque-terms-epfc",
+            figures::torque_terms(epfc, "EPFC, β = 0.35, ideal joints"),
+        ),
+        (
+            Some(9),
+            "fig09-fx-cycloid-sine",
+            figures::fx_cycloid_sine(wg, sine),
+        ),
+        (
+            Some(10),
+            "fig10-ground-linear",
+            figures::ground(lin, "linear ground (11), compact clay, ideal joints"),
+        ),
+        (
+            Some(11),
+            "fig11-ground-nonlinear",
+            figures::ground(wg, "non-linear ground (12), ideal joints"),
+        ),
+        (
+            Some(12),
+            "fig12-torque-terms-flexible",
+            figures::torque_terms(flex, "WG, β = 0.5, friction and flexibility"),
+        ),
+        (
+            Some(13),
+            "fig13-joint-flexible",
+            figures::joint_resulting(flex, "WG, β = 0.5, friction and flexibility"),
+        ),
+        (
+            Some(14),
+            "fig14-foot-flexible",
+            figures::foot_resulting(flex, "WG, β = 0.5, friction and flexibility"),
+        ),
+        (
+            Some(15),
+            "fig15-torque-terms-backlash",
+            figures::torque_terms(bl, "WG, β = 0.5, friction, flexibility and backlash"),
+        ),
+        (
+            Some(16),
+            "fig16-joint-backlash",
+            figures::joint_resulting(bl, "WG, β = 0.5, friction, flexibility and backlash"),
+        ),
+        (
+            Some(17),
+            "fig17-foot-backlash",
+            figures::foot_resulting(bl, "WG, β = 0.5, friction, flexibility and backlash"),
+        ),
+        (None, "force-feedback", figures::force_feedback(&ff)),
+    ];
+    let files = write_pictures(&pictures, &opts.out, opts.threads)?;
+
+    let claims = vec![
+        claims::foot_planning(&p_wg, &p_epfc, [t_transfer(wg), t_transfer(epfc)]),
+        claims::joint_planning(&p_wg),
+        claims::torque_gait(wg, epfc),
+        claims::fx_trajectory(wg, sine),
+        claims::ground_model(lin, wg, fc),
+        claims::flexible(flex, wg),
+        claims::flexible_foot(flex, fc),
+        claims::backlash(bl, flex),
+        claims::backlash_foot(bl, flex),
+        claims::force_feedback(&ff),
+    ];
+    let info = report::RunInfo {
+        runs_wall_s,
+        total_wall_s: started.elapsed().as_secs_f64(),
+        threads: opts.threads,
+    };
+    let md = report::markdown(&claims, &files, &runs, &info);
+    let path = opts.out.join("REPRODUCTION.md");
+    std::fs::write(&path, md).map_err(|e| HilError::io(path.display().to_string(), e))?;
+    let js = serde_json::to_string_pretty(&report::json(&claims, &files, &runs, &info))
+        .map_err(|e| HilError::RunFailed(format!("reproduction.json: {e}")))?;
+    let jp = opts.out.join("reproduction.json");
+    std::fs::write(&jp, js + "\n").map_err(|e| HilError::io(jp.display().to_string(), e))?;
+    Ok(Reproduction {
+        claims,
+        figures: files,
+        report: path,
+        runs_wall_s,
+        total_wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Writes every picture as PNG and SVG, on `threads` threads.
+fn write_pictures(
+    pictures: &[(Option<u8>, &'static str, Figure)],
+    out: &Path,
+    threads: usize,
+) -> Result<Vec<FigureFile>, HilError> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let errors = std::sync::Mutex::new(Vec::<String>::new());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, pictures.len().max(1)) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some((_, stem, fig)) = pictures.get(i) else {
+                    break;
+                };
+                if let Err(e) = plot::write_png_svg(fig, &out.join(stem)) {
+                    if let Ok(mut g) = errors.lock() {
+                        g.push(e.to_string());
+                    }
+                }
+            });
+        }
+    });
+    let errors = errors.into_inner().unwrap_or_default();
+    if !errors.is_empty() {
+        return Err(HilError::RunFailed(errors.join("; ")));
+    }
+    Ok(pictures
+        .iter()
+        .map(|(number, stem, _)| FigureFile {
+            number: *number,
+            stem,
+        })
+        .collect())
+}

@@ -1,0 +1,217 @@
+//! The experiments of Section V (and the force-feedback comparison), as
+//! configurations, run through the real lockstep path ([`hil_engine::run::run`])
+//! in parallel threads, each into its own folder.
+
+use crate::ticks::Ticks;
+use hil_engine::config::{self, RunConfig};
+use hil_engine::error::HilError;
+use hil_engine::run::{self, RunOptions};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use toml::{Table, Value};
+
+/// Simulated time of each paper experiment [s] (two gait cycles of T = 1 s).
+pub const PAPER_DURATION_S: f64 = 2.0;
+/// Simulated time of each force-feedback run [s] (the default walk's length).
+pub const FF_DURATION_S: f64 = 3.0;
+/// The weaker actuator of the force-feedback comparison, tau_max [N m] (eq. 7).
+pub const FF_TORQUE_MAX_NM: f64 = 150.0;
+/// Soils of Table II in the force-feedback comparison (the stiffest two are
+/// left out: at f_sr = 20 kHz their contact frequency is beyond RK2's reach).
+pub const FF_SOILS: [&str; 5] = ["gravel", "sand", "compact-clay", "loose-clay", "peat"];
+
+/// One configuration to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    /// Folder name under `runs/`.
+    pub name: String,
+    /// One line on what it is.
+    pub what: String,
+    /// `(section, key, value)` set on top of the paper's defaults.
+    pub set: Vec<(&'static str, &'static str, Value)>,
+}
+
+fn s(v: &str) -> Value {
+    Value::String(v.to_string())
+}
+
+fn paper(name: &str, what: &str, extra: &[(&'static str, &'static str, Value)]) -> Experiment {
+    let mut set = vec![
+        ("run", "duration_s", Value::Float(PAPER_DURATION_S)),
+        ("locomotion", "gait", s("wg")),
+        ("locomotion", "duty_factor", Value::Float(0.5)),
+        ("locomotion", "trajectory", s("cycloid")),
+        ("plant", "joint_level", s("ideal")),
+        ("plant", "ground_model", s("nonlinear")),
+    ];
+    for e in extra {
+        set.retain(|(sec, key, _)| !(*sec == e.0 && *key == e.1));
+        set.push(e.clone());
+    }
+    Experiment {
+        name: name.into(),
+        what: what.into(),
+        set,
+    }
+}
+
+/// Section V's runs: WG 0.5 and EPFC 0.35 (ideal joints, non-linear ground),
+/// the sinusoid, the linear ground, and the flexible and backlash joints.
+pub fn paper_experiments() -> Vec<Experiment> {
+    vec![
+        paper("wg-ideal", "WG, beta 0.5, cycloid, ideal joints, non-linear ground (Table I)", &[]),
+        paper(
+            "epfc-ideal",
+            "EPFC, beta 0.35, cycloid, ideal joints, non-linear ground",
+            &[
+                ("locomotion", "gait", s("epfc")),
+                ("locomotion", "duty_factor", Value::Float(0.35)),
+            ],
+        ),
+        paper(
+            "wg-sine-ideal",
+            "WG, beta 0.5, sinusoid (1b), ideal joints, non-linear ground",
+            &[("locomotion", "trajectory", s("sine"))],
+        ),
+        paper(
+            "wg-linear-ideal",
+            "WG, beta 0.5, cycloid, ideal joints, linear ground (11), compact clay of Table II",
+            &[
+                ("plant", "ground_model", s("linear")),
+                ("plant", "soil", s("compact-clay")),
+            ],
+        ),
+        paper(
+            "wg-flexible",
+            "WG, beta 0.5, cycloid, joints with friction and flexibility (8), non-linear ground",
+            &[("plant", "joint_level", s("flexible"))],
+        ),
+        paper(
+            "wg-backlash",
+            "WG, beta 0.5, cycloid, joints with friction, flexibility and backlash (9), non-linear ground",
+            &[("plant", "joint_level", s("backlash"))],
+        ),
+    ]
+}
+
+/// Name of the force-feedback run for a soil, with (`on`) or without.
+pub fn ff_name(soil: &str, on: bool) -> String {
+    format!("ff-{soil}-{}", if on { "on" } else { "off" })
+}
+
+/// The cascade with and without force feedback, weak actuator, per soil
+/// (default walk otherwise: WG 0.5, backlash joints, non-linear ground).
+pub fn ff_experiments() -> Vec<Experiment> {
+    let mut out = Vec::new();
+    for soil in FF_SOILS {
+        for on in [true, false] {
+            out.push(Experiment {
+                name: ff_name(soil, on),
+                what: format!(
+                    "default walk on {soil}, tau_max = {FF_TORQUE_MAX_NM} N m, force feedback {}",
+                    if on { "on" } else { "off" }
+                ),
+                set: vec![
+                    ("run", "duration_s", Value::Float(FF_DURATION_S)),
+                    ("joint", "torque_max_nm", Value::Float(FF_TORQUE_MAX_NM)),
+                    ("plant", "soil", s(soil)),
+                    ("controller", "force_feedback", Value::Boolean(on)),
+                ],
+            });
+        }
+    }
+    out
+}
+
+impl Experiment {
+    /// The validated configuration.
+    pub fn config(&self) -> Result<RunConfig, HilError> {
+        let mut doc = Table::new();
+        for (sec, key, v) in &self.set {
+            let t = doc
+                .entry(sec.to_string())
+                .or_insert_with(|| Value::Table(Table::new()));
+            if let Value::Table(t) = t {
+                t.insert(key.to_string(), v.clone());
+            }
+        }
+        config::build(doc).map_err(|e| HilError::BadInput(format!("experiment {}: {e}", self.name)))
+    }
+}
+
+/// A finished experiment: its configuration, log and summary.
+#[derive(Debug)]
+pub struct Done {
+    /// The experiment.
+    pub exp: Experiment,
+    /// Its configuration.
+    pub cfg: RunConfig,
+    /// Its folder.
+    pub dir: PathBuf,
+    /// ticks.csv read back.
+    pub ticks: Ticks,
+    /// summary.json.
+    pub summary: serde_json::Value,
+    /// Why it stopped early, if it did (its logs are kept and used).
+    pub failure: Option<String>,
+}
+
+/// Runs every experiment into `out/runs/<name>` on `threads` threads, in order of the list.
+pub fn run_all(exps: &[Experiment], out: &Path, threads: usize) -> Result<Vec<Done>, HilError> {
+    let configs = exps
+        .iter()
+        .map(Experiment::config)
+        .collect::<Result<Vec<_>, _>>()?;
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<Done, HilError>>>> =
+        Mutex::new((0..exps.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, exps.len().max(1)) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(exp) = exps.get(i) else { break };
+                let r = run_one(exp, &configs[i], &out.join("runs").join(&exp.name));
+                if let Ok(mut g) = results.lock() {
+                    g[i] = Some(r);
+                }
+            });
+        }
+    });
+    let results = results
+        .into_inner()
+        .map_err(|_| HilError::RunFailed("a reproduction thread panicked".into()))?;
+    results
+        .into_iter()
+        .zip(exps)
+        .map(|(r, e)| {
+            r.unwrap_or_else(|| {
+                Err(HilError::RunFailed(format!(
+                    "experiment {} did not run",
+                    e.name
+                )))
+            })
+        })
+        .collect()
+}
+
+fn run_one(exp: &Experiment, cfg: &RunConfig, dir: &Path) -> Result<Done, HilError> {
+    let opts = RunOptions {
+        out: dir.to_path_buf(),
+        progress: None,
+        spawn_controllers: true,
+        controller_exe: None,
+        stop: None,
+        notify: None,
+    };
+    let outcome = run::run(cfg, &opts)?;
+    let ticks = Ticks::read(dir).map_err(|e| HilError::RunFailed(format!("{}: {e}", exp.name)))?;
+    Ok(Done {
+        exp: exp.clone(),
+        cfg: cfg.clone(),
+        dir: dir.to_path_buf(),
+        ticks,
+        summary: outcome.summary,
+        failure: outcome.failure.map(|e| e.to_string()),
+    })
+}

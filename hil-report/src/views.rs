@@ -1,0 +1,250 @@
+//! The pictures of one run folder: the standard plots and the viewer that
+//! `hil run` writes next to its logs, and `hil plot DIR --signal ...`.
+
+use crate::plot::{self, Figure, Panel, Series};
+use crate::ticks::{unit_of, Ticks};
+use crate::viewer::{self, ViewerOptions};
+use hil_engine::error::HilError;
+use std::path::{Path, PathBuf};
+
+/// What `hil plot` draws.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotRequest {
+    /// The run folder (or a ticks.csv file).
+    pub dir: PathBuf,
+    /// Columns of ticks.csv, one panel each.
+    pub signals: Vec<String>,
+    /// Output file (.png or .svg); `None` = DIR/plots/<signals>.png and .svg.
+    pub out: Option<PathBuf>,
+    /// Time window [s]; `None` = the whole run.
+    pub window: Option<(f64, f64)>,
+}
+
+fn plot_err(e: plot::PlotError) -> HilError {
+    HilError::BadInput(e.to_string())
+}
+
+/// A `ticks.csv` read error as a run-folder error.
+pub fn ticks_err(e: crate::ticks::TicksError) -> HilError {
+    HilError::BadInput(e.to_string())
+}
+
+/// A y-axis label: the column name and its unit.
+pub fn label(column: &str) -> String {
+    match unit_of(column) {
+        "" => column.to_string(),
+        u => format!("{column} [{u}]"),
+    }
+}
+
+/// `hil plot`: one panel per signal over the time axis; returns the files written.
+pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
+    if req.signals.is_empty() {
+        return Err(HilError::BadInput(
+            "--signal: give at least one column of ticks.csv".into(),
+        ));
+    }
+    if let Some((a, b)) = req.window {
+        if !(a.is_finite() && b.is_finite() && b > a) {
+            return Err(HilError::BadInput(format!(
+                "--from {a} --to {b}: the window must be finite with from < to"
+            )));
+        }
+    }
+    let ticks = Ticks::read(&req.dir).map_err(ticks_err)?;
+    let t = ticks.col("t").map_err(ticks_err)?;
+    let mut panels = Vec::new();
+    for s in &req.signals {
+        let y = ticks
+            .col(s)
+            .map_err(|e| HilError::BadInput(format!("--signal: {e}")))?;
+        panels.push(Panel::new(label(s), vec![Series::new(s.as_str(), t, y)]));
+    }
+    let fig = Figure {
+        title: format!("{}: {}", req.dir.display(), req.signals.join(", ")),
+        x_label: "t [s]".into(),
+        x_range: req.window,
+        panels,
+    };
+    match &req.out {
+        Some(path) => {
+            plot::write(&fig, path).map_err(plot_err)?;
+            Ok(vec![path.clone()])
+        }
+        None => {
+            let dir = if req.dir.is_dir() {
+                req.dir.clone()
+            } else {
+                req.dir.parent().map(Path::to_path_buf).unwrap_or_default()
+            };
+            let stem: String = req
+                .signals
+                .join("+")
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '_' || c == '+' {
+                        c
+                    } else {
+                        '-'
+                    }
+                })
+                .take(120)
+                .collect();
+            plot::write_png_svg(&fig, &dir.join("plots").join(stem)).map_err(plot_err)
+        }
+    }
+}
+
+/// The standard plots of a run: body height and distance, leg-1 joint
+/// tracking, leg-1 ground forces (file stem, figure).
+pub fn standard_figures(ticks: &Ticks) -> Result<Vec<(&'static str, Figure)>, HilError> {
+    let c = |name: &str| ticks.col(name).map_err(ticks_err);
+    let t = c("t")?;
+    let x = c("body_x")?;
+    let x0 = x.first().copied().unwrap_or(0.0);
+    let dist: Vec<f64> = x.iter().map(|v| v - x0).collect();
+    let fig = |title: &str, panels| Figure {
+        title: title.into(),
+        x_label: "t [s]".into(),
+        x_range: None,
+        panels,
+    };
+    let body = fig(
+        "Body height and distance walked (mean of the hips)",
+        vec![
+            Panel::new(
+                "body height y [m]",
+                vec![Series::new("body_y", t, c("body_y")?)],
+            ),
+            Panel::new(
+                "distance x - x(0) [m]",
+                vec![Series::new("body_x - body_x(0)", t, &dist)],
+            ),
+        ],
+    );
+    let joints = fig(
+        "Leg 1 joint tracking: measured vs planned",
+        vec![
+            Panel::new(
+                "hip θ11 [rad]",
+                vec![
+                    Series::new("θ11 measured", t, c("leg1_theta1")?),
+                    Series::new("θ11d planned", t, c("leg1_theta1_d")?),
+                ],
+            ),
+            Panel::new(
+                "knee θ12 [rad]",
+                vec![
+                    Series::new("θ12 measured", t, c("leg1_theta2")?),
+                    Series::new("θ12d planned", t, c("leg1_theta2_d")?),
+                ],
+            ),
+        ],
+    );
+    let forces = fig(
+        "Leg 1 ground reaction force",
+        vec![
+            Panel::new(
+                "f1xF [N]",
+                vec![Series::new("f1xF horizontal", t, c("leg1_fx")?)],
+            ),
+            Panel::new(
+                "f1yF [N]",
+                vec![Series::new("f1yF vertical", t, c("leg1_fy")?)],
+            ),
+        ],
+    );
+    Ok(vec![
+        ("body", body),
+        ("leg1-joints", joints),
+        ("leg1-ground-force", forces),
+    ])
+}
+
+/// Link lengths of a run folder: from its config.toml, else estimated from
+/// the log (foot - hip = L1 (sin t1, -cos t1) + L2 (sin t12, -cos t12)).
+pub fn link_lengths(dir: &Path, ticks: &Ticks) -> [f64; 2] {
+    let from_config = hil_engine::config::load_file(&dir.join("config.toml"))
+        .and_then(hil_engine::config::build)
+        .ok()
+        .map(|c| c.legs[0].link_lengths.map(f64::from));
+    from_config
+        .or_else(|| estimate_links(ticks))
+        .unwrap_or([0.5, 0.5])
+}
+
+fn estimate_links(ticks: &Ticks) -> Option<[f64; 2]> {
+    let g = |s: &str| ticks.leg(1, s).ok();
+    let (t1, t2, hx, hy, fx, fy) = (
+        g("theta1")?,
+        g("theta2")?,
+        g("hip_x")?,
+        g("hip_y")?,
+        g("foot_x")?,
+        g("foot_y")?,
+    );
+    (0..t1.len()).find_map(|k| {
+        let (s1, c1) = t1[k].sin_cos();
+        let (s12, c12) = (t1[k] + t2[k]).sin_cos();
+        let det = -s1 * c12 + c1 * s12; // sin(theta_2)
+        if det.abs() < 0.2 {
+            return None;
+        }
+        let (dx, dy) = (fx[k] - hx[k], fy[k] - hy[k]);
+        let l1 = (-c12 * dx - s12 * dy) / det;
+        let l2 = (c1 * dx + s1 * dy) / det;
+        (l1 > 0.0 && l2 > 0.0).then_some([l1, l2])
+    })
+}
+
+/// ticks.csv size [bytes] above which `hil run` reads back only every
+/// k-th row for its plots and viewer (about 10 s of the hexapod at 2 kHz).
+pub const FULL_VIEW_BYTES: u64 = 64 << 20;
+
+/// Writes DIR/plots/*.png|svg and DIR/viewer.html from DIR/ticks.csv.
+pub fn write_run_views(dir: &Path) -> Result<Vec<PathBuf>, HilError> {
+    let size = std::fs::metadata(dir.join("ticks.csv")).map_or(0, |m| m.len());
+    let stride = size.div_ceil(FULL_VIEW_BYTES).max(1) as usize;
+    let ticks = Ticks::read_every(dir, stride).map_err(ticks_err)?;
+    let mut written = Vec::new();
+    for (stem, fig) in standard_figures(&ticks)? {
+        written.extend(plot::write_png_svg(&fig, &dir.join("plots").join(stem)).map_err(plot_err)?);
+    }
+    let opts = ViewerOptions {
+        title: format!("hil run {}", dir.display()),
+        link_lengths: link_lengths(dir, &ticks),
+    };
+    written.push(viewer::write(dir, &ticks, &opts).map_err(HilError::BadInput)?);
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn links_are_recovered_from_the_log() {
+        let (l1, l2) = (0.4, 0.6);
+        let mut text = String::from(
+            "t,leg1_theta1,leg1_theta2,leg1_hip_x,leg1_hip_y,leg1_foot_x,leg1_foot_y\n",
+        );
+        for k in 0..5 {
+            let (a, b) = (0.1 * k as f64, -0.8 - 0.05 * k as f64);
+            let fx = 1.0 + l1 * a.sin() + l2 * (a + b).sin();
+            let fy = 0.9 - l1 * a.cos() - l2 * (a + b).cos();
+            text.push_str(&format!("{k},{a},{b},1,0.9,{fx},{fy}\n"));
+        }
+        let t = Ticks::parse(&text).unwrap();
+        let [e1, e2] = estimate_links(&t).unwrap();
+        assert!(
+            (e1 - l1).abs() < 1e-9 && (e2 - l2).abs() < 1e-9,
+            "{e1} {e2}"
+        );
+    }
+
+    #[test]
+    fn labels_carry_units() {
+        assert_eq!(label("leg2_fy"), "leg2_fy [N]");
+        assert_eq!(label("leg2_contact"), "leg2_contact");
+    }
+}

@@ -1,0 +1,14 @@
+//! One module per command: its flags (`Args`) and its work (`run`).
+
+pub mod args;
+pub mod bench;
+pub mod budget;
+pub mod controller;
+pub mod doctor;
+pub mod firmware;
+pub mod pade;
+pub mod plot;
+pub mod reproduce;
+pub mod rt_host;
+pub mod run;
+pub mod sweep;

@@ -1,0 +1,52 @@
+//! `hil reproduce`: every experiment of the paper's Section V.
+
+use hil_engine::HilError;
+use hil_report::reproduce::{reproduce, ReproduceOptions};
+use std::path::PathBuf;
+
+/// Flags of `hil reproduce`.
+#[derive(Debug, clap::Args, Clone)]
+pub struct Args {
+    /// Output folder for REPRODUCTION.md, the figures and runs/.
+    #[arg(long, value_name = "DIR", default_value = "hil-reproduce")]
+    pub out: PathBuf,
+    /// Experiments run in parallel (default: the machine's cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+/// `hil reproduce`: runs, writes, and prints one line per claim.
+pub fn run(args: &Args) -> Result<(), HilError> {
+    let threads = match args.threads {
+        Some(0) => return Err(HilError::BadInput("--threads 0: give at least 1".into())),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(2, |n| n.get()),
+    };
+    let r = reproduce(&ReproduceOptions {
+        out: args.out.clone(),
+        threads,
+    })?;
+    for c in &r.claims {
+        let figs = if c.figures.is_empty() {
+            "force feedback".to_string()
+        } else {
+            format!(
+                "fig {}",
+                c.figures
+                    .iter()
+                    .map(u8::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        say!("{figs}: {} ({})", c.verdict, c.reason);
+    }
+    say!(
+        "{} pictures, report {} (runs {:.1} s, total {:.1} s on {threads} threads)",
+        r.figures.len(),
+        r.report.display(),
+        r.runs_wall_s,
+        r.total_wall_s
+    );
+    Ok(())
+}
