@@ -333,13 +333,12 @@ impl<P: Port> Port for FaultInjector<P> {
 }
 
 /// Counts of injected faults by kind, for the summary.
-pub fn counts(injected: &[Injected]) -> serde_json::Value {
-    let mut m = serde_json::Map::new();
+pub fn counts(injected: &[Injected]) -> std::collections::BTreeMap<String, u64> {
+    let mut m = std::collections::BTreeMap::new();
     for i in injected {
-        let e = m.entry(i.kind.to_string()).or_insert(serde_json::json!(0));
-        *e = serde_json::json!(e.as_u64().unwrap_or(0) + 1);
+        *m.entry(i.kind.to_string()).or_insert(0) += 1;
     }
-    serde_json::Value::Object(m)
+    m
 }
 
 /// Writes `faults.csv`: one row per injected fault (`rate` = control rate, for `t`).

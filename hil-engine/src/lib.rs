@@ -5,8 +5,6 @@
 //! turns flags into a configuration, calls [`run::run`] and prints what
 //! comes back; `hil-report` reads the run folders.
 
-#![recursion_limit = "256"]
-
 pub mod boards;
 pub mod config;
 pub mod doctor;
@@ -22,6 +20,7 @@ pub mod realtime;
 pub mod record;
 pub mod run;
 pub mod serve;
+pub mod summary;
 pub mod transport;
 
 pub use error::HilError;

@@ -1,11 +1,25 @@
 //! The plant's node on the bus: plant outputs to Sync and Sensor frames,
 //! Command frames to torques, and the configuration handshake.
 
-use crate::record::LegCommand;
 use controller::config::LegConfig;
 use protocol::{
     CanFrame, CommandRepr, FaultCode, Message, NodeState, RangePolicy, SensorRepr, SyncRepr, PLANT,
 };
+
+/// A leg's command as decoded from its command frame for one tick.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LegCommand {
+    /// Joint torque commands [N m] (hip, knee), as quantised on the bus.
+    pub tau: [f64; 2],
+    /// The controller reported clamping its demand (hip, knee).
+    pub saturated: [bool; 2],
+    /// Controller state code (0 configured, 1 running, 2 faulted).
+    pub state: u8,
+    /// Fault code (0 none).
+    pub fault: u8,
+    /// The command for this tick did not arrive (the plant held the last one).
+    pub missing: bool,
+}
 
 /// A fault or state change a leg reported, with the tick it was seen.
 #[derive(Debug, Clone, PartialEq)]

@@ -20,6 +20,7 @@ use crate::error::HilError;
 use crate::lockstep::{stopped, LoopEnd, Sinks, TickEngine};
 use crate::log::summary::Stats;
 use crate::plant_node::PlantNode;
+use crate::summary::{Percentiles, Realtime};
 use crate::transport::Port;
 use plant::Plant;
 use serde_json::{json, Value};
@@ -87,16 +88,6 @@ impl Events {
     }
 }
 
-/// Median, 99th percentile and maximum of `v` [us] (sorts `v`).
-pub fn percentiles(v: &mut [f64]) -> Value {
-    if v.is_empty() {
-        return json!({"n": 0});
-    }
-    v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    json!({"n": v.len(), "median": at(0.5), "p99": at(0.99), "max": v[v.len() - 1]})
-}
-
 /// Runs the walk paced by the wall clock.
 #[allow(clippy::too_many_arguments)]
 pub fn run_loop(
@@ -107,7 +98,7 @@ pub fn run_loop(
     sinks: &mut Sinks,
     stats: &mut Stats,
     progress: &mut dyn FnMut(u32) -> bool,
-) -> Result<(LoopEnd, Value), HilError> {
+) -> Result<(LoopEnd, Realtime), HilError> {
     let ticks = cfg.ticks();
     let period = Duration::from_secs_f64(1.0 / cfg.control_rate_hz());
     let wait = period.mul_f64(DEADLINE_SHARE);
@@ -121,7 +112,7 @@ pub fn run_loop(
     let _pin = crate::os::rt::Pin::to(cfg.run.cpu)?;
     let _nice = crate::os::rt::Nice::set(cfg.run.nice)?;
     let cpu = crate::os::rt::Pin::json(cfg.run.cpu);
-    let sched = crate::os::rt::enter(cfg.run.rt_priority, "hil plant");
+    let sched = crate::os::rt::enter(cfg.run.rt_priority);
     // Every way out of the loop, errors included, drops the priority again.
     let _restore = crate::os::rt::Restore::after(&sched);
     let machine = crate::os::rt::MachineLoad::start();
@@ -214,28 +205,29 @@ pub fn run_loop(
         failure: None,
         interrupted: false,
     });
-    let report = json!({
-        "period_us": period.as_secs_f64() * 1e6,
-        "deadline_us": wait.as_secs_f64() * 1e6,
-        "round_trip_us": percentiles(&mut latency),
-        "tick_start_jitter_us": percentiles(&mut jitter),
-        "deadline_misses": misses,
-        "missing_commands": missing_commands,
-        "missing_command_policy": if zero { "zero" } else { "hold" },
-        "overruns": overruns,
-        "late_commands": late_commands,
-        "plant_stalls": stalls,
-        "max_stall_us": max_stall.as_secs_f64() * 1e6,
-        "slip_ms": slip.as_secs_f64() * 1e3,
-        "events": events.json(start_monotonic),
-        "scheduling": sched.json(),
-        "cpu": cpu,
-        "nice": cfg.run.nice,
-        "machine": machine.json(),
-        "wait": match cfg.run.wait {
+    let report = Realtime {
+        period_us: period.as_secs_f64() * 1e6,
+        deadline_us: wait.as_secs_f64() * 1e6,
+        round_trip_us: Percentiles::of(&mut latency),
+        tick_start_jitter_us: Percentiles::of(&mut jitter),
+        deadline_misses: misses,
+        missing_commands,
+        missing_command_policy: if zero { "zero" } else { "hold" }.into(),
+        overruns,
+        late_commands,
+        plant_stalls: stalls,
+        max_stall_us: max_stall.as_secs_f64() * 1e6,
+        slip_ms: slip.as_secs_f64() * 1e3,
+        events: events.json(start_monotonic),
+        scheduling: sched.json(),
+        cpu,
+        nice: cfg.run.nice,
+        machine: machine.json(),
+        wait: match cfg.run.wait {
             Wait::Spin => "spin",
             Wait::Sleep => "sleep",
-        },
-    });
+        }
+        .into(),
+    };
     Ok((end, report))
 }

@@ -10,10 +10,11 @@ use crate::log::csv::{CsvWriter, Writer};
 use crate::log::summary::Stats;
 use crate::plant_node::PlantNode;
 use crate::preflight;
-use crate::record;
+use crate::summary::{
+    Bus, Energy, Firmware, PeakForce, Reconfiguration, StateChange, Status, Summary, Tracking,
+};
 use crate::transport::{self, Link, LinkError, LinkStats, OpenRequest, Port, Side, TransportKind};
 use controller::node::NodeSettings;
-use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -35,6 +36,21 @@ pub enum Event {
         peer: String,
         /// How many legs.
         legs: usize,
+    },
+    /// `hil controller`: serving these legs on this transport.
+    ControllersServing {
+        /// The legs (1-based).
+        legs: Vec<u8>,
+        /// The transport's name.
+        transport: String,
+        /// The scheduling the serving thread got (JSON).
+        scheduling: String,
+        /// Why FIFO scheduling was refused, when it was asked for.
+        refusal: Option<String>,
+        /// The nice value.
+        nice: i8,
+        /// The CPUs it may run on.
+        cpus: String,
     },
 }
 
@@ -60,7 +76,7 @@ pub struct RunOptions {
 #[derive(Debug)]
 pub struct RunOutcome {
     /// The summary as written to summary.json.
-    pub summary: Value,
+    pub summary: Summary,
     /// The run's failure, if it failed after starting (logs are kept).
     pub failure: Option<HilError>,
 }
@@ -222,8 +238,20 @@ pub fn run_over(
         Mode::Lockstep => Writer::Thread,
         Mode::Realtime => Writer::Inline,
     };
+    let schema = opts.out.join("ticks.schema.json");
+    std::fs::write(
+        &schema,
+        serde_json::to_string_pretty(&crate::log::columns::schema_json(n))
+            .expect("a schema serialises")
+            + "\n",
+    )
+    .map_err(|e| HilError::io(schema.display().to_string(), e))?;
     let mut sinks = Sinks {
-        csv: CsvWriter::create(&opts.out.join("ticks.csv"), &record::header(n), csv_writer)?,
+        csv: CsvWriter::create(
+            &opts.out.join("ticks.csv"),
+            &crate::log::columns::header(n),
+            csv_writer,
+        )?,
         bus: CandumpWriter::create(&opts.out.join("bus.log"))?,
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
@@ -259,17 +287,20 @@ pub fn run_over(
                 &mut stats,
                 &mut on_tick,
             )?;
-            (end, Value::Null)
+            (end, None)
         }
-        Mode::Realtime => crate::realtime::run_loop(
-            cfg,
-            &mut plant,
-            port,
-            &mut node,
-            &mut sinks,
-            &mut stats,
-            &mut on_tick,
-        )?,
+        Mode::Realtime => {
+            let (end, r) = crate::realtime::run_loop(
+                cfg,
+                &mut plant,
+                port,
+                &mut node,
+                &mut sinks,
+                &mut stats,
+                &mut on_tick,
+            )?;
+            (end, Some(r))
+        }
     };
     sinks.bus.flush()?;
     let bus_frames = sinks.bus.frames();
@@ -281,7 +312,7 @@ pub fn run_over(
     #[cfg(not(unix))]
     let firmware: Option<Result<crate::transport::firmware::FirmwareFigures, String>> = None;
 
-    let mut summary = summary_json(
+    let mut summary = summarize(
         cfg,
         &plant,
         &stats,
@@ -293,9 +324,7 @@ pub fn run_over(
         bus_frames,
         energy0,
     );
-    if cfg.run.mode == Mode::Realtime {
-        summary["realtime"] = realtime;
-    }
+    summary.realtime = realtime;
     if cfg.faults.active() {
         let injected = wire.injected().to_vec();
         crate::faults::write_csv(
@@ -303,22 +332,25 @@ pub fn run_over(
             &injected,
             cfg.control_rate_hz(),
         )?;
-        summary["faults_injected"] = crate::faults::counts(&injected);
-        summary["reconfigurations"] = node
-            .reconfigured
-            .iter()
-            .map(|(sent, leg, acked)| json!({"leg": leg, "tick_sent": sent, "tick_acknowledged": acked}))
-            .collect();
+        summary.faults_injected = Some(crate::faults::counts(&injected));
+        summary.reconfigurations = Some(
+            node.reconfigured
+                .iter()
+                .map(|&(tick_sent, leg, tick_acknowledged)| Reconfiguration {
+                    leg,
+                    tick_sent,
+                    tick_acknowledged,
+                })
+                .collect(),
+        );
     }
-    if let Some(fw) = firmware {
-        summary["firmware"] = match fw {
-            Ok(f) => serde_json::to_value(f).unwrap_or(Value::Null),
-            Err(e) => json!({ "error": e }),
-        };
-    }
-    let text = serde_json::to_string_pretty(&summary).expect("a json value serialises");
+    summary.firmware = firmware.map(|fw| match fw {
+        Ok(f) => Firmware::Figures(f),
+        Err(error) => Firmware::Error { error },
+    });
     let path = opts.out.join("summary.json");
-    std::fs::write(&path, text + "\n").map_err(|e| HilError::io(path.display().to_string(), e))?;
+    std::fs::write(&path, summary.to_json())
+        .map_err(|e| HilError::io(path.display().to_string(), e))?;
     let failure = match (end.failure, end.interrupted) {
         (Some(e), _) => Some(e),
         (None, true) => Some(HilError::RunFailed(format!(
@@ -341,7 +373,7 @@ fn write_config(out: &Path, cfg: &RunConfig) -> Result<(), HilError> {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn summary_json(
+fn summarize(
     cfg: &RunConfig,
     plant: &plant::Plant,
     stats: &Stats,
@@ -352,88 +384,106 @@ fn summary_json(
     wall: f64,
     bus_frames: u64,
     energy0: f64,
-) -> Value {
+) -> Summary {
     let c0 = &cfg.legs[0];
     let sim_time = f64::from(end.ticks) / cfg.control_rate_hz();
-    let (hip_rms, foot_rms, joint_rms) = stats.rms();
+    let (hip_rms_m, foot_rms_m, joint_rms_rad) = stats.rms();
     let e = plant.energy();
-    let impacts: u64 = (0..cfg.legs.len())
+    let backlash_impacts: u64 = (0..cfg.legs.len())
         .map(|i| plant.leg(i).backlash_impacts.iter().sum::<u64>())
         .sum();
-    let state_changes: Vec<Value> = node
-        .events
-        .iter()
-        .map(|ev| json!({"tick": ev.tick, "seen_tick": ev.seen, "leg": ev.leg, "state": ev.state, "fault": ev.fault}))
-        .collect();
-    let faults: Vec<Value> = node
+    let change = |ev: &crate::plant_node::FaultEvent| StateChange {
+        tick: ev.tick,
+        seen_tick: ev.seen,
+        leg: ev.leg,
+        state: ev.state.to_string(),
+        fault: ev.fault.to_string(),
+    };
+    let state_changes: Vec<StateChange> = node.events.iter().map(change).collect();
+    let faults: Vec<StateChange> = node
         .events
         .iter()
         .filter(|ev| ev.is_fault)
-        .map(|ev| json!({"tick": ev.tick, "seen_tick": ev.seen, "leg": ev.leg, "state": ev.state, "fault": ev.fault}))
+        .map(change)
         .collect();
     let status = match (&end.failure, end.interrupted) {
-        (Some(_), _) => "failed",
-        (None, true) => "interrupted",
-        (None, false) => "completed",
+        (Some(_), _) => Status::Failed,
+        (None, true) => Status::Interrupted,
+        (None, false) => Status::Completed,
     };
-    json!({
-        "status": status,
-        "failure": end.failure.as_ref().map(|f| f.to_string()),
-        "ticks": end.ticks,
-        "simulated_time_s": sim_time,
-        "wall_time_s": wall,
-        "real_time_factor": if wall > 0.0 { sim_time / wall } else { 0.0 },
-        "mode": match cfg.run.mode {
+    let settled = stats.height_after_settle();
+    Summary {
+        status,
+        failure: end.failure.as_ref().map(|f| f.to_string()),
+        ticks: end.ticks,
+        simulated_time_s: sim_time,
+        wall_time_s: wall,
+        real_time_factor: if wall > 0.0 { sim_time / wall } else { 0.0 },
+        mode: match cfg.run.mode {
             Mode::Lockstep => "lockstep",
             Mode::Realtime => "realtime",
+        }
+        .into(),
+        transport: cfg.run.transport.name(),
+        legs: cfg.legs.len(),
+        gait: c0.gait.name().into(),
+        duty_factor: f64::from(c0.duty_factor),
+        trajectory: c0.trajectory.name().into(),
+        force_feedback: c0.force_feedback,
+        distance_m: stats.distance(),
+        planned_distance_m: f64::from(c0.body_velocity) * sim_time,
+        mean_body_height_m: stats.mean_height(),
+        body_height_std_m: stats.height_std(),
+        body_height_window: if settled {
+            "after the first gait cycle"
+        } else {
+            "whole run (shorter than one cycle)"
+        }
+        .into(),
+        body_height_min_m: settled.then_some(stats.height_min),
+        body_height_max_m: settled.then_some(stats.height_max),
+        tracking: Tracking {
+            hip_rms_m,
+            foot_rms_m,
+            joint_rms_rad,
         },
-        "transport": cfg.run.transport.name(),
-        "legs": cfg.legs.len(),
-        "gait": c0.gait.name(),
-        "duty_factor": c0.duty_factor,
-        "trajectory": c0.trajectory.name(),
-        "force_feedback": c0.force_feedback,
-        "distance_m": stats.distance(),
-        "planned_distance_m": f64::from(c0.body_velocity) * sim_time,
-        "mean_body_height_m": stats.mean_height(),
-        "body_height_std_m": stats.height_std(),
-        "body_height_window": if stats.height_after_settle() { "after the first gait cycle" } else { "whole run (shorter than one cycle)" },
-        "body_height_min_m": if stats.height_after_settle() { json!(stats.height_min) } else { Value::Null },
-        "body_height_max_m": if stats.height_after_settle() { json!(stats.height_max) } else { Value::Null },
-        "tracking": {
-            "hip_rms_m": hip_rms,
-            "foot_rms_m": foot_rms,
-            "joint_rms_rad": joint_rms,
+        peak_torque_nm: stats.peak_tau,
+        peak_ground_force_n: PeakForce {
+            fx_abs: stats.peak_force[0],
+            fy: stats.peak_force[1],
+            fy_min: stats.min_fy,
         },
-        "peak_torque_nm": stats.peak_tau,
-        "peak_ground_force_n": {"fx_abs": stats.peak_force[0], "fy": stats.peak_force[1], "fy_min": stats.min_fy},
-        "energy_j": {
-            "kinetic": e.kinetic,
-            "potential": e.potential(),
-            "dissipated": e.dissipated.total(),
-            "actuator_work": e.actuator_work,
-            "balance_drift": e.balance() - energy0,
+        energy_j: Energy {
+            kinetic: e.kinetic,
+            potential: e.potential(),
+            dissipated: e.dissipated.total(),
+            actuator_work: e.actuator_work,
+            balance_drift: e.balance() - energy0,
         },
-        "mean_abs_power_w": stats.mean_abs_power(),
-        "saturated_ticks": stats.saturated_ticks,
-        "missing_commands": stats.missing_commands,
-        "backlash_impacts": impacts,
-        "faults": faults,
-        "fault_count": faults.len(),
-        "state_changes": state_changes,
-        "bus": {
-            "frames_logged": bus_frames,
-            "frames_to_controllers": link.frames_out,
-            "frames_from_controllers": link.frames_in,
-            "bytes_out": link.bytes_out,
-            "bytes_in": link.bytes_in,
-            "decode_errors": link.decode_errors,
-            "commands_used": node.stats.commands,
-            "frames_rejected": node.stats.rejected,
-            "status_frames": node.stats.status_frames,
-            "heartbeats": node.stats.heartbeats,
-            "sensor_values_flagged": node.stats.flagged_sensor_values,
+        mean_abs_power_w: stats.mean_abs_power(),
+        saturated_ticks: stats.saturated_ticks,
+        missing_commands: stats.missing_commands,
+        backlash_impacts,
+        fault_count: faults.len(),
+        faults,
+        state_changes,
+        bus: Bus {
+            frames_logged: bus_frames,
+            frames_to_controllers: link.frames_out,
+            frames_from_controllers: link.frames_in,
+            bytes_out: link.bytes_out,
+            bytes_in: link.bytes_in,
+            decode_errors: link.decode_errors,
+            commands_used: node.stats.commands,
+            frames_rejected: node.stats.rejected,
+            status_frames: node.stats.status_frames,
+            heartbeats: node.stats.heartbeats,
+            sensor_values_flagged: node.stats.flagged_sensor_values,
         },
-        "log_sha256": sha,
-    })
+        log_sha256: sha.to_string(),
+        realtime: None,
+        faults_injected: None,
+        reconfigurations: None,
+        firmware: None,
+    }
 }

@@ -1,9 +1,11 @@
 //! `hil controller`: the leg controllers' side of a bus, serving frames
 //! until the plant goes quiet or the link closes.
 
+use crate::config::{Mode, RunConfig};
 use crate::error::HilError;
 use crate::host::ControllerHost;
-use crate::transport::Port;
+use crate::run::{busy_poll, node_settings, Event, Notify};
+use crate::transport::{self, LinkError, OpenRequest, Port, Side};
 use protocol::{Message, TickTracker, PLANT};
 use std::time::{Duration, Instant};
 
@@ -65,4 +67,58 @@ pub fn serve(
             }
         }
     }
+}
+
+/// `hil controller`: serves `legs` of `cfg` on the configured bus (the
+/// controllers' end of `serial:PATH` or `can:IFACE`) until the plant goes
+/// quiet. In real time, pinned, niced and scheduled as the run asks;
+/// `notify` hears how it started.
+pub fn serve_controllers(
+    cfg: &RunConfig,
+    legs: &[u8],
+    notify: Option<&Notify>,
+) -> Result<ServeEnd, HilError> {
+    let req = OpenRequest {
+        kind: &cfg.run.transport,
+        side: Side::Controllers,
+        legs,
+        node_settings: node_settings(cfg),
+        busy_poll: busy_poll(cfg),
+        qemu_firmware: None,
+        out: std::path::Path::new("."),
+    };
+    let mut link = transport::open(&req).map_err(|e| match e {
+        LinkError::Unavailable(m) => HilError::BadInput(m),
+        e => HilError::RunFailed(format!("transport {}: {e}", cfg.run.transport.name())),
+    })?;
+    let mut host = ControllerHost::new(legs, node_settings(cfg));
+    let realtime = cfg.run.mode == Mode::Realtime;
+    let _pin = crate::os::rt::Pin::to(cfg.run.cpu.filter(|_| realtime))?;
+    let nice = if realtime { cfg.run.nice } else { 0 };
+    let _nice = crate::os::rt::Nice::set(nice)?;
+    let (sched, asked) = match cfg.run.mode {
+        Mode::Realtime => (
+            crate::os::rt::enter(cfg.run.rt_priority),
+            cfg.run.rt_priority,
+        ),
+        Mode::Lockstep => (crate::os::rt::Sched::Normal("lockstep".into()), 0),
+    };
+    if let Some(n) = notify {
+        let cpus =
+            crate::os::affinity::get(0).map_or("?".into(), |c| crate::os::affinity::list(&c));
+        n(Event::ControllersServing {
+            legs: legs.to_vec(),
+            transport: cfg.run.transport.name(),
+            scheduling: sched.json().to_string(),
+            refusal: sched.refusal(asked),
+            nice,
+            cpus,
+        });
+    }
+    serve(
+        link.port.as_mut(),
+        &mut host,
+        Duration::from_secs(30),
+        Duration::from_secs_f64(cfg.run.lockstep_timeout_s.max(1.0) * 2.0),
+    )
 }

@@ -300,6 +300,78 @@ pub struct Summary {
     pub firmware: Option<Firmware>,
 }
 
+impl Default for Summary {
+    /// A summary of nothing: no ticks, every figure NaN, status completed.
+    fn default() -> Self {
+        let nan = f64::NAN;
+        Self {
+            status: Status::Completed,
+            failure: None,
+            ticks: 0,
+            simulated_time_s: 0.0,
+            wall_time_s: 0.0,
+            real_time_factor: nan,
+            mode: "lockstep".into(),
+            transport: "inproc".into(),
+            legs: 0,
+            gait: String::new(),
+            duty_factor: nan,
+            trajectory: String::new(),
+            force_feedback: false,
+            distance_m: nan,
+            planned_distance_m: nan,
+            mean_body_height_m: nan,
+            body_height_std_m: nan,
+            body_height_window: String::new(),
+            body_height_min_m: None,
+            body_height_max_m: None,
+            tracking: Tracking {
+                hip_rms_m: nan,
+                foot_rms_m: nan,
+                joint_rms_rad: [nan; 2],
+            },
+            peak_torque_nm: [nan; 2],
+            peak_ground_force_n: PeakForce {
+                fx_abs: nan,
+                fy: nan,
+                fy_min: nan,
+            },
+            energy_j: Energy {
+                kinetic: nan,
+                potential: nan,
+                dissipated: nan,
+                actuator_work: nan,
+                balance_drift: nan,
+            },
+            mean_abs_power_w: nan,
+            saturated_ticks: 0,
+            missing_commands: 0,
+            backlash_impacts: 0,
+            faults: Vec::new(),
+            fault_count: 0,
+            state_changes: Vec::new(),
+            bus: Bus {
+                frames_logged: 0,
+                frames_to_controllers: 0,
+                frames_from_controllers: 0,
+                bytes_out: 0,
+                bytes_in: 0,
+                decode_errors: 0,
+                commands_used: 0,
+                frames_rejected: 0,
+                status_frames: 0,
+                heartbeats: 0,
+                sensor_values_flagged: 0,
+            },
+            log_sha256: String::new(),
+            realtime: None,
+            faults_injected: None,
+            reconfigurations: None,
+            firmware: None,
+        }
+    }
+}
+
 impl Summary {
     /// Reads `summary.json` text.
     pub fn parse(text: &str) -> Result<Self, String> {

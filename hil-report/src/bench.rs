@@ -12,6 +12,7 @@ pub mod workload;
 use hil_engine::config;
 use hil_engine::error::HilError;
 use hil_engine::run::{self, RunOptions};
+use hil_engine::summary::Summary;
 use serde_json::{json, Value};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -147,7 +148,7 @@ fn timed_run(
     cfg: &config::RunConfig,
     opts: &BenchOptions,
     dir: PathBuf,
-) -> Result<(Value, f64), HilError> {
+) -> Result<(Summary, f64), HilError> {
     let ro = RunOptions {
         out: dir,
         progress: None,
@@ -174,7 +175,7 @@ fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
     for i in 0..p.lockstep_runs {
         let (s, wall) = timed_run(&cfg, opts, opts.scratch.join(format!("lockstep{i}")))?;
         whole.push(sim / wall);
-        inner.push(s["real_time_factor"].as_f64().unwrap_or(f64::NAN));
+        inner.push(s.real_time_factor);
     }
     Ok(json!({
         "simulated_s": sim,
@@ -195,10 +196,10 @@ fn realtime(transport: &str, seconds: f64, opts: &BenchOptions, dir: &str) -> Va
     let result = config_with(&sets).and_then(|cfg| timed_run(&cfg, opts, opts.scratch.join(dir)));
     match result {
         Ok((s, _)) => {
-            let mut r = s["realtime"].clone();
+            let mut r = serde_json::to_value(&s.realtime).unwrap_or(Value::Null);
             r["transport"] = json!(transport);
             r["simulated_s"] = json!(seconds);
-            r["status"] = s["status"].clone();
+            r["status"] = json!(s.status.name());
             r
         }
         Err(e) => json!({"transport": transport, "simulated_s": seconds, "error": e.to_string()}),

@@ -4,6 +4,7 @@
 //! A run that was stopped mid-write leaves an incomplete last line; it is
 //! ignored (and counted), so any run folder can be looked at.
 
+use hil_engine::log::columns::{self, Col, LegCol};
 use std::fmt;
 use std::io::BufRead;
 use std::path::Path;
@@ -172,12 +173,17 @@ impl Ticks {
 
     /// The time column `t` [s] (empty if missing).
     pub fn t(&self) -> &[f64] {
-        self.col("t").unwrap_or(&[])
+        self.get(Col::T).unwrap_or(&[])
     }
 
-    /// Leg `i`'s column `leg{i}_{suffix}`.
-    pub fn leg(&self, i: usize, suffix: &str) -> Result<&[f64], TicksError> {
-        self.col(&format!("leg{i}_{suffix}"))
+    /// A body or energy column.
+    pub fn get(&self, c: Col) -> Result<&[f64], TicksError> {
+        self.col(c.name())
+    }
+
+    /// Leg `i`'s (1-based) column `c`.
+    pub fn of_leg(&self, i: usize, c: LegCol) -> Result<&[f64], TicksError> {
+        self.col(&columns::leg_name(i, c))
     }
 
     fn similar(&self, name: &str) -> Vec<String> {
@@ -219,24 +225,9 @@ fn parse_row(row: &str, n: usize, out: &mut Vec<f64>) -> Result<(), String> {
     bad.map_or(Ok(()), Err)
 }
 
-/// The SI unit of a `ticks.csv` column, from its name (empty if dimensionless).
+/// The SI unit of a `ticks.csv` column (empty if dimensionless or unknown).
 pub fn unit_of(column: &str) -> &'static str {
-    let tail = match column.split_once('_') {
-        Some((head, rest)) if head.starts_with("leg") => rest,
-        _ => column,
-    };
-    match tail {
-        "t" => "s",
-        "body_x" | "body_y" => "m",
-        s if s.starts_with("energy") || s == "actuator_work" => "J",
-        s if s.ends_with("_ddot") => "rad/s^2",
-        s if s.ends_with("_dot") => "rad/s",
-        s if s.starts_with("theta") || s.starts_with("motor") => "rad",
-        s if s.starts_with("hip_") || s.starts_with("foot_") => "m",
-        "fx" | "fy" => "N",
-        s if s.starts_with("tau") => "N m",
-        _ => "",
-    }
+    columns::info_of(column).map_or("", |c| c.unit)
 }
 
 #[cfg(test)]

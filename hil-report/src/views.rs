@@ -5,6 +5,7 @@ use crate::plot::{self, Figure, Panel, Series};
 use crate::ticks::{unit_of, Ticks};
 use crate::viewer::{self, ViewerOptions};
 use hil_engine::error::HilError;
+use hil_engine::log::columns::{Col, LegCol};
 use std::path::{Path, PathBuf};
 
 /// What `hil plot` draws.
@@ -52,7 +53,7 @@ pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
         }
     }
     let ticks = Ticks::read(&req.dir).map_err(ticks_err)?;
-    let t = ticks.col("t").map_err(ticks_err)?;
+    let t = ticks.get(Col::T).map_err(ticks_err)?;
     let mut panels = Vec::new();
     for s in &req.signals {
         let y = ticks
@@ -98,9 +99,10 @@ pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
 /// The standard plots of a run: body height and distance, leg-1 joint
 /// tracking, leg-1 ground forces (file stem, figure).
 pub fn standard_figures(ticks: &Ticks) -> Result<Vec<(&'static str, Figure)>, HilError> {
-    let c = |name: &str| ticks.col(name).map_err(ticks_err);
-    let t = c("t")?;
-    let x = c("body_x")?;
+    let c = |col: Col| ticks.get(col).map_err(ticks_err);
+    let l1 = |col: LegCol| ticks.of_leg(1, col).map_err(ticks_err);
+    let t = c(Col::T)?;
+    let x = c(Col::BodyX)?;
     let x0 = x.first().copied().unwrap_or(0.0);
     let dist: Vec<f64> = x.iter().map(|v| v - x0).collect();
     let fig = |title: &str, panels| Figure {
@@ -114,7 +116,7 @@ pub fn standard_figures(ticks: &Ticks) -> Result<Vec<(&'static str, Figure)>, Hi
         vec![
             Panel::new(
                 "body height y [m]",
-                vec![Series::new("body_y", t, c("body_y")?)],
+                vec![Series::new("body_y", t, c(Col::BodyY)?)],
             ),
             Panel::new(
                 "distance x - x(0) [m]",
@@ -128,15 +130,15 @@ pub fn standard_figures(ticks: &Ticks) -> Result<Vec<(&'static str, Figure)>, Hi
             Panel::new(
                 "hip θ11 [rad]",
                 vec![
-                    Series::new("θ11 measured", t, c("leg1_theta1")?),
-                    Series::new("θ11d planned", t, c("leg1_theta1_d")?),
+                    Series::new("θ11 measured", t, l1(LegCol::Theta1)?),
+                    Series::new("θ11d planned", t, l1(LegCol::Theta1D)?),
                 ],
             ),
             Panel::new(
                 "knee θ12 [rad]",
                 vec![
-                    Series::new("θ12 measured", t, c("leg1_theta2")?),
-                    Series::new("θ12d planned", t, c("leg1_theta2_d")?),
+                    Series::new("θ12 measured", t, l1(LegCol::Theta2)?),
+                    Series::new("θ12d planned", t, l1(LegCol::Theta2D)?),
                 ],
             ),
         ],
@@ -146,11 +148,11 @@ pub fn standard_figures(ticks: &Ticks) -> Result<Vec<(&'static str, Figure)>, Hi
         vec![
             Panel::new(
                 "f1xF [N]",
-                vec![Series::new("f1xF horizontal", t, c("leg1_fx")?)],
+                vec![Series::new("f1xF horizontal", t, l1(LegCol::Fx)?)],
             ),
             Panel::new(
                 "f1yF [N]",
-                vec![Series::new("f1yF vertical", t, c("leg1_fy")?)],
+                vec![Series::new("f1yF vertical", t, l1(LegCol::Fy)?)],
             ),
         ],
     );
@@ -174,14 +176,14 @@ pub fn link_lengths(dir: &Path, ticks: &Ticks) -> [f64; 2] {
 }
 
 fn estimate_links(ticks: &Ticks) -> Option<[f64; 2]> {
-    let g = |s: &str| ticks.leg(1, s).ok();
+    let g = |c: LegCol| ticks.of_leg(1, c).ok();
     let (t1, t2, hx, hy, fx, fy) = (
-        g("theta1")?,
-        g("theta2")?,
-        g("hip_x")?,
-        g("hip_y")?,
-        g("foot_x")?,
-        g("foot_y")?,
+        g(LegCol::Theta1)?,
+        g(LegCol::Theta2)?,
+        g(LegCol::HipX)?,
+        g(LegCol::HipY)?,
+        g(LegCol::FootX)?,
+        g(LegCol::FootY)?,
     );
     (0..t1.len()).find_map(|k| {
         let (s1, c1) = t1[k].sin_cos();

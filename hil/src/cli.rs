@@ -38,6 +38,7 @@ pub fn dispatch(cli: Cli) -> Result<(), HilError> {
         Command::Reproduce(a) => cmd::reproduce::run(&a),
         Command::Plot(a) => cmd::plot::run(&a),
         Command::Doctor => cmd::doctor::run(),
+        Command::Columns(a) => cmd::columns::run(&a),
         Command::Bench(a) => cmd::bench::run(&a),
         Command::RtHost(a) => cmd::rt_host::run(&a),
         Command::Sweep(a) => cmd::sweep::run(&a),
@@ -62,6 +63,8 @@ pub enum Command {
     Reproduce(cmd::reproduce::Args),
     /// Plot columns of a run folder's ticks.csv (PNG and SVG).
     Plot(cmd::plot::Args),
+    /// List the columns of ticks.csv: name, unit, type, meaning (or the schema as JSON).
+    Columns(cmd::columns::Args),
     /// Say what this machine offers: CAN support, vcan interfaces, serial devices, emulators.
     Doctor,
     /// Measure plant, controller, lockstep and real-time speed on this machine; print a table (or --json).

@@ -213,11 +213,11 @@ struct Summary {
     sha: String,
 }
 
-fn summary(v: &serde_json::Value) -> Summary {
+fn summary(v: &hil_engine::summary::Summary) -> Summary {
     Summary {
-        status: v["status"].as_str().unwrap_or("?").into(),
-        ticks: v["ticks"].as_u64().unwrap_or(0),
-        sha: v["log_sha256"].as_str().unwrap_or("?").into(),
+        status: v.status.name().into(),
+        ticks: u64::from(v.ticks),
+        sha: v.log_sha256.clone(),
     }
 }
 

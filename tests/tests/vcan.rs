@@ -26,7 +26,7 @@ fn inproc_hash(out: &Path) -> String {
     };
     let o = hil_engine::run::run(&cfg, &opts).expect("in-process run");
     assert!(o.failure.is_none(), "{:?}", o.failure);
-    o.summary["log_sha256"].as_str().unwrap().to_string()
+    o.summary.log_sha256.clone()
 }
 
 /// A static hil for the VM (or the host), built on demand into its own target dir.

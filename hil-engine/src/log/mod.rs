@@ -2,6 +2,7 @@
 //! `summary.json`.
 
 pub mod candump;
+pub mod columns;
 pub mod csv;
 pub mod decimal;
 pub mod summary;

@@ -74,17 +74,21 @@ impl Drop for Restore {
     }
 }
 
-/// Requests FIFO scheduling and reports a refusal on stderr, naming `who`.
-pub fn enter(priority: u8, who: &str) -> Sched {
-    let s = request_fifo(priority);
-    if let Sched::Normal(why) = &s {
-        if priority > 0 {
-            eprintln!(
-                "{who}: {why}; running at normal priority (deadline misses likely on a busy machine; grant CAP_SYS_NICE or an rtprio limit, or set run.rt_priority = 0 to silence this)"
-            );
+/// Requests FIFO scheduling (`priority` 0: normal scheduling, not asked).
+pub fn enter(priority: u8) -> Sched {
+    request_fifo(priority)
+}
+
+impl Sched {
+    /// What to tell the user when FIFO was asked for and refused.
+    pub fn refusal(&self, asked: u8) -> Option<String> {
+        match self {
+            Sched::Normal(why) if asked > 0 => Some(format!(
+                "{why}; running at normal priority (deadline misses likely on a busy machine; grant CAP_SYS_NICE or an rtprio limit, or set run.rt_priority = 0 to silence this)"
+            )),
+            _ => None,
         }
     }
-    s
 }
 
 /// Pins the calling thread to `run.cpu` for the loop and lets it run where

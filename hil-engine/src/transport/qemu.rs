@@ -310,32 +310,3 @@ impl Drop for Emulator {
         let _ = self.child.wait();
     }
 }
-
-/// Prints summary.json's `firmware` object (nothing if there is none).
-pub fn write_figures(out: &mut impl Write, fw: &serde_json::Value) -> std::io::Result<()> {
-    if fw.is_null() {
-        return Ok(());
-    }
-    if let Some(e) = fw["error"].as_str() {
-        return writeln!(out, "firmware figures unavailable: {e}");
-    }
-    writeln!(
-        out,
-        "firmware: {} instructions per leg per tick median, {} max (budget {}); per batch of 6 legs {} median, {} max",
-        fw["instructions_per_tick_median"],
-        fw["instructions_per_tick_max"],
-        fw["instructions_budget_per_tick"],
-        fw["instructions_per_batch_median"],
-        fw["instructions_per_batch_max"]
-    )?;
-    writeln!(
-        out,
-        "firmware image: text {} B, data {} B, bss {} B (flash {} B, static RAM {} B), stack high water {} B",
-        fw["text_bytes"],
-        fw["data_bytes"],
-        fw["bss_bytes"],
-        fw["flash_bytes"],
-        fw["ram_bytes"],
-        fw["stack_high_water_bytes"]
-    )
-}

@@ -5,6 +5,8 @@
 use super::experiments::{ff_name, Done, FF_SOILS, FF_TORQUE_MAX_NM};
 use super::figures::{self, Planned};
 use super::metrics as m;
+use hil_engine::log::columns::{Col, LegCol};
+use hil_engine::summary::Summary;
 use std::fmt;
 
 /// How well a claim is reproduced.
@@ -142,21 +144,25 @@ fn grade(conds: &[(bool, &str)], partly: usize, values: &[f64]) -> (Verdict, Str
     (verdict, reason)
 }
 
-fn col<'a>(d: &'a Done, c: &str) -> &'a [f64] {
-    d.ticks.col(c).unwrap_or(&[])
+fn col(d: &Done, c: Col) -> &[f64] {
+    d.ticks.get(c).unwrap_or(&[])
+}
+
+fn legc(d: &Done, leg: usize, c: LegCol) -> &[f64] {
+    d.ticks.of_leg(leg, c).unwrap_or(&[])
 }
 
 /// Planned touchdowns and lift-offs of leg 1 [s].
 fn events(d: &Done) -> (Vec<f64>, Vec<f64>) {
-    let (t, s) = (col(d, "t"), col(d, "leg1_support_d"));
+    let (t, s) = (col(d, Col::T), legc(d, 1, LegCol::SupportD));
     (m::edges(t, s, true), m::edges(t, s, false))
 }
 
 /// Leg 1 in the air during its planned transfer (no contact).
 fn airborne(d: &Done) -> Vec<bool> {
-    col(d, "leg1_support_d")
+    legc(d, 1, LegCol::SupportD)
         .iter()
-        .zip(col(d, "leg1_contact"))
+        .zip(legc(d, 1, LegCol::Contact))
         .map(|(s, c)| *s < 0.5 && *c < 0.5)
         .collect()
 }
@@ -166,13 +172,13 @@ fn airborne(d: &Done) -> Vec<bool> {
 const SMOOTH_Q: f64 = 0.9;
 
 /// The 90th percentile of |v| while foot 1 is in the air (the smooth part).
-fn air_p90(d: &Done, c: &str) -> f64 {
-    m::quantile_abs(col(d, c), &airborne(d), SMOOTH_Q)
+fn air_p90(d: &Done, c: LegCol) -> f64 {
+    m::quantile_abs(legc(d, 1, c), &airborne(d), SMOOTH_Q)
 }
 
 /// Peak |v| from 10 ms before to 40 ms after each planned touchdown.
-fn touchdown_peak(d: &Done, c: &str) -> f64 {
-    m::peak_near(col(d, "t"), col(d, c), &events(d).0, 0.01, 0.04)
+fn touchdown_peak(d: &Done, c: LegCol) -> f64 {
+    m::peak_near(col(d, Col::T), legc(d, 1, c), &events(d).0, 0.01, 0.04)
 }
 
 /// Figs 4-5: the planned foot height, velocity and acceleration, WG 0.5 vs EPFC 0.35.
@@ -317,43 +323,43 @@ pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
     let mut ms = Ms::default();
     let iw = ms.put(
         "tau_i_air_p90_wg",
-        air_p90(wg, "leg1_tau_i1"),
+        air_p90(wg, LegCol::TauI1),
         "N m",
         "90th percentile of abs(tau_11I) while foot 1 is in the air (the smooth part), WG",
     );
     let ie = ms.put(
         "tau_i_air_p90_epfc",
-        air_p90(epfc, "leg1_tau_i1"),
+        air_p90(epfc, LegCol::TauI1),
         "N m",
         "same, EPFC",
     );
     let cw = ms.put(
         "tau_c_air_p90_wg",
-        air_p90(wg, "leg1_tau_c1"),
+        air_p90(wg, LegCol::TauC1),
         "N m",
         "90th percentile of abs(tau_11C) while foot 1 is in the air, WG",
     );
     let ce = ms.put(
         "tau_c_air_p90_epfc",
-        air_p90(epfc, "leg1_tau_c1"),
+        air_p90(epfc, LegCol::TauC1),
         "N m",
         "same, EPFC",
     );
     let gw = ms.put(
         "tau_g_mean_wg",
-        m::mean_abs(col(wg, "leg1_tau_g1")),
+        m::mean_abs(legc(wg, 1, LegCol::TauG1)),
         "N m",
         "mean abs(tau_11G), WG",
     );
     let ge = ms.put(
         "tau_g_mean_epfc",
-        m::mean_abs(col(epfc, "leg1_tau_g1")),
+        m::mean_abs(legc(epfc, 1, LegCol::TauG1)),
         "N m",
         "mean abs(tau_11G), EPFC",
     );
     let tw = ms.put(
         "tau_i_touchdown_wg",
-        touchdown_peak(wg, "leg1_tau_i1"),
+        touchdown_peak(wg, LegCol::TauI1),
         "N m",
         "peak abs(tau_11I) from 10 ms before to 40 ms after a planned touchdown, WG",
     );
@@ -365,13 +371,13 @@ pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
     );
     ms.put(
         "tau_i_peak_wg",
-        m::peak(col(wg, "leg1_tau_i1")),
+        m::peak(legc(wg, 1, LegCol::TauI1)),
         "N m",
         "peak abs(tau_11I) over the run, WG",
     );
     ms.put(
         "tau_i_peak_epfc",
-        m::peak(col(epfc, "leg1_tau_i1")),
+        m::peak(legc(epfc, 1, LegCol::TauI1)),
         "N m",
         "peak abs(tau_11I) over the run, EPFC",
     );
@@ -406,9 +412,9 @@ pub fn fx_trajectory(cyc: &Done, sine: &Done) -> Claim {
     let near = |d: &Done, td: bool| {
         let (a, b) = events(d);
         if td {
-            m::peak_near(col(d, "t"), col(d, "leg1_fx"), &a, 0.01, 0.05)
+            m::peak_near(col(d, Col::T), legc(d, 1, LegCol::Fx), &a, 0.01, 0.05)
         } else {
-            m::peak_near(col(d, "t"), col(d, "leg1_fx"), &b, 0.05, 0.01)
+            m::peak_near(col(d, Col::T), legc(d, 1, LegCol::Fx), &b, 0.05, 0.01)
         }
     };
     let tc = ms.put(
@@ -427,13 +433,13 @@ pub fn fx_trajectory(cyc: &Done, sine: &Done) -> Claim {
     let ls = ms.put("fx_lo_sine", near(sine, false), "N", "same, sinusoid");
     ms.put(
         "fx_peak_cycloid",
-        m::peak(col(cyc, "leg1_fx")),
+        m::peak(legc(cyc, 1, LegCol::Fx)),
         "N",
         "peak |f_1xF| over the run, cycloid",
     );
     ms.put(
         "fx_peak_sine",
-        m::peak(col(sine, "leg1_fx")),
+        m::peak(legc(sine, 1, LegCol::Fx)),
         "N",
         "peak |f_1xF| over the run, sinusoid",
     );
@@ -461,24 +467,30 @@ pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64) -> Claim {
     let mut ms = Ms::default();
     let fl = ms.put(
         "fy_min_linear",
-        col(lin, "leg1_fy").iter().copied().fold(f64::NAN, f64::min),
+        legc(lin, 1, LegCol::Fy)
+            .iter()
+            .copied()
+            .fold(f64::NAN, f64::min),
         "N",
         "smallest f_1yF, linear ground",
     );
     let fnl = ms.put(
         "fy_min_nonlinear",
-        col(nl, "leg1_fy").iter().copied().fold(f64::NAN, f64::min),
+        legc(nl, 1, LegCol::Fy)
+            .iter()
+            .copied()
+            .fold(f64::NAN, f64::min),
         "N",
         "smallest f_1yF, non-linear ground",
     );
-    let jl = ms.put("first_ratio_linear", m::first_contact_ratio(col(lin, "leg1_contact"), col(lin, "leg1_fy")), "", "f_1yF on the first logged contact sample / that contact's peak (largest over landings), linear");
+    let jl = ms.put("first_ratio_linear", m::first_contact_ratio(legc(lin, 1, LegCol::Contact), legc(lin, 1, LegCol::Fy)), "", "f_1yF on the first logged contact sample / that contact's peak (largest over landings), linear");
     let jn = ms.put(
         "first_ratio_nonlinear",
-        m::first_contact_ratio(col(nl, "leg1_contact"), col(nl, "leg1_fy")),
+        m::first_contact_ratio(legc(nl, 1, LegCol::Contact), legc(nl, 1, LegCol::Fy)),
         "",
         "same, non-linear",
     );
-    let dy = m::rms_diff(col(lin, "leg1_foot_y"), col(nl, "leg1_foot_y"));
+    let dy = m::rms_diff(legc(lin, 1, LegCol::FootY), legc(nl, 1, LegCol::FootY));
     ms.put(
         "y_rms_diff",
         dy,
@@ -520,17 +532,24 @@ pub fn flexible(flex: &Done, ideal: &Done) -> Claim {
         .zip(airborne(ideal))
         .map(|(a, b)| *a && b)
         .collect();
-    let diff = m::rms_diff_masked(col(flex, "leg1_tau_i1"), col(ideal, "leg1_tau_i1"), &both);
-    let base = m::rms_diff_masked(col(ideal, "leg1_tau_i1"), &vec![0.0; both.len()], &both);
+    let diff = m::rms_diff_masked(
+        legc(flex, 1, LegCol::TauI1),
+        legc(ideal, 1, LegCol::TauI1),
+        &both,
+    );
+    let base = m::rms_diff_masked(legc(ideal, 1, LegCol::TauI1), &vec![0.0; both.len()], &both);
     let dr = ms.put("tau_i_diff_ratio", diff / base, "", "RMS(tau_11I flexible - ideal) / RMS(tau_11I ideal), while foot 1 is in the air in both runs");
-    let err = m::rms_diff(col(flex, "leg1_theta1"), col(flex, "leg1_theta1_d"));
+    let err = m::rms_diff(
+        legc(flex, 1, LegCol::Theta1),
+        legc(flex, 1, LegCol::Theta1D),
+    );
     ms.put(
         "theta11_err_flex",
         err,
         "rad",
         "RMS(theta_11 - theta_11d), flexible",
     );
-    let th_d = col(flex, "leg1_theta1_d");
+    let th_d = legc(flex, 1, LegCol::Theta1D);
     let range = th_d.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         - th_d.iter().copied().fold(f64::INFINITY, f64::min);
     let er = ms.put(
@@ -541,13 +560,13 @@ pub fn flexible(flex: &Done, ideal: &Done) -> Claim {
     );
     let tsr = ms.put(
         "tau_i_spike_ratio_flex",
-        touchdown_peak(flex, "leg1_tau_i1") / air_p90(flex, "leg1_tau_i1"),
+        touchdown_peak(flex, LegCol::TauI1) / air_p90(flex, LegCol::TauI1),
         "",
         "peak abs(tau_11I) near touchdown / its 90th percentile in the air, flexible",
     );
     let asr = ms.put(
         "ddtheta_spike_ratio_flex",
-        touchdown_peak(flex, "leg1_theta1_ddot") / air_p90(flex, "leg1_theta1_ddot"),
+        touchdown_peak(flex, LegCol::Theta1Ddot) / air_p90(flex, LegCol::Theta1Ddot),
         "",
         "same for d2theta_11/dt2, flexible",
     );
@@ -585,16 +604,16 @@ fn foot_rms(d: &Done) -> f64 {
 
 /// Foot 1's rebounds: contact losses more than 50 ms from a planned lift-off.
 fn rebounds(d: &Done) -> (u32, f64) {
-    let t = col(d, "t");
+    let t = col(d, Col::T);
     let mut lift_offs = events(d).1;
-    if col(d, "leg1_support_d").first() == Some(&0.0) {
+    if legc(d, 1, LegCol::SupportD).first() == Some(&0.0) {
         lift_offs.push(t.first().copied().unwrap_or(0.0)); // transfer starts at t = 0
     }
     m::rebounds(
         t,
-        col(d, "leg1_contact"),
+        legc(d, 1, LegCol::Contact),
         &lift_offs,
-        col(d, "leg1_foot_y"),
+        legc(d, 1, LegCol::FootY),
         0.05,
     )
 }
@@ -643,7 +662,7 @@ pub fn flexible_foot(flex: &Done, foot_clearance: f64) -> Claim {
 /// Figs 15-16: backlash adds chattering to the inertial torque and joint acceleration.
 pub fn backlash(bl: &Done, flex: &Done) -> Claim {
     let mut ms = Ms::default();
-    let imp = col(bl, "leg1_impacts1");
+    let imp = legc(bl, 1, LegCol::Impacts1);
     let count = imp.last().copied().unwrap_or(f64::NAN) - imp.first().copied().unwrap_or(0.0);
     let n = ms.put(
         "impacts_backlash",
@@ -653,35 +672,35 @@ pub fn backlash(bl: &Done, flex: &Done) -> Claim {
     );
     let af = ms.put(
         "ddtheta_rms_flex",
-        m::rms(col(flex, "leg1_theta1_ddot")),
+        m::rms(legc(flex, 1, LegCol::Theta1Ddot)),
         "rad/s^2",
         "RMS d2theta_11/dt2, friction and flexibility",
     );
     let ab = ms.put(
         "ddtheta_rms_backlash",
-        m::rms(col(bl, "leg1_theta1_ddot")),
+        m::rms(legc(bl, 1, LegCol::Theta1Ddot)),
         "rad/s^2",
         "same, with backlash",
     );
     let sf = ms.put(
         "tau_i_step_flex",
-        m::rms_step(col(flex, "leg1_tau_i1")),
+        m::rms_step(legc(flex, 1, LegCol::TauI1)),
         "N m",
         "RMS change of tau_11I between 0.5 ms samples (chattering), flexible",
     );
     let sb = ms.put(
         "tau_i_step_backlash",
-        m::rms_step(col(bl, "leg1_tau_i1")),
+        m::rms_step(legc(bl, 1, LegCol::TauI1)),
         "N m",
         "same, with backlash",
     );
     let motor_acc = |d: &Done| {
         let f = 1.0
-            / col(d, "t")
+            / col(d, Col::T)
                 .windows(2)
                 .next()
                 .map_or(f64::NAN, |w| w[1] - w[0]);
-        let q = col(d, "leg1_motor1");
+        let q = legc(d, 1, LegCol::Motor1);
         let dd: Vec<f64> = q
             .windows(3)
             .map(|w| (w[2] - 2.0 * w[1] + w[0]) * f * f)
@@ -787,40 +806,36 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
         for on in [true, false] {
             let name = ff_name(soil, on);
             let d = runs.iter().find(|d| d.exp.name == name);
-            let s = |k: &str| {
-                d.and_then(|d| d.summary.pointer(k))
-                    .and_then(|v| v.as_f64())
-                    .unwrap_or(f64::NAN)
-            };
+            let s = |k: fn(&Summary) -> f64| d.map_or(f64::NAN, |d| k(&d.summary));
             let tag = if on { "on" } else { "off" };
             let ff = if on { "with" } else { "without" };
             ms.put(
                 format!("hip_rms_{tag}_{soil}"),
-                s("/tracking/hip_rms_m"),
+                s(|s| s.tracking.hip_rms_m),
                 "m",
                 format!("hip tracking RMS, all legs, {ff} force feedback, {soil}"),
             );
             let f = ms.put(
                 format!("foot_rms_{tag}_{soil}"),
-                s("/tracking/foot_rms_m"),
+                s(|s| s.tracking.foot_rms_m),
                 "m",
                 format!("foot tracking RMS, all legs, {ff}, {soil}"),
             );
             ms.put(
                 format!("power_{tag}_{soil}"),
-                s("/mean_abs_power_w"),
+                s(|s| s.mean_abs_power_w),
                 "W",
                 format!("mean absolute actuator power, {ff}, {soil}"),
             );
             saturated += ms.put(
                 format!("saturated_{tag}_{soil}"),
-                s("/saturated_ticks"),
+                s(|s| s.saturated_ticks as f64),
                 "",
                 format!("ticks with a saturated joint, {ff}, {soil}"),
             );
             ms.put(
                 format!("distance_{tag}_{soil}"),
-                s("/distance_m"),
+                s(|s| s.distance_m),
                 "m",
                 format!("distance walked (planned 3 m), {ff}, {soil}"),
             );

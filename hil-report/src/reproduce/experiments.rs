@@ -6,6 +6,7 @@ use crate::ticks::Ticks;
 use hil_engine::config::{self, RunConfig};
 use hil_engine::error::HilError;
 use hil_engine::run::{self, RunOptions};
+use hil_engine::summary::Summary;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -152,7 +153,7 @@ pub struct Done {
     /// ticks.csv read back.
     pub ticks: Ticks,
     /// summary.json.
-    pub summary: serde_json::Value,
+    pub summary: Summary,
     /// Why it stopped early, if it did (its logs are kept and used).
     pub failure: Option<String>,
 }

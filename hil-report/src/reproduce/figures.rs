@@ -7,6 +7,7 @@ use crate::plot::{Figure, Panel, Series};
 use controller::config::LegConfig;
 use controller::kinematics::joint_reference_with_acceleration;
 use controller::trajectory::Planner;
+use hil_engine::log::columns::{Col, LegCol};
 
 /// Window of the planned-trajectory figures: one gait cycle [s].
 pub const PLANNED_WINDOW: (f64, f64) = (0.0, 1.0);
@@ -63,8 +64,12 @@ fn fig(title: String, window: (f64, f64), panels: Vec<Panel>) -> Figure {
     }
 }
 
-fn col<'a>(d: &'a Done, name: &str) -> &'a [f64] {
-    d.ticks.col(name).unwrap_or(&[])
+fn col(d: &Done, c: Col) -> &[f64] {
+    d.ticks.get(c).unwrap_or(&[])
+}
+
+fn legc(d: &Done, leg: usize, c: LegCol) -> &[f64] {
+    d.ticks.of_leg(leg, c).unwrap_or(&[])
 }
 
 fn one(label: &str, y_label: &str, t: &[f64], y: &[f64]) -> Panel {
@@ -99,26 +104,31 @@ pub fn joint_planned(p: &Planned, case: &str) -> Figure {
 
 /// Figs 7, 8, 12, 15: leg-1 hip torque terms (inertial, Coriolis, gravity).
 pub fn torque_terms(d: &Done, case: &str) -> Figure {
-    let t = col(d, "t");
+    let t = col(d, Col::T);
     fig(
         format!("Leg 1 hip joint torque terms ({case})"),
         SIMULATED_WINDOW,
         vec![
-            one("τ11I inertial", "τ11I [N m]", t, col(d, "leg1_tau_i1")),
+            one("τ11I inertial", "τ11I [N m]", t, legc(d, 1, LegCol::TauI1)),
             one(
                 "τ11C centrifugal/Coriolis",
                 "τ11C [N m]",
                 t,
-                col(d, "leg1_tau_c1"),
+                legc(d, 1, LegCol::TauC1),
             ),
-            one("τ11G gravitational", "τ11G [N m]", t, col(d, "leg1_tau_g1")),
+            one(
+                "τ11G gravitational",
+                "τ11G [N m]",
+                t,
+                legc(d, 1, LegCol::TauG1),
+            ),
         ],
     )
 }
 
 /// Figs 13, 16: resulting theta_11, its velocity and acceleration (planned overlaid).
 pub fn joint_resulting(d: &Done, case: &str) -> Figure {
-    let t = col(d, "t");
+    let t = col(d, Col::T);
     fig(
         format!("Resulting leg 1 hip joint position, velocity and acceleration ({case})"),
         SIMULATED_WINDOW,
@@ -126,16 +136,21 @@ pub fn joint_resulting(d: &Done, case: &str) -> Figure {
             Panel::new(
                 "θ11 [rad]",
                 vec![
-                    Series::new("θ11", t, col(d, "leg1_theta1")),
-                    Series::new("θ11d planned", t, col(d, "leg1_theta1_d")),
+                    Series::new("θ11", t, legc(d, 1, LegCol::Theta1)),
+                    Series::new("θ11d planned", t, legc(d, 1, LegCol::Theta1D)),
                 ],
             ),
-            one("dθ11/dt", "dθ11/dt [rad/s]", t, col(d, "leg1_theta1_dot")),
+            one(
+                "dθ11/dt",
+                "dθ11/dt [rad/s]",
+                t,
+                legc(d, 1, LegCol::Theta1Dot),
+            ),
             one(
                 "d²θ11/dt²",
                 "d²θ11/dt² [rad/s²]",
                 t,
-                col(d, "leg1_theta1_ddot"),
+                legc(d, 1, LegCol::Theta1Ddot),
             ),
         ],
     )
@@ -143,26 +158,29 @@ pub fn joint_resulting(d: &Done, case: &str) -> Figure {
 
 /// Figs 14, 17: Cartesian foot position x_1F, y_1F (planned overlaid).
 pub fn foot_resulting(d: &Done, case: &str) -> Figure {
-    let t = col(d, "t");
-    let pair = |c: &str, y: &str| {
+    let t = col(d, Col::T);
+    let pair = |c: LegCol, planned: LegCol, y: &str| {
         Panel::new(
             format!("{y} [m]"),
             vec![
-                Series::new(y, t, col(d, &format!("leg1_{c}"))),
-                Series::new(format!("{y}d planned"), t, col(d, &format!("leg1_{c}_d"))),
+                Series::new(y, t, legc(d, 1, c)),
+                Series::new(format!("{y}d planned"), t, legc(d, 1, planned)),
             ],
         )
     };
     fig(
         format!("Cartesian foot 1 position ({case})"),
         SIMULATED_WINDOW,
-        vec![pair("foot_x", "x1F"), pair("foot_y", "y1F")],
+        vec![
+            pair(LegCol::FootX, LegCol::FootXD, "x1F"),
+            pair(LegCol::FootY, LegCol::FootYD, "y1F"),
+        ],
     )
 }
 
 /// Fig. 9: f_1xF for the cycloid and the sinusoid.
 pub fn fx_cycloid_sine(cyc: &Done, sine: &Done) -> Figure {
-    let (tc, ts) = (col(cyc, "t"), col(sine, "t"));
+    let (tc, ts) = (col(cyc, Col::T), col(sine, Col::T));
     fig(
         "Ground reaction force f1xF: cycloidal vs sinusoidal foot trajectory (WG, β = 0.5, ideal joints)".into(),
         SIMULATED_WINDOW,
@@ -170,15 +188,15 @@ pub fn fx_cycloid_sine(cyc: &Done, sine: &Done) -> Figure {
             Panel::new(
                 "f1xF [N]",
                 vec![
-                    Series::new("cycloid (1a)", tc, col(cyc, "leg1_fx")),
-                    Series::new("sinusoid (1b)", ts, col(sine, "leg1_fx")),
+                    Series::new("cycloid (1a)", tc, legc(cyc, 1, LegCol::Fx)),
+                    Series::new("sinusoid (1b)", ts, legc(sine, 1, LegCol::Fx)),
                 ],
             ),
             Panel::new(
                 "y1F [m]",
                 vec![
-                    Series::new("cycloid (1a)", tc, col(cyc, "leg1_foot_y")),
-                    Series::new("sinusoid (1b)", ts, col(sine, "leg1_foot_y")),
+                    Series::new("cycloid (1a)", tc, legc(cyc, 1, LegCol::FootY)),
+                    Series::new("sinusoid (1b)", ts, legc(sine, 1, LegCol::FootY)),
                 ],
             ),
         ],
@@ -187,13 +205,13 @@ pub fn fx_cycloid_sine(cyc: &Done, sine: &Done) -> Figure {
 
 /// Figs 10, 11: y_1F and f_1yF for one ground model.
 pub fn ground(d: &Done, case: &str) -> Figure {
-    let t = col(d, "t");
+    let t = col(d, Col::T);
     fig(
         format!("Foot 1 height and vertical ground force ({case})"),
         SIMULATED_WINDOW,
         vec![
-            one("y1F", "y1F [m]", t, col(d, "leg1_foot_y")),
-            one("f1yF", "f1yF [N]", t, col(d, "leg1_fy")),
+            one("y1F", "y1F [m]", t, legc(d, 1, LegCol::FootY)),
+            one("f1yF", "f1yF [N]", t, legc(d, 1, LegCol::Fy)),
         ],
     )
 }
@@ -201,10 +219,10 @@ pub fn ground(d: &Done, case: &str) -> Figure {
 /// Leg-1 foot tracking error |P_1F - P_1Fd| [m] of a run.
 pub fn foot_error(d: &Done) -> Vec<f64> {
     metrics::distance(
-        col(d, "leg1_foot_x"),
-        col(d, "leg1_foot_y"),
-        col(d, "leg1_foot_x_d"),
-        col(d, "leg1_foot_y_d"),
+        legc(d, 1, LegCol::FootX),
+        legc(d, 1, LegCol::FootY),
+        legc(d, 1, LegCol::FootXD),
+        legc(d, 1, LegCol::FootYD),
     )
 }
 
@@ -219,8 +237,8 @@ pub fn force_feedback(runs: &[&Done]) -> Figure {
             Some(Panel::new(
                 format!("{soil}: |P1F-P1Fd| [m]"),
                 vec![
-                    Series::new("with force feedback", col(on, "t"), &foot_error(on)),
-                    Series::new("without", col(off, "t"), &foot_error(off)),
+                    Series::new("with force feedback", col(on, Col::T), &foot_error(on)),
+                    Series::new("without", col(off, Col::T), &foot_error(off)),
                 ],
             ))
         })

@@ -69,11 +69,11 @@ pub fn markdown(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &Run
     }
     s.push_str("\n## Runs\n\n| run | what | status | simulated [s] | distance [m] | foot RMS [m] | peak hip torque [N m] | saturated ticks | backlash impacts |\n|---|---|---|---|---|---|---|---|---|\n");
     for d in runs {
-        let g = |k: &str| d.summary.pointer(k).cloned().unwrap_or(Value::Null);
-        let num = |k: &str| g(k).as_f64().map_or("-".into(), |v| format!("{v:.3}"));
+        let sm = &d.summary;
+        let num = |v: f64| format!("{v:.3}");
         let status = match &d.failure {
             Some(f) => format!("failed: {f}"),
-            None => g("/status").as_str().unwrap_or("?").to_string(),
+            None => sm.status.name().to_string(),
         };
         let _ = writeln!(
             s,
@@ -81,14 +81,12 @@ pub fn markdown(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &Run
             d.exp.name,
             cell(&d.exp.what),
             cell(&status),
-            num("/simulated_time_s"),
-            num("/distance_m"),
-            num("/tracking/foot_rms_m"),
-            g("/peak_torque_nm/0")
-                .as_f64()
-                .map_or("-".into(), |v| format!("{v:.1}")),
-            g("/saturated_ticks"),
-            g("/backlash_impacts")
+            num(sm.simulated_time_s),
+            num(sm.distance_m),
+            num(sm.tracking.foot_rms_m),
+            Peak(sm.peak_torque_nm[0]),
+            sm.saturated_ticks,
+            sm.backlash_impacts
         );
     }
     for c in claims {
@@ -191,4 +189,13 @@ pub fn json(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &RunInfo
             "reading": c.model_note,
         })).collect::<Vec<_>>(),
     })
+}
+
+/// A torque printed with one decimal.
+struct Peak(f64);
+
+impl std::fmt::Display for Peak {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:.1}", self.0)
+    }
 }

@@ -8,6 +8,7 @@ use super::spec::{Shard, Sweep};
 use super::table::{self, Table};
 use hil_engine::error::HilError;
 use hil_engine::run::{self, RunOptions};
+use hil_engine::summary::Status;
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -217,7 +218,7 @@ fn run_point(sweep: &Sweep, i: usize, opts: &SweepOptions) -> Result<String, Sto
         }
     }
     match outcome {
-        Ok(Ok(o)) if o.summary["status"] == "interrupted" => Err(Stop::Interrupted(i)),
+        Ok(Ok(o)) if o.summary.status == Status::Interrupted => Err(Stop::Interrupted(i)),
         Ok(Ok(o)) => Ok(table::row_of_summary(i, &values, &o.summary)),
         Ok(Err(e)) => {
             let status = match e {

@@ -565,7 +565,8 @@ mod tests {
         let h = table::header(&["a.x".into(), "a.y".into()]);
         let mut rows = Vec::new();
         for (p, (x, y)) in [(1, 1), (1, 2), (2, 1), (2, 2)].iter().enumerate() {
-            let s = serde_json::json!({"status": "completed", "tracking": {"foot_rms_m": f64::from(x * 10 + y)}});
+            let mut s = hil_engine::summary::Summary::default();
+            s.tracking.foot_rms_m = f64::from(x * 10 + y);
             rows.push(table::fields(&table::row_of_summary(
                 p,
                 &[x.to_string(), y.to_string()],

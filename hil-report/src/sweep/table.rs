@@ -4,32 +4,33 @@
 //! point index, so it equals the unsharded table byte for byte.
 
 use hil_engine::error::HilError;
-use serde_json::Value;
+use hil_engine::summary::Summary;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Summary indices written per point: column name and summary.json path.
-pub const INDICES: &[(&str, &[&str])] = &[
-    ("distance_m", &["distance_m"]),
-    ("mean_body_height_m", &["mean_body_height_m"]),
-    ("body_height_std_m", &["body_height_std_m"]),
-    ("tracking.hip_rms_m", &["tracking", "hip_rms_m"]),
-    ("tracking.foot_rms_m", &["tracking", "foot_rms_m"]),
-    (
-        "tracking.joint_rms_hip_rad",
-        &["tracking", "joint_rms_rad", "0"],
-    ),
-    (
-        "tracking.joint_rms_knee_rad",
-        &["tracking", "joint_rms_rad", "1"],
-    ),
-    ("peak_torque_hip_nm", &["peak_torque_nm", "0"]),
-    ("peak_torque_knee_nm", &["peak_torque_nm", "1"]),
-    ("mean_abs_power_w", &["mean_abs_power_w"]),
-    ("saturated_ticks", &["saturated_ticks"]),
-    ("fault_count", &["fault_count"]),
-    ("backlash_impacts", &["backlash_impacts"]),
-    ("ticks", &["ticks"]),
+/// A summary index: the column name and how to read it.
+pub type Index = (&'static str, fn(&Summary) -> f64);
+
+/// Summary indices written per point.
+pub const INDICES: &[Index] = &[
+    ("distance_m", |s| s.distance_m),
+    ("mean_body_height_m", |s| s.mean_body_height_m),
+    ("body_height_std_m", |s| s.body_height_std_m),
+    ("tracking.hip_rms_m", |s| s.tracking.hip_rms_m),
+    ("tracking.foot_rms_m", |s| s.tracking.foot_rms_m),
+    ("tracking.joint_rms_hip_rad", |s| {
+        s.tracking.joint_rms_rad[0]
+    }),
+    ("tracking.joint_rms_knee_rad", |s| {
+        s.tracking.joint_rms_rad[1]
+    }),
+    ("peak_torque_hip_nm", |s| s.peak_torque_nm[0]),
+    ("peak_torque_knee_nm", |s| s.peak_torque_nm[1]),
+    ("mean_abs_power_w", |s| s.mean_abs_power_w),
+    ("saturated_ticks", |s| s.saturated_ticks as f64),
+    ("fault_count", |s| s.fault_count as f64),
+    ("backlash_impacts", |s| s.backlash_impacts as f64),
+    ("ticks", |s| f64::from(s.ticks)),
 ];
 
 /// The header line: `point`, the keys, the indices, status, log_sha256, message.
@@ -76,33 +77,24 @@ pub fn fields(line: &str) -> Vec<String> {
     out
 }
 
-fn at<'a>(s: &'a Value, path: &[&str]) -> &'a Value {
-    path.iter().fold(s, |v, k| match k.parse::<usize>() {
-        Ok(i) => &v[i],
-        Err(_) => &v[*k],
-    })
-}
-
-fn number(v: &Value) -> String {
-    match v {
-        Value::Number(n) => match (n.as_u64(), n.as_i64(), n.as_f64()) {
-            (Some(u), _, _) => u.to_string(),
-            (_, Some(i), _) => i.to_string(),
-            (_, _, Some(x)) => format!("{x}"),
-            _ => String::new(),
-        },
-        _ => String::new(),
+/// A number as the table writes it: integers without a point, others in
+/// Rust's shortest round-trip form, NaN as an empty field.
+fn number(x: f64) -> String {
+    if !x.is_finite() {
+        String::new()
+    } else {
+        format!("{x}")
     }
 }
 
 /// The row of a point that ran: indices from its summary.
-pub fn row_of_summary(index: usize, values: &[String], s: &Value) -> String {
+pub fn row_of_summary(index: usize, values: &[String], s: &Summary) -> String {
     let mut f = vec![index.to_string()];
     f.extend(values.iter().cloned());
-    f.extend(INDICES.iter().map(|(_, p)| number(at(s, p))));
-    f.push(s["status"].as_str().unwrap_or("?").to_string());
-    f.push(s["log_sha256"].as_str().unwrap_or("").to_string());
-    f.push(s["failure"].as_str().unwrap_or("").to_string());
+    f.extend(INDICES.iter().map(|(_, v)| number(v(s))));
+    f.push(s.status.name().to_string());
+    f.push(s.log_sha256.clone());
+    f.push(s.failure.clone().unwrap_or_default());
     line(&f)
 }
 
@@ -247,11 +239,15 @@ mod tests {
 
     #[test]
     fn summary_rows_take_the_indices() {
-        let s = serde_json::json!({
-            "status": "completed", "distance_m": 0.25, "ticks": 600,
-            "tracking": {"hip_rms_m": 0.01, "foot_rms_m": 0.02, "joint_rms_rad": 0.03},
-            "peak_torque_nm": [120.5, 30.0], "log_sha256": "ab"
-        });
+        let mut s = Summary {
+            distance_m: 0.25,
+            ticks: 600,
+            peak_torque_nm: [120.5, 30.0],
+            log_sha256: "ab".into(),
+            ..Summary::default()
+        };
+        s.tracking.hip_rms_m = 0.01;
+        s.tracking.foot_rms_m = 0.02;
         let r = fields(&row_of_summary(7, &["wg".into()], &s));
         let h = fields(&header(&["locomotion.gait".into()]));
         assert_eq!(r.len(), h.len());

@@ -6,6 +6,7 @@
 //! URL parameters: `viewer.html#t=0.5&signal=leg1_fy&play=1`.
 
 use crate::ticks::{unit_of, Ticks};
+use hil_engine::log::columns::{self, Col, LegCol};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -43,20 +44,31 @@ impl std::fmt::Display for ViewerError {
 
 impl std::error::Error for ViewerError {}
 
+/// The per-leg columns the stick figure is drawn from.
+const DRAWN: [LegCol; 7] = [
+    LegCol::HipX,
+    LegCol::HipY,
+    LegCol::Theta1,
+    LegCol::FootX,
+    LegCol::FootY,
+    LegCol::Fx,
+    LegCol::Fy,
+];
+
 /// Number of legs in a `ticks.csv` (from its `leg{i}_theta1` columns).
 pub fn legs_of(ticks: &Ticks) -> usize {
     (1..)
-        .take_while(|i| ticks.leg(*i, "theta1").is_ok())
+        .take_while(|i| ticks.of_leg(*i, LegCol::Theta1).is_ok())
         .count()
 }
 
 /// The page as text, every `stride`-th row embedded (stride chosen from MAX_CELLS).
 pub fn render(ticks: &Ticks, opts: &ViewerOptions) -> Result<String, ViewerError> {
     let n = legs_of(ticks);
-    let mut need = vec!["t".to_string(), "body_x".to_string()];
+    let mut need = vec![Col::T.name().to_string(), Col::BodyX.name().to_string()];
     for i in 1..=n.max(1) {
-        for s in ["hip_x", "hip_y", "theta1", "foot_x", "foot_y", "fx", "fy"] {
-            need.push(format!("leg{i}_{s}"));
+        for c in DRAWN {
+            need.push(columns::leg_name(i, c));
         }
     }
     if let Some(c) = need.iter().find(|c| ticks.col(c).is_err()) {

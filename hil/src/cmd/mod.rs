@@ -3,6 +3,7 @@
 pub mod args;
 pub mod bench;
 pub mod budget;
+pub mod columns;
 pub mod controller;
 pub mod doctor;
 pub mod firmware;

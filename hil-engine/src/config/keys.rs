@@ -1,0 +1,336 @@
+//! Every configuration key the host reads, listed once: its section and
+//! name, what it may be, its default, its unit and what it means. The
+//! section readers ([`super::section`]) take range and default from here,
+//! `hil config show` prints this list, and the resolved configuration
+//! written beside each run is this list with the run's values. The plant's
+//! keys (`[robot]`, `[joint]`, `[ground]`, `[plant]`) are the plant's own
+//! list (`plant::config::KEYS`), shown with these.
+
+/// What a key's value may be.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// A finite number in a range; `open` excludes both bounds.
+    Number {
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+        /// The bounds themselves are excluded.
+        open: bool,
+    },
+    /// Two numbers `[hip, knee]`, each in `[lo, hi]` (or `(lo, hi)` if `open`).
+    Pair {
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+        /// The bounds themselves are excluded.
+        open: bool,
+    },
+    /// An integer in `[lo, hi]`.
+    Integer {
+        /// Lower bound.
+        lo: i64,
+        /// Upper bound.
+        hi: i64,
+    },
+    /// `true` or `false` (also `"on"` or `"off"`).
+    Flag,
+    /// One of these words.
+    Word(&'static [&'static str]),
+    /// Text checked by its reader; what it is.
+    Text(&'static str),
+}
+
+impl Kind {
+    /// What is allowed, in words (for errors and `hil config show`).
+    pub fn allowed(&self) -> String {
+        let range = |lo: f64, hi: f64, open: bool| {
+            if open {
+                format!("({lo}, {hi})")
+            } else {
+                format!("[{lo}, {hi}]")
+            }
+        };
+        match *self {
+            Kind::Number { lo, hi, open } => format!("a number in {}", range(lo, hi, open)),
+            Kind::Pair { lo, hi, open } => {
+                format!("two numbers [hip, knee], each in {}", range(lo, hi, open))
+            }
+            Kind::Integer { lo, hi } => format!("an integer in [{lo}, {hi}]"),
+            Kind::Flag => "true or false (or \"on\" / \"off\")".into(),
+            Kind::Word(words) => format!("one of {}", words.join(", ")),
+            Kind::Text(what) => what.into(),
+        }
+    }
+}
+
+/// A default value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Default {
+    /// A number.
+    Number(f64),
+    /// A pair `[hip, knee]`.
+    Pair([f64; 2]),
+    /// An integer.
+    Integer(i64),
+    /// A flag.
+    Flag(bool),
+    /// A word or text.
+    Text(&'static str),
+}
+
+impl Default {
+    /// As a TOML value.
+    pub fn value(&self) -> toml::Value {
+        match *self {
+            Default::Number(x) => toml::Value::Float(x),
+            Default::Pair([a, b]) => {
+                toml::Value::Array(vec![toml::Value::Float(a), toml::Value::Float(b)])
+            }
+            Default::Integer(i) => toml::Value::Integer(i),
+            Default::Flag(b) => toml::Value::Boolean(b),
+            Default::Text(s) => toml::Value::String(s.into()),
+        }
+    }
+}
+
+/// One key.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Key {
+    /// Its section.
+    pub section: &'static str,
+    /// Its name inside the section.
+    pub name: &'static str,
+    /// What it may be.
+    pub kind: Kind,
+    /// Its default.
+    pub default: Default,
+    /// Its SI unit ("" when dimensionless).
+    pub unit: &'static str,
+    /// What it means (with the paper's symbol or equation where it has one).
+    pub meaning: &'static str,
+}
+
+const fn key(
+    section: &'static str,
+    name: &'static str,
+    kind: Kind,
+    default: Default,
+    unit: &'static str,
+    meaning: &'static str,
+) -> Key {
+    Key {
+        section,
+        name,
+        kind,
+        default,
+        unit,
+        meaning,
+    }
+}
+
+const fn num(lo: f64, hi: f64) -> Kind {
+    Kind::Number {
+        lo,
+        hi,
+        open: false,
+    }
+}
+
+const fn open(lo: f64, hi: f64) -> Kind {
+    Kind::Number { lo, hi, open: true }
+}
+
+const fn pair(lo: f64, hi: f64) -> Kind {
+    Kind::Pair {
+        lo,
+        hi,
+        open: false,
+    }
+}
+
+const fn int(lo: i64, hi: i64) -> Kind {
+    Kind::Integer { lo, hi }
+}
+
+use Default::{Flag as F, Integer as I, Number as N, Pair as P, Text as T};
+
+/// The gaits, by name (the controller's list).
+pub const GAITS: &[&str] = &["wg", "ephc", "epfc", "bw", "bephc", "bepfc"];
+/// The foot transfer trajectories, by name.
+pub const TRAJECTORIES: &[&str] = &["cycloid", "sine"];
+
+/// Longest run [s] (ten hours).
+pub const MAX_DURATION_S: f64 = 36000.0;
+
+/// The host's keys, section by section.
+pub const KEYS: &[Key] = &[
+    // [locomotion]: Table I and the gait.
+    key("locomotion", "gait", Kind::Word(GAITS), T("wg"), "",
+        "the periodic gait (section 3): wave, equal phase half cycle, equal phase full cycle, backward wave, and the two backward equal-phase gaits"),
+    key("locomotion", "duty_factor", open(0.0, 1.0), N(0.5), "",
+        "duty factor beta: the share of a cycle each foot is on the ground"),
+    key("locomotion", "trajectory", Kind::Word(TRAJECTORIES), T("cycloid"), "",
+        "foot transfer trajectory: cycloid (eq. 1a) or sine (eq. 1b)"),
+    key("locomotion", "step_length_m", open(0.0, 100.0), N(1.0), "m", "step length L_S"),
+    key("locomotion", "body_height_m", open(0.0, 100.0), N(0.9), "m", "body height H_B"),
+    key("locomotion", "foot_clearance_m", num(0.0, 100.0), N(0.1), "m", "foot clearance F_C"),
+    key("locomotion", "body_velocity_mps", open(0.0, 100.0), N(1.0), "m/s",
+        "forward body velocity V_F (cycle time T = L_S / V_F)"),
+    // [controller]: Table IV and Section V.1.
+    key("controller", "kp", pair(0.0, 1e9), P([1500.0, 4000.0]), "N m/rad",
+        "proportional gains K_p [hip, knee] of G_c1 (eq. 14)"),
+    key("controller", "k_alpha", pair(0.0, 1e9), P([300.0, 10.0]), "N m s^alpha/rad",
+        "fractional gains K_alpha [hip, knee] of G_c1 (eq. 14)"),
+    key("controller", "alpha", Kind::Pair { lo: 0.0, hi: 1.0, open: true }, P([0.5, 0.5]), "",
+        "fractional orders alpha [hip, knee] of G_c1 (eq. 14), realised by a 4th-order Pade approximant"),
+    key("controller", "control_rate_hz", num(1.0, 1e6), N(2000.0), "Hz",
+        "control rate f_sc; must divide the plant rate into whole steps"),
+    key("controller", "plant_rate_hz", Kind::Number { lo: 0.0, hi: 1e7, open: true }, N(20000.0), "Hz",
+        "plant rate f_sr (the paper lists it with the controller; the same as plant.rate_hz)"),
+    key("controller", "force_feedback", Kind::Flag, F(true), "",
+        "the force-feedback cascade tau_C = G_c1(e) - K_c2 J^T F (section 7)"),
+    key("controller", "k_c2", num(0.0, 1e6), N(0.75), "",
+        "gain K_c2 of the inner force loop G_c2"),
+    key("controller", "watchdog_ticks", int(1, 65535), I(4), "tick",
+        "ticks without a valid Sensor frame before the leg faults (WATCHDOG)"),
+    key("controller", "safe_output", Kind::Word(&["zero", "damping"]), T("zero"), "",
+        "the torque of a faulted leg: zero, or damping (-K_d theta_dot)"),
+    key("controller", "safe_damping", pair(0.0, 1e6), P([50.0, 10.0]), "N m s/rad",
+        "K_d [hip, knee] of safe_output = damping"),
+    key("controller", "recovery", Kind::Word(&["latched", "auto"]), T("latched"), "",
+        "after a fault: stay faulted (latched) or resume after recovery_samples good samples (auto)"),
+    key("controller", "recovery_samples", int(1, 65535), I(100), "tick",
+        "good Sensor samples before an auto recovery"),
+    // [run]: the host.
+    key("run", "duration_s", open(0.0, MAX_DURATION_S), N(3.0), "s", "simulated duration"),
+    key("run", "mode", Kind::Word(&["lockstep", "realtime"]), T("lockstep"), "",
+        "lockstep (deterministic: the plant waits for every command) or realtime (paced by the wall clock)"),
+    key("run", "transport", Kind::Text("inproc, pty, qemu, serial:PATH or can:IFACE"), T("inproc"), "",
+        "what carries the frames between the plant and the controllers"),
+    key("run", "lockstep_timeout_s", open(0.0, 3600.0), N(5.0), "s",
+        "how long lockstep waits for a command before the run fails"),
+    key("run", "missing_command", Kind::Word(&["hold", "zero"]), T("hold"), "",
+        "what the plant applies for a command that did not arrive: the last one (hold) or zero torque"),
+    key("run", "command_timeout_s", open(0.0, 3600.0), N(0.1), "s",
+        "with faults injected: how long lockstep waits for one tick's command before the missing-command policy applies"),
+    key("run", "rt_priority", int(0, 99), I(0), "",
+        "real time: SCHED_FIFO priority of the loop and the controller process (0: normal scheduling; needs run.wait = \"sleep\")"),
+    key("run", "cpu", int(-1, crate::os::affinity::MAX_CPUS as i64 - 1), I(-1), "",
+        "real time: the CPU the loop and the controller process are pinned to (-1: not pinned; see hil rt-host)"),
+    key("run", "nice", int(-20, 19), I(0), "",
+        "real time: nice value of the loop and the controller process"),
+    key("run", "wait", Kind::Word(&["spin", "sleep"]), T("spin"), "",
+        "real time: busy-wait for ticks and poll serial links (spin), or sleep and block (sleep)"),
+    // [faults]: fault injection, all off.
+    key("faults", "seed", int(0, i64::MAX), I(1), "", "seed of the fault generator (xorshift64*)"),
+    key("faults", "legs", Kind::Text("all, or legs such as 1-6 or 1,3,5"), T("all"), "",
+        "the legs the link faults apply to"),
+    key("faults", "down_loss", num(0.0, 1.0), N(0.0), "", "plant -> controllers: loss probability per frame"),
+    key("faults", "down_burst_enter", num(0.0, 1.0), N(0.0), "", "plant -> controllers: probability per frame of entering a loss burst (Gilbert-Elliott)"),
+    key("faults", "down_burst_exit", open(0.0, 1.0), N(0.5), "", "plant -> controllers: probability per frame of leaving a loss burst"),
+    key("faults", "down_delay_ticks", int(0, 10_000), I(0), "tick", "plant -> controllers: every frame delivered this many ticks late"),
+    key("faults", "down_duplicate", num(0.0, 1.0), N(0.0), "", "plant -> controllers: probability a frame is delivered twice"),
+    key("faults", "down_reorder", num(0.0, 1.0), N(0.0), "", "plant -> controllers: probability a frame swaps places with the next"),
+    key("faults", "down_corrupt", num(0.0, 1.0), N(0.0), "", "plant -> controllers: probability a frame is corrupted (and dropped by the CRC)"),
+    key("faults", "up_loss", num(0.0, 1.0), N(0.0), "", "controllers -> plant: loss probability per frame"),
+    key("faults", "up_burst_enter", num(0.0, 1.0), N(0.0), "", "controllers -> plant: probability per frame of entering a loss burst"),
+    key("faults", "up_burst_exit", open(0.0, 1.0), N(0.5), "", "controllers -> plant: probability per frame of leaving a loss burst"),
+    key("faults", "up_delay_ticks", int(0, 10_000), I(0), "tick", "controllers -> plant: every frame delivered this many ticks late"),
+    key("faults", "up_duplicate", num(0.0, 1.0), N(0.0), "", "controllers -> plant: probability a frame is delivered twice"),
+    key("faults", "up_reorder", num(0.0, 1.0), N(0.0), "", "controllers -> plant: probability a frame swaps places with the next"),
+    key("faults", "up_corrupt", num(0.0, 1.0), N(0.0), "", "controllers -> plant: probability a frame is corrupted (and dropped)"),
+    key("faults", "silence_leg", int(0, 127), I(0), "", "a leg whose frames (both directions) are dropped for a while (0: none)"),
+    key("faults", "silence_from_s", num(0.0, 1e6), N(0.0), "s", "when the silence starts"),
+    key("faults", "silence_duration_s", num(0.0, 1e6), N(0.0), "s", "how long it lasts"),
+    key("faults", "reset_leg", int(0, 127), I(0), "", "a leg whose controller is power-cycled (0: none; in-process only)"),
+    key("faults", "reset_at_s", num(0.0, 1e6), N(0.0), "s", "when"),
+    key("faults", "stall_from_s", num(0.0, 1e6), N(0.0), "s", "when the plant stalls (sends nothing, does not advance)"),
+    key("faults", "stall_duration_s", num(0.0, 1e6), N(0.0), "s", "for how long (0: no stall)"),
+    // [qemu]: the emulated firmware.
+    key("qemu", "firmware", Kind::Text("a path to an ELF image"), T(""), "",
+        "the firmware image --transport qemu runs (empty: HIL_FIRMWARE, else built from the source tree)"),
+];
+
+/// The sections these keys fill, in the order `hil config show` prints them.
+pub const SECTIONS: &[&str] = &["locomotion", "controller", "run", "faults", "qemu"];
+
+/// The key `section.name`.
+pub fn find(section: &str, name: &str) -> Option<&'static Key> {
+    KEYS.iter().find(|k| k.section == section && k.name == name)
+}
+
+/// The keys of `section`.
+pub fn of_section(section: &str) -> impl Iterator<Item = &'static Key> + '_ {
+    KEYS.iter().filter(move |k| k.section == section)
+}
+
+/// The known word closest to `given` (a misspelling: a different case, one
+/// or two letters wrong, swapped or missing), if one is close enough.
+pub fn closest<'a>(given: &str, known: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let g = given.to_ascii_lowercase();
+    let mut best: Option<(usize, &str)> = None;
+    for k in known {
+        let d = edit_distance(&g, &k.to_ascii_lowercase());
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, k));
+        }
+    }
+    let limit = (given.len() / 3).clamp(1, 3);
+    best.filter(|(d, _)| *d <= limit).map(|(_, k)| k)
+}
+
+/// Optimal string alignment distance (Levenshtein with adjacent swaps).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for j in 0..=b.len() {
+        d[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            d[i][j] = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
+            }
+        }
+    }
+    d[a.len()][b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_key_once_and_its_default_allowed() {
+        for (i, k) in KEYS.iter().enumerate() {
+            assert!(
+                KEYS[..i]
+                    .iter()
+                    .all(|o| (o.section, o.name) != (k.section, k.name)),
+                "{}.{} listed twice",
+                k.section,
+                k.name
+            );
+            assert!(SECTIONS.contains(&k.section), "{}", k.section);
+            assert!(!k.meaning.is_empty(), "{}.{} has no meaning", k.section, k.name);
+        }
+    }
+
+    #[test]
+    fn misspellings_find_their_key() {
+        let names = ["duty_factor", "gait", "trajectory", "step_length_m"];
+        assert_eq!(closest("duty_facter", names), Some("duty_factor"));
+        assert_eq!(closest("Gait", names), Some("gait"));
+        assert_eq!(closest("trajcetory", names), Some("trajectory"));
+        assert_eq!(closest("completely_else", names), None);
+    }
+}
