@@ -140,7 +140,7 @@ pub fn config_with(sets: &[String]) -> Result<config::RunConfig, HilError> {
     for s in sets {
         hil_engine::config::overrides::Override::parse(s, "bench")?.apply(&mut doc)?;
     }
-    config::build(doc)
+    Ok(config::build(doc)?)
 }
 
 /// Runs `cfg` with logs under `dir`; returns the summary and the wall time [s].

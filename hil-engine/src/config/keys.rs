@@ -67,7 +67,7 @@ impl Kind {
 
 /// A default value.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Default {
+pub enum DefaultValue {
     /// A number.
     Number(f64),
     /// A pair `[hip, knee]`.
@@ -80,17 +80,17 @@ pub enum Default {
     Text(&'static str),
 }
 
-impl Default {
+impl DefaultValue {
     /// As a TOML value.
     pub fn value(&self) -> toml::Value {
         match *self {
-            Default::Number(x) => toml::Value::Float(x),
-            Default::Pair([a, b]) => {
+            DefaultValue::Number(x) => toml::Value::Float(x),
+            DefaultValue::Pair([a, b]) => {
                 toml::Value::Array(vec![toml::Value::Float(a), toml::Value::Float(b)])
             }
-            Default::Integer(i) => toml::Value::Integer(i),
-            Default::Flag(b) => toml::Value::Boolean(b),
-            Default::Text(s) => toml::Value::String(s.into()),
+            DefaultValue::Integer(i) => toml::Value::Integer(i),
+            DefaultValue::Flag(b) => toml::Value::Boolean(b),
+            DefaultValue::Text(s) => toml::Value::String(s.into()),
         }
     }
 }
@@ -105,7 +105,7 @@ pub struct Key {
     /// What it may be.
     pub kind: Kind,
     /// Its default.
-    pub default: Default,
+    pub default: DefaultValue,
     /// Its SI unit ("" when dimensionless).
     pub unit: &'static str,
     /// What it means (with the paper's symbol or equation where it has one).
@@ -116,7 +116,7 @@ const fn key(
     section: &'static str,
     name: &'static str,
     kind: Kind,
-    default: Default,
+    default: DefaultValue,
     unit: &'static str,
     meaning: &'static str,
 ) -> Key {
@@ -154,7 +154,7 @@ const fn int(lo: i64, hi: i64) -> Kind {
     Kind::Integer { lo, hi }
 }
 
-use Default::{Flag as F, Integer as I, Number as N, Pair as P, Text as T};
+use DefaultValue::{Flag as F, Integer as I, Number as N, Pair as P, Text as T};
 
 /// The gaits, by name (the controller's list).
 pub const GAITS: &[&str] = &["wg", "ephc", "epfc", "bw", "bephc", "bepfc"];
@@ -288,8 +288,8 @@ fn edit_distance(a: &str, b: &str) -> usize {
     for (i, row) in d.iter_mut().enumerate() {
         row[0] = i;
     }
-    for j in 0..=b.len() {
-        d[0][j] = j;
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
     }
     for i in 1..=a.len() {
         for j in 1..=b.len() {
@@ -321,7 +321,12 @@ mod tests {
                 k.name
             );
             assert!(SECTIONS.contains(&k.section), "{}", k.section);
-            assert!(!k.meaning.is_empty(), "{}.{} has no meaning", k.section, k.name);
+            assert!(
+                !k.meaning.is_empty(),
+                "{}.{} has no meaning",
+                k.section,
+                k.name
+            );
         }
     }
 

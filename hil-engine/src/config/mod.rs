@@ -7,19 +7,25 @@
 //! `[controller]`, `[pade]` and `[run]`, and builds one controller
 //! configuration per leg.
 
+mod error;
 mod faults;
+pub mod keys;
 pub mod overrides;
 pub mod section;
 
+pub use error::ConfigError;
+
 use crate::config::overrides::Override;
 use crate::config::section::Section;
-use crate::error::HilError;
 use controller::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory};
 use std::path::Path;
 use toml::{Table, Value};
 
 /// The sections this module owns (the plant is told they are foreign).
 pub const HOST_SECTIONS: &[&str] = &["locomotion", "controller", "pade", "run", "faults", "qemu"];
+
+/// The plant's sections (`soil` is the `[[soil]]` array of Table II).
+pub const PLANT_SECTIONS: &[&str] = &["robot", "joint", "ground", "plant", "soil"];
 
 /// How the plant and the controllers are paced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -113,18 +119,20 @@ pub struct QemuSettings {
     pub firmware: Option<std::path::PathBuf>,
 }
 
-fn qemu_settings(doc: &Table) -> Result<QemuSettings, HilError> {
+fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {
     let mut q = Section::open(doc, "qemu")?;
-    let firmware = q.string("firmware", "")?;
+    let firmware = q.text("firmware")?;
     q.finish()?;
     if firmware.is_empty() {
         return Ok(QemuSettings::default());
     }
     let path = std::path::PathBuf::from(&firmware);
     if !path.is_file() {
-        return Err(HilError::BadInput(format!(
-            "qemu.firmware = {firmware:?}: no such file (an ELF image of the firmware; build one with `hil firmware build` in a source checkout)"
-        )));
+        return Err(ConfigError::value(
+            "qemu.firmware",
+            format!("{firmware:?}"),
+            "an ELF image of the firmware that exists (no such file; build one with `hil firmware build --board mps2-an386` in a source checkout)",
+        ));
     }
     let path = std::path::absolute(&path).unwrap_or(path);
     Ok(QemuSettings {
@@ -149,21 +157,69 @@ impl RunConfig {
     }
 }
 
-/// Reads a config file (TOML) into a table.
-pub fn load_file(path: &Path) -> Result<Table, HilError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| HilError::BadInput(format!("--config {}: {e}", path.display())))?;
-    text.parse::<Table>()
-        .map_err(|e| HilError::BadInput(format!("--config {}: {e}", path.display())))
+/// Reads a config file (TOML) into a table: the one TOML reader.
+pub fn load_file(path: &Path) -> Result<Table, ConfigError> {
+    let file = |reason: String| ConfigError::File {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| file(e.to_string()))?;
+    text.parse::<Table>().map_err(|e| file(e.to_string()))
 }
 
 /// Applies overrides in order (later ones win).
-pub fn apply_overrides(doc: &mut Table, overrides: &[Override]) -> Result<(), HilError> {
+pub fn apply_overrides(doc: &mut Table, overrides: &[Override]) -> Result<(), ConfigError> {
     overrides.iter().try_for_each(|o| o.apply(doc))
 }
 
+/// The default of a pair key (`[hip, knee]`, Tables I and IV), for an
+/// override of one element.
+pub fn default_array(section: &str, key: &str) -> Option<Vec<Value>> {
+    let pair = |v: [f64; 2]| Some(v.iter().map(|x| Value::Float(*x)).collect());
+    if let Some(k) = keys::find(section, key) {
+        return match k.default {
+            keys::DefaultValue::Pair(p) => pair(p),
+            _ => None,
+        };
+    }
+    let m = plant::Model::paper_default();
+    let j = &m.joint;
+    match (section, key) {
+        ("robot", "link_length_m") => pair(m.robot.link_length_m),
+        ("robot", "link_mass_kg") => pair(m.robot.link_mass_kg),
+        ("joint", "motor_inertia") => pair(j.motor_inertia),
+        ("joint", "motor_friction") => pair(j.motor_friction),
+        ("joint", "transmission_stiffness") => pair(j.transmission_stiffness),
+        ("joint", "transmission_damping") => pair(j.transmission_damping),
+        ("joint", "transmission_inertia") => pair(j.transmission_inertia),
+        ("joint", "backlash_rad") => pair(j.backlash_rad),
+        ("joint", "restitution") => pair(j.restitution),
+        _ => None,
+    }
+}
+
+/// Refuses a section no part of the tool reads, naming the closest one.
+fn check_sections(doc: &Table) -> Result<(), ConfigError> {
+    let known: Vec<&str> = HOST_SECTIONS
+        .iter()
+        .chain(PLANT_SECTIONS)
+        .copied()
+        .collect();
+    for section in doc.keys() {
+        if !known.contains(&section.as_str()) {
+            return Err(ConfigError::UnknownSection {
+                section: section.clone(),
+                suggestion: keys::closest(section, known.iter().copied()).map(str::to_string),
+                known: known.iter().map(|s| s.to_string()).collect(),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Validates the document and builds the run configuration.
-pub fn build(mut doc: Table) -> Result<RunConfig, HilError> {
+pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
+    check_sections(&doc)?;
     let original = doc.clone();
     // The paper lists the plant rate under [controller]; hand it to the plant.
     let plant_rate = controller_plant_rate(&doc)?;
@@ -174,28 +230,33 @@ pub fn build(mut doc: Table) -> Result<RunConfig, HilError> {
         if let Value::Table(p) = plant {
             if let Some(own) = p.get("rate_hz") {
                 if own.as_float().or(own.as_integer().map(|i| i as f64)) != Some(rate) {
-                    return Err(HilError::BadInput(format!(
-                        "controller.plant_rate_hz = {rate} and plant.rate_hz = {own} disagree: give one"
-                    )));
+                    return Err(ConfigError::conflict(
+                        "controller.plant_rate_hz",
+                        format!("{rate} and plant.rate_hz = {own} disagree: give one"),
+                    ));
                 }
             }
             p.insert("rate_hz".into(), Value::Float(rate));
         }
     }
-    let text = toml::to_string(&doc)
-        .map_err(|e| HilError::BadInput(format!("config cannot be re-serialised: {e}")))?;
-    let model = plant::Model::from_toml_str(&text, HOST_SECTIONS)
-        .map_err(|e| HilError::BadInput(e.to_string()))?;
+    let text = toml::to_string(&doc).map_err(|e| ConfigError::File {
+        path: "(config)".into(),
+        reason: format!("cannot be re-serialised: {e}"),
+    })?;
+    let model = plant::Model::from_toml_str(&text, HOST_SECTIONS)?;
     let legs = leg_configs(&doc, &model)?;
     let run = run_settings(&doc)?;
     check_rates(&model, &legs)?;
     check_stability(&model, &legs)?;
     let faults = faults::parse(&doc, legs.len(), f64::from(legs[0].control_rate_hz))?;
     if faults.reset.is_some() && run.transport != TransportKind::Inproc {
-        return Err(HilError::BadInput(format!(
-            "faults.reset_leg: resetting a controller needs --transport inproc (over {} the host cannot power-cycle the controller)",
-            run.transport.name()
-        )));
+        return Err(ConfigError::conflict(
+            "faults.reset_leg",
+            format!(
+                "resetting a controller needs --transport inproc (over {} the host cannot power-cycle the controller)",
+                run.transport.name()
+            ),
+        ));
     }
     let qemu = qemu_settings(&doc)?;
     Ok(RunConfig {
@@ -208,29 +269,29 @@ pub fn build(mut doc: Table) -> Result<RunConfig, HilError> {
     })
 }
 
-fn controller_plant_rate(doc: &Table) -> Result<Option<f64>, HilError> {
+fn controller_plant_rate(doc: &Table) -> Result<Option<f64>, ConfigError> {
     let Some(Value::Table(c)) = doc.get("controller") else {
         return Ok(None);
     };
-    match c.get("plant_rate_hz") {
-        None => Ok(None),
-        Some(v) => match v.as_float().or(v.as_integer().map(|i| i as f64)) {
-            Some(x) if x.is_finite() && x > 0.0 && x <= 1.0e7 => Ok(Some(x)),
-            _ => Err(HilError::BadInput(format!(
-                "controller.plant_rate_hz = {v}: allowed a number in (0, 1e7]"
-            ))),
-        },
+    if c.get("plant_rate_hz").is_none() {
+        return Ok(None);
     }
+    Section::open(doc, "controller")?
+        .number("plant_rate_hz")
+        .map(Some)
 }
 
-fn check_rates(model: &plant::Model, legs: &[LegConfig]) -> Result<(), HilError> {
+fn check_rates(model: &plant::Model, legs: &[LegConfig]) -> Result<(), ConfigError> {
     let ratio = 1.0 / (model.dt() * f64::from(legs[0].control_rate_hz));
     if (ratio - ratio.round()).abs() > 1e-9 || ratio.round() < 1.0 {
-        return Err(HilError::BadInput(format!(
-            "controller.control_rate_hz = {} must divide the plant rate {} Hz into a whole number of steps (the paper: 20000 / 2000 = 10)",
+        return Err(ConfigError::value(
+            "controller.control_rate_hz",
             legs[0].control_rate_hz,
-            1.0 / model.dt()
-        )));
+            format!(
+                "a rate that divides the plant rate {} Hz into a whole number of steps (the paper: 20000 / 2000 = 10)",
+                1.0 / model.dt()
+            ),
+        ));
     }
     Ok(())
 }
@@ -239,7 +300,7 @@ fn check_rates(model: &plant::Model, legs: &[LegConfig]) -> Result<(), HilError>
 /// estimated from the model (`plant::stable_rate_estimate`): the stiff soils
 /// of Table II (concrete, wood) need far more than 20 kHz. The project
 /// refuses rather than sub-stepping silently; the message gives the rate.
-fn check_stability(model: &plant::Model, legs: &[LegConfig]) -> Result<(), HilError> {
+fn check_stability(model: &plant::Model, legs: &[LegConfig]) -> Result<(), ConfigError> {
     let est = plant::stability::rate_estimate(model);
     let rate = 1.0 / model.dt();
     if rate >= est.rate_hz {
@@ -247,101 +308,60 @@ fn check_stability(model: &plant::Model, legs: &[LegConfig]) -> Result<(), HilEr
     }
     let f_sc = f64::from(legs[0].control_rate_hz);
     let needed = (est.rate_hz / f_sc).ceil() * f_sc;
-    Err(HilError::BadInput(format!(
-        "plant rate {rate} Hz is below the stability limit of the explicit integrator for this model: about {:.0} Hz, set by the {} (soil {}); use --set controller.plant_rate_hz={needed} (a multiple of the {f_sc} Hz control rate) or a softer soil",
-        est.rate_hz,
-        est.limiting,
-        model.plant.soil.as_deref().unwrap_or("from [ground]"),
-    )))
-}
-
-fn gait_of(s: &str) -> Gait {
-    Gait::parse(s).expect("word() only lets the listed gaits through")
+    Err(ConfigError::value(
+        "controller.plant_rate_hz",
+        rate,
+        format!(
+            "a rate at or above the stability limit of the explicit integrator for this model: about {:.0} Hz, set by the {} (soil {}); use --set controller.plant_rate_hz={needed} (a multiple of the {f_sc} Hz control rate) or a softer soil",
+            est.rate_hz,
+            est.limiting,
+            model.plant.soil.as_deref().unwrap_or("from [ground]"),
+        ),
+    ))
 }
 
 /// Reads `[locomotion]`, `[controller]`, `[pade]` and the geometry of
 /// `[robot]`/`[joint]` (already validated by the plant) into leg configs.
-fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, HilError> {
+fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, ConfigError> {
     let n = model.n_legs();
     let n_u8 = u8::try_from(n)
         .ok()
         .filter(|&n| n <= protocol::MAX_LEGS)
         .ok_or_else(|| {
-            HilError::BadInput(format!(
-                "robot.legs = {n}: the bus layout addresses at most {} legs",
-                protocol::MAX_LEGS
-            ))
+            ConfigError::value(
+                "robot.legs",
+                n,
+                format!(
+                    "at most {} legs (the bus layout's node numbers)",
+                    protocol::MAX_LEGS
+                ),
+            )
         })?;
     let base = LegConfig::paper_default(1, n_u8);
 
     let mut loc = Section::open(doc, "locomotion")?;
-    let duty_factor = loc.number("duty_factor", base.duty_factor.into(), 0.0, 1.0, true)?;
-    let step_length = loc.number("step_length_m", base.step_length.into(), 0.0, 100.0, true)?;
-    let body_height = loc.number("body_height_m", base.body_height.into(), 0.0, 100.0, true)?;
-    let foot_clearance = loc.number(
-        "foot_clearance_m",
-        base.foot_clearance.into(),
-        0.0,
-        100.0,
-        false,
-    )?;
-    let body_velocity = loc.number(
-        "body_velocity_mps",
-        base.body_velocity.into(),
-        0.0,
-        100.0,
-        true,
-    )?;
-    let gait = loc.word(
-        "gait",
-        "wg",
-        &["wg", "ephc", "epfc", "bw", "bephc", "bepfc"],
-    )?;
-    let trajectory = loc.word("trajectory", "cycloid", &["cycloid", "sine"])?;
+    let gait = Gait::parse(loc.word("gait")?).expect("the key list holds the controller's gaits");
+    let duty_factor = loc.number("duty_factor")?;
+    let trajectory = loc.word("trajectory")?;
+    let step_length = loc.number("step_length_m")?;
+    let body_height = loc.number("body_height_m")?;
+    let foot_clearance = loc.number("foot_clearance_m")?;
+    let body_velocity = loc.number("body_velocity_mps")?;
     loc.finish()?;
 
     let mut c = Section::open(doc, "controller")?;
-    let kp = c.pair(
-        "kp",
-        [base.gains[0].kp.into(), base.gains[1].kp.into()],
-        0.0,
-        1e9,
-    )?;
-    let k_alpha = c.pair(
-        "k_alpha",
-        [base.gains[0].k_alpha.into(), base.gains[1].k_alpha.into()],
-        0.0,
-        1e9,
-    )?;
-    let alpha = c.pair(
-        "alpha",
-        [base.gains[0].alpha.into(), base.gains[1].alpha.into()],
-        0.0,
-        1.0,
-    )?;
-    for (j, a) in alpha.iter().enumerate() {
-        if *a <= 0.0 || *a >= 1.0 {
-            return Err(HilError::BadInput(format!(
-                "controller.alpha[{j}] = {a}: allowed a number in (0, 1)"
-            )));
-        }
-    }
-    let control_rate_hz = c.number(
-        "control_rate_hz",
-        base.control_rate_hz.into(),
-        1.0,
-        1e6,
-        false,
-    )?;
-    let _plant_rate = c.number("plant_rate_hz", 20000.0, 0.0, 1e7, true)?; // handed to the plant
-                                                                           // The paper's default experiment runs the cascade with force feedback.
-    let force_feedback = c.flag("force_feedback", true)?;
-    let k_c2 = c.number("k_c2", base.k_c2.into(), 0.0, 1e6, false)?;
-    let watchdog_ticks = c.integer("watchdog_ticks", base.watchdog_ticks.into(), 1, 65535)?;
-    let safe = c.word("safe_output", "zero", &["zero", "damping"])?;
-    let safe_kd = c.pair("safe_damping", [50.0, 10.0], 0.0, 1e6)?;
-    let recovery = c.word("recovery", "latched", &["latched", "auto"])?;
-    let recovery_samples = c.integer("recovery_samples", 100, 1, 65535)?;
+    let kp = c.pair("kp")?;
+    let k_alpha = c.pair("k_alpha")?;
+    let alpha = c.pair("alpha")?;
+    let control_rate_hz = c.number("control_rate_hz")?;
+    c.number("plant_rate_hz")?; // handed to the plant by `build`
+    let force_feedback = c.flag("force_feedback")?;
+    let k_c2 = c.number("k_c2")?;
+    let watchdog_ticks = c.integer("watchdog_ticks")?;
+    let safe = c.word("safe_output")?;
+    let safe_kd = c.pair("safe_damping")?;
+    let recovery = c.word("recovery")?;
+    let recovery_samples = c.integer("recovery_samples")?;
     c.finish()?;
 
     check_pade_section(doc, alpha)?;
@@ -363,7 +383,7 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, HilE
         let cfg = LegConfig {
             leg,
             n_legs: n_u8,
-            gait: gait_of(&gait),
+            gait,
             trajectory: if trajectory == "sine" {
                 Trajectory::Sine
             } else {
@@ -401,7 +421,7 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, HilE
             },
         };
         cfg.validate()
-            .map_err(|e| HilError::BadInput(format!("leg {leg}: {e}")))?;
+            .map_err(|e| ConfigError::conflict("locomotion", format!("leg {leg}: {e}")))?;
         out.push(cfg);
     }
     Ok(out)
@@ -409,15 +429,26 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, HilE
 
 /// `[pade]` is reference data: if given, it must equal what the controller
 /// computes for the configured alpha (order 4), to 1e-9.
-fn check_pade_section(doc: &Table, alpha: [f64; 2]) -> Result<(), HilError> {
+fn check_pade_section(doc: &Table, alpha: [f64; 2]) -> Result<(), ConfigError> {
     let Some(p) = doc.get("pade") else {
         return Ok(());
     };
-    let p = p
-        .as_table()
-        .ok_or_else(|| HilError::BadInput("`pade` must be a section".into()))?;
+    let p = p.as_table().ok_or_else(|| ConfigError::NotASection {
+        section: "pade".into(),
+        found: p.type_str().into(),
+    })?;
     let table = controller::pade::pade(alpha[0], 4)
-        .map_err(|e| HilError::BadInput(format!("controller.alpha: {e}")))?;
+        .map_err(|e| ConfigError::value("controller.alpha", alpha[0], format!("{e:?}")))?;
+    for k in p.keys() {
+        if k != "a" && k != "b" {
+            return Err(ConfigError::UnknownKey {
+                section: "pade".into(),
+                key: k.clone(),
+                suggestion: keys::closest(k, ["a", "b"]).map(str::to_string),
+                known: vec!["a".into(), "b".into()],
+            });
+        }
+    }
     for (name, want) in [("a", table.a()), ("b", table.b())] {
         let Some(v) = p.get(name) else { continue };
         let given: Vec<f64> = v
@@ -434,55 +465,53 @@ fn check_pade_section(doc: &Table, alpha: [f64; 2]) -> Result<(), HilError> {
                 .zip(want.iter())
                 .all(|(g, w)| (g - w).abs() < 1e-9);
         if !same {
-            return Err(HilError::BadInput(format!(
-                "pade.{name} = {v} is not the [4/4] Pade approximant for alpha = {}: expected {want:?} (the coefficients are computed, not configured)",
-                alpha[0]
-            )));
-        }
-    }
-    for k in p.keys() {
-        if k != "a" && k != "b" {
-            return Err(HilError::BadInput(format!(
-                "pade.{k}: unknown key; the keys of [pade] are a, b"
-            )));
+            return Err(ConfigError::value(
+                format!("pade.{name}"),
+                v,
+                format!(
+                    "the [4/4] Pade approximant for alpha = {}: {want:?} (the coefficients are computed, not configured)",
+                    alpha[0]
+                ),
+            ));
         }
     }
     Ok(())
 }
 
-fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
+fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
     let mut r = Section::open(doc, "run")?;
-    let duration_s = r.number("duration_s", 3.0, 0.0, 36000.0, true)?;
-    let mode = match r
-        .word("mode", "lockstep", &["lockstep", "realtime"])?
-        .as_str()
-    {
+    let duration_s = r.number("duration_s")?;
+    let mode = match r.word("mode")? {
         "realtime" => Mode::Realtime,
         _ => Mode::Lockstep,
     };
-    let t = r.string("transport", "inproc")?;
-    let transport = TransportKind::parse(&t).map_err(|e| HilError::BadInput(format!("run.{e}")))?;
-    let lockstep_timeout_s = r.number("lockstep_timeout_s", 5.0, 0.0, 3600.0, true)?;
-    let missing_command = match r
-        .word("missing_command", "hold", &["hold", "zero"])?
-        .as_str()
-    {
+    let t = r.text("transport")?;
+    let transport = TransportKind::parse(&t).map_err(|_| {
+        ConfigError::value(
+            "run.transport",
+            format!("{t:?}"),
+            keys::find("run", "transport").map_or(String::new(), |k| k.kind.allowed()),
+        )
+    })?;
+    let lockstep_timeout_s = r.number("lockstep_timeout_s")?;
+    let missing_command = match r.word("missing_command")? {
         "zero" => MissingCommand::Zero,
         _ => MissingCommand::Hold,
     };
-    let command_timeout_s = r.number("command_timeout_s", 0.1, 0.0, 3600.0, true)?;
-    let rt_priority = r.integer("rt_priority", 0, 0, 99)? as u8;
-    let nice = r.integer("nice", 0, -20, 19)? as i8;
-    let cpu =
-        usize::try_from(r.integer("cpu", -1, -1, crate::os::affinity::MAX_CPUS as i64 - 1)?).ok();
-    let wait = match r.word("wait", "spin", &["spin", "sleep"])?.as_str() {
+    let command_timeout_s = r.number("command_timeout_s")?;
+    let rt_priority = r.integer("rt_priority")? as u8;
+    let nice = r.integer("nice")? as i8;
+    let cpu = usize::try_from(r.integer("cpu")?).ok();
+    let wait = match r.word("wait")? {
         "sleep" => Wait::Sleep,
         _ => Wait::Spin,
     };
     if rt_priority > 0 && wait == Wait::Spin {
-        return Err(HilError::BadInput(format!(
-            "run.rt_priority = {rt_priority} needs run.wait = \"sleep\": a SCHED_FIFO thread that spins starves the kernel worker that moves the link's bytes and is throttled by the kernel for milliseconds"
-        )));
+        return Err(ConfigError::value(
+            "run.rt_priority",
+            rt_priority,
+            "0 unless run.wait = \"sleep\": a SCHED_FIFO thread that spins starves the kernel worker that moves the link's bytes and is throttled by the kernel for milliseconds",
+        ));
     }
     r.finish()?;
     Ok(RunSettings {
@@ -497,4 +526,62 @@ fn run_settings(doc: &Table) -> Result<RunSettings, HilError> {
         nice,
         wait,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The key list's defaults are the paper's (Tables I and IV, as the
+    /// controller's own default holds them and reference/paper-tables.toml
+    /// prints them).
+    #[test]
+    fn the_key_list_holds_the_papers_defaults() {
+        let cfg = build(Table::new()).unwrap();
+        let base = LegConfig::paper_default(1, 6);
+        assert_eq!(cfg.legs[0], base);
+        let paper: Table = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../reference/paper-tables.toml"
+        ))
+        .unwrap()
+        .parse()
+        .unwrap();
+        let mut checked = 0;
+        for k in keys::KEYS {
+            let Some(v) = paper.get(k.section).and_then(|s| s.get(k.name)) else {
+                continue;
+            };
+            let as_f64 = |v: &Value| v.as_float().or(v.as_integer().map(|i| i as f64));
+            let same = match (k.default, v) {
+                (keys::DefaultValue::Number(x), v) => as_f64(v) == Some(x),
+                (keys::DefaultValue::Pair(p), Value::Array(a)) => {
+                    a.iter().map(as_f64).collect::<Vec<_>>() == p.map(Some).to_vec()
+                }
+                (keys::DefaultValue::Text(t), Value::String(s)) => t == s,
+                _ => false,
+            };
+            assert!(
+                same,
+                "{}.{}: default {:?}, the paper {v}",
+                k.section, k.name, k.default
+            );
+            checked += 1;
+        }
+        assert!(
+            checked >= 10,
+            "only {checked} keys checked against the paper"
+        );
+    }
+
+    #[test]
+    fn unknown_sections_and_keys_name_the_closest() {
+        let doc: Table = "[locomtion]\nduty_factor = 0.4\n".parse().unwrap();
+        let e = build(doc).unwrap_err().to_string();
+        assert!(e.contains("did you mean [locomotion]"), "{e}");
+        let doc: Table = "[run]\nDuration_s = 1\n".parse().unwrap();
+        let e = build(doc).unwrap_err();
+        assert_eq!(e.key().as_deref(), Some("run.Duration_s"));
+        assert!(e.to_string().contains("did you mean run.duration_s"), "{e}");
+    }
 }

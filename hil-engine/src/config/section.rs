@@ -1,28 +1,47 @@
-//! A strict reader of one TOML section: typed getters with defaults and
-//! ranges, and a final check that no unknown key was given.
+//! A strict reader of one TOML section: typed getters whose range and
+//! default come from the key list ([`super::keys`]), and a final check that
+//! no unknown key was given (with the closest known one suggested).
 
-use crate::error::HilError;
+use super::error::ConfigError;
+use super::keys::{self, DefaultValue, Key, Kind};
 use std::collections::BTreeSet;
 use toml::{Table, Value};
 
 /// Reads keys of `[name]` and remembers which ones were read.
 pub struct Section<'a> {
-    name: &'a str,
+    name: &'static str,
     table: Option<&'a Table>,
     read: BTreeSet<&'static str>,
 }
 
+fn as_f64(v: &Value) -> Option<f64> {
+    match v {
+        Value::Float(x) => Some(*x),
+        Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+fn inside(x: f64, lo: f64, hi: f64, open: bool) -> bool {
+    x.is_finite()
+        && if open {
+            x > lo && x < hi
+        } else {
+            x >= lo && x <= hi
+        }
+}
+
 impl<'a> Section<'a> {
     /// Opens `[name]` of `doc`; a missing section reads as all defaults.
-    pub fn open(doc: &'a Table, name: &'a str) -> Result<Self, HilError> {
+    pub fn open(doc: &'a Table, name: &'static str) -> Result<Self, ConfigError> {
         let table = match doc.get(name) {
             None => None,
             Some(Value::Table(t)) => Some(t),
             Some(other) => {
-                return Err(HilError::BadInput(format!(
-                    "`{name}` must be a section ([{name}]), found {}",
-                    other.type_str()
-                )))
+                return Err(ConfigError::NotASection {
+                    section: name.into(),
+                    found: other.type_str().into(),
+                })
             }
         };
         Ok(Self {
@@ -32,150 +51,132 @@ impl<'a> Section<'a> {
         })
     }
 
-    fn raw(&mut self, key: &'static str) -> Option<&'a Value> {
-        self.read.insert(key);
-        self.table.and_then(|t| t.get(key))
+    /// The key's entry in the list (a key read here but not listed is a
+    /// bug of this crate, which the key list's tests catch).
+    fn key(&self, name: &'static str) -> &'static Key {
+        keys::find(self.name, name)
+            .unwrap_or_else(|| panic!("{}.{name} is read but not in the key list", self.name))
     }
 
-    fn err(&self, key: &str, v: &Value, allowed: &str) -> HilError {
-        HilError::BadInput(format!("{}.{key} = {v}: allowed {allowed}", self.name))
+    fn raw(&mut self, name: &'static str) -> (&'static Key, Option<&'a Value>) {
+        self.read.insert(name);
+        (self.key(name), self.table.and_then(|t| t.get(name)))
     }
 
-    /// A finite number in `[lo, hi]` (bounds inclusive unless `open`).
-    pub fn number(
-        &mut self,
-        key: &'static str,
-        default: f64,
-        lo: f64,
-        hi: f64,
-        open: bool,
-    ) -> Result<f64, HilError> {
-        let Some(v) = self.raw(key) else {
-            return Ok(default);
-        };
-        let range = if open {
-            format!("a number in ({lo}, {hi})")
-        } else {
-            format!("a number in [{lo}, {hi}]")
-        };
-        let x = as_f64(v).ok_or_else(|| self.err(key, v, &range))?;
-        let inside = if open {
-            x > lo && x < hi
-        } else {
-            x >= lo && x <= hi
-        };
-        if !x.is_finite() || !inside {
-            return Err(self.err(key, v, &range));
-        }
-        Ok(x)
+    fn err(&self, k: &Key, v: &Value) -> ConfigError {
+        ConfigError::value(format!("{}.{}", self.name, k.name), v, k.kind.allowed())
     }
 
-    /// A pair of finite numbers, each in `[lo, hi]`.
-    pub fn pair(
-        &mut self,
-        key: &'static str,
-        default: [f64; 2],
-        lo: f64,
-        hi: f64,
-    ) -> Result<[f64; 2], HilError> {
-        let Some(v) = self.raw(key) else {
-            return Ok(default);
+    /// A number in the key's range.
+    pub fn number(&mut self, name: &'static str) -> Result<f64, ConfigError> {
+        let (k, v) = self.raw(name);
+        let (Kind::Number { lo, hi, open }, DefaultValue::Number(default)) = (k.kind, k.default)
+        else {
+            panic!("{}.{name} is not a number key", self.name);
         };
-        let allowed = format!("two numbers [hip, knee], each in [{lo}, {hi}]");
-        let arr = v.as_array().ok_or_else(|| self.err(key, v, &allowed))?;
-        if arr.len() != 2 {
-            return Err(self.err(key, v, &allowed));
-        }
+        let Some(v) = v else { return Ok(default) };
+        as_f64(v)
+            .filter(|x| inside(*x, lo, hi, open))
+            .ok_or_else(|| self.err(k, v))
+    }
+
+    /// A pair `[hip, knee]` in the key's range.
+    pub fn pair(&mut self, name: &'static str) -> Result<[f64; 2], ConfigError> {
+        let (k, v) = self.raw(name);
+        let (Kind::Pair { lo, hi, open }, DefaultValue::Pair(default)) = (k.kind, k.default) else {
+            panic!("{}.{name} is not a pair key", self.name);
+        };
+        let Some(v) = v else { return Ok(default) };
+        let arr = v
+            .as_array()
+            .filter(|a| a.len() == 2)
+            .ok_or_else(|| self.err(k, v))?;
         let mut out = [0.0; 2];
         for (o, a) in out.iter_mut().zip(arr) {
             *o = as_f64(a)
-                .filter(|x| x.is_finite() && *x >= lo && *x <= hi)
-                .ok_or_else(|| self.err(key, v, &allowed))?;
+                .filter(|x| inside(*x, lo, hi, open))
+                .ok_or_else(|| self.err(k, v))?;
         }
         Ok(out)
     }
 
-    /// An integer in `[lo, hi]`.
-    pub fn integer(
-        &mut self,
-        key: &'static str,
-        default: i64,
-        lo: i64,
-        hi: i64,
-    ) -> Result<i64, HilError> {
-        let Some(v) = self.raw(key) else {
-            return Ok(default);
+    /// An integer in the key's range.
+    pub fn integer(&mut self, name: &'static str) -> Result<i64, ConfigError> {
+        let (k, v) = self.raw(name);
+        let (Kind::Integer { lo, hi }, DefaultValue::Integer(default)) = (k.kind, k.default) else {
+            panic!("{}.{name} is not an integer key", self.name);
         };
-        let allowed = format!("an integer in [{lo}, {hi}]");
-        match v.as_integer() {
-            Some(x) if (lo..=hi).contains(&x) => Ok(x),
-            _ => Err(self.err(key, v, &allowed)),
-        }
+        let Some(v) = v else { return Ok(default) };
+        v.as_integer()
+            .filter(|x| (lo..=hi).contains(x))
+            .ok_or_else(|| self.err(k, v))
     }
 
-    /// A boolean; also accepts the strings "on"/"off".
-    pub fn flag(&mut self, key: &'static str, default: bool) -> Result<bool, HilError> {
-        let Some(v) = self.raw(key) else {
-            return Ok(default);
+    /// A flag; also `"on"` / `"off"`.
+    pub fn flag(&mut self, name: &'static str) -> Result<bool, ConfigError> {
+        let (k, v) = self.raw(name);
+        let DefaultValue::Flag(default) = k.default else {
+            panic!("{}.{name} is not a flag key", self.name);
         };
+        let Some(v) = v else { return Ok(default) };
         match v {
             Value::Boolean(b) => Ok(*b),
             Value::String(s) if s == "on" => Ok(true),
             Value::String(s) if s == "off" => Ok(false),
-            _ => Err(self.err(key, v, "true/false (or \"on\"/\"off\")")),
+            _ => Err(self.err(k, v)),
         }
     }
 
-    /// One of the listed words.
-    pub fn word(
-        &mut self,
-        key: &'static str,
-        default: &'static str,
-        choices: &[&str],
-    ) -> Result<String, HilError> {
-        let Some(v) = self.raw(key) else {
-            return Ok(default.to_string());
+    /// One of the key's words.
+    pub fn word(&mut self, name: &'static str) -> Result<&'static str, ConfigError> {
+        let (k, v) = self.raw(name);
+        let (Kind::Word(words), DefaultValue::Text(default)) = (k.kind, k.default) else {
+            panic!("{}.{name} is not a word key", self.name);
         };
-        match v.as_str() {
-            Some(s) if choices.contains(&s) => Ok(s.to_string()),
-            _ => Err(self.err(key, v, &format!("one of {}", choices.join(", ")))),
-        }
-    }
-
-    /// Any string (checked by the caller).
-    pub fn string(&mut self, key: &'static str, default: &str) -> Result<String, HilError> {
-        let Some(v) = self.raw(key) else {
-            return Ok(default.to_string());
-        };
-        v.as_str()
-            .map(str::to_string)
-            .ok_or_else(|| self.err(key, v, "a string"))
-    }
-
-    /// Fails if the section holds a key that no getter asked for.
-    pub fn finish(self) -> Result<(), HilError> {
-        if let Some(t) = self.table {
-            for k in t.keys() {
-                if !self.read.contains(k.as_str()) {
-                    let known: Vec<&str> = self.read.iter().copied().collect();
-                    return Err(HilError::BadInput(format!(
-                        "{}.{k}: unknown key; the keys of [{}] are {}",
-                        self.name,
-                        self.name,
-                        known.join(", ")
-                    )));
+        let Some(v) = v else { return Ok(default) };
+        let given = v.as_str().ok_or_else(|| self.err(k, v))?;
+        match words.iter().find(|w| **w == given) {
+            Some(w) => Ok(w),
+            None => {
+                let mut e = self.err(k, v);
+                if let (ConfigError::Value { allowed, .. }, Some(s)) =
+                    (&mut e, keys::closest(given, words.iter().copied()))
+                {
+                    *allowed = format!("{allowed} (did you mean {s}?)");
                 }
+                Err(e)
+            }
+        }
+    }
+
+    /// Text, checked by the caller.
+    pub fn text(&mut self, name: &'static str) -> Result<String, ConfigError> {
+        let (k, v) = self.raw(name);
+        let DefaultValue::Text(default) = k.default else {
+            panic!("{}.{name} is not a text key", self.name);
+        };
+        let Some(v) = v else {
+            return Ok(default.to_string());
+        };
+        v.as_str().map(str::to_string).ok_or_else(|| self.err(k, v))
+    }
+
+    /// Fails if the section holds a key that no getter asked for, naming
+    /// the closest known key.
+    pub fn finish(self) -> Result<(), ConfigError> {
+        let Some(t) = self.table else { return Ok(()) };
+        let known: Vec<&str> = keys::of_section(self.name).map(|k| k.name).collect();
+        for k in t.keys() {
+            if !self.read.contains(k.as_str()) {
+                return Err(ConfigError::UnknownKey {
+                    section: self.name.into(),
+                    key: k.clone(),
+                    suggestion: keys::closest(k, known.iter().copied()).map(str::to_string),
+                    known: known.iter().map(|s| s.to_string()).collect(),
+                });
             }
         }
         Ok(())
-    }
-}
-
-fn as_f64(v: &Value) -> Option<f64> {
-    match v {
-        Value::Float(x) => Some(*x),
-        Value::Integer(i) => Some(*i as f64),
-        _ => None,
     }
 }
 
@@ -189,25 +190,34 @@ mod tests {
 
     #[test]
     fn defaults_ranges_and_unknown_keys() {
-        let d = doc("[a]\nx = 0.5\ny = 7\n");
-        let mut s = Section::open(&d, "a").unwrap();
-        assert_eq!(s.number("x", 1.0, 0.0, 1.0, true).unwrap(), 0.5);
-        assert_eq!(s.number("z", 0.25, 0.0, 1.0, true).unwrap(), 0.25);
+        let d = doc("[locomotion]\nduty_factor = 0.25\nduty_facter = 7\n");
+        let mut s = Section::open(&d, "locomotion").unwrap();
+        assert_eq!(s.number("duty_factor").unwrap(), 0.25);
+        assert_eq!(s.number("step_length_m").unwrap(), 1.0);
         let e = s.finish().unwrap_err().to_string();
-        assert!(e.contains("a.y") && e.contains("unknown"), "{e}");
+        assert!(
+            e.contains("locomotion.duty_facter")
+                && e.contains("did you mean locomotion.duty_factor"),
+            "{e}"
+        );
 
-        let d = doc("[a]\nx = 1.0\n");
-        let mut s = Section::open(&d, "a").unwrap();
-        let e = s.number("x", 0.5, 0.0, 1.0, true).unwrap_err().to_string();
-        assert!(e.contains("a.x = 1.0") && e.contains("(0, 1)"), "{e}");
+        let d = doc("[locomotion]\nduty_factor = 1.0\n");
+        let mut s = Section::open(&d, "locomotion").unwrap();
+        let e = s.number("duty_factor").unwrap_err();
+        assert_eq!(e.key().as_deref(), Some("locomotion.duty_factor"));
+        assert!(e.to_string().contains("(0, 1)"), "{e}");
     }
 
     #[test]
     fn words_and_pairs() {
-        let d = doc("[a]\ng = \"zz\"\np = [1, 2, 3]\n");
-        let mut s = Section::open(&d, "a").unwrap();
-        let e = s.word("g", "wg", &["wg", "bw"]).unwrap_err().to_string();
-        assert!(e.contains("one of wg, bw"), "{e}");
-        assert!(s.pair("p", [0.0; 2], 0.0, 9.0).is_err());
+        let d = doc("[locomotion]\ngait = \"WG\"\n[controller]\nkp = [1, 2, 3]\n");
+        let mut s = Section::open(&d, "locomotion").unwrap();
+        let e = s.word("gait").unwrap_err().to_string();
+        assert!(
+            e.contains("one of wg,") && e.contains("did you mean wg?"),
+            "{e}"
+        );
+        let mut c = Section::open(&d, "controller").unwrap();
+        assert!(c.pair("kp").is_err());
     }
 }

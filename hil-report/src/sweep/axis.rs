@@ -2,139 +2,10 @@
 //! element of a pair such as `controller.kp[0]`, the hip's K_p of eq. 14)
 //! and its list of values, from `--set-grid` (a list) or `--range` (lo:hi:n).
 
-use hil_engine::config::RunConfig;
 use hil_engine::error::HilError;
 use toml::{Table, Value};
 
-/// Where a swept value goes in the config document.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct KeyPath {
-    /// Section name (`controller`, `locomotion`, `plant`, ...).
-    pub section: String,
-    /// Key inside the section.
-    pub key: String,
-    /// For an array key, the element set (0 = hip, 1 = knee for pairs).
-    pub index: Option<usize>,
-}
-
-impl KeyPath {
-    /// Parses `section.key` or `section.key[i]`; `flag` names the flag in errors.
-    pub fn parse(text: &str, flag: &str) -> Result<Self, HilError> {
-        let bad = |why: &str| HilError::BadInput(format!("{flag} {text:?}: {why}"));
-        let (section, rest) = text
-            .trim()
-            .split_once('.')
-            .ok_or_else(|| bad("the key must name its section, as in controller.kp[0]"))?;
-        let (key, index) = match rest.split_once('[') {
-            None => (rest, None),
-            Some((k, i)) => {
-                let i = i
-                    .strip_suffix(']')
-                    .and_then(|i| i.parse::<usize>().ok())
-                    .ok_or_else(|| bad("an element is written key[i], i = 0, 1, ..."))?;
-                (k, Some(i))
-            }
-        };
-        let valid = |s: &str| {
-            !s.is_empty()
-                && s.chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-        };
-        if !valid(section) || !valid(key) {
-            return Err(bad("section and key are letters, digits, '_' or '-'"));
-        }
-        Ok(Self {
-            section: section.into(),
-            key: key.into(),
-            index,
-        })
-    }
-
-    /// The column name: `section.key` or `section.key[i]`.
-    pub fn name(&self) -> String {
-        match self.index {
-            None => format!("{}.{}", self.section, self.key),
-            Some(i) => format!("{}.{}[{i}]", self.section, self.key),
-        }
-    }
-
-    /// Writes `value` into `doc`; an element needs the whole array, taken
-    /// from `doc` or else from the defaults of `base`.
-    pub fn apply(&self, doc: &mut Table, value: &Value, base: &RunConfig) -> Result<(), HilError> {
-        let current = doc
-            .get(&self.section)
-            .and_then(Value::as_table)
-            .and_then(|t| t.get(&self.key))
-            .cloned();
-        let section = doc
-            .entry(self.section.clone())
-            .or_insert_with(|| Value::Table(Table::new()));
-        let Value::Table(t) = section else {
-            return Err(HilError::BadInput(format!(
-                "{}: `{}` is not a section in this config",
-                self.name(),
-                self.section
-            )));
-        };
-        let Some(i) = self.index else {
-            t.insert(self.key.clone(), value.clone());
-            return Ok(());
-        };
-        let mut arr = match current {
-            Some(Value::Array(a)) => a,
-            Some(other) => {
-                return Err(HilError::BadInput(format!(
-                    "{}: {}.{} = {other} is not an array",
-                    self.name(),
-                    self.section,
-                    self.key
-                )))
-            }
-            None => default_array(base, &self.section, &self.key).ok_or_else(|| {
-                HilError::BadInput(format!(
-                    "{}: no default array known for {}.{}; give the whole array with --set {}.{}=[...]",
-                    self.name(),
-                    self.section,
-                    self.key,
-                    self.section,
-                    self.key
-                ))
-            })?,
-        };
-        let len = arr.len();
-        let slot = arr.get_mut(i).ok_or_else(|| {
-            HilError::BadInput(format!(
-                "{}: {}.{} has {len} elements",
-                self.name(),
-                self.section,
-                self.key
-            ))
-        })?;
-        *slot = value.clone();
-        t.insert(self.key.clone(), Value::Array(arr));
-        Ok(())
-    }
-}
-
-/// The default of an array key (the pairs [hip, knee] of Tables I and IV).
-fn default_array(base: &RunConfig, section: &str, key: &str) -> Option<Vec<Value>> {
-    let pair = |v: [f64; 2]| Some(v.iter().map(|x| Value::Float(*x)).collect());
-    let g = &base.legs.first()?.gains;
-    let j = &base.model.joint;
-    match (section, key) {
-        ("controller", "kp") => pair([g[0].kp, g[1].kp].map(f64::from)),
-        ("controller", "k_alpha") => pair([g[0].k_alpha, g[1].k_alpha].map(f64::from)),
-        ("controller", "alpha") => pair([g[0].alpha, g[1].alpha].map(f64::from)),
-        ("joint", "motor_inertia") => pair(j.motor_inertia),
-        ("joint", "motor_friction") => pair(j.motor_friction),
-        ("joint", "transmission_stiffness") => pair(j.transmission_stiffness),
-        ("joint", "transmission_damping") => pair(j.transmission_damping),
-        ("joint", "transmission_inertia") => pair(j.transmission_inertia),
-        ("joint", "backlash_rad") => pair(j.backlash_rad),
-        ("joint", "restitution") => pair(j.restitution),
-        _ => None,
-    }
-}
+pub use hil_engine::config::overrides::KeyPath;
 
 /// A swept key and its values, in sweep order.
 #[derive(Debug, Clone, PartialEq)]
@@ -334,12 +205,12 @@ mod tests {
         let base = hil_engine::config::build(Table::new()).unwrap();
         let k = KeyPath::parse("controller.kp[0]", "--set-grid").unwrap();
         let mut doc = Table::new();
-        k.apply(&mut doc, &Value::Integer(900), &base).unwrap();
+        k.apply(&mut doc, &Value::Integer(900)).unwrap();
         let kp = doc["controller"]["kp"].as_array().unwrap();
         assert_eq!(kp[0], Value::Integer(900));
         assert_eq!(kp[1].as_float(), Some(f64::from(base.legs[0].gains[1].kp)));
         let k = KeyPath::parse("controller.kp[2]", "--set-grid").unwrap();
-        assert!(k.apply(&mut doc, &Value::Integer(1), &base).is_err());
+        assert!(k.apply(&mut doc, &Value::Integer(1)).is_err());
         assert!(KeyPath::parse("controller.kp[x]", "--set-grid").is_err());
     }
 }

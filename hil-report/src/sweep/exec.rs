@@ -198,7 +198,7 @@ fn load_done(csv: &Path, points: &Path, header: &str) -> Result<Table, HilError>
 /// Runs point `i`; its row. A point that cannot run is a row, not an error.
 fn run_point(sweep: &Sweep, i: usize, opts: &SweepOptions) -> Result<String, Stop> {
     let values: Vec<String> = sweep.values(i).into_iter().map(show).collect();
-    let cfg = match sweep.doc(i).and_then(hil_engine::config::build) {
+    let cfg = match sweep.doc(i).and_then(|d| Ok(hil_engine::config::build(d)?)) {
         Ok(c) => c,
         Err(e) => return Ok(table::row_of_error(i, &values, "invalid", &e.to_string())),
     };

@@ -85,10 +85,7 @@ impl Sweep {
             let mut any_ok = false;
             for v in &a.values {
                 let mut doc = base.clone();
-                let built = a
-                    .key
-                    .apply(&mut doc, v, &base_cfg)
-                    .and_then(|()| config::build(doc));
+                let built = a.key.apply(&mut doc, v).and_then(|()| config::build(doc));
                 match built {
                     Ok(_) => any_ok = true,
                     Err(e) => {
@@ -150,7 +147,7 @@ impl Sweep {
     pub fn doc(&self, index: usize) -> Result<Table, HilError> {
         let mut doc = self.base.clone();
         for (a, v) in self.axes.iter().zip(self.values(index)) {
-            a.key.apply(&mut doc, v, &self.base_cfg)?;
+            a.key.apply(&mut doc, v)?;
         }
         Ok(doc)
     }

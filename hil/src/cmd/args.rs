@@ -3,7 +3,7 @@
 
 use clap::Args;
 use hil_engine::config::overrides::Override;
-use hil_engine::config::{self, RunConfig};
+use hil_engine::config::{self, ConfigError, RunConfig};
 use hil_engine::HilError;
 use std::path::PathBuf;
 use toml::Table;
@@ -68,7 +68,7 @@ pub struct RunArgs {
 
 impl ConfigArgs {
     /// The document from --config and --set, before named flags.
-    pub fn document(&self) -> Result<Table, HilError> {
+    pub fn document(&self) -> Result<Table, ConfigError> {
         let mut doc = match &self.config {
             Some(p) => config::load_file(p)?,
             None => Table::new(),
@@ -80,94 +80,110 @@ impl ConfigArgs {
             .collect::<Result<Vec<_>, _>>()?;
         config::apply_overrides(&mut doc, &sets)?;
         if let Some(t) = &self.transport {
-            set(&mut doc, "run", "transport", t, "--transport")?;
+            set(
+                &mut doc,
+                "run",
+                "transport",
+                &format!("{t:?}"),
+                "--transport",
+            )?;
         }
         Ok(doc)
     }
 
     /// Builds a validated run configuration.
     pub fn build(&self) -> Result<RunConfig, HilError> {
-        config::build(self.document()?)
+        let given = [(self.transport.is_some(), "--transport", "run.transport")];
+        let doc = self.document().map_err(|e| name_flag(e, &given))?;
+        config::build(doc).map_err(|e| name_flag(e, &given))
     }
 }
 
-fn set(doc: &mut Table, section: &str, key: &str, raw: &str, flag: &str) -> Result<(), HilError> {
-    let o = Override::parse(&format!("{section}.{key}={raw}"), flag)?;
-    o.apply(doc)
+fn set(
+    doc: &mut Table,
+    section: &str,
+    key: &str,
+    raw: &str,
+    flag: &str,
+) -> Result<(), ConfigError> {
+    Override::parse(&format!("{section}.{key}={raw}"), flag)?.apply(doc)
 }
 
+/// The named flags of `hil run` and `hil plant`: the flag and the key it sets.
+const NAMED: [(&str, &str, &str); 10] = [
+    ("--mode", "run", "mode"),
+    ("--duration", "run", "duration_s"),
+    ("--gait", "locomotion", "gait"),
+    ("--beta", "locomotion", "duty_factor"),
+    ("--trajectory", "locomotion", "trajectory"),
+    ("--joint", "plant", "joint_level"),
+    ("--ground", "plant", "ground_model"),
+    ("--soil", "plant", "soil"),
+    ("--force-feedback", "controller", "force_feedback"),
+    ("--transport", "run", "transport"),
+];
+
 impl RunArgs {
+    fn named(&self) -> [&Option<String>; 10] {
+        [
+            &self.mode,
+            &self.duration,
+            &self.gait,
+            &self.beta,
+            &self.trajectory,
+            &self.joint,
+            &self.ground,
+            &self.soil,
+            &self.force_feedback,
+            &self.common.transport,
+        ]
+    }
+
     /// Builds the run configuration: --config, then --set, then named flags.
     pub fn build(&self) -> Result<RunConfig, HilError> {
-        let mut doc = self.common.document()?;
-        let named: [(&Option<String>, &str, &str, &str); 9] = [
-            (&self.mode, "run", "mode", "--mode"),
-            (&self.duration, "run", "duration_s", "--duration"),
-            (&self.gait, "locomotion", "gait", "--gait"),
-            (&self.beta, "locomotion", "duty_factor", "--beta"),
-            (&self.trajectory, "locomotion", "trajectory", "--trajectory"),
-            (&self.joint, "plant", "joint_level", "--joint"),
-            (&self.ground, "plant", "ground_model", "--ground"),
-            (&self.soil, "plant", "soil", "--soil"),
-            (
-                &self.force_feedback,
-                "controller",
-                "force_feedback",
-                "--force-feedback",
-            ),
-        ];
+        let given: Vec<(bool, &str, String)> = NAMED
+            .iter()
+            .zip(self.named())
+            .map(|((flag, section, key), v)| (v.is_some(), *flag, format!("{section}.{key}")))
+            .collect();
+        let given: Vec<(bool, &str, &str)> =
+            given.iter().map(|(g, f, k)| (*g, *f, k.as_str())).collect();
+        let mut doc = self.common.document().map_err(|e| name_flag(e, &given))?;
         for f in &self.fault {
             Override::parse(&format!("faults.{f}"), "--fault")
-                .map_err(|_| {
-                    HilError::BadInput(format!(
-                        "--fault {f:?}: expected KEY=VALUE, e.g. --fault down_loss=0.05"
-                    ))
+                .map_err(|_| ConfigError::Override {
+                    flag: "--fault".into(),
+                    text: f.clone(),
+                    reason:
+                        "expected KEY=VALUE with a key of [faults], e.g. --fault down_loss=0.05"
+                            .into(),
                 })?
                 .apply(&mut doc)?;
         }
-        for (value, section, key, flag) in named {
+        for ((flag, section, key), value) in NAMED.iter().zip(self.named()) {
             if let Some(v) = value {
                 // Named flags take words and numbers; quote words so that
                 // `--soil 1e3` is still a (bad) soil name, not a number.
                 let is_number = v.parse::<f64>().is_ok();
-                let raw = if is_number && key != "gait" && key != "soil" {
+                let raw = if is_number && !matches!(*key, "gait" | "soil" | "transport") {
                     v.clone()
                 } else {
                     format!("{v:?}")
                 };
-                set(&mut doc, section, key, &raw, flag).map_err(|e| match e {
-                    HilError::BadInput(m) => HilError::BadInput(format!("{flag}: {m}")),
-                    other => other,
-                })?;
+                set(&mut doc, section, key, &raw, flag).map_err(|e| name_flag(e, &given))?;
             }
         }
-        config::build(doc).map_err(|e| name_flag(e, self))
+        config::build(doc).map_err(|e| name_flag(e, &given))
     }
 }
 
-/// Points an error about a config key at the named flag that set it.
-fn name_flag(e: HilError, args: &RunArgs) -> HilError {
-    let HilError::BadInput(m) = e else { return e };
-    let pairs = [
-        (&args.mode, "run.mode", "--mode"),
-        (&args.duration, "run.duration_s", "--duration"),
-        (&args.gait, "locomotion.gait", "--gait"),
-        (&args.beta, "locomotion.duty_factor", "--beta"),
-        (&args.trajectory, "locomotion.trajectory", "--trajectory"),
-        (&args.joint, "plant.joint_level", "--joint"),
-        (&args.ground, "plant.ground_model", "--ground"),
-        (&args.soil, "plant.soil", "--soil"),
-        (
-            &args.force_feedback,
-            "controller.force_feedback",
-            "--force-feedback",
-        ),
-        (&args.common.transport, "run.transport", "--transport"),
-    ];
-    for (v, key, flag) in pairs {
-        if v.is_some() && m.contains(key) {
-            return HilError::BadInput(format!("{flag} (config key {key}): {m}"));
+/// The one conversion of a configuration error for the command line: an
+/// error about a key that a named flag set names the flag.
+fn name_flag(e: ConfigError, given: &[(bool, &str, &str)]) -> HilError {
+    if let Some(key) = e.key() {
+        if let Some((_, flag, _)) = given.iter().find(|(g, _, k)| *g && *k == key) {
+            return HilError::BadInput(format!("{flag} (config key {key}): {e}"));
         }
     }
-    HilError::BadInput(m)
+    HilError::Config(e)
 }
