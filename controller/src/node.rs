@@ -18,6 +18,14 @@
 //!    controller (which resets any fault: re-configuration is the way out
 //!    of a latched fault), starts it and answers `ConfigAck` with the hash of
 //!    what it received.
+//!
+//! That is the lockstep node ([`Node::handle`]: the sensor frame runs the
+//! tick). A free-running firmware ticks from a timer instead: it hands frames
+//! to [`Node::handle_held`] (the sensor frame's sample is kept, nothing
+//! ticks, and a Sync only moves the tick) and runs tick `k` of its timer
+//! schedule with [`Node::tick_at`]. With every sample there in time, the
+//! two give the same frames tick by tick; a tick whose sample is not there
+//! runs without one, as lockstep runs a tick whose sensor frame never came.
 
 use crate::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory};
 use crate::leg::{Fault, LegController, Sample, State};
@@ -85,6 +93,8 @@ pub struct Node<const N: usize = 4> {
     counters: NodeCounters,
     /// The tick at which the controller last entered the fault state.
     fault_tick: Option<u32>,
+    /// Free-running: the sample of the awaited tick, held for [`Node::tick_at`].
+    held: Option<Sample>,
 }
 
 impl<const N: usize> Node<N> {
@@ -102,6 +112,7 @@ impl<const N: usize> Node<N> {
             last_saturated: [false; 2],
             counters: NodeCounters::default(),
             fault_tick: None,
+            held: None,
         }
     }
 
@@ -153,8 +164,59 @@ impl<const N: usize> Node<N> {
         node == PLANT || node == self.leg
     }
 
-    /// Takes one received frame and returns the frames to send.
+    /// Takes one received frame and returns the frames to send (lockstep:
+    /// a Sync moves the tick, the sensor frame runs it).
     pub fn handle(&mut self, frame: &CanFrame) -> Replies {
+        self.take(frame, false)
+    }
+
+    /// Takes one received frame in free-running mode: as [`Node::handle`],
+    /// except that a Sync only moves the awaited tick and a valid sensor
+    /// frame's sample is held for [`Node::tick_at`] instead of running the
+    /// tick (so no Command comes from here).
+    pub fn handle_held(&mut self, frame: &CanFrame) -> Replies {
+        self.take(frame, true)
+    }
+
+    /// Runs tick `k` of a free-running timer schedule and returns the frames
+    /// to send. With the sample of tick `k` held (its Sync and sensor frame
+    /// came before the tick started) this is exactly what [`Node::handle`]
+    /// does on that sensor frame. Without it the controller ticks with no
+    /// sample and the tick counts as missed (its watchdog counts), and no
+    /// Command goes out: what lockstep does for a tick whose sensor frame
+    /// never came. Nothing happens before the node is configured.
+    pub fn tick_at(&mut self, k: u32) -> Replies {
+        let mut out = Replies::new();
+        let Some(ctrl) = self.ctrl.as_mut() else {
+            return out;
+        };
+        match self.held.take() {
+            Some(sample) if sample.tick == k => {
+                self.pending = None;
+                self.run_tick(k, &sample, &mut out);
+            }
+            held => {
+                // A sample for a later tick (the schedule lags its Sync) stays;
+                // one for an earlier tick came after its tick ran: rejected.
+                self.held = held.filter(|s| s.tick.wrapping_sub(k) as i32 > 0);
+                if held.is_some() && self.held.is_none() {
+                    self.counters.rejected = self.counters.rejected.saturating_add(1);
+                }
+                if self.pending == Some(k) {
+                    self.pending = None;
+                }
+                let was = ctrl.state();
+                if ctrl.tick(k, None).state == State::Faulted && was != State::Faulted {
+                    self.fault_tick = Some(k);
+                    self.counters.faults = self.counters.faults.saturating_add(1);
+                }
+                self.counters.missed = self.counters.missed.saturating_add(1);
+            }
+        }
+        out
+    }
+
+    fn take(&mut self, frame: &CanFrame, held: bool) -> Replies {
         let mut out = Replies::new();
         if !self.accepts(frame.raw_id()) {
             return out;
@@ -164,11 +226,11 @@ impl<const N: usize> Node<N> {
             return out;
         };
         match msg {
-            Message::Sync(s) if node == PLANT => self.on_sync(s.tick_low),
+            Message::Sync(s) if node == PLANT => self.on_sync(s.tick_low, !held),
             Message::Heartbeat(h) if node == PLANT && self.ticks.tick().is_none() => {
                 self.ticks.on_heartbeat(h.tick)
             }
-            Message::Sensor(s) if node == self.leg => self.on_sensor(&s, &mut out),
+            Message::Sensor(s) if node == self.leg => self.on_sensor(&s, held, &mut out),
             Message::Config(_) | Message::ConfigCommit(_) if node == self.leg => {
                 if let Some(commit) = self.assembler.push_message(&msg) {
                     let ack = self.on_commit(commit.ack, commit.params.ok());
@@ -180,9 +242,12 @@ impl<const N: usize> Node<N> {
         out
     }
 
-    fn on_sync(&mut self, tick_low: u16) {
+    /// A Sync: the awaited tick moves; in lockstep (`catch_up`) the ticks
+    /// whose sensor frame never came run now without a sample (free-running,
+    /// the timer ran them).
+    fn on_sync(&mut self, tick_low: u16, catch_up: bool) {
         if let protocol::seq::SyncEvent::Advanced { tick, skipped } = self.ticks.on_sync(tick_low) {
-            if let Some(ctrl) = self.ctrl.as_mut() {
+            if let (Some(ctrl), true) = (self.ctrl.as_mut(), catch_up) {
                 // The awaited tick and every skipped one had no sample.
                 let mut missing = u32::from(self.pending.is_some()) + skipped;
                 let cap = u32::from(ctrl.config().watchdog_ticks) + 1;
@@ -202,8 +267,8 @@ impl<const N: usize> Node<N> {
         }
     }
 
-    fn on_sensor(&mut self, s: &protocol::SensorRepr, out: &mut Replies) {
-        let (Some(ctrl), Some(now)) = (self.ctrl.as_mut(), self.pending) else {
+    fn on_sensor(&mut self, s: &protocol::SensorRepr, held: bool, out: &mut Replies) {
+        let (Some(_), Some(now)) = (self.ctrl.as_ref(), self.pending) else {
             self.counters.rejected = self.counters.rejected.saturating_add(1);
             return;
         };
@@ -218,8 +283,25 @@ impl<const N: usize> Node<N> {
             theta: [f(s.theta[0]), f(s.theta[1])],
             foot_force: [f(s.force[0]), f(s.force[1])],
         };
+        if held {
+            // A held sample no tick used came too late for its tick: rejected.
+            if self.held.replace(sample).is_some() {
+                self.counters.rejected = self.counters.rejected.saturating_add(1);
+            }
+        } else {
+            self.run_tick(now, &sample, out);
+        }
+    }
+
+    /// One controller tick on a valid sample, and its Command, Status and
+    /// Heartbeat frames.
+    #[inline(always)]
+    fn run_tick(&mut self, now: u32, sample: &Sample, out: &mut Replies) {
+        let Some(ctrl) = self.ctrl.as_mut() else {
+            return;
+        };
         let was_faulted = ctrl.state() == State::Faulted;
-        let o = ctrl.tick(now, Some(&sample));
+        let o = ctrl.tick(now, Some(sample));
         self.counters.ticks = self.counters.ticks.saturating_add(1);
         if o.state == State::Faulted && !was_faulted {
             self.counters.faults = self.counters.faults.saturating_add(1);
@@ -262,7 +344,7 @@ impl<const N: usize> Node<N> {
                 self.leg,
             );
         }
-        if (now + u32::from(self.leg)) % HEARTBEAT_PERIOD_TICKS == 0 {
+        if (now + u32::from(self.leg)).is_multiple_of(HEARTBEAT_PERIOD_TICKS) {
             push(
                 out,
                 Message::Heartbeat(HeartbeatRepr {
@@ -282,6 +364,7 @@ impl<const N: usize> Node<N> {
                 c.start();
                 self.ctrl = Some(c);
                 self.pending = None;
+                self.held = None;
                 self.last_status = None;
                 self.last_status_tick = None;
                 self.counters.configs = self.counters.configs.saturating_add(1);
@@ -559,6 +642,37 @@ mod tests {
             node.handle(&f);
         }
         assert_eq!(node.status_byte().state, NodeState::Running);
+    }
+
+    #[test]
+    fn a_timer_tick_on_a_held_sample_sends_what_the_sensor_frame_would() {
+        let (mut lock, mut free) = (configured(2), configured(2));
+        for k in 0..400u32 {
+            let theta = [0.1 + 1e-4 * k as f32, -0.4];
+            assert!(lock.handle(&sync(k)).is_empty());
+            assert!(free.handle_held(&sync(k)).is_empty());
+            // Tick 150's sensor frame is lost: both run it without a sample.
+            if k == 150 {
+                continue;
+            }
+            let want = lock.handle(&sensor(2, k, theta));
+            assert!(free.handle_held(&sensor(2, k, theta)).is_empty());
+            assert_eq!(free.tick_at(k), want, "tick {k}");
+            if k == 149 {
+                assert!(free.tick_at(150).is_empty());
+            }
+        }
+        assert_eq!(free.counters(), lock.counters());
+        assert_eq!(free.counters().missed, 1);
+        // A sample that comes after its tick ran is refused.
+        free.handle_held(&sync(400));
+        assert!(free.tick_at(400).is_empty());
+        free.handle_held(&sensor(2, 400, [0.1, -0.4]));
+        assert_eq!(free.counters().rejected, 1);
+        assert!(configured(1).tick_at(0).is_empty());
+        assert!(Node::<4>::new(1, NodeSettings::default())
+            .tick_at(0)
+            .is_empty());
     }
 
     #[test]

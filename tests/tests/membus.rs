@@ -10,15 +10,24 @@
 //! from the controller's FIFO to its queue), then its tick work (frames to
 //! the engine, replies to the mailboxes), as on a board where both take
 //! far less than one frame time.
+//!
+//! The free-running firmware walks the same: six one-leg devices, each on
+//! a bus of its own (the wiring `protocol::budget` asks for), tick from a
+//! simulated 2 kHz timer their tick frames align, on a virtual clock where
+//! the plant starts tick k at 1 ms + k 500 us and every frame takes its
+//! worst-case time at 1 Mbit/s; every tick's frames come before the tick
+//! starts, so the ticks.csv is again the in-process one.
 
 use controller::node::NodeSettings;
 use embedded_can::nb::Can as _;
-use firmware_core::can::{serve, CanLink, LinkCounters};
+use firmware_core::can::{
+    on_rx_interrupt_free_running, run_tick, serve, serve_held, CanLink, LinkCounters,
+};
 use firmware_core::engine::Engine;
 use firmware_core::filter::Filters;
 use firmware_core::membus::{MemBus, MemCan};
 use firmware_core::meter::NoMeter;
-use firmware_core::tick::{frame_time, Lockstep, TickStats};
+use firmware_core::tick::{frame_time, FreeRunConfig, FreeRunning, Lockstep, TickStats};
 use hil::transport::{LinkError, LinkStats, Port};
 use protocol::CanFrame;
 use protocol::Function;
@@ -46,6 +55,7 @@ struct Seen {
     overruns: Vec<u64>,
     filters_match: Vec<bool>,
     controller_ticks: Vec<u32>,
+    missed: Vec<u32>,
 }
 
 /// The plant's end of the in-memory bus.
@@ -163,6 +173,142 @@ impl Drop for MemBusPort {
     }
 }
 
+/// One free-running one-leg device on its own bus with the plant.
+struct FreeDevice {
+    bus: MemBus,
+    plant: MemCan,
+    engine: Engine<NoMeter, 1>,
+    link: CanLink<MemCan>,
+    schedule: FreeRunning,
+}
+
+/// The plant's end of six buses, one per leg, each with a free-running device.
+struct FreeBusPort {
+    devices: Vec<FreeDevice>,
+    /// The virtual clock [us].
+    now: u32,
+    stats: LinkStats,
+    seen: Rc<RefCell<Seen>>,
+}
+
+impl FreeBusPort {
+    fn new(seen: Rc<RefCell<Seen>>) -> Self {
+        let cfg = FreeRunConfig::for_bus(1_000_000, 2000, 1_000_000);
+        let devices = (1..=6u8)
+            .map(|leg| {
+                let bus = MemBus::new();
+                let plant = bus.attach(4096, 4096, 0);
+                let mut engine = Engine::new();
+                engine.boot(&[leg], NodeSettings::default()).unwrap();
+                let link = CanLink::new(bus.attach(3, 3, 28), &[leg]).unwrap();
+                FreeDevice {
+                    bus,
+                    plant,
+                    engine,
+                    link,
+                    schedule: FreeRunning::new(cfg, 0),
+                }
+            })
+            .collect();
+        Self {
+            devices,
+            now: 0,
+            stats: LinkStats::default(),
+            seen,
+        }
+    }
+}
+
+impl FreeDevice {
+    /// The timer's ticks due by `until`: each runs its tick's work.
+    fn timer_until(&mut self, until: u32) {
+        while self.schedule.next() <= until {
+            let at = self.schedule.next();
+            if let Some(start) = self.schedule.on_timer(at) {
+                run_tick(&mut self.engine, &mut self.link, start);
+                while self.bus.step().is_some() {}
+                self.schedule.on_work_done(at + 30);
+            }
+        }
+    }
+}
+
+impl Port for FreeBusPort {
+    fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
+        // The plant's tick starts on time unless the bus is still busy.
+        let start = self.now.max(1000 + 500 * tick);
+        let mut end = start;
+        for d in &mut self.devices {
+            let leg = d.engine.nodes()[0].leg();
+            let mut t = start;
+            for f in frames {
+                let Ok((function, node)) = protocol::id::unpack(f.raw_id()) else {
+                    continue;
+                };
+                if node != protocol::PLANT && node != leg {
+                    continue;
+                }
+                d.plant
+                    .transmit(f)
+                    .map_err(|e| LinkError::Io(format!("plant transmit: {e:?}")))?;
+                self.stats.frames_out += 1;
+                self.stats.bytes_out += u64::from(f.len());
+                t += frame_time(function, 1_000_000, 1_000_000);
+                // The timer may fire while the frame is on the bus.
+                d.timer_until(t - 1);
+                d.bus.step();
+                on_rx_interrupt_free_running(&mut d.link, &mut d.schedule, t);
+                serve_held(&mut d.engine, &mut d.link);
+                while d.bus.step().is_some() {}
+            }
+            // Every tick of this slot runs before the next slot's frames.
+            d.timer_until(start + 499);
+            end = end.max(t);
+        }
+        self.now = end.max(start + 500);
+        Ok(())
+    }
+
+    fn recv(&mut self, _deadline: Instant, out: &mut Vec<CanFrame>) -> Result<(), LinkError> {
+        for d in &mut self.devices {
+            while let Ok(f) = d.plant.receive() {
+                self.stats.frames_in += 1;
+                self.stats.bytes_in += u64::from(f.len());
+                out.push(f);
+            }
+        }
+        Ok(())
+    }
+
+    fn iface(&self) -> &str {
+        "membus-free0..5"
+    }
+
+    fn stats(&self) -> LinkStats {
+        self.stats
+    }
+
+    fn quiescent(&self) -> bool {
+        self.devices
+            .iter()
+            .all(|d| d.bus.idle() && d.plant.rx_pending() == 0)
+    }
+}
+
+impl Drop for FreeBusPort {
+    fn drop(&mut self) {
+        let mut s = self.seen.borrow_mut();
+        for d in &mut self.devices {
+            s.links.push(d.link.counters);
+            s.ticks.push(d.schedule.stats);
+            s.controller_ticks
+                .extend(d.engine.nodes().iter().map(|n| n.counters().ticks));
+            s.missed
+                .extend(d.engine.nodes().iter().map(|n| n.counters().missed));
+        }
+    }
+}
+
 fn scratch(name: &str) -> PathBuf {
     let p = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&p);
@@ -180,6 +326,18 @@ fn opts(out: &Path) -> hil::run::RunOptions {
 
 /// The default walk in-process, and over the bus with `groups`; returns both summaries.
 fn walk(groups: &[&[u8]], name: &str) -> (Summary, Summary, Seen) {
+    let groups: Vec<Vec<u8>> = groups.iter().map(|g| g.to_vec()).collect();
+    walk_over(name, &move |seen| {
+        let g: Vec<&[u8]> = groups.iter().map(|g| g.as_slice()).collect();
+        Box::new(MemBusPort::new(&g, seen))
+    })
+}
+
+/// The default walk in-process, and over the port `make` makes.
+fn walk_over(
+    name: &str,
+    make: &dyn Fn(Rc<RefCell<Seen>>) -> Box<dyn Port>,
+) -> (Summary, Summary, Seen) {
     let cfg = hil::config::build(toml::Table::new()).expect("default config");
     let inproc = scratch(&format!("{name}-inproc"));
     let h = hil::run::run(&cfg, &opts(&inproc)).expect("in-process run");
@@ -187,12 +345,8 @@ fn walk(groups: &[&[u8]], name: &str) -> (Summary, Summary, Seen) {
     let bus = scratch(&format!("{name}-membus"));
     let seen = Rc::new(RefCell::new(Seen::default()));
     let s2 = seen.clone();
-    let groups: Vec<Vec<u8>> = groups.iter().map(|g| g.to_vec()).collect();
-    let b = hil::run::run_over(&cfg, &opts(&bus), &mut |_, _| {
-        let g: Vec<&[u8]> = groups.iter().map(|g| g.as_slice()).collect();
-        Ok(Box::new(MemBusPort::new(&g, s2.clone())))
-    })
-    .expect("membus run");
+    let b = hil::run::run_over(&cfg, &opts(&bus), &mut |_, _| Ok(make(s2.clone())))
+        .expect("membus run");
     drop(s2);
     assert!(b.failure.is_none(), "{:?}", b.failure);
     let same = std::fs::read(inproc.join("ticks.csv")).unwrap()
@@ -272,4 +426,23 @@ fn one_board_serving_six_legs_walks_as_in_process() {
         "{c:?}"
     );
     assert_eq!(seen.controller_ticks, vec![6000; 6]);
+}
+
+#[test]
+fn free_running_boards_one_bus_per_leg_walk_as_in_process() {
+    let (h, b, seen) = walk_over("membus-free", &|seen| Box::new(FreeBusPort::new(seen)));
+    assert_eq!(b, h, "same status, ticks and log_sha256");
+    assert_eq!(b.ticks, 6000);
+    for (i, t) in seen.ticks.iter().enumerate() {
+        // Every tick ran from the timer, numbered by the schedule, with its
+        // sample there in time; one alignment at the first tick frame.
+        assert_eq!(
+            (t.ticks, t.late_frames, t.overruns, t.late, t.resyncs),
+            (6000, 0, 0, 0, 1),
+            "leg {}: {t:?}",
+            i + 1
+        );
+    }
+    assert_eq!(seen.controller_ticks, vec![6000; 6]);
+    assert_eq!(seen.missed, vec![0; 6]);
 }

@@ -7,20 +7,22 @@
 //! a critical-section mutex shared by the RX interrupt and the tick work):
 //! - the RX interrupt (highest priority) calls [`CanLink::on_rx_interrupt`]
 //!   with the timer's count: every frame waiting in the controller's FIFO
-//!   moves to the queue, stamped, and the tick frame's arrival is noted for
-//!   the free-running ticker;
+//!   moves to the queue, stamped, and the tick frame's arrival (and the
+//!   plant's Heartbeat tick) is noted for the free-running schedule
+//!   ([`on_rx_interrupt_free_running`] does both);
 //! - the tick work pops frames ([`CanLink::pop`]), hands them to the
-//!   engine, and sends the replies ([`CanLink::send`]);
+//!   engine, and sends the replies ([`CanLink::send`]): [`serve`] in
+//!   lockstep; [`serve_held`] and [`run_tick`] when a timer ticks;
 //! - the TX-empty interrupt (or the next tick) calls [`CanLink::flush`].
 
 use crate::engine::Engine;
-use crate::filter::{is_tick_frame, AcceptanceFilters, FilterError, Filters};
+use crate::filter::{is_plant_heartbeat, is_tick_frame, AcceptanceFilters, FilterError, Filters};
 use crate::meter::Meter;
-use crate::tick::Lockstep;
+use crate::tick::{FreeRunning, Lockstep, TickStart};
 use embedded_can::nb::Can;
 use embedded_can::{Error as _, ErrorKind, StandardId};
-use protocol::CanFrame;
 use protocol::Function;
+use protocol::{CanFrame, Message};
 
 /// Frames the receive queue holds (a tick brings two per leg: tick frame
 /// and sensor frame; the configuration burst brings 24 per leg).
@@ -39,6 +41,15 @@ pub struct Received {
     pub frame: CanFrame,
     /// The timer's count when the RX interrupt took it.
     pub at: u32,
+}
+
+/// A tick frame's arrival, for the free-running schedule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TickFrame {
+    /// The timer's count when the RX interrupt took it.
+    pub at: u32,
+    /// Its `TICK_LOW` (the low 16 bits of the plant's tick).
+    pub tick_low: u16,
 }
 
 /// Counters of the link (saturating).
@@ -70,7 +81,8 @@ pub struct CanLink<C: Can> {
     filters: Filters,
     rx: heapless::Deque<Received, RX_QUEUE>,
     tx: heapless::Deque<CanFrame, TX_BACKLOG>,
-    tick_frame_at: Option<u32>,
+    tick_frame: Option<TickFrame>,
+    plant_tick: Option<u32>,
     /// Counters so far.
     pub counters: LinkCounters,
 }
@@ -93,7 +105,8 @@ impl<C: Can> CanLink<C> {
             filters,
             rx: heapless::Deque::new(),
             tx: heapless::Deque::new(),
-            tick_frame_at: None,
+            tick_frame: None,
+            plant_tick: None,
             counters: LinkCounters::default(),
         }
     }
@@ -125,7 +138,16 @@ impl<C: Can> CanLink<C> {
                         continue;
                     }
                     if is_tick_frame(frame.raw_id()) {
-                        self.tick_frame_at = Some(now);
+                        if let Ok(Message::Sync(s)) = Message::parse(&frame) {
+                            self.tick_frame = Some(TickFrame {
+                                at: now,
+                                tick_low: s.tick_low,
+                            });
+                        }
+                    } else if is_plant_heartbeat(frame.raw_id()) {
+                        if let Ok(Message::Heartbeat(h)) = Message::parse(&frame) {
+                            self.plant_tick = Some(h.tick);
+                        }
                     }
                     if self.rx.push_back(Received { frame, at: now }).is_err() {
                         self.counters.rx_queue_full = self.counters.rx_queue_full.saturating_add(1);
@@ -160,9 +182,14 @@ impl<C: Can> CanLink<C> {
         self.rx.is_empty()
     }
 
-    /// When the last tick frame arrived (once per arrival).
-    pub fn take_tick_frame(&mut self) -> Option<u32> {
-        self.tick_frame_at.take()
+    /// The last tick frame's arrival (once per arrival).
+    pub fn take_tick_frame(&mut self) -> Option<TickFrame> {
+        self.tick_frame.take()
+    }
+
+    /// The tick of the plant's last Heartbeat (once per arrival).
+    pub fn take_plant_tick(&mut self) -> Option<u32> {
+        self.plant_tick.take()
     }
 
     /// Queues `frame` for transmission and sends what the mailboxes take.
@@ -268,4 +295,49 @@ pub fn serve<L: SharedLink, M: Meter, const LEGS: usize>(
     }
     link.with(|l| l.flush());
     n
+}
+
+/// The RX interrupt's body in free-running mode: [`CanLink::on_rx_interrupt`],
+/// then the schedule learns the plant's tick and is aligned by a tick frame.
+/// Returns the time of the next tick when it changed (the timer's new compare value).
+pub fn on_rx_interrupt_free_running<C: Can>(
+    link: &mut CanLink<C>,
+    schedule: &mut FreeRunning,
+    now: u32,
+) -> Option<u32> {
+    link.on_rx_interrupt(now);
+    if let Some(tick) = link.take_plant_tick() {
+        schedule.on_heartbeat(tick);
+    }
+    link.take_tick_frame()
+        .map(|t| schedule.on_tick_frame(t.at, t.tick_low))
+}
+
+/// The free-running tick work's first half: hands every queued frame to
+/// `engine` without ticking (a sensor frame's sample is held for its tick)
+/// and sends any reply (configuration acknowledgements). Returns the frames handled.
+pub fn serve_held<L: SharedLink, M: Meter, const LEGS: usize>(
+    engine: &mut Engine<M, LEGS>,
+    link: &mut L,
+) -> usize {
+    let mut n = 0;
+    while let Some(r) = link.with(|l| l.pop()) {
+        n += 1;
+        engine.on_frame_held(&r.frame, &mut |reply| link.with(|l| l.send(reply)));
+    }
+    link.with(|l| l.flush());
+    n
+}
+
+/// The free-running tick work of the tick the timer started: every frame
+/// that came first is handed over ([`serve_held`]), then every node runs
+/// tick `start.tick` and its replies go out.
+pub fn run_tick<L: SharedLink, M: Meter, const LEGS: usize>(
+    engine: &mut Engine<M, LEGS>,
+    link: &mut L,
+    start: TickStart,
+) {
+    serve_held(engine, link);
+    engine.tick_at(start.tick, &mut |reply| link.with(|l| l.send(reply)));
+    link.with(|l| l.flush());
 }

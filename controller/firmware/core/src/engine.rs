@@ -21,13 +21,13 @@ pub const LEG_BINS: usize = 1024;
 pub const BATCH_BINS: usize = 4096;
 
 /// The counts of one run, per leg and per batch.
-pub struct Counts<const LEGS: usize> {
+pub struct Counts<M: Meter, const LEGS: usize> {
     /// Per leg: meter counts of one controller tick (the node handling
     /// every frame of a batch, or the one frame, that made it tick).
-    pub leg: [Histogram<LEG_BINS>; LEGS],
+    pub leg: [Histogram<LEG_BINS, M>; LEGS],
     /// Meter counts of one sensor batch: all nodes plus encoding the reply
     /// (link time excluded: it depends on the host). Serial links only.
-    pub batch: Histogram<BATCH_BINS>,
+    pub batch: Histogram<BATCH_BINS, M>,
 }
 
 /// Why the engine could not start.
@@ -45,7 +45,7 @@ pub struct Engine<M: Meter, const LEGS: usize> {
     wire: [u8; MAX_WIRE],
     reply: Batch,
     /// Counts so far.
-    pub counts: Counts<LEGS>,
+    pub counts: Counts<M, LEGS>,
     /// Serial batches handled.
     pub batches: u32,
     /// CAN frames handled.
@@ -58,8 +58,8 @@ pub struct Engine<M: Meter, const LEGS: usize> {
 }
 
 impl<M: Meter, const LEGS: usize> Engine<M, LEGS> {
-    /// An engine with no nodes yet (const and all zero, so it lives in
-    /// .bss without being built on the stack first).
+    /// An engine with no nodes yet (const and all zero bytes, so a static
+    /// one lives in .bss: no flash copy, not built on the stack first).
     pub const fn new() -> Self {
         Self {
             nodes: heapless::Vec::new(),
@@ -69,8 +69,8 @@ impl<M: Meter, const LEGS: usize> Engine<M, LEGS> {
                 frames: heapless::Vec::new(),
             },
             counts: Counts {
-                leg: [const { Histogram::with_shift(M::BIN_SHIFT) }; LEGS],
-                batch: Histogram::with_shift(M::BIN_SHIFT),
+                leg: [const { Histogram::new() }; LEGS],
+                batch: Histogram::new(),
             },
             batches: 0,
             frames: 0,
@@ -105,8 +105,45 @@ impl<M: Meter, const LEGS: usize> Engine<M, LEGS> {
     }
 
     /// Handles one CAN frame: every node it is addressed to handles it, and
-    /// each reply goes to `send` as soon as that node is done.
+    /// each reply goes to `send` as soon as that node is done (lockstep: the
+    /// sensor frame runs the tick).
     pub fn on_frame(&mut self, frame: &CanFrame, send: &mut impl FnMut(CanFrame)) {
+        self.frame_to_nodes(frame, send, Node::handle);
+    }
+
+    /// As [`Engine::on_frame`] for a free-running firmware: the nodes hold
+    /// the sensor frame's sample for [`Engine::tick_at`] (`Node::handle_held`).
+    pub fn on_frame_held(&mut self, frame: &CanFrame, send: &mut impl FnMut(CanFrame)) {
+        self.frame_to_nodes(frame, send, Node::handle_held);
+    }
+
+    /// Every node runs tick `k` of the timer schedule (`Node::tick_at`); the
+    /// work of each configured node is counted and its replies go to `send`.
+    pub fn tick_at(&mut self, k: u32, send: &mut impl FnMut(CanFrame)) {
+        for (i, node) in self.nodes.iter_mut().enumerate() {
+            let configured = node.controller().is_some();
+            let t0 = M::now();
+            let replies = node.tick_at(k);
+            let d = elapsed::<M>(t0, M::now());
+            if configured {
+                if let Some(h) = self.counts.leg.get_mut(i) {
+                    h.record(d);
+                }
+            }
+            for r in replies {
+                self.replies = self.replies.wrapping_add(1);
+                send(r);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn frame_to_nodes(
+        &mut self,
+        frame: &CanFrame,
+        send: &mut impl FnMut(CanFrame),
+        handle: impl Fn(&mut Node, &CanFrame) -> controller::node::Replies,
+    ) {
         self.frames = self.frames.wrapping_add(1);
         for (i, node) in self.nodes.iter_mut().enumerate() {
             if !addressed_to(frame.raw_id(), node.leg()) {
@@ -114,7 +151,7 @@ impl<M: Meter, const LEGS: usize> Engine<M, LEGS> {
             }
             let before = node.counters().ticks;
             let t0 = M::now();
-            let replies = node.handle(frame);
+            let replies = handle(node, frame);
             let d = elapsed::<M>(t0, M::now());
             if node.counters().ticks != before {
                 if let Some(h) = self.counts.leg.get_mut(i) {

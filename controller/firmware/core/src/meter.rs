@@ -2,7 +2,10 @@
 //! counter (SysTick under QEMU's `-icount`, where one count is a fixed number
 //! of instructions; the DWT cycle counter on a board), and [`Histogram`]
 //! keeps the exact distribution of the counts so medians need no storage of
-//! samples.
+//! samples. The bin width is the meter's (a type parameter, not a field), so
+//! an empty histogram is all zero bytes and a static one lands in .bss.
+
+use core::marker::PhantomData;
 
 /// A free-running up-counter the engine reads around each piece of work.
 pub trait Meter {
@@ -56,43 +59,39 @@ impl Calibration {
     }
 }
 
-/// Exact distribution of counts up to `(BINS - 1) << shift` (one bin per
-/// `1 << shift` counts), plus an overflow count and the exact maximum.
-pub struct Histogram<const BINS: usize> {
+/// Exact distribution of counts up to `(BINS - 1) << M::BIN_SHIFT` (one bin
+/// per `1 << M::BIN_SHIFT` counts of meter `M`), plus an overflow count and
+/// the exact maximum.
+pub struct Histogram<const BINS: usize, M: Meter = NoMeter> {
     bins: [u32; BINS],
-    shift: u32,
     overflow: u32,
     max: u32,
     n: u32,
+    meter: PhantomData<M>,
 }
 
-impl<const BINS: usize> Default for Histogram<BINS> {
+impl<const BINS: usize, M: Meter> Default for Histogram<BINS, M> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<const BINS: usize> Histogram<BINS> {
-    /// An empty histogram, one bin per count.
+impl<const BINS: usize, M: Meter> Histogram<BINS, M> {
+    /// An empty histogram (all zero: a static one needs no initial data).
     pub const fn new() -> Self {
-        Self::with_shift(0)
-    }
-
-    /// An empty histogram, one bin per `1 << shift` counts.
-    pub const fn with_shift(shift: u32) -> Self {
         Self {
             bins: [0; BINS],
-            shift,
             overflow: 0,
             max: 0,
             n: 0,
+            meter: PhantomData,
         }
     }
 
     /// Adds one sample of `counts`.
     #[inline]
     pub fn record(&mut self, counts: u32) {
-        match self.bins.get_mut((counts >> self.shift) as usize) {
+        match self.bins.get_mut((counts >> M::BIN_SHIFT) as usize) {
             Some(b) => *b = b.saturating_add(1),
             None => self.overflow = self.overflow.saturating_add(1),
         }
@@ -128,14 +127,14 @@ impl<const BINS: usize> Histogram<BINS> {
         for (i, &b) in self.bins.iter().enumerate() {
             seen += b;
             if seen >= want && want > 0 {
-                return (i as u32) << self.shift;
+                return (i as u32) << M::BIN_SHIFT;
             }
         }
         self.max
     }
 
     /// Merges `other` (of the same bin width) into this one.
-    pub fn add(&mut self, other: &Histogram<BINS>) {
+    pub fn add(&mut self, other: &Histogram<BINS, M>) {
         for (a, b) in self.bins.iter_mut().zip(other.bins.iter()) {
             *a = a.saturating_add(*b);
         }
@@ -149,6 +148,17 @@ impl<const BINS: usize> Histogram<BINS> {
 mod tests {
     use super::*;
 
+    /// A meter of 16 counts per bin.
+    struct By16;
+
+    impl Meter for By16 {
+        const MASK: u32 = u32::MAX;
+        const BIN_SHIFT: u32 = 4;
+        fn now() -> u32 {
+            0
+        }
+    }
+
     #[test]
     fn median_max_and_overflow() {
         let mut h = Histogram::<8>::new();
@@ -157,7 +167,7 @@ mod tests {
             h.record(c);
         }
         assert_eq!((h.median(), h.max(), h.overflow(), h.len()), (2, 100, 1, 4));
-        let mut wide = Histogram::<8>::with_shift(4);
+        let mut wide = Histogram::<8, By16>::new();
         for c in [17, 18, 40] {
             wide.record(c);
         }

@@ -35,7 +35,7 @@ impl<M: Meter, const LEGS: usize> fmt::Display for SerialReport<'_, M, LEGS> {
             self.stack_high_water,
             self.stack_size
         )?;
-        let mut all = Histogram::<LEG_BINS>::with_shift(M::BIN_SHIFT);
+        let mut all = Histogram::<LEG_BINS, M>::new();
         for (node, h) in e.nodes().iter().zip(e.counts.leg.iter()) {
             all.add(h);
             field(f, format_args!("leg{}", node.leg()), h, &self.cal)?;
@@ -45,10 +45,10 @@ impl<M: Meter, const LEGS: usize> fmt::Display for SerialReport<'_, M, LEGS> {
     }
 }
 
-fn field<const B: usize>(
+fn field<const B: usize, M: Meter>(
     f: &mut fmt::Formatter<'_>,
     name: fmt::Arguments,
-    h: &Histogram<B>,
+    h: &Histogram<B, M>,
     cal: &Calibration,
 ) -> fmt::Result {
     write!(
@@ -108,13 +108,14 @@ pub fn log_can(c: &LinkCounters) {
 /// Logs the tick logic's counts (deadline and work in timer counts).
 pub fn log_ticks(s: &TickStats) {
     crate::info!(
-        "ticks: {} started, {} late (deadline {}, work max {}), {} overruns, {} tick frames, {} resyncs, phase error max {}",
+        "ticks: {} started, {} late (deadline {}, work max {}), {} overruns, {} tick frames ({} after their tick started), {} resyncs, phase error max {}",
         s.ticks,
         s.late,
         s.deadline,
         s.work_max,
         s.overruns,
         s.tick_frames,
+        s.late_frames,
         s.resyncs,
         s.phase_error_max
     );

@@ -7,13 +7,19 @@
 //!   frame.
 //! - **Free-running** ([`FreeRunning`]): a hardware timer ticks at the
 //!   control rate on its own clock; the tick frame aligns it. Each tick
-//!   frame's arrival says when the tick should start (`offset` after it,
-//!   time enough for the leg's sensor frame to follow); the phase error
-//!   against the schedule is halved at every tick frame, by at most
-//!   `max_step` counts, so clock drift and arrival jitter are followed
-//!   smoothly; an error beyond a quarter period (the first tick frame, or
-//!   a plant that restarted) re-aligns at once. Without tick frames the
-//!   timer keeps ticking at its own rate. A tick's work is late when it
+//!   frame's arrival says when its tick should start (`offset` after it,
+//!   time enough for the leg's sensor frame to follow), and its `TICK_LOW`
+//!   says which tick that is (extended to 32 bits as the node does, from
+//!   the plant's Heartbeat or from 0), so every timer tick carries its tick
+//!   number ([`TickStart::tick`]) and the tick work runs that tick
+//!   (`controller::node::Node::tick_at`) whether or not its frames came.
+//!   The phase error against the schedule is halved at every tick frame,
+//!   by at most `max_step` counts, so clock drift and arrival jitter are
+//!   followed smoothly; an error beyond a quarter period (the first tick
+//!   frame, or a plant that restarted) re-aligns at once. A tick frame that
+//!   comes after its tick already started is late ([`TickStats::late_frames`]:
+//!   that tick ran without its sample). Without tick frames the timer keeps
+//!   ticking at its own rate, numbering on. A tick's work is late when it
 //!   ends more than `deadline` counts after the tick started; a timer tick
 //!   that comes while the previous tick's work still runs is an overrun.
 //!
@@ -21,6 +27,7 @@
 //! compared with wrapping arithmetic.
 
 use protocol::budget::frame_bits_worst;
+use protocol::seq::{SyncEvent, TickTracker};
 use protocol::{message::frame_len, Function};
 
 /// Signed distance from `from` to `to` on a wrapping 32-bit clock.
@@ -80,6 +87,9 @@ pub struct TickStats {
     pub overruns: u32,
     /// Tick frames seen.
     pub tick_frames: u32,
+    /// Tick frames that came after their tick had started (free-running:
+    /// that tick ran without its sample).
+    pub late_frames: u32,
     /// Times the schedule was re-aligned at once (first lock, big jumps).
     pub resyncs: u32,
     /// Longest work of one tick [counts].
@@ -95,6 +105,8 @@ pub struct TickStats {
 /// A tick that started.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TickStart {
+    /// The tick's number (the plant's tick it belongs to).
+    pub tick: u32,
     /// When it started (as scheduled) [counts].
     pub at: u32,
     /// How long after that the timer interrupt ran [counts].
@@ -119,6 +131,7 @@ impl Lockstep {
                 late: 0,
                 overruns: 0,
                 tick_frames: 0,
+                late_frames: 0,
                 resyncs: 0,
                 work_max: 0,
                 deadline,
@@ -152,7 +165,9 @@ impl Lockstep {
 pub struct FreeRunning {
     cfg: FreeRunConfig,
     next: u32,
-    locked: bool,
+    /// The number of the tick that starts at `next`, once a tick frame locked the schedule.
+    next_tick: Option<u32>,
+    ticks: TickTracker,
     busy: Option<u32>,
     /// Counted so far.
     pub stats: TickStats,
@@ -164,7 +179,8 @@ impl FreeRunning {
         Self {
             cfg,
             next: now.wrapping_add(cfg.period),
-            locked: false,
+            next_tick: None,
+            ticks: TickTracker::new(),
             busy: None,
             stats: TickStats {
                 deadline: cfg.deadline,
@@ -185,43 +201,93 @@ impl FreeRunning {
 
     /// True once a tick frame has aligned the schedule.
     pub fn locked(&self) -> bool {
-        self.locked
+        self.next_tick.is_some()
     }
 
-    /// A tick frame arrived at `at`: aligns the next tick to `at + offset`.
-    /// Returns the new time of the next tick.
-    pub fn on_tick_frame(&mut self, at: u32) -> u32 {
+    /// The number of the next tick (once locked).
+    pub fn next_tick(&self) -> Option<u32> {
+        self.next_tick
+    }
+
+    /// The plant's Heartbeat said the tick is `tick`: the first tick frame
+    /// extends its `TICK_LOW` from there (as the node does).
+    pub fn on_heartbeat(&mut self, tick: u32) {
+        if self.ticks.tick().is_none() {
+            self.ticks.on_heartbeat(tick);
+        }
+    }
+
+    /// A tick frame with `tick_low` arrived at `at`: its tick starts at
+    /// `at + offset`. Aligns the schedule and returns the new time of the
+    /// next tick (a stale tick frame changes nothing).
+    pub fn on_tick_frame(&mut self, at: u32, tick_low: u16) -> u32 {
         self.stats.tick_frames = self.stats.tick_frames.saturating_add(1);
+        let SyncEvent::Advanced { tick: k, .. } = self.ticks.on_sync(tick_low) else {
+            return self.next;
+        };
         let target = at.wrapping_add(self.cfg.offset);
-        let err = diff(target, self.next);
-        self.stats.phase_error_last = err;
-        if !self.locked || err.unsigned_abs() > self.cfg.period / 4 {
-            self.next = target;
-            self.locked = true;
-            self.stats.resyncs = self.stats.resyncs.saturating_add(1);
-        } else {
-            self.stats.phase_error_max = self.stats.phase_error_max.max(err.unsigned_abs());
-            let step = self.cfg.max_step as i32;
-            self.next = self.next.wrapping_add((err / 2).clamp(-step, step) as u32);
+        let quarter = self.cfg.period / 4;
+        match self.next_tick {
+            Some(n) if n == k => {
+                let err = diff(target, self.next);
+                self.align(err, target, k);
+            }
+            Some(n) if n == k.wrapping_add(1) => {
+                // Tick k started before its frame came: it ran without its
+                // sample. Align on the tick that started.
+                self.stats.late_frames = self.stats.late_frames.saturating_add(1);
+                let started = self.next.wrapping_sub(self.cfg.period);
+                let err = diff(target, started);
+                if err.unsigned_abs() > quarter {
+                    self.resync(target.wrapping_add(self.cfg.period), n);
+                } else {
+                    self.align(err, target, k);
+                }
+            }
+            _ => self.resync(target, k),
         }
         self.next
     }
 
+    /// Corrects the next tick by half the phase error `err` (bounded), or
+    /// re-aligns on `target` (tick `k`) when the error is beyond a quarter period.
+    fn align(&mut self, err: i32, target: u32, k: u32) {
+        self.stats.phase_error_last = err;
+        if err.unsigned_abs() > self.cfg.period / 4 {
+            self.resync(target, k);
+            return;
+        }
+        self.stats.phase_error_max = self.stats.phase_error_max.max(err.unsigned_abs());
+        let step = self.cfg.max_step as i32;
+        self.next = self.next.wrapping_add((err / 2).clamp(-step, step) as u32);
+    }
+
+    fn resync(&mut self, at: u32, tick: u32) {
+        self.next = at;
+        self.next_tick = Some(tick);
+        self.stats.resyncs = self.stats.resyncs.saturating_add(1);
+    }
+
     /// The timer fired at `now` for the tick scheduled at [`FreeRunning::next`]:
-    /// the tick starts, and the next one is scheduled a period later.
-    pub fn on_timer(&mut self, now: u32) -> TickStart {
+    /// the tick starts, and the next one is scheduled a period later. Before
+    /// the first tick frame the timer keeps its period but no tick starts
+    /// (there is no tick number yet): `None`.
+    pub fn on_timer(&mut self, now: u32) -> Option<TickStart> {
         let at = self.next;
+        self.next = at.wrapping_add(self.cfg.period);
+        let tick = self.next_tick?;
+        self.next_tick = Some(tick.wrapping_add(1));
         if self.busy.is_some() {
             self.stats.overruns = self.stats.overruns.saturating_add(1);
             self.stats.late = self.stats.late.saturating_add(1);
         }
         self.busy = Some(at);
         self.stats.ticks = self.stats.ticks.saturating_add(1);
-        self.next = at.wrapping_add(self.cfg.period);
-        TickStart {
+        Some(TickStart {
+            tick,
             at,
             latency: now.wrapping_sub(at),
-        }
+        })
     }
 
     /// The tick's work ended at `now`.

@@ -6,7 +6,7 @@ mod common;
 
 use controller::node::{Node, NodeSettings};
 use embedded_can::nb::Can as _;
-use firmware_core::can::{serve, CanLink};
+use firmware_core::can::{serve, CanLink, TickFrame};
 use firmware_core::engine::Engine;
 use firmware_core::filter::{FilterError, Filters};
 use firmware_core::membus::{MemBus, MemCan};
@@ -106,7 +106,15 @@ fn a_late_rx_interrupt_is_an_overrun_and_a_busy_bus_fills_the_backlog() {
     // Three fit the FIFO, two were lost; the interrupt reports it.
     assert_eq!(link.on_rx_interrupt(1), 3);
     assert_eq!(link.counters.hw_overruns, 1);
-    assert_eq!(link.take_tick_frame(), Some(1));
+    // The last tick frame taken (tick 2), once.
+    assert_eq!(
+        link.take_tick_frame(),
+        Some(TickFrame {
+            at: 1,
+            tick_low: 2
+        })
+    );
+    assert_eq!(link.take_tick_frame(), None);
     // One mailbox: the second reply waits in the backlog until the bus moves.
     link.send(common::sensor(1, 0));
     link.send(common::sensor(1, 1));

@@ -47,13 +47,12 @@ fn simulate(
         let timer = i64::from(fr.next());
         if next_sync <= timer {
             if !drop(k) {
-                fr.on_tick_frame(next_sync as u32);
+                fr.on_tick_frame(next_sync as u32, k as u16);
                 last_sync = Some(next_sync as u32);
             }
             k += 1;
             next_sync = sync_at(k);
-        } else {
-            let start = fr.on_timer(timer as u32 + 2);
+        } else if let Some(start) = fr.on_timer(timer as u32 + 2) {
             if let Some(s) = last_sync {
                 rel.push(i64::from(start.at) - i64::from(s));
             }
@@ -101,15 +100,19 @@ fn free_running_keeps_ticking_without_tick_frames_and_realigns() {
 fn free_running_counts_late_work_and_overruns() {
     let c = cfg();
     let mut fr = FreeRunning::new(c, 0);
-    fr.on_tick_frame(0);
-    let s = fr.on_timer(c.offset);
+    // No tick before the first tick frame: no tick number yet.
+    assert_eq!(fr.on_timer(c.period), None);
+    fr.on_tick_frame(1000, 0);
+    let s = fr.on_timer(1000 + c.offset).unwrap();
+    assert_eq!(s.tick, 0);
     fr.on_work_done(s.at + c.deadline); // on time
-    let s = fr.on_timer(s.at + c.period);
+    let s = fr.on_timer(s.at + c.period).unwrap();
+    assert_eq!(s.tick, 1);
     fr.on_work_done(s.at + c.deadline + 1); // late
-    let s = fr.on_timer(s.at + c.period);
+    let s = fr.on_timer(s.at + c.period).unwrap();
     // Work still running at the next timer tick: an overrun.
-    let s2 = fr.on_timer(s.at + c.period + 3);
-    assert_eq!(s2.latency, 3);
+    let s2 = fr.on_timer(s.at + c.period + 3).unwrap();
+    assert_eq!((s2.latency, s2.tick), (3, 3));
     fr.on_work_done(s2.at + 10);
     assert_eq!(fr.stats.late, 2);
     assert_eq!(fr.stats.overruns, 1);
@@ -121,19 +124,22 @@ fn free_running_counts_late_work_and_overruns() {
 fn a_tick_frame_far_off_the_schedule_realigns_at_once() {
     let c = cfg();
     let mut fr = FreeRunning::new(c, 0);
-    fr.on_tick_frame(1000);
+    fr.on_tick_frame(1000, 0);
     assert_eq!(fr.next(), 1000 + c.offset);
+    assert_eq!(fr.next_tick(), Some(0));
     // The plant restarts 200 counts off: more than a quarter period.
-    fr.on_tick_frame(1700);
+    fr.on_tick_frame(1700, 1);
     assert_eq!(fr.next(), 1700 + c.offset);
     assert_eq!(fr.stats.resyncs, 2);
     // Wrapping clock.
     let mut fr = FreeRunning::new(c, u32::MAX - 100);
-    fr.on_tick_frame(u32::MAX - 50);
-    let s = fr.on_timer(fr.next());
+    fr.on_tick_frame(u32::MAX - 50, 7);
+    let s = fr.on_timer(fr.next()).unwrap();
     assert_eq!(s.at, (u32::MAX - 50).wrapping_add(c.offset));
-    fr.on_tick_frame(s.at.wrapping_sub(c.offset).wrapping_add(c.period + 4));
+    assert_eq!(s.tick, 7);
+    fr.on_tick_frame(s.at.wrapping_sub(c.offset).wrapping_add(c.period + 4), 8);
     assert_eq!(fr.next(), s.at.wrapping_add(c.period + 2));
+    assert_eq!(fr.stats.resyncs, 1);
 }
 
 #[test]
@@ -148,4 +154,37 @@ fn lockstep_answers_are_late_after_the_deadline() {
         (ls.stats.ticks, ls.stats.late, ls.stats.work_max),
         (2, 1, 301)
     );
+}
+
+#[test]
+fn tick_numbers_follow_the_tick_frames_and_the_heartbeat() {
+    let c = cfg();
+    let sync = |k: u32| 1000 + k * c.period;
+    let mut fr = FreeRunning::new(c, 0);
+    // The plant's Heartbeat gives the whole tick: TICK_LOW 5 is then tick 0x3_0005.
+    fr.on_heartbeat(0x3_0000);
+    fr.on_tick_frame(sync(5), 5);
+    let s = fr.on_timer(fr.next()).unwrap();
+    assert_eq!((s.tick, s.at), (0x3_0005, sync(5) + c.offset));
+    // Tick frames 6 and 7 lost: the timer numbers on.
+    assert_eq!(fr.on_timer(fr.next()).map(|s| s.tick), Some(0x3_0006));
+    assert_eq!(fr.on_timer(fr.next()).map(|s| s.tick), Some(0x3_0007));
+    // Tick frame 8 on time agrees with the schedule: no re-alignment.
+    fr.on_tick_frame(sync(8), 8);
+    assert_eq!(fr.next_tick(), Some(0x3_0008));
+    assert_eq!(fr.stats.resyncs, 1);
+    let s = fr.on_timer(fr.next()).unwrap();
+    assert_eq!(s.tick, 0x3_0008);
+    assert_eq!(fr.stats.late_frames, 0);
+    // Tick frame 9 comes 10 counts after tick 9 started: late (tick 9 ran
+    // without its sample); the schedule goes on with tick 10.
+    let s9 = fr.on_timer(fr.next()).unwrap();
+    assert_eq!(s9.tick, 0x3_0009);
+    fr.on_tick_frame(s9.at + 10, 9);
+    assert_eq!(fr.stats.late_frames, 1);
+    assert_eq!(fr.on_timer(fr.next()).map(|s| s.tick), Some(0x3_000A));
+    // A stale tick frame changes nothing.
+    let before = fr.next();
+    fr.on_tick_frame(sync(3), 3);
+    assert_eq!((fr.next(), fr.next_tick()), (before, Some(0x3_000B)));
 }

@@ -19,7 +19,9 @@ use cortex_m_rt::entry;
 use critical_section::Mutex;
 use defmt_rtt as _;
 use firmware_arm::meter::{start_cycle_counter, DwtMeter};
-use firmware_core::can::{serve, CanLink, SharedLink};
+use firmware_core::can::{
+    on_rx_interrupt_free_running, run_tick, serve, serve_held, CanLink, SharedLink,
+};
 use firmware_core::engine::Engine;
 use firmware_core::filter::Filters;
 use firmware_core::meter::Calibration;
@@ -183,15 +185,18 @@ fn main() -> ! {
     let mut next_report = REPORT_TICKS;
     loop {
         if free {
+            // The tick TIM2 started, numbered by the schedule: frames that
+            // came first go to the node (samples held), then the tick runs.
             if let Some(start) = critical_section::with(|cs| DUE.borrow(cs).take()) {
-                let _ = start;
-                serve(engine, &mut Shared, None, &mut micros);
+                run_tick(engine, &mut Shared, start);
                 let done = micros();
                 critical_section::with(|cs| {
                     if let Some(t) = TICKER.borrow_ref_mut(cs).as_mut() {
                         t.on_work_done(done);
                     }
                 });
+            } else {
+                serve_held(engine, &mut Shared);
             }
         } else {
             serve(engine, &mut Shared, Some(&mut lockstep), &mut micros);
@@ -230,10 +235,14 @@ fn FDCAN1_IT0() {
         let Some(link) = link.as_mut() else { return };
         // Acknowledge first, then drain: a frame that lands meanwhile raises it again.
         link.controller().acknowledge_rx();
-        link.on_rx_interrupt(now);
-        if let Some(at) = link.take_tick_frame() {
-            if let Some(t) = TICKER.borrow_ref_mut(cs).as_mut() {
-                compare_at(t.on_tick_frame(at));
+        match TICKER.borrow_ref_mut(cs).as_mut() {
+            Some(t) => {
+                if let Some(next) = on_rx_interrupt_free_running(link, t, now) {
+                    compare_at(next);
+                }
+            }
+            None => {
+                link.on_rx_interrupt(now);
             }
         }
     });
@@ -247,9 +256,11 @@ fn TIM2() {
     unsafe { (*pac::TIM2::ptr()).sr().write(|w| w.bits(!(1 << 1))) };
     critical_section::with(|cs| {
         if let Some(t) = TICKER.borrow_ref_mut(cs).as_mut() {
-            let start = t.on_timer(now);
+            // Before the first tick frame there is no tick number: no tick.
+            if let Some(start) = t.on_timer(now) {
+                DUE.borrow(cs).set(Some(start));
+            }
             compare_at(t.next());
-            DUE.borrow(cs).set(Some(start));
         }
     });
 }
