@@ -147,20 +147,40 @@ pub struct RunConfig {
 }
 
 /// Settings of `--transport qemu` (`[qemu]`).
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct QemuSettings {
     /// The firmware ELF image to run (`qemu.firmware`, a path; relative to
     /// the current folder). Absent: `HIL_FIRMWARE`, else built from the
     /// source tree when there is one.
     pub firmware: Option<std::path::PathBuf>,
+    /// The emulated machine (`qemu.machine`, one of
+    /// `transport::firmware::MACHINES`; default `mps2-an386`).
+    pub machine: &'static crate::transport::firmware::QemuMachine,
+}
+
+impl Default for QemuSettings {
+    fn default() -> Self {
+        Self {
+            firmware: None,
+            machine: crate::transport::firmware::default_machine(),
+        }
+    }
 }
 
 fn qemu_settings(doc: &Table) -> Result<QemuSettings, HilError> {
     let mut q = Section::open(doc, "qemu")?;
     let firmware = q.string("firmware", "")?;
+    let machine = q.string(
+        "machine",
+        crate::transport::firmware::default_machine().name,
+    )?;
     q.finish()?;
+    let machine = crate::transport::firmware::machine(&machine).map_err(HilError::BadInput)?;
     if firmware.is_empty() {
-        return Ok(QemuSettings::default());
+        return Ok(QemuSettings {
+            firmware: None,
+            machine,
+        });
     }
     let path = std::path::PathBuf::from(&firmware);
     if !path.is_file() {
@@ -171,6 +191,7 @@ fn qemu_settings(doc: &Table) -> Result<QemuSettings, HilError> {
     let path = std::path::absolute(&path).unwrap_or(path);
     Ok(QemuSettings {
         firmware: Some(path),
+        machine,
     })
 }
 

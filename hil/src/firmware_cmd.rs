@@ -287,8 +287,15 @@ mod tests {
             assert!(names.contains(&want), "{names:?}");
         }
         for x in &b {
-            assert_eq!(x.target, "thumbv7em-none-eabihf", "{}", x.name);
             assert!(x.flash_bytes > 0 && x.ram_bytes > 0, "{x:?}");
+        }
+        for x in b.iter().filter(|x| x.name.starts_with("stm32")) {
+            assert_eq!(x.target, "thumbv7em-none-eabihf", "{}", x.name);
+        }
+        // Every emulated machine is a board whose target is the machine's.
+        for m in crate::transport::firmware::MACHINES {
+            let x = b.iter().find(|x| x.name == m.name);
+            assert_eq!(x.map(|x| x.target.as_str()), Some(m.target), "{}", m.name);
         }
         let err = build(&BuildArgs {
             board: "nope".into(),

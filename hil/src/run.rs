@@ -113,7 +113,7 @@ fn open_port(cfg: &RunConfig, opts: &RunOptions) -> Result<Box<dyn Port>, HilErr
         TransportKind::Qemu => {
             qemu::check_settings(cfg)?;
             return Ok(Box::new(
-                qemu::QemuPort::open(cfg.qemu.firmware.as_deref(), &opts.out).map_err(link_err)?,
+                qemu::QemuPort::open(&cfg.qemu, &opts.out).map_err(link_err)?,
             ));
         }
         #[cfg(not(unix))]

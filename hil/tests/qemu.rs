@@ -1,34 +1,45 @@
-//! The firmware in the loop: the 3 s default walk with the leg controllers
-//! running as firmware in QEMU (mps2-an386) gives the same ticks.csv, byte
-//! for byte, as the in-process run; and the firmware self-test passes under
-//! QEMU. These tests need qemu-system-arm and the thumbv7em-none-eabihf
-//! target; without them they fail, naming the install commands.
+//! The firmware in the loop on every emulated machine
+//! (`hil::transport::firmware::MACHINES`: the Cortex-M4F mps2-an386, the
+//! Cortex-M3 mps2-an385, the Cortex-M33 mps2-an505): the 3 s default walk
+//! with the leg controllers running as firmware in QEMU gives the same
+//! ticks.csv, byte for byte, as the in-process run, within the instruction
+//! budget of the processor's class; and the firmware self-test passes on
+//! each machine. These tests need the emulators and the Rust targets
+//! (`./dev setup`); without them they fail, naming the install commands.
 
 mod common;
 
-use hil::transport::firmware;
-use hil::transport::qemu::{qemu_command, spawn_logged, QEMU, QEMU_INSTALL};
+use hil::transport::firmware::{self, QemuMachine};
+use hil::transport::qemu::{install_command, qemu_command, spawn_logged};
 use std::time::{Duration, Instant};
 
-fn require_qemu() {
-    let program = std::env::var("HIL_QEMU").unwrap_or_else(|_| QEMU.into());
+fn require_qemu(m: &QemuMachine) {
+    let program = std::env::var("HIL_QEMU").unwrap_or_else(|_| m.program.into());
     let found = std::process::Command::new(&program)
         .arg("--version")
         .output()
         .is_ok_and(|o| o.status.success());
     assert!(
         found,
-        "{program} is missing: these tests run the firmware under QEMU; run `./dev setup`, or `{QEMU_INSTALL}`"
+        "{program} is missing: these tests run the firmware under QEMU ({}); run `./dev setup`, or `{}`",
+        m.name,
+        install_command(m)
     );
 }
 
-#[test]
-fn qemu_walk_logs_the_same_ticks_as_the_in_process_run() {
-    require_qemu();
-    let host = common::scratch("qemu-walk-inproc");
-    let fw = common::scratch("qemu-walk-qemu");
+fn machine(name: &str) -> &'static QemuMachine {
+    firmware::machine(name).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The walk on `m` against the in-process walk: the same ticks.csv, the
+/// figures named after the machine, the budget of its class met.
+fn walk_on(m: &'static QemuMachine) {
+    require_qemu(m);
+    let host = common::scratch(&format!("qemu-walk-inproc-{}", m.name));
+    let fw = common::scratch(&format!("qemu-walk-{}", m.name));
     let h = common::run(&host, &[]);
-    let q = common::run(&fw, &["--transport", "qemu"]);
+    let set = format!("qemu.machine={}", m.name);
+    let q = common::run(&fw, &["--transport", "qemu", "--set", &set]);
     assert_eq!(q["status"], "completed", "{}", q["failure"]);
     assert_eq!(q["transport"], "qemu");
     assert_eq!(q["ticks"], h["ticks"]);
@@ -36,19 +47,36 @@ fn qemu_walk_logs_the_same_ticks_as_the_in_process_run() {
         common::sha256(&host.join("ticks.csv")),
         common::sha256(&fw.join("ticks.csv")),
     );
-    assert_eq!(sq, sh, "ticks.csv of the qemu run differs from in-process");
+    assert_eq!(
+        sq, sh,
+        "ticks.csv of the qemu run on {} differs from in-process",
+        m.name
+    );
     assert_eq!(q["log_sha256"], h["log_sha256"]);
     let f = &q["firmware"];
     assert!(f.is_object() && f.get("error").is_none(), "firmware: {f}");
+    assert_eq!(f["machine"], m.name);
+    assert_eq!(f["target"], m.target);
+    assert_eq!(f["fpu"], m.fpu);
+    assert!(
+        f["cpu"].as_str().unwrap().starts_with(m.cpu),
+        "cpu {}",
+        f["cpu"]
+    );
     let median = f["instructions_per_tick_median"].as_u64().unwrap();
     let max = f["instructions_per_tick_max"].as_u64().unwrap();
     assert!(0 < median && median <= max, "median {median}, max {max}");
-    // Issue 5's budget, per leg and tick, over every tick of the walk.
+    // The budget of the processor's class, per leg and tick, over every tick of the walk.
     let budget = f["instructions_budget_per_tick"].as_u64().unwrap();
-    assert_eq!(budget, 3000);
+    assert_eq!(budget, u64::from(m.budget));
+    eprintln!(
+        "{}: {median} median / {max} max instructions per leg per tick (budget {budget})",
+        m.name
+    );
     assert!(
         max <= budget,
-        "max {max} instructions per leg per tick > {budget}"
+        "{}: max {max} instructions per leg per tick > {budget}",
+        m.name
     );
     assert_eq!(f["within_budget"], true);
     let per_leg = f["per_leg"].as_array().unwrap();
@@ -61,32 +89,94 @@ fn qemu_walk_logs_the_same_ticks_as_the_in_process_run() {
     assert!(f["ram_bytes"].as_u64().unwrap() > 0);
     let stack = f["stack_high_water_bytes"].as_u64().unwrap();
     assert!(stack > 0 && stack < 64 * 1024, "stack high water {stack} B");
-    assert_eq!(f["instructions_per_systick_count"], 40.0);
+    // The meter's resolution: SysTick counts the machine's processor clock.
+    assert!(f["instructions_per_systick_count"].as_f64().unwrap() >= 1.0);
 }
 
-#[test]
-fn firmware_selftest_passes_under_qemu() {
-    require_qemu();
-    let image = firmware::build("selftest").unwrap_or_else(|e| panic!("{e}"));
-    let dir = common::scratch("qemu-selftest");
+/// The self-test on `m`: every check passes, the process exits 0.
+fn selftest_on(m: &'static QemuMachine) {
+    require_qemu(m);
+    let image = firmware::build(m, "selftest").unwrap_or_else(|e| panic!("{e}"));
+    let dir = common::scratch(&format!("qemu-selftest-{}", m.name));
     std::fs::create_dir_all(&dir).unwrap();
     let log = dir.join("selftest.log");
     // The self-test does not use the UART.
-    let cmd = qemu_command(&image, "null");
-    let mut child = spawn_logged(cmd, &log).unwrap_or_else(|e| panic!("{e}"));
-    let deadline = Instant::now() + Duration::from_secs(120);
+    let cmd = qemu_command(m, &image, "null");
+    let mut child = spawn_logged(cmd, &log, &install_command(m)).unwrap_or_else(|e| panic!("{e}"));
+    let deadline = Instant::now() + Duration::from_secs(300);
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
         if Instant::now() > deadline {
             let _ = child.kill();
-            panic!("the self-test did not exit within 120 s");
+            panic!("the self-test on {} did not exit within 300 s", m.name);
         }
         std::thread::sleep(Duration::from_millis(20));
     };
-    let out = std::fs::read_to_string(&log).unwrap();
-    assert!(status.success(), "self-test failed ({status}):\n{out}");
+    let out = String::from_utf8_lossy(&std::fs::read(&log).unwrap()).into_owned();
+    assert!(
+        status.success(),
+        "self-test on {} failed ({status}):\n{out}",
+        m.name
+    );
+    assert!(out.contains(&format!("selftest on {}", m.name)), "{out}");
     assert!(out.contains("selftest: all checks passed"), "{out}");
     assert_eq!(out.matches("selftest ok").count(), 5, "{out}");
+}
+
+#[test]
+fn every_machine_has_a_test() {
+    let names: Vec<&str> = firmware::MACHINES.iter().map(|m| m.name).collect();
+    assert_eq!(names, ["mps2-an386", "mps2-an385", "mps2-an505"]);
+}
+
+#[test]
+fn walk_on_mps2_an386_cortex_m4f_logs_the_in_process_ticks() {
+    walk_on(machine("mps2-an386"));
+}
+
+#[test]
+fn walk_on_mps2_an385_cortex_m3_logs_the_in_process_ticks() {
+    walk_on(machine("mps2-an385"));
+}
+
+#[test]
+fn walk_on_mps2_an505_cortex_m33_logs_the_in_process_ticks() {
+    walk_on(machine("mps2-an505"));
+}
+
+#[test]
+fn selftest_passes_on_mps2_an386() {
+    selftest_on(machine("mps2-an386"));
+}
+
+#[test]
+fn selftest_passes_on_mps2_an385() {
+    selftest_on(machine("mps2-an385"));
+}
+
+#[test]
+fn selftest_passes_on_mps2_an505() {
+    selftest_on(machine("mps2-an505"));
+}
+
+#[test]
+fn an_unknown_machine_is_refused_with_the_list() {
+    let out = common::hil(&[
+        "run",
+        "--quiet",
+        "--transport",
+        "qemu",
+        "--set",
+        "qemu.machine=mps2-an999",
+        "--out",
+        common::scratch("qemu-bad-machine").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("mps2-an999") && err.contains("mps2-an505"),
+        "{err}"
+    );
 }

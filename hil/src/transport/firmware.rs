@@ -1,26 +1,107 @@
 //! The firmware image for the qemu transport: where it comes from, how big
 //! it is, and the figures it reports at the end of a run.
 //!
+//! The emulated machines ([`MACHINES`], chosen by `qemu.machine`): each is
+//! a board crate of the firmware workspace built for its own target.
+//!
 //! Lookup, first match wins: the config key `qemu.firmware` (an ELF path),
 //! the environment variable `HIL_FIRMWARE`, or, when this binary runs from a
-//! source checkout, an image built with cargo from
-//! `controller/firmware/boards/mps2-an386` (`cargo build --release --target
-//! thumbv7em-none-eabihf`, into `controller/firmware/target/`; needs
-//! `rustup target add thumbv7em-none-eabihf`). An installed `hil` far from
-//! its sources needs one of the first two.
+//! source checkout, an image built with cargo from the machine's board crate
+//! `controller/firmware/boards/NAME` (`cargo build --release --target
+//! TARGET`, into `controller/firmware/target/`; needs `rustup target add
+//! TARGET`). An installed `hil` far from its sources needs one of the first
+//! two (and `qemu.machine` naming the machine the image was built for).
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The firmware's target triple.
-pub const TARGET: &str = "thumbv7em-none-eabihf";
-/// The per-leg, per-tick instruction budget (issue 5: 3,000 at 2 kHz).
-pub const BUDGET_PER_LEG_TICK: u32 = 3000;
+/// One emulated machine the firmware runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct QemuMachine {
+    /// QEMU's machine name (`-machine`), also the board crate's folder.
+    pub name: &'static str,
+    /// The emulator program.
+    pub program: &'static str,
+    /// Debian's package of the emulator.
+    pub package: &'static str,
+    /// QEMU's CPU model (`-cpu`).
+    pub cpu: &'static str,
+    /// The processor, for people.
+    pub processor: &'static str,
+    /// The Rust target triple the board crate builds for.
+    pub target: &'static str,
+    /// Whether the processor has a floating-point unit for f32.
+    pub fpu: bool,
+    /// Most instructions one leg's tick may take (the budget of its class).
+    pub budget: u32,
+    /// Extra emulator arguments of this machine.
+    pub args: &'static [&'static str],
+}
 
-/// The QEMU board's crate folder in this repository.
-pub fn crate_dir() -> PathBuf {
-    workspace_dir().join("boards/mps2-an386")
+/// The budget of a processor with an f32 FPU (M4F, M33) [instructions per
+/// leg per tick]: a 100 MHz part then spends under 0.02 ms of 0.5 ms.
+pub const BUDGET_FPU: u32 = 2000;
+/// The budget of a processor without one (M3, rv32imac) [instructions per
+/// leg per tick]: a 72 MHz part then spends under 0.21 ms of 0.5 ms.
+pub const BUDGET_SOFT_FLOAT: u32 = 15_000;
+
+/// Every machine `--transport qemu` runs (`qemu.machine`); the first is the default.
+pub const MACHINES: &[QemuMachine] = &[
+    QemuMachine {
+        name: "mps2-an386",
+        program: "qemu-system-arm",
+        package: "qemu-system-arm",
+        cpu: "cortex-m4",
+        processor: "Cortex-M4F (FPv4-SP)",
+        target: "thumbv7em-none-eabihf",
+        fpu: true,
+        budget: BUDGET_FPU,
+        args: &[],
+    },
+    QemuMachine {
+        name: "mps2-an385",
+        program: "qemu-system-arm",
+        package: "qemu-system-arm",
+        cpu: "cortex-m3",
+        processor: "Cortex-M3 (no FPU)",
+        target: "thumbv7m-none-eabi",
+        fpu: false,
+        budget: BUDGET_SOFT_FLOAT,
+        args: &[],
+    },
+    QemuMachine {
+        name: "mps2-an505",
+        program: "qemu-system-arm",
+        package: "qemu-system-arm",
+        cpu: "cortex-m33",
+        processor: "Cortex-M33 (FPv5-SP), secure state",
+        target: "thumbv8m.main-none-eabihf",
+        fpu: true,
+        budget: BUDGET_FPU,
+        args: &[],
+    },
+];
+
+/// The default machine (`mps2-an386`).
+pub fn default_machine() -> &'static QemuMachine {
+    &MACHINES[0]
+}
+
+/// The machine called `name`, or an error listing the machines.
+pub fn machine(name: &str) -> Result<&'static QemuMachine, String> {
+    MACHINES.iter().find(|m| m.name == name).ok_or_else(|| {
+        let names: Vec<&str> = MACHINES.iter().map(|m| m.name).collect();
+        format!(
+            "qemu.machine = {name:?}: no such machine; the machines are {}",
+            names.join(", ")
+        )
+    })
+}
+
+/// A machine's board crate folder in this repository.
+pub fn crate_dir(m: &QemuMachine) -> PathBuf {
+    workspace_dir().join("boards").join(m.name)
 }
 
 /// The firmware workspace (all boards; one target/ folder).
@@ -29,13 +110,13 @@ pub fn workspace_dir() -> PathBuf {
 }
 
 /// Whether the firmware's sources are where this binary was built from.
-pub fn source_tree() -> bool {
-    crate_dir().join("Cargo.toml").is_file()
+pub fn source_tree(m: &QemuMachine) -> bool {
+    crate_dir(m).join("Cargo.toml").is_file()
 }
 
-/// The lockstep image: `configured` (`qemu.firmware`), `HIL_FIRMWARE`, or
+/// The lockstep image for `m`: `configured` (`qemu.firmware`), `HIL_FIRMWARE`, or
 /// built from the source tree.
-pub fn lockstep_image(configured: Option<&Path>) -> Result<PathBuf, String> {
+pub fn lockstep_image(configured: Option<&Path>, m: &QemuMachine) -> Result<PathBuf, String> {
     if let Some(p) = configured {
         return Ok(p.to_path_buf());
     }
@@ -48,17 +129,20 @@ pub fn lockstep_image(configured: Option<&Path>) -> Result<PathBuf, String> {
                 Err(format!("HIL_FIRMWARE={}: no such file", p.display()))
             }
         }
-        _ if source_tree() => build("controller-firmware"),
+        _ if source_tree(m) => build(m, "controller-firmware"),
         _ => Err(format!(
-            "no firmware image: this hil runs away from its source tree ({} is gone), so it cannot build one; give an ELF image with --set qemu.firmware=PATH (or HIL_FIRMWARE=PATH); in a source checkout `hil firmware build --board mps2-an386` builds it into controller/firmware/target/{TARGET}/release/controller-firmware",
-            crate_dir().display()
+            "no firmware image: this hil runs away from its source tree ({} is gone), so it cannot build one; give an ELF image with --set qemu.firmware=PATH (or HIL_FIRMWARE=PATH); in a source checkout `hil firmware build --board {}` builds it into controller/firmware/target/{}/release/controller-firmware",
+            crate_dir(m).display(),
+            m.name,
+            m.target
         )),
     }
 }
 
-/// Builds binary `bin` of the firmware crate (release) and returns its path.
-pub fn build(bin: &str) -> Result<PathBuf, String> {
-    let dir = crate_dir();
+/// Builds binary `bin` of machine `m`'s board crate (release) and returns its path.
+pub fn build(m: &QemuMachine, bin: &str) -> Result<PathBuf, String> {
+    let dir = crate_dir(m);
+    let target = m.target;
     let target_dir = workspace_dir().join("target");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let out = Command::new(&cargo)
@@ -67,7 +151,7 @@ pub fn build(bin: &str) -> Result<PathBuf, String> {
             "--release",
             "--quiet",
             "--target",
-            TARGET,
+            target,
             "--bin",
             bin,
         ])
@@ -82,7 +166,7 @@ pub fn build(bin: &str) -> Result<PathBuf, String> {
         let missing_target = err.contains("target may not be installed")
             || err.contains("can't find crate for `core`");
         let hint = if missing_target {
-            format!("the Rust target {TARGET} is not installed: run `rustup target add {TARGET}`\n")
+            format!("the Rust target {target} is not installed: run `rustup target add {target}` (or ./dev setup)\n")
         } else {
             String::new()
         };
@@ -92,7 +176,7 @@ pub fn build(bin: &str) -> Result<PathBuf, String> {
             tail(&err, 20)
         ));
     }
-    Ok(target_dir.join(TARGET).join("release").join(bin))
+    Ok(target_dir.join(target).join("release").join(bin))
 }
 
 /// Flash and RAM of an image, as `size` (Berkeley) counts them.
@@ -158,6 +242,14 @@ pub struct LegCounts {
 pub struct FirmwareFigures {
     /// The image that ran.
     pub image: String,
+    /// QEMU's machine (`qemu.machine`).
+    pub machine: String,
+    /// The processor (QEMU's CPU model and what it has).
+    pub cpu: String,
+    /// The Rust target the image was built for.
+    pub target: String,
+    /// Whether the processor has an f32 FPU.
+    pub fpu: bool,
     /// Median instructions per leg per controller tick (all legs pooled).
     pub instructions_per_tick_median: u64,
     /// Most instructions of one leg in one controller tick.
@@ -191,11 +283,12 @@ pub struct FirmwareFigures {
 }
 
 /// Parses the firmware's `firmware-report key=value ...` line (see the
-/// firmware's report.rs) and adds the image's sizes.
+/// firmware's report.rs) from machine `m` and adds the image's sizes.
 pub fn parse_report(
     output: &str,
     image: &Path,
     sizes: ImageSizes,
+    m: &QemuMachine,
 ) -> Result<FirmwareFigures, String> {
     let line = output
         .lines()
@@ -226,10 +319,14 @@ pub fn parse_report(
     let counts = get("calib_counts")?.max(1);
     Ok(FirmwareFigures {
         image: image.display().to_string(),
+        machine: m.name.into(),
+        cpu: format!("{} ({})", m.cpu, m.processor),
+        target: m.target.into(),
+        fpu: m.fpu,
         instructions_per_tick_median: get("leg_median")?,
         instructions_per_tick_max: max,
-        instructions_budget_per_tick: BUDGET_PER_LEG_TICK,
-        within_budget: max <= u64::from(BUDGET_PER_LEG_TICK),
+        instructions_budget_per_tick: m.budget,
+        within_budget: max <= u64::from(m.budget),
         per_leg,
         instructions_per_batch_median: get("batch_median")?,
         instructions_per_batch_max: get("batch_max")?,
@@ -271,7 +368,7 @@ mod tests {
             data_bytes: 2,
             bss_bytes: 5,
         };
-        let f = parse_report(&line, Path::new("img"), sizes).unwrap();
+        let f = parse_report(&line, Path::new("img"), sizes, default_machine()).unwrap();
         assert_eq!(
             f.per_leg.iter().map(|c| c.leg).collect::<Vec<_>>(),
             [1, 3, 5]
@@ -286,8 +383,19 @@ mod tests {
             (f.flash_bytes, f.ram_bytes, f.stack_high_water_bytes),
             (12, 7, 1234)
         );
-        assert!(parse_report("no report", Path::new("img"), sizes).is_err());
-        assert!(parse_report("firmware-report batches=x", Path::new("img"), sizes).is_err());
+        assert_eq!(f.instructions_budget_per_tick, BUDGET_FPU);
+        assert_eq!(
+            (f.machine.as_str(), f.target.as_str()),
+            ("mps2-an386", "thumbv7em-none-eabihf")
+        );
+        let m3 = machine("mps2-an385").unwrap();
+        let f3 = parse_report(&line, Path::new("img"), sizes, m3).unwrap();
+        assert!(f3.within_budget && !f3.fpu, "3005 <= 15,000 on the M3");
+        let m = default_machine();
+        assert!(parse_report("no report", Path::new("img"), sizes, m).is_err());
+        assert!(parse_report("firmware-report batches=x", Path::new("img"), sizes, m).is_err());
+        let e = machine("mps2-an999").unwrap_err();
+        assert!(e.contains("mps2-an385") && e.contains("mps2-an999"), "{e}");
     }
 
     #[test]

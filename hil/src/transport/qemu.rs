@@ -1,10 +1,11 @@
 //! `--transport qemu`: the leg controllers' firmware on an emulated
-//! Cortex-M4F (QEMU `mps2-an386`), its UART0 a unix socket that carries the
-//! same serial framing as a PTY (the one [`SerialLink`] implementation).
+//! processor (`qemu.machine`, see [`super::firmware::MACHINES`]: the
+//! Cortex-M4F `mps2-an386` by default), its UART a unix socket that carries
+//! the same serial framing as a PTY (the one [`SerialLink`] implementation).
 //!
-//! Sequence: find or build the image (`HIL_FIRMWARE`, see
-//! [`super::firmware`]), bind a listening unix socket, start
-//! `qemu-system-arm` (`HIL_QEMU` overrides the program) with
+//! Sequence: find or build the machine's image (`HIL_FIRMWARE`, see
+//! [`super::firmware`]), bind a listening unix socket, start the machine's
+//! emulator (`HIL_QEMU` overrides the program) with
 //! `-serial unix:PATH` and `-icount shift=0,align=off,sleep=off`, accept its
 //! connection, run the walk, then [`Port::firmware`] sends the report
 //! request (an empty batch with tick `u32::MAX`), waits for the emulator to
@@ -12,7 +13,7 @@
 //! Every wait has a timeout; a dead or silent emulator is reported with the
 //! tail of its output, and the emulator is killed when the port is dropped.
 
-use super::firmware::{self, FirmwareFigures, ImageSizes};
+use super::firmware::{self, FirmwareFigures, ImageSizes, QemuMachine};
 use super::serial::SerialLink;
 use super::{LinkError, LinkStats, Port};
 use protocol::serial::{encode, Batch, MAX_WIRE};
@@ -23,10 +24,15 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// The emulator program unless `HIL_QEMU` names another.
+/// The default machine's emulator program unless `HIL_QEMU` names another.
 pub const QEMU: &str = "qemu-system-arm";
 /// How to install it on Debian/Ubuntu (CI's kind of machine).
 pub const QEMU_INSTALL: &str = "apt-get install -y --no-install-recommends qemu-system-arm";
+
+/// How to install machine `m`'s emulator on Debian/Ubuntu.
+pub fn install_command(m: &QemuMachine) -> String {
+    format!("apt-get install -y --no-install-recommends {}", m.package)
+}
 /// Longest wait for the emulator to connect to the socket.
 pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
 /// Longest wait for the report and the emulator's exit after the request.
@@ -42,15 +48,17 @@ pub struct QemuPort {
     log: PathBuf,
     image: PathBuf,
     sizes: ImageSizes,
+    machine: &'static QemuMachine,
     figures: Option<Result<FirmwareFigures, String>>,
 }
 
-/// The emulator's command line for `image` with UART0 on `serial` (a QEMU
+/// Machine `m`'s command line for `image` with its UART on `serial` (a QEMU
 /// chardev: `unix:PATH` for the lockstep link, `null` for the self-test).
-pub fn qemu_command(image: &Path, serial: &str) -> Command {
-    let program = std::env::var_os("HIL_QEMU").unwrap_or_else(|| QEMU.into());
+pub fn qemu_command(m: &QemuMachine, image: &Path, serial: &str) -> Command {
+    let program = std::env::var_os("HIL_QEMU").unwrap_or_else(|| m.program.into());
     let mut cmd = Command::new(program);
-    cmd.args(["-machine", "mps2-an386", "-cpu", "cortex-m4"])
+    cmd.args(["-machine", m.name, "-cpu", m.cpu])
+        .args(m.args)
         .args(["-display", "none", "-monitor", "none"])
         .arg("-serial")
         .arg(serial)
@@ -62,8 +70,8 @@ pub fn qemu_command(image: &Path, serial: &str) -> Command {
 }
 
 /// Starts `cmd` with stdin closed and stdout/stderr into `log`; a missing
-/// program is reported with its install command.
-pub fn spawn_logged(mut cmd: Command, log: &Path) -> Result<Child, String> {
+/// program is reported with its install command (`install`).
+pub fn spawn_logged(mut cmd: Command, log: &Path, install: &str) -> Result<Child, String> {
     let file = std::fs::File::create(log).map_err(|e| format!("{}: {e}", log.display()))?;
     let err = file
         .try_clone()
@@ -75,7 +83,7 @@ pub fn spawn_logged(mut cmd: Command, log: &Path) -> Result<Child, String> {
         .map_err(|e| {
             let prog = cmd.get_program().to_string_lossy().into_owned();
             if e.kind() == std::io::ErrorKind::NotFound {
-                format!("{prog} not found: install QEMU with `{QEMU_INSTALL}` (or set HIL_QEMU)")
+                format!("{prog} not found: install QEMU with `{install}` (or ./dev setup, or set HIL_QEMU)")
             } else {
                 format!("starting {prog}: {e}")
             }
@@ -91,23 +99,26 @@ fn socket_path() -> PathBuf {
 }
 
 impl QemuPort {
-    /// Finds or builds the image (`configured`: `qemu.firmware`) and starts
-    /// the emulator; `out` gets qemu.log.
-    pub fn open(configured: Option<&Path>, out: &Path) -> Result<Self, LinkError> {
-        let image = firmware::lockstep_image(configured).map_err(LinkError::Io)?;
-        Self::start(&image, &out.join("qemu.log"))
+    /// Finds or builds the image (`qemu.firmware`) for `qemu.machine` and
+    /// starts the emulator; `out` gets qemu.log.
+    pub fn open(settings: &crate::config::QemuSettings, out: &Path) -> Result<Self, LinkError> {
+        let m = settings.machine;
+        let image =
+            firmware::lockstep_image(settings.firmware.as_deref(), m).map_err(LinkError::Io)?;
+        Self::start(m, &image, &out.join("qemu.log"))
     }
 
-    /// Starts the emulator on `image` and waits for its UART to connect.
-    pub fn start(image: &Path, log: &Path) -> Result<Self, LinkError> {
+    /// Starts machine `m`'s emulator on `image` and waits for its UART to connect.
+    pub fn start(m: &'static QemuMachine, image: &Path, log: &Path) -> Result<Self, LinkError> {
         let sizes = firmware::image_sizes(image).map_err(LinkError::Io)?;
         let sock = socket_path();
         let _ = std::fs::remove_file(&sock);
         let listener = UnixListener::bind(&sock)
             .map_err(|e| LinkError::Io(format!("binding {}: {e}", sock.display())))?;
         let child = spawn_logged(
-            qemu_command(image, &format!("unix:{}", sock.display())),
+            qemu_command(m, image, &format!("unix:{}", sock.display())),
             log,
+            &install_command(m),
         );
         let accepted = child.and_then(|mut child| match accept(&listener, &mut child, log) {
             Ok(s) => Ok((child, s)),
@@ -132,6 +143,7 @@ impl QemuPort {
             log: log.to_path_buf(),
             image: image.to_path_buf(),
             sizes,
+            machine: m,
             figures: None,
         })
     }
@@ -186,7 +198,7 @@ impl QemuPort {
                 firmware::tail(&output, 20)
             ));
         }
-        firmware::parse_report(&output, &self.image, self.sizes)
+        firmware::parse_report(&output, &self.image, self.sizes, self.machine)
     }
 }
 
@@ -334,7 +346,10 @@ pub fn write_figures(out: &mut impl Write, fw: &serde_json::Value) -> std::io::R
     }
     writeln!(
         out,
-        "firmware: {} instructions per leg per tick median, {} max (budget {}); per batch of 6 legs {} median, {} max",
+        "firmware on {} ({}, {}): {} instructions per leg per tick median, {} max (budget {}); per batch of 6 legs {} median, {} max",
+        fw["machine"].as_str().unwrap_or("?"),
+        fw["cpu"].as_str().unwrap_or("?"),
+        fw["target"].as_str().unwrap_or("?"),
         fw["instructions_per_tick_median"],
         fw["instructions_per_tick_max"],
         fw["instructions_budget_per_tick"],

@@ -20,6 +20,8 @@ pub struct SerialReport<'a, M: Meter, const LEGS: usize> {
     pub stack_high_water: u32,
     /// The stack region [bytes].
     pub stack_size: u32,
+    /// Received bytes the firmware had no room for (0 unless the link is broken).
+    pub rx_dropped: u32,
 }
 
 impl<M: Meter, const LEGS: usize> fmt::Display for SerialReport<'_, M, LEGS> {
@@ -27,11 +29,12 @@ impl<M: Meter, const LEGS: usize> fmt::Display for SerialReport<'_, M, LEGS> {
         let e = self.engine;
         write!(
             f,
-            "firmware-report calib_instructions={} calib_counts={} batches={} encode_errors={} stack_high_water_bytes={} stack_size_bytes={}",
+            "firmware-report calib_instructions={} calib_counts={} batches={} encode_errors={} rx_dropped_bytes={} stack_high_water_bytes={} stack_size_bytes={}",
             self.cal.instructions,
             self.cal.counts,
             e.batches,
             e.encode_errors,
+            self.rx_dropped,
             self.stack_high_water,
             self.stack_size
         )?;

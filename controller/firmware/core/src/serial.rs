@@ -11,9 +11,13 @@ pub const RX_RING: usize = 2048;
 pub trait ByteLink {
     /// Enables transmit, receive and the receive interrupt, and drops any stale byte.
     fn enable(&mut self);
-    /// Moves every received byte to `sink` and acknowledges the receive
-    /// interrupt (the body of the receive interrupt handler).
-    fn drain_rx(&mut self, sink: &mut dyn FnMut(u8));
+    /// Acknowledges the receive interrupt and moves received bytes to
+    /// `sink`, at most `max` of them (the room left in the ring): the rest
+    /// stay in the UART, which holds back the sender until they are read
+    /// (backpressure, never a dropped byte). Returns the bytes moved. The
+    /// body of the receive interrupt handler, and of the main loop's check
+    /// for held-back bytes once the ring has room again.
+    fn drain_rx(&mut self, max: usize, sink: &mut dyn FnMut(u8)) -> usize;
     /// Sends `bytes`, waiting while the transmitter is full.
     fn write_all(&mut self, bytes: &[u8]);
 }

@@ -3,16 +3,11 @@
 
 use firmware_core::serial::ByteLink;
 
-/// ARM CMSDK APB UART (as emulated by QEMU on mps2-an385/an386: one byte
+/// ARM CMSDK APB UART (as emulated by QEMU on the MPS2 machines: one byte
 /// each way, no FIFO).
 pub struct CmsdkUart {
     base: usize,
 }
-
-/// Base address of UART0 on mps2-an386.
-pub const UART0_BASE: usize = 0x4000_4000;
-/// NVIC interrupt number of UART0's receive interrupt on mps2-an386 (TX is 1).
-pub const UART0_RX_IRQ: u16 = 0;
 
 const DATA: usize = 0x00;
 const STATE: usize = 0x04;
@@ -65,16 +60,19 @@ impl ByteLink for CmsdkUart {
         self.write(INTCLEAR, INT_RX | INT_RX_OVERRUN);
     }
 
-    fn drain_rx(&mut self, sink: &mut dyn FnMut(u8)) {
+    fn drain_rx(&mut self, max: usize, sink: &mut dyn FnMut(u8)) -> usize {
         // Acknowledge first, then drain: a byte that lands after the last
         // STATE read raises the interrupt again instead of being acknowledged
         // unseen (QEMU's emulator thread delivers bytes while we run, and
         // holds back the next one until DATA is read, so a lost interrupt
         // would stall the link).
         self.write(INTCLEAR, INT_RX | INT_RX_OVERRUN);
-        while self.read(STATE) & STATE_RX_FULL != 0 {
+        let mut n = 0;
+        while n < max && self.read(STATE) & STATE_RX_FULL != 0 {
             sink(self.read(DATA) as u8);
+            n += 1;
         }
+        n
     }
 
     fn write_all(&mut self, bytes: &[u8]) {

@@ -1,0 +1,6 @@
+/* QEMU mps2-an385 (Cortex-M3): 4 MiB code memory (ZBT SSRAM1) at 0, 4 MiB SRAM (ZBT SSRAM2/3) at 0x20000000. */
+MEMORY
+{
+  FLASH : ORIGIN = 0x00000000, LENGTH = 4M
+  RAM   : ORIGIN = 0x20000000, LENGTH = 4M
+}
