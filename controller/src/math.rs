@@ -1,20 +1,38 @@
 //! Single-precision elementary functions for the tick: range reduction plus
 //! minimax polynomials (fitted by this project with a Remez exchange in f64),
-//! and a multiply-only square root.
+//! and a correctly rounded square root.
 //!
 //! | function | method | error bound (measured in `tests/math.rs`) |
 //! |---|---|---|
 //! | [`sin_cos`], [`sin`], [`cos`] | Cody-Waite reduction by pi/2 (two-part constant), then odd degree-7 / even degree-6 minimax polynomials on \[-pi/4, pi/4\] (fit error 1.2e-9 / 2.8e-8) | <= 1e-6 absolute for \|x\| <= 1000 (measured 1.4e-7) |
 //! | [`atan2`] | octant reduction to \[0, 1\], then `atan(t) = pi/4 + atan((t-1)/(t+1))` above tan(pi/8), odd degree-9 minimax polynomial on \[-tan(pi/8), tan(pi/8)\] (fit error 7e-9); one division | <= 1e-6 absolute (measured 2.7e-7) |
-//! | [`sqrt`] | bit-level estimate of 1/sqrt(x), three Newton steps (multiplies only), one Newton correction of the root | <= 2 ulp relative (measured 8.9e-8) |
+//! | [`sqrt`] | correctly rounded (the IEEE-754 square root, 0.5 ulp): [`sqrt_newton`] with an FPU, `libm::sqrtf` otherwise | 0.5 ulp; every f32 checked |
 //!
-//! Why not `libm` or `f32::sqrt`: on `thumbv7em-none-eabihf` `libm::sinf`/`cosf`
-//! evaluate in f64, which the M4F does in software; `libm::sqrtf` has no ARM
+//! # One result on every target, the cheapest way on each
+//! `ticks.csv` must be the same bits on the host and on every processor, so
+//! each function is defined by its result, and each target computes that
+//! result the way that is cheap there:
+//! - sin, cos, atan2 are the polynomials above, evaluated in f32 in exactly
+//!   the order written. IEEE-754 makes each `+`, `-`, `*`, `/` correctly
+//!   rounded, so the hardware of an FPU, the compiler's software routines
+//!   on a processor without one, and the firmware's faster software routines
+//!   (`controller/firmware/softfloat`) all give the same bits.
+//! - sqrt is correctly rounded, and so unique: with an f32 FPU (the Arm
+//!   hard-float targets, RISC-V with F) [`sqrt_newton`]: a reciprocal-root
+//!   estimate and three Newton steps in f32 multiplies, then an exact
+//!   integer test that moves it to the correctly rounded root (28
+//!   instructions on the M4F); on x86-64 and AArch64 `libm::sqrtf` (the
+//!   hardware instruction); without an FPU `libm::sqrtf`'s integer root
+//!   (120 instructions on the M3, where the Newton steps in software floats
+//!   cost 1,280).
+//!
+//! Why not `libm` for sin/cos/atan2 or `f32::sqrt`: `libm::sinf`/`cosf`
+//! evaluate in f64, software on the M4F and M33; `libm::sqrtf` has no Arm
 //! hardware path (libm 0.2.16 selects an arch routine only for x86 SSE2,
-//! aarch64 and wasm) and falls back to a bit-by-bit integer root; and
-//! `f32::sqrt` (the `vsqrt.f32` instruction through LLVM's `llvm.sqrt`) is not
-//! available from `core` on stable Rust 1.95 (`core_float_math` is unstable),
-//! while inline `vsqrt` would need `unsafe`, which this crate forbids.
+//! aarch64 and wasm) and falls back to the integer root; and `f32::sqrt`
+//! (`vsqrt.f32` through LLVM's `llvm.sqrt`) is not available from `core` on
+//! stable Rust 1.95 (`core_float_math` is unstable), while inline `vsqrt`
+//! would need `unsafe`, which this crate forbids.
 
 use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -128,9 +146,29 @@ fn atan_poly(t: f32) -> f32 {
     t * (ATAN[0] + u * (ATAN[1] + u * (ATAN[2] + u * (ATAN[3] + u * ATAN[4]))))
 }
 
-/// Square root in f32; NaN for negative or NaN input, +inf for +inf.
+/// The correctly rounded square root (IEEE-754 `squareRoot`); NaN for
+/// negative or NaN input, +inf for +inf, -0 for -0.
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
+    #[cfg(any(target_abi = "eabihf", target_feature = "f"))]
+    {
+        sqrt_newton(x)
+    }
+    #[cfg(not(any(target_abi = "eabihf", target_feature = "f")))]
+    {
+        libm::sqrtf(x)
+    }
+}
+
+/// The correctly rounded square root from f32 multiplies and an integer
+/// test: a bit-level estimate of 1/sqrt(x), three Newton steps, one Newton
+/// step on the root (within 2 ulp), then the root moves by one ulp at a
+/// time until `(s - ulp/2)^2 < x < (s + ulp/2)^2` holds exactly (in 64-bit
+/// integers; no midpoint is a square root of an f32, so there are no ties).
+/// Cheap with an FPU; [`sqrt`] picks it there. Every f32 is checked in
+/// `tests/math.rs`.
+#[inline]
+pub fn sqrt_newton(x: f32) -> f32 {
     if x.is_nan() || x < 0.0 {
         return f32::NAN;
     }
@@ -150,5 +188,42 @@ pub fn sqrt(x: f32) -> f32 {
     y *= 1.5 - half * y * y;
     let s = xs * y;
     // One Newton step on the root itself: s + (x - s^2) / (2 s), with 1/s = y.
-    (s + 0.5 * y * (xs - s * s)) * post
+    let s = s + 0.5 * y * (xs - s * s);
+    round_root(xs, s) * post
+}
+
+/// `s` (a root of `x` within a few ulp, both normal and positive) moved to
+/// the correctly rounded root of `x`.
+#[inline]
+fn round_root(x: f32, s: f32) -> f32 {
+    let (xb, mut sb) = (x.to_bits(), s.to_bits());
+    let mx = u64::from(xb & 0x007f_ffff | 0x0080_0000);
+    let ex = (xb >> 23) as i32;
+    // s = S 2^(es - 150) is the correctly rounded root when
+    // (2S - 1)^2 < X 2^(ex - 2 es + 152) < (2S + 1)^2 (biased exponents);
+    // the middle is even, the bounds odd, so neither is ever equal. At the
+    // bottom of a binade (S = 2^23) the float below is only half an ulp
+    // away: the lower bound is then (4S - 1)^2 < 4 X 2^(...).
+    for _ in 0..4 {
+        let ms = u64::from(sb & 0x007f_ffff | 0x0080_0000);
+        let es = (sb >> 23) as i32;
+        let k = ex - 2 * es + 152;
+        let v = match k {
+            0..=40 => mx << k,
+            _ => return f32::from_bits(sb),
+        };
+        let below = if sb & 0x007f_ffff == 0 {
+            4 * v < (4 * ms - 1) * (4 * ms - 1)
+        } else {
+            v < (2 * ms - 1) * (2 * ms - 1)
+        };
+        if v > (2 * ms + 1) * (2 * ms + 1) {
+            sb += 1;
+        } else if below {
+            sb -= 1;
+        } else {
+            break;
+        }
+    }
+    f32::from_bits(sb)
 }

@@ -31,6 +31,13 @@ struct Parts {
     node: Histogram<BINS>,
     clock_whole: Histogram<BINS>,
     clock_general: Histogram<BINS>,
+    sqrt: Histogram<BINS>,
+    sqrtf: Histogram<BINS>,
+    sin_cos: Histogram<BINS>,
+    atan2: Histogram<BINS>,
+    mul8: Histogram<BINS>,
+    add8: Histogram<BINS>,
+    div8: Histogram<BINS>,
 }
 
 /// Writes the profile of `inputs` (theta1, theta2, force_x, force_y per
@@ -45,6 +52,7 @@ pub fn print<M: Meter>(
         run::<M>(&mut p, leg, inputs);
     }
     clocks::<M>(&mut p, inputs.len() as u32);
+    math::<M>(&mut p, inputs);
     for (name, h) in [
         ("GaitClock::at, 2,000 ticks per cycle", &p.clock_whole),
         ("GaitClock::at, V_F = 0.3 (not whole)", &p.clock_general),
@@ -54,6 +62,13 @@ pub fn print<M: Meter>(
         ("Message::parse_addressed(sensor)", &p.parse),
         ("Message::emit(command)", &p.emit),
         ("Node::handle(sync + sensor)", &p.node),
+        ("controller::math::sqrt", &p.sqrt),
+        ("libm::sqrtf", &p.sqrtf),
+        ("controller::math::sin_cos", &p.sin_cos),
+        ("controller::math::atan2", &p.atan2),
+        ("8 f32 multiplies", &p.mul8),
+        ("8 f32 additions", &p.add8),
+        ("8 f32 divisions", &p.div8),
     ] {
         writeln!(
             out,
@@ -123,6 +138,49 @@ fn run<M: Meter>(p: &mut Parts, leg: u8, inputs: &[[f32; 4]]) {
         let _ = black_box(node.handle(black_box(&sync)));
         let _ = black_box(node.handle(black_box(&frame)));
         p.node.record(elapsed::<M>(t0, M::now()));
+    }
+}
+
+/// Times the math functions and the f32 operations on the samples'
+/// values (hardware instructions with an FPU, library calls without).
+fn math<M: Meter>(p: &mut Parts, inputs: &[[f32; 4]]) {
+    for x in inputs {
+        let (a, b) = (x[0], x[1]);
+        let r2 = a * a + b * b;
+        let t0 = M::now();
+        let _ = black_box(controller::math::sqrt(black_box(r2)));
+        p.sqrt.record(elapsed::<M>(t0, M::now()));
+        let t0 = M::now();
+        let _ = black_box(libm::sqrtf(black_box(r2)));
+        p.sqrtf.record(elapsed::<M>(t0, M::now()));
+        let t0 = M::now();
+        let _ = black_box(controller::math::sin_cos(black_box(a + b)));
+        p.sin_cos.record(elapsed::<M>(t0, M::now()));
+        let t0 = M::now();
+        let _ = black_box(controller::math::atan2(black_box(a), black_box(b)));
+        p.atan2.record(elapsed::<M>(t0, M::now()));
+        let v = black_box([a, b, x[2], x[3], a + 1.0, b - 1.0, x[2] * 0.5, x[3] + 3.0]);
+        let t0 = M::now();
+        let mut acc = black_box(1.000_1f32);
+        for &y in &v {
+            acc *= y;
+        }
+        let _ = black_box(acc);
+        p.mul8.record(elapsed::<M>(t0, M::now()));
+        let t0 = M::now();
+        let mut acc = black_box(0.1f32);
+        for &y in &v {
+            acc += y;
+        }
+        let _ = black_box(acc);
+        p.add8.record(elapsed::<M>(t0, M::now()));
+        let t0 = M::now();
+        let mut acc = black_box(1.0e6f32);
+        for &y in &v {
+            acc /= y + 7.0;
+        }
+        let _ = black_box(acc);
+        p.div8.record(elapsed::<M>(t0, M::now()));
     }
 }
 

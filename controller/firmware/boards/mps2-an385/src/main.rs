@@ -2,6 +2,9 @@
 #![no_std]
 #![no_main]
 
+// The f32 routines (__aeabi_fadd ...) this soft-float image calls.
+use firmware_softfloat as _;
+
 use board_mps2_an385::MACHINE;
 
 #[cortex_m_rt::entry]

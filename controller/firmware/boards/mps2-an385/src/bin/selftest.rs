@@ -3,6 +3,9 @@
 #![no_std]
 #![no_main]
 
+// The f32 routines (__aeabi_fadd ...) this soft-float image calls.
+use firmware_softfloat as _;
+
 #[cortex_m_rt::entry]
 fn main() -> ! {
     firmware_mps2::selftest::run(&board_mps2_an385::MACHINE)
