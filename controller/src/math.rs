@@ -6,7 +6,7 @@
 //! |---|---|---|
 //! | [`sin_cos`], [`sin`], [`cos`] | Cody-Waite reduction by pi/2 (two-part constant), then odd degree-7 / even degree-6 minimax polynomials on \[-pi/4, pi/4\] (fit error 1.2e-9 / 2.8e-8) | <= 1e-6 absolute for \|x\| <= 1000 (measured 1.4e-7) |
 //! | [`atan2`] | octant reduction to \[0, 1\], then `atan(t) = pi/4 + atan((t-1)/(t+1))` above tan(pi/8), odd degree-9 minimax polynomial on \[-tan(pi/8), tan(pi/8)\] (fit error 7e-9); one division | <= 1e-6 absolute (measured 2.7e-7) |
-//! | [`sqrt`] | correctly rounded (the IEEE-754 square root, 0.5 ulp): [`sqrt_newton`] with an FPU, `libm::sqrtf` otherwise | 0.5 ulp; every f32 checked |
+//! | [`sqrt`] | correctly rounded (the IEEE-754 square root, 0.5 ulp): `libm::sqrtf` | 0.5 ulp (host: every f32 checked; each target's self-test checks 13,000 roots bit for bit) |
 //!
 //! # One result on every target, the cheapest way on each
 //! `ticks.csv` must be the same bits on the host and on every processor, so
@@ -17,14 +17,10 @@
 //!   rounded, so the hardware of an FPU, the compiler's software routines
 //!   on a processor without one, and the firmware's faster software routines
 //!   (`controller/firmware/softfloat`) all give the same bits.
-//! - sqrt is correctly rounded, and so unique: with an f32 FPU (the Arm
-//!   hard-float targets, RISC-V with F) [`sqrt_newton`]: a reciprocal-root
-//!   estimate and three Newton steps in f32 multiplies, then an exact
-//!   integer test that moves it to the correctly rounded root (28
-//!   instructions on the M4F); on x86-64 and AArch64 `libm::sqrtf` (the
-//!   hardware instruction); without an FPU `libm::sqrtf`'s integer root
-//!   (120 instructions on the M3, where the Newton steps in software floats
-//!   cost 1,280).
+//! - sqrt is correctly rounded, and so unique: `libm::sqrtf` everywhere
+//!   (the hardware instruction on x86-64 and AArch64; an integer root
+//!   elsewhere: 40-80 instructions on the M4F and M33, 120 on the M3, where
+//!   the former multiply-only Newton sqrt cost 1,280 in software floats).
 //!
 //! Why not `libm` for sin/cos/atan2 or `f32::sqrt`: `libm::sinf`/`cosf`
 //! evaluate in f64, software on the M4F and M33; `libm::sqrtf` has no Arm
@@ -147,83 +143,11 @@ fn atan_poly(t: f32) -> f32 {
 }
 
 /// The correctly rounded square root (IEEE-754 `squareRoot`); NaN for
-/// negative or NaN input, +inf for +inf, -0 for -0.
+/// negative or NaN input, +inf for +inf, -0 for -0. `libm::sqrtf` on every
+/// target: the hardware instruction on x86-64 and AArch64, elsewhere an
+/// integer table-and-Goldschmidt root that is correctly rounded too (40 to
+/// 80 instructions on the M4F and M33, 120 on the M3).
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
-    #[cfg(any(target_abi = "eabihf", target_feature = "f"))]
-    {
-        sqrt_newton(x)
-    }
-    #[cfg(not(any(target_abi = "eabihf", target_feature = "f")))]
-    {
-        libm::sqrtf(x)
-    }
-}
-
-/// The correctly rounded square root from f32 multiplies and an integer
-/// test: a bit-level estimate of 1/sqrt(x), three Newton steps, one Newton
-/// step on the root (within 2 ulp), then the root moves by one ulp at a
-/// time until `(s - ulp/2)^2 < x < (s + ulp/2)^2` holds exactly (in 64-bit
-/// integers; no midpoint is a square root of an f32, so there are no ties).
-/// Cheap with an FPU; [`sqrt`] picks it there. Every f32 is checked in
-/// `tests/math.rs`.
-#[inline]
-pub fn sqrt_newton(x: f32) -> f32 {
-    if x.is_nan() || x < 0.0 {
-        return f32::NAN;
-    }
-    if x == 0.0 || x.is_infinite() {
-        return x;
-    }
-    // Subnormals: scale by 2^24 so the bit-level estimate applies, undo by 2^-12.
-    let (xs, post) = if x < f32::MIN_POSITIVE {
-        (x * 16_777_216.0, 1.0 / 4096.0)
-    } else {
-        (x, 1.0)
-    };
-    let mut y = f32::from_bits(0x5f37_5a86 - (xs.to_bits() >> 1));
-    let half = 0.5 * xs;
-    y *= 1.5 - half * y * y;
-    y *= 1.5 - half * y * y;
-    y *= 1.5 - half * y * y;
-    let s = xs * y;
-    // One Newton step on the root itself: s + (x - s^2) / (2 s), with 1/s = y.
-    let s = s + 0.5 * y * (xs - s * s);
-    round_root(xs, s) * post
-}
-
-/// `s` (a root of `x` within a few ulp, both normal and positive) moved to
-/// the correctly rounded root of `x`.
-#[inline]
-fn round_root(x: f32, s: f32) -> f32 {
-    let (xb, mut sb) = (x.to_bits(), s.to_bits());
-    let mx = u64::from(xb & 0x007f_ffff | 0x0080_0000);
-    let ex = (xb >> 23) as i32;
-    // s = S 2^(es - 150) is the correctly rounded root when
-    // (2S - 1)^2 < X 2^(ex - 2 es + 152) < (2S + 1)^2 (biased exponents);
-    // the middle is even, the bounds odd, so neither is ever equal. At the
-    // bottom of a binade (S = 2^23) the float below is only half an ulp
-    // away: the lower bound is then (4S - 1)^2 < 4 X 2^(...).
-    for _ in 0..4 {
-        let ms = u64::from(sb & 0x007f_ffff | 0x0080_0000);
-        let es = (sb >> 23) as i32;
-        let k = ex - 2 * es + 152;
-        let v = match k {
-            0..=40 => mx << k,
-            _ => return f32::from_bits(sb),
-        };
-        let below = if sb & 0x007f_ffff == 0 {
-            4 * v < (4 * ms - 1) * (4 * ms - 1)
-        } else {
-            v < (2 * ms - 1) * (2 * ms - 1)
-        };
-        if v > (2 * ms + 1) * (2 * ms + 1) {
-            sb += 1;
-        } else if below {
-            sb -= 1;
-        } else {
-            break;
-        }
-    }
-    f32::from_bits(sb)
+    libm::sqrtf(x)
 }

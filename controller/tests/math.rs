@@ -1,6 +1,6 @@
 //! Accuracy of the f32 functions against f64 (the 1e-6 absolute bound).
 
-use controller::math::{atan2, cos, sin, sin_cos, sqrt, sqrt_newton};
+use controller::math::{atan2, cos, sin, sin_cos, sqrt};
 
 /// Largest |f32 result - f64 truth| over a grid.
 fn max_err(n: usize, lo: f64, hi: f64, f: impl Fn(f32) -> f32, g: impl Fn(f64) -> f64) -> f64 {
@@ -98,12 +98,9 @@ fn first_wrong(lo: u32, hi: u32, f: fn(f32) -> f32) -> Option<(f32, f32, f32)> {
 
 #[test]
 fn sqrt_is_correctly_rounded_for_every_f32() {
-    // sqrt_newton (the FPU targets' sqrt), on every input that matters: the
-    // subnormals, the lowest and highest two binades, and the binades
-    // [1, 4). In between, x -> 4x scales every step of it by an exact
-    // power of two (the bit-level estimate by 2^-1, each product by 2^k,
-    // nothing overflows or underflows), so [1, 4) stands for them all; a
-    // stride through the whole range checks that too.
+    // The host's sqrt (libm::sqrtf, the SSE instruction) on the subnormals,
+    // the lowest and highest two binades, [1, 4), and a stride through the
+    // whole range; the targets' integer root is checked by their self-tests.
     let binade = |e: u32| e << 23;
     for (lo, hi) in [
         (1, binade(1)),
@@ -111,19 +108,18 @@ fn sqrt_is_correctly_rounded_for_every_f32() {
         (binade(127), binade(129)),
         (binade(253), binade(255)),
     ] {
-        assert_eq!(first_wrong(lo, hi, sqrt_newton), None, "sqrt_newton");
         assert_eq!(first_wrong(lo, hi, sqrt), None, "sqrt");
     }
     let stride = (1..binade(255))
         .step_by(97)
         .map(f32::from_bits)
-        .find(|&x| sqrt_newton(x).to_bits() != cr_sqrt(x).to_bits());
+        .find(|&x| sqrt(x).to_bits() != cr_sqrt(x).to_bits());
     assert_eq!(stride, None);
     for x in [0.0f32, -0.0, f32::INFINITY] {
-        assert_eq!(sqrt_newton(x).to_bits(), x.to_bits());
+        assert_eq!(sqrt(x).to_bits(), x.to_bits());
     }
-    assert!(sqrt_newton(-1.0).is_nan() && sqrt_newton(f32::NAN).is_nan());
-    assert!(sqrt_newton(f32::NEG_INFINITY).is_nan());
+    assert!(sqrt(-1.0).is_nan() && sqrt(f32::NAN).is_nan());
+    assert!(sqrt(f32::NEG_INFINITY).is_nan());
 }
 
 #[test]

@@ -12,8 +12,8 @@ use firmware_arm::meter::{self, SysTickMeter};
 const SIN_COS_BOUND: f64 = 1e-6;
 /// Bound of atan2 [absolute, rad].
 const ATAN2_BOUND: f64 = 1e-6;
-/// Bound of sqrt: 2 ulp [relative].
-const SQRT_BOUND: f64 = 2.0 * f32::EPSILON as f64;
+/// sqrt is correctly rounded: no root may differ from the f64 root rounded to f32.
+const SQRT_BOUND: f64 = 0.0;
 /// Agreement of the computed Pade coefficients with Table III's 9-decimal values.
 const PADE_BOUND: f64 = 5e-10;
 
@@ -40,7 +40,11 @@ pub fn run(machine: &crate::Machine) -> ! {
     let e = atan2_error();
     check("atan2 on a 201x201 grid", e <= ATAN2_BOUND, e);
     let e = sqrt_error();
-    check("sqrt relative", e <= SQRT_BOUND, e);
+    check(
+        "sqrt correctly rounded (roots that differ)",
+        e <= SQRT_BOUND,
+        e,
+    );
     let bad = tick_mismatches();
     check(
         "64 controller ticks bit-identical to the host build",
@@ -107,15 +111,17 @@ fn atan2_error() -> f64 {
     worst
 }
 
+/// Roots that are not the f64 root rounded to f32 (the correctly rounded
+/// one: f64 has more than 2 * 24 + 2 bits, so the double rounding is innocuous).
 fn sqrt_error() -> f64 {
-    let mut worst = 0.0f64;
+    let mut wrong = 0u32;
     let mut x = 1e-30f32;
     while x < 1e30 {
-        let r = libm::sqrt(f64::from(x));
-        worst = worst.max(libm::fabs(f64::from(math::sqrt(x)) - r) / r);
+        let want = libm::sqrt(f64::from(x)) as f32;
+        wrong += u32::from(math::sqrt(x).to_bits() != want.to_bits());
         x *= 1.013;
     }
-    worst
+    f64::from(wrong)
 }
 
 /// Ticks whose torque bits differ from the host build's.
