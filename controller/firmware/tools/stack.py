@@ -117,10 +117,24 @@ def decrement(op, arm):
     return int(m.group(4)) if m else 0
 
 
+def disassemble(path, arm):
+    # The FP and DSP extensions named explicitly: LLVM 14's objdump does not
+    # take them from a v8-M image's attributes (it would print <unknown>).
+    extra = ["--mattr=+fp-armv8d16sp,+dsp"] if arm and is_v8m(path) else []
+    return subprocess.run(["llvm-objdump", "-d", "--no-show-raw-insn", *extra, path],
+                          capture_output=True, text=True, check=True).stdout
+
+
+def is_v8m(path):
+    out = subprocess.run(["llvm-readelf", "-A", path], capture_output=True, text=True)
+    return "v8-M" in out.stdout or "8-M" in out.stdout
+
+
 def functions(path, arm, sizes):
     """start address -> {"max": deepest frame, "calls": [(frame there, kind, target address)]}."""
-    dis = subprocess.run(["llvm-objdump", "-d", "--no-show-raw-insn", path],
-                         capture_output=True, text=True, check=True).stdout
+    dis = disassemble(path, arm)
+    if "<unknown>" in dis:
+        sys.exit(f"{path}: llvm-objdump left instructions undecoded; the bound would be wrong")
     funcs = {}
     cur = None
     start = None
@@ -294,8 +308,7 @@ def demangle(n):
 
 
 def fpu_image(path):
-    dis = subprocess.run(["llvm-objdump", "-d", "--no-show-raw-insn", path],
-                         capture_output=True, text=True, check=True).stdout
+    dis = disassemble(path, True)
     return re.search(r"\sv(add|mul|sub|div|ldr|str|mov|cvt)\.?", dis) is not None
 
 
