@@ -1,20 +1,34 @@
 //! Single-precision elementary functions for the tick: range reduction plus
 //! minimax polynomials (fitted by this project with a Remez exchange in f64),
-//! and a multiply-only square root.
+//! and a correctly rounded square root.
 //!
 //! | function | method | error bound (measured in `tests/math.rs`) |
 //! |---|---|---|
 //! | [`sin_cos`], [`sin`], [`cos`] | Cody-Waite reduction by pi/2 (two-part constant), then odd degree-7 / even degree-6 minimax polynomials on \[-pi/4, pi/4\] (fit error 1.2e-9 / 2.8e-8) | <= 1e-6 absolute for \|x\| <= 1000 (measured 1.4e-7) |
 //! | [`atan2`] | octant reduction to \[0, 1\], then `atan(t) = pi/4 + atan((t-1)/(t+1))` above tan(pi/8), odd degree-9 minimax polynomial on \[-tan(pi/8), tan(pi/8)\] (fit error 7e-9); one division | <= 1e-6 absolute (measured 2.7e-7) |
-//! | [`sqrt`] | bit-level estimate of 1/sqrt(x), three Newton steps (multiplies only), one Newton correction of the root | <= 2 ulp relative (measured 8.9e-8) |
+//! | [`sqrt`] | correctly rounded (the IEEE-754 square root, 0.5 ulp): `libm::sqrtf` | 0.5 ulp (host: every f32 checked; each target's self-test checks 13,000 roots bit for bit) |
 //!
-//! Why not `libm` or `f32::sqrt`: on `thumbv7em-none-eabihf` `libm::sinf`/`cosf`
-//! evaluate in f64, which the M4F does in software; `libm::sqrtf` has no ARM
+//! # One result on every target, the cheapest way on each
+//! `ticks.csv` must be the same bits on the host and on every processor, so
+//! each function is defined by its result, and each target computes that
+//! result the way that is cheap there:
+//! - sin, cos, atan2 are the polynomials above, evaluated in f32 in exactly
+//!   the order written. IEEE-754 makes each `+`, `-`, `*`, `/` correctly
+//!   rounded, so the hardware of an FPU, the compiler's software routines
+//!   on a processor without one, and the firmware's faster software routines
+//!   (`controller/firmware/softfloat`) all give the same bits.
+//! - sqrt is correctly rounded, and so unique: `libm::sqrtf` everywhere
+//!   (the hardware instruction on x86-64 and AArch64; an integer root
+//!   elsewhere: 40-80 instructions on the M4F and M33, 120 on the M3, where
+//!   the former multiply-only Newton sqrt cost 1,280 in software floats).
+//!
+//! Why not `libm` for sin/cos/atan2 or `f32::sqrt`: `libm::sinf`/`cosf`
+//! evaluate in f64, software on the M4F and M33; `libm::sqrtf` has no Arm
 //! hardware path (libm 0.2.16 selects an arch routine only for x86 SSE2,
-//! aarch64 and wasm) and falls back to a bit-by-bit integer root; and
-//! `f32::sqrt` (the `vsqrt.f32` instruction through LLVM's `llvm.sqrt`) is not
-//! available from `core` on stable Rust 1.95 (`core_float_math` is unstable),
-//! while inline `vsqrt` would need `unsafe`, which this crate forbids.
+//! aarch64 and wasm) and falls back to the integer root; and `f32::sqrt`
+//! (`vsqrt.f32` through LLVM's `llvm.sqrt`) is not available from `core` on
+//! stable Rust 1.95 (`core_float_math` is unstable), while inline `vsqrt`
+//! would need `unsafe`, which this crate forbids.
 
 use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -128,27 +142,12 @@ fn atan_poly(t: f32) -> f32 {
     t * (ATAN[0] + u * (ATAN[1] + u * (ATAN[2] + u * (ATAN[3] + u * ATAN[4]))))
 }
 
-/// Square root in f32; NaN for negative or NaN input, +inf for +inf.
+/// The correctly rounded square root (IEEE-754 `squareRoot`); NaN for
+/// negative or NaN input, +inf for +inf, -0 for -0. `libm::sqrtf` on every
+/// target: the hardware instruction on x86-64 and AArch64, elsewhere an
+/// integer table-and-Goldschmidt root that is correctly rounded too (40 to
+/// 80 instructions on the M4F and M33, 120 on the M3).
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
-    if x.is_nan() || x < 0.0 {
-        return f32::NAN;
-    }
-    if x == 0.0 || x.is_infinite() {
-        return x;
-    }
-    // Subnormals: scale by 2^24 so the bit-level estimate applies, undo by 2^-12.
-    let (xs, post) = if x < f32::MIN_POSITIVE {
-        (x * 16_777_216.0, 1.0 / 4096.0)
-    } else {
-        (x, 1.0)
-    };
-    let mut y = f32::from_bits(0x5f37_5a86 - (xs.to_bits() >> 1));
-    let half = 0.5 * xs;
-    y *= 1.5 - half * y * y;
-    y *= 1.5 - half * y * y;
-    y *= 1.5 - half * y * y;
-    let s = xs * y;
-    // One Newton step on the root itself: s + (x - s^2) / (2 s), with 1/s = y.
-    (s + 0.5 * y * (xs - s * s)) * post
+    libm::sqrtf(x)
 }

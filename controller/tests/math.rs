@@ -82,6 +82,46 @@ fn sqrt_relative_error_two_ulp() {
     assert_eq!(sqrt(f32::INFINITY), f32::INFINITY);
 }
 
+/// The correctly rounded root of `x` (the f64 root rounded to f32: f64 has
+/// more than 2 * 24 + 2 bits, so the double rounding is innocuous).
+fn cr_sqrt(x: f32) -> f32 {
+    (x as f64).sqrt() as f32
+}
+
+/// `f` on every f32 whose bits lie in `lo..hi`; returns the first mismatch.
+fn first_wrong(lo: u32, hi: u32, f: fn(f32) -> f32) -> Option<(f32, f32, f32)> {
+    (lo..hi).map(f32::from_bits).find_map(|x| {
+        let (got, want) = (f(x), cr_sqrt(x));
+        (got.to_bits() != want.to_bits()).then_some((x, got, want))
+    })
+}
+
+#[test]
+fn sqrt_is_correctly_rounded_for_every_f32() {
+    // The host's sqrt (libm::sqrtf, the SSE instruction) on the subnormals,
+    // the lowest and highest two binades, [1, 4), and a stride through the
+    // whole range; the targets' integer root is checked by their self-tests.
+    let binade = |e: u32| e << 23;
+    for (lo, hi) in [
+        (1, binade(1)),
+        (binade(1), binade(3)),
+        (binade(127), binade(129)),
+        (binade(253), binade(255)),
+    ] {
+        assert_eq!(first_wrong(lo, hi, sqrt), None, "sqrt");
+    }
+    let stride = (1..binade(255))
+        .step_by(97)
+        .map(f32::from_bits)
+        .find(|&x| sqrt(x).to_bits() != cr_sqrt(x).to_bits());
+    assert_eq!(stride, None);
+    for x in [0.0f32, -0.0, f32::INFINITY] {
+        assert_eq!(sqrt(x).to_bits(), x.to_bits());
+    }
+    assert!(sqrt(-1.0).is_nan() && sqrt(f32::NAN).is_nan());
+    assert!(sqrt(f32::NEG_INFINITY).is_nan());
+}
+
 #[test]
 fn micromath_is_too_coarse_for_ik_and_ours_is_not() {
     // The premise: micromath's sin error is near 1e-3, ours below 1e-6.

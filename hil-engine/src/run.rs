@@ -152,6 +152,7 @@ pub fn open_link(cfg: &RunConfig, opts: &RunOptions) -> Result<Link, HilError> {
         legs: &legs,
         node_settings: node_settings(cfg),
         busy_poll: busy_poll(cfg),
+        qemu_machine: cfg.qemu.machine,
         qemu_firmware: cfg.qemu.firmware.as_deref(),
         out: &opts.out,
     };

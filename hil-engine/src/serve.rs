@@ -84,6 +84,7 @@ pub fn serve_controllers(
         legs,
         node_settings: node_settings(cfg),
         busy_poll: busy_poll(cfg),
+        qemu_machine: crate::transport::firmware::default_machine(),
         qemu_firmware: None,
         out: std::path::Path::new("."),
     };

@@ -36,6 +36,8 @@ pub struct OpenRequest<'a> {
     pub node_settings: NodeSettings,
     /// Serial links poll without blocking (real time, `run.wait = "spin"`).
     pub busy_poll: bool,
+    /// The emulated machine for `qemu`.
+    pub qemu_machine: &'static super::firmware::QemuMachine,
     /// The firmware image for `qemu` (None: the default lookup).
     pub qemu_firmware: Option<&'a Path>,
     /// Where the peers' logs go (`controller.log`, `qemu.log`).
@@ -129,7 +131,7 @@ fn open_plant(
         ),
         #[cfg(unix)]
         TransportKind::Qemu => {
-            let port = super::qemu::QemuPort::open(req.qemu_firmware, req.out)?;
+            let port = super::qemu::QemuPort::open(req.qemu_machine, req.qemu_firmware, req.out)?;
             let firmware = Some(port.firmware_handle());
             return Ok(Link {
                 firmware,

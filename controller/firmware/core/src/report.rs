@@ -20,6 +20,8 @@ pub struct SerialReport<'a, M: Meter, const LEGS: usize> {
     pub stack_high_water: u32,
     /// The stack region [bytes].
     pub stack_size: u32,
+    /// Received bytes the firmware had no room for (0 unless the link is broken).
+    pub rx_dropped: u32,
 }
 
 impl<M: Meter, const LEGS: usize> fmt::Display for SerialReport<'_, M, LEGS> {
@@ -27,15 +29,16 @@ impl<M: Meter, const LEGS: usize> fmt::Display for SerialReport<'_, M, LEGS> {
         let e = self.engine;
         write!(
             f,
-            "firmware-report calib_instructions={} calib_counts={} batches={} encode_errors={} stack_high_water_bytes={} stack_size_bytes={}",
+            "firmware-report calib_instructions={} calib_counts={} batches={} encode_errors={} rx_dropped_bytes={} stack_high_water_bytes={} stack_size_bytes={}",
             self.cal.instructions,
             self.cal.counts,
             e.batches,
             e.encode_errors,
+            self.rx_dropped,
             self.stack_high_water,
             self.stack_size
         )?;
-        let mut all = Histogram::<LEG_BINS>::with_shift(M::BIN_SHIFT);
+        let mut all = Histogram::<LEG_BINS, M>::new();
         for (node, h) in e.nodes().iter().zip(e.counts.leg.iter()) {
             all.add(h);
             field(f, format_args!("leg{}", node.leg()), h, &self.cal)?;
@@ -45,10 +48,10 @@ impl<M: Meter, const LEGS: usize> fmt::Display for SerialReport<'_, M, LEGS> {
     }
 }
 
-fn field<const B: usize>(
+fn field<const B: usize, M: Meter>(
     f: &mut fmt::Formatter<'_>,
     name: fmt::Arguments,
-    h: &Histogram<B>,
+    h: &Histogram<B, M>,
     cal: &Calibration,
 ) -> fmt::Result {
     write!(
@@ -108,13 +111,14 @@ pub fn log_can(c: &LinkCounters) {
 /// Logs the tick logic's counts (deadline and work in timer counts).
 pub fn log_ticks(s: &TickStats) {
     crate::info!(
-        "ticks: {} started, {} late (deadline {}, work max {}), {} overruns, {} tick frames, {} resyncs, phase error max {}",
+        "ticks: {} started, {} late (deadline {}, work max {}), {} overruns, {} tick frames ({} after their tick started), {} resyncs, phase error max {}",
         s.ticks,
         s.late,
         s.deadline,
         s.work_max,
         s.overruns,
         s.tick_frames,
+        s.late_frames,
         s.resyncs,
         s.phase_error_max
     );
