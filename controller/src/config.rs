@@ -1,7 +1,10 @@
 //! The configuration of one leg controller (Tables I and IV) and its validation.
 
-/// The six gaits of the paper (MODEL.md section 3).
+/// The six gaits of the paper (section 3 of docs/MODEL.md): the one list of
+/// gaits. The config keys, the CLI's choices, the protocol's code (the
+/// discriminant) and the DBC's value table all come from it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
 pub enum Gait {
     /// Wave gait.
     Wg,
@@ -28,6 +31,9 @@ impl Gait {
         Gait::Bepfc,
     ];
 
+    /// Their names, in the order of [`Gait::ALL`].
+    pub const NAMES: [&'static str; 6] = ["wg", "ephc", "epfc", "bw", "bephc", "bepfc"];
+
     /// Parses a lower-case name ("wg", "ephc", "epfc", "bw", "bephc", "bepfc"), ASCII case-insensitive.
     pub fn parse(s: &str) -> Option<Gait> {
         Gait::ALL
@@ -37,19 +43,24 @@ impl Gait {
 
     /// The lower-case name that [`Gait::parse`] accepts.
     pub fn name(self) -> &'static str {
-        match self {
-            Gait::Wg => "wg",
-            Gait::Ephc => "ephc",
-            Gait::Epfc => "epfc",
-            Gait::Bw => "bw",
-            Gait::Bephc => "bephc",
-            Gait::Bepfc => "bepfc",
-        }
+        Gait::NAMES[self as usize]
+    }
+
+    /// The code the protocol carries.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The gait of a code.
+    pub fn from_code(code: u8) -> Option<Gait> {
+        Gait::ALL.get(usize::from(code)).copied()
     }
 }
 
-/// The foot's transfer trajectory: cycloid (1a) or sinusoid (1b).
+/// The foot's transfer trajectory: cycloid (1a) or sinusoid (1b); the one
+/// list, as [`Gait`] is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
 pub enum Trajectory {
     /// Eq. (1a): vertical lift-off and touchdown.
     Cycloid,
@@ -58,19 +69,32 @@ pub enum Trajectory {
 }
 
 impl Trajectory {
+    /// Every trajectory, by code.
+    pub const ALL: [Trajectory; 2] = [Trajectory::Cycloid, Trajectory::Sine];
+
+    /// Their names, in the order of [`Trajectory::ALL`].
+    pub const NAMES: [&'static str; 2] = ["cycloid", "sine"];
+
     /// Parses "cycloid" or "sine" (ASCII case-insensitive).
     pub fn parse(s: &str) -> Option<Trajectory> {
-        [Trajectory::Cycloid, Trajectory::Sine]
+        Trajectory::ALL
             .into_iter()
             .find(|t| t.name().eq_ignore_ascii_case(s))
     }
 
     /// The name that [`Trajectory::parse`] accepts.
     pub fn name(self) -> &'static str {
-        match self {
-            Trajectory::Cycloid => "cycloid",
-            Trajectory::Sine => "sine",
-        }
+        Trajectory::NAMES[self as usize]
+    }
+
+    /// The code the protocol carries.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The trajectory of a code.
+    pub fn from_code(code: u8) -> Option<Trajectory> {
+        Trajectory::ALL.get(usize::from(code)).copied()
     }
 }
 

@@ -359,8 +359,8 @@ impl<const N: usize> Node<N> {
 
     fn on_commit(&mut self, ack: AckRepr, params: Option<LegParams>) -> AckRepr {
         let Some(p) = params else { return ack };
-        match LegController::new(leg_config(&p, &self.settings)) {
-            Ok(mut c) => {
+        match leg_config(&p, &self.settings).map(LegController::new) {
+            Some(Ok(mut c)) => {
                 c.start();
                 self.ctrl = Some(c);
                 self.pending = None;
@@ -370,7 +370,7 @@ impl<const N: usize> Node<N> {
                 self.counters.configs = self.counters.configs.saturating_add(1);
                 ack
             }
-            Err(_) => AckRepr {
+            None | Some(Err(_)) => AckRepr {
                 hash: ack.hash,
                 result: AckResult::InvalidValue,
             },
@@ -422,21 +422,12 @@ pub fn fault_code(f: Fault) -> FaultCode {
     }
 }
 
-/// The controller configuration carried by the config exchange.
-pub fn leg_config(p: &LegParams, s: &NodeSettings) -> LegConfig {
-    let gait = match p.gait {
-        protocol::Gait::Wg => Gait::Wg,
-        protocol::Gait::Ephc => Gait::Ephc,
-        protocol::Gait::Epfc => Gait::Epfc,
-        protocol::Gait::Bw => Gait::Bw,
-        protocol::Gait::Bephc => Gait::Bephc,
-        protocol::Gait::Bepfc => Gait::Bepfc,
-    };
-    let trajectory = match p.trajectory {
-        protocol::Trajectory::Cycloid => Trajectory::Cycloid,
-        protocol::Trajectory::Sine => Trajectory::Sine,
-    };
-    LegConfig {
+/// The controller configuration carried by the config exchange; None for
+/// a gait or trajectory code this controller does not know.
+pub fn leg_config(p: &LegParams, s: &NodeSettings) -> Option<LegConfig> {
+    let gait = Gait::from_code(p.gait)?;
+    let trajectory = Trajectory::from_code(p.trajectory)?;
+    Some(LegConfig {
         leg: p.leg_index,
         n_legs: p.n_legs,
         gait,
@@ -461,25 +452,14 @@ pub fn leg_config(p: &LegParams, s: &NodeSettings) -> LegConfig {
         watchdog_ticks: u16::try_from(p.watchdog_ticks).unwrap_or(u16::MAX),
         safe_output: s.safe_output,
         recovery: s.recovery,
-    }
+    })
 }
 
 /// The config-exchange parameters of a controller configuration (the plant's side).
 pub fn leg_params(c: &LegConfig) -> LegParams {
-    let gait = match c.gait {
-        Gait::Wg => protocol::Gait::Wg,
-        Gait::Ephc => protocol::Gait::Ephc,
-        Gait::Epfc => protocol::Gait::Epfc,
-        Gait::Bw => protocol::Gait::Bw,
-        Gait::Bephc => protocol::Gait::Bephc,
-        Gait::Bepfc => protocol::Gait::Bepfc,
-    };
     LegParams {
-        gait,
-        trajectory: match c.trajectory {
-            Trajectory::Cycloid => protocol::Trajectory::Cycloid,
-            Trajectory::Sine => protocol::Trajectory::Sine,
-        },
+        gait: c.gait.code(),
+        trajectory: c.trajectory.code(),
         leg_index: c.leg,
         n_legs: c.n_legs,
         duty_factor: c.duty_factor,
@@ -527,7 +507,7 @@ mod tests {
         assert_eq!(acks, 1);
         assert_eq!(
             node.controller().unwrap().config(),
-            &leg_config(&params, &NodeSettings::default())
+            &leg_config(&params, &NodeSettings::default()).unwrap()
         );
         node
     }
@@ -570,12 +550,32 @@ mod tests {
     }
 
     #[test]
+    fn a_gait_code_this_controller_does_not_know_is_refused() {
+        let mut params = leg_params(&LegConfig::paper_default(2, 6));
+        params.gait = Gait::ALL.len() as u8;
+        let mut node: Node = Node::new(2, NodeSettings::default());
+        let mut results = Vec::new();
+        for f in params.to_frames(2).unwrap() {
+            for r in node.handle(&f) {
+                if let Message::ConfigAck(a) = Message::parse(&r).unwrap() {
+                    results.push(a.result);
+                }
+            }
+        }
+        assert_eq!(results, [protocol::AckResult::InvalidValue]);
+        assert!(node.controller().is_none());
+    }
+
+    #[test]
     fn config_round_trip_keeps_every_field() {
         let mut c = LegConfig::paper_default(3, 6);
         c.gait = Gait::Bepfc;
         c.trajectory = Trajectory::Sine;
         c.k_c2 = 0.25;
-        assert_eq!(leg_config(&leg_params(&c), &NodeSettings::default()), c);
+        assert_eq!(
+            leg_config(&leg_params(&c), &NodeSettings::default()),
+            Some(c)
+        );
     }
 
     #[test]

@@ -2,25 +2,33 @@
 //! in deterministic lockstep or in real time, and writes the run's logs.
 //!
 //! It never prints and knows nothing of command lines: the `hil` binary
-//! turns flags into a configuration, calls [`run::run`] and prints what
-//! comes back; `hil-report` reads the run folders.
+//! turns flags into a configuration ([`config::build`]), calls
+//! [`run::run`] and prints the [`summary::Summary`] that comes back;
+//! `hil-report` reads the run folders. The path of one tick through these
+//! modules is in docs/ARCHITECTURE.md.
+//!
+//! Public: what a program embedding a run needs. Private: the loop's parts.
+
+#![warn(missing_docs)]
 
 pub mod boards;
 pub mod config;
+pub mod dbc;
 pub mod doctor;
-pub mod error;
+mod error;
 pub mod faults;
-pub mod host;
-pub mod lockstep;
+mod host;
 pub mod log;
 pub mod os;
-pub mod plant_node;
-pub mod preflight;
-pub mod realtime;
-pub mod record;
+mod plant_node;
+mod preflight;
+mod record;
 pub mod run;
-pub mod serve;
+mod serve;
 pub mod summary;
 pub mod transport;
+mod walk;
 
 pub use error::HilError;
+pub use host::{parse_legs, ControllerHost};
+pub use serve::{serve_controllers, ServeEnd};

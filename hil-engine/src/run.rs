@@ -4,7 +4,6 @@ use crate::config::{Mode, RunConfig};
 use crate::error::HilError;
 
 use crate::faults::FaultInjector;
-use crate::lockstep::{self, Sinks};
 use crate::log::candump::CandumpWriter;
 use crate::log::csv::{CsvWriter, Writer};
 use crate::log::summary::Stats;
@@ -14,6 +13,7 @@ use crate::summary::{
     Bus, Energy, Firmware, PeakForce, Reconfiguration, StateChange, Status, Summary, Tracking,
 };
 use crate::transport::{self, Link, LinkError, LinkStats, OpenRequest, Port, Side, TransportKind};
+use crate::walk::{self, lockstep, Sinks};
 use controller::node::NodeSettings;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -256,11 +256,11 @@ pub fn run_over(
         bus: CandumpWriter::create(&opts.out.join("bus.log"))?,
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
-    let mut stats = Stats::new(n, cycle);
+    let mut stats = Stats::new(cycle);
     let mut node = PlantNode::new(n);
 
     let started = Instant::now();
-    lockstep::configure(
+    walk::configure(
         cfg,
         port,
         &mut sinks.bus,
@@ -291,7 +291,7 @@ pub fn run_over(
             (end, None)
         }
         Mode::Realtime => {
-            let (end, r) = crate::realtime::run_loop(
+            let (end, r) = walk::realtime::run_loop(
                 cfg,
                 &mut plant,
                 port,
@@ -380,7 +380,7 @@ fn summarize(
     stats: &Stats,
     node: &PlantNode,
     link: LinkStats,
-    end: &lockstep::LoopEnd,
+    end: &walk::LoopEnd,
     sha: &str,
     wall: f64,
     bus_frames: u64,

@@ -10,9 +10,9 @@
 pub mod workload;
 
 use hil_engine::config;
-use hil_engine::error::HilError;
 use hil_engine::run::{self, RunOptions};
 use hil_engine::summary::Summary;
+use hil_engine::HilError;
 use serde_json::{json, Value};
 use std::hint::black_box;
 use std::path::PathBuf;

@@ -2,6 +2,8 @@
 //! `summary.json`), plots, the viewer, the reproduction of the paper's
 //! Section V, parameter sweeps and the benchmarks. Built on `hil-engine`.
 
+#![warn(missing_docs)]
+
 pub mod bench;
 pub mod plot;
 pub mod reproduce;

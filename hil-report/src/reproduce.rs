@@ -12,7 +12,7 @@ pub mod report;
 use crate::plot::{self, Figure};
 use claims::Claim;
 use experiments::Done;
-use hil_engine::error::HilError;
+use hil_engine::HilError;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

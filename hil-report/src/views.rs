@@ -4,8 +4,8 @@
 use crate::plot::{self, Figure, Panel, Series};
 use crate::ticks::{unit_of, Ticks};
 use crate::viewer::{self, ViewerOptions};
-use hil_engine::error::HilError;
 use hil_engine::log::columns::{Col, LegCol};
+use hil_engine::HilError;
 use std::path::{Path, PathBuf};
 
 /// What `hil plot` draws.

@@ -39,6 +39,7 @@ pub fn dispatch(cli: Cli) -> Result<(), HilError> {
         Command::Plot(a) => cmd::plot::run(&a),
         Command::Doctor => cmd::doctor::run(),
         Command::Columns(a) => cmd::columns::run(&a),
+        Command::Dbc(a) => cmd::dbc::run(&a),
         Command::Bench(a) => cmd::bench::run(&a),
         Command::RtHost(a) => cmd::rt_host::run(&a),
         Command::Sweep(a) => cmd::sweep::run(&a),
@@ -63,6 +64,8 @@ pub enum Command {
     Reproduce(cmd::reproduce::Args),
     /// Plot columns of a run folder's ticks.csv (PNG and SVG).
     Plot(cmd::plot::Args),
+    /// Print the protocol's DBC (CAN database) for cantools, SavvyCAN, CANdb++.
+    Dbc(cmd::dbc::Args),
     /// List the columns of ticks.csv: name, unit, type, meaning (or the schema as JSON).
     Columns(cmd::columns::Args),
     /// Say what this machine offers: CAN support, vcan interfaces, serial devices, emulators.

@@ -7,7 +7,7 @@ use core::fmt::{self, Display, Formatter, Write};
 
 use crate::id::{pack, Function, MAX_LEGS, PLANT};
 use crate::message::frame_len;
-use crate::params::{Gait, Param};
+use crate::params::Param;
 use crate::signal::{Kind, Signal};
 use crate::wire::config::{self, AckResult};
 use crate::wire::state::{FaultCode, NodeState};
@@ -15,14 +15,26 @@ use crate::wire::{command, heartbeat, sensor, status, sync};
 
 /// The DBC text for a robot with `legs` legs (`Display` it).
 #[derive(Debug, Clone, Copy)]
-pub struct Dbc {
+pub struct Dbc<'a> {
     legs: u8,
+    names: Names<'a>,
+}
+
+/// The names of the codes this crate carries but does not define (the
+/// controller's lists of gaits and trajectories), for the value tables.
+#[derive(Debug, Clone, Copy)]
+pub struct Names<'a> {
+    /// Gait names by code (`WG`, `EPHC`, ...).
+    pub gait: &'a [&'a str],
+    /// Trajectory names by code (`CYCLOID`, `SINE`).
+    pub trajectory: &'a [&'a str],
 }
 
 /// The DBC for legs `1..=legs` (clamped to 1..=MAX_LEGS) and the plant.
-pub fn dbc(legs: u8) -> Dbc {
+pub fn dbc<'a>(legs: u8, names: Names<'a>) -> Dbc<'a> {
     Dbc {
         legs: legs.clamp(1, MAX_LEGS),
+        names,
     }
 }
 
@@ -214,17 +226,19 @@ pub fn param_signal(p: Param) -> Signal {
     }
 }
 
-fn param_range(p: Param) -> Option<(u32, u32)> {
+fn param_range(p: Param, names: &Names<'_>) -> Option<(u32, u32)> {
+    let last = |list: &[&str]| list.len().saturating_sub(1) as u32;
     match p {
-        Param::Gait => Some((0, Gait::ALL.len() as u32 - 1)),
-        Param::Trajectory | Param::ForceFeedback => Some((0, 1)),
+        Param::Gait => Some((0, last(names.gait))),
+        Param::Trajectory => Some((0, last(names.trajectory))),
+        Param::ForceFeedback => Some((0, 1)),
         Param::LegIndex | Param::NLegs => Some((1, u32::from(MAX_LEGS))),
         Param::WatchdogTicks => Some((1, u32::MAX)),
         _ => None,
     }
 }
 
-fn write_config_signals(f: &mut Formatter<'_>, rx: Rx) -> fmt::Result {
+fn write_config_signals(f: &mut Formatter<'_>, rx: Rx, names: &Names<'_>) -> fmt::Result {
     let i = &config::INDEX;
     writeln!(
         f,
@@ -238,7 +252,7 @@ fn write_config_signals(f: &mut Formatter<'_>, rx: Rx) -> fmt::Result {
     for p in Param::ALL {
         let s = param_signal(p);
         let mux = MuxTag(p as u8);
-        match param_range(p) {
+        match param_range(p, names) {
             Some((lo, hi)) => writeln!(
                 f,
                 " SG_ {} {} : {}|{}@1+ (1,0) [{}|{}] \"{}\" {}",
@@ -308,7 +322,7 @@ fn write_values(
     writeln!(f, " ;")
 }
 
-impl Display for Dbc {
+impl Display for Dbc<'_> {
     fn fmt(&self, f: &mut Formatter<'_>) -> fmt::Result {
         f.write_str("VERSION \"hexapod-hil protocol 1\"\n\n\nNS_ :\n\tCM_\n\tVAL_\n\tSIG_VALTYPE_\n\nBS_:\n\nBU_: PLANT")?;
         for n in 1..=self.legs {
@@ -321,7 +335,7 @@ impl Display for Dbc {
             write_msg_name(f, m)?;
             writeln!(f, ": {} {}", frame_len(m.function), NodeName(m.sender))?;
             if m.function == Function::Config {
-                write_config_signals(f, m.rx)?;
+                write_config_signals(f, m.rx, &self.names)?;
             }
             for s in m.signals() {
                 write_signal(f, s, "", m.rx)?;
@@ -396,18 +410,27 @@ impl Display for Dbc {
                     "INDEX",
                     &mut Param::ALL.iter().map(|p| (*p as i64, p.describe().0)),
                 )?;
-                let gaits = ["WG", "EPHC", "EPFC", "BW", "BEPHC", "BEPFC"];
                 write_values(
                     f,
                     id,
                     "GAIT",
-                    &mut Gait::ALL.iter().map(|g| (*g as i64, gaits[*g as usize])),
+                    &mut self
+                        .names
+                        .gait
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| (i as i64, *n)),
                 )?;
                 write_values(
                     f,
                     id,
                     "TRAJECTORY",
-                    &mut [(0, "CYCLOID"), (1, "SINE")].into_iter(),
+                    &mut self
+                        .names
+                        .trajectory
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| (i as i64, *n)),
                 )?;
                 write_values(
                     f,

@@ -53,7 +53,7 @@ pub use error::{Error, Field};
 pub use frame::CanFrame;
 pub use id::{Function, MAX_LEGS, PLANT};
 pub use message::Message;
-pub use params::{Gait, LegParams, Param, Trajectory, PARAM_COUNT};
+pub use params::{LegParams, Param, PARAM_COUNT};
 pub use seq::{seq4_matches, seq8_matches, TickTracker};
 pub use signal::RangePolicy;
 pub use wire::command::CommandRepr;

@@ -105,15 +105,11 @@ impl Param {
     /// DBC signal name, unit and comment.
     pub const fn describe(self) -> (&'static str, &'static str, &'static str) {
         match self {
-            Param::Gait => (
-                "GAIT",
-                "",
-                "gait code: 0 WG, 1 EPHC, 2 EPFC, 3 BW, 4 BEPHC, 5 BEPFC",
-            ),
+            Param::Gait => ("GAIT", "", "gait code (the GAIT value table)"),
             Param::Trajectory => (
                 "TRAJECTORY",
                 "",
-                "foot trajectory: 0 cycloid (1a), 1 sine (1b)",
+                "foot trajectory code (the TRAJECTORY value table)",
             ),
             Param::LegIndex => ("LEG_INDEX", "", "leg index i = node number"),
             Param::NLegs => ("N_LEGS", "", "number of legs n"),

@@ -6,8 +6,8 @@
 //!
 //! | index | param | type | unit |
 //! |---|---|---|---|
-//! | 0 | GAIT | u32 code: 0 WG, 1 EPHC, 2 EPFC, 3 BW, 4 BEPHC, 5 BEPFC | |
-//! | 1 | TRAJECTORY | u32 code: 0 cycloid (1a), 1 sine (1b) | |
+//! | 0 | GAIT | u32 code of the controller's gait list (the DBC's GAIT value table) | |
+//! | 1 | TRAJECTORY | u32 code of the controller's trajectory list (TRAJECTORY value table) | |
 //! | 2 | LEG_INDEX | u32, = node number, 1..=n_legs | |
 //! | 3 | N_LEGS | u32, 1..=MAX_LEGS | |
 //! | 4 | DUTY_FACTOR | f32, beta | |
@@ -31,71 +31,14 @@ use crate::id::MAX_LEGS;
 
 pub use crate::param::{Param, PARAM_COUNT};
 
-/// Gait (MODEL.md section 3), code = discriminant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-#[repr(u8)]
-pub enum Gait {
-    /// 0: wave gait.
-    #[default]
-    Wg = 0,
-    /// 1: equal phase half cycle.
-    Ephc = 1,
-    /// 2: equal phase full cycle.
-    Epfc = 2,
-    /// 3: backward wave.
-    Bw = 3,
-    /// 4: backward equal phase half cycle.
-    Bephc = 4,
-    /// 5: backward equal phase full cycle.
-    Bepfc = 5,
-}
-
-impl Gait {
-    /// Every gait, by code.
-    pub const ALL: [Gait; 6] = [
-        Gait::Wg,
-        Gait::Ephc,
-        Gait::Epfc,
-        Gait::Bw,
-        Gait::Bephc,
-        Gait::Bepfc,
-    ];
-
-    /// The gait of a code.
-    pub fn from_code(code: u32) -> Option<Gait> {
-        Gait::ALL.get(usize::try_from(code).ok()?).copied()
-    }
-}
-
-/// Foot trajectory during transfer (eq. 1), code = discriminant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-#[repr(u8)]
-pub enum Trajectory {
-    /// 0: cycloid (1a).
-    #[default]
-    Cycloid = 0,
-    /// 1: sinusoid (1b).
-    Sine = 1,
-}
-
-impl Trajectory {
-    /// The trajectory of a code.
-    pub fn from_code(code: u32) -> Option<Trajectory> {
-        match code {
-            0 => Some(Trajectory::Cycloid),
-            1 => Some(Trajectory::Sine),
-            _ => None,
-        }
-    }
-}
-
 /// Everything a leg controller needs for a run (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LegParams {
-    /// Gait.
-    pub gait: Gait,
-    /// Foot trajectory.
-    pub trajectory: Trajectory,
+    /// Gait code (the controller's list of gaits decides what a code means;
+    /// this crate only carries it).
+    pub gait: u8,
+    /// Foot trajectory code (the controller's list).
+    pub trajectory: u8,
     /// Leg index i, equal to the node number.
     pub leg_index: u8,
     /// Number of legs n.
@@ -158,8 +101,8 @@ impl LegParams {
     pub fn raw(&self, p: Param) -> u32 {
         let f = |v: f32| v.to_bits();
         match p {
-            Param::Gait => self.gait as u32,
-            Param::Trajectory => self.trajectory as u32,
+            Param::Gait => u32::from(self.gait),
+            Param::Trajectory => u32::from(self.trajectory),
             Param::LegIndex => u32::from(self.leg_index),
             Param::NLegs => u32::from(self.n_legs),
             Param::DutyFactor => f(self.duty_factor),
@@ -186,7 +129,7 @@ impl LegParams {
 
     /// Rebuilds the parameters from raw values, checking every code and value.
     ///
-    /// Refuses (naming the parameter): unknown gait/trajectory codes, a
+    /// Refuses (naming the parameter): gait/trajectory codes beyond a byte, a
     /// force-feedback flag other than 0/1, `n_legs` outside 1..=MAX_LEGS, a
     /// leg index other than `node` or above `n_legs`, a zero watchdog, and
     /// non-finite floats.
@@ -216,9 +159,8 @@ impl LegParams {
             return Err(bad(Param::WatchdogTicks));
         }
         Ok(LegParams {
-            gait: Gait::from_code(u(Param::Gait)).ok_or(bad(Param::Gait))?,
-            trajectory: Trajectory::from_code(u(Param::Trajectory))
-                .ok_or(bad(Param::Trajectory))?,
+            gait: u8::try_from(u(Param::Gait)).map_err(|_| bad(Param::Gait))?,
+            trajectory: u8::try_from(u(Param::Trajectory)).map_err(|_| bad(Param::Trajectory))?,
             leg_index,
             n_legs,
             duty_factor: f(Param::DutyFactor),
@@ -252,8 +194,8 @@ pub(crate) mod tests {
     /// The paper's default hexapod leg (Table I, IV) for leg `i`.
     pub fn paper_leg(i: u8) -> LegParams {
         LegParams {
-            gait: Gait::Wg,
-            trajectory: Trajectory::Cycloid,
+            gait: 0,
+            trajectory: 0,
             leg_index: i,
             n_legs: 6,
             duty_factor: 0.5,
@@ -297,8 +239,8 @@ pub(crate) mod tests {
                 "{param:?}"
             );
         };
-        check(Param::Gait, 6, 2);
-        check(Param::Trajectory, 2, 2);
+        check(Param::Gait, 256, 2);
+        check(Param::Trajectory, 256, 2);
         check(Param::ForceFeedback, 2, 2);
         check(Param::LegIndex, 2, 3);
         check(Param::LegIndex, 7, 7);

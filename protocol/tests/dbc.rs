@@ -1,10 +1,11 @@
-//! The committed DBC is what the crate generates; and it decodes frames as the crate does.
+//! The DBC names every frame, and the committed one (generated with the
+//! controller's names, checked against the generator in hil-engine's
+//! tests) decodes frames as the crate does, by an independent parser.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::Command;
 
-use protocol::params::{Gait, Trajectory};
 use protocol::wire::state::StatusByte;
 use protocol::*;
 
@@ -13,21 +14,13 @@ fn dbc_path() -> PathBuf {
 }
 
 #[test]
-fn committed_dbc_matches_the_generator() {
-    let generated = protocol::dbc::dbc(6).to_string();
-    if std::env::var_os("UPDATE_DBC").is_some() {
-        std::fs::write(dbc_path(), &generated).unwrap();
-    }
-    let committed = std::fs::read_to_string(dbc_path()).expect("protocol/hexapod.dbc missing");
-    assert!(
-        committed == generated,
-        "protocol/hexapod.dbc differs from protocol::dbc::dbc(6); regenerate with UPDATE_DBC=1 cargo test -p protocol --test dbc"
-    );
-}
-
-#[test]
 fn dbc_mentions_every_frame_of_a_hexapod() {
-    let text = protocol::dbc::dbc(6).to_string();
+    // The names of the codes come from the controller; any will do here.
+    let names = protocol::dbc::Names {
+        gait: &["G0", "G1"],
+        trajectory: &["T0"],
+    };
+    let text = protocol::dbc::dbc(6, names).to_string();
     for f in Function::ALL {
         let nodes: Vec<u8> = (0..=6).filter(|&n| f.node_allowed(n)).collect();
         for n in nodes {
@@ -126,7 +119,8 @@ fn sample_frames() -> String {
     line(
         &Message::Config(ConfigRepr {
             param: Param::Gait,
-            raw: Gait::Bephc as u32,
+            // 4: the controller's fifth gait.
+            raw: 4,
         }),
         4,
         "INDEX=GAIT GAIT=BEPHC",
@@ -134,7 +128,8 @@ fn sample_frames() -> String {
     line(
         &Message::Config(ConfigRepr {
             param: Param::Trajectory,
-            raw: Trajectory::Sine as u32,
+            // 1: the controller's second trajectory.
+            raw: 1,
         }),
         4,
         "INDEX=TRAJECTORY TRAJECTORY=SINE",

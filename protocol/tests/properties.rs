@@ -120,7 +120,7 @@ fn finite() -> impl Strategy<Value = f32> {
 fn leg_params() -> impl Strategy<Value = LegParams> {
     (
         (1u8..=MAX_LEGS).prop_flat_map(|n| (Just(n), 1..=n)),
-        prop::sample::select(Gait::ALL.to_vec()),
+        any::<u8>(),
         any::<bool>(),
         any::<bool>(),
         1u32..,
@@ -128,11 +128,7 @@ fn leg_params() -> impl Strategy<Value = LegParams> {
     )
         .prop_map(|((n_legs, leg), gait, sine, ff, wd, f)| LegParams {
             gait,
-            trajectory: if sine {
-                Trajectory::Sine
-            } else {
-                Trajectory::Cycloid
-            },
+            trajectory: u8::from(sine),
             leg_index: leg,
             n_legs,
             duty_factor: f[0],
@@ -288,7 +284,9 @@ proptest! {
 
 #[test]
 fn invalid_values_with_a_matching_hash_are_refused_by_value() {
-    // A plant that bypasses `to_frames` validation: gait code 9, correct hash.
+    // A plant that bypasses `to_frames` validation: a gait code beyond a
+    // byte, correct hash. (A code that fits but names no gait is the
+    // controller's to refuse: controller/src/node.rs.)
     let mut raw = LegParams {
         leg_index: 2,
         n_legs: 6,
@@ -296,7 +294,7 @@ fn invalid_values_with_a_matching_hash_are_refused_by_value() {
         ..LegParams::default()
     }
     .to_raw();
-    raw[Param::Gait as usize] = 9;
+    raw[Param::Gait as usize] = 300;
     let mut a = ConfigAssembler::new(2);
     for p in Param::ALL {
         let f = Message::Config(ConfigRepr {

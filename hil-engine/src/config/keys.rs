@@ -157,9 +157,9 @@ const fn int(lo: i64, hi: i64) -> Kind {
 use DefaultValue::{Flag as F, Integer as I, Number as N, Pair as P, Text as T};
 
 /// The gaits, by name (the controller's list).
-pub const GAITS: &[&str] = &["wg", "ephc", "epfc", "bw", "bephc", "bepfc"];
-/// The foot transfer trajectories, by name.
-pub const TRAJECTORIES: &[&str] = &["cycloid", "sine"];
+pub const GAITS: &[&str] = &controller::config::Gait::NAMES;
+/// The foot transfer trajectories, by name (the controller's list).
+pub const TRAJECTORIES: &[&str] = &controller::config::Trajectory::NAMES;
 
 /// Longest run [s] (ten hours).
 pub const MAX_DURATION_S: f64 = 36000.0;
@@ -168,7 +168,7 @@ pub const MAX_DURATION_S: f64 = 36000.0;
 pub const KEYS: &[Key] = &[
     // [locomotion]: Table I and the gait.
     key("locomotion", "gait", Kind::Word(GAITS), T("wg"), "",
-        "the periodic gait (section 3): wave, equal phase half cycle, equal phase full cycle, backward wave, and the two backward equal-phase gaits"),
+        "the periodic gait (docs/MODEL.md section 3): wave (wg), equal phase half or full cycle (ephc, epfc), and their backward versions"),
     key("locomotion", "duty_factor", open(0.0, 1.0), N(0.5), "",
         "duty factor beta: the share of a cycle each foot is on the ground"),
     key("locomotion", "trajectory", Kind::Word(TRAJECTORIES), T("cycloid"), "",

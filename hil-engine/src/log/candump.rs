@@ -106,6 +106,7 @@ fn push_decimal(out: &mut Vec<u8>, mut v: u64, width: usize) {
 }
 
 /// Parses one candump `-l` line into (time, iface, id, data).
+#[cfg(test)]
 pub fn parse_line(line: &str) -> Option<(f64, String, u16, Vec<u8>)> {
     let rest = line.trim().strip_prefix('(')?;
     let (ts, rest) = rest.split_once(") ")?;

@@ -1,8 +1,9 @@
-//! Logs written as the run goes: `ticks.csv`, `bus.log` (candump -l) and
-//! `summary.json`.
+//! Logs written as the run goes: `ticks.csv` (its [`columns`], written by a
+//! hashing CSV writer with the [`decimal`] number text), `bus.log` (candump
+//! -l) and the run statistics behind `summary.json`.
 
-pub mod candump;
+pub(crate) mod candump;
 pub mod columns;
-pub mod csv;
+pub(crate) mod csv;
 pub mod decimal;
-pub mod summary;
+pub(crate) mod summary;

@@ -3,7 +3,6 @@
 /// Accumulates per-tick figures; cheap enough to update every tick.
 #[derive(Debug, Clone)]
 pub struct Stats {
-    n_legs: usize,
     /// Ticks recorded.
     pub ticks: u64,
     /// Time [s] after which height statistics are taken (one gait cycle).
@@ -39,10 +38,9 @@ pub struct Stats {
 }
 
 impl Stats {
-    /// Empty statistics for `n_legs` legs; heights count from `settle_time`.
-    pub fn new(n_legs: usize, settle_time: f64) -> Self {
+    /// Empty statistics; heights count from `settle_time`.
+    pub fn new(settle_time: f64) -> Self {
         Self {
-            n_legs,
             ticks: 0,
             settle_time,
             body_x0: None,
@@ -158,11 +156,6 @@ impl Stats {
     pub fn mean_abs_power(&self) -> f64 {
         self.power_sum / self.ticks.max(1) as f64
     }
-
-    /// Legs counted.
-    pub fn n_legs(&self) -> usize {
-        self.n_legs
-    }
 }
 
 #[cfg(test)]
@@ -171,7 +164,7 @@ mod tests {
 
     #[test]
     fn distance_height_and_rms() {
-        let mut s = Stats::new(2, 0.5);
+        let mut s = Stats::new(0.5);
         s.body(0.0, 1.0, 0.0);
         s.body(0.5, 2.0, 0.8);
         s.body(1.0, 3.0, 1.0);

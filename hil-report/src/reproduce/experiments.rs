@@ -4,9 +4,9 @@
 
 use crate::ticks::Ticks;
 use hil_engine::config::{self, RunConfig};
-use hil_engine::error::HilError;
 use hil_engine::run::{self, RunOptions};
 use hil_engine::summary::Summary;
+use hil_engine::HilError;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;

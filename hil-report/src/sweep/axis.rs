@@ -2,7 +2,7 @@
 //! element of a pair such as `controller.kp[0]`, the hip's K_p of eq. 14)
 //! and its list of values, from `--set-grid` (a list) or `--range` (lo:hi:n).
 
-use hil_engine::error::HilError;
+use hil_engine::HilError;
 use toml::{Table, Value};
 
 pub use hil_engine::config::overrides::KeyPath;

@@ -6,9 +6,9 @@
 use super::axis::show;
 use super::spec::{Shard, Sweep};
 use super::table::{self, Table};
-use hil_engine::error::HilError;
 use hil_engine::run::{self, RunOptions};
 use hil_engine::summary::Status;
+use hil_engine::HilError;
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 
 use super::table;
 use crate::plot::{self, Figure, Panel, Series};
-use hil_engine::error::HilError;
+use hil_engine::HilError;
 use plotters::coord::ranged1d::{IntoSegmentedCoord, SegmentValue};
 use plotters::prelude::*;
 use std::collections::BTreeMap;

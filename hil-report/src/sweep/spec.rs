@@ -4,7 +4,7 @@
 
 use super::axis::{show, Axis};
 use hil_engine::config::{self, Mode, RunConfig, TransportKind};
-use hil_engine::error::HilError;
+use hil_engine::HilError;
 use toml::{Table, Value};
 
 /// The largest number of points a sweep may have.

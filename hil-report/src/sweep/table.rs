@@ -3,8 +3,8 @@
 //! point order. Every row is one line; the merge of shards is a sort by the
 //! point index, so it equals the unsharded table byte for byte.
 
-use hil_engine::error::HilError;
 use hil_engine::summary::Summary;
+use hil_engine::HilError;
 use std::collections::BTreeMap;
 use std::path::Path;
 

@@ -8,6 +8,33 @@ use hil_engine::HilError;
 use std::path::PathBuf;
 use toml::Table;
 
+/// A named flag's help, from the key it sets: its meaning, what is
+/// allowed, the key and its default.
+fn key_help(section: &str, key: &str) -> String {
+    let k = config::keys::find(section, key).expect("a named flag sets a listed key");
+    let default = match k.default.value() {
+        toml::Value::String(s) => s,
+        v => v.to_string(),
+    };
+    let unit = if k.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" [{}]", k.unit)
+    };
+    format!(
+        "{}{unit}: {} ({section}.{key}; default {default})",
+        capitalise(k.meaning),
+        k.kind.allowed()
+    )
+}
+
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
 /// Flags shared by every command that builds a configuration.
 #[derive(Debug, Args, Clone, Default)]
 pub struct ConfigArgs {
@@ -17,8 +44,7 @@ pub struct ConfigArgs {
     /// Override one config key; repeatable; applied after --config and before the named flags.
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub set: Vec<String>,
-    /// Transport: inproc | pty | qemu | serial:PATH | can:IFACE.
-    #[arg(long, value_name = "KIND")]
+    #[arg(long, value_name = "KIND", help = key_help("run", "transport"))]
     pub transport: Option<String>,
 }
 
@@ -28,22 +54,17 @@ pub struct RunArgs {
     #[command(flatten)]
     pub common: ConfigArgs,
     /// Output folder for ticks.csv, bus.log, summary.json and plots.
-    #[arg(long, value_name = "DIR", default_value = "hil-out")]
+    #[arg(short, long, value_name = "DIR", default_value = "hil-out")]
     pub out: PathBuf,
-    /// lockstep (deterministic) or realtime (paced by the wall clock at 2 kHz).
-    #[arg(long, value_name = "MODE")]
+    #[arg(long, value_name = "MODE", help = key_help("run", "mode"))]
     pub mode: Option<String>,
-    /// Simulated duration in seconds (run.duration_s).
-    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true, help = key_help("run", "duration_s"))]
     pub duration: Option<String>,
-    /// Gait: wg | ephc | epfc | bw | bephc | bepfc (locomotion.gait).
-    #[arg(long)]
+    #[arg(long, help = key_help("locomotion", "gait"))]
     pub gait: Option<String>,
-    /// Duty factor beta in (0, 1) (locomotion.duty_factor).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, help = key_help("locomotion", "duty_factor"))]
     pub beta: Option<String>,
-    /// Foot transfer trajectory: cycloid (eq. 1a) | sine (eq. 1b).
-    #[arg(long)]
+    #[arg(long, help = key_help("locomotion", "trajectory"))]
     pub trajectory: Option<String>,
     /// Joint model: ideal | flexible | backlash (plant.joint_level).
     #[arg(long)]
@@ -54,8 +75,7 @@ pub struct RunArgs {
     /// Soil preset of Table II, e.g. compact-clay, sand, peat (plant.soil).
     #[arg(long)]
     pub soil: Option<String>,
-    /// Force feedback cascade: on | off (controller.force_feedback).
-    #[arg(long = "force-feedback", value_name = "on|off")]
+    #[arg(long = "force-feedback", value_name = "on|off", help = key_help("controller", "force_feedback"))]
     pub force_feedback: Option<String>,
     /// Inject a fault, e.g. `--fault down_loss=0.05` or `--fault silence_leg=3`
     /// (the keys of the [faults] section; same as `--set faults.KEY=VALUE`).

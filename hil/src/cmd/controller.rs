@@ -3,7 +3,7 @@
 
 use super::args::ConfigArgs;
 use hil_engine::run::{Event, Notify};
-use hil_engine::serve::serve_controllers;
+use hil_engine::serve_controllers;
 use hil_engine::HilError;
 use std::sync::Arc;
 
@@ -21,7 +21,7 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<(), HilError> {
     let cfg = args.common.build()?;
     let n = u8::try_from(cfg.legs.len()).unwrap_or(u8::MAX);
-    let legs = hil_engine::host::parse_legs(&args.legs, n).map_err(HilError::BadInput)?;
+    let legs = hil_engine::parse_legs(&args.legs, n).map_err(HilError::BadInput)?;
     let notify: Notify = Arc::new(|e| {
         if let Event::ControllersServing {
             legs,

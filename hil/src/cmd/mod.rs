@@ -5,6 +5,7 @@ pub mod bench;
 pub mod budget;
 pub mod columns;
 pub mod controller;
+pub mod dbc;
 pub mod doctor;
 pub mod firmware;
 pub mod pade;

@@ -8,17 +8,17 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args, Clone)]
 pub struct Args {
     /// Output folder for REPRODUCTION.md, the figures and runs/.
-    #[arg(long, value_name = "DIR", default_value = "hil-reproduce")]
+    #[arg(short, long, value_name = "DIR", default_value = "hil-reproduce")]
     pub out: PathBuf,
     /// Experiments run in parallel (default: the machine's cores).
-    #[arg(long, value_name = "N")]
-    pub threads: Option<usize>,
+    #[arg(short, long, value_name = "N", alias = "threads")]
+    pub jobs: Option<usize>,
 }
 
 /// `hil reproduce`: runs, writes, and prints one line per claim.
 pub fn run(args: &Args) -> Result<(), HilError> {
-    let threads = match args.threads {
-        Some(0) => return Err(HilError::BadInput("--threads 0: give at least 1".into())),
+    let threads = match args.jobs {
+        Some(0) => return Err(HilError::BadInput("--jobs 0: give at least 1".into())),
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(2, |n| n.get()),
     };

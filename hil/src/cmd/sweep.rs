@@ -43,13 +43,13 @@ pub struct SweepRunArgs {
     #[arg(long = "range", value_name = "KEY=LO:HI:N")]
     pub range: Vec<String>,
     /// Output folder: sweep.csv, sweep.toml, points/, runs/.
-    #[arg(long, value_name = "DIR", default_value = "hil-sweep")]
+    #[arg(short, long, value_name = "DIR", default_value = "hil-sweep")]
     pub out: PathBuf,
     /// Run only every N-th point starting at i (0-based: 0/N .. N-1/N).
     #[arg(long, value_name = "i/N")]
     pub shard: Option<String>,
     /// Parallel runs (default: the machine's cores).
-    #[arg(long, value_name = "N")]
+    #[arg(short, long, value_name = "N")]
     pub jobs: Option<usize>,
     /// Simulated seconds per point (run.duration_s).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]

@@ -5,6 +5,8 @@
 //!
 //! A test that needs a missing tool fails; it never skips itself.
 
+#![warn(missing_docs)]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -207,6 +207,6 @@ fn configured_node(cfg: &LegConfig) -> Option<Node> {
     for f in leg_params(cfg).to_frames(cfg.leg).ok()? {
         let _ = node.handle(&f);
     }
-    let want = leg_config(&leg_params(cfg), &NodeSettings::default());
+    let want = leg_config(&leg_params(cfg), &NodeSettings::default())?;
     (node.controller()?.config() == &want).then_some(node)
 }

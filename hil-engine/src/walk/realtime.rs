@@ -15,9 +15,10 @@
 //! too late to be answered. A command read after its deadline (a late
 //! wake-up) is logged but not applied, and counted (`late_commands`).
 
+use super::tick::TickEngine;
+use super::{stopped, LoopEnd, Sinks};
 use crate::config::{MissingCommand, RunConfig, Wait};
 use crate::error::HilError;
-use crate::lockstep::{stopped, LoopEnd, Sinks, TickEngine};
 use crate::log::summary::Stats;
 use crate::plant_node::PlantNode;
 use crate::summary::{Percentiles, Realtime};

@@ -1,0 +1,132 @@
+//! Deterministic lockstep: the plant publishes tick k, waits for every leg's
+//! command for tick k, holds it for the plant steps of one control period
+//! (zero-order hold), advances, and logs.
+
+use super::tick::TickEngine;
+use super::{log_frames, stopped, LoopEnd, Sinks};
+use crate::config::RunConfig;
+use crate::error::HilError;
+use crate::log::candump::CandumpWriter;
+use crate::log::summary::Stats;
+use crate::plant_node::{self, PlantNode};
+use crate::transport::Port;
+use plant::Plant;
+use std::time::{Duration, Instant};
+
+/// Sends the configuration again to the legs that announced a boot.
+fn reconfigure(
+    cfg: &RunConfig,
+    k: u32,
+    t: f64,
+    port: &mut dyn Port,
+    node: &mut PlantNode,
+    bus: &mut CandumpWriter,
+) -> Result<(), HilError> {
+    let legs: Vec<_> = cfg
+        .legs
+        .iter()
+        .filter(|c| node.needs_config.contains(&c.leg))
+        .copied()
+        .collect();
+    node.needs_config.clear();
+    let frames = plant_node::config_frames(&legs).map_err(HilError::BadInput)?;
+    log_frames(bus, t, port.info().iface, &frames)?;
+    port.send(k, &frames)
+        .map_err(|e| HilError::RunFailed(format!("tick {k}: re-configuring: {e}")))?;
+    for c in &legs {
+        node.reconfigured.push((k, c.leg, None));
+    }
+    Ok(())
+}
+
+/// Runs the lockstep loop for every tick of the run.
+#[allow(clippy::too_many_arguments)]
+pub fn run_loop(
+    cfg: &RunConfig,
+    plant: &mut Plant,
+    port: &mut dyn Port,
+    node: &mut PlantNode,
+    sinks: &mut Sinks,
+    stats: &mut Stats,
+    progress: &mut dyn FnMut(u32) -> bool,
+) -> Result<LoopEnd, HilError> {
+    let ticks = cfg.ticks();
+    let rate = cfg.control_rate_hz();
+    let timeout = Duration::from_secs_f64(cfg.run.lockstep_timeout_s);
+    let mut eng = TickEngine::new(cfg, port.info().iface);
+    // With faults injected, a missing command is expected: wait at most
+    // `command_timeout_s` for it, then apply the missing-command policy; the
+    // run gives up only when no leg answers for `lockstep_timeout_s`.
+    let faulty = cfg.faults.active();
+    let per_tick = if faulty {
+        Duration::from_secs_f64(cfg.run.command_timeout_s)
+    } else {
+        timeout
+    };
+    let zero = cfg.run.missing_command == crate::config::MissingCommand::Zero;
+    let mut last_answer = Instant::now();
+    for k in 0..ticks {
+        let t = f64::from(k) / rate;
+        eng.open(k, t, plant, node, &mut sinks.bus)?;
+        if let Err(e) = port.send(k, &eng.out) {
+            return Ok(stopped(
+                k,
+                HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
+            ));
+        }
+        let deadline = Instant::now() + per_tick;
+        let mut heard = false;
+        while !node.complete() {
+            eng.got.clear();
+            if let Err(e) = port.recv(deadline, &mut eng.got) {
+                return Ok(stopped(
+                    k,
+                    HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
+                ));
+            }
+            let empty = eng.got.is_empty();
+            heard |= !empty;
+            eng.take(k, t, node, &mut sinks.bus)?;
+            if !node.needs_config.is_empty() {
+                reconfigure(cfg, k, t, port, node, &mut sinks.bus)?;
+                continue;
+            }
+            if empty && (port.info().quiescent || Instant::now() >= deadline) {
+                break;
+            }
+        }
+        // Any frame from the controllers (even a stale one) shows they are alive.
+        if node.complete() || heard {
+            last_answer = Instant::now();
+        }
+        if !node.complete() {
+            if !faulty || last_answer.elapsed() >= timeout {
+                return Ok(stopped(
+                    k,
+                    HilError::RunFailed(format!(
+                        "lockstep: no command for tick {k} from leg(s) {:?} within {:.1} s over {}",
+                        node.missing_legs(),
+                        timeout.as_secs_f64(),
+                        cfg.run.transport.name()
+                    )),
+                ));
+            }
+            node.apply_missing_policy(zero);
+        }
+        if let Some(e) = eng.close(k, plant, node, sinks, stats)? {
+            return Ok(stopped(k + 1, e));
+        }
+        if !progress(k + 1) {
+            return Ok(LoopEnd {
+                ticks: k + 1,
+                failure: None,
+                interrupted: true,
+            });
+        }
+    }
+    Ok(LoopEnd {
+        ticks,
+        failure: None,
+        interrupted: false,
+    })
+}

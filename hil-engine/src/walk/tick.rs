@@ -1,0 +1,134 @@
+//! The per-tick work both pacing modes share.
+
+use super::{log_frames, Sinks};
+use crate::config::RunConfig;
+use crate::error::HilError;
+use crate::log::candump::CandumpWriter;
+use crate::log::summary::Stats;
+use crate::plant_node::PlantNode;
+use crate::record;
+use controller::kinematics::joint_reference;
+use controller::trajectory::{LegPlan, Planner};
+use plant::Plant;
+use protocol::CanFrame;
+
+/// The per-tick work both pacing modes share: open a tick (its frames),
+/// take the frames that arrive, close it (log the row, apply the commands,
+/// step the plant through one control period).
+pub struct TickEngine<'a> {
+    cfg: &'a RunConfig,
+    planners: Vec<Planner>,
+    plans: Vec<LegPlan>,
+    refs: Vec<[f32; 2]>,
+    /// The frames that open the current tick.
+    pub out: Vec<CanFrame>,
+    /// Frames received in the current wait.
+    pub got: Vec<CanFrame>,
+    iface: String,
+    steps: u32,
+}
+
+impl<'a> TickEngine<'a> {
+    /// An engine for `cfg` on a port whose interface is `iface`.
+    pub fn new(cfg: &'a RunConfig, iface: &str) -> Self {
+        let n = cfg.legs.len();
+        Self {
+            cfg,
+            planners: cfg.legs.iter().map(Planner::new).collect(),
+            plans: Vec::with_capacity(n),
+            refs: vec![[0.0; 2]; n],
+            out: Vec::with_capacity(n + 1),
+            got: Vec::with_capacity(4 * n),
+            iface: iface.to_string(),
+            steps: cfg.steps_per_tick(),
+        }
+    }
+
+    /// Builds and logs (at time `t`) the frames that open tick `k`.
+    pub fn open(
+        &mut self,
+        k: u32,
+        t: f64,
+        plant: &Plant,
+        node: &mut PlantNode,
+        bus: &mut CandumpWriter,
+    ) -> Result<(), HilError> {
+        node.tick_frames(k, plant, &mut self.out);
+        log_frames(bus, t, &self.iface, &self.out)
+    }
+
+    /// Logs (at time `t`) and takes the frames in `self.got` as tick `k`'s.
+    pub fn take(
+        &mut self,
+        k: u32,
+        t: f64,
+        node: &mut PlantNode,
+        bus: &mut CandumpWriter,
+    ) -> Result<(), HilError> {
+        log_frames(bus, t, &self.iface, &self.got)?;
+        for f in &self.got {
+            node.on_frame(k, f);
+        }
+        Ok(())
+    }
+
+    /// As [`TickEngine::take`] for frames read after the tick's deadline:
+    /// every frame is logged, but command frames are not applied (their
+    /// tick missed them); returns how many were dropped.
+    pub fn take_late(
+        &mut self,
+        k: u32,
+        t: f64,
+        node: &mut PlantNode,
+        bus: &mut CandumpWriter,
+    ) -> Result<usize, HilError> {
+        log_frames(bus, t, &self.iface, &self.got)?;
+        let mut dropped = 0;
+        for f in &self.got {
+            match protocol::id::unpack(f.raw_id()) {
+                Ok((protocol::Function::Command, _)) => dropped += 1,
+                _ => node.on_frame(k, f),
+            }
+        }
+        Ok(dropped)
+    }
+
+    /// Writes tick `k`'s row, applies its commands and steps the plant one
+    /// control period. A divergence is returned as the run's failure.
+    pub fn close(
+        &mut self,
+        k: u32,
+        plant: &mut Plant,
+        node: &PlantNode,
+        sinks: &mut Sinks,
+        stats: &mut Stats,
+    ) -> Result<Option<HilError>, HilError> {
+        let t = f64::from(k) / self.cfg.control_rate_hz();
+        self.plans.clear();
+        for (i, p) in self.planners.iter().enumerate() {
+            let plan = p.at_tick(k);
+            if let Ok(r) = joint_reference(&plan, self.cfg.legs[i].link_lengths) {
+                self.refs[i] = r.theta;
+            }
+            self.plans.push(plan);
+        }
+        record::write_row(
+            &mut sinks.csv,
+            stats,
+            t,
+            plant,
+            &self.plans,
+            &self.refs,
+            &node.cmds,
+        )?;
+        for (i, c) in node.cmds.iter().enumerate() {
+            plant.set_torque_command(i, c.tau);
+        }
+        for _ in 0..self.steps {
+            if let Err(d) = plant.step() {
+                return Ok(Some(HilError::RunFailed(format!("plant diverged: {d}"))));
+            }
+        }
+        Ok(None)
+    }
+}
