@@ -161,7 +161,7 @@ pub struct LegConfig {
     pub gains: [JointGains; 2],
     /// Torque limit tau_max \[N m\] (eq. 7).
     pub torque_max: f32,
-    /// Whether the force-feedback cascade with G_c2 is on (docs/DESIGN.md).
+    /// Whether the force-feedback cascade with G_c2 is on (docs/MODEL.md section 7.3).
     pub force_feedback: bool,
     /// Proportional gain K_c2 of G_c2 (dimensionless).
     pub k_c2: f32,

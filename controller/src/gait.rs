@@ -3,7 +3,7 @@
 //! `phi_i` in [0, 1) is the fraction of the cycle, after leg 1 touches down,
 //! at which leg i touches down. Leg i is in transfer during
 //! `[phi_i, phi_i + 1 - beta)` (cycle fractions, modulo 1) and in support for
-//! the rest of the cycle: leg 1 lifts off at t = 0 (docs/DESIGN.md).
+//! the rest of the cycle: leg 1 lifts off at t = 0 (docs/MODEL.md section 7.3).
 
 use crate::config::Gait;
 

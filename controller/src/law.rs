@@ -1,10 +1,10 @@
-//! The joint law G_c1 (eq. 14, 16), the force cascade G_c2 (docs/DESIGN.md) and the limit (eq. 7).
+//! The joint law G_c1 (eq. 14, 16), the force cascade G_c2 (docs/MODEL.md section 7.3) and the limit (eq. 7).
 //!
 //! Per joint, `e = theta_d - theta` and `u = K_p e + K_alpha D^alpha e`.
 //! Force feedback off: `tau_C = u`. On: `tau_C = u - K_c2 J(theta)^T F`,
 //! F the measured ground force on the foot (world frame): `-J^T F` is the
 //! joint torque that statically balances the ground load, and G_c2 = K_c2
-//! sets how much of it the force loop supplies (docs/DESIGN.md). Then `tau_C` is clamped to
+//! sets how much of it the force loop supplies (docs/MODEL.md section 7.3). Then `tau_C` is clamped to
 //! `+-torque_max` and the clamp is reported. The fractional filter sees only
 //! `e`, never the clamped torque, so saturation cannot wind it up.
 

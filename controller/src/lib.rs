@@ -1,7 +1,7 @@
 //! One leg's joint controller, written as it runs on a Cortex-M4F at 2 kHz and
 //! usable on the host: `#![no_std]`, `#![forbid(unsafe_code)]`, f32, no heap,
 //! no panics on any input, all state inline in [`LegController<N>`] (472 bytes
-//! for `N = 4`). It follows `shared/spec/MODEL.md` sections 2, 3 and 7.
+//! for `N = 4`). It follows `docs/MODEL.md` sections 2, 3 and 7.
 //!
 //! | module | contents | paper |
 //! |---|---|---|
@@ -18,12 +18,12 @@
 //!
 //! # Time base
 //! Tick `k` is at `t = k / f_sc`; the reference of tick `now` comes from `now`
-//! and the configuration alone. Leg 1 lifts off at `t = 0` (docs/DESIGN.md).
+//! and the configuration alone. Leg 1 lifts off at `t = 0` (docs/MODEL.md section 7.3).
 //! The tick's cycle and the fraction of it come from [`GaitClock`] in exact
 //! integer arithmetic (the cycle L_S f_sc / V_F as a fraction of integers),
 //! so the phase does not drift over any run and the tick uses no f64.
 //!
-//! # Force-feedback cascade (docs/DESIGN.md, MODEL.md section 7)
+//! # Force-feedback cascade (docs/MODEL.md section 7.3)
 //! Per joint `e = theta_d - theta`, `u = K_p e + K_alpha D^alpha e` (G_c1).
 //! - off (`force_feedback = false`): `tau_C = u`, exactly;
 //! - on (the paper's default experiment): `tau_C = u - K_c2 J(theta)^T F`,
@@ -31,7 +31,7 @@
 //!   `J = d(foot - hip)/d(theta)`; `-J^T F` statically balances the ground
 //!   load, and the proportional G_c2 = `K_c2` sets the share of it the force
 //!   loop supplies. Default `K_c2 = 0.75`, chosen on the default walk
-//!   (docs/DESIGN.md has the sweep): 1.0 cancels the measured load fully and
+//!   (docs/MODEL.md section 7.3 has the sweep): 1.0 cancels the measured load fully and
 //!   drives the hip into the 400 N m limit at touchdown impacts.
 //!
 //! Then `tau_C` is clamped to `+-torque_max` (eq. 7) and the clamp reported.

@@ -1,6 +1,6 @@
 //! The planner: hip (3), foot transfer (1a/1b) and support (2) references (MODEL.md section 3).
 //!
-//! Time base (docs/DESIGN.md): tick k is at t = k / f_sc; leg i lifts off at
+//! Time base (docs/MODEL.md section 8): tick k is at t = k / f_sc; leg i lifts off at
 //! `t = phi_i T (mod T)` and touches down `t_T = (1 - beta) T` later. During
 //! support the foot stays where it touched down, placed so that the hip
 //! passes over it (plus the offset O_i) at mid-stance. A tick's cycle and

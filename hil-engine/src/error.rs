@@ -1,12 +1,15 @@
-//! The one error type of the host program, and its exit status.
+//! The engine's errors: what is wrong with a configuration
+//! ([`ConfigError`]: the key, the value, what is allowed) and what went
+//! wrong with a run ([`HilError`], with its exit status).
 
 use std::fmt;
+use std::path::PathBuf;
 
 /// What went wrong, sorted by who must act: the user (bad input) or the run.
 #[derive(Debug)]
 pub enum HilError {
     /// The configuration is wrong: the key, the value, what is allowed (exit status 2).
-    Config(crate::config::ConfigError),
+    Config(ConfigError),
     /// A flag or file the user gave is wrong, or this machine lacks what
     /// the run needs (exit status 2); nothing ran.
     BadInput(String),
@@ -44,8 +47,196 @@ impl fmt::Display for HilError {
 
 impl std::error::Error for HilError {}
 
-impl From<crate::config::ConfigError> for HilError {
-    fn from(e: crate::config::ConfigError) -> Self {
+impl From<ConfigError> for HilError {
+    fn from(e: ConfigError) -> Self {
         HilError::Config(e)
+    }
+}
+
+/// A configuration the tool cannot run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConfigError {
+    /// A config file cannot be read, or is not TOML.
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// An override (`--set SECTION.KEY=VALUE`, `--fault KEY=VALUE`) that is
+    /// not one.
+    Override {
+        /// The flag that gave it.
+        flag: String,
+        /// The text given.
+        text: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A section given as something other than a table.
+    NotASection {
+        /// The section.
+        section: String,
+        /// What was found (a TOML type name).
+        found: String,
+    },
+    /// A section nobody reads.
+    UnknownSection {
+        /// The section.
+        section: String,
+        /// The known section closest to it.
+        suggestion: Option<String>,
+        /// Every known section.
+        known: Vec<String>,
+    },
+    /// A key its section does not have.
+    UnknownKey {
+        /// The section.
+        section: String,
+        /// The key.
+        key: String,
+        /// The known key of the section closest to it.
+        suggestion: Option<String>,
+        /// Every key of the section.
+        known: Vec<String>,
+    },
+    /// A value its key does not allow.
+    Value {
+        /// `section.key` (or `section.key[i]`).
+        key: String,
+        /// The value as given.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// Keys that contradict each other, or the run they are for.
+    Conflict {
+        /// The key to change.
+        key: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+impl ConfigError {
+    /// A value error.
+    pub fn value(
+        key: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self::Value {
+            key: key.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// A conflict.
+    pub fn conflict(key: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self::Conflict {
+            key: key.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// The `section.key` the error is about, if one key.
+    pub fn key(&self) -> Option<String> {
+        match self {
+            Self::UnknownKey { section, key, .. } => Some(format!("{section}.{key}")),
+            Self::Value { key, .. } | Self::Conflict { key, .. } => {
+                // `controller.kp[0]` is about `controller.kp`.
+                Some(key.split('[').next().unwrap_or(key).to_string())
+            }
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let suggest = |s: &Option<String>| match s {
+            Some(s) => format!(" (did you mean {s}?)"),
+            None => String::new(),
+        };
+        match self {
+            Self::File { path, reason } => write!(f, "{}: {reason}", path.display()),
+            Self::Override { flag, text, reason } => write!(f, "{flag} {text:?}: {reason}"),
+            Self::NotASection { section, found } => {
+                write!(
+                    f,
+                    "`{section}` must be a section ([{section}]), found {found}"
+                )
+            }
+            Self::UnknownSection {
+                section,
+                suggestion,
+                known,
+            } => write!(
+                f,
+                "unknown section [{section}]{}; the sections are {}",
+                suggest(&suggestion.as_ref().map(|s| format!("[{s}]"))),
+                known.join(", ")
+            ),
+            Self::UnknownKey {
+                section,
+                key,
+                suggestion,
+                known,
+            } => write!(
+                f,
+                "{section}.{key}: unknown key{}; the keys of [{section}] are {}",
+                suggest(&suggestion.as_ref().map(|s| format!("{section}.{s}"))),
+                known.join(", ")
+            ),
+            Self::Value {
+                key,
+                value,
+                allowed,
+            } => write!(f, "{key} = {value}: allowed {allowed}"),
+            Self::Conflict { key, reason } => write!(f, "{key}: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+impl From<plant::ConfigError> for ConfigError {
+    fn from(e: plant::ConfigError) -> Self {
+        use plant::ConfigError as P;
+        match e {
+            P::Parse(reason) => Self::File {
+                path: PathBuf::from("(config)"),
+                reason,
+            },
+            P::UnknownSection { section } => Self::UnknownSection {
+                section,
+                suggestion: None,
+                known: Vec::new(),
+            },
+            P::UnknownKey { key } => {
+                let (section, k) = key.split_once('.').unwrap_or(("", key.as_str()));
+                Self::UnknownKey {
+                    section: section.to_string(),
+                    key: k.to_string(),
+                    suggestion: None,
+                    known: Vec::new(),
+                }
+            }
+            P::Invalid {
+                key,
+                value,
+                allowed,
+            } => Self::Value {
+                key,
+                value,
+                allowed,
+            },
+            P::UnknownSoil { name, known } => Self::Value {
+                key: "plant.soil".into(),
+                value: format!("{name:?}"),
+                allowed: format!("a soil of Table II or [[soil]]: {}", known.join(", ")),
+            },
+        }
     }
 }

@@ -3,7 +3,7 @@
 //!
 //! Drawn with `plotters` (no default features: only the SVG and bitmap
 //! back ends, the PNG encoder, line series and the `ab_glyph` text renderer).
-//! Text uses DejaVu Sans embedded in the binary (`hil/assets/`, licence next
+//! Text uses DejaVu Sans embedded in the binary (`hil-report/assets/`, licence next
 //! to it), so plots look the same on a fresh machine without fonts.
 
 use plotters::coord::Shift;
@@ -12,7 +12,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-/// DejaVu Sans (Bitstream Vera licence, `hil/assets/DejaVuSans-LICENSE.txt`).
+/// DejaVu Sans (Bitstream Vera licence, `hil-report/assets/DejaVuSans-LICENSE.txt`).
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 

@@ -21,7 +21,7 @@ use clap::Parser;
 fn main() {
     let cli = cli::Cli::parse();
     interrupt::install();
-    if let Err(e) = cli::dispatch(cli) {
+    if let Err(e) = cli::run(cli) {
         progress::clear();
         eprintln!("hil: {e}");
         std::process::exit(e.exit_code());

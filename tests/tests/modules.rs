@@ -246,6 +246,39 @@ fn cycle(g: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
     None
 }
 
+/// Every set of modules that import each other in a circle (the strongly
+/// connected components with more than one module), each listed once.
+fn circles(g: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
+    let nodes: BTreeSet<&String> = g.keys().chain(g.values().flatten()).collect();
+    let reach = |from: &String| {
+        let mut seen = BTreeSet::new();
+        let mut todo = vec![from.clone()];
+        while let Some(n) = todo.pop() {
+            for m in g.get(&n).into_iter().flatten() {
+                if seen.insert(m.clone()) {
+                    todo.push(m.clone());
+                }
+            }
+        }
+        seen
+    };
+    let reached: BTreeMap<&String, BTreeSet<String>> =
+        nodes.iter().map(|n| (*n, reach(n))).collect();
+    let mut out: Vec<Vec<String>> = Vec::new();
+    for n in &nodes {
+        let mut c: Vec<String> = nodes
+            .iter()
+            .filter(|m| reached[*n].contains(**m) && reached[**m].contains(*n))
+            .map(|m| (*m).clone())
+            .collect();
+        c.sort();
+        if c.len() > 1 && !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    out
+}
+
 #[test]
 fn no_crate_has_an_import_cycle_between_its_modules() {
     let mut found = Vec::new();
@@ -255,13 +288,19 @@ fn no_crate_has_an_import_cycle_between_its_modules() {
         assert!(src.is_dir(), "{} is not a folder", src.display());
         for (parent, g) in sibling_edges(&src) {
             edges_seen += g.values().map(BTreeSet::len).sum::<usize>();
+            let at = if parent.is_empty() {
+                "crate".to_string()
+            } else {
+                parent.join("::")
+            };
             if let Some(c) = cycle(&g) {
-                let at = if parent.is_empty() {
-                    "crate".to_string()
-                } else {
-                    parent.join("::")
-                };
                 found.push(format!("{krate}: in {at}: {}", c.join(" -> ")));
+                for set in circles(&g) {
+                    found.push(format!(
+                        "  {krate}: in {at}, these import each other: {}",
+                        set.join(", ")
+                    ));
+                }
             }
         }
     }
@@ -295,5 +334,6 @@ fn the_scanner_finds_a_planted_cycle() {
         cycle(root),
         Some(vec!["a".to_string(), "b".to_string(), "a".to_string()])
     );
+    assert_eq!(circles(root), vec![vec!["a".to_string(), "b".to_string()]]);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,7 +1,7 @@
 //! The `[faults]` section: fault injection, all off by default.
 
-use super::error::ConfigError;
 use super::section::Section;
+use crate::error::ConfigError;
 use crate::faults::{FaultConfig, LinkFaults};
 use toml::Table;
 

@@ -7,13 +7,12 @@
 //! `[controller]`, `[pade]` and `[run]`, and builds one controller
 //! configuration per leg.
 
-mod error;
 mod faults;
 pub mod keys;
 pub mod overrides;
 pub mod section;
 
-pub use error::ConfigError;
+pub use crate::error::ConfigError;
 
 use crate::config::overrides::Override;
 use crate::config::section::Section;

@@ -4,7 +4,7 @@
 //! 14), the named flags (`--gait`, `--beta`, ...), `--fault KEY=VALUE` and
 //! the sweep's axes.
 
-use super::error::ConfigError;
+use crate::error::ConfigError;
 use toml::{Table, Value};
 
 /// Where a value goes in the config document.

@@ -2,8 +2,8 @@
 //! default come from the key list ([`super::keys`]), and a final check that
 //! no unknown key was given (with the closest known one suggested).
 
-use super::error::ConfigError;
 use super::keys::{self, DefaultValue, Key, Kind};
+use crate::error::ConfigError;
 use std::collections::BTreeSet;
 use toml::{Table, Value};
 

@@ -86,7 +86,7 @@ pub struct Claim {
     pub verdict: Verdict,
     /// Why, in one line.
     pub reason: String,
-    /// Where this project's reading of the paper (MODEL.md, DESIGN.md) matters.
+    /// Where this project's reading of the paper (docs/MODEL.md) matters.
     pub model_note: &'static str,
 }
 
@@ -402,7 +402,7 @@ pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
         rule: "four conditions: tau_i_air_p90_wg > tau_i_air_p90_epfc; tau_c_air_p90_wg > tau_c_air_p90_epfc; |tau_g_mean_epfc / tau_g_mean_wg - 1| <= 0.25; tau_i_spike_ratio_wg >= 2. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
         verdict,
         reason,
-        model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. Leg 1 touches down at t = (1 - beta) T = 0.5 s (WG) and 0.65 s (EPFC) here (DESIGN.md time base); the paper's spikes are 'around t = 0.9 s', so its clock differs; events are this project's planned touchdowns.",
+        model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. Leg 1 touches down at t = (1 - beta) T = 0.5 s (WG) and 0.65 s (EPFC) here (docs/MODEL.md section 8); the paper's spikes are 'around t = 0.9 s', so its clock differs; events are this project's planned touchdowns.",
     }
 }
 
@@ -655,7 +655,7 @@ pub fn flexible_foot(flex: &Done, foot_clearance: f64) -> Claim {
         rule: "reproduced if rebounds_flex >= 1 and rebound_height_flex <= 0.1 F_C (0.01 m); partly if one holds; not otherwise".into(),
         verdict,
         reason,
-        model_note: "The paper's rebound is at t ~ 0.95 s; leg 1 touches down at 0.5 s and 1.5 s here (DESIGN.md time base).",
+        model_note: "The paper's rebound is at t ~ 0.95 s; leg 1 touches down at 0.5 s and 1.5 s here (docs/MODEL.md section 8).",
     }
 }
 
@@ -874,7 +874,7 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
         ),
         verdict,
         reason,
-        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F and K_c2 = 0.75 are this project's choice (docs/DESIGN.md); the paper gives neither. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13).",
+        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F and K_c2 = 0.75 are this project's choice (docs/MODEL.md section 7.3); the paper gives neither. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13).",
     }
 }
 

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Once;
 
-/// DejaVu Sans, the font of [`crate::plot`] (`hil/assets/`, licence next to it).
+/// DejaVu Sans, the font of [`crate::plot`] (`hil-report/assets/`, licence next to it).
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 

@@ -1,4 +1,6 @@
-//! One module per command: its flags (`Args`) and its work (`run`).
+//! One module per command: its flags (`Args`) and its work (`run`). Adding
+//! a command is its file plus three lines here: the `mod` line, the
+//! variant of [`Command`] and its arm in [`dispatch`].
 
 pub mod args;
 pub mod bench;
@@ -14,3 +16,60 @@ pub mod reproduce;
 pub mod rt_host;
 pub mod run;
 pub mod sweep;
+
+use args::{ConfigArgs, RunArgs};
+use clap::Subcommand;
+use hil_engine::HilError;
+
+/// Runs the parsed command line.
+pub fn dispatch(command: Command) -> Result<(), HilError> {
+    match command {
+        Command::Run(a) => run::run(&a, true),
+        Command::Plant(a) => run::run(&a, false),
+        Command::Controller(a) => controller::run(&a),
+        Command::Pade(a) => pade::run(&a),
+        Command::Budget(a) => budget::run(&a),
+        Command::Reproduce(a) => reproduce::run(&a),
+        Command::Plot(a) => plot::run(&a),
+        Command::Doctor => doctor::run(),
+        Command::Columns(a) => columns::run(&a),
+        Command::Dbc(a) => dbc::run(&a),
+        Command::Bench(a) => bench::run(&a),
+        Command::RtHost(a) => rt_host::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
+        Command::Firmware(a) => firmware::run(&a),
+    }
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run plant and controllers together over a transport (the main job).
+    Run(RunArgs),
+    /// Run only the plant side, talking to controllers over --transport.
+    Plant(RunArgs),
+    /// Run only the leg controllers (host build of the firmware) over --transport.
+    Controller(controller::Args),
+    /// Print the [N/N] Pade coefficients of (1 - z^-1)^alpha as JSON.
+    Pade(pade::Args),
+    /// Print the CAN bus-load budget of the chosen layout.
+    Budget(ConfigArgs),
+    /// Run every experiment of the paper's Section V; write its figures and REPRODUCTION.md.
+    Reproduce(reproduce::Args),
+    /// Plot columns of a run folder's ticks.csv (PNG and SVG).
+    Plot(plot::Args),
+    /// Print the protocol's DBC (CAN database) for cantools, SavvyCAN, CANdb++.
+    Dbc(dbc::Args),
+    /// List the columns of ticks.csv: name, unit, type, meaning (or the schema as JSON).
+    Columns(columns::Args),
+    /// Say what this machine offers: CAN support, vcan interfaces, serial devices, emulators.
+    Doctor,
+    /// Measure plant, controller, lockstep and real-time speed on this machine; print a table (or --json).
+    Bench(bench::Args),
+    /// Prepare one CPU for real-time runs (kernel threads off it, the PTY's kernel workers on it) or undo it; shows the plan without --apply.
+    RtHost(rt_host::Args),
+    /// Run a parameter sweep (lockstep, all cores) into one CSV; `sweep merge` joins shards, `sweep plot` draws.
+    Sweep(sweep::Args),
+    /// The firmware's board images: `firmware boards` lists them, `firmware build --board NAME` builds one.
+    Firmware(firmware::Args),
+}
