@@ -13,10 +13,7 @@ use crate::leg::{LegEnergy, Params};
 use crate::model::GroundParams;
 use crate::model::{GroundModel, JointLevel};
 use crate::simd::F;
-use crate::state::{Gear, LegMode, E, M, MV, NS, Q, T, TV, V};
-
-/// The integrated state of a block of legs, field-major: `s[field]` holds every leg's value.
-pub type BlockState<const N: usize> = [F<N>; NS];
+use crate::state::{BlockState, Gear, LegMode, E, M, MV, Q, T, TV, V};
 
 /// Discrete data of a block as lane vectors, rebuilt whenever a mode or command changes.
 #[derive(Debug, Clone, Copy)]

@@ -4,13 +4,14 @@
 //! n = 6, ...) the last block's upper lanes pad: they mirror the last pair (same state, modes
 //! and forces, so the same bits) and are never read back.
 
-use crate::block::{energy, Aux, BlockMode, BlockState, Consts, Extra, Kin};
+use crate::block::{energy, Aux, BlockMode, Consts, Extra, Kin};
 use crate::body::Body;
 use crate::energy::{Dissipated, Energy};
 use crate::lanes::Cache;
 use crate::leg::{LegOutputs, Params};
 use crate::model::{EncoderSide, Integrator, JointLevel, Model};
 use crate::simd::F;
+use crate::state::BlockState;
 use crate::state::{LegMode, LegState, E, M, MV, NS, Q, V};
 
 /// The leg lane `g` holds: itself, or for a padding lane the same side of the last pair.

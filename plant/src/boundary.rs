@@ -1,11 +1,12 @@
 //! Step-boundary events of a block: a lane-parallel test of which legs can have one, then the
 //! scalar events of `leg.rs` (7-9, 11-12) on those legs only.
 
-use crate::block::{BlockMode, BlockState, Kin};
+use crate::block::{BlockMode, Kin};
 use crate::lanes::splat;
 use crate::leg::Params;
 use crate::model::JointLevel;
 use crate::simd::F;
+use crate::state::BlockState;
 use crate::state::{M, MV, Q, T, TV, V};
 
 /// Lanes where `leg::events` may change something; a clear lane is certain to be left alone.

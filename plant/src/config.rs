@@ -391,3 +391,22 @@ pub fn validate(m: &Model) -> Result<(), ConfigError> {
     )?;
     Ok(())
 }
+
+impl Model {
+    /// Parses a TOML document over the paper defaults; `foreign_sections` are skipped.
+    pub fn from_toml_str(text: &str, foreign_sections: &[&str]) -> Result<Model, ConfigError> {
+        parse(text, foreign_sections)
+    }
+
+    /// Sets one `section.key` (as in the TOML schema) and re-validates.
+    pub fn set(&mut self, key: &str, value: toml::Value) -> Result<(), ConfigError> {
+        let (section, name) = key.split_once('.').ok_or_else(|| ConfigError::UnknownKey {
+            key: key.to_string(),
+        })?;
+        let mut m = self.clone();
+        apply(&mut m, section, name, &value)?;
+        validate(&m)?;
+        *self = m;
+        Ok(())
+    }
+}

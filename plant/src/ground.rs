@@ -1,6 +1,39 @@
 //! Foot-ground interaction: linear (11) and non-linear (12) laws, Table II soils, conversion (13).
 
-use crate::model::{GroundModel, GroundParams};
+/// Foot-ground contact law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GroundModel {
+    /// Linear spring-dashpot, eq. (11).
+    Linear,
+    /// Linear spring, penetration-weighted damper, eq. (12).
+    NonLinear,
+}
+
+impl GroundModel {
+    /// Parses `linear | nonlinear`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "linear" => Some(Self::Linear),
+            "nonlinear" => Some(Self::NonLinear),
+            _ => None,
+        }
+    }
+}
+
+/// The ground numbers actually used by a run, after soil selection and eq. (13).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundParams {
+    /// Contact law.
+    pub model: GroundModel,
+    /// Stiffness K_xF, K_yF [N/m].
+    pub stiffness: [f64; 2],
+    /// Damping: B (linear, eq. 11) or B' (non-linear, eq. 12).
+    pub damping: [f64; 2],
+    /// Exponents v_x, v_y (used by the non-linear law).
+    pub exponent: [f64; 2],
+    /// Coulomb limit mu, `None` = off.
+    pub coulomb: Option<f64>,
+}
 
 /// A soil: Young's modulus range and linear-model parameters (Table II).
 #[derive(Debug, Clone, PartialEq)]

@@ -115,7 +115,7 @@ pub fn check(
 /// Checks the first `legs` lanes of a block (legs `leg0`, `leg0 + 1`, ...) at once; on failure names the leg.
 #[inline(always)]
 pub fn check_block<const N: usize>(
-    s: &crate::block::BlockState<N>,
+    s: &crate::state::BlockState<N>,
     max_speed: f64,
     step: u64,
     leg0: usize,

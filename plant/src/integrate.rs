@@ -6,7 +6,7 @@
 //! energies, and gives k1 of the next step. Nothing is committed unless all checks pass.
 //! Legs are evaluated N at a time (`block.rs`), one SIMD lane each; `dispatch.rs` picks N.
 
-use crate::block::{kinematics, rhs, BlockMode, BlockState, Heun, Out};
+use crate::block::{kinematics, rhs, BlockMode, Heun, Out};
 use crate::blocks::{Blocks, Core};
 use crate::body::Body;
 use crate::boundary::candidates;
@@ -15,6 +15,7 @@ use crate::lanes::Cache;
 use crate::leg::events;
 use crate::model::Integrator;
 use crate::simd::F;
+use crate::state::BlockState;
 use crate::state::{E, NS, Q, V};
 
 /// The rest offset of the edges between consecutive pairs (`Body::new`'s ladder; 0 without any).

@@ -1,11 +1,10 @@
 //! One leg's outputs, constants and step-boundary events (7-9, 11-12); the right-hand side is in `block.rs`.
 
-use crate::block::BlockState;
 use crate::dynamics::Chain;
 use crate::ground::{contact_force, spring_energy};
 use crate::joint::{gear_event, JointParams};
 use crate::model::{EncoderSide, GroundParams, JointLevel, Model};
-use crate::state::{Gear, LegMode, M, MV, Q, T, TV, V};
+use crate::state::{BlockState, Gear, LegMode, M, MV, Q, T, TV, V};
 
 /// What the sensors and the logs see of one leg after a step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -1,6 +1,6 @@
 //! The constant model: Tables I-II parameters and the simulation settings.
 
-use crate::config::ConfigError;
+pub use crate::ground::{GroundModel, GroundParams};
 use crate::ground::{Soil, TABLE_II};
 
 /// Joint model level of detail (Fig. 2, eq. 7-9).
@@ -21,26 +21,6 @@ impl JointLevel {
             "ideal" => Some(Self::Ideal),
             "flexible" => Some(Self::Flexible),
             "backlash" => Some(Self::Backlash),
-            _ => None,
-        }
-    }
-}
-
-/// Foot-ground contact law.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GroundModel {
-    /// Linear spring-dashpot, eq. (11).
-    Linear,
-    /// Linear spring, penetration-weighted damper, eq. (12).
-    NonLinear,
-}
-
-impl GroundModel {
-    /// Parses `linear | nonlinear`.
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "linear" => Some(Self::Linear),
-            "nonlinear" => Some(Self::NonLinear),
             _ => None,
         }
     }
@@ -194,21 +174,6 @@ pub struct Model {
     pub plant: Settings,
 }
 
-/// The ground numbers actually used by a run, after soil selection and eq. (13).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GroundParams {
-    /// Contact law.
-    pub model: GroundModel,
-    /// Stiffness K_xF, K_yF [N/m].
-    pub stiffness: [f64; 2],
-    /// Damping: B (linear, eq. 11) or B' (non-linear, eq. 12).
-    pub damping: [f64; 2],
-    /// Exponents v_x, v_y (used by the non-linear law).
-    pub exponent: [f64; 2],
-    /// Coulomb limit mu, `None` = off.
-    pub coulomb: Option<f64>,
-}
-
 /// Default eq. (13) penetration: B_xF / B'_xF of compact clay (Table II / Table I) [m].
 pub const CONVERSION_PENETRATION_M: f64 = 3423.0 / 2364932.0;
 
@@ -261,23 +226,6 @@ impl Model {
                 },
             },
         }
-    }
-
-    /// Parses a TOML document over the paper defaults; `foreign_sections` are skipped.
-    pub fn from_toml_str(text: &str, foreign_sections: &[&str]) -> Result<Model, ConfigError> {
-        crate::config::parse(text, foreign_sections)
-    }
-
-    /// Sets one `section.key` (as in the TOML schema) and re-validates.
-    pub fn set(&mut self, key: &str, value: toml::Value) -> Result<(), ConfigError> {
-        let (section, name) = key.split_once('.').ok_or_else(|| ConfigError::UnknownKey {
-            key: key.to_string(),
-        })?;
-        let mut m = self.clone();
-        crate::config::apply(&mut m, section, name, &value)?;
-        crate::config::validate(&m)?;
-        *self = m;
-        Ok(())
     }
 
     /// Number of legs n.

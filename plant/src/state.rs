@@ -98,3 +98,6 @@ pub fn initial_state(init: &LegInit) -> LegState {
     s[TV..TV + 2].copy_from_slice(&init.theta_dot);
     s
 }
+
+/// The integrated state of a block of legs, field-major: `s[field]` holds every leg's value.
+pub type BlockState<const N: usize> = [crate::simd::F<N>; NS];
