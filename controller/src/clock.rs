@@ -21,6 +21,7 @@
 //! default cycle is a whole number of ticks (D = 2000, q = 1), where a tick
 //! costs one 32-bit division; any other D takes 128-bit arithmetic.
 
+use crate::float::F;
 use core::num::{NonZeroU128, NonZeroU32, NonZeroU64};
 
 /// The exact cycle position of a leg, tick by tick.
@@ -96,26 +97,26 @@ impl GaitClock {
                 // p, base < 2^31: no intermediate overflows.
                 let (d, m) = (tick / p, tick % p + self.base as u32);
                 match m.checked_sub(p.get()) {
-                    Some(m) => (d + 1, m as f32),
-                    None => (d, m as f32),
+                    Some(m) => (d + 1, F::from_u32(m)),
+                    None => (d, F::from_u32(m)),
                 }
             }
             None => {
                 let n = u128::from(tick) * u128::from(self.q) + u128::from(self.base);
                 let p = NonZeroU128::from(self.p);
-                ((n / p) as u32, (n % p) as u64 as f32)
+                ((n / p) as u32, F((n % p) as u64 as f32))
             }
         };
         let lap = lap.wrapping_add(self.lap0);
-        let w = (r + self.frac) / self.p_f32;
+        let w = (r + F(self.frac)) / F(self.p_f32);
         // Rounded up to a whole cycle: that is the next cycle's start.
-        if w >= 1.0 {
+        if w >= F(1.0) {
             CyclePosition {
                 lap: lap.wrapping_add(1),
                 w: 0.0,
             }
         } else {
-            CyclePosition { lap, w }
+            CyclePosition { lap, w: w.0 }
         }
     }
 }

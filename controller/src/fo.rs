@@ -8,6 +8,7 @@
 //! so every pole is real and in (0, 1); `tests/fo.rs` checks this in f32 for
 //! orders 1..=8 over a grid of alpha.
 
+use crate::float::F;
 use crate::pade::{pade, PadeError};
 
 /// State and coefficients of one `D^alpha` filter of Pade order `N` (eq. 16).
@@ -59,21 +60,27 @@ impl<const N: usize> FoDerivative<N> {
     /// Feeds one sample and returns `D^alpha` of the input at this tick.
     #[inline]
     pub fn step(&mut self, input: f32) -> f32 {
-        let mut acc = self.a0 * input;
+        self.step_f(F(input)).0
+    }
+
+    /// [`FoDerivative::step`] in [`F`] arithmetic (eq. 16, direct form I).
+    #[inline]
+    pub(crate) fn step_f(&mut self, input: F) -> F {
+        let mut acc = F(self.a0) * input;
         // `head < N` always; `get` keeps the bounds check free of a panic path.
         let mut idx = self.head;
         for k in 0..N {
             let (x, y) = match (self.x.get(idx), self.y.get(idx)) {
-                (Some(&x), Some(&y)) => (x, y),
-                _ => (0.0, 0.0),
+                (Some(&x), Some(&y)) => (F(x), F(y)),
+                _ => (F(0.0), F(0.0)),
             };
-            acc += self.a[k] * x - self.b[k] * y;
+            acc = acc + (F(self.a[k]) * x - F(self.b[k]) * y);
             idx = if idx == 0 { N - 1 } else { idx - 1 };
         }
         self.head = if self.head + 1 >= N { 0 } else { self.head + 1 };
         if let (Some(x), Some(y)) = (self.x.get_mut(self.head), self.y.get_mut(self.head)) {
-            *x = input;
-            *y = acc;
+            *x = input.0;
+            *y = acc.0;
         }
         acc
     }

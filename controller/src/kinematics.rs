@@ -4,7 +4,8 @@
 //! knee to +x), theta_2 the knee angle relative to link 1;
 //! `foot - hip = L1 (sin t1, -cos t1) + L2 (sin(t1 + t2), -cos(t1 + t2))`.
 
-use crate::math::{atan2, sin_cos, sqrt};
+use crate::float::F;
+use crate::math::{atan2_f, sin_cos, sin_cos_f, sqrt};
 use crate::trajectory::LegPlan;
 use core::f32::consts::PI;
 
@@ -58,26 +59,33 @@ pub fn forward(theta: [f32; 2], l: [f32; 2]) -> [f32; 2] {
 /// The leg Jacobian J = d(foot - hip)/d(theta), `J[row][col]` (eq. 4c).
 #[inline]
 pub fn jacobian(theta: [f32; 2], l: [f32; 2]) -> [[f32; 2]; 2] {
-    let (s1, c1) = sin_cos(theta[0]);
-    let (s12, c12) = sin_cos(theta[0] + theta[1]);
+    jacobian_f([F(theta[0]), F(theta[1])], l).map(|row| row.map(F::get))
+}
+
+/// [`jacobian`] in [`F`] arithmetic.
+#[inline]
+pub(crate) fn jacobian_f(theta: [F; 2], l: [f32; 2]) -> [[F; 2]; 2] {
+    let (s1, c1) = sin_cos_f(theta[0]);
+    let (s12, c12) = sin_cos_f(theta[0] + theta[1]);
     jacobian_sc(s1, c1, s12, c12, l)
 }
 
 #[inline]
-fn jacobian_sc(s1: f32, c1: f32, s12: f32, c12: f32, l: [f32; 2]) -> [[f32; 2]; 2] {
+fn jacobian_sc(s1: F, c1: F, s12: F, c12: F, l: [f32; 2]) -> [[F; 2]; 2] {
+    let [l1, l2] = [F(l[0]), F(l[1])];
     [
-        [l[0] * c1 + l[1] * c12, l[1] * c12],
-        [l[0] * s1 + l[1] * s12, l[1] * s12],
+        [l1 * c1 + l2 * c12, l2 * c12],
+        [l1 * s1 + l2 * s12, l2 * s12],
     ]
 }
 
 /// Wraps an angle into (-pi, pi].
 #[inline]
-fn wrap(a: f32) -> f32 {
-    if a > PI {
-        a - 2.0 * PI
-    } else if a <= -PI {
-        a + 2.0 * PI
+fn wrap(a: F) -> F {
+    if a > F(PI) {
+        a - F(2.0 * PI)
+    } else if a <= F(-PI) {
+        a + F(2.0 * PI)
     } else {
         a
     }
@@ -85,19 +93,28 @@ fn wrap(a: f32) -> f32 {
 
 /// Inverse kinematics, forward-knee branch theta_2 < 0 (eq. 4b); `d` = foot - hip \[m\].
 pub fn inverse(d: [f32; 2], l: [f32; 2]) -> Result<[f32; 2], IkError> {
-    if !(d[0].is_finite() && d[1].is_finite() && l[0].is_finite() && l[1].is_finite()) {
+    inverse_f([F(d[0]), F(d[1])], l).map(|t| t.map(F::get))
+}
+
+/// [`inverse`] in [`F`] arithmetic.
+#[inline]
+fn inverse_f(d: [F; 2], l: [f32; 2]) -> Result<[F; 2], IkError> {
+    let [l1, l2] = [F(l[0]), F(l[1])];
+    if !(d[0].is_finite() && d[1].is_finite() && l1.is_finite() && l2.is_finite()) {
         return Err(IkError::NotFinite);
     }
     let r2 = d[0] * d[0] + d[1] * d[1];
-    let distance = sqrt(r2);
-    if distance > l[0] + l[1] || distance < (l[0] - l[1]).abs() {
-        return Err(IkError::Unreachable { distance });
+    let distance = F(sqrt(r2.0));
+    if distance > l1 + l2 || distance < (l1 - l2).abs() {
+        return Err(IkError::Unreachable {
+            distance: distance.0,
+        });
     }
-    let c2 = ((r2 - l[0] * l[0] - l[1] * l[1]) / (2.0 * l[0] * l[1])).clamp(-1.0, 1.0);
-    let s2 = -sqrt((1.0 - c2) * (1.0 + c2));
-    let theta2 = atan2(s2, c2);
-    let gamma = atan2(d[0], -d[1]);
-    let theta1 = wrap(gamma - atan2(l[1] * s2, l[0] + l[1] * c2));
+    let c2 = ((r2 - l1 * l1 - l2 * l2) / (F(2.0) * l1 * l2)).clamp(F(-1.0), F(1.0));
+    let s2 = -F(sqrt(((F(1.0) - c2) * (F(1.0) + c2)).0));
+    let theta2 = atan2_f(s2, c2);
+    let gamma = atan2_f(d[0], -d[1]);
+    let theta1 = wrap(gamma - atan2_f(l2 * s2, l1 + l2 * c2));
     Ok([theta1, theta2])
 }
 
@@ -114,30 +131,32 @@ pub fn joint_reference_with_acceleration(
     l: [f32; 2],
 ) -> Result<(JointRef, [f32; 2]), IkError> {
     let (r, p) = reference_parts(plan, l)?;
-    let w1 = r.theta_dot[0];
-    let w12 = r.theta_dot[0] + r.theta_dot[1];
+    let w1 = F(r.theta_dot[0]);
+    let w12 = F(r.theta_dot[0]) + F(r.theta_dot[1]);
+    let [l1, l2] = [F(l[0]), F(l[1])];
     // J_dot theta_dot (centripetal terms of the second derivative of Psi).
     let jd = [
-        -l[0] * p.s1 * w1 * w1 - l[1] * p.s12 * w12 * w12,
-        l[0] * p.c1 * w1 * w1 + l[1] * p.c12 * w12 * w12,
+        -l1 * p.s1 * w1 * w1 - l2 * p.s12 * w12 * w12,
+        l1 * p.c1 * w1 * w1 + l2 * p.c12 * w12 * w12,
     ];
-    Ok((r, p.solve([plan.d.a[0] - jd[0], plan.d.a[1] - jd[1]])))
+    let a = p.solve([F(plan.d.a[0]) - jd[0], F(plan.d.a[1]) - jd[1]]);
+    Ok((r, a.map(F::get)))
 }
 
 /// The sines, cosines and Jacobian at theta_d, kept for the second derivative.
 struct Parts {
-    s1: f32,
-    c1: f32,
-    s12: f32,
-    c12: f32,
-    j: [[f32; 2]; 2],
-    inv_det: f32,
+    s1: F,
+    c1: F,
+    s12: F,
+    c12: F,
+    j: [[F; 2]; 2],
+    inv_det: F,
 }
 
 impl Parts {
     /// J^-1 r.
     #[inline]
-    fn solve(&self, r: [f32; 2]) -> [f32; 2] {
+    fn solve(&self, r: [F; 2]) -> [F; 2] {
         let j = &self.j;
         [
             self.inv_det * (j[1][1] * r[0] - j[0][1] * r[1]),
@@ -148,11 +167,11 @@ impl Parts {
 
 #[inline]
 fn reference_parts(plan: &LegPlan, l: [f32; 2]) -> Result<(JointRef, Parts), IkError> {
-    let theta = inverse(plan.d.p, l)?;
-    let (s1, c1) = sin_cos(theta[0]);
-    let (s12, c12) = sin_cos(theta[0] + theta[1]);
+    let theta = inverse_f([F(plan.d.p[0]), F(plan.d.p[1])], l)?;
+    let (s1, c1) = sin_cos_f(theta[0]);
+    let (s12, c12) = sin_cos_f(theta[0] + theta[1]);
     let s2 = c1 * s12 - s1 * c12; // sin(theta_2)
-    if s2.abs() < SINGULAR_SIN {
+    if s2.abs() < F(SINGULAR_SIN) {
         return Err(IkError::Singular {
             distance: sqrt(plan.d.p[0] * plan.d.p[0] + plan.d.p[1] * plan.d.p[1]),
         });
@@ -163,8 +182,14 @@ fn reference_parts(plan: &LegPlan, l: [f32; 2]) -> Result<(JointRef, Parts), IkE
         s12,
         c12,
         j: jacobian_sc(s1, c1, s12, c12, l),
-        inv_det: 1.0 / (l[0] * l[1] * s2),
+        inv_det: F(1.0) / (F(l[0]) * F(l[1]) * s2),
     };
-    let theta_dot = p.solve(plan.d.v);
-    Ok((JointRef { theta, theta_dot }, p))
+    let theta_dot = p.solve([F(plan.d.v[0]), F(plan.d.v[1])]);
+    Ok((
+        JointRef {
+            theta: theta.map(F::get),
+            theta_dot: theta_dot.map(F::get),
+        },
+        p,
+    ))
 }

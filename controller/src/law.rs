@@ -9,8 +9,9 @@
 //! `e`, never the clamped torque, so saturation cannot wind it up.
 
 use crate::config::LegConfig;
+use crate::float::F;
 use crate::fo::FoDerivative;
-use crate::kinematics::jacobian;
+use crate::kinematics::jacobian_f;
 use crate::pade::PadeError;
 
 /// G_c1 of one joint: K_p + K_alpha D^alpha (eq. 14), with D^alpha of Pade order `N` (eq. 16).
@@ -34,7 +35,13 @@ impl<const N: usize> JointLaw<N> {
     /// `u = K_p e + K_alpha D^alpha e` for this tick's error `e` \[rad\] -> \[N m\].
     #[inline]
     pub fn step(&mut self, e: f32) -> f32 {
-        self.kp * e + self.k_alpha * self.d_alpha.step(e)
+        self.step_f(F(e)).0
+    }
+
+    /// [`JointLaw::step`] in [`F`] arithmetic.
+    #[inline]
+    fn step_f(&mut self, e: F) -> F {
+        F(self.kp) * e + F(self.k_alpha) * self.d_alpha.step_f(e)
     }
 
     /// Clears the filter history.
@@ -83,24 +90,26 @@ impl<const N: usize> LegLaw<N> {
     #[inline]
     pub fn step(&mut self, theta_d: [f32; 2], theta: [f32; 2], force: [f32; 2]) -> Torque {
         let u = [
-            self.joints[0].step(theta_d[0] - theta[0]),
-            self.joints[1].step(theta_d[1] - theta[1]),
+            self.joints[0].step_f(F(theta_d[0]) - F(theta[0])),
+            self.joints[1].step_f(F(theta_d[1]) - F(theta[1])),
         ];
         let tau_c = if self.force_feedback {
-            let j = jacobian(theta, self.links);
+            let j = jacobian_f([F(theta[0]), F(theta[1])], self.links);
+            let force = [F(force[0]), F(force[1])];
             // (J^T F)_k = sum_r J[r][k] F_r.
             let jtf = [
                 j[0][0] * force[0] + j[1][0] * force[1],
                 j[0][1] * force[0] + j[1][1] * force[1],
             ];
-            [u[0] - self.k_c2 * jtf[0], u[1] - self.k_c2 * jtf[1]]
+            let k_c2 = F(self.k_c2);
+            [u[0] - k_c2 * jtf[0], u[1] - k_c2 * jtf[1]]
         } else {
             u
         };
-        let (t0, s0) = clamp(tau_c[0], self.torque_max);
-        let (t1, s1) = clamp(tau_c[1], self.torque_max);
+        let (t0, s0) = clamp_f(tau_c[0], F(self.torque_max));
+        let (t1, s1) = clamp_f(tau_c[1], F(self.torque_max));
         Torque {
-            tau: [t0, t1],
+            tau: [t0.0, t1.0],
             saturated: [s0, s1],
         }
     }
@@ -115,12 +124,19 @@ impl<const N: usize> LegLaw<N> {
 /// Eq. (7): clamp to +-max, reporting whether it clamped (NaN clamps to 0 and reports).
 #[inline]
 pub fn clamp(tau: f32, max: f32) -> (f32, bool) {
+    let (t, s) = clamp_f(F(tau), F(max));
+    (t.0, s)
+}
+
+/// [`clamp`] in [`F`] arithmetic.
+#[inline]
+pub(crate) fn clamp_f(tau: F, max: F) -> (F, bool) {
     if tau > max {
         (max, true)
     } else if tau < -max {
         (-max, true)
     } else if tau.is_nan() {
-        (0.0, true)
+        (F(0.0), true)
     } else {
         (tau, false)
     }

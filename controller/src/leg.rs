@@ -20,6 +20,7 @@
 //! again with cleared filters from the next tick on).
 
 use crate::config::{ConfigError, ConfigField, LegConfig, Recovery, SafeOutput};
+use crate::float::F;
 use crate::kinematics::{joint_reference, JointRef};
 use crate::law::{clamp, LegLaw};
 use crate::pade::{PadeError, MAX_ORDER};
@@ -300,8 +301,11 @@ impl<const N: usize> LegController<N> {
             if let Some(h) = self.held {
                 let dt_ticks = now.wrapping_sub(h.tick);
                 if dt_ticks > 0 && dt_ticks < u32::MAX / 2 {
-                    let k = self.cfg.control_rate_hz / dt_ticks as f32;
-                    theta_dot = [(s.theta[0] - h.theta[0]) * k, (s.theta[1] - h.theta[1]) * k];
+                    let k = F(self.cfg.control_rate_hz) / F::from_u32(dt_ticks);
+                    theta_dot = [
+                        ((F(s.theta[0]) - F(h.theta[0])) * k).0,
+                        ((F(s.theta[1]) - F(h.theta[1])) * k).0,
+                    ];
                 }
             }
             self.held = Some(Held {
@@ -387,7 +391,7 @@ fn check_sample(s: &Sample) -> Result<(), (InputField, f32)> {
         (InputField::ForceY, s.foot_force[1], FORCE_LIMIT),
     ];
     for (field, value, limit) in fields {
-        if value.is_nan() || value.abs() > limit {
+        if F(value).is_nan() || F(value).abs() > F(limit) {
             return Err((field, value));
         }
     }

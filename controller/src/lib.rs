@@ -15,6 +15,7 @@
 //! | [`law`] | G_c1 per joint, the G_c2 force cascade, the torque limit | eq. 14, 7; Fig. 3 |
 //! | [`leg`] | the state machine configured -> running -> faulted | section V.1 |
 //! | [`math`] | f32 sin/cos/atan2/sqrt | |
+//! | [`float`] | [`float::F`]: f32 with the target's cheapest IEEE-754 arithmetic (FPU, or inlined integer routines) | |
 //!
 //! # Time base
 //! Tick `k` is at `t = k / f_sc`; the reference of tick `now` comes from `now`
@@ -71,6 +72,7 @@
 
 pub mod clock;
 pub mod config;
+pub mod float;
 pub mod fo;
 pub mod gait;
 pub mod kinematics;

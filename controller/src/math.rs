@@ -30,6 +30,7 @@
 //! stable Rust 1.95 (`core_float_math` is unstable), while inline `vsqrt`
 //! would need `unsafe`, which this crate forbids.
 
+use crate::float::F;
 use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 /// High part of pi/2 (8 significant bits, so `k * PIO2_HI` is exact for |k| < 2^16).
@@ -69,23 +70,30 @@ const ATAN: [f32; 5] = [
 ];
 
 /// Round to the nearest integer (ties away from zero); saturates outside i32.
-#[inline]
-fn round_i32(x: f32) -> i32 {
-    (x + 0.5f32.copysign(x)) as i32
+#[inline(always)]
+fn round_i32(x: F) -> i32 {
+    (x + F(0.5).copysign(x)).to_i32()
 }
 
 /// Both sin(x) and cos(x) from one range reduction; NaN for non-finite x.
 #[inline]
 pub fn sin_cos(x: f32) -> (f32, f32) {
+    let (s, c) = sin_cos_f(F(x));
+    (s.0, c.0)
+}
+
+/// [`sin_cos`] in [`F`] arithmetic.
+#[inline]
+pub(crate) fn sin_cos_f(x: F) -> (F, F) {
     if !x.is_finite() {
-        return (f32::NAN, f32::NAN);
+        return (F(f32::NAN), F(f32::NAN));
     }
-    let k = round_i32(x * FRAC_2_PI);
-    let kf = k as f32;
-    let r = (x - kf * PIO2_HI) - kf * PIO2_LO;
+    let k = round_i32(x * F(FRAC_2_PI));
+    let kf = F::from_i32(k);
+    let r = (x - kf * F(PIO2_HI)) - kf * F(PIO2_LO);
     let u = r * r;
-    let s = r * (SIN[0] + u * (SIN[1] + u * (SIN[2] + u * SIN[3])));
-    let c = COS[0] + u * (COS[1] + u * (COS[2] + u * COS[3]));
+    let s = r * (F(SIN[0]) + u * (F(SIN[1]) + u * (F(SIN[2]) + u * F(SIN[3]))));
+    let c = F(COS[0]) + u * (F(COS[1]) + u * (F(COS[2]) + u * F(COS[3])));
     match k & 3 {
         0 => (s, c),
         1 => (c, -s),
@@ -109,37 +117,43 @@ pub fn cos(x: f32) -> f32 {
 /// atan2(y, x) in (-pi, pi], the angle of the vector (x, y); NaN if either is NaN.
 #[inline]
 pub fn atan2(y: f32, x: f32) -> f32 {
+    atan2_f(F(y), F(x)).0
+}
+
+/// [`atan2`] in [`F`] arithmetic.
+#[inline]
+pub(crate) fn atan2_f(y: F, x: F) -> F {
     if y.is_nan() || x.is_nan() {
-        return f32::NAN;
+        return F(f32::NAN);
     }
     let ax = x.abs();
     let ay = y.abs();
     let swap = ay > ax;
     let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
     // num <= den; angle of (den, num) in [0, pi/4].
-    let a = if den == 0.0 {
-        0.0
+    let a = if den == F(0.0) {
+        F(0.0)
     } else if den.is_infinite() {
         if num.is_infinite() {
-            FRAC_PI_4
+            F(FRAC_PI_4)
         } else {
-            0.0
+            F(0.0)
         }
-    } else if num > TAN_PI_8 * den {
-        FRAC_PI_4 + atan_poly((num - den) / (num + den))
+    } else if num > F(TAN_PI_8) * den {
+        F(FRAC_PI_4) + atan_poly((num - den) / (num + den))
     } else {
         atan_poly(num / den)
     };
-    let a = if swap { FRAC_PI_2 - a } else { a };
-    let a = if x.is_sign_negative() { PI - a } else { a };
+    let a = if swap { F(FRAC_PI_2) - a } else { a };
+    let a = if x.is_sign_negative() { F(PI) - a } else { a };
     a.copysign(y)
 }
 
 /// atan(t) for |t| <= tan(pi/8).
-#[inline]
-fn atan_poly(t: f32) -> f32 {
+#[inline(always)]
+fn atan_poly(t: F) -> F {
     let u = t * t;
-    t * (ATAN[0] + u * (ATAN[1] + u * (ATAN[2] + u * (ATAN[3] + u * ATAN[4]))))
+    t * (F(ATAN[0]) + u * (F(ATAN[1]) + u * (F(ATAN[2]) + u * (F(ATAN[3]) + u * F(ATAN[4])))))
 }
 
 /// The correctly rounded square root (IEEE-754 `squareRoot`); NaN for

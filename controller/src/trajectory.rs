@@ -11,8 +11,9 @@
 
 use crate::clock::GaitClock;
 use crate::config::{LegConfig, Trajectory};
+use crate::float::F;
 use crate::gait::leg_phase;
-use crate::math::sin_cos;
+use crate::math::sin_cos_f;
 use core::f32::consts::PI;
 
 /// Position, velocity and acceleration of a point, world frame (x forward, y up) \[m, m/s, m/s^2\].
@@ -68,8 +69,58 @@ pub struct Planner {
     foot_clearance: f32,
     body_velocity: f32,
     foot_offset: f32,
-    /// Transfer time t_T \[s\].
-    t_transfer: f32,
+    /// The products and quotients of configuration values in eq. 1a/1b, in
+    /// the order the equations are evaluated (so the tick gets the same bits
+    /// as evaluating them in full).
+    k: TransferCoefficients,
+}
+
+/// Eq. 1a/1b's factors that depend on the configuration alone, each
+/// rounded to f32 as the equations' left-to-right evaluation rounds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TransferCoefficients {
+    /// Transfer fraction of the cycle, 1 - beta.
+    transfer_fraction: f32,
+    /// beta / 2.
+    half_beta: f32,
+    /// 1 - beta / 2.
+    support_end: f32,
+    /// x_dot factor L_S / t_T \[m/s\].
+    vx: f32,
+    /// x_ddot factor L_S / t_T^2 * 2 pi \[m/s^2\].
+    ax: f32,
+    /// Cycloid y factor 0.5 h \[m\].
+    y: f32,
+    /// Cycloid y_dot factor pi h / t_T \[m/s\].
+    vy: f32,
+    /// Cycloid y_ddot factor 2 pi^2 h / t_T^2 \[m/s^2\].
+    ay: f32,
+    /// Sine y factors 2 h and h / (2 pi) \[m\].
+    sine_y: [f32; 2],
+    /// Sine y_dot factor 2 h / t_T \[m/s\].
+    sine_vy: f32,
+    /// Sine y_ddot factor 8 pi h / t_T^2 \[m/s^2\].
+    sine_ay: f32,
+}
+
+impl TransferCoefficients {
+    /// The factors for duty factor `beta`, step length `ls` \[m\], clearance `fc` \[m\] and transfer time `tt` \[s\].
+    fn new(beta: f32, ls: f32, fc: f32, tt: f32) -> Self {
+        let two_pi = 2.0 * PI;
+        TransferCoefficients {
+            transfer_fraction: 1.0 - beta,
+            half_beta: beta / 2.0,
+            support_end: 1.0 - beta / 2.0,
+            vx: ls / tt,
+            ax: ls / (tt * tt) * two_pi,
+            y: 0.5 * fc,
+            vy: PI * fc / tt,
+            ay: 2.0 * PI * PI * fc / (tt * tt),
+            sine_y: [2.0 * fc, fc / two_pi],
+            sine_vy: 2.0 * fc / tt,
+            sine_ay: 8.0 * PI * fc / (tt * tt),
+        }
+    }
 }
 
 impl Planner {
@@ -97,7 +148,12 @@ impl Planner {
             foot_clearance: cfg.foot_clearance,
             body_velocity: cfg.body_velocity,
             foot_offset: cfg.foot_offset,
-            t_transfer: (1.0 - cfg.duty_factor) * cycle_time,
+            k: TransferCoefficients::new(
+                cfg.duty_factor,
+                cfg.step_length,
+                cfg.foot_clearance,
+                (1.0 - cfg.duty_factor) * cycle_time,
+            ),
         }
     }
 
@@ -120,7 +176,7 @@ impl Planner {
     #[inline]
     pub fn at_tick(&self, tick: u32) -> LegPlan {
         let pos = self.clock.at(tick);
-        self.at_position(pos.lap as f32 - 1.0, pos.w)
+        self.at_position(F::from_u32(pos.lap) - F(1.0), F(pos.w))
     }
 
     /// The plan `cycles` = t / T cycles after t = 0.
@@ -135,43 +191,43 @@ impl Planner {
             w = 0.0;
             c += 1;
         }
-        self.at_position(c as f32, w)
+        self.at_position(F(c as f32), F(w))
     }
 
     /// The plan at fraction `w` in [0, 1) of the leg's cycle `cycle` (cycle 0
     /// begins with the lift-off at t = phi_i T): eq. 1a/1b in transfer, 2 in support, 3 for the hip.
     #[inline]
-    fn at_position(&self, cycle: f32, w: f32) -> LegPlan {
-        let beta = self.duty_factor;
-        let ls = self.step_length;
+    fn at_position(&self, cycle: F, w: F) -> LegPlan {
+        let k = &self.k;
+        let ls = F(self.step_length);
         // Hip x at this cycle's lift-off; the foot's is foot_x_lift ahead (the previous touchdown point).
-        let hip_lift = self.hip_x_lift + ls * cycle;
+        let hip_lift = F(self.hip_x_lift) + ls * cycle;
         let hip_x = hip_lift + ls * w;
-        let lift_x = hip_lift + self.foot_x_lift;
+        let lift_x = hip_lift + F(self.foot_x_lift);
         let hip = Pva {
-            p: [hip_x, self.body_height],
+            p: [hip_x.0, self.body_height],
             v: [self.body_velocity, 0.0],
             a: [0.0, 0.0],
         };
-        let transfer_fraction = 1.0 - beta;
-        let (phase, foot_rel_lift, foot_v, foot_a, d_x) = if w < transfer_fraction {
-            let s = w / transfer_fraction;
+        let zero = F(0.0);
+        let (phase, foot_rel_lift, foot_v, foot_a, d_x) = if w < F(k.transfer_fraction) {
+            let s = w / F(k.transfer_fraction);
             let (fx, fv, fa, y, vy, ay) = self.transfer(s);
-            let d_x = self.foot_offset + ls * (fx - w - beta / 2.0);
+            let d_x = F(self.foot_offset) + ls * (fx - w - F(k.half_beta));
             (Phase::Transfer, [ls * fx, y], [fv, vy], [fa, ay], d_x)
         } else {
-            let d_x = self.foot_offset + ls * (1.0 - beta / 2.0 - w);
-            (Phase::Support, [ls, 0.0], [0.0, 0.0], [0.0, 0.0], d_x)
+            let d_x = F(self.foot_offset) + ls * (F(k.support_end) - w);
+            (Phase::Support, [ls, zero], [zero, zero], [zero, zero], d_x)
         };
         let foot = Pva {
-            p: [lift_x + foot_rel_lift[0], foot_rel_lift[1]],
-            v: foot_v,
-            a: foot_a,
+            p: [(lift_x + foot_rel_lift[0]).0, foot_rel_lift[1].0],
+            v: foot_v.map(F::get),
+            a: foot_a.map(F::get),
         };
         let d = Pva {
-            p: [d_x, foot_rel_lift[1] - self.body_height],
-            v: [foot_v[0] - self.body_velocity, foot_v[1]],
-            a: foot_a,
+            p: [d_x.0, (foot_rel_lift[1] - F(self.body_height)).0],
+            v: [(foot_v[0] - F(self.body_velocity)).0, foot_v[1].0],
+            a: foot_a.map(F::get),
         };
         LegPlan {
             hip,
@@ -183,27 +239,28 @@ impl Planner {
 
     /// Transfer at s = tau / t_T in [0, 1): (x / L_S, x_dot, x_ddot, y, y_dot, y_ddot), eq. (1a)/(1b).
     #[inline]
-    fn transfer(&self, s: f32) -> (f32, f32, f32, f32, f32, f32) {
-        let tt = self.t_transfer;
-        let two_pi = 2.0 * PI;
-        let (s2, c2) = sin_cos(two_pi * s);
+    fn transfer(&self, s: F) -> (F, F, F, F, F, F) {
+        let k = &self.k;
+        let two_pi = F(2.0 * PI);
+        let one = F(1.0);
+        let (s2, c2) = sin_cos_f(two_pi * s);
         let fx = s - s2 / two_pi;
-        let vx = self.step_length / tt * (1.0 - c2);
-        let ax = self.step_length / (tt * tt) * two_pi * s2;
-        let fc = self.foot_clearance;
+        let vx = F(k.vx) * (one - c2);
+        let ax = F(k.ax) * s2;
         let (y, vy, ay) = match self.trajectory {
-            Trajectory::Cycloid => (
-                0.5 * fc * (1.0 - c2),
-                PI * fc / tt * s2,
-                2.0 * PI * PI * fc / (tt * tt) * c2,
-            ),
+            Trajectory::Cycloid => (F(k.y) * (one - c2), F(k.vy) * s2, F(k.ay) * c2),
             Trajectory::Sine => {
-                let (sp, sign) = if s < 0.5 { (s, 1.0) } else { (1.0 - s, -1.0) };
-                let (s4, c4) = sin_cos(2.0 * two_pi * sp);
+                // sign * 2 h / t_T is +-(2 h / t_T) exactly: rounding is symmetric.
+                let (sp, vy) = if s < F(0.5) {
+                    (s, F(k.sine_vy))
+                } else {
+                    (one - s, -F(k.sine_vy))
+                };
+                let (s4, c4) = sin_cos_f(F(2.0 * 2.0 * PI) * sp);
                 (
-                    2.0 * fc * sp - fc / two_pi * s4,
-                    sign * 2.0 * fc / tt * (1.0 - c4),
-                    8.0 * PI * fc / (tt * tt) * s4,
+                    F(k.sine_y[0]) * sp - F(k.sine_y[1]) * s4,
+                    vy * (one - c4),
+                    F(k.sine_ay) * s4,
                 )
             }
         };

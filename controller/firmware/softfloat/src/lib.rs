@@ -12,7 +12,8 @@
 //! the comparisons are two integer compares. The host tests check every
 //! operation against the host's hardware f32 on special values, on every
 //! exponent pair near the rounding and overflow edges, and on random
-//! inputs.
+//! inputs. [`to_i32`], [`from_i32`] and [`from_u32`] are Rust's `as`
+//! conversions between f32 and the 32-bit integers, also checked against the host's.
 //!
 //! With the feature `aeabi` the crate exports them under the Arm RTABI's
 //! names (`__aeabi_fadd` ...): linked into a soft-float Arm image they
@@ -92,9 +93,10 @@ fn round_pack(sign: u32, e: i32, m: u64, sticky: bool) -> u32 {
 #[inline(always)]
 fn round32(sign: u32, b: u32, sig: u32) -> u32 {
     let q = sig >> 8;
-    let rest = sig & 0xff;
-    let up = rest > 0x80 || (rest == 0x80 && q & 1 == 1);
-    sign | (((b - 1) << 23) + q + u32::from(up))
+    // Round half to even: the low byte plus 0x7f carries out exactly when
+    // it is above one half, and when it is one half and q is odd.
+    let up = ((sig & 0xff) + 0x7f + (q & 1)) >> 8;
+    sign | (((b - 1) << 23) + q + up)
 }
 
 /// `a + b` (binary32 bits), correctly rounded.
@@ -133,6 +135,12 @@ pub fn add(a: u32, b: u32) -> u32 {
                 return round32(x & SIGN, b, m << lz);
             }
         }
+    } else if ab == 0 && aa.wrapping_sub(1) < INF {
+        // x + 0 = x for x nonzero and not NaN (zeros are common operands in
+        // a tick: an unloaded foot's force, a support foot's velocity).
+        return a;
+    } else if aa == 0 && ab.wrapping_sub(1) < INF {
+        return b;
     }
     add_slow(a, b)
 }
@@ -214,6 +222,9 @@ pub fn mul(a: u32, b: u32) -> u32 {
         if (1..=254).contains(&b) {
             return round32(sign, b, hi << (1 - top));
         }
+    } else if (aa == 0 && ab < INF) || (ab == 0 && aa < INF) {
+        // 0 times a finite value: a zero of the product's sign.
+        return sign;
     }
     mul_slow(a, b)
 }
@@ -296,6 +307,58 @@ fn quotient(ma: u32, mb: u32) -> (u32, u32) {
     ((q1 << 24) | (q2 << 16) | (q3 << 8) | q4, r)
 }
 
+/// `a as i32` (binary32 bits in): truncated toward zero, saturated to
+/// `i32::MIN`/`i32::MAX`, 0 for NaN (Rust's `as` conversion).
+#[inline(always)]
+pub fn to_i32(a: u32) -> i32 {
+    let abs = a & ABS;
+    let e = abs >> 23;
+    if e < 127 {
+        // |a| < 1: zeros and subnormals too.
+        return 0;
+    }
+    if e >= 127 + 31 {
+        // |a| >= 2^31, infinities, NaN.
+        return if abs > INF {
+            0
+        } else if a & SIGN != 0 {
+            i32::MIN
+        } else {
+            i32::MAX
+        };
+    }
+    // |a| = m 2^(e - 150), the integer part exact in 32 bits (e - 150 <= 7).
+    let m = abs & MANT | HIDDEN;
+    let v = if e >= 150 {
+        m << (e - 150)
+    } else {
+        m >> (150 - e)
+    };
+    if a & SIGN != 0 {
+        (v as i32).wrapping_neg()
+    } else {
+        v as i32
+    }
+}
+
+/// `i as f32` (binary32 bits out), correctly rounded (Rust's `as` conversion).
+#[inline(always)]
+pub fn from_i32(i: i32) -> u32 {
+    (i as u32 & SIGN) | from_u32(i.unsigned_abs())
+}
+
+/// `u as f32` (binary32 bits out), correctly rounded (Rust's `as` conversion).
+#[inline(always)]
+pub fn from_u32(u: u32) -> u32 {
+    if u == 0 {
+        return 0;
+    }
+    let lz = u.leading_zeros();
+    // u = (u << lz) 2^-lz with bit 31 set: biased exponent 127 + 31 - lz;
+    // every bit below the kept 24 is in the low byte, so nothing is lost.
+    round32(0, 158 - lz, u << lz)
+}
+
 /// A key whose signed order is the order of the (non-NaN) values; +0 and -0 share 0.
 #[inline(always)]
 fn key(a: u32) -> i32 {
@@ -332,14 +395,16 @@ pub fn unordered(a: u32, b: u32) -> bool {
 
 /// The Arm RTABI's single-precision routines (feature `aeabi`), for a
 /// soft-float image: the compiler calls these names for every f32 `+`,
-/// `-`, `*`, `/` and comparison.
+/// `-`, `*`, `/`, comparison and conversion from and to 32-bit integers
+/// (`__aeabi_f2iz`'s out-of-range results are the RTABI's to choose:
+/// these saturate, as compiler-builtins' do).
 #[cfg(feature = "aeabi")]
 #[allow(unsafe_code)]
 mod aeabi {
     // SAFETY (every `#[no_mangle]` below): each symbol replaces the
     // compiler-builtins routine of the same name, whose contract (RTABI
-    // section 4.1.1: IEEE-754 binary32 arithmetic, round to nearest, and
-    // the comparison results 1/0) it implements exactly, with the same
+    // sections 4.1.1-4.1.2: IEEE-754 binary32 arithmetic, round to nearest,
+    // the comparison results 1/0, conversions) it implements exactly, with the same
     // signature in the base (soft-float) procedure call standard that the
     // compiler's calls use; no other code refers to these names. Nothing
     // here touches memory.
@@ -386,5 +451,17 @@ mod aeabi {
     #[no_mangle]
     extern "C" fn __aeabi_fcmpun(a: f32, b: f32) -> i32 {
         i32::from(super::unordered(a.to_bits(), b.to_bits()))
+    }
+    #[no_mangle]
+    extern "C" fn __aeabi_f2iz(a: f32) -> i32 {
+        super::to_i32(a.to_bits())
+    }
+    #[no_mangle]
+    extern "C" fn __aeabi_i2f(i: i32) -> f32 {
+        f32::from_bits(super::from_i32(i))
+    }
+    #[no_mangle]
+    extern "C" fn __aeabi_ui2f(u: u32) -> f32 {
+        f32::from_bits(super::from_u32(u))
     }
 }

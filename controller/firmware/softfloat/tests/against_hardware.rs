@@ -126,3 +126,49 @@ fn results_near_the_subnormal_and_overflow_edges() {
         }
     }
 }
+
+/// Every exponent with edge and random significands, both signs, and the
+/// values next to every integer power of two: `to_i32` is Rust's `as i32`.
+#[test]
+fn conversion_to_i32() {
+    let mut r = Rng(11);
+    let check = |a: u32| {
+        assert_eq!(
+            firmware_softfloat::to_i32(a),
+            f32::from_bits(a) as i32,
+            "{a:#010x}"
+        );
+    };
+    for a in edges() {
+        check(a);
+    }
+    for e in 0..=255u32 {
+        for _ in 0..20_000 {
+            check((r.next() & 0x807f_ffff) | e << 23);
+        }
+    }
+}
+
+/// Every power of two and its neighbours (the rounding edges), and random
+/// integers of every bit length: `from_i32`/`from_u32` are Rust's `as f32`.
+#[test]
+fn conversion_from_integers() {
+    let mut r = Rng(13);
+    let check = |u: u32| {
+        assert_eq!(firmware_softfloat::from_u32(u), (u as f32).to_bits(), "{u}");
+        let i = u as i32;
+        assert_eq!(firmware_softfloat::from_i32(i), (i as f32).to_bits(), "{i}");
+    };
+    for k in 0..32 {
+        for d in 0..=600u32 {
+            check((1u32 << k).wrapping_add(d));
+            check((1u32 << k).wrapping_sub(d));
+        }
+    }
+    for len in 1..=32u32 {
+        for _ in 0..50_000 {
+            check(r.next() >> (32 - len));
+            check(r.next() | 1 << 31 >> (32 - len));
+        }
+    }
+}
