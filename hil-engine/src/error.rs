@@ -17,14 +17,24 @@ pub enum HilError {
     RunFailed(String),
     /// An I/O error while writing or reading logs (exit status 1).
     Io(String, std::io::Error),
+    /// The run went through, but a leg faulted, a command was missing or a
+    /// sensor value was out of range, and faults were not expected (exit
+    /// status 3); the logs are complete.
+    Faulted(String),
+    /// Stopped by the user (Ctrl-C; exit status 130); the logs up to there
+    /// are complete.
+    Stopped(String),
 }
 
 impl HilError {
-    /// The process exit status for this error: 2 for bad input, 1 otherwise.
+    /// The process exit status for this error: 2 for bad input, 3 for a
+    /// faulted run, 130 for a stopped one, 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
             HilError::BadInput(_) | HilError::Config(_) => 2,
             HilError::RunFailed(_) | HilError::Io(..) => 1,
+            HilError::Faulted(_) => 3,
+            HilError::Stopped(_) => 130,
         }
     }
 
@@ -41,6 +51,8 @@ impl fmt::Display for HilError {
             HilError::Config(e) => write!(f, "bad input: {e}"),
             HilError::RunFailed(m) => write!(f, "run failed: {m}"),
             HilError::Io(w, e) => write!(f, "{w}: {e}"),
+            HilError::Faulted(m) => write!(f, "run faulted: {m}"),
+            HilError::Stopped(m) => write!(f, "stopped: {m}"),
         }
     }
 }

@@ -142,6 +142,7 @@ pub struct FaultInjector<P: Port> {
     delayed: [VecDeque<(u32, CanFrame)>; 2],
     scratch: Vec<CanFrame>,
     injected: Vec<Injected>,
+    withheld_commands: u64,
     reset_done: bool,
     stall_done: bool,
     /// Faults act from the walk's first Sync on; the configuration before it passes untouched.
@@ -163,6 +164,7 @@ impl<P: Port> FaultInjector<P> {
             delayed: [VecDeque::new(), VecDeque::new()],
             scratch: Vec::new(),
             injected: Vec::new(),
+            withheld_commands: 0,
             reset_done: false,
             stall_done: false,
             armed: false,
@@ -175,6 +177,16 @@ impl<P: Port> FaultInjector<P> {
     }
 
     fn note(&mut self, kind: &'static str, dir: usize, f: Option<&CanFrame>) {
+        let withholds = !matches!(kind, "duplicate" | "reorder");
+        let command = f.is_some_and(|f| {
+            matches!(
+                protocol::id::unpack(f.raw_id()),
+                Ok((protocol::Function::Command, _))
+            )
+        });
+        if dir == 1 && withholds && command {
+            self.withheld_commands += 1;
+        }
         self.injected.push(Injected {
             tick: self.tick,
             kind,
@@ -328,7 +340,10 @@ impl<P: Port> Port for FaultInjector<P> {
     fn info(&self) -> PortInfo<'_> {
         // Delayed frames are due in a later tick, never in this one, so the
         // inner link's promptness holds.
-        self.inner.info()
+        PortInfo {
+            withheld_commands: self.withheld_commands,
+            ..self.inner.info()
+        }
     }
 }
 

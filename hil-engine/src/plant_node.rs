@@ -2,6 +2,8 @@
 //! Command frames to torques, and the configuration handshake.
 
 use controller::config::LegConfig;
+use protocol::signal::Signal;
+use protocol::wire::sensor::{FX, FY, THETA1, THETA2};
 use protocol::{
     CanFrame, CommandRepr, FaultCode, Message, NodeState, RangePolicy, SensorRepr, SyncRepr, PLANT,
 };
@@ -50,8 +52,28 @@ pub struct PlantNodeStats {
     pub status_frames: u64,
     /// Heartbeats received.
     pub heartbeats: u64,
-    /// Sensor values sent flagged "not available" because they were out of range.
+    /// Sensor values sent flagged "not available" (not finite).
     pub flagged_sensor_values: u64,
+    /// Sensor values beyond their field's range, sent as the range's end.
+    pub saturated_sensor_values: u64,
+}
+
+/// Saturated sensor values listed with their tick (the first ones).
+pub const SATURATIONS_LISTED: usize = 32;
+
+/// A sensor value beyond its field's range, sent saturated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Saturation {
+    /// The tick.
+    pub tick: u32,
+    /// The leg (1-based).
+    pub leg: u8,
+    /// The field (`FY`, `THETA1`, ...).
+    pub signal: &'static str,
+    /// The plant's value [N or rad].
+    pub value: f64,
+    /// The value sent, the field's end [N or rad].
+    pub limit: f64,
 }
 
 /// The plant side's protocol state for one run.
@@ -68,6 +90,10 @@ pub struct PlantNode {
     /// Legs (1-based) that announced a boot (Heartbeat in state Init) and
     /// must be configured again.
     pub needs_config: Vec<u8>,
+    /// The first sensor values sent saturated.
+    pub saturations: Vec<Saturation>,
+    /// The first value sent as "not available": tick, leg, field.
+    pub first_flagged: Option<(u32, u8, &'static str)>,
     /// Re-configurations: (tick sent, leg, tick acknowledged).
     pub reconfigured: Vec<(u32, u8, Option<u32>)>,
 }
@@ -83,6 +109,8 @@ impl PlantNode {
             events: Vec::new(),
             stats: PlantNodeStats::default(),
             needs_config: Vec::new(),
+            saturations: Vec::new(),
+            first_flagged: None,
             reconfigured: Vec::new(),
         }
     }
@@ -96,20 +124,46 @@ impl PlantNode {
         }
         for i in 0..self.n {
             let o = plant.leg(i);
+            let node = (i + 1) as u8;
+            let mut value = |s: &Signal, v: f64| {
+                let (sent, clamped) = s.saturate(v as f32);
+                if clamped {
+                    self.stats.saturated_sensor_values += 1;
+                    if self.saturations.len() < SATURATIONS_LISTED {
+                        self.saturations.push(Saturation {
+                            tick: k,
+                            leg: node,
+                            signal: s.name,
+                            value: v,
+                            limit: f64::from(sent),
+                        });
+                    }
+                }
+                Some(sent)
+            };
             let repr = SensorRepr {
-                theta: [Some(o.encoder[0] as f32), Some(o.encoder[1] as f32)],
-                force: [
-                    Some(o.ground_force[0] as f32),
-                    Some(o.ground_force[1] as f32),
-                ],
+                theta: [value(&THETA1, o.encoder[0]), value(&THETA2, o.encoder[1])],
+                force: [value(&FX, o.ground_force[0]), value(&FY, o.ground_force[1])],
                 seq: protocol::seq::seq4(k),
             };
             let msg = Message::Sensor(repr);
-            let node = (i + 1) as u8;
+            // Only a non-finite value is left out of range: it is sent as
+            // "not available", and the controller faults on it.
             let frame = match msg.emit(node) {
                 Ok(f) => Some(f),
                 Err(_) => {
                     self.stats.flagged_sensor_values += 1;
+                    if self.first_flagged.is_none() {
+                        let values = [
+                            o.encoder[0],
+                            o.encoder[1],
+                            o.ground_force[0],
+                            o.ground_force[1],
+                        ];
+                        let names = [THETA1.name, THETA2.name, FX.name, FY.name];
+                        let bad = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                        self.first_flagged = Some((k, node, names[bad]));
+                    }
                     msg.emit_with(node, RangePolicy::Flag).ok()
                 }
             };
@@ -212,6 +266,29 @@ impl PlantNode {
                 }
             }
         }
+    }
+
+    /// Legs served.
+    pub fn legs(&self) -> usize {
+        self.n
+    }
+
+    /// Legs whose last reported state is a fault.
+    pub fn faulted_legs(&self) -> usize {
+        self.last_state
+            .iter()
+            .filter(|(s, f)| *s == NodeState::Fault || *f != FaultCode::None)
+            .count()
+    }
+
+    /// Legs whose command for this tick arrived.
+    pub fn answered(&self) -> usize {
+        self.got.iter().filter(|&&g| g).count()
+    }
+
+    /// True when any leg's command for this tick arrived.
+    pub fn any_command(&self) -> bool {
+        self.got.iter().any(|&g| g)
     }
 
     /// True when every leg's command for this tick arrived.

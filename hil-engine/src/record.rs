@@ -29,6 +29,13 @@ pub fn write_row(
     bx /= n as f64;
     by /= n as f64;
     stats.body(t, bx, by);
+    // The body centre's error against the plan's (mean of the planned hips).
+    let (mut px, mut py) = (0.0, 0.0);
+    for p in plans.iter().take(n) {
+        px += f64::from(p.hip.p[0]);
+        py += f64::from(p.hip.p[1]);
+    }
+    let db = [bx - px / n as f64, by - py / n as f64];
     let mut any_sat = false;
     for i in 0..n {
         let o = plant.leg(i);
@@ -44,9 +51,13 @@ pub fn write_row(
             o.foot[0] - f64::from(p.foot.p[0]),
             o.foot[1] - f64::from(p.foot.p[1]),
         ];
+        // Relative errors: the hip against the body centre, the foot
+        // against the hip, each compared with the same difference planned.
+        let dh_rel = [(dh[0] - db[0]), (dh[1] - db[1])];
+        let df_rel = [df[0] - dh[0], df[1] - dh[1]];
         stats.tracking(
-            dh[0].hypot(dh[1]),
-            df[0].hypot(df[1]),
+            [dh_rel[0].hypot(dh_rel[1]), df_rel[0].hypot(df_rel[1])],
+            [dh[0].hypot(dh[1]), df[0].hypot(df[1])],
             [f64::from(r[0]) - o.theta[0], f64::from(r[1]) - o.theta[1]],
         );
         let power =
@@ -54,6 +65,10 @@ pub fn write_row(
         stats.loads(c.tau, o.ground_force, power);
         if c.missing {
             stats.missing_commands += 1;
+            if stats.first_missing.is_none() {
+                // This row's tick: `stats.body` above counted it.
+                stats.first_missing = Some(((stats.ticks - 1) as u32, (i + 1) as u8));
+            }
         }
     }
     if any_sat {

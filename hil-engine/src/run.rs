@@ -9,8 +9,10 @@ use crate::log::csv::{CsvWriter, Writer};
 use crate::log::summary::Stats;
 use crate::plant_node::PlantNode;
 use crate::preflight;
+use crate::rundir;
 use crate::summary::{
-    Bus, Energy, Firmware, PeakForce, Reconfiguration, StateChange, Status, Summary, Tracking,
+    Bus, Energy, Firmware, PeakForce, Reconfiguration, SensorSaturation, StateChange, Status,
+    Summary,
 };
 use crate::transport::{self, Link, LinkError, LinkStats, OpenRequest, Port, Side, TransportKind};
 use crate::walk::{self, lockstep, Sinks};
@@ -70,6 +72,8 @@ pub struct RunOptions {
     pub spawn_controllers: bool,
     /// The `hil` executable that serves the controllers' side (default: this one).
     pub controller_exe: Option<PathBuf>,
+    /// Write into `out` even when it is neither empty nor a run folder.
+    pub force: bool,
 }
 
 /// The outcome of a run whose logs were written.
@@ -116,6 +120,29 @@ fn check_qemu_settings(cfg: &RunConfig) -> Result<(), HilError> {
         )));
     }
     Ok(())
+}
+
+/// What can be checked of a transport before the run folder is made: the
+/// serial device exists, the CAN interface exists (exit status 2 if not).
+fn check_transport(kind: &TransportKind) -> Result<(), HilError> {
+    match kind {
+        TransportKind::Serial(path) if !Path::new(path).exists() => Err(HilError::BadInput(
+            format!("--transport serial:{path}: no such device"),
+        )),
+        #[cfg(target_os = "linux")]
+        TransportKind::Can(iface) if !Path::new("/sys/class/net").join(iface).exists() => {
+            let can = Path::new("/proc/net/can").exists();
+            Err(HilError::BadInput(format!(
+                "--transport can:{iface}: no such network interface{}",
+                if can {
+                    String::new()
+                } else {
+                    " (and this kernel has no SocketCAN: /proc/net/can is missing; the vcan tests run in the VM of tests/vm)".into()
+                }
+            )))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Opens the plant's end of the configured transport and, for `hil run`,
@@ -206,15 +233,26 @@ pub fn run_over(
     let mut plant = plant::Plant::new(cfg.model.clone(), &init)
         .map_err(|e| HilError::BadInput(format!("initial state: {e}")))?;
     let energy0 = plant.energy().balance();
-    std::fs::create_dir_all(&opts.out)
-        .map_err(|e| HilError::io(format!("creating {}", opts.out.display()), e))?;
-    write_config(&opts.out, cfg)?;
+    check_transport(&cfg.run.transport)?;
     if let (Mode::Realtime, Some(cpu)) = (cfg.run.mode, cfg.run.cpu) {
         // Before the controller process starts on the same CPU.
         crate::os::affinity::check(cpu)
             .map_err(|e| HilError::BadInput(format!("run.cpu = {cpu}: {e}")))?;
     }
-    let link = open(cfg, opts)?;
+    let prepared = rundir::prepare(&opts.out, opts.force)?;
+    let started = rundir::write_marker(&opts.out)
+        .and_then(|()| write_config(&opts.out, cfg))
+        .and_then(|()| open(cfg, opts));
+    let link = match started {
+        Ok(link) => link,
+        Err(e) => {
+            // Nothing ran: no half run folder is left behind.
+            if e.exit_code() == 2 {
+                rundir::abandon(&opts.out, prepared);
+            }
+            return Err(e);
+        }
+    };
     if let (Some(peer), Some(notify)) = (&link.peer, &opts.notify) {
         notify(Event::WaitingForControllers {
             peer: peer.clone(),
@@ -354,11 +392,24 @@ pub fn run_over(
         .map_err(|e| HilError::io(path.display().to_string(), e))?;
     let failure = match (end.failure, end.interrupted) {
         (Some(e), _) => Some(e),
-        (None, true) => Some(HilError::RunFailed(format!(
-            "interrupted at tick {}; logs up to it are in {}",
+        (None, true) => Some(HilError::Stopped(format!(
+            "at tick {}; logs up to it are in {}",
             end.ticks,
             opts.out.display()
         ))),
+        (None, false) if summary.status == Status::Faulted && !summary.faults_expected => {
+            let p = &summary.problems;
+            Some(HilError::Faulted(format!(
+                "{}{} (pass --expect-faults or set run.expect_faults when they are expected); logs in {}",
+                p[0].message,
+                if p.len() > 1 {
+                    format!(", and {} more problem(s) in summary.json", p.len() - 1)
+                } else {
+                    String::new()
+                },
+                opts.out.display()
+            )))
+        }
         (None, false) => None,
     };
     Ok(RunOutcome { summary, failure })
@@ -388,7 +439,7 @@ fn summarize(
 ) -> Summary {
     let c0 = &cfg.legs[0];
     let sim_time = f64::from(end.ticks) / cfg.control_rate_hz();
-    let (hip_rms_m, foot_rms_m, joint_rms_rad) = stats.rms();
+    let tracking = stats.rms();
     let e = plant.energy();
     let backlash_impacts: u64 = (0..cfg.legs.len())
         .map(|i| plant.leg(i).backlash_impacts.iter().sum::<u64>())
@@ -407,15 +458,19 @@ fn summarize(
         .filter(|ev| ev.is_fault)
         .map(change)
         .collect();
+    let problems = problems(cfg, stats, node, end);
     let status = match (&end.failure, end.interrupted) {
         (Some(_), _) => Status::Failed,
-        (None, true) => Status::Interrupted,
+        (None, true) => Status::Stopped,
+        (None, false) if !problems.is_empty() => Status::Faulted,
         (None, false) => Status::Completed,
     };
     let settled = stats.height_after_settle();
     Summary {
         status,
         failure: end.failure.as_ref().map(|f| f.to_string()),
+        problems,
+        faults_expected: cfg.run.expect_faults,
         ticks: end.ticks,
         simulated_time_s: sim_time,
         wall_time_s: wall,
@@ -433,6 +488,7 @@ fn summarize(
         force_feedback: c0.force_feedback,
         distance_m: stats.distance(),
         planned_distance_m: f64::from(c0.body_velocity) * sim_time,
+        distance_lag_m: f64::from(c0.body_velocity) * sim_time - stats.distance(),
         mean_body_height_m: stats.mean_height(),
         body_height_std_m: stats.height_std(),
         body_height_window: if settled {
@@ -443,11 +499,7 @@ fn summarize(
         .into(),
         body_height_min_m: settled.then_some(stats.height_min),
         body_height_max_m: settled.then_some(stats.height_max),
-        tracking: Tracking {
-            hip_rms_m,
-            foot_rms_m,
-            joint_rms_rad,
-        },
+        tracking,
         peak_torque_nm: stats.peak_tau,
         peak_ground_force_n: PeakForce {
             fx_abs: stats.peak_force[0],
@@ -480,11 +532,103 @@ fn summarize(
             status_frames: node.stats.status_frames,
             heartbeats: node.stats.heartbeats,
             sensor_values_flagged: node.stats.flagged_sensor_values,
+            sensor_values_saturated: node.stats.saturated_sensor_values,
         },
+        sensor_saturations: node
+            .saturations
+            .iter()
+            .map(|s| SensorSaturation {
+                tick: s.tick,
+                leg: s.leg,
+                signal: s.signal.into(),
+                value: s.value,
+                limit: s.limit,
+            })
+            .collect(),
         log_sha256: sha.to_string(),
         realtime: None,
         faults_injected: None,
         reconfigurations: None,
         firmware: None,
     }
+}
+
+/// What went wrong in the run, first seen first: leg faults, missing
+/// commands, sensor values not finite or beyond their field, and the check
+/// that stopped the run.
+fn problems(
+    cfg: &RunConfig,
+    stats: &Stats,
+    node: &PlantNode,
+    end: &walk::LoopEnd,
+) -> Vec<crate::summary::Problem> {
+    use crate::summary::Problem;
+    let rate = cfg.control_rate_hz();
+    let at = |k: u32| f64::from(k) / rate;
+    let mut out = Vec::new();
+    for ev in node.events.iter().filter(|e| e.is_fault) {
+        out.push(Problem {
+            kind: "leg_fault".into(),
+            tick: ev.tick,
+            t_s: at(ev.tick),
+            leg: Some(ev.leg),
+            message: format!(
+                "leg {} faulted ({}, state {}) at t = {:.4} s (tick {})",
+                ev.leg,
+                ev.fault,
+                ev.state,
+                at(ev.tick),
+                ev.tick
+            ),
+        });
+    }
+    if let Some((k, leg)) = stats.first_missing {
+        out.push(Problem {
+            kind: "missing_commands".into(),
+            tick: k,
+            t_s: at(k),
+            leg: Some(leg),
+            message: format!(
+                "{} command(s) missing, the first from leg {leg} at t = {:.4} s (tick {k})",
+                stats.missing_commands,
+                at(k)
+            ),
+        });
+    }
+    if let Some((k, leg, signal)) = node.first_flagged {
+        out.push(Problem {
+            kind: "sensor_not_finite".into(),
+            tick: k,
+            t_s: at(k),
+            leg: Some(leg),
+            message: format!(
+                "{} sensor value(s) not finite, sent as not available; the first: leg {leg} {signal} at t = {:.4} s (tick {k})",
+                node.stats.flagged_sensor_values,
+                at(k)
+            ),
+        });
+    }
+    if let Some(s) = node.saturations.first() {
+        out.push(Problem {
+            kind: "sensor_out_of_range".into(),
+            tick: s.tick,
+            t_s: at(s.tick),
+            leg: Some(s.leg),
+            message: format!(
+                "{} sensor value(s) beyond their field, sent saturated; the first: leg {} {} = {:.1} beyond the limit {} at t = {:.4} s (tick {})",
+                node.stats.saturated_sensor_values,
+                s.leg,
+                s.signal,
+                s.value,
+                s.limit,
+                at(s.tick),
+                s.tick
+            ),
+        });
+    }
+    if let Some(p) = &end.problem {
+        out.push(p.clone());
+    }
+    out.sort_by_key(|p| p.tick);
+    out
 }

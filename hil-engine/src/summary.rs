@@ -11,10 +11,15 @@ use std::collections::BTreeMap;
 pub enum Status {
     /// Every tick ran and nothing went wrong.
     Completed,
-    /// It stopped early: divergence, a lost link, a timeout.
+    /// Every tick ran, but a leg faulted, a command was missing or a sensor
+    /// value was out of its field's range ([`Summary::problems`]).
+    Faulted,
+    /// It stopped early: a health check (the robot fell, every leg faulted,
+    /// no command arrived), divergence, a lost link, a timeout.
     Failed,
     /// Stopped by the user (Ctrl-C); the logs up to there are complete.
-    Interrupted,
+    #[serde(alias = "interrupted")]
+    Stopped,
 }
 
 impl Status {
@@ -22,10 +27,41 @@ impl Status {
     pub fn name(self) -> &'static str {
         match self {
             Status::Completed => "completed",
+            Status::Faulted => "faulted",
             Status::Failed => "failed",
-            Status::Interrupted => "interrupted",
+            Status::Stopped => "stopped",
         }
     }
+
+    /// The process exit code of a run that ended so (README, "Exit codes"):
+    /// 0 completed (or faulted when faults were expected), 1 failed, 3
+    /// faulted, 130 stopped.
+    pub fn exit_code(self, faults_expected: bool) -> i32 {
+        match self {
+            Status::Completed => 0,
+            Status::Faulted if faults_expected => 0,
+            Status::Faulted => 3,
+            Status::Failed => 1,
+            Status::Stopped => 130,
+        }
+    }
+}
+
+/// What went wrong in a run, of which kind, when and where.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Problem {
+    /// `leg_fault`, `missing_commands`, `sensor_not_finite`,
+    /// `sensor_out_of_range`, `fell`, `all_legs_faulted`, `silent`,
+    /// `diverged` or `link`.
+    pub kind: String,
+    /// The first tick it was seen.
+    pub tick: u32,
+    /// That tick's time [s].
+    pub t_s: f64,
+    /// The leg (1-based), if one leg.
+    pub leg: Option<u8>,
+    /// What happened, in words.
+    pub message: String,
 }
 
 /// `null` (what serde_json writes for a non-finite number) reads as NaN.
@@ -36,10 +72,18 @@ fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 /// Tracking errors of the run, RMS over every leg and tick.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Tracking {
-    /// Hip position against the plan [m].
+    /// Hip position relative to the body centre, against the plan's [m].
     pub hip_rms_m: f64,
-    /// Foot position against the plan [m].
+    /// Foot position relative to its hip, against the plan's [m]: the joint
+    /// controller's error, flat over the run's length.
     pub foot_rms_m: f64,
+    /// Hip position against the plan in the world frame [m] (includes the
+    /// body lagging the plan, so it grows with the run's length).
+    #[serde(default, deserialize_with = "nan_if_null")]
+    pub hip_world_rms_m: f64,
+    /// Foot position against the plan in the world frame [m].
+    #[serde(default, deserialize_with = "nan_if_null")]
+    pub foot_world_rms_m: f64,
     /// Joint angles against the inverse kinematics of the plan (hip, knee) [rad].
     pub joint_rms_rad: [f64; 2],
 }
@@ -110,8 +154,26 @@ pub struct Bus {
     pub status_frames: u64,
     /// Heartbeats received.
     pub heartbeats: u64,
-    /// Sensor values sent flagged "not available" (out of the frame's range).
+    /// Sensor values sent flagged "not available" (not finite).
     pub sensor_values_flagged: u64,
+    /// Sensor values beyond their field's range, sent as its end.
+    #[serde(default)]
+    pub sensor_values_saturated: u64,
+}
+
+/// A sensor value beyond its field's range, sent saturated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SensorSaturation {
+    /// The tick.
+    pub tick: u32,
+    /// The leg (1-based).
+    pub leg: u8,
+    /// The Sensor frame's field (`FX`, `FY`, `THETA1`, `THETA2`).
+    pub signal: String,
+    /// The plant's value [N or rad].
+    pub value: f64,
+    /// The value sent: the field's end [N or rad].
+    pub limit: f64,
 }
 
 /// A controller configured again during the run (after a reset).
@@ -224,6 +286,14 @@ pub struct Summary {
     pub status: Status,
     /// Why it failed, if it did.
     pub failure: Option<String>,
+    /// What went wrong, first seen first: faults, missing commands,
+    /// sensor values out of range, the health check that stopped the run.
+    #[serde(default)]
+    pub problems: Vec<Problem>,
+    /// The run was told to expect faults (`run.expect_faults`,
+    /// `--expect-faults`): a faulted run exits 0.
+    #[serde(default)]
+    pub faults_expected: bool,
     /// Ticks completed (rows of ticks.csv).
     pub ticks: u32,
     /// Simulated time [s].
@@ -250,6 +320,9 @@ pub struct Summary {
     pub distance_m: f64,
     /// The plan's distance: V_F times the simulated time [m].
     pub planned_distance_m: f64,
+    /// How far the body fell behind the plan: planned less walked [m].
+    #[serde(default, deserialize_with = "nan_if_null")]
+    pub distance_lag_m: f64,
     /// Mean body height [m].
     pub mean_body_height_m: f64,
     /// Its standard deviation [m].
@@ -284,6 +357,9 @@ pub struct Summary {
     pub state_changes: Vec<StateChange>,
     /// Bus traffic.
     pub bus: Bus,
+    /// The first sensor values sent saturated.
+    #[serde(default)]
+    pub sensor_saturations: Vec<SensorSaturation>,
     /// SHA-256 of ticks.csv.
     pub log_sha256: String,
     /// Real-time figures (real-time runs only).
@@ -307,6 +383,8 @@ impl Default for Summary {
         Self {
             status: Status::Completed,
             failure: None,
+            problems: Vec::new(),
+            faults_expected: false,
             ticks: 0,
             simulated_time_s: 0.0,
             wall_time_s: 0.0,
@@ -320,6 +398,7 @@ impl Default for Summary {
             force_feedback: false,
             distance_m: nan,
             planned_distance_m: nan,
+            distance_lag_m: nan,
             mean_body_height_m: nan,
             body_height_std_m: nan,
             body_height_window: String::new(),
@@ -328,6 +407,8 @@ impl Default for Summary {
             tracking: Tracking {
                 hip_rms_m: nan,
                 foot_rms_m: nan,
+                hip_world_rms_m: nan,
+                foot_world_rms_m: nan,
                 joint_rms_rad: [nan; 2],
             },
             peak_torque_nm: [nan; 2],
@@ -362,7 +443,9 @@ impl Default for Summary {
                 status_frames: 0,
                 heartbeats: 0,
                 sensor_values_flagged: 0,
+                sensor_values_saturated: 0,
             },
+            sensor_saturations: Vec::new(),
             log_sha256: String::new(),
             realtime: None,
             faults_injected: None,

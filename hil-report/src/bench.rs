@@ -150,6 +150,7 @@ fn timed_run(
     dir: PathBuf,
 ) -> Result<(Summary, f64), HilError> {
     let ro = RunOptions {
+        force: false,
         out: dir,
         progress: None,
         spawn_controllers: true,

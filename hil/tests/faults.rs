@@ -7,13 +7,30 @@ use serde_json::Value;
 
 fn with_faults(name: &str, sets: &[&str]) -> (std::path::PathBuf, Value) {
     let dir = common::scratch(name);
-    let mut args: Vec<&str> = Vec::new();
+    let mut args: Vec<&str> = vec!["--expect-faults"];
     for s in sets {
         args.push("--set");
         args.push(s);
     }
     let s = common::run(&dir, &args);
     (dir, s)
+}
+
+/// A run with faults expected: "faulted" exactly when it lists problems
+/// (and every problem names its kind and tick), "completed" otherwise.
+fn outcome(s: &Value) -> &str {
+    let problems = s["problems"].as_array().unwrap();
+    assert_eq!(s["faults_expected"], true);
+    for p in problems {
+        assert!(p["kind"].is_string() && p["tick"].is_u64(), "{p}");
+    }
+    let want = if problems.is_empty() {
+        "completed"
+    } else {
+        "faulted"
+    };
+    assert_eq!(s["status"], want, "{problems:?}");
+    s["status"].as_str().unwrap()
 }
 
 fn injected(s: &Value, kind: &str) -> u64 {
@@ -38,7 +55,7 @@ fn five_percent_random_loss_still_walks() {
             "faults.seed=7",
         ],
     );
-    assert_eq!(s["status"], "completed");
+    assert_eq!(outcome(&s), "faulted");
     assert!(injected(&s, "loss") > 1000, "{}", s["faults_injected"]);
     assert!(s["missing_commands"].as_u64().unwrap() > 100);
     let d = s["distance_m"].as_f64().unwrap();
@@ -70,7 +87,7 @@ fn burst_loss_and_corruption_are_counted_and_survived() {
             "faults.down_corrupt=0.01",
         ],
     );
-    assert_eq!(s["status"], "completed");
+    assert_eq!(outcome(&s), "faulted");
     assert!(injected(&s, "burst") > 10, "{}", s["faults_injected"]);
     assert!(injected(&s, "corrupt") > 10, "{}", s["faults_injected"]);
 }
@@ -85,7 +102,7 @@ fn fifty_ms_of_silence_makes_that_leg_go_safe_within_the_watchdog() {
             "faults.silence_duration_s=0.05",
         ],
     );
-    assert_eq!(s["status"], "completed");
+    assert_eq!(outcome(&s), "faulted");
     assert!(injected(&s, "silence") > 0);
     let faults = s["faults"].as_array().unwrap();
     assert_eq!(faults.len(), 1, "only leg 3 faults: {faults:?}");
@@ -105,7 +122,7 @@ fn a_reset_controller_is_reconfigured_and_resumes() {
         "faults-reset",
         &["faults.reset_leg=2", "faults.reset_at_s=1.0"],
     );
-    assert_eq!(s["status"], "completed");
+    assert_eq!(outcome(&s), "faulted");
     assert_eq!(injected(&s, "reset"), 1);
     let r = s["reconfigurations"].as_array().unwrap();
     assert_eq!(r.len(), 1, "{r:?}");
@@ -181,44 +198,96 @@ fn duplicates_and_a_stall_do_not_change_the_lockstep_log() {
 #[test]
 fn reordered_frames_are_rejected_not_misused() {
     let (_, s) = with_faults("faults-reorder", &["faults.down_reorder=0.05"]);
-    assert_eq!(s["status"], "completed");
+    outcome(&s);
     assert!(injected(&s, "reorder") > 100);
     let d = s["distance_m"].as_f64().unwrap();
     assert!((d - 3.0).abs() < 0.3, "walked {d} m");
 }
 
 #[test]
-fn lockstep_gives_up_with_a_clear_error_when_no_leg_answers() {
-    let dir = common::scratch("faults-giveup");
-    let out = common::hil(&[
-        "run",
-        "--quiet",
-        "--out",
-        dir.to_str().unwrap(),
-        // Over a PTY every tick really waits for its commands, so the run
-        // cannot outpace the timeout (in-process it knows at once that
-        // nothing will come and finishes the walk with every command missing).
-        "--transport",
-        "pty",
-        "--set",
-        "faults.up_loss=1.0",
-        "--set",
-        "run.lockstep_timeout_s=0.3",
-        "--set",
-        "run.command_timeout_s=0.01",
-    ]);
+fn no_command_at_all_fails_with_fell_at_the_same_tick_in_process_and_over_a_pty() {
+    let mut seen = Vec::new();
+    for transport in ["inproc", "pty"] {
+        let dir = common::scratch(&format!("faults-fell-{transport}"));
+        let out = common::hil(&[
+            "run",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+            "--transport",
+            transport,
+            "--fault",
+            "up_loss=1",
+            "--duration",
+            "5",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{transport}: {err}");
+        assert!(err.contains("fell: body height"), "{transport}: {err}");
+        // The logs up to the failure are kept, and the summary says why and when.
+        let s = common::summary(&dir);
+        assert_eq!(s["status"], "failed");
+        let p = s["problems"].as_array().unwrap();
+        let fell = p
+            .iter()
+            .find(|p| p["kind"] == "fell")
+            .expect("a fell problem");
+        let rows = std::fs::read_to_string(dir.join("ticks.csv"))
+            .unwrap()
+            .lines()
+            .count() as u64;
+        assert_eq!(rows, 1 + s["ticks"].as_u64().unwrap());
+        assert!(s["ticks"].as_u64().unwrap() < 10_000, "stopped early");
+        seen.push((fell["tick"].as_u64().unwrap(), s["log_sha256"].clone()));
+    }
+    assert_eq!(
+        seen[0], seen[1],
+        "the same tick and log over both transports"
+    );
+}
+
+#[test]
+fn a_silent_leg_is_faulted_exit_3_and_expected_exit_0() {
+    let args = |dir: &std::path::Path| {
+        vec![
+            "run".to_string(),
+            "--quiet".into(),
+            "--out".into(),
+            dir.to_str().unwrap().into(),
+            "--fault".into(),
+            "silence_leg=3".into(),
+            "--fault".into(),
+            "silence_from_s=1".into(),
+            "--fault".into(),
+            "silence_duration_s=0.1".into(),
+            "--duration".into(),
+            "1.5".into(),
+        ]
+    };
+    let dir = common::scratch("faults-silent-leg");
+    let a = args(&dir);
+    let out = common::hil(&a.iter().map(String::as_str).collect::<Vec<_>>());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("no command for tick"), "{err}");
-    // The logs up to the failure are kept, and the summary says why.
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains("from leg 3"), "{err}");
     let s = common::summary(&dir);
-    assert_eq!(s["status"], "failed");
-    assert!(s["failure"].as_str().unwrap().contains("no command"));
-    let rows = std::fs::read_to_string(dir.join("ticks.csv"))
-        .unwrap()
-        .lines()
-        .count() as u64;
-    assert_eq!(rows, 1 + s["ticks"].as_u64().unwrap());
+    assert_eq!(s["status"], "faulted");
+    assert_eq!(s["problems"][0]["kind"], "missing_commands");
+    assert_eq!(s["problems"][0]["leg"], 3);
+    assert_eq!(s["problems"][0]["tick"], 2000);
+    let dir = common::scratch("faults-silent-leg-expected");
+    let mut a = args(&dir);
+    a.push("--expect-faults".into());
+    let out = common::hil(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = common::summary(&dir);
+    assert_eq!(s["status"], "faulted");
+    assert_eq!(s["faults_expected"], true);
 }
 
 #[test]
@@ -249,6 +318,7 @@ fn the_fault_flag_is_the_faults_section() {
     let s = common::run(
         &dir,
         &[
+            "--expect-faults",
             "--fault",
             "up_loss=0.05",
             "--fault",

@@ -1,12 +1,12 @@
 //! Ctrl-C stops a run at a tick boundary and leaves complete logs up to it,
-//! with the summary marked interrupted.
+//! with the summary marked stopped and exit status 130.
 
 mod common;
 
 use std::process::{Command, Stdio};
 
 #[test]
-fn sigint_leaves_complete_logs_and_an_interrupted_summary() {
+fn sigint_leaves_complete_logs_a_stopped_summary_and_exit_130() {
     let dir = common::scratch("interrupt");
     let child = Command::new(env!("CARGO_BIN_EXE_hil"))
         .args(["run", "--quiet", "--duration", "600", "--out"])
@@ -23,10 +23,10 @@ fn sigint_leaves_complete_logs_and_an_interrupted_summary() {
     assert!(ok.success());
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("interrupted at tick"), "{err}");
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("stopped: at tick"), "{err}");
     let s = common::summary(&dir);
-    assert_eq!(s["status"], "interrupted");
+    assert_eq!(s["status"], "stopped");
     let ticks = s["ticks"].as_u64().unwrap();
     assert!(ticks > 0 && ticks < 1_200_000);
     let csv = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();

@@ -17,7 +17,7 @@
 //! | 0x000 | Sync | plant -> all | 2 kHz | 2 | 0-15 TICK_LOW u16 | 1 | 0..=65535 | tick |
 //! | 0x080+n | Status | leg n -> plant | on change, <= 100 Hz | 8 | 0-7 status byte; 8-39 EVENT_TICK u32; 40-47 MISSED, 48-55 REJECTED, 56-63 FAULTS u8 | 1 | saturating | tick, frames |
 //! | 0x100+n | Command | leg n -> plant | 2 kHz | 6 | 0-15 TAU1, 16-31 TAU2 i16; 32-39 SEQ8 u8; 40-47 status byte | 0.02 | +-655.34 (-32768 = n/a) | N m |
-//! | 0x180+n | Sensor | plant -> leg n | 2 kHz | 8 | 0-15 THETA1, 16-31 THETA2 i16; 32-45 FX, 46-59 FY i14; 60-63 SEQ4 u4 | 1e-4; 0.5 | +-3.2767 (-32768 = n/a); +-4095.5 (-8192 = n/a) | rad; N |
+//! | 0x180+n | Sensor | plant -> leg n | 2 kHz | 8 | 0-15 THETA1, 16-31 THETA2 i16; 32-45 FX, 46-59 FY i14; 60-63 SEQ4 u4 | 1e-4; 1 | +-3.2767 (-32768 = n/a); +-8191 (-8192 = n/a) | rad; N |
 //! | 0x200+n | Config | plant -> leg n | before the run | 5 | 0-7 INDEX (mux); 8-39 value u32 / f32 bits | exact | [`params`] table | SI |
 //! | 0x280+n | ConfigCommit | plant -> leg n | after the Config set | 5 | 0-31 HASH u32; 32-39 COUNT u8 | | CRC-32C; 23 | |
 //! | 0x300+n | ConfigAck | leg n -> plant | answer to commit | 5 | 0-31 HASH u32; 32-39 RESULT u8 | | [`AckResult`] | |

@@ -291,6 +291,21 @@ impl Signal {
         }
     }
 
+    /// `value` clamped to the field's range, and whether it had to be: a
+    /// finite value beyond the range is sent as the range's end (saturated:
+    /// information for the receiver, not a fault). NaN stays NaN (it is
+    /// sent as "not available").
+    pub fn saturate(&self, value: f32) -> (f32, bool) {
+        let (lo, hi) = (self.min() as f32, self.max() as f32);
+        if value > hi {
+            (hi, true)
+        } else if value < lo {
+            (lo, true)
+        } else {
+            (value, false)
+        }
+    }
+
     /// The physical value of a raw value (`None` for the "not available" raw value).
     #[inline(always)]
     pub fn decode(&self, raw: i64) -> Option<f32> {

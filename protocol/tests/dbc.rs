@@ -48,23 +48,23 @@ fn sample_frames() -> String {
     );
     let s = SensorRepr {
         theta: [Some(0.5123), Some(-1.2345)],
-        force: [Some(-12.5), Some(480.0)],
+        force: [Some(-12.0), Some(480.0)],
         seq: 9,
     };
     line(
         &Message::Sensor(s),
         3,
-        "THETA1=0.5123 THETA2=-1.2345 FX=-12.5 FY=480 SEQ4=9",
+        "THETA1=0.5123 THETA2=-1.2345 FX=-12 FY=480 SEQ4=9",
     );
     let s = SensorRepr {
         theta: [None, Some(3.2767)],
-        force: [Some(-4095.5), None],
+        force: [Some(-8191.0), None],
         seq: 0,
     };
     line(
         &Message::Sensor(s),
         6,
-        "THETA1=NOT_AVAILABLE THETA2=3.2767 FX=-4095.5 FY=NOT_AVAILABLE SEQ4=0",
+        "THETA1=NOT_AVAILABLE THETA2=3.2767 FX=-8191 FY=NOT_AVAILABLE SEQ4=0",
     );
     let c = CommandRepr {
         tau: [Some(-399.98), Some(12.34)],

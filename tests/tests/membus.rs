@@ -148,6 +148,7 @@ impl Port for MemBusPort {
             iface: "membus0",
             stats: self.stats,
             quiescent: self.bus.idle() && self.plant.rx_pending() == 0,
+            withheld_commands: 0,
         }
     }
 }
@@ -284,6 +285,7 @@ impl Port for FreeBusPort {
                 .devices
                 .iter()
                 .all(|d| d.bus.idle() && d.plant.rx_pending() == 0),
+            withheld_commands: 0,
         }
     }
 }
@@ -310,6 +312,7 @@ fn scratch(name: &str) -> PathBuf {
 
 fn opts(out: &Path) -> hil_engine::run::RunOptions {
     hil_engine::run::RunOptions {
+        force: false,
         out: out.to_path_buf(),
         progress: None,
         spawn_controllers: true,

@@ -17,6 +17,7 @@ const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 fn inproc_hash(out: &Path) -> String {
     let cfg = hil_engine::config::build(toml::Table::new()).expect("default config");
     let opts = hil_engine::run::RunOptions {
+        force: false,
         out: out.to_path_buf(),
         progress: None,
         spawn_controllers: true,

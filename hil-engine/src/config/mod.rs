@@ -62,6 +62,12 @@ pub struct RunSettings {
     /// With faults injected: how long lockstep waits for one tick's command
     /// before it applies the missing-command policy [s].
     pub command_timeout_s: f64,
+    /// Faults are expected: a faulted run exits 0 (`run.expect_faults`).
+    pub expect_faults: bool,
+    /// Health check: the body (mean hip height) must stay above this [m].
+    pub min_body_height_m: f64,
+    /// Health check: the longest time without any leg's command [s].
+    pub max_silent_s: f64,
     /// Real time only: `SCHED_FIFO` priority of the loop and the controller
     /// process (`run.rt_priority`, 1-99; 0, the default, keeps normal
     /// scheduling).
@@ -517,6 +523,9 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         _ => MissingCommand::Hold,
     };
     let command_timeout_s = r.number("command_timeout_s")?;
+    let expect_faults = r.flag("expect_faults")?;
+    let min_body_height_m = r.number("min_body_height_m")?;
+    let max_silent_s = r.number("max_silent_s")?;
     let rt_priority = r.integer("rt_priority")? as u8;
     let nice = r.integer("nice")? as i8;
     let cpu = usize::try_from(r.integer("cpu")?).ok();
@@ -539,6 +548,9 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         lockstep_timeout_s,
         missing_command,
         command_timeout_s,
+        expect_faults,
+        min_body_height_m,
+        max_silent_s,
         rt_priority,
         cpu,
         nice,

@@ -22,6 +22,8 @@ pub struct Stats {
     pub height_max: f64,
     hip_err_sq: f64,
     foot_err_sq: f64,
+    hip_world_err_sq: f64,
+    foot_world_err_sq: f64,
     joint_err_sq: [f64; 2],
     err_n: u64,
     /// Peak |tau command| per joint over all legs [N m].
@@ -35,6 +37,8 @@ pub struct Stats {
     pub saturated_ticks: u64,
     /// Ticks in which the plant found a command missing.
     pub missing_commands: u64,
+    /// The first missing command: tick and leg (1-based).
+    pub first_missing: Option<(u32, u8)>,
 }
 
 impl Stats {
@@ -54,6 +58,8 @@ impl Stats {
             height_max: f64::NEG_INFINITY,
             hip_err_sq: 0.0,
             foot_err_sq: 0.0,
+            hip_world_err_sq: 0.0,
+            foot_world_err_sq: 0.0,
             joint_err_sq: [0.0; 2],
             err_n: 0,
             peak_tau: [0.0; 2],
@@ -62,6 +68,7 @@ impl Stats {
             power_sum: 0.0,
             saturated_ticks: 0,
             missing_commands: 0,
+            first_missing: None,
         }
     }
 
@@ -81,11 +88,15 @@ impl Stats {
         }
     }
 
-    /// Records one leg's tracking errors: hip and foot position errors [m]
-    /// (Euclidean) and joint errors [rad].
-    pub fn tracking(&mut self, hip_err: f64, foot_err: f64, joint_err: [f64; 2]) {
-        self.hip_err_sq += hip_err * hip_err;
-        self.foot_err_sq += foot_err * foot_err;
+    /// Records one leg's tracking errors [m] (Euclidean): the hip relative
+    /// to the body centre and the foot relative to the hip (what the joint
+    /// controller is responsible for), the same two in the world frame
+    /// (which include the body lagging the plan); joint errors [rad].
+    pub fn tracking(&mut self, rel: [f64; 2], world: [f64; 2], joint_err: [f64; 2]) {
+        self.hip_err_sq += rel[0] * rel[0];
+        self.foot_err_sq += rel[1] * rel[1];
+        self.hip_world_err_sq += world[0] * world[0];
+        self.foot_world_err_sq += world[1] * world[1];
         for (acc, e) in self.joint_err_sq.iter_mut().zip(joint_err) {
             *acc += e * e;
         }
@@ -139,17 +150,18 @@ impl Stats {
         (sq / n - m * m).max(0.0).sqrt()
     }
 
-    /// RMS hip, foot and joint tracking errors.
-    pub fn rms(&self) -> (f64, f64, [f64; 2]) {
+    /// RMS tracking errors: hip relative to the body, foot relative to the
+    /// hip, both in the world frame [m], and the joints [rad].
+    pub fn rms(&self) -> crate::summary::Tracking {
         let n = self.err_n.max(1) as f64;
-        (
-            (self.hip_err_sq / n).sqrt(),
-            (self.foot_err_sq / n).sqrt(),
-            [
-                (self.joint_err_sq[0] / n).sqrt(),
-                (self.joint_err_sq[1] / n).sqrt(),
-            ],
-        )
+        let r = |sq: f64| (sq / n).sqrt();
+        crate::summary::Tracking {
+            hip_rms_m: r(self.hip_err_sq),
+            foot_rms_m: r(self.foot_err_sq),
+            hip_world_rms_m: r(self.hip_world_err_sq),
+            foot_world_rms_m: r(self.foot_world_err_sq),
+            joint_rms_rad: self.joint_err_sq.map(r),
+        }
     }
 
     /// Mean over ticks of the summed absolute actuator power of all joints [W].
@@ -171,9 +183,12 @@ mod tests {
         assert_eq!(s.distance(), 2.0);
         assert!((s.mean_height() - 0.9).abs() < 1e-12);
         assert!((s.height_std() - 0.1).abs() < 1e-12);
-        s.tracking(3.0, 4.0, [0.0, 1.0]);
-        s.tracking(3.0, 4.0, [0.0, 1.0]);
-        assert_eq!(s.rms(), (3.0, 4.0, [0.0, 1.0]));
+        s.tracking([3.0, 4.0], [5.0, 6.0], [0.0, 1.0]);
+        s.tracking([3.0, 4.0], [5.0, 6.0], [0.0, 1.0]);
+        let r = s.rms();
+        assert_eq!((r.hip_rms_m, r.foot_rms_m), (3.0, 4.0));
+        assert_eq!((r.hip_world_rms_m, r.foot_world_rms_m), (5.0, 6.0));
+        assert_eq!(r.joint_rms_rad, [0.0, 1.0]);
         s.loads([-5.0, 2.0], [-7.0, -1.0], 3.0);
         assert_eq!(s.peak_tau, [5.0, 2.0]);
         assert_eq!(s.min_fy, -1.0);

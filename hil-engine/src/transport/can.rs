@@ -90,6 +90,7 @@ mod sys {
                 iface: &self.iface,
                 stats: self.stats,
                 quiescent: false,
+                withheld_commands: 0,
             }
         }
     }

@@ -85,6 +85,7 @@ impl Port for InprocPort {
             iface: "can0",
             stats: self.stats,
             quiescent: self.shared.borrow().queue.is_empty(),
+            withheld_commands: 0,
         }
     }
 }

@@ -75,6 +75,10 @@ pub struct PortInfo<'a> {
     /// answers within `send`): a missing reply is known to be missing
     /// without waiting for a deadline.
     pub quiescent: bool,
+    /// Command frames received and withheld by fault injection so far
+    /// (lost, corrupted, silenced or delayed to a later tick): lockstep
+    /// stops waiting for a command it knows will not come this tick.
+    pub withheld_commands: u64,
 }
 
 /// One end of a link between the plant and the controllers.

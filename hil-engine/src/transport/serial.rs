@@ -193,6 +193,7 @@ impl Port for SerialLink {
             iface: "serial0",
             stats: self.stats,
             quiescent: false,
+            withheld_commands: 0,
         }
     }
 }

@@ -76,7 +76,12 @@ pub fn run_loop(
         }
         let deadline = Instant::now() + per_tick;
         let mut heard = false;
-        while !node.complete() {
+        let withheld_before = port.info().withheld_commands;
+        // Commands withheld by fault injection this tick will not come: the
+        // wait ends as soon as every leg answered or had its command
+        // withheld, so the tick closes as in-process, whatever the link.
+        let withheld = |port: &dyn Port| port.info().withheld_commands - withheld_before;
+        while !node.complete() && node.answered() as u64 + withheld(port) < node.legs() as u64 {
             eng.got.clear();
             if let Err(e) = port.recv(deadline, &mut eng.got) {
                 return Ok(stopped(
@@ -95,8 +100,9 @@ pub fn run_loop(
                 break;
             }
         }
-        // Any frame from the controllers (even a stale one) shows they are alive.
-        if node.complete() || heard {
+        // Any frame from the controllers (even a stale one or one withheld
+        // by fault injection) shows they are alive.
+        if node.complete() || heard || withheld(port) > 0 {
             last_answer = Instant::now();
         }
         if !node.complete() {
@@ -114,13 +120,16 @@ pub fn run_loop(
             node.apply_missing_policy(zero);
         }
         if let Some(e) = eng.close(k, plant, node, sinks, stats)? {
-            return Ok(stopped(k + 1, e));
+            let mut end = stopped(k + 1, e);
+            end.problem = eng.problem.take();
+            return Ok(end);
         }
         if !progress(k + 1) {
             return Ok(LoopEnd {
                 ticks: k + 1,
                 failure: None,
                 interrupted: true,
+                problem: None,
             });
         }
     }
@@ -128,5 +137,6 @@ pub fn run_loop(
         ticks,
         failure: None,
         interrupted: false,
+        problem: None,
     })
 }

@@ -2,6 +2,7 @@
 //! run's end, paced by the plant ([`lockstep`]) or by the wall clock
 //! ([`realtime`]); both share the per-tick work of [`tick::TickEngine`].
 
+pub mod health;
 pub mod lockstep;
 pub mod realtime;
 pub mod tick;
@@ -31,6 +32,8 @@ pub struct LoopEnd {
     pub failure: Option<HilError>,
     /// True when stopped by the user (Ctrl-C).
     pub interrupted: bool,
+    /// The health check (or divergence) that stopped it, if one did.
+    pub problem: Option<crate::summary::Problem>,
 }
 
 pub(crate) fn log_frames(
@@ -117,5 +120,6 @@ pub fn stopped(ticks: u32, e: HilError) -> LoopEnd {
         ticks,
         failure: Some(e),
         interrupted: false,
+        problem: None,
     }
 }

@@ -189,7 +189,9 @@ pub fn run_loop(
             node.apply_missing_policy(zero);
         }
         if let Some(e) = eng.close(k, plant, node, sinks, stats)? {
-            end = Some(stopped(k + 1, e));
+            let mut e = stopped(k + 1, e);
+            e.problem = eng.problem.take();
+            end = Some(e);
             break;
         }
         if !progress(k + 1) {
@@ -197,6 +199,7 @@ pub fn run_loop(
                 ticks: k + 1,
                 failure: None,
                 interrupted: true,
+                problem: None,
             });
             break;
         }
@@ -205,6 +208,7 @@ pub fn run_loop(
         ticks,
         failure: None,
         interrupted: false,
+        problem: None,
     });
     let report = Realtime {
         period_us: period.as_secs_f64() * 1e6,

@@ -26,6 +26,9 @@ pub struct TickEngine<'a> {
     pub got: Vec<CanFrame>,
     iface: String,
     steps: u32,
+    health: super::health::Health,
+    /// The problem that made [`TickEngine::close`] end the run.
+    pub problem: Option<crate::summary::Problem>,
 }
 
 impl<'a> TickEngine<'a> {
@@ -41,6 +44,8 @@ impl<'a> TickEngine<'a> {
             got: Vec::with_capacity(4 * n),
             iface: iface.to_string(),
             steps: cfg.steps_per_tick(),
+            health: super::health::Health::new(cfg),
+            problem: None,
         }
     }
 
@@ -94,7 +99,8 @@ impl<'a> TickEngine<'a> {
     }
 
     /// Writes tick `k`'s row, applies its commands and steps the plant one
-    /// control period. A divergence is returned as the run's failure.
+    /// control period. A divergence or a failed health check is returned
+    /// as the run's failure (and kept in [`TickEngine::problem`]).
     pub fn close(
         &mut self,
         k: u32,
@@ -126,8 +132,24 @@ impl<'a> TickEngine<'a> {
         }
         for _ in 0..self.steps {
             if let Err(d) = plant.step() {
-                return Ok(Some(HilError::RunFailed(format!("plant diverged: {d}"))));
+                let message = format!(
+                    "plant diverged at t = {:.4} s (tick {k}): {d}",
+                    plant.time()
+                );
+                self.problem = Some(crate::summary::Problem {
+                    kind: "diverged".into(),
+                    tick: k,
+                    t_s: t,
+                    leg: None,
+                    message: message.clone(),
+                });
+                return Ok(Some(HilError::RunFailed(message)));
             }
+        }
+        if let Some(p) = self.health.check(k, plant, node) {
+            let e = HilError::RunFailed(p.message.clone());
+            self.problem = Some(p);
+            return Ok(Some(e));
         }
         Ok(None)
     }

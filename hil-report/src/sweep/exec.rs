@@ -114,8 +114,8 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepReport, HilE
         Ok(()) => {}
         Err(Stop::Failed(e)) => return Err(e),
         Err(Stop::Interrupted(i)) => {
-            return Err(HilError::RunFailed(format!(
-                "interrupted at point {i}; {ran} of {} pending points done and written to {}; run the same command again to resume",
+            return Err(HilError::Stopped(format!(
+                "at point {i}; {ran} of {} pending points done and written to {}; run the same command again to resume",
                 pending.len(),
                 csv.display()
             )))
@@ -204,6 +204,7 @@ fn run_point(sweep: &Sweep, i: usize, opts: &SweepOptions) -> Result<String, Sto
     };
     let dir = opts.out.join("runs").join(format!("{i:08}"));
     let ro = RunOptions {
+        force: false,
         out: dir.clone(),
         progress: None,
         spawn_controllers: true,
@@ -218,7 +219,7 @@ fn run_point(sweep: &Sweep, i: usize, opts: &SweepOptions) -> Result<String, Sto
         }
     }
     match outcome {
-        Ok(Ok(o)) if o.summary.status == Status::Interrupted => Err(Stop::Interrupted(i)),
+        Ok(Ok(o)) if o.summary.status == Status::Stopped => Err(Stop::Interrupted(i)),
         Ok(Ok(o)) => Ok(table::row_of_summary(i, &values, &o.summary)),
         Ok(Err(e)) => {
             let status = match e {

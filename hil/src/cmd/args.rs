@@ -81,6 +81,13 @@ pub struct RunArgs {
     /// (the keys of the [faults] section; same as `--set faults.KEY=VALUE`).
     #[arg(long = "fault", value_name = "KEY=VALUE")]
     pub fault: Vec<String>,
+    /// Faults are expected (a fault-injection run): a run that ends faulted
+    /// exits 0; its status still says "faulted" (run.expect_faults).
+    #[arg(long = "expect-faults")]
+    pub expect_faults: bool,
+    /// Write into --out even when it is not empty and not a run folder.
+    #[arg(long)]
+    pub force: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -179,6 +186,9 @@ impl RunArgs {
                             .into(),
                 })?
                 .apply(&mut doc)?;
+        }
+        if self.expect_faults {
+            set(&mut doc, "run", "expect_faults", "true", "--expect-faults")?;
         }
         for ((flag, section, key), value) in NAMED.iter().zip(self.named()) {
             if let Some(v) = value {

@@ -14,6 +14,7 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
     let cfg = args.build()?;
     let opts = RunOptions {
         out: args.out.clone(),
+        force: args.force,
         progress: (!args.quiet && std::io::stderr().is_terminal()).then(crate::progress::ticks),
         spawn_controllers,
         controller_exe: None,
@@ -45,6 +46,11 @@ fn print_summary(s: &Summary, opts: &RunOptions) {
     let _ = write_summary(&mut out, s, opts);
 }
 
+/// A microsecond figure, or "-" when there was none.
+fn us(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), |v| format!("{v:.0}"))
+}
+
 fn write_summary(
     out: &mut impl std::io::Write,
     s: &Summary,
@@ -62,18 +68,78 @@ fn write_summary(
     )?;
     writeln!(
         out,
-        "walked {:.3} m (planned {:.3} m); body height {:.4} m +- {:.4} m; foot tracking rms {:.4} m",
+        "walked {:.3} m (planned {:.3} m, lag {:.3} m); body height {:.4} m +- {:.4} m; foot tracking rms {:.4} m (relative to the hip)",
         s.distance_m,
         s.planned_distance_m,
+        s.distance_lag_m,
         s.mean_body_height_m,
         s.body_height_std_m,
         s.tracking.foot_rms_m
     )?;
+    let saturated_share = if s.ticks > 0 {
+        100.0 * s.saturated_ticks as f64 / f64::from(s.ticks)
+    } else {
+        0.0
+    };
     writeln!(
         out,
-        "peak torque hip {:.1} N m, knee {:.1} N m; saturated ticks {}; faults {}; backlash impacts {}",
-        s.peak_torque_nm[0], s.peak_torque_nm[1], s.saturated_ticks, s.fault_count, s.backlash_impacts
+        "peak torque hip {:.1} N m, knee {:.1} N m; torque saturated in {} ticks ({saturated_share:.2} % of the run); faults {}; missing commands {}; backlash impacts {}",
+        s.peak_torque_nm[0], s.peak_torque_nm[1], s.saturated_ticks, s.fault_count, s.missing_commands, s.backlash_impacts
     )?;
+    if s.bus.sensor_values_saturated > 0 || s.bus.sensor_values_flagged > 0 {
+        writeln!(
+            out,
+            "warning: sensor values sent saturated {}, sent as not available {}",
+            s.bus.sensor_values_saturated, s.bus.sensor_values_flagged
+        )?;
+    }
+    for p in s.problems.iter().take(12) {
+        writeln!(
+            out,
+            "{}: {}",
+            if s.faults_expected {
+                "expected"
+            } else {
+                "problem"
+            },
+            p.message
+        )?;
+    }
+    if s.problems.len() > 12 {
+        writeln!(
+            out,
+            "... and {} more problems in summary.json",
+            s.problems.len() - 12
+        )?;
+    }
+    if let Some(inj) = &s.faults_injected {
+        let list: Vec<String> = inj.iter().map(|(k, n)| format!("{k} {n}")).collect();
+        writeln!(
+            out,
+            "faults injected: {}",
+            if list.is_empty() {
+                "none".into()
+            } else {
+                list.join(", ")
+            }
+        )?;
+    }
+    if let Some(rt) = &s.realtime {
+        writeln!(
+            out,
+            "real time: round trip median {} us, p99 {} us, max {} us; deadline misses {}, late commands {}, plant stalls {} (longest {:.0} us), slip {:.2} ms",
+            us(rt.round_trip_us.median), us(rt.round_trip_us.p99), us(rt.round_trip_us.max),
+            rt.deadline_misses, rt.late_commands, rt.plant_stalls, rt.max_stall_us, rt.slip_ms
+        )?;
+        if rt.deadline_misses > 0 || rt.plant_stalls > 0 || rt.late_commands > 0 || rt.slip_ms > 0.0
+        {
+            writeln!(
+                out,
+                "warning: real time was not kept: {} deadline misses, {} plant stalls, {:.2} ms slip (see docs/REALTIME.md)",
+                rt.deadline_misses, rt.plant_stalls, rt.slip_ms
+            )?;
+        }
+    }
     writeln!(out, "ticks.csv sha256 {}", s.log_sha256)?;
     match &s.firmware {
         None => {}

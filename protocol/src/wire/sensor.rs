@@ -4,8 +4,8 @@
 //! |---|---|---|---|---|---|
 //! | 0-15 | THETA1 | i16 | 1e-4 | +-3.2767 | rad |
 //! | 16-31 | THETA2 | i16 | 1e-4 | +-3.2767 | rad |
-//! | 32-45 | FX | i14 | 0.5 | +-4095.5 | N |
-//! | 46-59 | FY | i14 | 0.5 | +-4095.5 | N |
+//! | 32-45 | FX | i14 | 1 | +-8191 | N |
+//! | 46-59 | FY | i14 | 1 | +-8191 | N |
 //! | 60-63 | SEQ4 | u4 | 1 | 0..=15 | tick mod 16 |
 //!
 //! theta_1 (hip, from the downward vertical) and theta_2 (knee, relative to link 1)
@@ -40,7 +40,7 @@ const fn force(name: &'static str, field: Field, start: u8, c: &'static str) -> 
         start,
         bits: 14,
         kind: Kind::SignedNa,
-        scale: Scale::new(5, -1),
+        scale: Scale::new(1, 0),
         unit: "N",
         comment: c,
     }
@@ -139,7 +139,7 @@ mod tests {
         crate::wire::tests::check_layout(&SIGNALS, LEN);
         let r = SensorRepr {
             theta: [Some(1.0), Some(-0.0001)],
-            force: [Some(-0.5), None],
+            force: [Some(-1.0), None],
             seq: 0xA,
         };
         let mut b = [0u8; 8];
@@ -160,7 +160,7 @@ mod tests {
             seq: 0,
         };
         let mut b = [0u8; 8];
-        r.force[1] = Some(4096.0);
+        r.force[1] = Some(8192.0);
         assert_eq!(
             r.emit(&mut b, RangePolicy::Refuse),
             Err(Error::OutOfRange(Field::Fy))
