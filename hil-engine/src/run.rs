@@ -39,6 +39,11 @@ pub enum Event {
         /// How many legs.
         legs: usize,
     },
+    /// Every leg acknowledged its configuration: the walk starts now.
+    LegsConfigured {
+        /// How many legs.
+        legs: usize,
+    },
     /// `hil controller`: serving these legs on this transport.
     ControllersServing {
         /// The legs (1-based).
@@ -297,13 +302,23 @@ pub fn run_over(
     let mut stats = Stats::new(cycle);
     let mut node = PlantNode::new(n);
 
+    // Controllers this process started answer within the lockstep timeout;
+    // ones started by hand (`hil plant`) are waited for as long as it takes
+    // unless `run.connect_timeout_s` says otherwise.
+    let connect = if opts.spawn_controllers {
+        Some(Duration::from_secs_f64(cfg.run.lockstep_timeout_s))
+    } else {
+        (cfg.run.connect_timeout_s > 0.0)
+            .then(|| Duration::from_secs_f64(cfg.run.connect_timeout_s))
+    };
+    walk::configure(cfg, port, &mut sinks.bus, connect, opts.stop.as_deref())?;
+    if let Some(notify) = &opts.notify {
+        notify(Event::LegsConfigured {
+            legs: cfg.legs.len(),
+        });
+    }
+    // The run's clock starts when every leg has answered.
     let started = Instant::now();
-    walk::configure(
-        cfg,
-        port,
-        &mut sinks.bus,
-        Duration::from_secs_f64(cfg.run.lockstep_timeout_s),
-    )?;
     let mut on_tick = |k: u32| {
         if k.is_multiple_of(200) {
             if let Some(p) = &opts.progress {

@@ -160,7 +160,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     ];
     let files = write_pictures(&pictures, &opts.out, opts.threads)?;
 
-    let claims = vec![
+    let mut claims = vec![
         claims::foot_planning(&p_wg, &p_epfc, [t_transfer(wg), t_transfer(epfc)]),
         claims::joint_planning(&p_wg),
         claims::torque_gait(wg, epfc),
@@ -172,6 +172,22 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
         claims::backlash_foot(bl, flex),
         claims::force_feedback(&ff),
     ];
+    // A verdict rests only on runs that completed cleanly (force feedback
+    // leaves out the soils with an invalid run itself).
+    for c in claims.iter_mut().filter(|c| c.id != "force_feedback") {
+        let bad: Vec<String> = c
+            .runs
+            .iter()
+            .filter_map(|r| {
+                let d = runs.iter().find(|d| d.exp.name == *r)?;
+                d.invalid().map(|why| format!("`{r}` {why}"))
+            })
+            .collect();
+        if !bad.is_empty() {
+            c.verdict = claims::Verdict::Invalid;
+            c.reason = format!("no verdict: {}", bad.join("; "));
+        }
+    }
     let info = report::RunInfo {
         runs_wall_s,
         total_wall_s: started.elapsed().as_secs_f64(),

@@ -215,6 +215,8 @@ pub const KEYS: &[Key] = &[
         "what the plant applies for a command that did not arrive: the last one (hold) or zero torque"),
     key("run", "command_timeout_s", open(0.0, 3600.0), N(0.1), "s",
         "with faults injected: how long lockstep waits for one tick's command before the missing-command policy applies"),
+    key("run", "connect_timeout_s", num(0.0, 1e6), N(0.0), "s",
+        "hil plant: how long to wait for every leg's controller to answer (0: as long as it takes)"),
     key("run", "expect_faults", Kind::Flag, F(false), "",
         "faults are expected (a fault-injection run): a run that ends faulted exits 0; its status still says faulted"),
     key("run", "min_body_height_m", num(0.0, 10.0), N(0.5), "m",

@@ -62,6 +62,8 @@ pub struct RunSettings {
     /// With faults injected: how long lockstep waits for one tick's command
     /// before it applies the missing-command policy [s].
     pub command_timeout_s: f64,
+    /// `hil plant`: how long to wait for the legs to answer; 0 = no limit [s].
+    pub connect_timeout_s: f64,
     /// Faults are expected: a faulted run exits 0 (`run.expect_faults`).
     pub expect_faults: bool,
     /// Health check: the body (mean hip height) must stay above this [m].
@@ -523,6 +525,7 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         _ => MissingCommand::Hold,
     };
     let command_timeout_s = r.number("command_timeout_s")?;
+    let connect_timeout_s = r.number("connect_timeout_s")?;
     let expect_faults = r.flag("expect_faults")?;
     let min_body_height_m = r.number("min_body_height_m")?;
     let max_silent_s = r.number("max_silent_s")?;
@@ -548,6 +551,7 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         lockstep_timeout_s,
         missing_command,
         command_timeout_s,
+        connect_timeout_s,
         expect_faults,
         min_body_height_m,
         max_silent_s,

@@ -54,19 +54,27 @@ pub(crate) fn log_frames(
 pub const CONFIG_RETRY: Duration = Duration::from_millis(250);
 
 /// Sends every leg its configuration and waits for all acknowledgements,
-/// re-sending to silent legs every [`CONFIG_RETRY`] until `timeout`.
+/// re-sending to silent legs every [`CONFIG_RETRY`] until `timeout` (`None`:
+/// as long as it takes, for a controller started by hand) or until `stop`.
 pub fn configure(
     cfg: &RunConfig,
     port: &mut dyn Port,
     bus: &mut CandumpWriter,
-    timeout: Duration,
+    timeout: Option<Duration>,
+    stop: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<(), HilError> {
     let iface = port.info().iface.to_string();
     let mut acked = vec![false; cfg.legs.len()];
-    let deadline = Instant::now() + timeout;
+    let far = Instant::now() + Duration::from_secs(365 * 86_400);
+    let deadline = timeout.map_or(far, |t| Instant::now() + t);
     let mut got = Vec::new();
     while acked.iter().any(|a| !a) {
         let now = Instant::now();
+        if stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
+            return Err(HilError::Stopped(
+                "while waiting for the controllers' configuration acknowledgements".into(),
+            ));
+        }
         if now >= deadline {
             let missing: Vec<String> = acked
                 .iter()
@@ -77,7 +85,7 @@ pub fn configure(
             return Err(HilError::RunFailed(format!(
                 "no configuration acknowledgement from leg(s) {} within {:.1} s over {}",
                 missing.join(", "),
-                timeout.as_secs_f64(),
+                timeout.unwrap_or_default().as_secs_f64(),
                 cfg.run.transport.name()
             )));
         }
@@ -89,8 +97,18 @@ pub fn configure(
             .collect();
         let frames = plant_node::config_frames(&pending).map_err(HilError::BadInput)?;
         log_frames(bus, 0.0, &iface, &frames)?;
-        port.send(0, &frames)
-            .map_err(|e| HilError::RunFailed(format!("sending the configuration: {e}")))?;
+        // A link whose far end nobody reads yet (a PTY before `hil
+        // controller` opens it) fills up and refuses more: that is waiting,
+        // not failing; a closed link is a failure.
+        match port.send(0, &frames) {
+            Ok(()) => {}
+            Err(crate::transport::LinkError::Io(_)) => {}
+            Err(e) => {
+                return Err(HilError::RunFailed(format!(
+                    "sending the configuration: {e}"
+                )))
+            }
+        }
         let round = (now + CONFIG_RETRY).min(deadline);
         while Instant::now() < round && acked.iter().any(|a| !a) {
             got.clear();

@@ -18,6 +18,8 @@ pub enum Verdict {
     Partly,
     /// Too few do, or a measurement is missing.
     Not,
+    /// No verdict: a run it rests on did not complete cleanly.
+    Invalid,
 }
 
 impl fmt::Display for Verdict {
@@ -26,6 +28,7 @@ impl fmt::Display for Verdict {
             Self::Reproduced => "reproduced",
             Self::Partly => "partly",
             Self::Not => "not reproduced",
+            Self::Invalid => "no verdict (invalid run)",
         })
     }
 }
@@ -802,7 +805,20 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
     let mut conds_held = Vec::new();
     let mut values = Vec::new();
     let mut saturated = 0.0;
+    let mut excluded = Vec::new();
     for soil in FF_SOILS {
+        let invalid: Vec<String> = [true, false]
+            .iter()
+            .filter_map(|&on| {
+                let name = ff_name(soil, on);
+                let d = runs.iter().find(|d| d.exp.name == name)?;
+                d.invalid().map(|why| format!("`{name}`: {why}"))
+            })
+            .collect();
+        if !invalid.is_empty() {
+            excluded.push(format!("{soil} ({})", invalid.join("; ")));
+            continue;
+        }
         for on in [true, false] {
             let name = ff_name(soil, on);
             let d = runs.iter().find(|d| d.exp.name == name);
@@ -858,6 +874,16 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
     if saturated <= 0.0 {
         verdict = Verdict::Not;
         reason = format!("the weaker actuator never saturated; {reason}");
+    }
+    if conds.is_empty() {
+        verdict = Verdict::Invalid;
+        reason = "no soil has two valid runs".into();
+    }
+    if !excluded.is_empty() {
+        reason = format!(
+            "{reason}; soils left out because a run did not complete cleanly: {}",
+            excluded.join(", ")
+        );
     }
     Claim {
         id: "force_feedback",

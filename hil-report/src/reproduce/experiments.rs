@@ -158,6 +158,26 @@ pub struct Done {
     pub failure: Option<String>,
 }
 
+impl Done {
+    /// Why no verdict may rest on this run: it did not complete cleanly
+    /// (a leg faulted, a command was missing, a sensor value was out of
+    /// range, or it stopped early); `None` for a clean run.
+    pub fn invalid(&self) -> Option<String> {
+        use hil_engine::summary::Status;
+        if self.summary.status == Status::Completed && self.failure.is_none() {
+            return None;
+        }
+        let first = self
+            .summary
+            .problems
+            .first()
+            .map(|p| p.message.clone())
+            .or_else(|| self.failure.clone())
+            .unwrap_or_default();
+        Some(format!("{}: {first}", self.summary.status.name()))
+    }
+}
+
 /// Runs every experiment into `out/runs/<name>` on `threads` threads, in order of the list.
 pub fn run_all(exps: &[Experiment], out: &Path, threads: usize) -> Result<Vec<Done>, HilError> {
     let configs = exps

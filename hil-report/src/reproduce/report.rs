@@ -44,12 +44,17 @@ pub fn markdown(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &Run
         info.threads,
         info.total_wall_s
     );
-    let counts = [Verdict::Reproduced, Verdict::Partly, Verdict::Not]
-        .map(|v| claims.iter().filter(|c| c.verdict == v).count());
+    let counts = [
+        Verdict::Reproduced,
+        Verdict::Partly,
+        Verdict::Not,
+        Verdict::Invalid,
+    ]
+    .map(|v| claims.iter().filter(|c| c.verdict == v).count());
     let _ = writeln!(
         s,
-        "Claims: {} reproduced, {} partly, {} not reproduced.\n",
-        counts[0], counts[1], counts[2]
+        "Claims: {} reproduced, {} partly, {} not reproduced, {} without a verdict (a run they rest on did not complete cleanly).\n",
+        counts[0], counts[1], counts[2], counts[3]
     );
     s.push_str(
         "## Summary\n\n| figure | picture | the paper's claim | verdict |\n|---|---|---|---|\n",
@@ -67,20 +72,28 @@ pub fn markdown(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &Run
             c.verdict
         );
     }
-    s.push_str("\n## Runs\n\n| run | what | status | simulated [s] | distance [m] | foot RMS [m] | peak hip torque [N m] | saturated ticks | backlash impacts |\n|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\n## Runs\n\n| run | what | status | faults | simulated [s] | distance [m] | foot RMS [m] | peak hip torque [N m] | saturated ticks | backlash impacts |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for d in runs {
         let sm = &d.summary;
         let num = |v: f64| format!("{v:.3}");
-        let status = match &d.failure {
-            Some(f) => format!("failed: {f}"),
+        let status = match d.invalid() {
+            Some(why) => format!("invalid: {why}"),
             None => sm.status.name().to_string(),
+        };
+        let mut kinds: Vec<&str> = sm.problems.iter().map(|p| p.kind.as_str()).collect();
+        kinds.dedup();
+        let faults = if kinds.is_empty() {
+            "0".to_string()
+        } else {
+            format!("{} ({})", sm.fault_count, kinds.join(", "))
         };
         let _ = writeln!(
             s,
-            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             d.exp.name,
             cell(&d.exp.what),
             cell(&status),
+            cell(&faults),
             num(sm.simulated_time_s),
             num(sm.distance_m),
             num(sm.tracking.foot_rms_m),

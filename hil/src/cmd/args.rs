@@ -85,6 +85,10 @@ pub struct RunArgs {
     /// exits 0; its status still says "faulted" (run.expect_faults).
     #[arg(long = "expect-faults")]
     pub expect_faults: bool,
+    /// `hil plant`: give up when the legs have not all answered within this
+    /// time [s] (run.connect_timeout_s; default: wait as long as it takes).
+    #[arg(long = "connect-timeout", value_name = "SECONDS")]
+    pub connect_timeout: Option<String>,
     /// Write into --out even when it is not empty and not a run folder.
     #[arg(long)]
     pub force: bool,
@@ -186,6 +190,11 @@ impl RunArgs {
                             .into(),
                 })?
                 .apply(&mut doc)?;
+        }
+        if let Some(t) = &self.connect_timeout {
+            set(&mut doc, "run", "connect_timeout_s", t, "--connect-timeout").map_err(|e| {
+                name_flag(e, &[(true, "--connect-timeout", "run.connect_timeout_s")])
+            })?;
         }
         if self.expect_faults {
             set(&mut doc, "run", "expect_faults", "true", "--expect-faults")?;

@@ -33,10 +33,20 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
 
 /// Prints what the run waits for.
 fn tell(e: Event) {
-    if let Event::WaitingForControllers { peer, legs } = e {
-        eprintln!(
-            "hil plant: serving on {peer}; start the controllers with\n  hil controller --transport {peer} --legs 1-{legs}"
-        );
+    use std::sync::atomic::{AtomicBool, Ordering};
+    // Only a plant that waited for controllers started by hand says when they came.
+    static WAITED: AtomicBool = AtomicBool::new(false);
+    match e {
+        Event::WaitingForControllers { peer, legs } => {
+            WAITED.store(true, Ordering::Relaxed);
+            eprintln!(
+                "hil plant: serving on {peer}; waiting for {legs} legs (no time limit unless --connect-timeout; Ctrl-C stops). Start the controllers with\n  hil controller --transport {peer} --legs 1-{legs}"
+            )
+        }
+        Event::LegsConfigured { legs } if WAITED.load(Ordering::Relaxed) => {
+            eprintln!("hil plant: all {legs} legs answered; the walk starts");
+        }
+        _ => {}
     }
 }
 
