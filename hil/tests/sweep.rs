@@ -109,12 +109,31 @@ fn hundred_points_and_the_merge_of_two_shards_is_the_whole() {
         "-o",
         merged.to_str().unwrap(),
     ]);
-    assert!(said.contains("100 points"), "{said}");
+    assert!(
+        said.contains("100 points") && said.contains("the sweep has 100"),
+        "{said}"
+    );
     assert_eq!(
         std::fs::read(&merged).unwrap(),
         std::fs::read(&csv).unwrap(),
         "the merge of the shards equals the unsharded table byte for byte"
     );
+    // One shard alone: merged, but the missing points are named (exit 1).
+    let half = scratch("sweep-merged-half").with_extension("csv");
+    let out = hil(&[
+        "sweep",
+        "merge",
+        a.join("sweep.csv").to_str().unwrap(),
+        "-o",
+        half.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("50 point(s) missing from the merged table: 1, 3, 5"),
+        "{err}"
+    );
+    assert_eq!(rows(&half).len(), 51);
 
     // A heat-map and a line plot of the table, with the best point named.
     let png = whole.join("heat.png");
@@ -239,7 +258,9 @@ fn resumption_skips_the_points_already_done() {
 fn failed_points_are_rows_and_bad_keys_are_refused_before_any_run() {
     let dir = scratch("sweep-failures");
     let d = dir.to_str().unwrap();
-    ok(&[
+    // A value that is invalid in some point: the sweep is refused before it
+    // starts, naming the point and the key; no folder is made.
+    let out = hil(&[
         "sweep",
         "--quiet",
         "--out",
@@ -251,14 +272,35 @@ fn failed_points_are_rows_and_bad_keys_are_refused_before_any_run() {
         "--duration",
         "0.1",
     ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("2 of 4 sweep points have an invalid configuration"),
+        "{err}"
+    );
+    assert!(
+        err.contains("point 1 (") && err.contains("locomotion.gait"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "a refused sweep left a folder");
+    // A valid point that cannot walk (an unreachable foot target) is a row.
+    ok(&[
+        "sweep",
+        "--quiet",
+        "--out",
+        d,
+        "--set-grid",
+        "locomotion.step_length_m=[1.0,2.5]",
+        "--duration",
+        "0.1",
+    ]);
     let t = rows(&dir.join("sweep.csv"));
     let h = &t[0];
     let col = |n: &str| h.iter().position(|c| c == n).unwrap();
     let status: Vec<&str> = t[1..].iter().map(|r| r[col("status")].as_str()).collect();
-    assert_eq!(status, ["completed", "invalid", "invalid", "invalid"]);
-    assert!(t[2][col("message")].contains("locomotion.gait"));
-    assert!(t[3][col("message")].contains("unreachable"));
-    assert_eq!(t[3][col("distance_m")], "");
+    assert_eq!(status, ["completed", "invalid"]);
+    assert!(t[2][col("message")].contains("unreachable"));
+    assert_eq!(t[2][col("distance_m")], "");
 
     for (flag, bad, named) in [
         ("--set-grid", "controller.kpp=[1,2]", "controller.kpp"),

@@ -65,6 +65,7 @@ fn row_file(out: &Path, i: usize) -> PathBuf {
 
 /// Runs the sweep's pending points of `opts.shard` and writes `sweep.csv`.
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepReport, HilError> {
+    check_points(sweep)?;
     let out = &opts.out;
     let points_dir = out.join("points");
     std::fs::create_dir_all(&points_dir)
@@ -145,6 +146,36 @@ fn poisoned() -> HilError {
 }
 
 /// Writes `sweep.toml`, or refuses a folder that holds another sweep.
+/// Every point's configuration is valid, or the sweep is refused before it
+/// starts (exit status 2), naming the points and what is wrong with them.
+/// (A point that is valid but cannot walk, such as an unreachable foot
+/// target, is a row of its own.)
+fn check_points(sweep: &Sweep) -> Result<(), HilError> {
+    let mut bad = Vec::new();
+    for i in 0..sweep.len() {
+        if let Err(e) = sweep.doc(i).and_then(|d| Ok(hil_engine::config::build(d)?)) {
+            let values: Vec<String> = sweep
+                .key_names()
+                .iter()
+                .zip(sweep.values(i))
+                .map(|(k, v)| format!("{k}={}", show(v)))
+                .collect();
+            bad.push(format!("point {i} ({}): {e}", values.join(" ")));
+        }
+    }
+    if bad.is_empty() {
+        return Ok(());
+    }
+    let n = bad.len();
+    bad.truncate(5);
+    Err(HilError::BadInput(format!(
+        "{n} of {} sweep points have an invalid configuration; nothing ran:\n  {}{}",
+        sweep.len(),
+        bad.join("\n  "),
+        if n > 5 { "\n  ..." } else { "" }
+    )))
+}
+
 fn check_identity(sweep: &Sweep, out: &Path) -> Result<(), HilError> {
     let path = out.join("sweep.toml");
     let id = sweep.identity();

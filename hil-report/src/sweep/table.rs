@@ -196,7 +196,7 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<(), HilError> {
 }
 
 /// `hil sweep merge`: the union of shard tables with one header, in point order.
-pub fn merge(inputs: &[std::path::PathBuf], out: &Path) -> Result<usize, HilError> {
+pub fn merge(inputs: &[std::path::PathBuf], out: &Path) -> Result<Merged, HilError> {
     let mut all: Option<Table> = None;
     for p in inputs {
         let t = Table::read(p)?;
@@ -218,7 +218,44 @@ pub fn merge(inputs: &[std::path::PathBuf], out: &Path) -> Result<usize, HilErro
     }
     let all = all.ok_or_else(|| HilError::BadInput("sweep merge: no input tables".into()))?;
     all.write(out)?;
-    Ok(all.rows.len())
+    let total = inputs.iter().find_map(|p| sweep_size(p));
+    let missing = match total {
+        Some(n) => (0..n).filter(|i| !all.rows.contains_key(i)).collect(),
+        // Without the sweep's description only the gaps are known.
+        None => {
+            let last = all.rows.keys().next_back().copied().unwrap_or(0);
+            (0..last).filter(|i| !all.rows.contains_key(i)).collect()
+        }
+    };
+    Ok(Merged {
+        rows: all.rows.len(),
+        total,
+        missing,
+    })
+}
+
+/// What `sweep merge` put together.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Merged {
+    /// Rows written.
+    pub rows: usize,
+    /// The sweep's number of points, from the `sweep.toml` beside an input.
+    pub total: Option<usize>,
+    /// Points no input holds.
+    pub missing: Vec<usize>,
+}
+
+/// The number of points of the sweep whose table is `csv`: the product of
+/// its axes' lengths in the `sweep.toml` beside it.
+fn sweep_size(csv: &Path) -> Option<usize> {
+    let text = std::fs::read_to_string(csv.parent()?.join("sweep.toml")).ok()?;
+    let t: toml::Table = toml::from_str(&text).ok()?;
+    let axes = t.get("axes")?.as_table()?;
+    Some(
+        axes.values()
+            .map(|v| v.as_array().map_or(1, Vec::len))
+            .product(),
+    )
 }
 
 #[cfg(test)]

@@ -163,13 +163,27 @@ fn describe(b: &sweep::figures::Best, index: &str) -> String {
 pub fn run(args: &Args) -> Result<(), HilError> {
     match &args.action {
         Some(SweepAction::Merge(m)) => {
-            let n = sweep::table::merge(&m.inputs, &m.out)?;
+            let r = sweep::table::merge(&m.inputs, &m.out)?;
             say(format!(
-                "{n} points from {} tables into {}",
+                "{} points from {} tables into {}{}",
+                r.rows,
                 m.inputs.len(),
-                m.out.display()
+                m.out.display(),
+                r.total
+                    .map_or(String::new(), |n| format!(" (the sweep has {n})"))
             ));
-            Ok(())
+            if r.missing.is_empty() {
+                return Ok(());
+            }
+            let mut list: Vec<String> = r.missing.iter().take(20).map(usize::to_string).collect();
+            if r.missing.len() > 20 {
+                list.push("...".into());
+            }
+            Err(HilError::RunFailed(format!(
+                "{} point(s) missing from the merged table: {} (run the shards that own them, then merge again)",
+                r.missing.len(),
+                list.join(", ")
+            )))
         }
         Some(SweepAction::Plot(p)) => plot_cmd(p),
         None => {
