@@ -39,11 +39,13 @@ def main():
                 pairs = [("TAU1", f"leg{leg}_tau1", 0.01), ("TAU2", f"leg{leg}_tau2", 0.01)]
             else:
                 seen_sensor += 1
+                # Half the DBC's resolution: what rounding to the wire allows.
+                half = lambda sig: msg.get_signal_by_name(sig).scale / 2 * 1.004
                 pairs = [
-                    ("THETA1", f"leg{leg}_theta1", 0.5e-4 + 1e-6),
-                    ("THETA2", f"leg{leg}_theta2", 0.5e-4 + 1e-6),
-                    ("FX", f"leg{leg}_fx", 0.25 + 1e-3),
-                    ("FY", f"leg{leg}_fy", 0.25 + 1e-3),
+                    ("THETA1", f"leg{leg}_theta1", half("THETA1")),
+                    ("THETA2", f"leg{leg}_theta2", half("THETA2")),
+                    ("FX", f"leg{leg}_fx", half("FX")),
+                    ("FY", f"leg{leg}_fy", half("FY")),
                 ]
             for sig, col, tol in pairs:
                 checked += 1
