@@ -22,8 +22,21 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// Called now and then with (ticks done, ticks of the run).
-pub type Progress = Arc<dyn Fn(u32, u32) + Send + Sync>;
+/// Called now and then with how far the run is.
+pub type Progress = Arc<dyn Fn(&Tally) + Send + Sync>;
+
+/// How far a run is, for a progress bar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tally {
+    /// Ticks done.
+    pub done: u32,
+    /// Ticks of the run.
+    pub total: u32,
+    /// Real time: deadline misses and plant stalls so far.
+    pub realtime: Option<RealtimeTally>,
+}
+
+pub use crate::walk::RealtimeTally;
 
 /// Called with what the run waits for.
 pub type Notify = Arc<dyn Fn(Event) + Send + Sync>;
@@ -319,10 +332,14 @@ pub fn run_over(
     }
     // The run's clock starts when every leg has answered.
     let started = Instant::now();
-    let mut on_tick = |k: u32| {
+    let mut on_tick = |k: u32, realtime: Option<RealtimeTally>| {
         if k.is_multiple_of(200) {
             if let Some(p) = &opts.progress {
-                p(k, ticks);
+                p(&Tally {
+                    done: k,
+                    total: ticks,
+                    realtime,
+                });
             }
         }
         !opts

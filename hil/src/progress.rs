@@ -20,10 +20,13 @@ fn start(template: &str) -> ProgressBar {
 
 /// A bar over a run's ticks.
 pub fn ticks() -> Progress {
-    let bar = start("{spinner} walking [{bar:40}] {pos}/{len} ticks, {elapsed} (eta {eta})");
-    Arc::new(move |done, total| {
-        bar.set_length(u64::from(total));
-        bar.set_position(u64::from(done));
+    let bar = start("{spinner} walking [{bar:40}] {pos}/{len} ticks, {elapsed} (eta {eta}){msg}");
+    Arc::new(move |t: &hil_engine::run::Tally| {
+        bar.set_length(u64::from(t.total));
+        bar.set_position(u64::from(t.done));
+        if let Some(rt) = t.realtime {
+            bar.set_message(format!("; misses {}, stalls {}", rt.misses, rt.stalls));
+        }
     })
 }
 

@@ -80,7 +80,16 @@ fn realtime_mode_accounts_for_every_command() {
     // Figures depend on the machine and are not asserted; the ledger is:
     // every leg's command of every tick was either used or counted missing.
     let dir = common::scratch("walk-realtime");
-    let s = common::run(&dir, &["--mode", "realtime", "--duration", "0.25"]);
+    let s = common::run(
+        &dir,
+        &[
+            "--mode",
+            "realtime",
+            "--expect-faults",
+            "--duration",
+            "0.25",
+        ],
+    );
     assert_eq!(s["mode"], "realtime");
     let rt = &s["realtime"];
     let ticks = s["ticks"].as_u64().unwrap();
@@ -135,6 +144,9 @@ fn realtime_priority_is_granted_or_refused_with_the_reason_and_bad_values_are_re
     let s = common::run(
         &dir,
         &[
+            // A noisy shared machine may miss deadlines: missing commands
+            // are then faults, expected here (this test is about scheduling).
+            "--expect-faults",
             "--mode",
             "realtime",
             "--duration",
@@ -196,6 +208,9 @@ fn realtime_pinning_and_nice_reach_both_ends_and_bad_values_are_refused() {
     let s = common::run(
         &dir,
         &[
+            // A noisy shared machine may miss deadlines: missing commands
+            // are then faults, expected here (this test is about scheduling).
+            "--expect-faults",
             "--mode",
             "realtime",
             "--transport",

@@ -48,7 +48,7 @@ pub fn run_loop(
     node: &mut PlantNode,
     sinks: &mut Sinks,
     stats: &mut Stats,
-    progress: &mut dyn FnMut(u32) -> bool,
+    progress: &mut dyn FnMut(u32, Option<super::RealtimeTally>) -> bool,
 ) -> Result<LoopEnd, HilError> {
     let ticks = cfg.ticks();
     let rate = cfg.control_rate_hz();
@@ -124,7 +124,7 @@ pub fn run_loop(
             end.problem = eng.problem.take();
             return Ok(end);
         }
-        if !progress(k + 1) {
+        if !progress(k + 1, None) {
             return Ok(LoopEnd {
                 ticks: k + 1,
                 failure: None,

@@ -16,6 +16,15 @@ use crate::transport::Port;
 use protocol::{AckResult, CanFrame};
 use std::time::{Duration, Instant};
 
+/// A real-time run's trouble so far (for a progress bar).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RealtimeTally {
+    /// Ticks whose command missed its deadline.
+    pub misses: u64,
+    /// Times the plant fell behind the wall clock.
+    pub stalls: u64,
+}
+
 /// Where the run's logs go as it runs.
 pub struct Sinks {
     /// `ticks.csv`.

@@ -98,7 +98,7 @@ pub fn run_loop(
     node: &mut PlantNode,
     sinks: &mut Sinks,
     stats: &mut Stats,
-    progress: &mut dyn FnMut(u32) -> bool,
+    progress: &mut dyn FnMut(u32, Option<super::RealtimeTally>) -> bool,
 ) -> Result<(LoopEnd, Realtime), HilError> {
     let ticks = cfg.ticks();
     let period = Duration::from_secs_f64(1.0 / cfg.control_rate_hz());
@@ -194,7 +194,7 @@ pub fn run_loop(
             end = Some(e);
             break;
         }
-        if !progress(k + 1) {
+        if !progress(k + 1, Some(super::RealtimeTally { misses, stalls })) {
             end = Some(LoopEnd {
                 ticks: k + 1,
                 failure: None,
