@@ -27,11 +27,6 @@ fn require_qemu(m: &QemuMachine) {
     );
 }
 
-/// Machines whose class budget is not met yet (issue 19), with the ceiling
-/// the test holds them to so that they do not get worse: the M3's soft
-/// float costs 17,440 median / 19,680 max against 15,000.
-const NOT_YET_MET: &[(&str, u64)] = &[("mps2-an385", 20_500)];
-
 fn machine(name: &str) -> &'static QemuMachine {
     firmware::machine(name).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -78,33 +73,12 @@ fn walk_on(m: &'static QemuMachine) {
         "{}: {median} median / {max} max instructions per leg per tick (budget {budget})",
         m.name
     );
-    match NOT_YET_MET.iter().find(|(name, _)| *name == m.name) {
-        None => {
-            assert!(
-                max <= budget,
-                "{}: max {max} instructions per leg per tick > {budget}",
-                m.name
-            );
-            assert_eq!(f["within_budget"], true);
-        }
-        Some((_, ceiling)) => {
-            // The summary must say so, and it must not get worse.
-            eprintln!(
-                "{}: the class budget of {budget} is NOT met (max {max}); held to {ceiling}",
-                m.name
-            );
-            assert_eq!(
-                f["within_budget"], false,
-                "{} is within budget now: drop it from NOT_YET_MET",
-                m.name
-            );
-            assert!(
-                max <= *ceiling,
-                "{}: max {max} > the ceiling {ceiling}",
-                m.name
-            );
-        }
-    }
+    assert!(
+        max <= budget,
+        "{}: max {max} instructions per leg per tick > the budget {budget} of its class",
+        m.name
+    );
+    assert_eq!(f["within_budget"], true);
     let per_leg = f["per_leg"].as_array().unwrap();
     assert_eq!(per_leg.len(), 6);
     for leg in per_leg {
