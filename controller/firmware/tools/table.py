@@ -46,9 +46,10 @@ def main():
             print(f"{run}: the run failed: {s.get('failure')}", file=sys.stderr)
             bad = True
             continue
-        bound = "?"
+        # stack.py decodes Arm code only: no static bound for RISC-V.
+        bound = "not computed" if fw["target"].startswith("riscv") else "?"
         image = fw.get("image", "")
-        if os.path.isfile(image):
+        if os.path.isfile(image) and not fw["target"].startswith("riscv"):
             out = subprocess.run([sys.executable, os.path.join(here, "stack.py"), image,
                                   "--nest", "DefaultHandler,HardFault_", "--json"],
                                  capture_output=True, text=True)

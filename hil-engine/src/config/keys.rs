@@ -250,7 +250,7 @@ pub const KEYS: &[Key] = &[
     key("faults", "stall_duration_s", num(0.0, 1e6), N(0.0), "s", "for how long (0: no stall)"),
     // [qemu]: the emulated firmware.
     key("qemu", "machine", Kind::Word(crate::transport::firmware::MACHINE_NAMES), T("mps2-an386"), "",
-        "the emulated machine and processor of --transport qemu (mps2-an386: Cortex-M4F; mps2-an385: Cortex-M3, no FPU; mps2-an505: Cortex-M33)"),
+        "the emulated machine and processor of --transport qemu (mps2-an386: Cortex-M4F; mps2-an385: Cortex-M3, no FPU; mps2-an505: Cortex-M33; virt: RISC-V rv32imac, no FPU)"),
     key("qemu", "firmware", Kind::Text("a path to an ELF image"), T(""), "",
         "the firmware image --transport qemu runs (empty: HIL_FIRMWARE, else built from the source tree for the machine)"),
 ];

@@ -81,10 +81,22 @@ pub const MACHINES: &[QemuMachine] = &[
         budget: BUDGET_FPU,
         args: &[],
     },
+    QemuMachine {
+        name: "virt",
+        program: "qemu-system-riscv32",
+        package: "qemu-system-misc",
+        cpu: "rv32",
+        processor: "RISC-V rv32imac (the image uses no F or D), machine mode",
+        target: "riscv32imac-unknown-none-elf",
+        fpu: false,
+        budget: BUDGET_SOFT_FLOAT,
+        // No firmware (OpenSBI): the reset vector jumps to the image, in machine mode.
+        args: &["-bios", "none"],
+    },
 ];
 
 /// The machines' names, in the order of [`MACHINES`] (the config's choices).
-pub const MACHINE_NAMES: &[&str] = &["mps2-an386", "mps2-an385", "mps2-an505"];
+pub const MACHINE_NAMES: &[&str] = &["mps2-an386", "mps2-an385", "mps2-an505", "virt"];
 
 /// The default machine (`mps2-an386`).
 pub fn default_machine() -> &'static QemuMachine {
@@ -267,7 +279,7 @@ pub struct FirmwareFigures {
     pub instructions_per_batch_median: u64,
     /// Most instructions of one batch.
     pub instructions_per_batch_max: u64,
-    /// Instructions per SysTick count measured at boot (the counts' resolution).
+    /// Instructions per meter count measured at boot (the counts' resolution): SysTick on the Arm machines, minstret / 32 on RISC-V.
     pub instructions_per_systick_count: f64,
     /// Flash: text + data [bytes].
     pub flash_bytes: u64,

@@ -9,7 +9,7 @@
 //! |---|---|
 //! | [`uart`] | the CMSDK APB UART behind `firmware_core::serial::ByteLink` (MMIO) |
 //! | [`lockstep`] | the lockstep image's main loop and RX interrupt |
-//! | [`selftest`] | the self-test: Pade table, math error bounds, ticks vs the host build, profile |
+//! | [`selftest`] | the self-test (`firmware_selftest`: Pade table, math error bounds, ticks vs the host build, profile) on semihosting and SysTick |
 //!
 //! The engine, the report and the profile are `firmware_core`'s; the
 //! SysTick meter and the stack scan are `firmware_arm`'s. Log statements
@@ -29,11 +29,6 @@ use defmt_semihosting as _;
 pub mod lockstep;
 pub mod selftest;
 pub mod uart;
-
-/// Reference data computed on the host at build time (build.rs).
-pub mod reference {
-    include!(concat!(env!("OUT_DIR"), "/reference.rs"));
-}
 
 /// Legs served by one image (the paper's hexapod).
 pub const LEGS: usize = 6;

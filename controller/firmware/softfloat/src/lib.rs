@@ -42,6 +42,73 @@ fn special(abs: u32) -> bool {
     abs.wrapping_sub(1) >= INF - 1
 }
 
+/// `m.leading_zeros()` for a sum or difference of [`add`]'s aligned
+/// significands (`m` nonzero): the leading bit is at 30, 29 or 28 unless a
+/// subtraction cancelled. Where the processor counts leading zeros in one
+/// instruction (Arm v7-M and v8-M, x86-64, RISC-V with Zbb) that is what it
+/// does; without (rv32imac: ~30 instructions of bit tricks) those three
+/// cases take a few compares first. The same count either way.
+#[inline(always)]
+fn leading_zeros_sum(m: u32) -> u32 {
+    #[cfg(all(
+        any(target_arch = "riscv32", target_arch = "riscv64"),
+        not(target_feature = "zbb")
+    ))]
+    if let Some(lz) = leading_zeros_top(m) {
+        return lz;
+    }
+    clz(m)
+}
+
+/// `x.leading_zeros()`: one instruction where the processor has it; on
+/// RISC-V without Zbb (where LLVM expands it into ~30 instructions of bit
+/// tricks) [`clz_search`]'s five halving steps.
+#[inline(always)]
+fn clz(x: u32) -> u32 {
+    #[cfg(all(
+        any(target_arch = "riscv32", target_arch = "riscv64"),
+        not(target_feature = "zbb")
+    ))]
+    return clz_search(x);
+    #[allow(unreachable_code)]
+    x.leading_zeros()
+}
+
+/// `x.leading_zeros()` by binary search: five shift-and-test steps, cheap
+/// where the processor has no count-leading-zeros instruction (public for
+/// the host tests).
+#[inline(always)]
+pub fn clz_search(x: u32) -> u32 {
+    if x == 0 {
+        return 32;
+    }
+    let (mut x, mut n) = (x, 0);
+    if x >> 16 == 0 {
+        n += 16;
+        x <<= 16;
+    }
+    if x >> 24 == 0 {
+        n += 8;
+        x <<= 8;
+    }
+    if x >> 28 == 0 {
+        n += 4;
+        x <<= 4;
+    }
+    if x >> 30 == 0 {
+        n += 2;
+        x <<= 2;
+    }
+    n + u32::from(x >> 31 == 0)
+}
+
+/// `Some(m.leading_zeros())` when it is at most 3, by three compares (public for the host tests).
+#[inline(always)]
+pub fn leading_zeros_top(m: u32) -> Option<u32> {
+    (m >> 28 != 0)
+        .then(|| u32::from(m >> 31 == 0) + u32::from(m >> 30 == 0) + u32::from(m >> 29 == 0))
+}
+
 /// `|a|` (finite, nonzero) as `m 2^e` with `m` in [2^23, 2^24).
 #[inline(always)]
 fn unpack(abs: u32) -> (i32, u32) {
@@ -50,7 +117,7 @@ fn unpack(abs: u32) -> (i32, u32) {
     if e != 0 {
         (e - 150, m | HIDDEN)
     } else {
-        let s = m.leading_zeros() - 8;
+        let s = clz(m) - 8;
         (-149 - s as i32, m << s)
     }
 }
@@ -128,7 +195,7 @@ pub fn add(a: u32, b: u32) -> u32 {
             if m == 0 {
                 return 0;
             }
-            let lz = m.leading_zeros();
+            let lz = leading_zeros_sum(m);
             // The leading bit was at 29 + c: the exponent moves by c = 2 - lz.
             let b = (bx + 2).wrapping_sub(lz);
             if (1..=254).contains(&b) {
@@ -353,7 +420,7 @@ pub fn from_u32(u: u32) -> u32 {
     if u == 0 {
         return 0;
     }
-    let lz = u.leading_zeros();
+    let lz = clz(u);
     // u = (u << lz) 2^-lz with bit 31 set: biased exponent 127 + 31 - lz;
     // every bit below the kept 24 is in the low byte, so nothing is lost.
     round32(0, 158 - lz, u << lz)
@@ -462,6 +529,94 @@ mod aeabi {
     }
     #[no_mangle]
     extern "C" fn __aeabi_ui2f(u: u32) -> f32 {
+        f32::from_bits(super::from_u32(u))
+    }
+}
+
+/// The libgcc soft-float routines (feature `libgcc`), for a soft-float
+/// RISC-V image: the compiler calls these names for every f32 `+`, `-`,
+/// `*`, `/`, comparison and conversion from and to 32-bit integers.
+/// Comparisons follow libgcc: `__eqsf2`/`__nesf2` are 0 exactly when the
+/// operands are equal, `__ltsf2`/`__lesf2` negative/non-positive when `a <
+/// b`/`a <= b`, `__gtsf2`/`__gesf2` positive/non-negative when `a > b`/`a
+/// >= b`, and a NaN operand makes each of these relations false.
+#[cfg(feature = "libgcc")]
+#[allow(unsafe_code)]
+mod libgcc {
+    /// -1, 0 or 1 for ordered operands; `nan` if either is NaN.
+    fn cmp(a: f32, b: f32, nan: i32) -> i32 {
+        let (a, b) = (a.to_bits(), b.to_bits());
+        if super::unordered(a, b) {
+            nan
+        } else if super::lt(a, b) {
+            -1
+        } else if super::eq(a, b) {
+            0
+        } else {
+            1
+        }
+    }
+    // SAFETY (every `#[no_mangle]` below): each symbol replaces the
+    // compiler-builtins routine of the same name, whose contract (libgcc's
+    // soft-float routines: IEEE-754 binary32 arithmetic, round to nearest,
+    // the comparison results above, conversions) it implements exactly,
+    // with the same signature in the soft-float calling convention that the
+    // compiler's calls use; no other code refers to these names. Nothing
+    // here touches memory.
+    #[no_mangle]
+    extern "C" fn __addsf3(a: f32, b: f32) -> f32 {
+        f32::from_bits(super::add(a.to_bits(), b.to_bits()))
+    }
+    #[no_mangle]
+    extern "C" fn __subsf3(a: f32, b: f32) -> f32 {
+        f32::from_bits(super::sub(a.to_bits(), b.to_bits()))
+    }
+    #[no_mangle]
+    extern "C" fn __mulsf3(a: f32, b: f32) -> f32 {
+        f32::from_bits(super::mul(a.to_bits(), b.to_bits()))
+    }
+    #[no_mangle]
+    extern "C" fn __divsf3(a: f32, b: f32) -> f32 {
+        f32::from_bits(super::div(a.to_bits(), b.to_bits()))
+    }
+    #[no_mangle]
+    extern "C" fn __eqsf2(a: f32, b: f32) -> i32 {
+        cmp(a, b, 1)
+    }
+    #[no_mangle]
+    extern "C" fn __nesf2(a: f32, b: f32) -> i32 {
+        cmp(a, b, 1)
+    }
+    #[no_mangle]
+    extern "C" fn __ltsf2(a: f32, b: f32) -> i32 {
+        cmp(a, b, 1)
+    }
+    #[no_mangle]
+    extern "C" fn __lesf2(a: f32, b: f32) -> i32 {
+        cmp(a, b, 1)
+    }
+    #[no_mangle]
+    extern "C" fn __gtsf2(a: f32, b: f32) -> i32 {
+        cmp(a, b, -1)
+    }
+    #[no_mangle]
+    extern "C" fn __gesf2(a: f32, b: f32) -> i32 {
+        cmp(a, b, -1)
+    }
+    #[no_mangle]
+    extern "C" fn __unordsf2(a: f32, b: f32) -> i32 {
+        i32::from(super::unordered(a.to_bits(), b.to_bits()))
+    }
+    #[no_mangle]
+    extern "C" fn __fixsfsi(a: f32) -> i32 {
+        super::to_i32(a.to_bits())
+    }
+    #[no_mangle]
+    extern "C" fn __floatsisf(i: i32) -> f32 {
+        f32::from_bits(super::from_i32(i))
+    }
+    #[no_mangle]
+    extern "C" fn __floatunsisf(u: u32) -> f32 {
         f32::from_bits(super::from_u32(u))
     }
 }

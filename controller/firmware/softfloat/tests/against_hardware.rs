@@ -172,3 +172,44 @@ fn conversion_from_integers() {
         }
     }
 }
+
+/// The rv32imac shortcut of add's normalisation counts what `leading_zeros` counts.
+#[test]
+fn leading_zeros_top_agrees_with_leading_zeros() {
+    let mut m = 1u32;
+    for bit in 0..32 {
+        for v in [m, m | (m - 1), m | (m >> 1), m | 1] {
+            let want = (v.leading_zeros() <= 3).then(|| v.leading_zeros());
+            assert_eq!(
+                firmware_softfloat::leading_zeros_top(v),
+                want,
+                "bit {bit}: {v:#x}"
+            );
+        }
+        m = m.wrapping_shl(1);
+    }
+    assert_eq!(firmware_softfloat::leading_zeros_top(u32::MAX), Some(0));
+}
+
+/// The binary search that replaces `leading_zeros` on rv32imac counts the same.
+#[test]
+fn clz_search_agrees_with_leading_zeros() {
+    let mut m = 1u32;
+    for _ in 0..32 {
+        for v in [
+            m,
+            m | (m - 1),
+            m | (m >> 1),
+            m | 1,
+            m | 0x5555_5555 >> m.leading_zeros(),
+        ] {
+            assert_eq!(
+                firmware_softfloat::clz_search(v),
+                v.leading_zeros(),
+                "{v:#x}"
+            );
+        }
+        m = m.wrapping_shl(1);
+    }
+    assert_eq!(firmware_softfloat::clz_search(0), 32);
+}
