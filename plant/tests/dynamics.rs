@@ -1,7 +1,9 @@
 //! Closed-form H, c, g and J_F against an independent route: the Lagrangian of the same
-//! chain written from the point/rod kinematics, differentiated exactly with dual numbers.
+//! chain written from the point/rod kinematics, differentiated exactly with dual numbers;
+//! the block solve of H qdd = F - c - g against nalgebra's Cholesky solve.
 #![allow(clippy::needless_range_loop)] // matrix index notation reads as the math
 
+use nalgebra::{Matrix4, Vector4};
 use plant::dynamics::{Chain, Trig};
 use plant::Model;
 use std::ops::{Add, Mul, Sub};
@@ -217,32 +219,28 @@ fn h_c_g_and_jacobian_match_the_lagrangian() {
     }
 }
 
-/// Gaussian elimination with partial pivoting, generic 4x4.
-fn gauss(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> [f64; 4] {
-    for col in 0..4 {
-        let p = (col..4)
-            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
-            .unwrap();
-        a.swap(col, p);
-        b.swap(col, p);
-        for row in col + 1..4 {
-            let f = a[row][col] / a[col][col];
-            for k in col..4 {
-                a[row][k] -= f * a[col][k];
-            }
-            b[row] -= f * b[col];
-        }
-    }
-    let mut x = [0.0; 4];
-    for row in (0..4).rev() {
-        let s: f64 = (row + 1..4).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - s) / a[row][row];
-    }
-    x
+/// H as nalgebra's matrix.
+fn matrix(h: [[f64; 4]; 4]) -> Matrix4<f64> {
+    Matrix4::from_fn(|i, j| h[i][j])
+}
+
+/// `H x = b` by nalgebra's Cholesky factorisation, which also checks that
+/// H is symmetric positive definite (it fails otherwise).
+fn cholesky_solve(h: [[f64; 4]; 4], b: [f64; 4]) -> [f64; 4] {
+    let h = matrix(h);
+    assert!(
+        (h - h.transpose()).abs().max() <= 1e-12 * h.abs().max(),
+        "H is not symmetric: {h}"
+    );
+    let x = h
+        .cholesky()
+        .unwrap_or_else(|| panic!("H is not positive definite: {h}"))
+        .solve(&Vector4::from(b));
+    x.into()
 }
 
 #[test]
-fn block_solve_matches_gaussian_elimination() {
+fn block_solve_matches_nalgebras_cholesky_solve() {
     for model in models() {
         let ch = Chain::new(&model);
         for (q, v, f) in [
@@ -261,7 +259,7 @@ fn block_solve_matches_gaussian_elimination() {
             let cc = ch.coriolis(&q, &v);
             let gg = ch.gravity(&q);
             let rhs = [0, 1, 2, 3].map(|i| f[i] - cc[i] - gg[i]);
-            let x = gauss(ch.mass_matrix(&q), rhs);
+            let x = cholesky_solve(ch.mass_matrix(&q), rhs);
             for i in 0..4 {
                 close(
                     sol.qdd[i],
@@ -271,9 +269,9 @@ fn block_solve_matches_gaussian_elimination() {
                 );
             }
             // The reported inertial torque is the joint rows of H q''.
-            let h = ch.mass_matrix(&q);
+            let hq = matrix(ch.mass_matrix(&q)) * Vector4::from(sol.qdd);
             for j in 0..2 {
-                let hq: f64 = (0..4).map(|k| h[2 + j][k] * sol.qdd[k]).sum();
+                let hq = hq[2 + j];
                 close(sol.tau_inertial[j], hq, hq.abs().max(1.0), "tau_inertial");
             }
         }
