@@ -19,7 +19,7 @@
 //! inverse kinematics and the law) computes in `F`; the rest uses `f32`.
 
 use core::cmp::Ordering;
-use core::ops::{Add, Div, Mul, Neg, Sub};
+use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub};
 
 /// An f32 value with the target's cheapest IEEE-754 arithmetic (the unit is the quantity's).
 #[derive(Debug, Clone, Copy, Default)]
@@ -184,6 +184,40 @@ binary!(Add, add, +, add);
 binary!(Sub, sub, -, sub);
 binary!(Mul, mul, *, mul);
 binary!(Div, div, /, div);
+
+impl AddAssign for F {
+    #[inline(always)]
+    fn add_assign(&mut self, rhs: F) {
+        *self = *self + rhs;
+    }
+}
+
+impl MulAssign for F {
+    #[inline(always)]
+    fn mul_assign(&mut self, rhs: F) {
+        *self = *self * rhs;
+    }
+}
+
+/// 0, so that F is a nalgebra scalar (src/kinematics.rs).
+impl num_traits::Zero for F {
+    #[inline(always)]
+    fn zero() -> F {
+        F(0.0)
+    }
+    #[inline(always)]
+    fn is_zero(&self) -> bool {
+        *self == F(0.0)
+    }
+}
+
+/// 1, so that F is a nalgebra scalar (src/kinematics.rs).
+impl num_traits::One for F {
+    #[inline(always)]
+    fn one() -> F {
+        F(1.0)
+    }
+}
 
 impl Neg for F {
     type Output = F;

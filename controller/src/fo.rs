@@ -74,7 +74,7 @@ impl<const N: usize> FoDerivative<N> {
                 (Some(&x), Some(&y)) => (F(x), F(y)),
                 _ => (F(0.0), F(0.0)),
             };
-            acc = acc + (F(self.a[k]) * x - F(self.b[k]) * y);
+            acc += F(self.a[k]) * x - F(self.b[k]) * y;
             idx = if idx == 0 { N - 1 } else { idx - 1 };
         }
         self.head = if self.head + 1 >= N { 0 } else { self.head + 1 };

@@ -8,6 +8,7 @@ use crate::float::F;
 use crate::math::{atan2_f, sin_cos, sin_cos_f, sqrt};
 use crate::trajectory::LegPlan;
 use core::f32::consts::PI;
+use nalgebra::{Matrix2, Vector2};
 
 /// Smallest |sin theta_2| at which the Jacobian is inverted (below it the leg is stretched or folded flat).
 pub const SINGULAR_SIN: f32 = 1e-3;
@@ -59,24 +60,23 @@ pub fn forward(theta: [f32; 2], l: [f32; 2]) -> [f32; 2] {
 /// The leg Jacobian J = d(foot - hip)/d(theta), `J[row][col]` (eq. 4c).
 #[inline]
 pub fn jacobian(theta: [f32; 2], l: [f32; 2]) -> [[f32; 2]; 2] {
-    jacobian_f([F(theta[0]), F(theta[1])], l).map(|row| row.map(F::get))
+    let j = jacobian_f(Vector2::new(F(theta[0]), F(theta[1])), l);
+    [[j.m11.0, j.m12.0], [j.m21.0, j.m22.0]]
 }
 
-/// [`jacobian`] in [`F`] arithmetic.
+/// [`jacobian`] in [`F`] arithmetic, as nalgebra's matrix (eq. 4c).
 #[inline]
-pub(crate) fn jacobian_f(theta: [F; 2], l: [f32; 2]) -> [[F; 2]; 2] {
-    let (s1, c1) = sin_cos_f(theta[0]);
-    let (s12, c12) = sin_cos_f(theta[0] + theta[1]);
+pub(crate) fn jacobian_f(theta: Vector2<F>, l: [f32; 2]) -> Matrix2<F> {
+    let (s1, c1) = sin_cos_f(theta.x);
+    let (s12, c12) = sin_cos_f(theta.x + theta.y);
     jacobian_sc(s1, c1, s12, c12, l)
 }
 
+/// J from sin/cos of theta_1 and theta_1 + theta_2 (eq. 4c).
 #[inline]
-fn jacobian_sc(s1: F, c1: F, s12: F, c12: F, l: [f32; 2]) -> [[F; 2]; 2] {
+fn jacobian_sc(s1: F, c1: F, s12: F, c12: F, l: [f32; 2]) -> Matrix2<F> {
     let [l1, l2] = [F(l[0]), F(l[1])];
-    [
-        [l1 * c1 + l2 * c12, l2 * c12],
-        [l1 * s1 + l2 * s12, l2 * s12],
-    ]
+    Matrix2::new(l1 * c1 + l2 * c12, l2 * c12, l1 * s1 + l2 * s12, l2 * s12)
 }
 
 /// Wraps an angle into (-pi, pi].
@@ -93,17 +93,18 @@ fn wrap(a: F) -> F {
 
 /// Inverse kinematics, forward-knee branch theta_2 < 0 (eq. 4b); `d` = foot - hip \[m\].
 pub fn inverse(d: [f32; 2], l: [f32; 2]) -> Result<[f32; 2], IkError> {
-    inverse_f([F(d[0]), F(d[1])], l).map(|t| t.map(F::get))
+    inverse_f(Vector2::new(F(d[0]), F(d[1])), l).map(|t| [t.x.0, t.y.0])
 }
 
-/// [`inverse`] in [`F`] arithmetic.
+/// [`inverse`] in [`F`] arithmetic: `d` and (theta_1, theta_2) as nalgebra's vectors.
 #[inline]
-fn inverse_f(d: [F; 2], l: [f32; 2]) -> Result<[F; 2], IkError> {
+fn inverse_f(d: Vector2<F>, l: [f32; 2]) -> Result<Vector2<F>, IkError> {
     let [l1, l2] = [F(l[0]), F(l[1])];
-    if !(d[0].is_finite() && d[1].is_finite() && l1.is_finite() && l2.is_finite()) {
+    if !(d.x.is_finite() && d.y.is_finite() && l1.is_finite() && l2.is_finite()) {
         return Err(IkError::NotFinite);
     }
-    let r2 = d[0] * d[0] + d[1] * d[1];
+    // r^2 = d . d (nalgebra's 2-vector dot: d_x d_x + d_y d_y, in that order).
+    let r2 = d.dot(&d);
     let distance = F(sqrt(r2.0));
     if distance > l1 + l2 || distance < (l1 - l2).abs() {
         return Err(IkError::Unreachable {
@@ -113,9 +114,9 @@ fn inverse_f(d: [F; 2], l: [f32; 2]) -> Result<[F; 2], IkError> {
     let c2 = ((r2 - l1 * l1 - l2 * l2) / (F(2.0) * l1 * l2)).clamp(F(-1.0), F(1.0));
     let s2 = -F(sqrt(((F(1.0) - c2) * (F(1.0) + c2)).0));
     let theta2 = atan2_f(s2, c2);
-    let gamma = atan2_f(d[0], -d[1]);
+    let gamma = atan2_f(d.x, -d.y);
     let theta1 = wrap(gamma - atan2_f(l2 * s2, l1 + l2 * c2));
-    Ok([theta1, theta2])
+    Ok(Vector2::new(theta1, theta2))
 }
 
 /// Joint reference from a plan: 4a (d = foot - hip), 4b (IK) and 4c (J^-1 d_dot).
@@ -139,8 +140,8 @@ pub fn joint_reference_with_acceleration(
         -l1 * p.s1 * w1 * w1 - l2 * p.s12 * w12 * w12,
         l1 * p.c1 * w1 * w1 + l2 * p.c12 * w12 * w12,
     ];
-    let a = p.solve([F(plan.d.a[0]) - jd[0], F(plan.d.a[1]) - jd[1]]);
-    Ok((r, a.map(F::get)))
+    let a = p.solve(Vector2::new(F(plan.d.a[0]) - jd[0], F(plan.d.a[1]) - jd[1]));
+    Ok((r, [a.x.0, a.y.0]))
 }
 
 /// The sines, cosines and Jacobian at theta_d, kept for the second derivative.
@@ -149,27 +150,27 @@ struct Parts {
     c1: F,
     s12: F,
     c12: F,
-    j: [[F; 2]; 2],
+    j: Matrix2<F>,
     inv_det: F,
 }
 
 impl Parts {
     /// J^-1 r.
     #[inline]
-    fn solve(&self, r: [F; 2]) -> [F; 2] {
+    fn solve(&self, r: Vector2<F>) -> Vector2<F> {
         let j = &self.j;
-        [
-            self.inv_det * (j[1][1] * r[0] - j[0][1] * r[1]),
-            self.inv_det * (-j[1][0] * r[0] + j[0][0] * r[1]),
-        ]
+        Vector2::new(
+            self.inv_det * (j.m22 * r.x - j.m12 * r.y),
+            self.inv_det * (-j.m21 * r.x + j.m11 * r.y),
+        )
     }
 }
 
 #[inline]
 fn reference_parts(plan: &LegPlan, l: [f32; 2]) -> Result<(JointRef, Parts), IkError> {
-    let theta = inverse_f([F(plan.d.p[0]), F(plan.d.p[1])], l)?;
-    let (s1, c1) = sin_cos_f(theta[0]);
-    let (s12, c12) = sin_cos_f(theta[0] + theta[1]);
+    let theta = inverse_f(Vector2::new(F(plan.d.p[0]), F(plan.d.p[1])), l)?;
+    let (s1, c1) = sin_cos_f(theta.x);
+    let (s12, c12) = sin_cos_f(theta.x + theta.y);
     let s2 = c1 * s12 - s1 * c12; // sin(theta_2)
     if s2.abs() < F(SINGULAR_SIN) {
         return Err(IkError::Singular {
@@ -184,11 +185,11 @@ fn reference_parts(plan: &LegPlan, l: [f32; 2]) -> Result<(JointRef, Parts), IkE
         j: jacobian_sc(s1, c1, s12, c12, l),
         inv_det: F(1.0) / (F(l[0]) * F(l[1]) * s2),
     };
-    let theta_dot = p.solve([F(plan.d.v[0]), F(plan.d.v[1])]);
+    let theta_dot = p.solve(Vector2::new(F(plan.d.v[0]), F(plan.d.v[1])));
     Ok((
         JointRef {
-            theta: theta.map(F::get),
-            theta_dot: theta_dot.map(F::get),
+            theta: [theta.x.0, theta.y.0],
+            theta_dot: [theta_dot.x.0, theta_dot.y.0],
         },
         p,
     ))

@@ -13,6 +13,7 @@ use crate::float::F;
 use crate::fo::FoDerivative;
 use crate::kinematics::jacobian_f;
 use crate::pade::PadeError;
+use nalgebra::Vector2;
 
 /// G_c1 of one joint: K_p + K_alpha D^alpha (eq. 14), with D^alpha of Pade order `N` (eq. 16).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,13 +95,12 @@ impl<const N: usize> LegLaw<N> {
             self.joints[1].step_f(F(theta_d[1]) - F(theta[1])),
         ];
         let tau_c = if self.force_feedback {
-            let j = jacobian_f([F(theta[0]), F(theta[1])], self.links);
-            let force = [F(force[0]), F(force[1])];
-            // (J^T F)_k = sum_r J[r][k] F_r.
-            let jtf = [
-                j[0][0] * force[0] + j[1][0] * force[1],
-                j[0][1] * force[0] + j[1][1] * force[1],
-            ];
+            let j = jacobian_f(Vector2::new(F(theta[0]), F(theta[1])), self.links);
+            let force = Vector2::new(F(force[0]), F(force[1]));
+            // (J^T F)_k = J_:k . F = J_1k F_1 + J_2k F_2 (nalgebra's
+            // 2-vector dot multiplies and adds in that order and nothing
+            // else; its J^T F product would multiply by alpha = 1 too).
+            let jtf = [j.column(0).dot(&force), j.column(1).dot(&force)];
             let k_c2 = F(self.k_c2);
             [u[0] - k_c2 * jtf[0], u[1] - k_c2 * jtf[1]]
         } else {
