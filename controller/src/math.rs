@@ -30,6 +30,17 @@
 //! stable Rust 1.95 (`core_float_math` is unstable), while inline `vsqrt`
 //! would need `unsafe`, which this crate forbids.
 
+//!
+//! # The micromath backend (feature `micromath`, default off)
+//! With the cargo feature `micromath`, sin/cos, atan2 and sqrt are
+//! `micromath`'s approximations instead (bit tricks and short polynomials
+//! in plain f32, so still one result on every target): cheaper where f32 is
+//! software, far less accurate (measured in `tests/micromath_backend.rs`;
+//! accuracy, cost per target and the walk in docs/PERFORMANCE.md). It
+//! changes ticks.csv; the project's hash is that of the default build.
+// The own polynomials' constants and helpers are unused with the backend.
+#![cfg_attr(feature = "micromath", allow(dead_code, unused_imports))]
+
 use crate::float::F;
 use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -82,7 +93,19 @@ pub fn sin_cos(x: f32) -> (f32, f32) {
     (s.0, c.0)
 }
 
+/// [`sin_cos`] by micromath (feature `micromath`).
+#[cfg(feature = "micromath")]
+#[inline]
+pub(crate) fn sin_cos_f(x: F) -> (F, F) {
+    if !x.is_finite() {
+        return (F(f32::NAN), F(f32::NAN));
+    }
+    let (s, c) = micromath::F32Ext::sin_cos(x.0);
+    (F(s), F(c))
+}
+
 /// [`sin_cos`] in [`F`] arithmetic.
+#[cfg(not(feature = "micromath"))]
 #[inline]
 pub(crate) fn sin_cos_f(x: F) -> (F, F) {
     if !x.is_finite() {
@@ -120,7 +143,18 @@ pub fn atan2(y: f32, x: f32) -> f32 {
     atan2_f(F(y), F(x)).0
 }
 
+/// [`atan2`] by micromath (feature `micromath`).
+#[cfg(feature = "micromath")]
+#[inline]
+pub(crate) fn atan2_f(y: F, x: F) -> F {
+    if y.is_nan() || x.is_nan() {
+        return F(f32::NAN);
+    }
+    F(micromath::F32Ext::atan2(y.0, x.0))
+}
+
 /// [`atan2`] in [`F`] arithmetic.
+#[cfg(not(feature = "micromath"))]
 #[inline]
 pub(crate) fn atan2_f(y: F, x: F) -> F {
     if y.is_nan() || x.is_nan() {
@@ -161,7 +195,16 @@ fn atan_poly(t: F) -> F {
 /// target: the hardware instruction on x86-64 and AArch64, elsewhere an
 /// integer table-and-Goldschmidt root that is correctly rounded too (40 to
 /// 80 instructions on the M4F and M33, 120 on the M3).
+#[cfg(not(feature = "micromath"))]
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
     libm::sqrtf(x)
+}
+
+/// The square root by micromath (feature `micromath`): one shift of the
+/// bits, within about 6 % (NaN for negative input).
+#[cfg(feature = "micromath")]
+#[inline]
+pub fn sqrt(x: f32) -> f32 {
+    micromath::F32Ext::sqrt(x)
 }

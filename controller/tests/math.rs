@@ -1,4 +1,6 @@
 //! Accuracy of the f32 functions against f64 (the 1e-6 absolute bound).
+//! (The default build's functions; with the feature `micromath` see tests/micromath_backend.rs.)
+#![cfg(not(feature = "micromath"))]
 
 use controller::math::{atan2, cos, sin, sin_cos, sqrt};
 
