@@ -49,6 +49,43 @@ pub struct JointRef {
     pub theta_dot: [f32; 2],
 }
 
+/// The link lengths and the products of them the inverse kinematics uses
+/// (eq. 4b, 4c), computed once per configuration in the tick's own
+/// arithmetic, so the tick gets the bits it would compute itself.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Links {
+    /// L1, L2 \[m\].
+    pub l: [f32; 2],
+    /// L1 L1 \[m^2\].
+    l1_l1: F,
+    /// L2 L2 \[m^2\].
+    l2_l2: F,
+    /// 2 L1 L2, as (2 L1) L2 \[m^2\].
+    two_l1_l2: F,
+    /// L1 L2 \[m^2\].
+    l1_l2: F,
+    /// L1 + L2, the longest reach \[m\].
+    reach_max: F,
+    /// |L1 - L2|, the shortest reach \[m\].
+    reach_min: F,
+}
+
+impl Links {
+    /// The products of `l` = (L1, L2) \[m\].
+    pub fn new(l: [f32; 2]) -> Links {
+        let [l1, l2] = [F(l[0]), F(l[1])];
+        Links {
+            l,
+            l1_l1: l1 * l1,
+            l2_l2: l2 * l2,
+            two_l1_l2: F(2.0) * l1 * l2,
+            l1_l2: l1 * l2,
+            reach_max: l1 + l2,
+            reach_min: (l1 - l2).abs(),
+        }
+    }
+}
+
 /// Forward kinematics Psi(theta) = foot - hip \[m\] (eq. 4b).
 #[inline]
 pub fn forward(theta: [f32; 2], l: [f32; 2]) -> [f32; 2] {
@@ -93,25 +130,25 @@ fn wrap(a: F) -> F {
 
 /// Inverse kinematics, forward-knee branch theta_2 < 0 (eq. 4b); `d` = foot - hip \[m\].
 pub fn inverse(d: [f32; 2], l: [f32; 2]) -> Result<[f32; 2], IkError> {
-    inverse_f(Vector2::new(F(d[0]), F(d[1])), l).map(|t| [t.x.0, t.y.0])
+    inverse_f(Vector2::new(F(d[0]), F(d[1])), &Links::new(l)).map(|t| [t.x.0, t.y.0])
 }
 
 /// [`inverse`] in [`F`] arithmetic: `d` and (theta_1, theta_2) as nalgebra's vectors.
 #[inline]
-fn inverse_f(d: Vector2<F>, l: [f32; 2]) -> Result<Vector2<F>, IkError> {
-    let [l1, l2] = [F(l[0]), F(l[1])];
+fn inverse_f(d: Vector2<F>, links: &Links) -> Result<Vector2<F>, IkError> {
+    let [l1, l2] = [F(links.l[0]), F(links.l[1])];
     if !(d.x.is_finite() && d.y.is_finite() && l1.is_finite() && l2.is_finite()) {
         return Err(IkError::NotFinite);
     }
     // r^2 = d . d (nalgebra's 2-vector dot: d_x d_x + d_y d_y, in that order).
     let r2 = d.dot(&d);
     let distance = F(sqrt(r2.0));
-    if distance > l1 + l2 || distance < (l1 - l2).abs() {
+    if distance > links.reach_max || distance < links.reach_min {
         return Err(IkError::Unreachable {
             distance: distance.0,
         });
     }
-    let c2 = ((r2 - l1 * l1 - l2 * l2) / (F(2.0) * l1 * l2)).clamp(F(-1.0), F(1.0));
+    let c2 = ((r2 - links.l1_l1 - links.l2_l2) / links.two_l1_l2).clamp(F(-1.0), F(1.0));
     let s2 = -F(sqrt(((F(1.0) - c2) * (F(1.0) + c2)).0));
     let theta2 = atan2_f(s2, c2);
     let gamma = atan2_f(d.x, -d.y);
@@ -123,7 +160,13 @@ fn inverse_f(d: Vector2<F>, l: [f32; 2]) -> Result<Vector2<F>, IkError> {
 /// This is what the tick needs; [`joint_reference_with_acceleration`] adds theta_d_ddot.
 #[inline]
 pub fn joint_reference(plan: &LegPlan, l: [f32; 2]) -> Result<JointRef, IkError> {
-    Ok(reference_parts(plan, l)?.0)
+    joint_reference_links(plan, &Links::new(l))
+}
+
+/// [`joint_reference`] with the link products computed once ([`Links`]).
+#[inline]
+pub fn joint_reference_links(plan: &LegPlan, links: &Links) -> Result<JointRef, IkError> {
+    Ok(reference_parts(plan, links)?.0)
 }
 
 /// As [`joint_reference`], plus theta_d_ddot = J^-1 (d_ddot - J_dot theta_dot) \[rad/s^2\].
@@ -131,7 +174,7 @@ pub fn joint_reference_with_acceleration(
     plan: &LegPlan,
     l: [f32; 2],
 ) -> Result<(JointRef, [f32; 2]), IkError> {
-    let (r, p) = reference_parts(plan, l)?;
+    let (r, p) = reference_parts(plan, &Links::new(l))?;
     let w1 = F(r.theta_dot[0]);
     let w12 = F(r.theta_dot[0]) + F(r.theta_dot[1]);
     let [l1, l2] = [F(l[0]), F(l[1])];
@@ -167,8 +210,9 @@ impl Parts {
 }
 
 #[inline]
-fn reference_parts(plan: &LegPlan, l: [f32; 2]) -> Result<(JointRef, Parts), IkError> {
-    let theta = inverse_f(Vector2::new(F(plan.d.p[0]), F(plan.d.p[1])), l)?;
+fn reference_parts(plan: &LegPlan, links: &Links) -> Result<(JointRef, Parts), IkError> {
+    let l = links.l;
+    let theta = inverse_f(Vector2::new(F(plan.d.p[0]), F(plan.d.p[1])), links)?;
     let (s1, c1) = sin_cos_f(theta.x);
     let (s12, c12) = sin_cos_f(theta.x + theta.y);
     let s2 = c1 * s12 - s1 * c12; // sin(theta_2)
@@ -183,7 +227,7 @@ fn reference_parts(plan: &LegPlan, l: [f32; 2]) -> Result<(JointRef, Parts), IkE
         s12,
         c12,
         j: jacobian_sc(s1, c1, s12, c12, l),
-        inv_det: F(1.0) / (F(l[0]) * F(l[1]) * s2),
+        inv_det: F(1.0) / (links.l1_l2 * s2),
     };
     let theta_dot = p.solve(Vector2::new(F(plan.d.v[0]), F(plan.d.v[1])));
     Ok((

@@ -21,7 +21,7 @@
 
 use crate::config::{ConfigError, ConfigField, LegConfig, Recovery, SafeOutput};
 use crate::float::F;
-use crate::kinematics::{joint_reference, JointRef};
+use crate::kinematics::{joint_reference, joint_reference_links, JointRef, Links};
 use crate::law::{clamp, LegLaw};
 use crate::pade::{PadeError, MAX_ORDER};
 use crate::trajectory::{Phase, Planner};
@@ -141,6 +141,8 @@ struct Held {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegController<const N: usize = 4> {
     cfg: LegConfig,
+    /// The link lengths' products for the tick's IK.
+    links: Links,
     planner: Planner,
     law: LegLaw<N>,
     state: State,
@@ -181,6 +183,7 @@ impl<const N: usize> LegController<N> {
         let j0 = joint_reference(&plan0, cfg.link_lengths).unwrap_or_default();
         Ok(Self {
             cfg,
+            links: Links::new(cfg.link_lengths),
             planner,
             law,
             state: State::Configured,
@@ -265,7 +268,7 @@ impl<const N: usize> LegController<N> {
     /// One control tick for tick `now`; `sample` is the sample that arrived for it (`None` if none did).
     pub fn tick(&mut self, now: u32, sample: Option<&Sample>) -> Output {
         let plan = self.planner.at_tick(now);
-        let jref = joint_reference(&plan, self.cfg.link_lengths);
+        let jref = joint_reference_links(&plan, &self.links);
         self.reference.hip_d = plan.hip.p;
         self.reference.foot_d = plan.foot.p;
         self.reference.phase = plan.phase;

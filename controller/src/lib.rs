@@ -90,8 +90,8 @@ pub use config::{
 pub use fo::FoDerivative;
 pub use gait::{leg_phase, min_support_count, support_count};
 pub use kinematics::{
-    forward, inverse, jacobian, joint_reference, joint_reference_with_acceleration, IkError,
-    JointRef,
+    forward, inverse, jacobian, joint_reference, joint_reference_links,
+    joint_reference_with_acceleration, IkError, JointRef, Links,
 };
 pub use leg::{Fault, InputField, LegController, Output, Reference, Sample, State};
 pub use pade::{pade, pade_coefficients, PadeError, PadeTable};

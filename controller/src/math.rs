@@ -80,6 +80,19 @@ const ATAN: [f32; 5] = [
     0.074_760_637_025_159_02,
 ];
 
+/// Below this |x| the reduction by pi/2 is the identity: k = 0 (|x| 2/pi <
+/// 0.4966, so adding 0.5 and truncating gives 0) and r = (x - 0 PIO2_HI) -
+/// 0 PIO2_LO = x exactly (x - +0 = x, -0 included), so [`sin_cos_f`] skips it.
+const NO_REDUCTION: f32 = 0.78;
+
+/// Cody-Waite reduction: x = k pi/2 + r, |r| <= pi/4 (two-part pi/2).
+#[inline(always)]
+fn reduce(x: F) -> (i32, F) {
+    let k = round_i32(x * F(FRAC_2_PI));
+    let kf = F::from_i32(k);
+    (k, (x - kf * F(PIO2_HI)) - kf * F(PIO2_LO))
+}
+
 /// Round to the nearest integer (ties away from zero); saturates outside i32.
 #[inline(always)]
 fn round_i32(x: F) -> i32 {
@@ -111,9 +124,11 @@ pub(crate) fn sin_cos_f(x: F) -> (F, F) {
     if !x.is_finite() {
         return (F(f32::NAN), F(f32::NAN));
     }
-    let k = round_i32(x * F(FRAC_2_PI));
-    let kf = F::from_i32(k);
-    let r = (x - kf * F(PIO2_HI)) - kf * F(PIO2_LO);
+    let (k, r) = if x.abs() < F(NO_REDUCTION) {
+        (0, x)
+    } else {
+        reduce(x)
+    };
     let u = r * r;
     let s = r * (F(SIN[0]) + u * (F(SIN[1]) + u * (F(SIN[2]) + u * F(SIN[3]))));
     let c = F(COS[0]) + u * (F(COS[1]) + u * (F(COS[2]) + u * F(COS[3])));
@@ -207,4 +222,30 @@ pub fn sqrt(x: f32) -> f32 {
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
     micromath::F32Ext::sqrt(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The skipped reduction is the identity: k = 0 and r = x, bit for bit,
+    /// below NO_REDUCTION (every 7th f32 there, both signs, and the edge).
+    #[test]
+    fn no_reduction_below_the_threshold_is_what_the_reduction_gives() {
+        let top = NO_REDUCTION.to_bits();
+        let check = |b: u32| {
+            for x in [f32::from_bits(b), -f32::from_bits(b)] {
+                let (k, r) = reduce(F(x));
+                assert!(
+                    k == 0 && r.0.to_bits() == x.to_bits(),
+                    "{x:e}: k {k}, r {:e}",
+                    r.0
+                );
+            }
+        };
+        (0..top).step_by(7).for_each(check);
+        (top - 1000..top).for_each(check);
+        // Just above it the reduction is not the identity any more for some x.
+        assert_eq!(reduce(F(0.8)).0, 1);
+    }
 }
