@@ -30,6 +30,17 @@
 //! stable Rust 1.95 (`core_float_math` is unstable), while inline `vsqrt`
 //! would need `unsafe`, which this crate forbids.
 
+//!
+//! # The micromath backend (feature `micromath`, default off)
+//! With the cargo feature `micromath`, sin/cos, atan2 and sqrt are
+//! `micromath`'s approximations instead (bit tricks and short polynomials
+//! in plain f32, so still one result on every target): cheaper where f32 is
+//! software, far less accurate (measured in `tests/micromath_backend.rs`;
+//! accuracy, cost per target and the walk in docs/PERFORMANCE.md). It
+//! changes ticks.csv; the project's hash is that of the default build.
+// The own polynomials' constants and helpers are unused with the backend.
+#![cfg_attr(feature = "micromath", allow(dead_code, unused_imports))]
+
 use crate::float::F;
 use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -69,6 +80,19 @@ const ATAN: [f32; 5] = [
     0.074_760_637_025_159_02,
 ];
 
+/// Below this |x| the reduction by pi/2 is the identity: k = 0 (|x| 2/pi <
+/// 0.4966, so adding 0.5 and truncating gives 0) and r = (x - 0 PIO2_HI) -
+/// 0 PIO2_LO = x exactly (x - +0 = x, -0 included), so [`sin_cos_f`] skips it.
+const NO_REDUCTION: f32 = 0.78;
+
+/// Cody-Waite reduction: x = k pi/2 + r, |r| <= pi/4 (two-part pi/2).
+#[inline(always)]
+fn reduce(x: F) -> (i32, F) {
+    let k = round_i32(x * F(FRAC_2_PI));
+    let kf = F::from_i32(k);
+    (k, (x - kf * F(PIO2_HI)) - kf * F(PIO2_LO))
+}
+
 /// Round to the nearest integer (ties away from zero); saturates outside i32.
 #[inline(always)]
 fn round_i32(x: F) -> i32 {
@@ -82,15 +106,29 @@ pub fn sin_cos(x: f32) -> (f32, f32) {
     (s.0, c.0)
 }
 
-/// [`sin_cos`] in [`F`] arithmetic.
+/// [`sin_cos`] by micromath (feature `micromath`).
+#[cfg(feature = "micromath")]
 #[inline]
 pub(crate) fn sin_cos_f(x: F) -> (F, F) {
     if !x.is_finite() {
         return (F(f32::NAN), F(f32::NAN));
     }
-    let k = round_i32(x * F(FRAC_2_PI));
-    let kf = F::from_i32(k);
-    let r = (x - kf * F(PIO2_HI)) - kf * F(PIO2_LO);
+    let (s, c) = micromath::F32Ext::sin_cos(x.0);
+    (F(s), F(c))
+}
+
+/// [`sin_cos`] in [`F`] arithmetic.
+#[cfg(not(feature = "micromath"))]
+#[inline]
+pub(crate) fn sin_cos_f(x: F) -> (F, F) {
+    if !x.is_finite() {
+        return (F(f32::NAN), F(f32::NAN));
+    }
+    let (k, r) = if x.abs() < F(NO_REDUCTION) {
+        (0, x)
+    } else {
+        reduce(x)
+    };
     let u = r * r;
     let s = r * (F(SIN[0]) + u * (F(SIN[1]) + u * (F(SIN[2]) + u * F(SIN[3]))));
     let c = F(COS[0]) + u * (F(COS[1]) + u * (F(COS[2]) + u * F(COS[3])));
@@ -120,7 +158,18 @@ pub fn atan2(y: f32, x: f32) -> f32 {
     atan2_f(F(y), F(x)).0
 }
 
+/// [`atan2`] by micromath (feature `micromath`).
+#[cfg(feature = "micromath")]
+#[inline]
+pub(crate) fn atan2_f(y: F, x: F) -> F {
+    if y.is_nan() || x.is_nan() {
+        return F(f32::NAN);
+    }
+    F(micromath::F32Ext::atan2(y.0, x.0))
+}
+
 /// [`atan2`] in [`F`] arithmetic.
+#[cfg(not(feature = "micromath"))]
 #[inline]
 pub(crate) fn atan2_f(y: F, x: F) -> F {
     if y.is_nan() || x.is_nan() {
@@ -161,7 +210,42 @@ fn atan_poly(t: F) -> F {
 /// target: the hardware instruction on x86-64 and AArch64, elsewhere an
 /// integer table-and-Goldschmidt root that is correctly rounded too (40 to
 /// 80 instructions on the M4F and M33, 120 on the M3).
+#[cfg(not(feature = "micromath"))]
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
     libm::sqrtf(x)
+}
+
+/// The square root by micromath (feature `micromath`): one shift of the
+/// bits, within about 6 % (NaN for negative input).
+#[cfg(feature = "micromath")]
+#[inline]
+pub fn sqrt(x: f32) -> f32 {
+    micromath::F32Ext::sqrt(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The skipped reduction is the identity: k = 0 and r = x, bit for bit,
+    /// below NO_REDUCTION (every 7th f32 there, both signs, and the edge).
+    #[test]
+    fn no_reduction_below_the_threshold_is_what_the_reduction_gives() {
+        let top = NO_REDUCTION.to_bits();
+        let check = |b: u32| {
+            for x in [f32::from_bits(b), -f32::from_bits(b)] {
+                let (k, r) = reduce(F(x));
+                assert!(
+                    k == 0 && r.0.to_bits() == x.to_bits(),
+                    "{x:e}: k {k}, r {:e}",
+                    r.0
+                );
+            }
+        };
+        (0..top).step_by(7).for_each(check);
+        (top - 1000..top).for_each(check);
+        // Just above it the reduction is not the identity any more for some x.
+        assert_eq!(reduce(F(0.8)).0, 1);
+    }
 }
