@@ -453,6 +453,19 @@ fn write_config(out: &Path, cfg: &RunConfig) -> Result<(), HilError> {
         "# The configuration of this run as given (defaults: the paper's Tables I-IV).\n{}",
         toml::to_string(&cfg.doc).unwrap_or_default()
     );
+    std::fs::write(&path, text).map_err(|e| HilError::io(path.display().to_string(), e))?;
+    // Every host key with the value used; the plant's sections as given.
+    let mut all = crate::config::keys::resolved(&cfg.doc);
+    for section in ["robot", "joint", "ground", "plant", "soil"] {
+        if let Some(v) = cfg.doc.get(section) {
+            all.insert(section.into(), v.clone());
+        }
+    }
+    let path = out.join("resolved.toml");
+    let text = format!(
+        "# Every [locomotion], [controller], [run], [faults] and [qemu] key with the value this run used (given or default).\n# [robot], [joint], [ground], [plant]: as given; their defaults are the paper's Tables I-II.\n{}",
+        toml::to_string(&all).unwrap_or_default()
+    );
     std::fs::write(&path, text).map_err(|e| HilError::io(path.display().to_string(), e))
 }
 
