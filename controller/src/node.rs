@@ -29,11 +29,11 @@
 
 use crate::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory};
 use crate::leg::{Fault, LegController, Sample, State};
-use protocol::wire::heartbeat::{HEARTBEAT_PERIOD_TICKS, PROTOCOL_VERSION};
+use protocol::wire::heartbeat::HEARTBEAT_PERIOD_TICKS;
 use protocol::wire::status::STATUS_MIN_INTERVAL_TICKS;
 use protocol::{
-    AckRepr, AckResult, CanFrame, CommandRepr, ConfigAssembler, FaultCode, HeartbeatRepr,
-    LegParams, Message, NodeState, StatusByte, StatusRepr, TickTracker, PLANT,
+    AckRepr, AckResult, CanFrame, CommandRepr, ConfigAssembler, FaultCode, Function, HeartbeatRepr,
+    LegParams, Message, NmtState, NodeState, StatusByte, StatusRepr, TickTracker, PLANT,
 };
 
 /// Most frames one received frame can cause (command, status, heartbeat).
@@ -137,17 +137,15 @@ impl<const N: usize> Node<N> {
     }
 
     /// A power cycle that announces itself: resets, then returns the
-    /// boot-up Heartbeat (state Init, tick 0) a booting node sends, so the
-    /// plant knows to configure it again.
+    /// boot-up message (CiA 301: a heartbeat with state 0x00) a booting node
+    /// sends, so the plant knows to configure it again.
     pub fn reboot(&mut self) -> Replies {
         self.reset();
         let mut out = Replies::new();
         push(
             &mut out,
             Message::Heartbeat(HeartbeatRepr {
-                state: NodeState::Init,
-                version: PROTOCOL_VERSION,
-                tick: 0,
+                state: NmtState::BootUp,
             }),
             self.leg,
         );
@@ -155,13 +153,13 @@ impl<const N: usize> Node<N> {
     }
 
     /// The acceptance filter (what a CAN controller's ID filter would pass):
-    /// frames whose node field is the plant's or this leg's. Every other
-    /// frame (another leg's sensor, command, status or heartbeat) is one
-    /// [`Node::handle`] would ignore after parsing, so it is dropped unparsed.
+    /// the protocol's frames whose node field is the plant's or this leg's.
+    /// Every other frame (another leg's sensor, command, status or
+    /// heartbeat, or CANopen traffic) is one [`Node::handle`] would ignore
+    /// after parsing, so it is dropped unparsed.
     #[inline]
     pub fn accepts(&self, id: u16) -> bool {
-        let node = (id & u16::from(protocol::MAX_LEGS)) as u8;
-        node == PLANT || node == self.leg
+        protocol::id::node_of(id).is_some_and(|node| node == PLANT || node == self.leg)
     }
 
     /// Takes one received frame and returns the frames to send (lockstep:
@@ -221,15 +219,29 @@ impl<const N: usize> Node<N> {
         if !self.accepts(frame.raw_id()) {
             return out;
         }
-        let Ok((node, msg)) = Message::parse_addressed(frame) else {
+        let (node, msg) = match Message::parse_addressed(frame) {
+            Ok(m) => m,
+            Err(protocol::Error::Version { .. })
+                if protocol::id::unpack(frame.raw_id())
+                    == Ok((Function::ConfigCommit, self.leg)) =>
+            {
+                // A plant of another protocol version: refuse, saying ours.
+                self.assembler.reset();
+                let ack = AckRepr {
+                    hash: 0,
+                    result: AckResult::VersionMismatch,
+                };
+                push(&mut out, Message::ConfigAck(ack), self.leg);
+                return out;
+            }
             // Malformed or unknown: a real bus carries other traffic too.
-            return out;
+            Err(_) => return out,
         };
         match msg {
-            Message::Sync(s) if node == PLANT => self.on_sync(s.tick_low, !held),
-            Message::Heartbeat(h) if node == PLANT && self.ticks.tick().is_none() => {
-                self.ticks.on_heartbeat(h.tick)
-            }
+            Message::Sync(s) if node == PLANT => self.on_sync(s.counter, !held),
+            // The plant's word on the tick: it corrects a tick a reset node
+            // guessed from a Sync counter before (the counter wraps).
+            Message::Clock(c) => self.ticks.on_clock(c.tick),
             Message::Sensor(s) if node == self.leg => self.on_sensor(&s, held, &mut out),
             Message::Config(_) | Message::ConfigCommit(_) if node == self.leg => {
                 if let Some(commit) = self.assembler.push_message(&msg) {
@@ -245,8 +257,8 @@ impl<const N: usize> Node<N> {
     /// A Sync: the awaited tick moves; in lockstep (`catch_up`) the ticks
     /// whose sensor frame never came run now without a sample (free-running,
     /// the timer ran them).
-    fn on_sync(&mut self, tick_low: u16, catch_up: bool) {
-        if let protocol::seq::SyncEvent::Advanced { tick, skipped } = self.ticks.on_sync(tick_low) {
+    fn on_sync(&mut self, counter: u8, catch_up: bool) {
+        if let protocol::seq::SyncEvent::Advanced { tick, skipped } = self.ticks.on_sync(counter) {
             if let (Some(ctrl), true) = (self.ctrl.as_mut(), catch_up) {
                 // The awaited tick and every skipped one had no sample.
                 let mut missing = u32::from(self.pending.is_some()) + skipped;
@@ -348,9 +360,7 @@ impl<const N: usize> Node<N> {
             push(
                 out,
                 Message::Heartbeat(HeartbeatRepr {
-                    state: status.state,
-                    version: PROTOCOL_VERSION,
-                    tick: now,
+                    state: NmtState::of(status.state),
                 }),
                 self.leg,
             );
@@ -681,5 +691,73 @@ mod tests {
         node.handle(&sync(0));
         assert!(node.handle(&sensor(3, 0, [0.1, -0.4])).is_empty());
         assert_eq!(node.counters().ticks, 0);
+    }
+
+    #[test]
+    fn a_rebooted_node_learns_the_tick_from_the_clock_across_counter_wraps() {
+        let mut node = configured(2);
+        for k in 0..1000u32 {
+            node.handle(&sync(k));
+            node.handle(&sensor(2, k, [0.1, -0.4]));
+        }
+        let boot = node.reboot();
+        assert_eq!(boot.len(), 1);
+        assert_eq!(
+            (boot[0].raw_id(), boot[0].payload()),
+            (0x702, [0u8].as_slice())
+        );
+        // The reset node hears tick 999's Sync first: its counter alone says
+        // tick 39 (999 mod 240); the plant's Clock (tick 999, the one it
+        // opened last) corrects it before the configuration set.
+        node.handle(&sync(999));
+        let clock = Message::Clock(protocol::ClockRepr { tick: 999 })
+            .emit(PLANT)
+            .unwrap();
+        assert!(node.handle(&clock).is_empty());
+        let cfg = LegConfig::paper_default(2, 6);
+        for f in leg_params(&cfg).to_frames(2).unwrap() {
+            node.handle(&f);
+        }
+        // Tick 1000's counter (1000 mod 240 + 1 = 41) is tick 1000, not 40.
+        node.handle(&sync(1000));
+        let out = node.handle(&sensor(2, 1000, [0.1, -0.4]));
+        let seq = out.iter().find_map(|f| match Message::parse(f).unwrap() {
+            Message::Command(c) => Some(c.seq),
+            _ => None,
+        });
+        assert_eq!(seq, Some(protocol::seq::seq8(1000)));
+    }
+
+    #[test]
+    fn a_commit_of_another_protocol_version_is_refused_with_ours() {
+        let mut node: Node = Node::new(3, NodeSettings::default());
+        let id = protocol::id::pack(Function::ConfigCommit, 3).unwrap();
+        // A version-1 commit (5 bytes) and a later one (byte 0 = 3, 8 bytes).
+        for data in [[1u8, 0, 0, 0, 23].as_slice(), &[3, 0, 0, 0, 0, 23, 0, 0]] {
+            let out = node.handle(&CanFrame::new(id, data).unwrap());
+            assert_eq!(out.len(), 1);
+            assert_eq!(out[0].payload()[0], protocol::PROTOCOL_VERSION);
+            match Message::parse(&out[0]).unwrap() {
+                Message::ConfigAck(a) => assert_eq!(a.result, AckResult::VersionMismatch),
+                m => panic!("{m:?}"),
+            }
+        }
+        assert!(node.controller().is_none());
+    }
+
+    #[test]
+    fn heartbeats_are_cia301_with_a_valid_nmt_state() {
+        let mut node = configured(1);
+        let mut beats = Vec::new();
+        for k in 0..1000u32 {
+            node.handle(&sync(k));
+            for f in node.handle(&sensor(1, k, [0.1, -0.4])) {
+                if f.raw_id() == 0x701 {
+                    beats.push((k, f.payload().to_vec()));
+                }
+            }
+        }
+        assert_eq!(beats.len(), 5, "{beats:?}");
+        assert!(beats.iter().all(|(_, d)| d == &[0x05]), "{beats:?}");
     }
 }

@@ -192,7 +192,7 @@ impl<P: Port> FaultInjector<P> {
     fn silenced(&self, f: &CanFrame) -> bool {
         self.cfg.silence.is_some_and(|(leg, a, b)| {
             let n = node_of(f);
-            n == leg && (a..b).contains(&self.tick) && !matches!(f.raw_id() >> 7, 0)
+            n == leg && (a..b).contains(&self.tick)
         })
     }
 

@@ -65,7 +65,7 @@ pub struct PlantNode {
     pub events: Vec<FaultEvent>,
     /// Counters.
     pub stats: PlantNodeStats,
-    /// Legs (1-based) that announced a boot (Heartbeat in state Init) and
+    /// Legs (1-based) that announced a boot (the CiA 301 boot-up message) and
     /// must be configured again.
     pub needs_config: Vec<u8>,
     /// Re-configurations: (tick sent, leg, tick acknowledged).
@@ -146,7 +146,9 @@ impl PlantNode {
             }
             Message::Heartbeat(h) => {
                 self.stats.heartbeats += 1;
-                if idx < self.n && h.state == NodeState::Init && !self.needs_config.contains(&node)
+                if idx < self.n
+                    && h.state == protocol::NmtState::BootUp
+                    && !self.needs_config.contains(&node)
                 {
                     self.note_state(k, idx, NodeState::Init, FaultCode::None);
                     self.needs_config.push(node);
@@ -228,6 +230,14 @@ impl PlantNode {
     }
 }
 
+/// The Clock frame that tells legs which tick the plant opened last (a leg
+/// that was reset learns the full tick from it; the Sync counter wraps).
+pub fn clock_frame(k: u32) -> Option<CanFrame> {
+    Message::Clock(protocol::ClockRepr { tick: k })
+        .emit(PLANT)
+        .ok()
+}
+
 /// The configuration frames for every leg (Config x 23 + ConfigCommit each).
 pub fn config_frames(legs: &[LegConfig]) -> Result<Vec<CanFrame>, String> {
     let mut out = Vec::new();
@@ -247,9 +257,25 @@ pub fn check_ack(
     legs: &[LegConfig],
     frame: &CanFrame,
 ) -> Option<Result<u8, (protocol::AckResult, String)>> {
-    let Ok((node, Message::ConfigAck(a))) = Message::parse_addressed(frame) else {
-        return None;
+    let (node, a) = match Message::parse_addressed(frame) {
+        Ok((node, Message::ConfigAck(a))) => (node, a),
+        Err(protocol::Error::Version { got }) => {
+            let (_, node) = protocol::id::unpack(frame.raw_id())
+                .ok()
+                .filter(|(f, _)| *f == protocol::Function::ConfigAck)?;
+            return Some(Err((
+                protocol::AckResult::VersionMismatch,
+                version_mismatch(node, got),
+            )));
+        }
+        _ => return None,
     };
+    if a.result == protocol::AckResult::VersionMismatch {
+        return Some(Err((
+            a.result,
+            version_mismatch(node, protocol::PROTOCOL_VERSION),
+        )));
+    }
     let cfg = legs.iter().find(|c| c.leg == node)?;
     let p = controller::node::leg_params(cfg);
     Some(if p.acked_by(&a) {
@@ -262,4 +288,13 @@ pub fn check_ack(
             a.hash
         )))
     })
+}
+
+fn version_mismatch(leg: u8, theirs: u8) -> String {
+    let ours = protocol::PROTOCOL_VERSION;
+    if theirs == ours {
+        format!("leg {leg} refused the plant's protocol version {ours}: it speaks another one (a leg firmware of another version; rebuild both ends from one source)")
+    } else {
+        format!("leg {leg} speaks protocol version {theirs}, this plant speaks {ours}: rebuild both ends from one source")
+    }
 }

@@ -56,7 +56,7 @@ pub fn serve(
         replies.clear();
         for f in &frames {
             if let Ok((PLANT, Message::Sync(s))) = Message::parse_addressed(f) {
-                ticks.on_sync(s.tick_low);
+                ticks.on_sync(s.counter);
             }
             host.handle(f, |r| replies.push(r));
         }

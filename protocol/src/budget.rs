@@ -13,10 +13,10 @@
 //! `C(s) = 8s + 47 + floor((34 + 8s - 1) / 4)` bit times, e.g. C(8) = 135.
 //!
 //! Layout: one 1 Mbit/s bus per leg (one plant port per leg, as robots with a
-//! CAN bus per leg do): per tick a bus carries Sync (2 bytes, 75 bits), Sensor
-//! (8, 135) and Command (6, 115) = 325 bits of the 500 bit times of a 2 kHz
-//! tick, 65 %; Status at its limit and Heartbeats add about 1.6 %. Two legs per
-//! bus would need 575 bits per tick (115 %): a bus per leg pair does not fit.
+//! CAN bus per leg do): per tick a bus carries Sync (1 byte, 65 bits), Sensor
+//! (8, 135) and Command (6, 115) = 315 bits of the 500 bit times of a 2 kHz
+//! tick, 63 %; Status at its limit and the leg's Heartbeat add about 1.4 %. Two
+//! legs per bus would need 565 bits per tick (113 %): a bus per leg pair does not fit.
 
 use core::fmt;
 
@@ -137,7 +137,7 @@ pub fn budget(layout: &BusLayout) -> BudgetReport {
         line(
             "Heartbeat",
             Function::Heartbeat,
-            (legs + 1.0) / f64::from(layout.heartbeat_period_ticks.max(1)),
+            legs / f64::from(layout.heartbeat_period_ticks.max(1)),
         ),
     ];
     let cyclic = lines[0].bits + u32::from(layout.legs_per_bus) * (lines[1].bits + lines[2].bits);
@@ -272,10 +272,10 @@ mod tests {
     #[test]
     fn one_bus_per_leg_fits_and_a_pair_does_not() {
         let r = budget(&BusLayout::default());
-        assert_eq!(r.cyclic_bits_per_tick, 75 + 135 + 115);
+        assert_eq!(r.cyclic_bits_per_tick, 65 + 135 + 115);
         assert!((r.bit_times_per_tick - 500.0).abs() < 1e-9);
-        // 325 bits per 500 us plus Status (135 bits at 100 Hz) and 2 Heartbeats (115 bits at 10 Hz).
-        let expect = (325.0 * 2000.0 + 135.0 * 100.0 + 2.0 * 115.0 * 10.0) / 1e6;
+        // 315 bits per 500 us plus Status (135 bits at 100 Hz) and the leg's Heartbeat (65 bits at 10 Hz).
+        let expect = (315.0 * 2000.0 + 135.0 * 100.0 + 65.0 * 10.0) / 1e6;
         assert!((r.load - expect).abs() < 1e-12, "{}", r.load);
         assert!(r.ok());
         let pair = budget(&BusLayout {
@@ -285,7 +285,7 @@ mod tests {
         assert!(!pair.ok() && pair.load > 1.0);
         let text = std::format!("{r}");
         assert!(
-            text.contains("66.6 % load") && text.contains("OK"),
+            text.contains("64.4 % load") && text.contains("OK"),
             "{text}"
         );
     }

@@ -208,7 +208,7 @@ mod tests {
             &mut a,
             p.to_frames(1)
                 .unwrap()
-                .filter(|f| f.payload()[0] != 7 || f.raw_id() != 0x201),
+                .filter(|f| f.payload()[0] != 7 || f.raw_id() != 0x781),
         )
         .unwrap();
         assert_eq!(c.params, Err(ConfigError::Missing(Param::KAlpha1)));
@@ -216,7 +216,7 @@ mod tests {
         assert!(!p.acked_by(&c.ack));
 
         let corrupt = p.to_frames(1).unwrap().map(|f| {
-            if f.raw_id() == 0x201 && f.payload()[0] == 13 {
+            if f.raw_id() == 0x781 && f.payload()[0] == 13 {
                 let mut d = [0u8; 5];
                 d.copy_from_slice(f.payload());
                 d[1] ^= 1;

@@ -10,8 +10,9 @@ use crate::message::frame_len;
 use crate::params::Param;
 use crate::signal::{Kind, Signal};
 use crate::wire::config::{self, AckResult};
+use crate::wire::heartbeat::NmtState;
 use crate::wire::state::{FaultCode, NodeState};
-use crate::wire::{command, heartbeat, sensor, status, sync};
+use crate::wire::{clock, command, heartbeat, sensor, status, sync};
 
 /// The DBC text for a robot with `legs` legs (`Display` it).
 #[derive(Debug, Clone, Copy)]
@@ -76,6 +77,18 @@ impl Display for Rx {
     }
 }
 
+/// How often a message is sent (the DBC's `GenMsgSendType` and `GenMsgCycleTime`).
+#[derive(Clone, Copy, PartialEq)]
+enum Send {
+    /// Every `us` microseconds.
+    Cyclic { us: u32 },
+    /// On an event (a change, a request, before the run).
+    Spontaneous,
+}
+
+/// The value names of the `GenMsgSendType` attribute.
+const SEND_TYPES: [&str; 2] = ["Cyclic", "Spontaneous"];
+
 /// One message of the DBC.
 struct Msg {
     function: Function,
@@ -83,6 +96,7 @@ struct Msg {
     name: &'static str,
     sender: u8,
     rx: Rx,
+    send: Send,
     comment: &'static str,
 }
 
@@ -94,75 +108,98 @@ impl Msg {
     fn signals(&self) -> &'static [Signal] {
         match self.function {
             Function::Sync => &sync::SIGNALS,
+            Function::Clock => &clock::SIGNALS,
             Function::Sensor => &sensor::SIGNALS,
             Function::Command => &command::SIGNALS,
             Function::Status => &status::SIGNALS,
             Function::Heartbeat => &heartbeat::SIGNALS,
             Function::Config => &[],
-            Function::ConfigCommit => &[config::HASH, config::COUNT],
-            Function::ConfigAck => &[config::HASH, config::RESULT],
+            Function::ConfigCommit => &[config::VERSION, config::HASH, config::COUNT],
+            Function::ConfigAck => &[config::VERSION, config::HASH, config::RESULT],
         }
     }
 }
 
+/// The control period in microseconds (f_sc = 2 kHz).
+const TICK_US: u32 = 500;
+
 fn messages(legs: u8, mut each: impl FnMut(&Msg) -> fmt::Result) -> fmt::Result {
     use Function::*;
+    let tick = Send::Cyclic { us: TICK_US };
+    let heartbeat = Send::Cyclic {
+        us: heartbeat::HEARTBEAT_PERIOD_TICKS * TICK_US,
+    };
     each(&Msg {
         function: Sync,
         node: PLANT,
         name: "SYNC",
         sender: PLANT,
         rx: Rx::AllLegs(legs),
-        comment: "start of control tick k, every 0.5 ms",
+        send: tick,
+        comment: "CiA 301 SYNC: start of control tick k, every 0.5 ms",
     })?;
-    let per_leg: [(Function, &str, bool, &str); 7] = [
+    let per_leg: [(Function, &str, bool, Send, &str); 7] = [
         (
             Status,
             "STATUS",
             false,
+            Send::Spontaneous,
             "leg state or fault change, at most every 20 ticks",
         ),
         (
             Command,
             "COMMAND",
             false,
+            tick,
             "joint torque commands for tick SEQ8, every tick",
         ),
         (
             Sensor,
             "SENSOR",
             true,
+            tick,
             "joint angles and foot force of tick SEQ4, every tick",
+        ),
+        (
+            Heartbeat,
+            "HEARTBEAT",
+            false,
+            heartbeat,
+            "CiA 301 heartbeat at 10 Hz (boot-up 0x00 after a reset)",
         ),
         (
             Config,
             "CONFIG",
             true,
+            Send::Spontaneous,
             "one configuration parameter, multiplexed by INDEX, before the run",
         ),
         (
             ConfigCommit,
             "CONFIG_COMMIT",
             true,
+            Send::Spontaneous,
             "end of the configuration set with its CRC-32C",
         ),
         (
             ConfigAck,
             "CONFIG_ACK",
             false,
+            Send::Spontaneous,
             "the CRC-32C the leg computed and its verdict",
         ),
-        (Heartbeat, "HEARTBEAT", false, "liveness at 10 Hz"),
     ];
-    for (function, name, to_leg, comment) in per_leg {
+    for (function, name, to_leg, send, comment) in per_leg {
         if function == Heartbeat {
+            // The plant's Clock sits between the Sensor and Heartbeat blocks.
             each(&Msg {
-                function,
+                function: Clock,
                 node: PLANT,
-                name,
+                name: "CLOCK",
                 sender: PLANT,
                 rx: Rx::AllLegs(legs),
-                comment: "plant liveness at 10 Hz with the full tick counter",
+                send: Send::Spontaneous,
+                comment: "the plant's full tick, before a leg is configured again",
             })?;
         }
         for n in 1..=legs {
@@ -177,11 +214,28 @@ fn messages(legs: u8, mut each: impl FnMut(&Msg) -> fmt::Result) -> fmt::Result 
                 name,
                 sender,
                 rx,
+                send,
                 comment,
             })?;
         }
     }
     Ok(())
+}
+
+/// The message's attributes: cycle time in whole ms (`GenMsgCycleTime` is
+/// an integer; the 0.5 ms period is written as 1, rounded up, and exactly
+/// in `GenMsgCycleTimeUs`), send type, frame format.
+fn write_attributes(f: &mut Formatter<'_>, m: &Msg) -> fmt::Result {
+    let id = m.id();
+    match m.send {
+        Send::Cyclic { us } => {
+            writeln!(f, "BA_ \"GenMsgSendType\" BO_ {id} 0;")?;
+            writeln!(f, "BA_ \"GenMsgCycleTime\" BO_ {id} {};", us.div_ceil(1000))?;
+            writeln!(f, "BA_ \"GenMsgCycleTimeUs\" BO_ {id} {us};")?;
+        }
+        Send::Spontaneous => writeln!(f, "BA_ \"GenMsgSendType\" BO_ {id} 1;")?,
+    }
+    writeln!(f, "BA_ \"VFrameFormat\" BO_ {id} 0;")
 }
 
 fn write_signal(f: &mut Formatter<'_>, s: &Signal, mux: &str, rx: Rx) -> fmt::Result {
@@ -302,7 +356,7 @@ impl Write for MuxBuf {
 }
 
 fn write_msg_name(f: &mut Formatter<'_>, m: &Msg) -> fmt::Result {
-    if m.function == Function::Sync {
+    if matches!(m.function, Function::Sync | Function::Clock) {
         f.write_str(m.name)
     } else {
         write!(f, "{}_{}", m.name, NodeName(m.node))
@@ -324,7 +378,11 @@ fn write_values(
 
 impl Display for Dbc<'_> {
     fn fmt(&self, f: &mut Formatter<'_>) -> fmt::Result {
-        f.write_str("VERSION \"hexapod-hil protocol 1\"\n\n\nNS_ :\n\tCM_\n\tVAL_\n\tSIG_VALTYPE_\n\nBS_:\n\nBU_: PLANT")?;
+        write!(
+            f,
+            "VERSION \"hexapod-hil protocol {}\"\n\n\nNS_ :\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\tBA_DEF_DEF_\n\tSIG_VALTYPE_\n\nBS_:\n\nBU_: PLANT",
+            config::PROTOCOL_VERSION
+        )?;
         for n in 1..=self.legs {
             write!(f, " {}", NodeName(n))?;
         }
@@ -345,7 +403,7 @@ impl Display for Dbc<'_> {
         f.write_str("\n")?;
         writeln!(
             f,
-            "CM_ \"Hexapod HIL bus, generated by the protocol crate; id = function << 7 | node.\";"
+            "CM_ \"Hexapod HIL bus, generated by the protocol crate; id = base(function) + node, CANopen-safe (protocol::id). GenMsgCycleTime is whole ms: the 0.5 ms messages carry 1 and GenMsgCycleTimeUs 500.\";"
         )?;
         for n in 0..=self.legs {
             let what = if n == PLANT {
@@ -375,6 +433,28 @@ impl Display for Dbc<'_> {
             }
             Ok(())
         })?;
+        f.write_str("BA_DEF_ \"BusType\" STRING ;\n")?;
+        f.write_str("BA_DEF_ \"DBName\" STRING ;\n")?;
+        f.write_str("BA_DEF_ BO_ \"GenMsgCycleTime\" INT 0 65535;\n")?;
+        f.write_str("BA_DEF_ BO_ \"GenMsgCycleTimeUs\" INT 0 65535000;\n")?;
+        f.write_str("BA_DEF_ BO_ \"GenMsgSendType\" ENUM ")?;
+        for (i, t) in SEND_TYPES.iter().enumerate() {
+            if i > 0 {
+                f.write_char(',')?;
+            }
+            write!(f, "\"{t}\"")?;
+        }
+        f.write_str(";\n")?;
+        f.write_str("BA_DEF_ BO_ \"VFrameFormat\" ENUM \"StandardCAN\",\"ExtendedCAN\";\n")?;
+        f.write_str("BA_DEF_DEF_ \"BusType\" \"CAN\";\n")?;
+        f.write_str("BA_DEF_DEF_ \"DBName\" \"\";\n")?;
+        f.write_str("BA_DEF_DEF_ \"GenMsgCycleTime\" 0;\n")?;
+        f.write_str("BA_DEF_DEF_ \"GenMsgCycleTimeUs\" 0;\n")?;
+        f.write_str("BA_DEF_DEF_ \"GenMsgSendType\" \"Spontaneous\";\n")?;
+        f.write_str("BA_DEF_DEF_ \"VFrameFormat\" \"StandardCAN\";\n")?;
+        f.write_str("BA_ \"BusType\" \"CAN\";\n")?;
+        f.write_str("BA_ \"DBName\" \"hexapod\";\n")?;
+        messages(self.legs, |m| write_attributes(f, m))?;
         messages(self.legs, |m| {
             let id = m.id();
             for s in m.signals() {
@@ -382,6 +462,12 @@ impl Display for Dbc<'_> {
                     write_values(f, id, s.name, &mut core::iter::once((na, "NOT_AVAILABLE")))?;
                 }
                 match (m.function, s.name) {
+                    (Function::Heartbeat, _) => write_values(
+                        f,
+                        id,
+                        s.name,
+                        &mut NmtState::ALL.iter().map(|x| (*x as i64, x.name())),
+                    )?,
                     (_, "STATE") => write_values(
                         f,
                         id,

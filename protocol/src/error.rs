@@ -7,8 +7,10 @@ use crate::param::Param;
 /// A named field of a message, for errors that say which value is wrong.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Field {
-    /// Sync: low 16 bits of the tick counter.
-    TickLow,
+    /// Sync: the CiA 301 SYNC counter (tick mod 240, plus 1).
+    SyncCounter,
+    /// Clock: the plant's full tick.
+    Tick,
     /// Sensor: hip angle theta_1.
     Theta1,
     /// Sensor: knee angle theta_2.
@@ -33,7 +35,7 @@ pub enum Field {
     Saturated,
     /// Status: a counter or the fault tick.
     Counter,
-    /// Heartbeat: protocol version.
+    /// ConfigCommit / ConfigAck: protocol version.
     Version,
     /// Config: parameter index.
     ParamIndex,
@@ -65,6 +67,12 @@ pub enum Error {
     BadCode(Field),
     /// Extended (29-bit) identifiers and remote frames are not part of this protocol.
     NotStandardData,
+    /// A ConfigCommit or ConfigAck of another protocol version (its first
+    /// byte); its other bytes are not read, their layout may differ.
+    Version {
+        /// The version the frame carries.
+        got: u8,
+    },
 }
 
 impl fmt::Display for Error {
@@ -78,6 +86,9 @@ impl fmt::Display for Error {
             Error::OutOfRange(field) => write!(f, "{field:?} out of range"),
             Error::BadCode(field) => write!(f, "{field:?}: code not in table"),
             Error::NotStandardData => f.write_str("not a standard data frame"),
+            Error::Version { got } => {
+                write!(f, "protocol version {got}, not the one this end speaks")
+            }
         }
     }
 }

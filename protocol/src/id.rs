@@ -1,26 +1,34 @@
-//! Identifier layout: `id = function << 7 | node` (11 bits).
+//! Identifier plan: `id = base(function) + node` (11 bits), safe on a bus
+//! shared with CANopen (CiA 301) devices.
 //!
-//! The 4-bit function code sits in the identifier's most significant bits, so
-//! arbitration (lower identifier wins) orders traffic by function first and by
-//! node second. All legs can share one bus (vcan0) without two nodes ever
-//! sending the same identifier: every function is sent by exactly one node
-//! kind, and a leg's node number is part of its identifiers.
+//! Every identifier either means on this bus what CiA 301 says it means
+//! (SYNC on 0x080, heartbeat on 0x700 + n), or lies in a range CiA 301
+//! reserves ("restricted CAN-IDs": 0x101-0x180 and 0x780-0x7FF), which no
+//! CANopen device sends or consumes. Nothing is sent on 0x000 (NMT), on
+//! the EMCY, PDO or SDO identifiers, or on LSS (0x7E4/0x7E5). The node
+//! field is 5 bits: legs 1..=[`MAX_LEGS`]. A CANopen device sharing the bus
+//! takes a node-id above the legs' (the legs' heartbeats claim 1..=n), and
+//! the legs ignore NMT commands (their filters do not pass 0x000).
 //!
-//! Priority order (high to low) and why:
-//! 1. `Sync` (0x000): starts the tick; every other frame of the tick is tied to it.
-//! 2. `Status` (0x080 + n): a fault report must reach the plant within the tick;
-//!    it is rare (on change, at most `STATUS_MIN_INTERVAL_TICKS` apart), so it
-//!    cannot starve the cyclic traffic.
-//! 3. `Command` (0x100 + n): the deadline-critical frame; a command late into the
-//!    next tick must beat that tick's sensor frames, or the plant misses it.
-//! 4. `Sensor` (0x180 + n): sent right after Sync; it only contends with late
-//!    commands, which are older and must go first.
-//! 5. `Config`, `ConfigCommit`, `ConfigAck` (0x200, 0x280, 0x300 + n): only
-//!    before the run; never time-critical.
-//! 6. `Heartbeat` (0x380 + n): liveness at a low rate; lowest priority (as in CANopen).
+//! | id | function | direction | period | what a CANopen node takes it for |
+//! |---|---|---|---|---|
+//! | 0x080 | Sync: 1-byte counter `k mod 240 + 1` | plant -> all | 0.5 ms | SYNC with counter (CiA 301 7.2.5, counter 1..=240): the same meaning |
+//! | 0x101-0x11F (0x100 + n) | Status | leg n -> plant | on change, >= 10 ms apart | restricted CAN-ID: nothing |
+//! | 0x121-0x13F (0x120 + n) | Command | leg n -> plant | 0.5 ms | restricted CAN-ID: nothing |
+//! | 0x141-0x15F (0x140 + n) | Sensor | plant -> leg n | 0.5 ms | restricted CAN-ID: nothing |
+//! | 0x160 | Clock: the plant's 32-bit tick | plant -> all | before a re-configuration | restricted CAN-ID: nothing |
+//! | 0x701-0x71F (0x700 + n) | Heartbeat: one byte, NMT state | leg n -> all | 100 ms, and a boot-up (0x00) after a reset | heartbeat / boot-up of node n: the same meaning |
+//! | 0x781-0x79F (0x780 + n) | Config | plant -> leg n | before the run | restricted CAN-ID: nothing |
+//! | 0x7A1-0x7BF (0x7A0 + n) | ConfigCommit | plant -> leg n | after the Config set | restricted CAN-ID: nothing |
+//! | 0x7C1-0x7DF (0x7C0 + n) | ConfigAck | leg n -> plant | answer to a commit | restricted CAN-ID: nothing |
 //!
-//! Codes 8..=15 are reserved (and code 15 would reach 0x7F0..0x7FF, which
-//! CAN 2.0A originally disallowed).
+//! Arbitration (lower identifier wins) orders the tick's traffic as it
+//! needs: Sync starts the tick; a rare Status must reach the plant within
+//! the tick; a Command late into the next tick beats that tick's Sensor
+//! frames (it is older and deadline-critical); the Sensor frames contend
+//! only with late commands. The exchange before the run and the
+//! heartbeats have the lowest priority, as in CANopen. All of this traffic
+//! sits below CANopen's NMT, SYNC, EMCY and TIME, and above its PDOs.
 
 use crate::error::Error;
 
@@ -28,16 +36,16 @@ use crate::error::Error;
 pub const PLANT: u8 = 0;
 
 /// Bits of the node field.
-pub const NODE_BITS: u8 = 7;
+pub const NODE_BITS: u8 = 5;
 
-/// Largest number of legs the identifier layout can address (nodes 1..=127).
+/// Largest number of legs the identifier plan can address (nodes 1..=31).
 pub const MAX_LEGS: u8 = (1 << NODE_BITS) - 1;
 
-/// The function code, the identifier's top 4 bits.
+/// What a frame does; each function owns one block of 32 identifiers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(u8)]
 pub enum Function {
-    /// Tick start, plant -> all.
+    /// Tick start, plant -> all (CiA 301 SYNC).
     Sync = 0,
     /// Status / fault report, leg -> plant.
     Status = 1,
@@ -45,30 +53,49 @@ pub enum Function {
     Command = 2,
     /// Joint angles and foot force, plant -> leg.
     Sensor = 3,
+    /// The plant's full tick, plant -> all.
+    Clock = 4,
+    /// Liveness (CiA 301 heartbeat), leg -> all.
+    Heartbeat = 5,
     /// One configuration parameter, plant -> leg.
-    Config = 4,
+    Config = 6,
     /// End of the configuration set with its hash, plant -> leg.
-    ConfigCommit = 5,
+    ConfigCommit = 7,
     /// The leg's hash of what it received, leg -> plant.
-    ConfigAck = 6,
-    /// Liveness, every node.
-    Heartbeat = 7,
+    ConfigAck = 8,
 }
 
 impl Function {
     /// Every function, in identifier order.
-    pub const ALL: [Function; 8] = [
+    pub const ALL: [Function; 9] = [
         Function::Sync,
         Function::Status,
         Function::Command,
         Function::Sensor,
+        Function::Clock,
+        Function::Heartbeat,
         Function::Config,
         Function::ConfigCommit,
         Function::ConfigAck,
-        Function::Heartbeat,
     ];
 
-    /// The function of a 4-bit code.
+    /// The first identifier of this function's block (the identifier of node 0).
+    #[inline]
+    pub const fn base(self) -> u16 {
+        match self {
+            Function::Sync => 0x080,
+            Function::Status => 0x100,
+            Function::Command => 0x120,
+            Function::Sensor => 0x140,
+            Function::Clock => 0x160,
+            Function::Heartbeat => 0x700,
+            Function::Config => 0x780,
+            Function::ConfigCommit => 0x7A0,
+            Function::ConfigAck => 0x7C0,
+        }
+    }
+
+    /// The function of a code (the enum's discriminant).
     #[inline]
     pub fn from_code(code: u8) -> Option<Function> {
         Function::ALL.get(usize::from(code)).copied()
@@ -78,8 +105,7 @@ impl Function {
     #[inline]
     pub fn node_allowed(self, node: u8) -> bool {
         match self {
-            Function::Sync => node == PLANT,
-            Function::Heartbeat => node <= MAX_LEGS,
+            Function::Sync | Function::Clock => node == PLANT,
             _ => (1..=MAX_LEGS).contains(&node),
         }
     }
@@ -92,22 +118,21 @@ pub enum Addressing {
     Broadcast,
     /// Plant to one leg; the node field is that leg.
     ToLeg,
-    /// One leg to the plant; the node field is that leg.
+    /// One leg to the plant (a heartbeat: to every node); the node field is that leg.
     FromLeg,
-    /// Sent by every node; the node field is the sender.
-    FromAny,
 }
 
 impl Function {
     /// How this function's frames are addressed (the direction column of the
-    /// message table in the crate docs).
+    /// identifier plan above).
     #[inline]
     pub const fn addressing(self) -> Addressing {
         match self {
-            Function::Sync => Addressing::Broadcast,
+            Function::Sync | Function::Clock => Addressing::Broadcast,
             Function::Sensor | Function::Config | Function::ConfigCommit => Addressing::ToLeg,
-            Function::Status | Function::Command | Function::ConfigAck => Addressing::FromLeg,
-            Function::Heartbeat => Addressing::FromAny,
+            Function::Status | Function::Command | Function::ConfigAck | Function::Heartbeat => {
+                Addressing::FromLeg
+            }
         }
     }
 }
@@ -133,7 +158,8 @@ impl Acceptance {
 /// The frames leg `node` must receive, as hardware acceptance filters: every
 /// identifier the plant sends to this leg or to all legs, each matched
 /// exactly (mask 0x7FF). Computed from [`pack`] and [`Function::addressing`],
-/// so the filters follow the identifier plan when it changes. Empty for a
+/// so the filters follow the identifier plan when it changes (nothing of
+/// CANopen's passes: NMT, other nodes' heartbeats, PDOs, SDOs). Empty for a
 /// node that is not a leg (0 or above [`MAX_LEGS`]).
 pub fn acceptance(node: u8) -> impl Iterator<Item = Acceptance> + Clone {
     let leg = (1..=MAX_LEGS).contains(&node);
@@ -141,9 +167,6 @@ pub fn acceptance(node: u8) -> impl Iterator<Item = Acceptance> + Clone {
         let addressee = match f.addressing() {
             Addressing::Broadcast => PLANT,
             Addressing::ToLeg => node,
-            // A leg listens to the plant's heartbeat only (it learns the
-            // tick from it); other legs' heartbeats are not for it.
-            Addressing::FromAny => PLANT,
             Addressing::FromLeg => return None,
         };
         let id = pack(f, addressee).ok().filter(|_| leg)?;
@@ -160,21 +183,57 @@ pub fn pack(function: Function, node: u8) -> Result<u16, Error> {
     if !function.node_allowed(node) {
         return Err(Error::BadNode(node));
     }
-    Ok((u16::from(function as u8) << NODE_BITS) | u16::from(node))
+    Ok(function.base() | u16::from(node))
 }
 
 /// Function and node of an identifier.
 #[inline]
 pub fn unpack(id: u16) -> Result<(Function, u8), Error> {
-    if id > crate::frame::MAX_STANDARD_ID {
-        return Err(Error::UnknownId(id));
-    }
-    let function = Function::from_code((id >> NODE_BITS) as u8).ok_or(Error::UnknownId(id))?;
+    let base = id & !u16::from(MAX_LEGS);
+    let function = Function::ALL
+        .into_iter()
+        .find(|f| f.base() == base)
+        .ok_or(Error::UnknownId(id))?;
     let node = (id & u16::from(MAX_LEGS)) as u8;
     if !function.node_allowed(node) {
-        return Err(Error::BadNode(node));
+        return Err(Error::UnknownId(id));
     }
     Ok((function, node))
+}
+
+/// The node an identifier names (sender or addressee), if it is one of the protocol's.
+#[inline]
+pub fn node_of(id: u16) -> Option<u8> {
+    unpack(id).ok().map(|(_, n)| n)
+}
+
+/// The identifier ranges of CiA 301's predefined connection set, with what
+/// a CANopen node takes a frame there for: the plan above is checked against it.
+pub const CANOPEN_PREDEFINED: [(u16, u16, &str); 16] = [
+    (0x000, 0x000, "NMT node control"),
+    (0x080, 0x080, "SYNC"),
+    (0x081, 0x0FF, "EMCY"),
+    (0x100, 0x100, "TIME"),
+    (0x181, 0x1FF, "TPDO1"),
+    (0x201, 0x27F, "RPDO1"),
+    (0x281, 0x2FF, "TPDO2"),
+    (0x301, 0x37F, "RPDO2"),
+    (0x381, 0x3FF, "TPDO3"),
+    (0x401, 0x47F, "RPDO3"),
+    (0x481, 0x4FF, "TPDO4"),
+    (0x501, 0x57F, "RPDO4"),
+    (0x581, 0x5FF, "SDO server -> client"),
+    (0x601, 0x67F, "SDO client -> server"),
+    (0x701, 0x77F, "NMT error control (heartbeat, boot-up)"),
+    (0x7E4, 0x7E5, "LSS"),
+];
+
+/// What a CANopen (CiA 301) node takes a frame with identifier `id` for, if anything.
+pub fn canopen_meaning(id: u16) -> Option<&'static str> {
+    CANOPEN_PREDEFINED
+        .iter()
+        .find(|(lo, hi, _)| (*lo..=*hi).contains(&id))
+        .map(|(_, _, m)| *m)
 }
 
 #[cfg(test)]
@@ -193,17 +252,37 @@ mod tests {
                 }
             }
         }
+        for id in 0..=crate::frame::MAX_STANDARD_ID {
+            assert_eq!(seen[usize::from(id)], unpack(id).is_ok(), "{id:#05x}");
+        }
+    }
+
+    #[test]
+    fn canopen_meaning_only_where_the_protocol_means_the_same() {
+        for f in Function::ALL {
+            for node in 0..=MAX_LEGS {
+                let Ok(id) = pack(f, node) else { continue };
+                assert_ne!(id, 0x000);
+                match (f, canopen_meaning(id)) {
+                    (Function::Sync, Some("SYNC")) => {}
+                    (Function::Heartbeat, Some("NMT error control (heartbeat, boot-up)")) => {}
+                    (_, None) => {}
+                    (f, Some(m)) => panic!("{f:?} of node {node} on {id:#05x} reads as {m}"),
+                }
+            }
+        }
     }
 
     #[test]
     fn priorities_follow_the_documented_order() {
         let sync = pack(Function::Sync, 0).unwrap();
-        let status = pack(Function::Status, MAX_LEGS).unwrap();
+        let status = pack(Function::Status, 1).unwrap();
+        let status_last = pack(Function::Status, MAX_LEGS).unwrap();
         let cmd = pack(Function::Command, 1).unwrap();
         let cmd_last = pack(Function::Command, MAX_LEGS).unwrap();
         let sensor = pack(Function::Sensor, 1).unwrap();
-        let hb = pack(Function::Heartbeat, 0).unwrap();
-        assert!(sync < status && status < cmd && cmd_last < sensor && sensor < hb);
+        let hb = pack(Function::Heartbeat, 1).unwrap();
+        assert!(sync < status && status_last < cmd && cmd_last < sensor && sensor < hb);
     }
 
     #[test]
@@ -215,7 +294,7 @@ mod tests {
                 let passes = filters.iter().any(|f| f.passes(id));
                 let wanted = match unpack(id) {
                     Ok((f, n)) => match f.addressing() {
-                        Addressing::Broadcast | Addressing::FromAny => n == PLANT,
+                        Addressing::Broadcast => n == PLANT,
                         Addressing::ToLeg => n == node,
                         Addressing::FromLeg => false,
                     },
@@ -223,6 +302,7 @@ mod tests {
                 };
                 assert_eq!(passes, wanted, "node {node}, id {id:#05x}");
             }
+            assert!(!filters.iter().any(|f| f.passes(0x000)), "NMT passes");
         }
         assert_eq!(acceptance(0).count(), 0);
         assert_eq!(acceptance(MAX_LEGS + 1).count(), 0);
@@ -230,27 +310,21 @@ mod tests {
 
     #[test]
     fn acceptance_follows_pack() {
-        // Today's plan: Sync 0x000, Sensor/Config/Commit 0x180/0x200/0x280 + n,
-        // the plant's Heartbeat 0x380.
+        // Sync 0x080, Sensor 0x140 + n, Clock 0x160, Config/Commit 0x780/0x7A0 + n.
         let ids: heapless::Vec<u16, 8> = acceptance(3).map(|a| a.id).collect();
-        let want = [
-            pack(Function::Sync, PLANT).unwrap(),
-            pack(Function::Sensor, 3).unwrap(),
-            pack(Function::Config, 3).unwrap(),
-            pack(Function::ConfigCommit, 3).unwrap(),
-            pack(Function::Heartbeat, PLANT).unwrap(),
-        ];
-        assert_eq!(ids.as_slice(), want);
+        assert_eq!(ids.as_slice(), [0x080, 0x143, 0x160, 0x783, 0x7A3]);
     }
 
     #[test]
     fn node_rules() {
         assert_eq!(pack(Function::Sync, 1), Err(Error::BadNode(1)));
         assert_eq!(pack(Function::Sensor, 0), Err(Error::BadNode(0)));
-        assert_eq!(pack(Function::Sensor, 128), Err(Error::BadNode(128)));
-        assert!(pack(Function::Heartbeat, 0).is_ok());
-        assert_eq!(unpack(0x001), Err(Error::BadNode(1)));
-        assert_eq!(unpack(0x400), Err(Error::UnknownId(0x400)));
+        assert_eq!(pack(Function::Sensor, 32), Err(Error::BadNode(32)));
+        assert_eq!(pack(Function::Heartbeat, 0), Err(Error::BadNode(0)));
+        assert_eq!(unpack(0x000), Err(Error::UnknownId(0x000)));
+        assert_eq!(unpack(0x081), Err(Error::UnknownId(0x081)));
+        assert_eq!(unpack(0x700), Err(Error::UnknownId(0x700)));
+        assert_eq!(unpack(0x7E5), Err(Error::UnknownId(0x7E5)));
         assert_eq!(unpack(0x7FF), Err(Error::UnknownId(0x7FF)));
     }
 }

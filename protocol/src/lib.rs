@@ -2,32 +2,39 @@
 //!
 //! `no_std`, no heap, no `unsafe`. Classic CAN 2.0A frames ([`CanFrame`], 11-bit
 //! identifier, <= 8 data bytes, implementing [`embedded_can::Frame`]) are the unit
-//! every transport carries. Identifier = `function << 7 | node` ([`id`]); lower
-//! identifier = higher priority. All multi-byte fields are little-endian (DBC `@1`).
-//! Signed fields reserve their most negative raw value for "not available / out
-//! of range" (J1939-style): `emit` refuses an out-of-range value with
-//! [`Error::OutOfRange`] naming the field unless asked for [`RangePolicy::Flag`].
+//! every transport carries. Identifier = `base(function) + node` ([`id`]), a
+//! plan safe on a bus shared with CANopen (CiA 301) devices: the tick is CiA
+//! 301's SYNC, the legs' liveness its heartbeat, everything else sits in
+//! identifier ranges CiA 301 reserves (the table, with what a CANopen node
+//! takes each frame for, is in [`id`]). Lower identifier = higher priority. All
+//! multi-byte fields are little-endian (DBC `@1`). Signed fields reserve their
+//! most negative raw value for "not available / out of range" (J1939-style):
+//! `emit` refuses an out-of-range value with [`Error::OutOfRange`] naming the
+//! field unless asked for [`RangePolicy::Flag`].
 //!
 //! # Messages
 //!
-//! Rates at f_sc = 2 kHz; n = leg node 1..=[`MAX_LEGS`]. Layout as `bits: signal`.
+//! Protocol version [`PROTOCOL_VERSION`] = 2. Rates at f_sc = 2 kHz; n = leg node
+//! 1..=[`MAX_LEGS`]. Layout as `bits: signal`.
 //!
 //! | id | message | direction | rate | len | layout | scale | range | unit |
 //! |---|---|---|---|---|---|---|---|---|
-//! | 0x000 | Sync | plant -> all | 2 kHz | 2 | 0-15 TICK_LOW u16 | 1 | 0..=65535 | tick |
-//! | 0x080+n | Status | leg n -> plant | on change, <= 100 Hz | 8 | 0-7 status byte; 8-39 EVENT_TICK u32; 40-47 MISSED, 48-55 REJECTED, 56-63 FAULTS u8 | 1 | saturating | tick, frames |
-//! | 0x100+n | Command | leg n -> plant | 2 kHz | 6 | 0-15 TAU1, 16-31 TAU2 i16; 32-39 SEQ8 u8; 40-47 status byte | 0.02 | +-655.34 (-32768 = n/a) | N m |
-//! | 0x180+n | Sensor | plant -> leg n | 2 kHz | 8 | 0-15 THETA1, 16-31 THETA2 i16; 32-45 FX, 46-59 FY i14; 60-63 SEQ4 u4 | 1e-4; 0.5 | +-3.2767 (-32768 = n/a); +-4095.5 (-8192 = n/a) | rad; N |
-//! | 0x200+n | Config | plant -> leg n | before the run | 5 | 0-7 INDEX (mux); 8-39 value u32 / f32 bits | exact | [`params`] table | SI |
-//! | 0x280+n | ConfigCommit | plant -> leg n | after the Config set | 5 | 0-31 HASH u32; 32-39 COUNT u8 | | CRC-32C; 23 | |
-//! | 0x300+n | ConfigAck | leg n -> plant | answer to commit | 5 | 0-31 HASH u32; 32-39 RESULT u8 | | [`AckResult`] | |
-//! | 0x380+n, 0x380 | Heartbeat | every node | 10 Hz | 6 | 0-7 STATE u8; 8-15 PROTO_VERSION u8; 16-47 TICK u32 | 1 | | tick |
+//! | 0x080 | Sync (CiA 301 SYNC) | plant -> all | 2 kHz | 1 | 0-7 COUNTER u8 = k mod 240 + 1 | 1 | 1..=240 | |
+//! | 0x100+n | Status | leg n -> plant | on change, <= 100 Hz | 8 | 0-7 status byte; 8-39 EVENT_TICK u32; 40-47 MISSED, 48-55 REJECTED, 56-63 FAULTS u8 | 1 | saturating | tick, frames |
+//! | 0x120+n | Command | leg n -> plant | 2 kHz | 6 | 0-15 TAU1, 16-31 TAU2 i16; 32-39 SEQ8 u8; 40-47 status byte | 0.02 | +-655.34 (-32768 = n/a) | N m |
+//! | 0x140+n | Sensor | plant -> leg n | 2 kHz | 8 | 0-15 THETA1, 16-31 THETA2 i16; 32-45 FX, 46-59 FY i14; 60-63 SEQ4 u4 | 1e-4; 0.5 | +-3.2767 (-32768 = n/a); +-4095.5 (-8192 = n/a) | rad; N |
+//! | 0x160 | Clock | plant -> all | before a re-configuration | 4 | 0-31 TICK u32 | 1 | | tick |
+//! | 0x700+n | Heartbeat (CiA 301) | leg n -> all | 10 Hz; boot-up after a reset | 1 | 0-7 NMT_STATE u8 | | 0x00, 0x04, 0x05, 0x7F | |
+//! | 0x780+n | Config | plant -> leg n | before the run | 5 | 0-7 INDEX (mux); 8-39 value u32 / f32 bits | exact | [`params`] table | SI |
+//! | 0x7A0+n | ConfigCommit | plant -> leg n | after the Config set | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 COUNT u8 | | 2; CRC-32C; 23 | |
+//! | 0x7C0+n | ConfigAck | leg n -> plant | answer to commit | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 RESULT u8 | | 2; [`AckResult`] | |
 //!
 //! Status byte: bits 0-1 [`NodeState`], 2-5 [`FaultCode`], 6 SAT1, 7 SAT2 (hip/knee
 //! demand clamped, eq. 7). Per-message details: [`wire`]'s modules; the tick rule
-//! for stale or reordered frames: [`seq`]; the configuration exchange: [`config`];
-//! the bus-load budget: [`budget`]; serial framing: [`serial`]; the DBC: [`dbc`]
-//! (committed as `protocol/hexapod.dbc`, checked by a test).
+//! for stale or reordered frames: [`seq`]; the configuration exchange and the
+//! version check: [`config`], [`wire::config`]; the bus-load budget: [`budget`];
+//! serial framing: [`serial`]; the DBC: [`dbc`] (committed as
+//! `protocol/hexapod.dbc`, checked by a test).
 #![cfg_attr(not(test), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -56,9 +63,10 @@ pub use message::Message;
 pub use params::{LegParams, Param, PARAM_COUNT};
 pub use seq::{seq4_matches, seq8_matches, TickTracker};
 pub use signal::RangePolicy;
+pub use wire::clock::ClockRepr;
 pub use wire::command::CommandRepr;
-pub use wire::config::{AckRepr, AckResult, CommitRepr, ConfigRepr};
-pub use wire::heartbeat::HeartbeatRepr;
+pub use wire::config::{AckRepr, AckResult, CommitRepr, ConfigRepr, PROTOCOL_VERSION};
+pub use wire::heartbeat::{HeartbeatRepr, NmtState};
 pub use wire::sensor::SensorRepr;
 pub use wire::state::{FaultCode, NodeState, StatusByte};
 pub use wire::status::StatusRepr;

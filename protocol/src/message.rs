@@ -4,6 +4,7 @@ use crate::error::Error;
 use crate::frame::CanFrame;
 use crate::id::{pack, unpack, Function};
 use crate::signal::RangePolicy;
+use crate::wire::clock::{self, ClockRepr};
 use crate::wire::command::{self, CommandRepr};
 use crate::wire::config::{self, AckRepr, CommitRepr, ConfigRepr};
 use crate::wire::heartbeat::{self, HeartbeatRepr};
@@ -16,6 +17,8 @@ use crate::wire::sync::{self, SyncRepr};
 pub enum Message {
     /// Tick start, plant -> all.
     Sync(SyncRepr),
+    /// The plant's full tick, plant -> all.
+    Clock(ClockRepr),
     /// Joint angles and foot force, plant -> leg.
     Sensor(SensorRepr),
     /// Torque command, leg -> plant.
@@ -38,6 +41,7 @@ impl Message {
     pub fn function(&self) -> Function {
         match self {
             Message::Sync(_) => Function::Sync,
+            Message::Clock(_) => Function::Clock,
             Message::Sensor(_) => Function::Sensor,
             Message::Command(_) => Function::Command,
             Message::Status(_) => Function::Status,
@@ -60,6 +64,7 @@ impl Message {
         let d = frame.payload();
         let m = match function {
             Function::Sync => Message::Sync(SyncRepr::parse(d)?),
+            Function::Clock => Message::Clock(ClockRepr::parse(d)?),
             Function::Sensor => Message::Sensor(SensorRepr::parse(d)?),
             Function::Command => Message::Command(CommandRepr::parse(d)?),
             Function::Status => Message::Status(StatusRepr::parse(d)?),
@@ -89,6 +94,9 @@ impl Message {
             Message::Sync(r) => r
                 .emit(&mut buf[..usize::from(sync::LEN)])
                 .map(|_| sync::LEN),
+            Message::Clock(r) => r
+                .emit(&mut buf[..usize::from(clock::LEN)])
+                .map(|_| clock::LEN),
             Message::Sensor(r) => r
                 .emit(&mut buf[..usize::from(sensor::LEN)], policy)
                 .map(|_| sensor::LEN),
@@ -105,11 +113,11 @@ impl Message {
                 .emit(&mut buf[..usize::from(config::LEN)])
                 .map(|_| config::LEN),
             Message::ConfigCommit(r) => r
-                .emit(&mut buf[..usize::from(config::LEN)])
-                .map(|_| config::LEN),
+                .emit(&mut buf[..usize::from(config::COMMIT_LEN)])
+                .map(|_| config::COMMIT_LEN),
             Message::ConfigAck(r) => r
-                .emit(&mut buf[..usize::from(config::LEN)])
-                .map(|_| config::LEN),
+                .emit(&mut buf[..usize::from(config::COMMIT_LEN)])
+                .map(|_| config::COMMIT_LEN),
         }?;
         CanFrame::from_array(id, buf, len)
     }
@@ -119,46 +127,48 @@ impl Message {
 pub const fn frame_len(function: Function) -> u8 {
     match function {
         Function::Sync => sync::LEN,
+        Function::Clock => clock::LEN,
         Function::Sensor => sensor::LEN,
         Function::Command => command::LEN,
         Function::Status => status::LEN,
         Function::Heartbeat => heartbeat::LEN,
-        Function::Config | Function::ConfigCommit | Function::ConfigAck => config::LEN,
+        Function::Config => config::LEN,
+        Function::ConfigCommit | Function::ConfigAck => config::COMMIT_LEN,
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::wire::state::NodeState;
+    use crate::wire::heartbeat::NmtState;
 
     #[test]
     fn node_and_length_rules() {
         let s = Message::Sync(SyncRepr::for_tick(7));
         assert_eq!(s.emit(1), Err(Error::BadNode(1)));
         let f = s.emit(0).unwrap();
-        assert_eq!((f.raw_id(), f.len()), (0x000, 2));
+        assert_eq!((f.raw_id(), f.payload()), (0x080, [8u8].as_slice()));
         assert_eq!(Message::parse_addressed(&f), Ok((0, s)));
         let hb = Message::Heartbeat(HeartbeatRepr {
-            state: NodeState::Running,
-            version: 1,
-            tick: 9,
+            state: NmtState::Operational,
         });
         let f = hb.emit(5).unwrap();
-        assert_eq!(f.raw_id(), 0x385);
-        // A heartbeat id with a sync-sized payload is refused, not misread.
-        let bad = CanFrame::new(0x385, &[0, 0]).unwrap();
+        assert_eq!((f.raw_id(), f.payload()), (0x705, [5u8].as_slice()));
+        // A heartbeat id with a clock-sized payload is refused, not misread.
+        let bad = CanFrame::new(0x705, &[0, 0, 0, 0]).unwrap();
         assert_eq!(
             Message::parse(&bad),
             Err(Error::BadLength {
-                expected: 6,
-                actual: 2
+                expected: 1,
+                actual: 4
             })
         );
-        assert_eq!(
-            Message::parse(&CanFrame::new(0x500, &[]).unwrap()),
-            Err(Error::UnknownId(0x500))
-        );
+        for id in [0x000, 0x081, 0x500, 0x700] {
+            assert_eq!(
+                Message::parse(&CanFrame::new(id, &[]).unwrap()),
+                Err(Error::UnknownId(id))
+            );
+        }
     }
 
     #[test]

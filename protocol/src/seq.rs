@@ -1,9 +1,12 @@
 //! Tying frames to ticks: the rule by which stale or reordered data is rejected.
 //!
-//! 1. The plant starts tick k with Sync(`k mod 65536`). A node extends it to the
-//!    full tick with [`extend_tick`] from the tick it last knew (the plant's
-//!    Heartbeat carries the full tick, for a node that joins late). A Sync that
-//!    does not move the tick forward is stale and ignored ([`TickTracker::on_sync`]).
+//! 1. The plant starts tick k with Sync(COUNTER = `k mod 240 + 1`, CiA 301's
+//!    SYNC counter, [`sync_counter`]). A node extends it to the full tick
+//!    with [`extend_sync`] from the tick it last knew (the plant's Clock frame
+//!    carries the full tick, for a node that joins late, e.g. after a reset).
+//!    A Sync that does not move the tick forward is stale and ignored
+//!    ([`TickTracker::on_sync`]); up to 119 missed Syncs are recognised as
+//!    such, a Sync up to 120 ticks old as stale.
 //! 2. A Sensor frame is data of tick k iff it arrives after Sync(k) and before
 //!    Sync(k + 1) and its `SEQ4 == k mod 16` ([`seq4_matches`]); any other SEQ4 is
 //!    stale or reordered and is rejected (and counted).
@@ -15,6 +18,28 @@
 //!    one. Rule 2 and 3 exclude it on a bus (a frame only counts within its
 //!    tick's window, and a bus delivers in order within microseconds); the
 //!    serial batch carries the full 32-bit tick.
+
+/// The largest SYNC counter (CiA 301: the synchronous counter overflow value is at most 240).
+pub const SYNC_COUNTER_MAX: u8 = 240;
+
+/// The Sync frame's counter of tick `tick`: `tick mod 240 + 1`, 1..=240.
+pub const fn sync_counter(tick: u32) -> u8 {
+    (tick % SYNC_COUNTER_MAX as u32) as u8 + 1
+}
+
+/// The tick whose Sync counter is `counter` (1..=240), nearest to `reference`
+/// (from 119 ticks before to 120 after it). A counter outside 1..=240 is
+/// read modulo 240 (`SyncRepr::parse` refuses it before it gets here).
+pub fn extend_sync(reference: u32, counter: u8) -> u32 {
+    let m = u32::from(SYNC_COUNTER_MAX);
+    let want = u32::from(counter.wrapping_sub(1)) % m;
+    let ahead = (want + m - reference % m) % m;
+    if ahead > m / 2 {
+        reference.wrapping_sub(m - ahead)
+    } else {
+        reference.wrapping_add(ahead)
+    }
+}
 
 /// `tick mod 16`, the Sensor frame's sequence.
 pub const fn seq4(tick: u32) -> u8 {
@@ -65,12 +90,6 @@ pub fn freshness(tick: u32, seq: u16, bits: u8) -> Freshness {
     }
 }
 
-/// The tick whose low 16 bits are `low`, nearest to `reference` (ties go forward).
-pub fn extend_tick(reference: u32, low: u16) -> u32 {
-    let delta = low.wrapping_sub(reference as u16) as i16;
-    reference.wrapping_add(delta as i32 as u32)
-}
-
 /// A node's view of the current tick.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct TickTracker {
@@ -102,16 +121,17 @@ impl TickTracker {
         self.tick
     }
 
-    /// Sets the full tick from the plant's Heartbeat.
-    pub fn on_heartbeat(&mut self, tick: u32) {
+    /// Sets the full tick from the plant's Clock frame.
+    pub fn on_clock(&mut self, tick: u32) {
         self.tick = Some(tick);
     }
 
-    /// Applies a Sync's `TICK_LOW`.
-    pub fn on_sync(&mut self, tick_low: u16) -> SyncEvent {
+    /// Applies a Sync's counter.
+    pub fn on_sync(&mut self, counter: u8) -> SyncEvent {
         match self.tick {
             None => {
-                let t = extend_tick(0, tick_low);
+                // The first Sync a node hears: the run's first 240 ticks.
+                let t = u32::from(counter.wrapping_sub(1)) % u32::from(SYNC_COUNTER_MAX);
                 self.tick = Some(t);
                 SyncEvent::Advanced {
                     tick: t,
@@ -119,9 +139,9 @@ impl TickTracker {
                 }
             }
             Some(prev) => {
-                let t = extend_tick(prev, tick_low);
+                let t = extend_sync(prev, counter);
                 let step = t.wrapping_sub(prev);
-                if step == 0 || step > u32::from(u16::MAX / 2) {
+                if step == 0 || step > u32::from(SYNC_COUNTER_MAX / 2) {
                     return SyncEvent::Stale;
                 }
                 self.tick = Some(t);
@@ -164,47 +184,75 @@ mod tests {
     }
 
     #[test]
-    fn extend_tick_across_wrap() {
-        assert_eq!(extend_tick(65_535, 0), 65_536);
-        assert_eq!(extend_tick(65_536, 65_535), 65_535);
-        assert_eq!(extend_tick(1_000_000, (1_000_000u32 + 5) as u16), 1_000_005);
-        assert_eq!(extend_tick(0, 65_535), u32::MAX);
+    fn extend_sync_across_wrap() {
+        // (2^32 is no multiple of 240: the counter jumps where the 32-bit tick
+        // wraps, after 24.8 days at 2 kHz.)
+        for reference in [119u32, 239, 240, 1_000_000, u32::MAX - 120] {
+            for d in -119i64..=120 {
+                let t = (i64::from(reference) + d).rem_euclid(1 << 32) as u32;
+                assert_eq!(
+                    extend_sync(reference, sync_counter(t)),
+                    t,
+                    "reference {reference}, offset {d}"
+                );
+            }
+        }
+        assert_eq!(sync_counter(u32::MAX), (u32::MAX % 240) as u8 + 1);
     }
 
     #[test]
     fn tracker_advances_and_ignores_stale() {
         let mut t = TickTracker::new();
+        let c = sync_counter;
         assert!(!t.accepts_sensor(0));
         assert_eq!(
-            t.on_sync(0),
+            t.on_sync(c(0)),
             SyncEvent::Advanced {
                 tick: 0,
                 skipped: 0
             }
         );
         assert_eq!(
-            t.on_sync(1),
+            t.on_sync(c(1)),
             SyncEvent::Advanced {
                 tick: 1,
                 skipped: 0
             }
         );
-        assert_eq!(t.on_sync(1), SyncEvent::Stale);
-        assert_eq!(t.on_sync(0), SyncEvent::Stale);
+        assert_eq!(t.on_sync(c(1)), SyncEvent::Stale);
+        assert_eq!(t.on_sync(c(0)), SyncEvent::Stale);
         assert_eq!(
-            t.on_sync(4),
+            t.on_sync(c(4)),
             SyncEvent::Advanced {
                 tick: 4,
                 skipped: 2
             }
         );
         assert!(t.accepts_sensor(4) && !t.accepts_sensor(3));
-        t.on_heartbeat(70_000);
+        t.on_clock(70_000);
         assert_eq!(
-            t.on_sync(70_001u32 as u16),
+            t.on_sync(c(70_001)),
             SyncEvent::Advanced {
                 tick: 70_001,
                 skipped: 0
+            }
+        );
+        // The counter wraps every 240 ticks; the tracker follows across it.
+        for k in 70_002..70_002 + 1000 {
+            assert_eq!(
+                t.on_sync(c(k)),
+                SyncEvent::Advanced {
+                    tick: k,
+                    skipped: 0
+                }
+            );
+        }
+        assert_eq!(t.on_sync(c(71_001 - 119)), SyncEvent::Stale);
+        assert_eq!(
+            t.on_sync(c(71_001 + 119)),
+            SyncEvent::Advanced {
+                tick: 71_001 + 119,
+                skipped: 118
             }
         );
     }

@@ -15,6 +15,27 @@ def main():
     db = cantools.database.load_file(sys.argv[1], strict=True)
     assert len(db.messages) > 0, "no messages"
     print(f"parsed {len(db.messages)} messages, {len(db.nodes)} nodes")
+    # The attributes: bus type and name, and a cycle time for every cyclic
+    # message (GenMsgCycleTime is whole ms: the 0.5 ms tick messages say 1,
+    # GenMsgCycleTimeUs 500).
+    attrs = db.dbc.attributes
+    assert attrs["BusType"].value == "CAN", attrs
+    assert attrs["DBName"].value == "hexapod", attrs
+    cyclic = 0
+    for m in db.messages:
+        assert not m.is_extended_frame, m.name
+        assert m.send_type in ("Cyclic", "Spontaneous"), (m.name, m.send_type)
+        if m.send_type != "Cyclic":
+            assert m.cycle_time is None, (m.name, m.cycle_time)
+            continue
+        cyclic += 1
+        us = m.dbc.attributes["GenMsgCycleTimeUs"].value
+        assert m.cycle_time == -(-us // 1000), (m.name, m.cycle_time, us)
+        base = m.name.split("_LEG")[0]
+        want = {"SYNC": 500, "SENSOR": 500, "COMMAND": 500, "HEARTBEAT": 100_000}[base]
+        assert us == want, (m.name, us)
+    assert cyclic == 1 + 3 * (len(db.nodes) - 1), cyclic
+    print(f"cycle times: {cyclic} cyclic messages, each with GenMsgCycleTime")
     if len(sys.argv) < 3:
         return 0
     failures = 0

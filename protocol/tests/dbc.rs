@@ -41,11 +41,8 @@ fn sample_frames() -> String {
         let hex: String = f.payload().iter().map(|b| format!("{b:02X}")).collect();
         writeln!(out, "{:03X} {} {}", f.raw_id(), hex, expect).unwrap();
     };
-    line(
-        &Message::Sync(SyncRepr::for_tick(70_000)),
-        0,
-        "TICK_LOW=4464",
-    );
+    line(&Message::Sync(SyncRepr::for_tick(70_000)), 0, "COUNTER=161");
+    line(&Message::Clock(ClockRepr { tick: 70_000 }), 0, "TICK=70000");
     let s = SensorRepr {
         theta: [Some(0.5123), Some(-1.2345)],
         force: [Some(-12.5), Some(480.0)],
@@ -96,20 +93,19 @@ fn sample_frames() -> String {
         2,
         "STATE=FAULT FAULT=WATCHDOG SAT1=0 SAT2=1 EVENT_TICK=123456 MISSED=7 REJECTED=2 FAULTS=1",
     );
-    let hb = HeartbeatRepr {
-        state: NodeState::Ready,
-        version: 1,
-        tick: 6000,
-    };
     line(
-        &Message::Heartbeat(hb),
-        0,
-        "STATE=READY PROTO_VERSION=1 TICK=6000",
+        &Message::Heartbeat(HeartbeatRepr {
+            state: NmtState::Operational,
+        }),
+        1,
+        "NMT_STATE=OPERATIONAL",
     );
     line(
-        &Message::Heartbeat(hb),
+        &Message::Heartbeat(HeartbeatRepr {
+            state: NmtState::BootUp,
+        }),
         5,
-        "STATE=READY PROTO_VERSION=1 TICK=6000",
+        "NMT_STATE=BOOT_UP",
     );
     line(
         &Message::Config(ConfigRepr::from_f32(Param::DutyFactor, 0.75)),
@@ -145,7 +141,7 @@ fn sample_frames() -> String {
             count: 23,
         }),
         4,
-        "HASH=3735928559 COUNT=23",
+        "PROTO_VERSION=2 HASH=3735928559 COUNT=23",
     );
     line(
         &Message::ConfigAck(AckRepr {
@@ -153,7 +149,7 @@ fn sample_frames() -> String {
             result: AckResult::HashMismatch,
         }),
         4,
-        "HASH=7 RESULT=HASH_MISMATCH",
+        "PROTO_VERSION=2 HASH=7 RESULT=HASH_MISMATCH",
     );
     out
 }

@@ -39,7 +39,8 @@ fn status_byte() -> impl Strategy<Value = StatusByte> {
 fn message() -> impl Strategy<Value = (u8, Message)> {
     let leg = 1..=MAX_LEGS;
     prop_oneof![
-        any::<u16>().prop_map(|t| (0, Message::Sync(SyncRepr { tick_low: t }))),
+        any::<u32>().prop_map(|t| (0, Message::Sync(SyncRepr::for_tick(t)))),
+        any::<u32>().prop_map(|tick| (0, Message::Clock(ClockRepr { tick }))),
         (
             leg.clone(),
             opt_value(sensor::THETA1),
@@ -83,14 +84,8 @@ fn message() -> impl Strategy<Value = (u8, Message)> {
                 })
             )
         ),
-        (0..=MAX_LEGS, state(), any::<u8>(), any::<u32>()).prop_map(|(n, state, version, tick)| (
-            n,
-            Message::Heartbeat(HeartbeatRepr {
-                state,
-                version,
-                tick
-            })
-        )),
+        (leg.clone(), prop::sample::select(NmtState::ALL.to_vec()))
+            .prop_map(|(n, state)| (n, Message::Heartbeat(HeartbeatRepr { state }))),
         (
             leg.clone(),
             prop::sample::select(Param::ALL.to_vec()),

@@ -29,7 +29,9 @@ fn reconfigure(
         .copied()
         .collect();
     node.needs_config.clear();
-    let frames = plant_node::config_frames(&legs).map_err(HilError::BadInput)?;
+    // The Clock first: a leg that was reset has lost its tick.
+    let mut frames: Vec<_> = plant_node::clock_frame(k).into_iter().collect();
+    frames.extend(plant_node::config_frames(&legs).map_err(HilError::BadInput)?);
     log_frames(bus, t, port.info().iface, &frames)?;
     port.send(k, &frames)
         .map_err(|e| HilError::RunFailed(format!("tick {k}: re-configuring: {e}")))?;

@@ -1,25 +1,42 @@
 //! The configuration exchange: Config, ConfigCommit (plant -> leg n), ConfigAck (leg n -> plant).
 //!
-//! Config (id 0x200 + n, 5 bytes, one per parameter, before the run):
+//! Config (id 0x780 + n, 5 bytes, one per parameter, before the run):
 //!
 //! | bits | signal | raw | range |
 //! |---|---|---|---|
 //! | 0-7 | INDEX (multiplexor) | u8 | 0..PARAM_COUNT, table in [`crate::params`] |
 //! | 8-39 | value (multiplexed by INDEX) | u32 or f32 raw bits | per parameter |
 //!
-//! ConfigCommit (id 0x280 + n, 5 bytes): HASH u32 (bits 0-31, [`crate::params::LegParams::hash`]),
-//! COUNT u8 (bits 32-39, = PARAM_COUNT).
+//! ConfigCommit (id 0x7A0 + n, 6 bytes): PROTO_VERSION u8 (bits 0-7, [`PROTOCOL_VERSION`]),
+//! HASH u32 (bits 8-39, [`crate::params::LegParams::hash`]), COUNT u8 (bits 40-47, = PARAM_COUNT).
 //!
-//! ConfigAck (id 0x300 + n, 5 bytes): HASH u32 (bits 0-31, the hash the leg computed over
-//! what it received, missing slots as 0), RESULT u8 (bits 32-39, [`AckResult`]).
+//! ConfigAck (id 0x7C0 + n, 6 bytes): PROTO_VERSION u8 (bits 0-7), HASH u32 (bits 8-39, the hash
+//! the leg computed over what it received, missing slots as 0), RESULT u8 (bits 40-47,
+//! [`AckResult`]).
+//!
+//! The version byte is the first byte of both frames in this and every later
+//! version, so two ends of different versions refuse each other by it before
+//! reading anything else: parsing a commit or an ack of another version is
+//! [`Error::Version`]; a leg answers such a commit with
+//! [`AckResult::VersionMismatch`], and the plant stops with the two versions
+//! named.
 
 use crate::error::{Error, Field};
 use crate::params::Param;
 use crate::signal::{Kind, Scale, Signal};
 use crate::wire::Packet;
 
-/// Data length of all three messages.
+/// Data length of Config.
 pub const LEN: u8 = 5;
+
+/// Data length of ConfigCommit and ConfigAck.
+pub const COMMIT_LEN: u8 = 6;
+
+/// The version of this protocol: the wire layout of every frame. It changes
+/// whenever a frame's identifier, length or layout does.
+/// Version 1: ids `function << 7 | node`, a 2-byte Sync on 0x000.
+/// Version 2: the CANopen-safe plan of [`crate::id`], a 1-byte Sync on 0x080.
+pub const PROTOCOL_VERSION: u8 = 2;
 
 const fn u(name: &'static str, field: Field, start: u8, bits: u8, c: &'static str) -> Signal {
     Signal {
@@ -50,11 +67,19 @@ pub const VALUE: Signal = u(
     32,
     "parameter value: u32 or f32 raw bits",
 );
+/// Commit / Ack: the sender's protocol version (the first byte in every version).
+pub const VERSION: Signal = u(
+    "PROTO_VERSION",
+    Field::Version,
+    0,
+    8,
+    "protocol version of the sender",
+);
 /// Commit / Ack: the configuration hash.
 pub const HASH: Signal = u(
     "HASH",
     Field::Counter,
-    0,
+    8,
     32,
     "CRC-32C of the parameter set",
 );
@@ -62,12 +87,20 @@ pub const HASH: Signal = u(
 pub const COUNT: Signal = u(
     "COUNT",
     Field::ParamCount,
-    32,
+    40,
     8,
     "number of parameters sent",
 );
 /// Ack: result code.
-pub const RESULT: Signal = u("RESULT", Field::AckResult, 32, 8, "result (VAL_ table)");
+pub const RESULT: Signal = u("RESULT", Field::AckResult, 40, 8, "result (VAL_ table)");
+
+/// Refuses a commit or ack of another version (by its first byte), then a wrong length.
+fn versioned(data: &[u8]) -> Result<Packet<&[u8]>, Error> {
+    match data.first() {
+        Some(&got) if got != PROTOCOL_VERSION => Err(Error::Version { got }),
+        _ => Packet::new_checked(data, COMMIT_LEN),
+    }
+}
 
 /// One parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -122,9 +155,9 @@ pub struct CommitRepr {
 }
 
 impl CommitRepr {
-    /// Parses the data bytes.
+    /// Parses the data bytes (another protocol version is [`Error::Version`]).
     pub fn parse(data: &[u8]) -> Result<CommitRepr, Error> {
-        let p = Packet::new_checked(data, LEN)?;
+        let p = versioned(data)?;
         Ok(CommitRepr {
             hash: p.get(&HASH) as u32,
             count: p.get(&COUNT) as u8,
@@ -133,7 +166,8 @@ impl CommitRepr {
 
     /// Writes the data bytes.
     pub fn emit(&self, buf: &mut [u8]) -> Result<(), Error> {
-        let mut p = Packet::new_checked(buf, LEN)?;
+        let mut p = Packet::new_checked(buf, COMMIT_LEN)?;
+        p.set(&VERSION, i64::from(PROTOCOL_VERSION));
         p.set(&HASH, i64::from(self.hash));
         p.set(&COUNT, i64::from(self.count));
         Ok(())
@@ -152,15 +186,18 @@ pub enum AckResult {
     Incomplete = 2,
     /// 3: a value was refused (see [`crate::params::LegParams::from_raw`]).
     InvalidValue = 3,
+    /// 4: the commit was of another protocol version (the ack's VERSION is the leg's).
+    VersionMismatch = 4,
 }
 
 impl AckResult {
     /// Every result, by code.
-    pub const ALL: [AckResult; 4] = [
+    pub const ALL: [AckResult; 5] = [
         AckResult::Accepted,
         AckResult::HashMismatch,
         AckResult::Incomplete,
         AckResult::InvalidValue,
+        AckResult::VersionMismatch,
     ];
 
     /// DBC value-table name.
@@ -170,6 +207,7 @@ impl AckResult {
             AckResult::HashMismatch => "HASH_MISMATCH",
             AckResult::Incomplete => "INCOMPLETE",
             AckResult::InvalidValue => "INVALID_VALUE",
+            AckResult::VersionMismatch => "VERSION_MISMATCH",
         }
     }
 }
@@ -184,9 +222,9 @@ pub struct AckRepr {
 }
 
 impl AckRepr {
-    /// Parses the data bytes.
+    /// Parses the data bytes (another protocol version is [`Error::Version`]).
     pub fn parse(data: &[u8]) -> Result<AckRepr, Error> {
-        let p = Packet::new_checked(data, LEN)?;
+        let p = versioned(data)?;
         let code = p.get(&RESULT) as usize;
         Ok(AckRepr {
             hash: p.get(&HASH) as u32,
@@ -198,7 +236,8 @@ impl AckRepr {
 
     /// Writes the data bytes.
     pub fn emit(&self, buf: &mut [u8]) -> Result<(), Error> {
-        let mut p = Packet::new_checked(buf, LEN)?;
+        let mut p = Packet::new_checked(buf, COMMIT_LEN)?;
+        p.set(&VERSION, i64::from(PROTOCOL_VERSION));
         p.set(&HASH, i64::from(self.hash));
         p.set(&RESULT, self.result as i64);
         Ok(())
@@ -213,8 +252,8 @@ mod tests {
     fn layouts_and_bytes() {
         use crate::wire::tests::check_layout;
         check_layout(&[INDEX, VALUE], LEN);
-        check_layout(&[HASH, COUNT], LEN);
-        check_layout(&[HASH, RESULT], LEN);
+        check_layout(&[VERSION, HASH, COUNT], COMMIT_LEN);
+        check_layout(&[VERSION, HASH, RESULT], COMMIT_LEN);
         let c = ConfigRepr::from_f32(Param::DutyFactor, 0.5);
         let mut b = [0u8; 5];
         c.emit(&mut b).unwrap();
@@ -231,10 +270,26 @@ mod tests {
             hash: 0x0102_0304,
             result: AckResult::InvalidValue,
         };
+        let mut b = [0u8; 6];
         a.emit(&mut b).unwrap();
-        assert_eq!(b, [4, 3, 2, 1, 3]);
+        assert_eq!(b, [PROTOCOL_VERSION, 4, 3, 2, 1, 3]);
         assert_eq!(AckRepr::parse(&b), Ok(a));
-        b[4] = 4;
+        b[5] = 5;
         assert_eq!(AckRepr::parse(&b), Err(Error::BadCode(Field::AckResult)));
+        // Another version is refused by its first byte, whatever its length.
+        for other in [[1u8, 4, 3, 2, 1].as_slice(), &[3, 0, 0, 0, 0, 0, 0, 0]] {
+            assert_eq!(AckRepr::parse(other), Err(Error::Version { got: other[0] }));
+            assert_eq!(
+                CommitRepr::parse(other),
+                Err(Error::Version { got: other[0] })
+            );
+        }
+        let c = CommitRepr {
+            hash: 0xAABB_CCDD,
+            count: 23,
+        };
+        c.emit(&mut b).unwrap();
+        assert_eq!(b, [PROTOCOL_VERSION, 0xDD, 0xCC, 0xBB, 0xAA, 23]);
+        assert_eq!(CommitRepr::parse(&b), Ok(c));
     }
 }

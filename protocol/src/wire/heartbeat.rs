@@ -1,13 +1,19 @@
-//! Heartbeat (id 0x380 + n, every node, [`HEARTBEAT_PERIOD_TICKS`], 6 bytes).
+//! Heartbeat (id 0x700 + n, leg n -> all, [`HEARTBEAT_PERIOD_TICKS`], 1 byte):
+//! CiA 301's heartbeat, so a CANopen master on the bus reads it as what it is.
 //!
-//! | bits | signal | raw | scale | range | unit |
-//! |---|---|---|---|---|---|
-//! | 0-7 | STATE | u8 | | [`NodeState`] | |
-//! | 8-15 | PROTO_VERSION | u8 | 1 | [`PROTOCOL_VERSION`] | |
-//! | 16-47 | TICK | u32 | 1 | 0..=2^32-1 | tick |
+//! | bits | signal | raw | range |
+//! |---|---|---|---|
+//! | 0-6 | NMT_STATE | u7 | [`NmtState`]: 0x00 boot-up, 0x04 stopped, 0x05 operational, 0x7F pre-operational |
+//! | 7 | (toggle bit of node guarding: always 0) | | |
 //!
-//! `TICK` is the sender's current tick: from the plant it lets a node that joined
-//! late recover the high bits that Sync does not carry.
+//! A leg sends the boot-up message (state 0x00) once after a reset (the
+//! plant configures it again), then its NMT state every
+//! [`HEARTBEAT_PERIOD_TICKS`]: pre-operational until its first tick,
+//! operational while it runs its control loop, a latched fault included (it
+//! keeps sending zero-torque Commands, as an operational node sends PDOs;
+//! the fault itself is in Status). The node's own state and fault travel
+//! in Status and Command; the protocol version in the configuration
+//! exchange ([`crate::wire::config`]).
 
 use crate::error::{Error, Field};
 use crate::signal::{Kind, Scale, Signal};
@@ -15,78 +21,91 @@ use crate::wire::state::NodeState;
 use crate::wire::Packet;
 
 /// Data length.
-pub const LEN: u8 = 6;
-
-/// Protocol version carried by every heartbeat.
-pub const PROTOCOL_VERSION: u8 = 1;
+pub const LEN: u8 = 1;
 
 /// Heartbeat period in ticks (10 Hz at 2 kHz).
 pub const HEARTBEAT_PERIOD_TICKS: u32 = 200;
 
-const fn sig(
-    name: &'static str,
-    field: Field,
-    start: u8,
-    bits: u8,
-    unit: &'static str,
-    c: &'static str,
-) -> Signal {
-    Signal {
-        name,
-        field,
-        start,
-        bits,
-        kind: Kind::Unsigned,
-        scale: Scale::ONE,
-        unit,
-        comment: c,
+/// The NMT state (CiA 301, table of the heartbeat's states).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum NmtState {
+    /// 0x00: boot-up (sent once after a reset).
+    BootUp = 0x00,
+    /// 0x04: stopped.
+    Stopped = 0x04,
+    /// 0x05: operational.
+    Operational = 0x05,
+    /// 0x7F: pre-operational.
+    PreOperational = 0x7F,
+}
+
+impl NmtState {
+    /// Every state, by code.
+    pub const ALL: [NmtState; 4] = [
+        NmtState::BootUp,
+        NmtState::Stopped,
+        NmtState::Operational,
+        NmtState::PreOperational,
+    ];
+
+    /// The state of a code (CiA 301 defines no other).
+    #[inline]
+    pub fn from_code(code: i64) -> Result<NmtState, Error> {
+        NmtState::ALL
+            .into_iter()
+            .find(|s| *s as i64 == code)
+            .ok_or(Error::BadCode(Field::State))
+    }
+
+    /// The NMT state a leg in `state` reports.
+    pub const fn of(state: NodeState) -> NmtState {
+        match state {
+            NodeState::Init | NodeState::Ready => NmtState::PreOperational,
+            NodeState::Running | NodeState::Fault => NmtState::Operational,
+        }
+    }
+
+    /// DBC value-table name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            NmtState::BootUp => "BOOT_UP",
+            NmtState::Stopped => "STOPPED",
+            NmtState::Operational => "OPERATIONAL",
+            NmtState::PreOperational => "PRE_OPERATIONAL",
+        }
     }
 }
 
-/// Node state.
-pub const STATE: Signal = sig("STATE", Field::State, 0, 8, "", "node state (VAL_ table)");
-/// Protocol version.
-pub const VERSION: Signal = sig(
-    "PROTO_VERSION",
-    Field::Version,
-    8,
-    8,
-    "",
-    "protocol version",
-);
-/// Current tick of the sender.
-pub const TICK: Signal = sig(
-    "TICK",
-    Field::Counter,
-    16,
-    32,
-    "tick",
-    "sender's current tick k",
-);
+/// The NMT state.
+pub const STATE: Signal = Signal {
+    name: "NMT_STATE",
+    field: Field::State,
+    start: 0,
+    bits: 8,
+    kind: Kind::Unsigned,
+    scale: Scale::ONE,
+    unit: "",
+    comment: "CiA 301 NMT state (VAL_ table)",
+};
 
 /// Every signal, in bit order.
-pub const SIGNALS: [Signal; 3] = [STATE, VERSION, TICK];
+pub const SIGNALS: [Signal; 1] = [STATE];
 
 /// The Heartbeat message.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct HeartbeatRepr {
-    /// Node state.
-    pub state: NodeState,
-    /// Protocol version, reported as received (the receiver decides on a mismatch).
-    pub version: u8,
-    /// Current tick of the sender.
-    pub tick: u32,
+    /// NMT state of the sender.
+    pub state: NmtState,
 }
 
 impl HeartbeatRepr {
-    /// Parses the data bytes.
+    /// Parses the data bytes (a state CiA 301 does not define is refused).
     #[inline]
     pub fn parse(data: &[u8]) -> Result<HeartbeatRepr, Error> {
         let p = Packet::new_checked(data, LEN)?;
         Ok(HeartbeatRepr {
-            state: NodeState::from_code(p.get(&STATE))?,
-            version: p.get(&VERSION) as u8,
-            tick: p.get(&TICK) as u32,
+            state: NmtState::from_code(p.get(&STATE))?,
         })
     }
 
@@ -95,8 +114,6 @@ impl HeartbeatRepr {
     pub fn emit(&self, buf: &mut [u8]) -> Result<(), Error> {
         let mut p = Packet::new_checked(buf, LEN)?;
         p.set(&STATE, self.state as i64);
-        p.set(&VERSION, i64::from(self.version));
-        p.set(&TICK, i64::from(self.tick));
         Ok(())
     }
 }
@@ -108,16 +125,24 @@ mod tests {
     #[test]
     fn layout_and_bytes() {
         crate::wire::tests::check_layout(&SIGNALS, LEN);
-        let r = HeartbeatRepr {
-            state: NodeState::Ready,
-            version: PROTOCOL_VERSION,
-            tick: 6000,
-        };
-        let mut b = [0u8; 6];
-        r.emit(&mut b).unwrap();
-        assert_eq!(b, [1, 1, 0x70, 0x17, 0, 0]);
-        assert_eq!(HeartbeatRepr::parse(&b), Ok(r));
-        b[0] = 9;
-        assert_eq!(HeartbeatRepr::parse(&b), Err(Error::BadCode(Field::State)));
+        let mut b = [0u8; 1];
+        for (s, code) in [
+            (NmtState::BootUp, 0x00),
+            (NmtState::Stopped, 0x04),
+            (NmtState::Operational, 0x05),
+            (NmtState::PreOperational, 0x7F),
+        ] {
+            HeartbeatRepr { state: s }.emit(&mut b).unwrap();
+            assert_eq!(b, [code]);
+            assert_eq!(HeartbeatRepr::parse(&b), Ok(HeartbeatRepr { state: s }));
+        }
+        for bad in [1u8, 2, 3, 6, 0x80, 0x85, 0xFF] {
+            assert_eq!(
+                HeartbeatRepr::parse(&[bad]),
+                Err(Error::BadCode(Field::State))
+            );
+        }
+        assert_eq!(NmtState::of(NodeState::Running), NmtState::Operational);
+        assert_eq!(NmtState::of(NodeState::Ready), NmtState::PreOperational);
     }
 }

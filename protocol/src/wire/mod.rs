@@ -6,6 +6,7 @@
 use crate::error::Error;
 use crate::signal::Signal;
 
+pub mod clock;
 pub mod command;
 pub mod config;
 pub mod heartbeat;

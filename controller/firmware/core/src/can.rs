@@ -8,7 +8,7 @@
 //! - the RX interrupt (highest priority) calls [`CanLink::on_rx_interrupt`]
 //!   with the timer's count: every frame waiting in the controller's FIFO
 //!   moves to the queue, stamped, and the tick frame's arrival (and the
-//!   plant's Heartbeat tick) is noted for the free-running schedule
+//!   plant's Clock tick) is noted for the free-running schedule
 //!   ([`on_rx_interrupt_free_running`] does both);
 //! - the tick work pops frames ([`CanLink::pop`]), hands them to the
 //!   engine, and sends the replies ([`CanLink::send`]): [`serve`] in
@@ -16,7 +16,7 @@
 //! - the TX-empty interrupt (or the next tick) calls [`CanLink::flush`].
 
 use crate::engine::Engine;
-use crate::filter::{is_plant_heartbeat, is_tick_frame, AcceptanceFilters, FilterError, Filters};
+use crate::filter::{is_plant_clock, is_tick_frame, AcceptanceFilters, FilterError, Filters};
 use crate::meter::Meter;
 use crate::tick::{FreeRunning, Lockstep, TickStart};
 use embedded_can::nb::Can;
@@ -48,8 +48,8 @@ pub struct Received {
 pub struct TickFrame {
     /// The timer's count when the RX interrupt took it.
     pub at: u32,
-    /// Its `TICK_LOW` (the low 16 bits of the plant's tick).
-    pub tick_low: u16,
+    /// Its SYNC counter (the plant's tick mod 240, plus 1).
+    pub counter: u8,
 }
 
 /// Counters of the link (saturating).
@@ -141,12 +141,12 @@ impl<C: Can> CanLink<C> {
                         if let Ok(Message::Sync(s)) = Message::parse(&frame) {
                             self.tick_frame = Some(TickFrame {
                                 at: now,
-                                tick_low: s.tick_low,
+                                counter: s.counter,
                             });
                         }
-                    } else if is_plant_heartbeat(frame.raw_id()) {
-                        if let Ok(Message::Heartbeat(h)) = Message::parse(&frame) {
-                            self.plant_tick = Some(h.tick);
+                    } else if is_plant_clock(frame.raw_id()) {
+                        if let Ok(Message::Clock(c)) = Message::parse(&frame) {
+                            self.plant_tick = Some(c.tick);
                         }
                     }
                     if self.rx.push_back(Received { frame, at: now }).is_err() {
@@ -187,7 +187,7 @@ impl<C: Can> CanLink<C> {
         self.tick_frame.take()
     }
 
-    /// The tick of the plant's last Heartbeat (once per arrival).
+    /// The tick of the plant's last Clock frame (once per arrival).
     pub fn take_plant_tick(&mut self) -> Option<u32> {
         self.plant_tick.take()
     }
@@ -307,10 +307,10 @@ pub fn on_rx_interrupt_free_running<C: Can>(
 ) -> Option<u32> {
     link.on_rx_interrupt(now);
     if let Some(tick) = link.take_plant_tick() {
-        schedule.on_heartbeat(tick);
+        schedule.on_clock(tick);
     }
     link.take_tick_frame()
-        .map(|t| schedule.on_tick_frame(t.at, t.tick_low))
+        .map(|t| schedule.on_tick_frame(t.at, t.counter))
 }
 
 /// The free-running tick work's first half: hands every queued frame to

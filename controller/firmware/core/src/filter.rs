@@ -84,10 +84,10 @@ pub fn is_tick_frame(raw_id: u16) -> bool {
     id::pack(protocol::Function::Sync, protocol::PLANT).is_ok_and(|t| t == raw_id)
 }
 
-/// True for the plant's Heartbeat (it carries the whole tick).
+/// True for the plant's Clock frame (it carries the whole tick).
 #[inline]
-pub fn is_plant_heartbeat(raw_id: u16) -> bool {
-    id::pack(protocol::Function::Heartbeat, protocol::PLANT).is_ok_and(|t| t == raw_id)
+pub fn is_plant_clock(raw_id: u16) -> bool {
+    id::pack(protocol::Function::Clock, protocol::PLANT).is_ok_and(|t| t == raw_id)
 }
 
 #[cfg(test)]

@@ -8,9 +8,9 @@
 //! - **Free-running** ([`FreeRunning`]): a hardware timer ticks at the
 //!   control rate on its own clock; the tick frame aligns it. Each tick
 //!   frame's arrival says when its tick should start (`offset` after it,
-//!   time enough for the leg's sensor frame to follow), and its `TICK_LOW`
+//!   time enough for the leg's sensor frame to follow), and its SYNC counter
 //!   says which tick that is (extended to 32 bits as the node does, from
-//!   the plant's Heartbeat or from 0), so every timer tick carries its tick
+//!   the plant's Clock frame or from 0), so every timer tick carries its tick
 //!   number ([`TickStart::tick`]) and the tick work runs that tick
 //!   (`controller::node::Node::tick_at`) whether or not its frames came.
 //!   The phase error against the schedule is halved at every tick frame,
@@ -209,20 +209,20 @@ impl FreeRunning {
         self.next_tick
     }
 
-    /// The plant's Heartbeat said the tick is `tick`: the first tick frame
-    /// extends its `TICK_LOW` from there (as the node does).
-    pub fn on_heartbeat(&mut self, tick: u32) {
+    /// The plant's Clock frame said the tick is `tick`: the first tick frame
+    /// extends its counter from there (as the node does).
+    pub fn on_clock(&mut self, tick: u32) {
         if self.ticks.tick().is_none() {
-            self.ticks.on_heartbeat(tick);
+            self.ticks.on_clock(tick);
         }
     }
 
-    /// A tick frame with `tick_low` arrived at `at`: its tick starts at
+    /// A tick frame with SYNC counter `counter` arrived at `at`: its tick starts at
     /// `at + offset`. Aligns the schedule and returns the new time of the
     /// next tick (a stale tick frame changes nothing).
-    pub fn on_tick_frame(&mut self, at: u32, tick_low: u16) -> u32 {
+    pub fn on_tick_frame(&mut self, at: u32, counter: u8) -> u32 {
         self.stats.tick_frames = self.stats.tick_frames.saturating_add(1);
-        let SyncEvent::Advanced { tick: k, .. } = self.ticks.on_sync(tick_low) else {
+        let SyncEvent::Advanced { tick: k, .. } = self.ticks.on_sync(counter) else {
             return self.next;
         };
         let target = at.wrapping_add(self.cfg.offset);

@@ -109,7 +109,10 @@ fn a_late_rx_interrupt_is_an_overrun_and_a_busy_bus_fills_the_backlog() {
     // The last tick frame taken (tick 2), once.
     assert_eq!(
         link.take_tick_frame(),
-        Some(TickFrame { at: 1, tick_low: 2 })
+        Some(TickFrame {
+            at: 1,
+            counter: protocol::seq::sync_counter(2)
+        })
     );
     assert_eq!(link.take_tick_frame(), None);
     // One mailbox: the second reply waits in the backlog until the bus moves.

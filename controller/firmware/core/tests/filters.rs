@@ -15,8 +15,8 @@ fn filters_pass_what_the_node_accepts_from_the_plant_and_nothing_else() {
             // What the node would act on: its own acceptance (node field
             // plant or leg) of a frame the plant sends.
             let from_plant = unpack(id).is_ok_and(|(f, n)| match f.addressing() {
-                Addressing::Broadcast | Addressing::ToLeg => true,
-                Addressing::FromAny => n == PLANT,
+                Addressing::Broadcast => n == PLANT,
+                Addressing::ToLeg => true,
                 Addressing::FromLeg => false,
             });
             let acts = node.accepts(id) && from_plant;

@@ -4,6 +4,7 @@
 //! answers.
 
 use firmware_core::tick::{frame_time, FreeRunConfig, FreeRunning, Lockstep};
+use protocol::seq::sync_counter as sc;
 use protocol::Function;
 
 /// 1 MHz timer, 2 kHz ticks, 1 Mbit/s bus.
@@ -18,8 +19,8 @@ fn the_schedule_for_a_bus_per_leg() {
     // Sensor frame 135 bits worst case, 25 us margin.
     assert_eq!(frame_time(Function::Sensor, 1_000_000, 1_000_000), 135);
     assert_eq!(c.offset, 160);
-    // 500 - 160 - Sync 75 - Command 115.
-    assert_eq!(c.deadline, 150);
+    // 500 - 160 - Sync 65 (1 byte) - Command 115.
+    assert_eq!(c.deadline, 160);
     assert_eq!(c.max_step, 10);
 }
 
@@ -47,7 +48,7 @@ fn simulate(
         let timer = i64::from(fr.next());
         if next_sync <= timer {
             if !drop(k) {
-                fr.on_tick_frame(next_sync as u32, k as u16);
+                fr.on_tick_frame(next_sync as u32, sc(k));
                 last_sync = Some(next_sync as u32);
             }
             k += 1;
@@ -102,7 +103,7 @@ fn free_running_counts_late_work_and_overruns() {
     let mut fr = FreeRunning::new(c, 0);
     // No tick before the first tick frame: no tick number yet.
     assert_eq!(fr.on_timer(c.period), None);
-    fr.on_tick_frame(1000, 0);
+    fr.on_tick_frame(1000, sc(0));
     let s = fr.on_timer(1000 + c.offset).unwrap();
     assert_eq!(s.tick, 0);
     fr.on_work_done(s.at + c.deadline); // on time
@@ -124,20 +125,23 @@ fn free_running_counts_late_work_and_overruns() {
 fn a_tick_frame_far_off_the_schedule_realigns_at_once() {
     let c = cfg();
     let mut fr = FreeRunning::new(c, 0);
-    fr.on_tick_frame(1000, 0);
+    fr.on_tick_frame(1000, sc(0));
     assert_eq!(fr.next(), 1000 + c.offset);
     assert_eq!(fr.next_tick(), Some(0));
     // The plant restarts 200 counts off: more than a quarter period.
-    fr.on_tick_frame(1700, 1);
+    fr.on_tick_frame(1700, sc(1));
     assert_eq!(fr.next(), 1700 + c.offset);
     assert_eq!(fr.stats.resyncs, 2);
     // Wrapping clock.
     let mut fr = FreeRunning::new(c, u32::MAX - 100);
-    fr.on_tick_frame(u32::MAX - 50, 7);
+    fr.on_tick_frame(u32::MAX - 50, sc(7));
     let s = fr.on_timer(fr.next()).unwrap();
     assert_eq!(s.at, (u32::MAX - 50).wrapping_add(c.offset));
     assert_eq!(s.tick, 7);
-    fr.on_tick_frame(s.at.wrapping_sub(c.offset).wrapping_add(c.period + 4), 8);
+    fr.on_tick_frame(
+        s.at.wrapping_sub(c.offset).wrapping_add(c.period + 4),
+        sc(8),
+    );
     assert_eq!(fr.next(), s.at.wrapping_add(c.period + 2));
     assert_eq!(fr.stats.resyncs, 1);
 }
@@ -157,20 +161,20 @@ fn lockstep_answers_are_late_after_the_deadline() {
 }
 
 #[test]
-fn tick_numbers_follow_the_tick_frames_and_the_heartbeat() {
+fn tick_numbers_follow_the_tick_frames_and_the_clock() {
     let c = cfg();
     let sync = |k: u32| 1000 + k * c.period;
     let mut fr = FreeRunning::new(c, 0);
-    // The plant's Heartbeat gives the whole tick: TICK_LOW 5 is then tick 0x3_0005.
-    fr.on_heartbeat(0x3_0000);
-    fr.on_tick_frame(sync(5), 5);
+    // The plant's Clock gives the whole tick: the counter of tick 5 after it is tick 0x3_0005.
+    fr.on_clock(0x3_0000);
+    fr.on_tick_frame(sync(5), sc(0x3_0005));
     let s = fr.on_timer(fr.next()).unwrap();
     assert_eq!((s.tick, s.at), (0x3_0005, sync(5) + c.offset));
     // Tick frames 6 and 7 lost: the timer numbers on.
     assert_eq!(fr.on_timer(fr.next()).map(|s| s.tick), Some(0x3_0006));
     assert_eq!(fr.on_timer(fr.next()).map(|s| s.tick), Some(0x3_0007));
     // Tick frame 8 on time agrees with the schedule: no re-alignment.
-    fr.on_tick_frame(sync(8), 8);
+    fr.on_tick_frame(sync(8), sc(0x3_0008));
     assert_eq!(fr.next_tick(), Some(0x3_0008));
     assert_eq!(fr.stats.resyncs, 1);
     let s = fr.on_timer(fr.next()).unwrap();
@@ -180,11 +184,11 @@ fn tick_numbers_follow_the_tick_frames_and_the_heartbeat() {
     // without its sample); the schedule goes on with tick 10.
     let s9 = fr.on_timer(fr.next()).unwrap();
     assert_eq!(s9.tick, 0x3_0009);
-    fr.on_tick_frame(s9.at + 10, 9);
+    fr.on_tick_frame(s9.at + 10, sc(0x3_0009));
     assert_eq!(fr.stats.late_frames, 1);
     assert_eq!(fr.on_timer(fr.next()).map(|s| s.tick), Some(0x3_000A));
     // A stale tick frame changes nothing.
     let before = fr.next();
-    fr.on_tick_frame(sync(3), 3);
+    fr.on_tick_frame(sync(3), sc(0x3_0003));
     assert_eq!((fr.next(), fr.next_tick()), (before, Some(0x3_000B)));
 }
