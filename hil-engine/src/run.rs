@@ -150,6 +150,7 @@ pub fn open_link(cfg: &RunConfig, opts: &RunOptions) -> Result<Link, HilError> {
                 .then_some(&start as &dyn Fn(&str) -> _),
         },
         legs: &legs,
+        n_legs: legs.len() as u8,
         node_settings: node_settings(cfg),
         busy_poll: busy_poll(cfg),
         qemu_machine: cfg.qemu.machine,

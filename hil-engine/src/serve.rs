@@ -82,6 +82,7 @@ pub fn serve_controllers(
         kind: &cfg.run.transport,
         side: Side::Controllers,
         legs,
+        n_legs: cfg.legs.len() as u8,
         node_settings: node_settings(cfg),
         busy_poll: busy_poll(cfg),
         qemu_machine: crate::transport::firmware::default_machine(),

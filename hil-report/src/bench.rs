@@ -206,14 +206,25 @@ fn realtime(transport: &str, seconds: f64, opts: &BenchOptions, dir: &str) -> Va
     }
 }
 
-/// The vcan run if this machine has a CAN interface up, else why not.
+/// The vcan run if this machine has six CAN interfaces up (one bus per
+/// leg, the layout a run over CAN needs), else why not.
 fn vcan(seconds: f64, opts: &BenchOptions) -> Value {
     let ifaces = hil_engine::doctor::can_interfaces();
-    let Some(iface) = ifaces
-        .iter()
-        .find(|i| i.starts_with("vcan"))
-        .or(ifaces.first())
-    else {
+    let mut buses: Vec<&String> = ifaces.iter().filter(|i| i.starts_with("vcan")).collect();
+    if buses.len() < 6 {
+        buses = ifaces.iter().collect();
+    }
+    if !ifaces.is_empty() && buses.len() < 6 {
+        return json!({
+            "available": false,
+            "reason": format!(
+                "{} CAN interface(s) up ({}): a run needs one bus per leg, six (vcan0..vcan5)",
+                ifaces.len(),
+                ifaces.join(", ")
+            ),
+        });
+    }
+    let Some(_) = buses.first() else {
         let family = hil_engine::doctor::can_sockets();
         return json!({
             "available": false,
@@ -223,7 +234,8 @@ fn vcan(seconds: f64, opts: &BenchOptions) -> Value {
             ),
         });
     };
-    let mut r = realtime(&format!("can:{iface}"), seconds, opts, "vcan");
+    let list: Vec<&str> = buses.iter().take(6).map(|s| s.as_str()).collect();
+    let mut r = realtime(&format!("can:{}", list.join(",")), seconds, opts, "vcan");
     r["available"] = json!(true);
     r
 }

@@ -322,25 +322,34 @@ fn opts(out: &Path) -> hil_engine::run::RunOptions {
 /// The default walk in-process, and over the bus with `groups`; returns both summaries.
 fn walk(groups: &[&[u8]], name: &str) -> (Summary, Summary, Seen) {
     let groups: Vec<Vec<u8>> = groups.iter().map(|g| g.to_vec()).collect();
-    walk_over(name, &move |seen| {
+    walk_over(name, None, &move |seen| {
         let g: Vec<&[u8]> = groups.iter().map(|g| g.as_slice()).collect();
         Box::new(MemBusPort::new(&g, seen))
     })
 }
 
-/// The default walk in-process, and over the port `make` makes.
+/// The default walk in-process, and over the port `make` makes (with
+/// `run.transport = transport`, if given: the bus layout bus.log follows).
 fn walk_over(
     name: &str,
+    transport: Option<&str>,
     make: &dyn Fn(Rc<RefCell<Seen>>) -> Box<dyn Port>,
 ) -> (Summary, Summary, Seen) {
     let cfg = hil_engine::config::build(toml::Table::new()).expect("default config");
+    let mut doc = toml::Table::new();
+    if let Some(t) = transport {
+        let mut run = toml::Table::new();
+        run.insert("transport".into(), toml::Value::String(t.into()));
+        doc.insert("run".into(), toml::Value::Table(run));
+    }
+    let bus_cfg = hil_engine::config::build(doc).expect("the layout's config");
     let inproc = scratch(&format!("{name}-inproc"));
     let h = hil_engine::run::run(&cfg, &opts(&inproc)).expect("in-process run");
     assert!(h.failure.is_none(), "{:?}", h.failure);
     let bus = scratch(&format!("{name}-membus"));
     let seen = Rc::new(RefCell::new(Seen::default()));
     let s2 = seen.clone();
-    let b = hil_engine::run::run_over(&cfg, &opts(&bus), &mut |_, _| {
+    let b = hil_engine::run::run_over(&bus_cfg, &opts(&bus), &mut |_, _| {
         Ok(Link::of(make(s2.clone())))
     })
     .expect("membus run");
@@ -404,7 +413,8 @@ fn six_one_leg_boards_on_one_bus_walk_as_in_process() {
         assert_eq!(seen.overruns[i], 0);
         assert_eq!(seen.ticks[i].ticks, 6000);
     }
-    // Six legs share one bus here (as on vcan0); the budget (protocol::budget)
+    // Six legs share one bus here (a layout `--transport can:` refuses: the
+    // budget, protocol::budget, gives each leg its own bus at 1 Mbit/s):
     // gives each leg its own: leg 1 answers in time, leg 6's sensor frame
     // comes after five sensor and five command frames, past the deadline.
     assert_eq!(seen.ticks[0].late, 0, "{:?}", seen.ticks[0]);
@@ -427,9 +437,35 @@ fn one_board_serving_six_legs_walks_as_in_process() {
 
 #[test]
 fn free_running_boards_one_bus_per_leg_walk_as_in_process() {
-    let (h, b, seen) = walk_over("membus-free", &|seen| Box::new(FreeBusPort::new(seen)));
+    // The layout of `--transport can:fcan0,...,fcan5`: one bus per leg.
+    let ifaces = "fcan0,fcan1,fcan2,fcan3,fcan4,fcan5";
+    let (h, b, seen) = walk_over("membus-free", Some(&format!("can:{ifaces}")), &|seen| {
+        Box::new(FreeBusPort::new(seen))
+    });
     assert_eq!(b, h, "same status, ticks and log_sha256");
     assert_eq!(b.ticks, 6000);
+    // bus.log names each frame's bus: a leg's frames on its own, the
+    // plant's Sync on all six.
+    let log = std::fs::read_to_string(
+        Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join("membus-free-membus")
+            .join("bus.log"),
+    )
+    .unwrap();
+    let mut syncs = [0usize; 6];
+    for line in log.lines() {
+        let mut f = line.split_whitespace();
+        let (_, iface, frame) = (f.next().unwrap(), f.next().unwrap(), f.next().unwrap());
+        let bus = ifaces.split(',').position(|i| i == iface);
+        let bus = bus.unwrap_or_else(|| panic!("interface {iface:?}: {line}"));
+        let id = u16::from_str_radix(frame.split('#').next().unwrap(), 16).unwrap();
+        match protocol::id::unpack(id) {
+            Ok((Function::Sync, _)) => syncs[bus] += 1,
+            Ok((_, leg)) => assert_eq!(usize::from(leg), bus + 1, "{line}"),
+            Err(_) => panic!("{line}"),
+        }
+    }
+    assert_eq!(syncs, [6000; 6]);
     for (i, t) in seen.ticks.iter().enumerate() {
         // Every tick ran from the timer, numbered by the schedule, with its
         // sample there in time; one alignment at the first tick frame.

@@ -1,5 +1,7 @@
 //! The SocketCAN HIL over virtual CAN: plant and controllers as two
-//! processes on vcan0, lockstep, must give the in-process log bit for bit.
+//! processes on six interfaces, vcan0 to vcan5 (one bus per leg, the
+//! layout of `--transport can:vcan0,...,vcan5`), lockstep, must give the
+//! in-process log bit for bit; bus.log names each frame's interface.
 //!
 //! Route: where the running kernel can create vcan interfaces the test runs
 //! natively; where it cannot (this project's CI kernels have no CAN at all)
@@ -12,6 +14,32 @@ use std::process::Command;
 
 const VM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/vm");
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+
+/// One interface per leg.
+const TRANSPORT: &str = "can:vcan0,vcan1,vcan2,vcan3,vcan4,vcan5";
+
+/// bus.log of a six-bus run: every leg's frames on its own interface, the
+/// plant's Sync on all six (candump -l lines, replayable by canplayer).
+fn check_bus_log(log: &Path) {
+    let text = std::fs::read_to_string(log).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+    let mut syncs = [0usize; 6];
+    for line in text.lines() {
+        let mut f = line.split_whitespace();
+        let (_t, iface, frame) = (f.next().unwrap(), f.next().unwrap(), f.next().unwrap());
+        let bus: usize = iface
+            .strip_prefix("vcan")
+            .and_then(|b| b.parse().ok())
+            .filter(|b| *b < 6)
+            .unwrap_or_else(|| panic!("interface {iface:?} in {line}"));
+        let id = u16::from_str_radix(frame.split('#').next().unwrap(), 16).unwrap();
+        match protocol::id::unpack(id) {
+            Ok((protocol::Function::Sync, _)) => syncs[bus] += 1,
+            Ok((_, leg)) if leg > 0 => assert_eq!(usize::from(leg), bus + 1, "{line}"),
+            _ => {}
+        }
+    }
+    assert_eq!(syncs, [6000; 6], "a Sync per tick on every bus");
+}
 
 /// SHA-256 of ticks.csv of the default walk run in-process through the library.
 fn inproc_hash(out: &Path) -> String {
@@ -99,23 +127,27 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
     let bin = musl_hil();
     let got = if native {
         eprintln!("vcan route: native (this kernel has vcan)");
-        let _ = Command::new("ip")
-            .args(["link", "add", "dev", "vcan0", "type", "vcan"])
-            .status();
-        let _ = Command::new("ip")
-            .args(["link", "set", "up", "vcan0"])
-            .status();
+        for i in 0..6 {
+            let dev = format!("vcan{i}");
+            let _ = Command::new("ip")
+                .args(["link", "add", "dev", &dev, "type", "vcan"])
+                .status();
+            let _ = Command::new("ip")
+                .args(["link", "set", "up", &dev])
+                .status();
+        }
         let out = scratch.join("native");
         let o = Command::new(&bin)
-            .args(["run", "--quiet", "--transport", "can:vcan0", "--out"])
+            .args(["run", "--quiet", "--transport", TRANSPORT, "--out"])
             .arg(&out)
             .output()
             .unwrap();
         assert!(
             o.status.success(),
-            "hil over vcan0 failed: {}",
+            "hil over {TRANSPORT} failed: {}",
             String::from_utf8_lossy(&o.stderr)
         );
+        check_bus_log(&out.join("bus.log"));
         hash_of(&out.join("ticks.csv"))
     } else {
         eprintln!(
@@ -144,7 +176,7 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
                 "run",
                 "--quiet",
                 "--transport",
-                "can:vcan0",
+                TRANSPORT,
                 "--out",
                 "/out/run",
             ])
@@ -166,9 +198,10 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
         let controller_log = std::fs::read_to_string(share.join("run/controller.log"))
             .expect("the controller process wrote its log");
         assert!(
-            controller_log.contains("can:vcan0"),
-            "the controllers ran as a second process on vcan0: {controller_log}"
+            controller_log.contains(TRANSPORT),
+            "the controllers ran as a second process on {TRANSPORT}: {controller_log}"
         );
+        check_bus_log(&share.join("run/bus.log"));
         hash_of(&share.join("run/ticks.csv"))
     };
     eprintln!("inproc {want}\nvcan   {got}");

@@ -2,7 +2,7 @@
 # guest-init.sh: /init of the CAN test VM (busybox ash, runs as PID 1).
 #
 # Reads /vm.conf (written by run-in-vm.sh), loads the kernel modules in the
-# given order, creates vcan0, optionally mounts the host's 9p share, runs
+# given order, creates vcan0..vcan5 (one bus per leg), optionally mounts the host's 9p share, runs
 # /payload.sh, prints its output and every protocol line with a "VM-" prefix
 # on the serial console, and powers off. It never returns: PID 1
 # exiting would panic the kernel.
@@ -36,9 +36,11 @@ for m in $VM_MODULES; do
     trace "insmod $m"
 done
 if [ "$VM_VCAN" = 1 ]; then
-    out=$(ip link add dev vcan0 type vcan 2>&1) || setup_failed "ip link add dev vcan0 type vcan: $out"
-    out=$(ip link set up vcan0 2>&1) || setup_failed "ip link set up vcan0: $out"
-    trace "vcan0 up"
+    for i in 0 1 2 3 4 5; do
+        out=$(ip link add dev "vcan$i" type vcan 2>&1) || setup_failed "ip link add dev vcan$i type vcan: $out"
+        out=$(ip link set up "vcan$i" 2>&1) || setup_failed "ip link set up vcan$i: $out"
+    done
+    trace "vcan0..vcan5 up"
 fi
 ip link set up lo 2>/dev/null
 if [ -n "$VM_GUEST_OUT" ]; then

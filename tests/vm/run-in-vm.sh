@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # run-in-vm.sh BINARY [ARGS...]: run a static x86_64 Linux binary inside a
-# tiny QEMU VM whose kernel has CAN, with vcan0 up.
+# tiny QEMU VM whose kernel has CAN, with vcan0..vcan5 up (one bus per leg).
 #
 # The payload's stdout comes back on this script's stdout; every harness
 # message goes to stderr. Needs tests/vm/prepare.sh to have run.
@@ -17,7 +17,7 @@
 #   VM_LOG         where to keep the console log (default in the run dir)
 #   VM_SHOW_CONSOLE=1  copy the whole console log to stderr at the end
 #   VM_TRACE=1     guest prints the uptime after each setup step
-#   VM_NO_CAN=1    load no CAN modules, create no vcan0
+#   VM_NO_CAN=1    load no CAN modules, create no vcan interface
 #   VM_SKIP_MODULES="a b"  leave modules out (fault injection for tests)
 #   VM_KERNEL_ARGS extra kernel command line
 #   VM_ACCEL       tcg (default) or kvm

@@ -276,6 +276,13 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
             ),
         ));
     }
+    if let TransportKind::Can(ifaces) = &run.transport {
+        // The bus layout: legs spread over the interfaces, every bus under
+        // the load limit, before anything runs.
+        crate::transport::layout::BusPlan::new(ifaces, legs.len() as u8)
+            .and_then(|p| p.check())
+            .map_err(|m| ConfigError::conflict("run.transport", m))?;
+    }
     let qemu = qemu_settings(&doc)?;
     Ok(RunConfig {
         doc: original,

@@ -13,6 +13,7 @@
 pub mod can;
 pub mod firmware;
 pub mod inproc;
+pub mod layout;
 pub mod open;
 /// Unix hosts only: the emulator's UART is a unix socket.
 #[cfg(unix)]
@@ -100,6 +101,19 @@ impl<P: Port + ?Sized> Port for Box<P> {
     }
 }
 
+impl TransportKind {
+    /// The bus layout of a run of `n_legs` legs over this link whose port
+    /// names its interface `iface`: the layout of `can:IF1,IF2,...`, or one
+    /// bus carrying every leg.
+    pub fn plan(&self, iface: &str, n_legs: u8) -> layout::BusPlan {
+        match self {
+            Self::Can(ifaces) => layout::BusPlan::new(ifaces, n_legs)
+                .unwrap_or_else(|_| layout::BusPlan::single(iface, n_legs)),
+            _ => layout::BusPlan::single(iface, n_legs),
+        }
+    }
+}
+
 /// Which link carries the frames.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum TransportKind {
@@ -109,14 +123,15 @@ pub enum TransportKind {
     Pty,
     /// A serial device at the path, serial framing.
     Serial(String),
-    /// A SocketCAN interface (vcan0, can0).
-    Can(String),
+    /// SocketCAN interfaces (vcan0, can0), one bus each; the legs are
+    /// spread over them ([`layout::BusPlan`]).
+    Can(Vec<String>),
     /// The firmware image on an emulated Cortex-M4F (qemu-system-arm), serial framing over its UART.
     Qemu,
 }
 
 impl TransportKind {
-    /// Parses `inproc | pty | qemu | serial:PATH | can:IFACE`.
+    /// Parses `inproc | pty | qemu | serial:PATH | can:IFACE[,IFACE...]`.
     pub fn parse(s: &str) -> Result<Self, String> {
         match s {
             "inproc" => Ok(Self::Inproc),
@@ -126,23 +141,37 @@ impl TransportKind {
                 if let Some(p) = s.strip_prefix("serial:").filter(|p| !p.is_empty()) {
                     Ok(Self::Serial(p.to_string()))
                 } else if let Some(i) = s.strip_prefix("can:").filter(|i| !i.is_empty()) {
-                    Ok(Self::Can(i.to_string()))
+                    let ifaces: Vec<String> = i.split(',').map(|n| n.trim().to_string()).collect();
+                    if let Some(k) = ifaces.iter().position(String::is_empty) {
+                        return Err(format!("transport {s:?}: interface {} is empty", k + 1));
+                    }
+                    if let Some(d) = ifaces
+                        .iter()
+                        .enumerate()
+                        .find(|(k, n)| ifaces[..*k].contains(n))
+                    {
+                        return Err(format!(
+                            "transport {s:?}: interface {} is listed twice",
+                            d.1
+                        ));
+                    }
+                    Ok(Self::Can(ifaces))
                 } else {
                     Err(format!(
-                        "transport {s:?}: allowed inproc, pty, qemu, serial:PATH, can:IFACE"
+                        "transport {s:?}: allowed inproc, pty, qemu, serial:PATH, can:IFACE[,IFACE...]"
                     ))
                 }
             }
         }
     }
 
-    /// The name written in logs (`inproc`, `pty`, `serial:/dev/..`, `can:vcan0`).
+    /// The name written in logs (`inproc`, `pty`, `serial:/dev/..`, `can:vcan0,vcan1`).
     pub fn name(&self) -> String {
         match self {
             Self::Inproc => "inproc".into(),
             Self::Pty => "pty".into(),
             Self::Serial(p) => format!("serial:{p}"),
-            Self::Can(i) => format!("can:{i}"),
+            Self::Can(i) => format!("can:{}", i.join(",")),
             Self::Qemu => "qemu".into(),
         }
     }

@@ -32,6 +32,8 @@ pub struct OpenRequest<'a> {
     pub side: Side<'a>,
     /// The legs (1-based) the controllers' end serves.
     pub legs: &'a [u8],
+    /// The run's number of legs (the bus layout spreads them over `can:` interfaces).
+    pub n_legs: u8,
     /// The controllers' node settings (in-process and emulated nodes).
     pub node_settings: NodeSettings,
     /// Serial links poll without blocking (real time, `run.wait = "spin"`).
@@ -71,6 +73,11 @@ impl Link {
     }
 }
 
+/// The layout of `can:IFACES` (checked when the configuration was built).
+fn can_plan(ifaces: &[String], n_legs: u8) -> Result<super::layout::BusPlan, LinkError> {
+    super::layout::BusPlan::new(ifaces, n_legs).map_err(LinkError::Unavailable)
+}
+
 /// Baud rate of real serial devices (a PTY ignores it).
 pub const SERIAL_BAUD: u32 = 1_000_000;
 
@@ -89,7 +96,9 @@ fn open_controllers(req: &OpenRequest<'_>) -> Result<Link, LinkError> {
             link.set_busy_poll(req.busy_poll);
             Ok(Link::of(Box::new(link)))
         }
-        TransportKind::Can(iface) => Ok(Link::of(Box::new(can::CanLink::open(iface)?))),
+        TransportKind::Can(ifaces) => Ok(Link::of(Box::new(can::CanLink::open(&can_plan(
+            ifaces, req.n_legs,
+        )?)?))),
         other => Err(LinkError::Unavailable(format!(
             "--transport {}: `hil controller` serves a bus: serial:PATH or can:IFACE",
             other.name()
@@ -125,9 +134,9 @@ fn open_plant(
             link.set_busy_poll(req.busy_poll);
             (Box::new(link), None)
         }
-        TransportKind::Can(iface) => (
-            Box::new(can::CanLink::open(iface)?),
-            Some(format!("can:{iface}")),
+        TransportKind::Can(ifaces) => (
+            Box::new(can::CanLink::open(&can_plan(ifaces, req.n_legs)?)?),
+            Some(format!("can:{}", ifaces.join(","))),
         ),
         #[cfg(unix)]
         TransportKind::Qemu => {

@@ -32,7 +32,7 @@ fn reconfigure(
     // The Clock first: a leg that was reset has lost its tick.
     let mut frames: Vec<_> = plant_node::clock_frame(k).into_iter().collect();
     frames.extend(plant_node::config_frames(&legs).map_err(HilError::BadInput)?);
-    log_frames(bus, t, port.info().iface, &frames)?;
+    log_frames(bus, t, &super::bus_plan(cfg, port), &frames)?;
     port.send(k, &frames)
         .map_err(|e| HilError::RunFailed(format!("tick {k}: re-configuring: {e}")))?;
     for c in &legs {
@@ -55,7 +55,7 @@ pub fn run_loop(
     let ticks = cfg.ticks();
     let rate = cfg.control_rate_hz();
     let timeout = Duration::from_secs_f64(cfg.run.lockstep_timeout_s);
-    let mut eng = TickEngine::new(cfg, port.info().iface);
+    let mut eng = TickEngine::new(cfg, super::bus_plan(cfg, port));
     // With faults injected, a missing command is expected: wait at most
     // `command_timeout_s` for it, then apply the missing-command policy; the
     // run gives up only when no leg answers for `lockstep_timeout_s`.

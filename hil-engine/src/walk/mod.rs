@@ -11,6 +11,7 @@ use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
 use crate::log::csv::CsvWriter;
 use crate::plant_node;
+use crate::transport::layout::BusPlan;
 use crate::transport::Port;
 use protocol::{AckResult, CanFrame};
 use std::time::{Duration, Instant};
@@ -33,15 +34,25 @@ pub struct LoopEnd {
     pub interrupted: bool,
 }
 
+/// Logs `frames` at time `t`, each on the interface of its bus (a
+/// broadcast once per bus, as candump on each interface would see it).
 pub(crate) fn log_frames(
     bus: &mut CandumpWriter,
     t: f64,
-    iface: &str,
+    plan: &BusPlan,
     frames: &[CanFrame],
 ) -> Result<(), HilError> {
-    frames
-        .iter()
-        .try_for_each(|f| bus.frame(t, iface, f.raw_id(), f.payload()))
+    frames.iter().try_for_each(|f| {
+        plan.buses_of(f)
+            .try_for_each(|b| bus.frame(t, &plan.ifaces[b], f.raw_id(), f.payload()))
+    })
+}
+
+/// The bus layout the run's frames are logged by.
+pub(crate) fn bus_plan(cfg: &RunConfig, port: &dyn Port) -> BusPlan {
+    cfg.run
+        .transport
+        .plan(port.info().iface, cfg.legs.len() as u8)
 }
 
 /// How long the plant waits for acknowledgements before it sends the
@@ -58,7 +69,7 @@ pub fn configure(
     bus: &mut CandumpWriter,
     timeout: Duration,
 ) -> Result<(), HilError> {
-    let iface = port.info().iface.to_string();
+    let plan = bus_plan(cfg, port);
     let mut acked = vec![false; cfg.legs.len()];
     let deadline = Instant::now() + timeout;
     let mut got = Vec::new();
@@ -85,7 +96,7 @@ pub fn configure(
             .copied()
             .collect();
         let frames = plant_node::config_frames(&pending).map_err(HilError::BadInput)?;
-        log_frames(bus, 0.0, &iface, &frames)?;
+        log_frames(bus, 0.0, &plan, &frames)?;
         port.send(0, &frames)
             .map_err(|e| HilError::RunFailed(format!("sending the configuration: {e}")))?;
         let round = (now + CONFIG_RETRY).min(deadline);
@@ -93,7 +104,7 @@ pub fn configure(
             got.clear();
             port.recv(round, &mut got)
                 .map_err(|e| HilError::RunFailed(format!("waiting for configuration acks: {e}")))?;
-            log_frames(bus, 0.0, &iface, &got)?;
+            log_frames(bus, 0.0, &plan, &got)?;
             for f in &got {
                 match plant_node::check_ack(&cfg.legs, f) {
                     Some(Ok(leg)) => acked[usize::from(leg) - 1] = true,

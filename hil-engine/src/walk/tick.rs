@@ -7,6 +7,7 @@ use crate::log::candump::CandumpWriter;
 use crate::log::summary::Stats;
 use crate::plant_node::PlantNode;
 use crate::record;
+use crate::transport::layout::BusPlan;
 use controller::kinematics::joint_reference;
 use controller::trajectory::{LegPlan, Planner};
 use plant::Plant;
@@ -24,13 +25,13 @@ pub struct TickEngine<'a> {
     pub out: Vec<CanFrame>,
     /// Frames received in the current wait.
     pub got: Vec<CanFrame>,
-    iface: String,
+    plan: BusPlan,
     steps: u32,
 }
 
 impl<'a> TickEngine<'a> {
-    /// An engine for `cfg` on a port whose interface is `iface`.
-    pub fn new(cfg: &'a RunConfig, iface: &str) -> Self {
+    /// An engine for `cfg` whose frames are logged by the bus layout `plan`.
+    pub fn new(cfg: &'a RunConfig, plan: BusPlan) -> Self {
         let n = cfg.legs.len();
         Self {
             cfg,
@@ -39,7 +40,7 @@ impl<'a> TickEngine<'a> {
             refs: vec![[0.0; 2]; n],
             out: Vec::with_capacity(n + 1),
             got: Vec::with_capacity(4 * n),
-            iface: iface.to_string(),
+            plan,
             steps: cfg.steps_per_tick(),
         }
     }
@@ -54,7 +55,7 @@ impl<'a> TickEngine<'a> {
         bus: &mut CandumpWriter,
     ) -> Result<(), HilError> {
         node.tick_frames(k, plant, &mut self.out);
-        log_frames(bus, t, &self.iface, &self.out)
+        log_frames(bus, t, &self.plan, &self.out)
     }
 
     /// Logs (at time `t`) and takes the frames in `self.got` as tick `k`'s.
@@ -65,7 +66,7 @@ impl<'a> TickEngine<'a> {
         node: &mut PlantNode,
         bus: &mut CandumpWriter,
     ) -> Result<(), HilError> {
-        log_frames(bus, t, &self.iface, &self.got)?;
+        log_frames(bus, t, &self.plan, &self.got)?;
         for f in &self.got {
             node.on_frame(k, f);
         }
@@ -82,7 +83,7 @@ impl<'a> TickEngine<'a> {
         node: &mut PlantNode,
         bus: &mut CandumpWriter,
     ) -> Result<usize, HilError> {
-        log_frames(bus, t, &self.iface, &self.got)?;
+        log_frames(bus, t, &self.plan, &self.got)?;
         let mut dropped = 0;
         for f in &self.got {
             match protocol::id::unpack(f.raw_id()) {
