@@ -17,6 +17,9 @@
 //! the plant starts tick k at 1 ms + k 500 us and every frame takes its
 //! worst-case time at 1 Mbit/s; every tick's frames come before the tick
 //! starts, so the ticks.csv is again the in-process one.
+//! Its run has the layout of `--transport can:fcan0,...,fcan5`: bus.log
+//! names each frame's bus, and can-utils' `log2long` (canplayer's parser)
+//! reads every line back.
 
 use controller::node::NodeSettings;
 use embedded_can::nb::Can as _;
@@ -466,6 +469,29 @@ fn free_running_boards_one_bus_per_leg_walk_as_in_process() {
         }
     }
     assert_eq!(syncs, [6000; 6]);
+    // can-utils reads it as canplayer does (the same line parser): every
+    // line, with its interface, identifier and length.
+    let log2long = testkit::program(
+        &["log2long"],
+        "can-utils",
+        "to read bus.log as canplayer does",
+    );
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("membus-free-membus/bus.log");
+    let out = std::process::Command::new(log2long)
+        .stdin(std::fs::File::open(&path).unwrap())
+        .output()
+        .expect("log2long runs");
+    assert!(out.status.success());
+    let long = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(long.lines().count(), log.lines().count());
+    for (ours, theirs) in log.lines().zip(long.lines()) {
+        let mut o = ours.split_whitespace();
+        let (t, iface, frame) = (o.next().unwrap(), o.next().unwrap(), o.next().unwrap());
+        let (id, data) = frame.split_once('#').unwrap();
+        let want = [t, iface, id, &format!("[{}]", data.len() / 2)];
+        let got: Vec<&str> = theirs.split_whitespace().take(4).collect();
+        assert_eq!(got, want, "{ours} -> {theirs}");
+    }
     for (i, t) in seen.ticks.iter().enumerate() {
         // Every tick ran from the timer, numbered by the schedule, with its
         // sample there in time; one alignment at the first tick frame.
