@@ -51,14 +51,15 @@ fn legs_of_another_protocol_version_are_refused_naming_both_versions() {
             stop: None,
             notify: None,
         };
-        let e = hil_engine::run::run_over(&cfg, &opts, &mut |_, _| {
+        let run = hil_engine::run::run_over(&cfg, &opts, &mut |_, _| {
             Ok(Link::of(Box::new(OtherVersion {
                 version,
                 queue: Vec::new(),
             })))
-        })
-        .err()
-        .expect("the run is refused");
+        });
+        let Err(e) = run else {
+            panic!("legs of protocol version {version} were accepted")
+        };
         let m = e.to_string();
         let want = format!(
             "leg 1 speaks protocol version {version}, this plant speaks {}",
