@@ -238,6 +238,18 @@ fn write_attributes(f: &mut Formatter<'_>, m: &Msg) -> fmt::Result {
     writeln!(f, "BA_ \"VFrameFormat\" BO_ {id} 0;")
 }
 
+/// The raw values a receiver accepts where they are fewer than the bits
+/// hold: the SYNC counter (1..=240), the NMT state (0..=0x7F).
+fn valid_range(s: &Signal) -> Option<(i64, i64)> {
+    if s.name == sync::COUNTER.name && s.field == sync::COUNTER.field {
+        Some((1, i64::from(crate::seq::SYNC_COUNTER_MAX)))
+    } else if s.name == heartbeat::STATE.name && s.field == heartbeat::STATE.field {
+        Some((0, 0x7F))
+    } else {
+        None
+    }
+}
+
 fn write_signal(f: &mut Formatter<'_>, s: &Signal, mux: &str, rx: Rx) -> fmt::Result {
     let sign = if s.is_signed() || s.kind == Kind::Float32 {
         '-'
@@ -253,6 +265,8 @@ fn write_signal(f: &mut Formatter<'_>, s: &Signal, mux: &str, rx: Rx) -> fmt::Re
     f.write_str(",0) [")?;
     if s.kind == Kind::Float32 {
         f.write_str("0|0")?;
+    } else if let Some((lo, hi)) = valid_range(s) {
+        write!(f, "{lo}|{hi}")?;
     } else {
         s.scale.write_physical(s.raw_min(), f)?;
         f.write_char('|')?;
