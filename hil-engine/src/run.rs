@@ -148,10 +148,20 @@ fn check_transport(kind: &TransportKind) -> Result<(), HilError> {
             format!("--transport serial:{path}: no such device"),
         )),
         #[cfg(target_os = "linux")]
-        TransportKind::Can(iface) if !Path::new("/sys/class/net").join(iface).exists() => {
+        TransportKind::Can(ifaces) => {
+            let missing: Vec<&str> = ifaces
+                .iter()
+                .map(String::as_str)
+                .filter(|i| !Path::new("/sys/class/net").join(i).exists())
+                .collect();
+            if missing.is_empty() {
+                return Ok(());
+            }
             let can = Path::new("/proc/net/can").exists();
             Err(HilError::BadInput(format!(
-                "--transport can:{iface}: no such network interface{}",
+                "--transport can:{}: no such network interface {}{}",
+                ifaces.join(","),
+                missing.join(", "),
                 if can {
                     String::new()
                 } else {
@@ -195,6 +205,7 @@ pub fn open_link(cfg: &RunConfig, opts: &RunOptions) -> Result<Link, HilError> {
                 .then_some(&start as &dyn Fn(&str) -> _),
         },
         legs: &legs,
+        n_legs: legs.len() as u8,
         node_settings: node_settings(cfg),
         busy_poll: busy_poll(cfg),
         qemu_machine: cfg.qemu.machine,
@@ -231,6 +242,9 @@ impl Wire {
 
 /// Runs the walk and writes ticks.csv, bus.log, config.toml and summary.json into `opts.out`.
 pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
+    // Before the run folder is made (a transport of the caller's own, given
+    // to `run_over`, is the caller's to check).
+    check_transport(&cfg.run.transport)?;
     run_over(cfg, opts, &mut open_link)
 }
 
@@ -251,7 +265,6 @@ pub fn run_over(
     let mut plant = plant::Plant::new(cfg.model.clone(), &init)
         .map_err(|e| HilError::BadInput(format!("initial state: {e}")))?;
     let energy0 = plant.energy().balance();
-    check_transport(&cfg.run.transport)?;
     if let (Mode::Realtime, Some(cpu)) = (cfg.run.mode, cfg.run.cpu) {
         // Before the controller process starts on the same CPU.
         crate::os::affinity::check(cpu)

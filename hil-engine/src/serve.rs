@@ -56,7 +56,7 @@ pub fn serve(
         replies.clear();
         for f in &frames {
             if let Ok((PLANT, Message::Sync(s))) = Message::parse_addressed(f) {
-                ticks.on_sync(s.tick_low);
+                ticks.on_sync(s.counter);
             }
             host.handle(f, |r| replies.push(r));
         }
@@ -82,6 +82,7 @@ pub fn serve_controllers(
         kind: &cfg.run.transport,
         side: Side::Controllers,
         legs,
+        n_legs: cfg.legs.len() as u8,
         node_settings: node_settings(cfg),
         busy_poll: busy_poll(cfg),
         qemu_machine: crate::transport::firmware::default_machine(),

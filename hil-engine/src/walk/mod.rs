@@ -12,6 +12,7 @@ use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
 use crate::log::csv::CsvWriter;
 use crate::plant_node;
+use crate::transport::layout::BusPlan;
 use crate::transport::Port;
 use protocol::{AckResult, CanFrame};
 use std::time::{Duration, Instant};
@@ -45,15 +46,25 @@ pub struct LoopEnd {
     pub problem: Option<crate::summary::Problem>,
 }
 
+/// Logs `frames` at time `t`, each on the interface of its bus (a
+/// broadcast once per bus, as candump on each interface would see it).
 pub(crate) fn log_frames(
     bus: &mut CandumpWriter,
     t: f64,
-    iface: &str,
+    plan: &BusPlan,
     frames: &[CanFrame],
 ) -> Result<(), HilError> {
-    frames
-        .iter()
-        .try_for_each(|f| bus.frame(t, iface, f.raw_id(), f.payload()))
+    frames.iter().try_for_each(|f| {
+        plan.buses_of(f)
+            .try_for_each(|b| bus.frame(t, &plan.ifaces[b], f.raw_id(), f.payload()))
+    })
+}
+
+/// The bus layout the run's frames are logged by.
+pub(crate) fn bus_plan(cfg: &RunConfig, port: &dyn Port) -> BusPlan {
+    cfg.run
+        .transport
+        .plan(port.info().iface, cfg.legs.len() as u8)
 }
 
 /// How long the plant waits for acknowledgements before it sends the
@@ -72,7 +83,7 @@ pub fn configure(
     timeout: Option<Duration>,
     stop: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<(), HilError> {
-    let iface = port.info().iface.to_string();
+    let plan = bus_plan(cfg, port);
     let mut acked = vec![false; cfg.legs.len()];
     let far = Instant::now() + Duration::from_secs(365 * 86_400);
     let deadline = timeout.map_or(far, |t| Instant::now() + t);
@@ -105,7 +116,7 @@ pub fn configure(
             .copied()
             .collect();
         let frames = plant_node::config_frames(&pending).map_err(HilError::BadInput)?;
-        log_frames(bus, 0.0, &iface, &frames)?;
+        log_frames(bus, 0.0, &plan, &frames)?;
         // A link whose far end nobody reads yet (a PTY before `hil
         // controller` opens it) fills up and refuses more: that is waiting,
         // not failing; a closed link is a failure.
@@ -123,7 +134,7 @@ pub fn configure(
             got.clear();
             port.recv(round, &mut got)
                 .map_err(|e| HilError::RunFailed(format!("waiting for configuration acks: {e}")))?;
-            log_frames(bus, 0.0, &iface, &got)?;
+            log_frames(bus, 0.0, &plan, &got)?;
             for f in &got {
                 match plant_node::check_ack(&cfg.legs, f) {
                     Some(Ok(leg)) => acked[usize::from(leg) - 1] = true,
