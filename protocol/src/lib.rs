@@ -17,11 +17,31 @@
 //! | 0x000 | Sync | plant -> all | 2 kHz | 2 | 0-15 TICK_LOW u16 | 1 | 0..=65535 | tick |
 //! | 0x080+n | Status | leg n -> plant | on change, <= 100 Hz | 8 | 0-7 status byte; 8-39 EVENT_TICK u32; 40-47 MISSED, 48-55 REJECTED, 56-63 FAULTS u8 | 1 | saturating | tick, frames |
 //! | 0x100+n | Command | leg n -> plant | 2 kHz | 6 | 0-15 TAU1, 16-31 TAU2 i16; 32-39 SEQ8 u8; 40-47 status byte | 0.02 | +-655.34 (-32768 = n/a) | N m |
-//! | 0x180+n | Sensor | plant -> leg n | 2 kHz | 8 | 0-15 THETA1, 16-31 THETA2 i16; 32-45 FX, 46-59 FY i14; 60-63 SEQ4 u4 | 1e-4; 0.5 | +-3.2767 (-32768 = n/a); +-4095.5 (-8192 = n/a) | rad; N |
+//! | 0x180+n | Sensor | plant -> leg n | 2 kHz | 8 | 0-15 THETA1, 16-31 THETA2 i16; 32-45 FX, 46-59 FY i14; 60-63 SEQ4 u4 | 1e-4; 1 | +-3.2767 (-32768 = n/a); +-8191 (-8192 = n/a) | rad; N |
 //! | 0x200+n | Config | plant -> leg n | before the run | 5 | 0-7 INDEX (mux); 8-39 value u32 / f32 bits | exact | [`params`] table | SI |
 //! | 0x280+n | ConfigCommit | plant -> leg n | after the Config set | 5 | 0-31 HASH u32; 32-39 COUNT u8 | | CRC-32C; 23 | |
 //! | 0x300+n | ConfigAck | leg n -> plant | answer to commit | 5 | 0-31 HASH u32; 32-39 RESULT u8 | | [`AckResult`] | |
 //! | 0x380+n, 0x380 | Heartbeat | every node | 10 Hz | 6 | 0-7 STATE u8; 8-15 PROTO_VERSION u8; 16-47 TICK u32 | 1 | | tick |
+//!
+//! # Ranges
+//!
+//! Every value the plant produces on the default robot fits its field: the
+//! largest seen over the six gaits at duty factors 0.35-0.85 (3 s each) and
+//! over the Table II soils with force feedback on. A finite value beyond a
+//! field is sent as the field's end and reported by the plant as saturated
+//! (the controller uses the clamped value); the "not available" raw value
+//! is kept for a value that is not finite.
+//!
+//! | field | resolution | range | largest seen, gaits | largest seen, soils (FF on) | beyond the range |
+//! |---|---|---|---|---|---|
+//! | THETA1, THETA2 | 1e-4 rad | +-3.2767 rad | 1.290 rad (BW, beta 0.65, knee) | below that | saturated |
+//! | FX | 1 N | +-8191 N | 4,487 N (BW, beta 0.85) | 1,919 N (sand, linear ground) | saturated |
+//! | FY | 1 N | +-8191 N | 6,644 N (WG, beta 0.85) | 4,646 N (gravel, linear ground) | saturated |
+//! | TAU1, TAU2 | 0.02 N m | +-655.34 N m | the actuator limit, 400 N m | same | refused (the controller clamps to its limit first) |
+//!
+//! Without force feedback, on linear ground the stiff soils exceed the force
+//! field: sand 8,511 N, gravel 21,173 N (|f_x|); those runs end `faulted`
+//! with `sensor_out_of_range`.
 //!
 //! Status byte: bits 0-1 [`NodeState`], 2-5 [`FaultCode`], 6 SAT1, 7 SAT2 (hip/knee
 //! demand clamped, eq. 7). Per-message details: [`wire`]'s modules; the tick rule

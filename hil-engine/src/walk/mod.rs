@@ -2,6 +2,7 @@
 //! run's end, paced by the plant ([`lockstep`]) or by the wall clock
 //! ([`realtime`]); both share the per-tick work of [`tick::TickEngine`].
 
+pub mod health;
 pub mod lockstep;
 pub mod realtime;
 pub mod tick;
@@ -14,6 +15,15 @@ use crate::plant_node;
 use crate::transport::Port;
 use protocol::{AckResult, CanFrame};
 use std::time::{Duration, Instant};
+
+/// A real-time run's trouble so far (for a progress bar).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RealtimeTally {
+    /// Ticks whose command missed its deadline.
+    pub misses: u64,
+    /// Times the plant fell behind the wall clock.
+    pub stalls: u64,
+}
 
 /// Where the run's logs go as it runs.
 pub struct Sinks {
@@ -31,6 +41,8 @@ pub struct LoopEnd {
     pub failure: Option<HilError>,
     /// True when stopped by the user (Ctrl-C).
     pub interrupted: bool,
+    /// The health check (or divergence) that stopped it, if one did.
+    pub problem: Option<crate::summary::Problem>,
 }
 
 pub(crate) fn log_frames(
@@ -51,19 +63,27 @@ pub(crate) fn log_frames(
 pub const CONFIG_RETRY: Duration = Duration::from_millis(250);
 
 /// Sends every leg its configuration and waits for all acknowledgements,
-/// re-sending to silent legs every [`CONFIG_RETRY`] until `timeout`.
+/// re-sending to silent legs every [`CONFIG_RETRY`] until `timeout` (`None`:
+/// as long as it takes, for a controller started by hand) or until `stop`.
 pub fn configure(
     cfg: &RunConfig,
     port: &mut dyn Port,
     bus: &mut CandumpWriter,
-    timeout: Duration,
+    timeout: Option<Duration>,
+    stop: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<(), HilError> {
     let iface = port.info().iface.to_string();
     let mut acked = vec![false; cfg.legs.len()];
-    let deadline = Instant::now() + timeout;
+    let far = Instant::now() + Duration::from_secs(365 * 86_400);
+    let deadline = timeout.map_or(far, |t| Instant::now() + t);
     let mut got = Vec::new();
     while acked.iter().any(|a| !a) {
         let now = Instant::now();
+        if stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
+            return Err(HilError::Stopped(
+                "while waiting for the controllers' configuration acknowledgements".into(),
+            ));
+        }
         if now >= deadline {
             let missing: Vec<String> = acked
                 .iter()
@@ -74,7 +94,7 @@ pub fn configure(
             return Err(HilError::RunFailed(format!(
                 "no configuration acknowledgement from leg(s) {} within {:.1} s over {}",
                 missing.join(", "),
-                timeout.as_secs_f64(),
+                timeout.unwrap_or_default().as_secs_f64(),
                 cfg.run.transport.name()
             )));
         }
@@ -86,8 +106,18 @@ pub fn configure(
             .collect();
         let frames = plant_node::config_frames(&pending).map_err(HilError::BadInput)?;
         log_frames(bus, 0.0, &iface, &frames)?;
-        port.send(0, &frames)
-            .map_err(|e| HilError::RunFailed(format!("sending the configuration: {e}")))?;
+        // A link whose far end nobody reads yet (a PTY before `hil
+        // controller` opens it) fills up and refuses more: that is waiting,
+        // not failing; a closed link is a failure.
+        match port.send(0, &frames) {
+            Ok(()) => {}
+            Err(crate::transport::LinkError::Io(_)) => {}
+            Err(e) => {
+                return Err(HilError::RunFailed(format!(
+                    "sending the configuration: {e}"
+                )))
+            }
+        }
         let round = (now + CONFIG_RETRY).min(deadline);
         while Instant::now() < round && acked.iter().any(|a| !a) {
             got.clear();
@@ -117,5 +147,6 @@ pub fn stopped(ticks: u32, e: HilError) -> LoopEnd {
         ticks,
         failure: Some(e),
         interrupted: false,
+        problem: None,
     }
 }

@@ -98,7 +98,7 @@ pub fn run_loop(
     node: &mut PlantNode,
     sinks: &mut Sinks,
     stats: &mut Stats,
-    progress: &mut dyn FnMut(u32) -> bool,
+    progress: &mut dyn FnMut(u32, Option<super::RealtimeTally>) -> bool,
 ) -> Result<(LoopEnd, Realtime), HilError> {
     let ticks = cfg.ticks();
     let period = Duration::from_secs_f64(1.0 / cfg.control_rate_hz());
@@ -189,14 +189,17 @@ pub fn run_loop(
             node.apply_missing_policy(zero);
         }
         if let Some(e) = eng.close(k, plant, node, sinks, stats)? {
-            end = Some(stopped(k + 1, e));
+            let mut e = stopped(k + 1, e);
+            e.problem = eng.problem.take();
+            end = Some(e);
             break;
         }
-        if !progress(k + 1) {
+        if !progress(k + 1, Some(super::RealtimeTally { misses, stalls })) {
             end = Some(LoopEnd {
                 ticks: k + 1,
                 failure: None,
                 interrupted: true,
+                problem: None,
             });
             break;
         }
@@ -205,6 +208,7 @@ pub fn run_loop(
         ticks,
         failure: None,
         interrupted: false,
+        problem: None,
     });
     let report = Realtime {
         period_us: period.as_secs_f64() * 1e6,
