@@ -30,7 +30,7 @@ fn require_qemu(m: &QemuMachine) {
 
 /// Machines whose class budget is not met yet, with the ceiling the test
 /// holds them to so that they do not get worse: the RISC-V virt machine
-/// (rv32imac) costs 14,624 median / 16,672 max instructions per leg per
+/// (rv32imac) costs 14,400 median / 16,544 max instructions per leg per
 /// tick against 15,000 (issue 19; docs/PERFORMANCE.md). Every other
 /// machine is asserted within its class budget.
 const NOT_YET_MET: &[(&str, u64)] = &[("virt", 17_000)];
