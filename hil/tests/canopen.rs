@@ -145,6 +145,7 @@ fn a_reset_leg_boots_up_as_cia301_says_and_is_configured_again() {
     let s = common::run(
         &dir,
         &[
+            "--expect-faults",
             "--duration",
             "1.5",
             "--set",
@@ -154,6 +155,10 @@ fn a_reset_leg_boots_up_as_cia301_says_and_is_configured_again() {
         ],
     );
     assert_eq!(s["faults_injected"]["reset"], 1, "{s}");
+    assert_eq!(
+        s["status"], "faulted",
+        "a missing command is a fault, expected here"
+    );
     // Leg 3 ran again after its reconfiguration: a few commands missing only.
     let missing = s["missing_commands"].as_u64().unwrap();
     assert!((1..50).contains(&missing), "missing commands {missing}");

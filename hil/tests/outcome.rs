@@ -111,9 +111,10 @@ fn bad_folders_and_devices_exit_2_and_leave_no_folder() {
                 "-o".into(),
                 fresh("can").display().to_string(),
                 "--transport".into(),
-                "can:nosuchcan0".into(),
+                // One bus per leg (the layout rule), none of them present.
+                "can:nosuch0,nosuch1,nosuch2,nosuch3,nosuch4,nosuch5".into(),
             ],
-            "no such network interface",
+            "no such network interface nosuch0, nosuch1",
             Some(&base),
         ),
     ];
