@@ -47,6 +47,18 @@ pub(crate) struct Core {
     pub(crate) dirty: Vec<bool>,
     pub(crate) any_dirty: bool,
     pub(crate) steps: u64,
+    /// (Sub)steps committed: one per plant step plus one per backlash gap closure located.
+    pub(crate) substeps: u64,
+    /// Flows of the free backlash gears over one plant step and over `flows_h` seconds
+    /// (`joint::GearFlows`, per joint; the latter for the parts of a step cut at a closure).
+    pub(crate) flows_dt: [crate::joint::GearFlows; 2],
+    pub(crate) flows: [crate::joint::GearFlows; 2],
+    pub(crate) flows_h: f64,
+    /// (leg, joint) of the gears whose gap closure ends the current (sub)step.
+    pub(crate) hits: Vec<(usize, usize)>,
+    /// Leg modes and body energies at the start of a step that is being cut (restored on divergence).
+    pub(crate) saved_mode: Vec<LegMode>,
+    pub(crate) saved_body: [f64; 2],
 }
 
 /// The integrated state and its by-products, N legs per block.
@@ -75,6 +87,19 @@ pub(crate) struct Blocks<const N: usize> {
     pub(crate) aux_next: Vec<Aux<N>>,
     /// Reference angles and depths of the lane kernels, per block (caches of pure values).
     pub(crate) cache: Vec<Cache<N>>,
+    /// The start of a step that is being cut at gap closures: state, k1, lane modes, by-products
+    /// and body forces, restored if a later part of the step diverges.
+    pub(crate) saved: Saved<N>,
+}
+
+/// What `Blocks::save` keeps (the buffers are reused from step to step).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Saved<const N: usize> {
+    state: Vec<BlockState<N>>,
+    k1: Vec<BlockState<N>>,
+    mode: Vec<BlockMode<N>>,
+    aux: Vec<Aux<N>>,
+    f_body: Vec<[F<2>; 2]>,
 }
 
 impl<const N: usize> Blocks<N> {
@@ -102,10 +127,35 @@ impl<const N: usize> Blocks<N> {
             aux: vec![Aux::default(); nb],
             aux_next: vec![Aux::default(); nb],
             cache: vec![Cache::default(); nb],
+            saved: Saved::default(),
         };
         bl.mode = (0..nb).map(|b| Self::block_mode(n, mode, b)).collect();
         bl.mode_next.clone_from(&bl.mode);
         bl
+    }
+
+    /// Keeps the current state (and its by-products) in `saved`, with the leg modes in `core`.
+    pub(crate) fn save(&mut self, core: &mut Core) {
+        let s = &mut self.saved;
+        s.state.clone_from(&self.state);
+        s.k1.clone_from(&self.k[0]);
+        s.mode.clone_from(&self.mode);
+        s.aux.clone_from(&self.aux);
+        s.f_body.clone_from(&self.f_body);
+        core.saved_mode.clone_from(&core.mode);
+        core.saved_body = [core.body_power, core.body_diss];
+    }
+
+    /// Goes back to what `save` kept.
+    pub(crate) fn restore(&mut self, core: &mut Core) {
+        let s = &self.saved;
+        self.state.clone_from(&s.state);
+        self.k[0].clone_from(&s.k1);
+        self.mode.clone_from(&s.mode);
+        self.aux.clone_from(&s.aux);
+        self.f_body.clone_from(&s.f_body);
+        core.mode.clone_from(&core.saved_mode);
+        [core.body_power, core.body_diss] = core.saved_body;
     }
 
     /// Real legs in block `b`.

@@ -1,7 +1,9 @@
 //! TOML reading, `section.key` setting and validation of a [`Model`].
 
 use crate::ground::Soil;
-use crate::model::{EncoderSide, GroundModel, Integrator, JointLevel, Model};
+use crate::model::{
+    ContactSolver, EncoderSide, GroundModel, ImpactInertia, Integrator, JointLevel, Model,
+};
 use std::fmt;
 use toml::{Table, Value};
 
@@ -196,6 +198,11 @@ pub fn apply(m: &mut Model, section: &str, key: &str, v: &Value) -> Result<(), C
         ("joint", "backlash_rad") => j.backlash_rad = pair(k, v)?,
         ("joint", "restitution") => j.restitution = pair(k, v)?,
         ("joint", "torque_max_nm") => j.torque_max_nm = num(k, v)?,
+        ("joint", "impact_inertia") => {
+            let a = "\"transmission\" or \"link\"";
+            j.impact_inertia =
+                ImpactInertia::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
+        }
         ("ground", "stiffness_x") => g.stiffness[0] = num(k, v)?,
         ("ground", "stiffness_y") => g.stiffness[1] = num(k, v)?,
         ("ground", "damping_nl_x") => g.damping_nl[0] = num(k, v)?,
@@ -216,6 +223,11 @@ pub fn apply(m: &mut Model, section: &str, key: &str, v: &Value) -> Result<(), C
         ("plant", "ground_model") => {
             let a = "\"linear\" or \"nonlinear\"";
             p.ground_model = GroundModel::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
+        }
+        ("plant", "contact_solver") => {
+            let a = "\"auto\", \"explicit\" or \"implicit\"";
+            p.contact_solver =
+                ContactSolver::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
         }
         ("plant", "encoder") => {
             let a = "\"link\" or \"motor\"";

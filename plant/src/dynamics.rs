@@ -195,6 +195,30 @@ impl Chain {
         self.gravity * (self.mass * q[1] - self.a * t.c1 - self.b * t.c12)
     }
 
+    /// H^-1 `force` (eq. 6 without c and g): the velocity change a generalized impulse causes.
+    #[inline]
+    pub fn mobility(&self, t: &Trig, force: &[f64; 4]) -> [f64; 4] {
+        let (a, b, m) = (self.a, self.b, self.mass);
+        let inv_m = 1.0 / m;
+        let (cx1, cx2) = (a * t.c1 + b * t.c12, b * t.c12);
+        let (cy1, cy2) = (a * t.s1 + b * t.s12, b * t.s12);
+        let dc2 = self.d * t.c2;
+        let s11 = self.i1 + self.i2 + 2.0 * dc2 - (a * a + b * b + 2.0 * a * b * t.c2) * inv_m;
+        let s12 = self.i2 + dc2 - (a * b * t.c2 + b * b) * inv_m;
+        let s22 = self.i2 - b * b * inv_m;
+        let r1 = force[2] - (cx1 * force[0] + cy1 * force[1]) * inv_m;
+        let r2 = force[3] - (cx2 * force[0] + cy2 * force[1]) * inv_m;
+        let inv_det = 1.0 / (s11 * s22 - s12 * s12);
+        let t1 = (s22 * r1 - s12 * r2) * inv_det;
+        let t2 = (s11 * r2 - s12 * r1) * inv_det;
+        [
+            (force[0] - cx1 * t1 - cx2 * t2) * inv_m,
+            (force[1] - cy1 * t1 - cy2 * t2) * inv_m,
+            t1,
+            t2,
+        ]
+    }
+
     /// Solves H q'' = Q - c - g by the block (Schur complement) route: hip block M I, 2x2 joint block.
     #[inline(always)]
     pub fn solve(&self, t: &Trig, v: &[f64; 4], force: &[f64; 4]) -> Solved {

@@ -124,6 +124,19 @@ fn exp_small(x: f64) -> f64 {
     horner(&EXP, r) * f64::from_bits(((k as i64 + 1023) as u64) << 52)
 }
 
+/// exp(x) by the same kernel (plain IEEE operations): 0 below -700, std above 700 and for NaN;
+/// relative error below 4e-15 on |x| <= 30, 1e-13 up to 700.
+#[inline]
+pub fn exp(x: f64) -> f64 {
+    if x < -700.0 {
+        0.0
+    } else if x.abs() <= 700.0 {
+        exp_small(x)
+    } else {
+        x.exp()
+    }
+}
+
 /// x^v for x > 0 (0 for x <= 0), as used by eq. (12); std outside the normal range.
 #[inline(always)]
 pub fn pow_pos(x: f64, v: f64) -> f64 {
@@ -171,5 +184,21 @@ mod tests {
         assert!(worst < 2e-14, "pow error {worst:e}");
         assert_eq!(pow_pos(0.0, 0.9), 0.0);
         assert_eq!(pow_pos(-1.0, 0.9), 0.0);
+    }
+
+    #[test]
+    fn exp_matches_std() {
+        // The single-constant reduction of `exp_small` (shared with `pow_pos`) loses about
+        // |k| ulp of ln 2: 4e-15 relative on |x| <= 30 (where the flows use it), 1e-13 to 700.
+        for (range, bound) in [(30.0, 4e-15), (699.0, 1e-13)] {
+            let mut worst = 0.0f64;
+            for i in -100_000..100_000 {
+                let x = range * (i as f64 / 1e5) + (i as f64).sin() * 1e-6;
+                worst = worst.max(((exp(x) - x.exp()) / x.exp()).abs());
+            }
+            assert!(worst < bound, "exp error {worst:e} on |x| <= {range}");
+        }
+        assert_eq!(exp(-800.0), 0.0);
+        assert!(exp(f64::NAN).is_nan());
     }
 }

@@ -9,13 +9,16 @@
 use crate::block::{kinematics, rhs, BlockMode, BlockState, Heun, Out};
 use crate::blocks::{Blocks, Core};
 use crate::body::Body;
-use crate::boundary::candidates;
+use crate::boundary::{candidates, closure_candidates};
 use crate::guard::{check_block, Divergence, Quantity};
 use crate::lanes::Cache;
+use crate::joint::{gap_closure, GearFlows};
+use crate::lanes::splat;
+use crate::leg::Params;
 use crate::leg::events;
-use crate::model::Integrator;
+use crate::model::{ImpactInertia, Integrator, JointLevel};
 use crate::simd::F;
-use crate::state::{E, NS, Q, V};
+use crate::state::{E, M, MV, NS, Q, T, TV, V};
 
 /// The rest offset of the edges between consecutive pairs (`Body::new`'s ladder; 0 without any).
 pub(crate) fn ladder_rest(body: &Body) -> f64 {
@@ -141,13 +144,102 @@ fn axpy<const N: usize>(
     }
 }
 
-/// Advances one step of 1 / f_sr; on divergence the state of the previous step stays.
+/// ETD2RK's first stage for the free backlash gears of a block (`joint::GearFlows`): their motor
+/// and output fields of the stage state `tmp` become the exact flow over `h` from `s0` of their
+/// own linear dynamics, with the forcing held at its start.
 #[inline(always)]
-pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Result<(), Divergence> {
-    if core.any_dirty {
-        refresh_dirty(core, bl);
+fn gear_stage<const N: usize>(
+    p: &Params,
+    fl: &[GearFlows; 2],
+    s0: &BlockState<N>,
+    pm: &BlockMode<N>,
+    tmp: &mut BlockState<N>,
+) {
+    for j in 0..2 {
+        let (jp, f) = (&p.joints[j], &fl[j]);
+        let free = pm.engaged[j].not();
+        if !free.any() {
+            continue;
+        }
+        let (m, mv, t, tv) = (s0[M + j], s0[MV + j], s0[T + j], s0[TV + j]);
+        let link = s0[Q + 2 + j] * jp.k_t + s0[V + 2 + j] * jp.b_t;
+        let (mo, ou) = (&f.motor, &f.output);
+        let n_m = pm.tau_m[j] * jp.inv_j_m;
+        let n_t = link * jp.inv_j_t;
+        let m1 = m + mv * mo.e[0][1] + n_m * mo.p1[0];
+        let mv1 = mv * mo.e[1][1] + n_m * mo.p1[1];
+        let t1 = t * ou.e[0][0] + tv * ou.e[0][1] + n_t * ou.p1[0];
+        let tv1 = t * ou.e[1][0] + tv * ou.e[1][1] + n_t * ou.p1[1];
+        tmp[M + j] = free.blend(m1, tmp[M + j]);
+        tmp[MV + j] = free.blend(mv1, tmp[MV + j]);
+        tmp[T + j] = free.blend(t1, tmp[T + j]);
+        tmp[TV + j] = free.blend(tv1, tmp[TV + j]);
     }
-    let dt = core.dt;
+}
+
+/// ETD2RK's second stage for the free backlash gears of a block: the output takes the correction
+/// for the forcing's change over the step (the motor's forcing is constant: its stage is exact),
+/// and the gears' energy quadratures are replaced by exact or balanced values: actuator work
+/// tau_m (theta_m1 - theta_m0); motor friction from the motor's own balance; transmission
+/// damping from the output's balance with the link work of the Heun stages, so that the ledger
+/// closes however coarsely the step resolves the gear.
+#[inline(always)]
+fn gear_finish<const N: usize>(
+    p: &Params,
+    fl: &[GearFlows; 2],
+    h: f64,
+    s0: &BlockState<N>,
+    pm: &BlockMode<N>,
+    tmp: &BlockState<N>,
+    s1: &mut BlockState<N>,
+) {
+    let half = 0.5 * h;
+    let zero = splat::<N>(0.0);
+    for j in 0..2 {
+        let (jp, f) = (&p.joints[j], &fl[j]);
+        let free = pm.engaged[j].not();
+        if !free.any() {
+            continue;
+        }
+        let link = |s: &BlockState<N>| s[Q + 2 + j] * jp.k_t + s[V + 2 + j] * jp.b_t;
+        let dl = link(tmp) - link(s0);
+        let tau_m = pm.tau_m[j];
+        // What Heun booked for this gear over the stages.
+        let (mv0, mvs) = (s0[MV + j], tmp[MV + j]);
+        let heun_act = (mv0 + mvs) * tau_m * half;
+        let heun_mot = (mv0 * mv0 + mvs * mvs) * jp.b_m * half;
+        let rel = |s: &BlockState<N>, t: F<N>, tv: F<N>| (t - s[Q + 2 + j], tv - s[V + 2 + j]);
+        let (e0, w0) = rel(s0, s0[T + j], s0[TV + j]);
+        let (es, ws) = rel(tmp, tmp[T + j], tmp[TV + j]);
+        let heun_tr = (w0 * w0 + ws * ws) * jp.b_t * half;
+        let torque = |e: F<N>, w: F<N>| e * jp.k_t + w * jp.b_t;
+        let to_link = (torque(e0, w0) * s0[V + 2 + j] + torque(es, ws) * tmp[V + 2 + j]) * half;
+        let motor_ke = |v: F<N>| v * v * (0.5 * jp.j_m);
+        let stored = |e: F<N>, tv: F<N>| (tv * tv * jp.j_t + e * e * jp.k_t) * 0.5;
+        let ou = &f.output;
+        let dn = dl * jp.inv_j_t;
+        let t1 = tmp[T + j] + dn * ou.p2[0];
+        let tv1 = tmp[TV + j] + dn * ou.p2[1];
+        let (m1, mv1) = (tmp[M + j], tmp[MV + j]);
+        let work = (m1 - s0[M + j]) * tau_m;
+        // The free motor's flow is exact: its friction from its own balance.
+        let mot = work - (motor_ke(mv1) - motor_ke(mv0));
+        let (e1, _) = rel(s1, t1, tv1);
+        let tr = stored(e0, s0[TV + j]) - stored(e1, tv1) - to_link;
+        s1[M + j] = free.blend(m1, s1[M + j]);
+        s1[MV + j] = free.blend(mv1, s1[MV + j]);
+        s1[T + j] = free.blend(t1, s1[T + j]);
+        s1[TV + j] = free.blend(tv1, s1[TV + j]);
+        s1[E] += free.blend(mot - heun_mot, zero);
+        s1[E + 1] += free.blend(tr - heun_tr, zero);
+        s1[E + 3] += free.blend(work - heun_act, zero);
+    }
+}
+
+/// The Runge-Kutta stages of a (sub)step of `h` seconds from `state` (whose derivative is `k[0]`)
+/// into `next`; returns the body-damper dissipation at its end.
+#[inline(always)]
+fn trial<const N: usize>(core: &mut Core, bl: &mut Blocks<N>, h: f64) -> f64 {
     let Blocks {
         state,
         next,
@@ -159,27 +251,59 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
         ..
     } = bl;
     let [k1, k2, k3, k4] = k;
-    let body_diss_next = match core.integrator {
+    match core.integrator {
         Integrator::Rk2 => {
-            axpy(tmp, state, dt, k1);
-            let h = 0.5 * dt;
+            axpy(tmp, state, h, k1);
+            // Free backlash gears take the exact flow of their own dynamics (ETD2RK).
+            let etd = core.params.level == JointLevel::Backlash;
+            if etd {
+                if h != core.dt && core.flows_h != h {
+                    core.flows_h = h;
+                    core.flows = core.params.joints.map(|j| GearFlows::new(&j, h));
+                }
+                let fl = if h == core.dt {
+                    &core.flows_dt
+                } else {
+                    &core.flows
+                };
+                for ((t, s), m) in tmp.iter_mut().zip(state.iter()).zip(mode.iter()) {
+                    gear_stage(&core.params, fl, s, m, t);
+                }
+            }
+            let half = 0.5 * h;
             // The second stage goes straight into `next`.
             let heun = next
                 .iter_mut()
                 .zip(state.iter())
                 .zip(k1.iter())
-                .map(|((next, state), k1)| Heun { next, state, k1, h });
+                .map(|((next, state), k1)| Heun {
+                    next,
+                    state,
+                    k1,
+                    h: half,
+                });
             let p2 = stage(core, tmp, mode, cache, f_tmp, heun);
-            core.body_diss + 0.5 * dt * (core.body_power + p2)
+            if etd {
+                let fl = if h == core.dt {
+                    &core.flows_dt
+                } else {
+                    &core.flows
+                };
+                let blocks = next.iter_mut().zip(state.iter()).zip(mode.iter()).zip(tmp.iter());
+                for (((n, s), m), t) in blocks {
+                    gear_finish(&core.params, fl, h, s, m, t, n);
+                }
+            }
+            core.body_diss + 0.5 * h * (core.body_power + p2)
         }
         Integrator::Rk4 => {
-            axpy(tmp, state, 0.5 * dt, k1);
+            axpy(tmp, state, 0.5 * h, k1);
             let p2 = stage(core, tmp, mode, cache, f_tmp, k2.iter_mut());
-            axpy(tmp, state, 0.5 * dt, k2);
+            axpy(tmp, state, 0.5 * h, k2);
             let p3 = stage(core, tmp, mode, cache, f_tmp, k3.iter_mut());
-            axpy(tmp, state, dt, k3);
+            axpy(tmp, state, h, k3);
             let p4 = stage(core, tmp, mode, cache, f_tmp, k4.iter_mut());
-            let h = dt / 6.0;
+            let h6 = h / 6.0;
             for ((((n, s), a), b), (c, d)) in next
                 .iter_mut()
                 .zip(state.iter())
@@ -188,24 +312,160 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
                 .zip(k3.iter().zip(k4.iter()))
             {
                 for j in 0..NS {
-                    n[j] = s[j] + (a[j] + (b[j] + c[j]) * 2.0 + d[j]) * h;
+                    n[j] = s[j] + (a[j] + (b[j] + c[j]) * 2.0 + d[j]) * h6;
                 }
             }
-            core.body_diss + h * (core.body_power + 2.0 * (p2 + p3) + p4)
+            core.body_diss + h6 * (core.body_power + 2.0 * (p2 + p3) + p4)
         }
-    };
+    }
+}
+
+/// Sub-steps one plant step may take at backlash gap closures; beyond, the rest of the step is
+/// taken whole with its events at its end (the behaviour before closures were located).
+pub(crate) const MAX_SUBSTEPS: u32 = 256;
+
+/// The earliest gap closure of a free gear in the trial from `state` to `next` over `h`: its
+/// fraction of `h`, with the (leg, joint) closing then in `core.hits`.
+#[inline(always)]
+fn first_closure<const N: usize>(core: &mut Core, bl: &Blocks<N>, h: f64) -> Option<f64> {
+    let mut first: Option<f64> = None;
+    core.hits.clear();
+    for i in 0..bl.state.len() {
+        let (s0, s1, pm) = (&bl.state[i], &bl.next[i], &bl.mode[i]);
+        if pm.engaged[0].and(pm.engaged[1]).all() {
+            continue;
+        }
+        let maybe = closure_candidates(&core.params, s0, s1, pm, h);
+        if !(maybe[0].any() || maybe[1].any()) {
+            continue;
+        }
+        for (j, mj) in maybe.iter().enumerate() {
+            for l in (0..bl.lanes(i)).filter(|&l| mj.lane(l)) {
+                let g = |s: &BlockState<N>, a: usize, b: usize| s[a].0[l] - s[b].0[l];
+                let Some(x) = gap_closure(
+                    g(s0, M + j, T + j),
+                    g(s0, MV + j, TV + j),
+                    g(s1, M + j, T + j),
+                    g(s1, MV + j, TV + j),
+                    h,
+                    core.params.joints[j].wall,
+                ) else {
+                    continue;
+                };
+                let leg = N * i + l;
+                match first {
+                    Some(f) if x > f => {}
+                    Some(f) if x == f => core.hits.push((leg, j)),
+                    _ => {
+                        first = Some(x);
+                        core.hits.clear();
+                        core.hits.push((leg, j));
+                    }
+                }
+            }
+        }
+    }
+    first
+}
+
+/// How far a located closure may end from the wall, relative to h/2.
+const CLOSURE_TOL: f64 = 1e-6;
+
+/// Where the gears of `core.hits` end the trial relative to their wall: the largest
+/// (|gap| - wall) / (h/2), positive beyond the wall.
+#[inline(never)]
+fn closure_miss<const N: usize>(core: &Core, bl: &Blocks<N>) -> f64 {
+    core.hits
+        .iter()
+        .map(|&(leg, j)| {
+            let s = &bl.next[leg / N];
+            let gap = s[M + j].0[leg % N] - s[T + j].0[leg % N];
+            let jp = &core.params.joints[j];
+            (gap.abs() - jp.wall) / jp.half_gap
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The divergence guard on every block of the candidate state.
+#[inline(always)]
+fn guard<const N: usize>(core: &Core, bl: &Blocks<N>) -> Result<(), Divergence> {
     let max_speed = core.model.plant.guard.max_joint_speed_rad_s;
     for (i, s) in bl.next.iter().enumerate() {
         check_block(s, max_speed, core.steps, N * i, bl.lanes(i))?;
     }
-    if let Err(e) = finish_eval(core, bl) {
-        // k[0] was overwritten by the failed evaluation: recompute it if stepping resumes.
-        core.dirty.iter_mut().for_each(|d| *d = true);
-        core.any_dirty = true;
-        return Err(e);
+    Ok(())
+}
+
+/// Advances one step of 1 / f_sr; on divergence the state of the previous step stays.
+///
+/// With backlash, a step whose trial closes a free gear's gap is cut at the earliest closure
+/// (`joint::gap_closure`): the stages are redone up to it, the impact (or engagement) applied
+/// there, and the rest of the step taken the same way, up to `MAX_SUBSTEPS` cuts.
+#[inline(always)]
+pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Result<(), Divergence> {
+    if core.any_dirty {
+        refresh_dirty(core, bl);
     }
-    core.body_diss = body_diss_next;
-    commit(core, bl);
+    let locate = core.params.level == JointLevel::Backlash;
+    let mut left = core.dt;
+    let mut cuts = 0;
+    loop {
+        let mut diss = trial(core, bl, left);
+        let mut h = left;
+        let mut r = guard(core, bl);
+        core.hits.clear();
+        if r.is_ok() && locate && cuts < MAX_SUBSTEPS {
+            if let Some(mut s) = first_closure(core, bl, left) {
+                if cuts == 0 {
+                    bl.save(core);
+                }
+                cuts += 1;
+                // Redo the stages up to the closure; where the gap then ends beyond the wall,
+                // locate again within the shorter step; short of it, take the step without the
+                // impact (the next one finds the closure closer).
+                let mut tries = 0;
+                while s < 1.0 - 1e-12 && r.is_ok() {
+                    h *= s;
+                    diss = trial(core, bl, h);
+                    r = guard(core, bl);
+                    let miss = closure_miss(core, bl);
+                    if miss > CLOSURE_TOL && tries < 8 {
+                        tries += 1;
+                        match first_closure(core, bl, h) {
+                            Some(x) => s = x,
+                            None => break,
+                        }
+                    } else {
+                        if miss < -CLOSURE_TOL {
+                            core.hits.clear();
+                        }
+                        break;
+                    }
+                }
+            }
+        }
+        // No closure here: it would not inherit the AVX2 target feature of the entry point.
+        if r.is_ok() {
+            r = finish_eval(core, bl);
+        }
+        core.hits.clear();
+        if let Err(e) = r {
+            if cuts > 0 {
+                bl.restore(core);
+            }
+            // k[0] was overwritten by the failed evaluation: recompute it if stepping resumes.
+            core.dirty.iter_mut().for_each(|d| *d = true);
+            core.any_dirty = true;
+            return Err(e);
+        }
+        core.body_diss = diss;
+        commit(core, bl);
+        core.substeps += 1;
+        if h == left {
+            break;
+        }
+        left -= h;
+    }
     core.steps += 1;
     Ok(())
 }
@@ -247,6 +507,9 @@ pub(crate) fn finish_eval<const N: usize>(
     bl.remode.fill(false);
     let bound = core.model.plant.guard.max_penetration_m;
     let params = &core.params;
+    // A link-pair impact changes the chain's speeds: then kinematics, body forces and k1 again.
+    let link_pair = params.impact_inertia == ImpactInertia::Link;
+    let mut chain_moved = false;
     for i in 0..bl.next.len() {
         let lanes = bl.lanes(i);
         let s = &mut bl.next[i];
@@ -267,18 +530,22 @@ pub(crate) fn finish_eval<const N: usize>(
         }
         let maybe = candidates(params, s, &bl.mode[i], kin);
         let mut changed = false;
-        if maybe.any() {
+        // Gears whose gap closure ends this (sub)step (`first_closure`).
+        let hits = &core.hits;
+        if maybe.any() || hits.iter().any(|&(g, _)| g / N == i) {
+            let hit = |l: usize| [0, 1].map(|j| hits.contains(&(N * i + l, j)));
             // Candidates of the step: legs whose modes `commit` takes from `mode_next`.
             for g in N * i..N * i + lanes {
                 core.mode_next[g] = core.mode[g];
                 core.touched.push(g);
             }
-            for l in (0..lanes).filter(|&l| maybe.lane(l)) {
+            for l in (0..lanes).filter(|&l| maybe.lane(l) || hit(l).contains(&true)) {
                 let (foot, foot_vel) = (
                     [kin.foot[0].0[l], kin.foot[1].0[l]],
                     [kin.foot_vel[0].0[l], kin.foot_vel[1].0[l]],
                 );
-                changed |= events(params, s, l, &mut core.mode_next[N * i + l], foot, foot_vel);
+                let mode = &mut core.mode_next[N * i + l];
+                changed |= events(params, s, l, mode, foot, foot_vel, hit(l));
             }
         }
         if changed {
@@ -290,22 +557,50 @@ pub(crate) fn finish_eval<const N: usize>(
             }
             bl.mode_next[i] = Blocks::block_mode(bl.legs, &core.mode_next, i);
             bl.remode[i] = true;
+            if link_pair {
+                aux.kin = kinematics(&params.chain, &core.consts, s, &mut bl.cache[i].trig);
+                chain_moved = true;
+            }
         }
-        let fb = block_force(&bl.f_tmp, i);
-        aux.extra = rhs(
-            params,
-            &core.consts,
-            s,
-            if changed {
-                &bl.mode_next[i]
-            } else {
-                &bl.mode[i]
-            },
-            fb,
-            kin,
-            &mut bl.cache[i].pow,
-            &mut bl.k[0][i],
-        );
+        if !chain_moved {
+            let fb = block_force(&bl.f_tmp, i);
+            aux.extra = rhs(
+                params,
+                &core.consts,
+                s,
+                if changed {
+                    &bl.mode_next[i]
+                } else {
+                    &bl.mode[i]
+                },
+                fb,
+                &aux.kin,
+                &mut bl.cache[i].pow,
+                &mut bl.k[0][i],
+            );
+        }
+    }
+    if chain_moved {
+        // Hip speeds may have changed: the body forces, then every block's k1.
+        core.body_power_next = body_forces(&core.body, core.body_rest, &bl.next, &mut bl.f_tmp);
+        for i in 0..bl.next.len() {
+            let fb = block_force(&bl.f_tmp, i);
+            let aux = &mut bl.aux_next[i];
+            aux.extra = rhs(
+                params,
+                &core.consts,
+                &bl.next[i],
+                if bl.remode[i] {
+                    &bl.mode_next[i]
+                } else {
+                    &bl.mode[i]
+                },
+                fb,
+                &aux.kin,
+                &mut bl.cache[i].pow,
+                &mut bl.k[0][i],
+            );
+        }
     }
     Ok(())
 }

@@ -1,10 +1,10 @@
 //! One leg's outputs, constants and step-boundary events (7-9, 11-12); the right-hand side is in `block.rs`.
 
 use crate::block::BlockState;
-use crate::dynamics::Chain;
+use crate::dynamics::{Chain, Trig};
 use crate::ground::{contact_force, spring_energy};
 use crate::joint::{gear_event, JointParams};
-use crate::model::{EncoderSide, GroundParams, JointLevel, Model};
+use crate::model::{EncoderSide, GroundParams, ImpactInertia, JointLevel, Model};
 use crate::state::{Gear, LegMode, M, MV, Q, T, TV, V};
 
 /// What the sensors and the logs see of one leg after a step.
@@ -67,6 +67,8 @@ pub struct Params {
     pub encoder: EncoderSide,
     /// Engagement speed of the backlash gear [rad/s].
     pub engage_speed: f64,
+    /// The inertia pair of the backlash impacts, eq. (9b, 9c).
+    pub impact_inertia: ImpactInertia,
     /// Step 1 / f_sr [s].
     pub dt: f64,
 }
@@ -81,6 +83,7 @@ impl Params {
             level: model.plant.joint_level,
             encoder: model.plant.encoder,
             engage_speed: model.plant.backlash_engage_speed_rad_s,
+            impact_inertia: model.joint.impact_inertia,
             dt: model.dt(),
         }
     }
@@ -104,7 +107,8 @@ fn gear_energy(p: &JointParams, th: f64, mv: f64, t: f64, tv: f64) -> f64 {
     0.5 * (p.j_m * mv * mv + p.j_t * tv * tv) + 0.5 * p.k_t * (t - th) * (t - th)
 }
 
-/// Step-boundary events of leg `lane` of a block: backlash impacts/engagement, ground latch/release.
+/// Events of leg `lane` of a block at a (sub)step boundary: backlash impacts/engagement (`hit[j]`:
+/// the step was cut at joint j's gap closure), ground latch/release.
 ///
 /// Returns whether a mode, the anchor or a speed changed. Needs the foot height and velocity.
 /// Not inlined: called only where `boundary::candidates` flags a leg, and kept out of the AVX2
@@ -117,6 +121,7 @@ pub fn events<const N: usize>(
     mode: &mut LegMode,
     foot: [f64; 2],
     foot_vel: [f64; 2],
+    hit: [bool; 2],
 ) -> bool {
     let at = |ps: &BlockState<N>, i: usize| ps[i].0[lane];
     let mut changed = false;
@@ -125,12 +130,25 @@ pub fn events<const N: usize>(
             let jp = &p.joints[j];
             let (m, t) = (at(ps, M + j), at(ps, T + j));
             let gap = m - t;
-            if gap.abs() < jp.half_gap && mode.gear[j] == Gear::Free {
+            if !hit[j] && gap.abs() < jp.wall && mode.gear[j] == Gear::Free {
                 continue;
             }
             let (th, thd) = (at(ps, Q + 2 + j), at(ps, V + 2 + j));
             let (mv0, tv0) = (at(ps, MV + j), at(ps, TV + j));
             let tau_t = jp.k_t * (t - th) + jp.b_t * (tv0 - thd);
+            // The link-side inertia of the pair and, for the link, the chain's response.
+            let q: [f64; 4] = std::array::from_fn(|i| at(ps, Q + i));
+            let v0: [f64; 4] = std::array::from_fn(|i| at(ps, V + i));
+            let link = p.impact_inertia == ImpactInertia::Link && mode.gear[j] == Gear::Free;
+            let (j_b, column, trig) = if link {
+                let trig = Trig::new(q[2], q[3]);
+                let mut e = [0.0; 4];
+                e[2 + j] = 1.0;
+                let col = p.chain.mobility(&trig, &e);
+                (jp.j_t + 1.0 / col[2 + j], col, Some(trig))
+            } else {
+                (jp.j_t, [0.0; 4], None)
+            };
             let (mut mv, mut tv) = (mv0, tv0);
             let ev = gear_event(
                 jp,
@@ -138,7 +156,8 @@ pub fn events<const N: usize>(
                 mode.tau_m[j],
                 tau_t,
                 p.engage_speed,
-                p.dt,
+                j_b,
+                hit[j],
                 gap,
                 &mut mv,
                 &mut tv,
@@ -148,10 +167,33 @@ pub fn events<const N: usize>(
             if ev.impact {
                 mode.impacts[j] += 1;
             }
+            if ev.wall_side != 0.0 {
+                // Energy-neutral (the motor angle enters no force or energy): the gap is closed.
+                ps[M + j].0[lane] = t + ev.wall_side * jp.half_gap;
+                changed = true;
+            }
             if mv != mv0 || tv != tv0 {
                 // Speeds changed (impact or engagement): book the kinetic energy lost.
-                let before = gear_energy(jp, th, mv0, t, tv0);
-                mode.event_loss[0] += before - gear_energy(jp, th, mv, t, tv);
+                let mut before = gear_energy(jp, th, mv0, t, tv0);
+                let mut after = gear_energy(jp, th, mv, t, tv);
+                if let Some(trig) = trig {
+                    // The output moves with the link: the chain takes the impulse through H^-1,
+                    // scaled by 1 / (1 + J_T (H^-1)_jj) (the output's share of the joint inertia).
+                    let k = ev.impulse / (1.0 + jp.j_t * column[2 + j]);
+                    let v1: [f64; 4] = std::array::from_fn(|i| v0[i] + column[i] * k);
+                    // The output follows the link's change exactly (one rigid body in the impact).
+                    tv = tv0 + (v1[2 + j] - v0[2 + j]);
+                    if ev.gear != Gear::Free {
+                        mv = tv;
+                    }
+                    after = gear_energy(jp, th, mv, t, tv);
+                    before += p.chain.kinetic_trig(&trig, &v0);
+                    after += p.chain.kinetic_trig(&trig, &v1);
+                    for (i, x) in v1.iter().enumerate() {
+                        ps[V + i].0[lane] = *x;
+                    }
+                }
+                mode.event_loss[0] += before - after;
                 ps[MV + j].0[lane] = mv;
                 ps[TV + j].0[lane] = tv;
                 changed = true;

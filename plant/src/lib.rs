@@ -32,7 +32,10 @@ pub use energy::{Dissipated, Energy};
 pub use ground::{Soil, TABLE_II};
 pub use guard::{Divergence, Quantity};
 pub use leg::LegOutputs;
-pub use model::{EncoderSide, GroundModel, GroundParams, Integrator, JointLevel, Model};
+pub use model::{
+    ContactSolver, EncoderSide, GroundModel, GroundParams, ImpactInertia, Integrator, JointLevel,
+    Model,
+};
 pub use plant::{InitError, Plant};
 pub use stability::{stable_rate_estimate, RateEstimate};
 pub use state::{Gear, LegInit};

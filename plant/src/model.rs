@@ -86,6 +86,53 @@ impl EncoderSide {
     }
 }
 
+/// Which inertia the motor collides with at a backlash impact, eq. (9b, 9c).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImpactInertia {
+    /// The transmission output J_T alone (Table I lists J_ijT; Fig. 2c draws the gap between
+    /// motor and transmission): the stiff K_T spring passes no impulse.
+    Transmission,
+    /// The link (the text of eq. 9 calls J_ij the leg link inertia): the output and the link move
+    /// as one body during the impact, inertia J_T + 1 / (H^-1)_jj at the current pose.
+    Link,
+}
+
+impl ImpactInertia {
+    /// Parses `transmission | link`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "transmission" => Some(Self::Transmission),
+            "link" => Some(Self::Link),
+            _ => None,
+        }
+    }
+}
+
+/// How the foot-ground spring-damper is stepped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactSolver {
+    /// Eq. (11) or (12) evaluated at each stage of the explicit integrator.
+    Explicit,
+    /// The force of a backward-Euler step of the foot on its spring-damper over one plant step,
+    /// through the leg's foot mobility J_F H^-1 J_F^T: stable for any ground stiffness.
+    Implicit,
+    /// `Implicit` where the explicit estimate of the ground modes (`stability.rs`) needs more than
+    /// half the plant rate, else `Explicit`.
+    Auto,
+}
+
+impl ContactSolver {
+    /// Parses `explicit | implicit | auto`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "explicit" => Some(Self::Explicit),
+            "implicit" => Some(Self::Implicit),
+            "auto" => Some(Self::Auto),
+            _ => None,
+        }
+    }
+}
+
 /// Robot model parameters, Table I (`[robot]`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
@@ -126,6 +173,8 @@ pub struct Joint {
     pub backlash_rad: [f64; 2],
     /// Restitution coefficient epsilon_ij of the gear impacts, eq. (9b, 9c).
     pub restitution: [f64; 2],
+    /// The inertia pair of eq. (9b, 9c): motor with transmission output, or with the link.
+    pub impact_inertia: ImpactInertia,
     /// Actuator saturation tau_ijMax [N m], eq. (7).
     pub torque_max_nm: f64,
 }
@@ -163,6 +212,8 @@ pub struct Settings {
     pub joint_level: JointLevel,
     /// Ground contact law.
     pub ground_model: GroundModel,
+    /// How the contact spring-damper is stepped.
+    pub contact_solver: ContactSolver,
     /// Selected soil by name, `None` = the `[ground]` numbers.
     pub soil: Option<String>,
     /// Coulomb friction coefficient mu limiting |f_x| <= mu f_y (beyond the paper); `None` = off.
@@ -235,6 +286,7 @@ impl Model {
                 transmission_inertia: [0.001875, 0.0003125],
                 backlash_rad: [0.001, 0.001],
                 restitution: [0.8, 0.8],
+                impact_inertia: ImpactInertia::Transmission,
                 torque_max_nm: 400.0,
             },
             ground: Ground {
@@ -249,11 +301,12 @@ impl Model {
                 integrator: Integrator::Rk2,
                 joint_level: JointLevel::Backlash,
                 ground_model: GroundModel::NonLinear,
+                contact_solver: ContactSolver::Auto,
                 soil: None,
                 coulomb_friction: None,
                 encoder: EncoderSide::Link,
                 conversion_penetration_m: CONVERSION_PENETRATION_M,
-                backlash_engage_speed_rad_s: 1.0e-2,
+                backlash_engage_speed_rad_s: 0.1,
                 gravity_mps2: 9.81,
                 guard: Guard {
                     max_penetration_m: 0.05,

@@ -125,6 +125,8 @@ impl Plant {
         }
         let legs: Vec<_> = init.iter().map(initial_state).collect();
         let params = Params::new(&model);
+        let params_dt = model.dt();
+        let flows = params.joints.map(|j| crate::joint::GearFlows::new(&j, params_dt));
         let mode = vec![LegMode::new(); n];
         let engine = Engine::new(dispatch, &legs, &mode);
         let mut p = Plant {
@@ -146,6 +148,13 @@ impl Plant {
                 dirty: vec![false; n],
                 any_dirty: false,
                 steps: 0,
+                substeps: 0,
+                flows_dt: flows,
+                flows,
+                flows_h: params_dt,
+                hits: Vec::new(),
+                saved_mode: Vec::new(),
+                saved_body: [0.0; 2],
             },
             engine,
             out: OnceLock::new(),
@@ -211,6 +220,11 @@ impl Plant {
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.core.steps
+    }
+
+    /// Sub-steps taken: one per step plus one per backlash gap closure the steps were cut at.
+    pub fn substeps(&self) -> u64 {
+        self.core.substeps
     }
 
     /// The constant model.
