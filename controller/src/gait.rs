@@ -3,7 +3,7 @@
 //! `phi_i` in [0, 1) is the fraction of the cycle, after leg 1 touches down,
 //! at which leg i touches down. Leg i is in transfer during
 //! `[phi_i, phi_i + 1 - beta)` (cycle fractions, modulo 1) and in support for
-//! the rest of the cycle: leg 1 lifts off at t = 0 (docs/DESIGN.md).
+//! the rest of the cycle: leg 1 lifts off at t = 0 (docs/MODEL.md section 7.3).
 
 use crate::config::Gait;
 
@@ -32,7 +32,7 @@ pub fn leg_phase(gait: Gait, leg: u8, n_legs: u8, duty_factor: f32) -> f32 {
         Gait::Epfc => frac(-m / p),
         Gait::Bepfc => frac(m / p),
     };
-    if i % 2 == 0 {
+    if i.is_multiple_of(2) {
         left
     } else {
         frac(left + 0.5)
@@ -61,7 +61,7 @@ pub fn support_count(gait: Gait, n_legs: u8, duty_factor: f32, w: f32) -> u8 {
 pub fn min_support_count(gait: Gait, n_legs: u8, duty_factor: f32) -> u8 {
     let event = |k: u8| {
         let phase = leg_phase(gait, k / 2 + 1, n_legs, duty_factor);
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             phase
         } else {
             frac(phase + 1.0 - duty_factor)

@@ -1,21 +1,36 @@
 //! Single-precision elementary functions for the tick: range reduction plus
 //! minimax polynomials (fitted by this project with a Remez exchange in f64),
-//! and a multiply-only square root.
+//! and a correctly rounded square root.
 //!
 //! | function | method | error bound (measured in `tests/math.rs`) |
 //! |---|---|---|
 //! | [`sin_cos`], [`sin`], [`cos`] | Cody-Waite reduction by pi/2 (two-part constant), then odd degree-7 / even degree-6 minimax polynomials on \[-pi/4, pi/4\] (fit error 1.2e-9 / 2.8e-8) | <= 1e-6 absolute for \|x\| <= 1000 (measured 1.4e-7) |
 //! | [`atan2`] | octant reduction to \[0, 1\], then `atan(t) = pi/4 + atan((t-1)/(t+1))` above tan(pi/8), odd degree-9 minimax polynomial on \[-tan(pi/8), tan(pi/8)\] (fit error 7e-9); one division | <= 1e-6 absolute (measured 2.7e-7) |
-//! | [`sqrt`] | bit-level estimate of 1/sqrt(x), three Newton steps (multiplies only), one Newton correction of the root | <= 2 ulp relative (measured 8.9e-8) |
+//! | [`sqrt`] | correctly rounded (the IEEE-754 square root, 0.5 ulp): `libm::sqrtf` | 0.5 ulp (host: every f32 checked; each target's self-test checks 13,000 roots bit for bit) |
 //!
-//! Why not `libm` or `f32::sqrt`: on `thumbv7em-none-eabihf` `libm::sinf`/`cosf`
-//! evaluate in f64, which the M4F does in software; `libm::sqrtf` has no ARM
+//! # One result on every target, the cheapest way on each
+//! `ticks.csv` must be the same bits on the host and on every processor, so
+//! each function is defined by its result, and each target computes that
+//! result the way that is cheap there:
+//! - sin, cos, atan2 are the polynomials above, evaluated in f32 in exactly
+//!   the order written. IEEE-754 makes each `+`, `-`, `*`, `/` correctly
+//!   rounded, so the hardware of an FPU, the compiler's software routines
+//!   on a processor without one, and the firmware's faster software routines
+//!   (`controller/firmware/softfloat`) all give the same bits.
+//! - sqrt is correctly rounded, and so unique: `libm::sqrtf` everywhere
+//!   (the hardware instruction on x86-64 and AArch64; an integer root
+//!   elsewhere: 40-80 instructions on the M4F and M33, 120 on the M3, where
+//!   the former multiply-only Newton sqrt cost 1,280 in software floats).
+//!
+//! Why not `libm` for sin/cos/atan2 or `f32::sqrt`: `libm::sinf`/`cosf`
+//! evaluate in f64, software on the M4F and M33; `libm::sqrtf` has no Arm
 //! hardware path (libm 0.2.16 selects an arch routine only for x86 SSE2,
-//! aarch64 and wasm) and falls back to a bit-by-bit integer root; and
-//! `f32::sqrt` (the `vsqrt.f32` instruction through LLVM's `llvm.sqrt`) is not
-//! available from `core` on stable Rust 1.95 (`core_float_math` is unstable),
-//! while inline `vsqrt` would need `unsafe`, which this crate forbids.
+//! aarch64 and wasm) and falls back to the integer root; and `f32::sqrt`
+//! (`vsqrt.f32` through LLVM's `llvm.sqrt`) is not available from `core` on
+//! stable Rust 1.95 (`core_float_math` is unstable), while inline `vsqrt`
+//! would need `unsafe`, which this crate forbids.
 
+use crate::float::F;
 use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 /// High part of pi/2 (8 significant bits, so `k * PIO2_HI` is exact for |k| < 2^16).
@@ -55,23 +70,30 @@ const ATAN: [f32; 5] = [
 ];
 
 /// Round to the nearest integer (ties away from zero); saturates outside i32.
-#[inline]
-fn round_i32(x: f32) -> i32 {
-    (x + 0.5f32.copysign(x)) as i32
+#[inline(always)]
+fn round_i32(x: F) -> i32 {
+    (x + F(0.5).copysign(x)).to_i32()
 }
 
 /// Both sin(x) and cos(x) from one range reduction; NaN for non-finite x.
 #[inline]
 pub fn sin_cos(x: f32) -> (f32, f32) {
+    let (s, c) = sin_cos_f(F(x));
+    (s.0, c.0)
+}
+
+/// [`sin_cos`] in [`F`] arithmetic.
+#[inline]
+pub(crate) fn sin_cos_f(x: F) -> (F, F) {
     if !x.is_finite() {
-        return (f32::NAN, f32::NAN);
+        return (F(f32::NAN), F(f32::NAN));
     }
-    let k = round_i32(x * FRAC_2_PI);
-    let kf = k as f32;
-    let r = (x - kf * PIO2_HI) - kf * PIO2_LO;
+    let k = round_i32(x * F(FRAC_2_PI));
+    let kf = F::from_i32(k);
+    let r = (x - kf * F(PIO2_HI)) - kf * F(PIO2_LO);
     let u = r * r;
-    let s = r * (SIN[0] + u * (SIN[1] + u * (SIN[2] + u * SIN[3])));
-    let c = COS[0] + u * (COS[1] + u * (COS[2] + u * COS[3]));
+    let s = r * (F(SIN[0]) + u * (F(SIN[1]) + u * (F(SIN[2]) + u * F(SIN[3]))));
+    let c = F(COS[0]) + u * (F(COS[1]) + u * (F(COS[2]) + u * F(COS[3])));
     match k & 3 {
         0 => (s, c),
         1 => (c, -s),
@@ -95,60 +117,51 @@ pub fn cos(x: f32) -> f32 {
 /// atan2(y, x) in (-pi, pi], the angle of the vector (x, y); NaN if either is NaN.
 #[inline]
 pub fn atan2(y: f32, x: f32) -> f32 {
+    atan2_f(F(y), F(x)).0
+}
+
+/// [`atan2`] in [`F`] arithmetic.
+#[inline]
+pub(crate) fn atan2_f(y: F, x: F) -> F {
     if y.is_nan() || x.is_nan() {
-        return f32::NAN;
+        return F(f32::NAN);
     }
     let ax = x.abs();
     let ay = y.abs();
     let swap = ay > ax;
     let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
     // num <= den; angle of (den, num) in [0, pi/4].
-    let a = if den == 0.0 {
-        0.0
+    let a = if den == F(0.0) {
+        F(0.0)
     } else if den.is_infinite() {
         if num.is_infinite() {
-            FRAC_PI_4
+            F(FRAC_PI_4)
         } else {
-            0.0
+            F(0.0)
         }
-    } else if num > TAN_PI_8 * den {
-        FRAC_PI_4 + atan_poly((num - den) / (num + den))
+    } else if num > F(TAN_PI_8) * den {
+        F(FRAC_PI_4) + atan_poly((num - den) / (num + den))
     } else {
         atan_poly(num / den)
     };
-    let a = if swap { FRAC_PI_2 - a } else { a };
-    let a = if x.is_sign_negative() { PI - a } else { a };
+    let a = if swap { F(FRAC_PI_2) - a } else { a };
+    let a = if x.is_sign_negative() { F(PI) - a } else { a };
     a.copysign(y)
 }
 
 /// atan(t) for |t| <= tan(pi/8).
-#[inline]
-fn atan_poly(t: f32) -> f32 {
+#[inline(always)]
+fn atan_poly(t: F) -> F {
     let u = t * t;
-    t * (ATAN[0] + u * (ATAN[1] + u * (ATAN[2] + u * (ATAN[3] + u * ATAN[4]))))
+    t * (F(ATAN[0]) + u * (F(ATAN[1]) + u * (F(ATAN[2]) + u * (F(ATAN[3]) + u * F(ATAN[4])))))
 }
 
-/// Square root in f32; NaN for negative or NaN input, +inf for +inf.
+/// The correctly rounded square root (IEEE-754 `squareRoot`); NaN for
+/// negative or NaN input, +inf for +inf, -0 for -0. `libm::sqrtf` on every
+/// target: the hardware instruction on x86-64 and AArch64, elsewhere an
+/// integer table-and-Goldschmidt root that is correctly rounded too (40 to
+/// 80 instructions on the M4F and M33, 120 on the M3).
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
-    if x.is_nan() || x < 0.0 {
-        return f32::NAN;
-    }
-    if x == 0.0 || x.is_infinite() {
-        return x;
-    }
-    // Subnormals: scale by 2^24 so the bit-level estimate applies, undo by 2^-12.
-    let (xs, post) = if x < f32::MIN_POSITIVE {
-        (x * 16_777_216.0, 1.0 / 4096.0)
-    } else {
-        (x, 1.0)
-    };
-    let mut y = f32::from_bits(0x5f37_5a86 - (xs.to_bits() >> 1));
-    let half = 0.5 * xs;
-    y *= 1.5 - half * y * y;
-    y *= 1.5 - half * y * y;
-    y *= 1.5 - half * y * y;
-    let s = xs * y;
-    // One Newton step on the root itself: s + (x - s^2) / (2 s), with 1/s = y.
-    (s + 0.5 * y * (xs - s * s)) * post
+    libm::sqrtf(x)
 }

@@ -1,11 +1,12 @@
 //! Step-boundary events of a block: a lane-parallel test of which legs can have one, then the
 //! scalar events of `leg.rs` (7-9, 11-12) on those legs only.
 
-use crate::block::{BlockMode, BlockState, Kin};
+use crate::block::{BlockMode, Kin};
 use crate::lanes::splat;
 use crate::leg::Params;
 use crate::model::JointLevel;
 use crate::simd::F;
+use crate::state::BlockState;
 use crate::state::{M, MV, Q, T, TV, V};
 
 /// Lanes where joint j's free gear may close its gap within a step of `h` seconds from `s0` to

@@ -276,7 +276,7 @@ fn range2(key: &str, x: [f64; 2], lo: f64, lo_open: bool, hi: f64) -> Result<(),
 /// Rejects every non-physical value, naming the key, the value and the allowed range.
 pub fn validate(m: &Model) -> Result<(), ConfigError> {
     let r = &m.robot;
-    if r.legs < 4 || r.legs % 2 != 0 || r.legs > 1000 {
+    if r.legs < 4 || !r.legs.is_multiple_of(2) || r.legs > 1000 {
         return Err(invalid(
             "robot.legs",
             r.legs,
@@ -402,4 +402,23 @@ pub fn validate(m: &Model) -> Result<(), ConfigError> {
         1.0e7,
     )?;
     Ok(())
+}
+
+impl Model {
+    /// Parses a TOML document over the paper defaults; `foreign_sections` are skipped.
+    pub fn from_toml_str(text: &str, foreign_sections: &[&str]) -> Result<Model, ConfigError> {
+        parse(text, foreign_sections)
+    }
+
+    /// Sets one `section.key` (as in the TOML schema) and re-validates.
+    pub fn set(&mut self, key: &str, value: toml::Value) -> Result<(), ConfigError> {
+        let (section, name) = key.split_once('.').ok_or_else(|| ConfigError::UnknownKey {
+            key: key.to_string(),
+        })?;
+        let mut m = self.clone();
+        apply(&mut m, section, name, &value)?;
+        validate(&m)?;
+        *self = m;
+        Ok(())
+    }
 }

@@ -6,19 +6,19 @@
 //! energies, and gives k1 of the next step. Nothing is committed unless all checks pass.
 //! Legs are evaluated N at a time (`block.rs`), one SIMD lane each; `dispatch.rs` picks N.
 
-use crate::block::{kinematics, rhs, BlockMode, BlockState, Heun, Out};
+use crate::block::{kinematics, rhs, BlockMode, Heun, Out};
 use crate::blocks::{Blocks, Core};
 use crate::body::Body;
 use crate::boundary::{candidates, closure_candidates};
 use crate::guard::{check_block, Divergence, Quantity};
-use crate::lanes::Cache;
 use crate::joint::{gap_closure, GearFlows};
 use crate::lanes::splat;
-use crate::leg::Params;
+use crate::lanes::Cache;
 use crate::leg::events;
+use crate::leg::Params;
 use crate::model::{ImpactInertia, Integrator, JointLevel};
 use crate::simd::F;
-use crate::state::{E, M, MV, NS, Q, T, TV, V};
+use crate::state::{BlockState, E, M, MV, NS, Q, T, TV, V};
 
 /// The rest offset of the edges between consecutive pairs (`Body::new`'s ladder; 0 without any).
 pub(crate) fn ladder_rest(body: &Body) -> f64 {
@@ -272,16 +272,16 @@ fn trial<const N: usize>(core: &mut Core, bl: &mut Blocks<N>, h: f64) -> f64 {
             }
             let half = 0.5 * h;
             // The second stage goes straight into `next`.
-            let heun = next
-                .iter_mut()
-                .zip(state.iter())
-                .zip(k1.iter())
-                .map(|((next, state), k1)| Heun {
-                    next,
-                    state,
-                    k1,
-                    h: half,
-                });
+            let heun =
+                next.iter_mut()
+                    .zip(state.iter())
+                    .zip(k1.iter())
+                    .map(|((next, state), k1)| Heun {
+                        next,
+                        state,
+                        k1,
+                        h: half,
+                    });
             let p2 = stage(core, tmp, mode, cache, f_tmp, heun);
             if etd {
                 let fl = if h == core.dt {
@@ -289,7 +289,11 @@ fn trial<const N: usize>(core: &mut Core, bl: &mut Blocks<N>, h: f64) -> f64 {
                 } else {
                     &core.flows
                 };
-                let blocks = next.iter_mut().zip(state.iter()).zip(mode.iter()).zip(tmp.iter());
+                let blocks = next
+                    .iter_mut()
+                    .zip(state.iter())
+                    .zip(mode.iter())
+                    .zip(tmp.iter());
                 for (((n, s), m), t) in blocks {
                     gear_finish(&core.params, fl, h, s, m, t, n);
                 }

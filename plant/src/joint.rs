@@ -474,7 +474,8 @@ impl Flow2 {
         }
         for _ in 0..s {
             let q = mul2(&p1, &p1);
-            p2 = std::array::from_fn(|i| std::array::from_fn(|j| (2.0 * p2[i][j] + q[i][j]) * 0.25));
+            p2 =
+                std::array::from_fn(|i| std::array::from_fn(|j| (2.0 * p2[i][j] + q[i][j]) * 0.25));
             let ei: M2 = std::array::from_fn(|i| std::array::from_fn(|j| e[i][j] + eye[i][j]));
             p1 = mul2(&p1, &ei).map(|r| r.map(|x| x * 0.5));
             e = mul2(&e, &e);

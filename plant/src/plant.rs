@@ -102,7 +102,7 @@ impl Plant {
         dispatch: Dispatch,
     ) -> Result<Plant, InitError> {
         let n = model.n_legs();
-        if n % 2 != 0 {
+        if !n.is_multiple_of(2) {
             return Err(InitError::OddLegs { legs: n });
         }
         if init.len() != n {
@@ -126,7 +126,9 @@ impl Plant {
         let legs: Vec<_> = init.iter().map(initial_state).collect();
         let params = Params::new(&model);
         let params_dt = model.dt();
-        let flows = params.joints.map(|j| crate::joint::GearFlows::new(&j, params_dt));
+        let flows = params
+            .joints
+            .map(|j| crate::joint::GearFlows::new(&j, params_dt));
         let mode = vec![LegMode::new(); n];
         let engine = Engine::new(dispatch, &legs, &mode);
         let mut p = Plant {

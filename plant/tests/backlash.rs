@@ -29,7 +29,10 @@ fn chatter(rate: f64, seconds: f64, sets: &[(&str, Value)]) -> u64 {
             p.step().expect("no divergence");
         }
     }
-    p.legs().iter().map(|l| l.backlash_impacts[0] + l.backlash_impacts[1]).sum()
+    p.legs()
+        .iter()
+        .map(|l| l.backlash_impacts[0] + l.backlash_impacts[1])
+        .sum()
 }
 
 #[test]

@@ -6,8 +6,8 @@
 //!
 //! | index | param | type | unit |
 //! |---|---|---|---|
-//! | 0 | GAIT | u32 code: 0 WG, 1 EPHC, 2 EPFC, 3 BW, 4 BEPHC, 5 BEPFC | |
-//! | 1 | TRAJECTORY | u32 code: 0 cycloid (1a), 1 sine (1b) | |
+//! | 0 | GAIT | u32 code of the controller's gait list (the DBC's GAIT value table) | |
+//! | 1 | TRAJECTORY | u32 code of the controller's trajectory list (TRAJECTORY value table) | |
 //! | 2 | LEG_INDEX | u32, = node number, 1..=n_legs | |
 //! | 3 | N_LEGS | u32, 1..=MAX_LEGS | |
 //! | 4 | DUTY_FACTOR | f32, beta | |
@@ -29,222 +29,16 @@
 use crate::error::{Error, Field};
 use crate::id::MAX_LEGS;
 
-/// Number of configuration parameters.
-pub const PARAM_COUNT: usize = 23;
-
-/// One configuration parameter (its index is the Config frame's index byte).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[repr(u8)]
-pub enum Param {
-    /// Gait code.
-    Gait = 0,
-    /// Trajectory code.
-    Trajectory,
-    /// Leg index i (= node).
-    LegIndex,
-    /// Number of legs n.
-    NLegs,
-    /// beta.
-    DutyFactor,
-    /// K_p1.
-    Kp1,
-    /// K_p2.
-    Kp2,
-    /// K_alpha1.
-    KAlpha1,
-    /// K_alpha2.
-    KAlpha2,
-    /// alpha_1.
-    Alpha1,
-    /// alpha_2.
-    Alpha2,
-    /// tau_max.
-    TorqueMax,
-    /// L_S.
-    StepLength,
-    /// H_B.
-    BodyHeight,
-    /// F_C.
-    FootClearance,
-    /// V_F.
-    BodyVelocity,
-    /// S_P.
-    StrokePitch,
-    /// O_i.
-    FootOffset,
-    /// L_i1.
-    LinkLength1,
-    /// L_i2.
-    LinkLength2,
-    /// Force feedback on/off.
-    ForceFeedback,
-    /// K_c2.
-    KC2,
-    /// Watchdog, in ticks.
-    WatchdogTicks,
-}
-
-impl Param {
-    /// Every parameter, by index.
-    pub const ALL: [Param; PARAM_COUNT] = [
-        Param::Gait,
-        Param::Trajectory,
-        Param::LegIndex,
-        Param::NLegs,
-        Param::DutyFactor,
-        Param::Kp1,
-        Param::Kp2,
-        Param::KAlpha1,
-        Param::KAlpha2,
-        Param::Alpha1,
-        Param::Alpha2,
-        Param::TorqueMax,
-        Param::StepLength,
-        Param::BodyHeight,
-        Param::FootClearance,
-        Param::BodyVelocity,
-        Param::StrokePitch,
-        Param::FootOffset,
-        Param::LinkLength1,
-        Param::LinkLength2,
-        Param::ForceFeedback,
-        Param::KC2,
-        Param::WatchdogTicks,
-    ];
-
-    /// The parameter of an index byte.
-    pub fn from_index(index: u8) -> Option<Param> {
-        Param::ALL.get(usize::from(index)).copied()
-    }
-
-    /// True when the value is an f32 (raw bits), false for a u32.
-    pub const fn is_float(self) -> bool {
-        !matches!(
-            self,
-            Param::Gait
-                | Param::Trajectory
-                | Param::LegIndex
-                | Param::NLegs
-                | Param::ForceFeedback
-                | Param::WatchdogTicks
-        )
-    }
-
-    /// DBC signal name, unit and comment.
-    pub const fn describe(self) -> (&'static str, &'static str, &'static str) {
-        match self {
-            Param::Gait => (
-                "GAIT",
-                "",
-                "gait code: 0 WG, 1 EPHC, 2 EPFC, 3 BW, 4 BEPHC, 5 BEPFC",
-            ),
-            Param::Trajectory => (
-                "TRAJECTORY",
-                "",
-                "foot trajectory: 0 cycloid (1a), 1 sine (1b)",
-            ),
-            Param::LegIndex => ("LEG_INDEX", "", "leg index i = node number"),
-            Param::NLegs => ("N_LEGS", "", "number of legs n"),
-            Param::DutyFactor => ("DUTY_FACTOR", "", "duty factor beta"),
-            Param::Kp1 => ("KP1", "N.m/rad", "proportional gain K_p, hip (eq. 14)"),
-            Param::Kp2 => ("KP2", "N.m/rad", "proportional gain K_p, knee (eq. 14)"),
-            Param::KAlpha1 => (
-                "K_ALPHA1",
-                "N.m.s^a/rad",
-                "fractional gain K_alpha, hip (eq. 14)",
-            ),
-            Param::KAlpha2 => (
-                "K_ALPHA2",
-                "N.m.s^a/rad",
-                "fractional gain K_alpha, knee (eq. 14)",
-            ),
-            Param::Alpha1 => ("ALPHA1", "", "fractional order alpha, hip (eq. 14)"),
-            Param::Alpha2 => ("ALPHA2", "", "fractional order alpha, knee (eq. 14)"),
-            Param::TorqueMax => ("TORQUE_MAX", "N.m", "actuator limit tau_max (eq. 7)"),
-            Param::StepLength => ("STEP_LENGTH", "m", "step length L_S"),
-            Param::BodyHeight => ("BODY_HEIGHT", "m", "body height H_B"),
-            Param::FootClearance => ("FOOT_CLEARANCE", "m", "foot clearance F_C"),
-            Param::BodyVelocity => ("BODY_VELOCITY", "m/s", "forward body velocity V_F"),
-            Param::StrokePitch => ("STROKE_PITCH", "m", "stroke pitch S_P"),
-            Param::FootOffset => ("FOOT_OFFSET", "m", "foot offset O_i"),
-            Param::LinkLength1 => ("LINK_LENGTH1", "m", "link length L_i1"),
-            Param::LinkLength2 => ("LINK_LENGTH2", "m", "link length L_i2"),
-            Param::ForceFeedback => ("FORCE_FEEDBACK", "", "force feedback: 0 off, 1 on"),
-            Param::KC2 => ("K_C2", "", "force-loop gain K_c2 (G_c2)"),
-            Param::WatchdogTicks => (
-                "WATCHDOG_TICKS",
-                "tick",
-                "ticks without valid sensor data before a fault",
-            ),
-        }
-    }
-}
-
-/// Gait (MODEL.md section 3), code = discriminant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-#[repr(u8)]
-pub enum Gait {
-    /// 0: wave gait.
-    #[default]
-    Wg = 0,
-    /// 1: equal phase half cycle.
-    Ephc = 1,
-    /// 2: equal phase full cycle.
-    Epfc = 2,
-    /// 3: backward wave.
-    Bw = 3,
-    /// 4: backward equal phase half cycle.
-    Bephc = 4,
-    /// 5: backward equal phase full cycle.
-    Bepfc = 5,
-}
-
-impl Gait {
-    /// Every gait, by code.
-    pub const ALL: [Gait; 6] = [
-        Gait::Wg,
-        Gait::Ephc,
-        Gait::Epfc,
-        Gait::Bw,
-        Gait::Bephc,
-        Gait::Bepfc,
-    ];
-
-    /// The gait of a code.
-    pub fn from_code(code: u32) -> Option<Gait> {
-        Gait::ALL.get(usize::try_from(code).ok()?).copied()
-    }
-}
-
-/// Foot trajectory during transfer (eq. 1), code = discriminant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-#[repr(u8)]
-pub enum Trajectory {
-    /// 0: cycloid (1a).
-    #[default]
-    Cycloid = 0,
-    /// 1: sinusoid (1b).
-    Sine = 1,
-}
-
-impl Trajectory {
-    /// The trajectory of a code.
-    pub fn from_code(code: u32) -> Option<Trajectory> {
-        match code {
-            0 => Some(Trajectory::Cycloid),
-            1 => Some(Trajectory::Sine),
-            _ => None,
-        }
-    }
-}
+pub use crate::param::{Param, PARAM_COUNT};
 
 /// Everything a leg controller needs for a run (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LegParams {
-    /// Gait.
-    pub gait: Gait,
-    /// Foot trajectory.
-    pub trajectory: Trajectory,
+    /// Gait code (the controller's list of gaits decides what a code means;
+    /// this crate only carries it).
+    pub gait: u8,
+    /// Foot trajectory code (the controller's list).
+    pub trajectory: u8,
     /// Leg index i, equal to the node number.
     pub leg_index: u8,
     /// Number of legs n.
@@ -307,8 +101,8 @@ impl LegParams {
     pub fn raw(&self, p: Param) -> u32 {
         let f = |v: f32| v.to_bits();
         match p {
-            Param::Gait => self.gait as u32,
-            Param::Trajectory => self.trajectory as u32,
+            Param::Gait => u32::from(self.gait),
+            Param::Trajectory => u32::from(self.trajectory),
             Param::LegIndex => u32::from(self.leg_index),
             Param::NLegs => u32::from(self.n_legs),
             Param::DutyFactor => f(self.duty_factor),
@@ -335,7 +129,7 @@ impl LegParams {
 
     /// Rebuilds the parameters from raw values, checking every code and value.
     ///
-    /// Refuses (naming the parameter): unknown gait/trajectory codes, a
+    /// Refuses (naming the parameter): gait/trajectory codes beyond a byte, a
     /// force-feedback flag other than 0/1, `n_legs` outside 1..=MAX_LEGS, a
     /// leg index other than `node` or above `n_legs`, a zero watchdog, and
     /// non-finite floats.
@@ -365,9 +159,8 @@ impl LegParams {
             return Err(bad(Param::WatchdogTicks));
         }
         Ok(LegParams {
-            gait: Gait::from_code(u(Param::Gait)).ok_or(bad(Param::Gait))?,
-            trajectory: Trajectory::from_code(u(Param::Trajectory))
-                .ok_or(bad(Param::Trajectory))?,
+            gait: u8::try_from(u(Param::Gait)).map_err(|_| bad(Param::Gait))?,
+            trajectory: u8::try_from(u(Param::Trajectory)).map_err(|_| bad(Param::Trajectory))?,
             leg_index,
             n_legs,
             duty_factor: f(Param::DutyFactor),
@@ -401,8 +194,8 @@ pub(crate) mod tests {
     /// The paper's default hexapod leg (Table I, IV) for leg `i`.
     pub fn paper_leg(i: u8) -> LegParams {
         LegParams {
-            gait: Gait::Wg,
-            trajectory: Trajectory::Cycloid,
+            gait: 0,
+            trajectory: 0,
             leg_index: i,
             n_legs: 6,
             duty_factor: 0.5,
@@ -446,8 +239,8 @@ pub(crate) mod tests {
                 "{param:?}"
             );
         };
-        check(Param::Gait, 6, 2);
-        check(Param::Trajectory, 2, 2);
+        check(Param::Gait, 256, 2);
+        check(Param::Trajectory, 256, 2);
         check(Param::ForceFeedback, 2, 2);
         check(Param::LegIndex, 2, 3);
         check(Param::LegIndex, 7, 7);

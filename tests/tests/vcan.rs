@@ -15,16 +15,18 @@ const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 
 /// SHA-256 of ticks.csv of the default walk run in-process through the library.
 fn inproc_hash(out: &Path) -> String {
-    let cfg = hil::config::build(toml::Table::new()).expect("default config");
-    let opts = hil::run::RunOptions {
+    let cfg = hil_engine::config::build(toml::Table::new()).expect("default config");
+    let opts = hil_engine::run::RunOptions {
         out: out.to_path_buf(),
-        progress: false,
+        progress: None,
         spawn_controllers: true,
         controller_exe: None,
+        stop: None,
+        notify: None,
     };
-    let o = hil::run::run(&cfg, &opts).expect("in-process run");
+    let o = hil_engine::run::run(&cfg, &opts).expect("in-process run");
     assert!(o.failure.is_none(), "{:?}", o.failure);
-    o.summary["log_sha256"].as_str().unwrap().to_string()
+    o.summary.log_sha256.clone()
 }
 
 /// A static hil for the VM (or the host), built on demand into its own target dir.
@@ -49,7 +51,8 @@ fn musl_hil() -> PathBuf {
         .expect("cargo runs");
     assert!(
         status.success(),
-        "building hil for x86_64-unknown-linux-musl failed (is the target installed? rustup target add x86_64-unknown-linux-musl)"
+        "building hil for x86_64-unknown-linux-musl failed (if {})",
+        testkit::target_hint("x86_64-unknown-linux-musl")
     );
     PathBuf::from(format!(
         "{target_dir}/x86_64-unknown-linux-musl/release/hil"

@@ -1,0 +1,605 @@
+//! The run configuration: one TOML document whose sections and keys are
+//! those of `reference/paper-tables.toml` wherever they overlap, plus the
+//! plant's `[plant]` section and the host's `[run]` section.
+//!
+//! The plant parses and validates `[robot]`, `[joint]`, `[ground]`,
+//! `[[soil]]` and `[plant]`; this module parses `[locomotion]`,
+//! `[controller]`, `[pade]` and `[run]`, and builds one controller
+//! configuration per leg.
+
+mod faults;
+pub mod keys;
+pub mod overrides;
+pub mod section;
+
+pub use crate::error::ConfigError;
+
+use crate::config::overrides::Override;
+use crate::config::section::Section;
+use controller::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory};
+use std::path::Path;
+use toml::{Table, Value};
+
+/// The sections this module owns (the plant is told they are foreign).
+pub const HOST_SECTIONS: &[&str] = &["locomotion", "controller", "pade", "run", "faults", "qemu"];
+
+/// The plant's sections (`soil` is the `[[soil]]` array of Table II).
+pub const PLANT_SECTIONS: &[&str] = &["robot", "joint", "ground", "plant", "soil"];
+
+/// How the plant and the controllers are paced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// The plant waits for every command of tick k before it advances.
+    Lockstep,
+    /// The plant advances with the wall clock at the control rate.
+    Realtime,
+}
+
+/// What the plant applies for a leg whose command for a tick did not arrive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MissingCommand {
+    /// Keep applying the last command received (zero-order hold).
+    Hold,
+    /// Apply zero torque.
+    Zero,
+}
+
+pub use crate::transport::TransportKind;
+
+/// Settings of the host program itself (`[run]`).
+#[derive(Debug, Clone)]
+pub struct RunSettings {
+    /// Simulated duration [s].
+    pub duration_s: f64,
+    /// Lockstep or real time.
+    pub mode: Mode,
+    /// The transport.
+    pub transport: TransportKind,
+    /// How long the plant waits for a command in lockstep before it gives up [s].
+    pub lockstep_timeout_s: f64,
+    /// The missing-command policy (`run.missing_command`, default hold).
+    pub missing_command: MissingCommand,
+    /// With faults injected: how long lockstep waits for one tick's command
+    /// before it applies the missing-command policy [s].
+    pub command_timeout_s: f64,
+    /// Real time only: `SCHED_FIFO` priority of the loop and the controller
+    /// process (`run.rt_priority`, 1-99; 0, the default, keeps normal
+    /// scheduling).
+    pub rt_priority: u8,
+    /// Real time only: the CPU the plant's loop and the controller process
+    /// are pinned to, both on the same one (`run.cpu`; absent or -1, the
+    /// default: not pinned). See `hil rt-host` for preparing that CPU.
+    pub cpu: Option<usize>,
+    /// Real time only: the nice value of the plant's loop and the
+    /// controller process (`run.nice`, -20..19, default 0). With both
+    /// spinning on one prepared CPU, 10 lets the kernel worker that moves
+    /// their PTY bytes run at once instead of queueing behind them.
+    pub nice: i8,
+    /// Real time only: how the plant waits for a tick, and how serial links
+    /// (pty, serial:PATH) wait for bytes on both sides (`run.wait`, default
+    /// spin). CAN and qemu links block for replies either way.
+    pub wait: Wait,
+}
+
+/// How a real-time run waits for the next tick and for replies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wait {
+    /// Busy-wait for the tick; serial links poll without blocking. Two cores
+    /// spin, but no sleeping CPU has to be woken (on a VM that wake-up alone
+    /// costs 100s of us).
+    Spin,
+    /// Sleep until 200 us before a tick and block in poll for replies.
+    Sleep,
+}
+
+/// Everything a run needs, validated.
+#[derive(Debug, Clone)]
+pub struct RunConfig {
+    /// The merged document (defaults are implicit), as given plus overrides.
+    pub doc: Table,
+    /// The plant's model.
+    pub model: plant::Model,
+    /// One controller configuration per leg, leg 1 first.
+    pub legs: Vec<LegConfig>,
+    /// Host settings.
+    pub run: RunSettings,
+    /// Fault injection (`[faults]`; all off by default).
+    pub faults: crate::faults::FaultConfig,
+    /// The emulated firmware (`[qemu]`, used by `--transport qemu`).
+    pub qemu: QemuSettings,
+}
+
+/// Settings of `--transport qemu` (`[qemu]`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct QemuSettings {
+    /// The firmware ELF image to run (`qemu.firmware`, a path; relative to
+    /// the current folder). Absent: `HIL_FIRMWARE`, else built from the
+    /// source tree when there is one.
+    pub firmware: Option<std::path::PathBuf>,
+    /// The emulated machine (`qemu.machine`, one of
+    /// `transport::firmware::MACHINES`; default `mps2-an386`).
+    pub machine: &'static crate::transport::firmware::QemuMachine,
+}
+
+impl Default for QemuSettings {
+    fn default() -> Self {
+        Self {
+            firmware: None,
+            machine: crate::transport::firmware::default_machine(),
+        }
+    }
+}
+
+fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {
+    let mut q = Section::open(doc, "qemu")?;
+    let firmware = q.text("firmware")?;
+    let machine = q.word("machine")?;
+    q.finish()?;
+    let machine = crate::transport::firmware::machine(machine)
+        .map_err(|e| ConfigError::value("qemu.machine", machine, e))?;
+    if firmware.is_empty() {
+        return Ok(QemuSettings {
+            firmware: None,
+            machine,
+        });
+    }
+    let path = std::path::PathBuf::from(&firmware);
+    if !path.is_file() {
+        return Err(ConfigError::value(
+            "qemu.firmware",
+            format!("{firmware:?}"),
+            "an ELF image of the firmware that exists (no such file; build one with `hil firmware build --board mps2-an386` in a source checkout)",
+        ));
+    }
+    let path = std::path::absolute(&path).unwrap_or(path);
+    Ok(QemuSettings {
+        firmware: Some(path),
+        machine,
+    })
+}
+
+impl RunConfig {
+    /// Number of control ticks of the run.
+    pub fn ticks(&self) -> u32 {
+        (self.run.duration_s * self.control_rate_hz()).round() as u32
+    }
+
+    /// The control rate f_sc [Hz].
+    pub fn control_rate_hz(&self) -> f64 {
+        f64::from(self.legs[0].control_rate_hz)
+    }
+
+    /// Plant steps per control tick (10 for the paper).
+    pub fn steps_per_tick(&self) -> u32 {
+        (1.0 / (self.model.dt() * self.control_rate_hz())).round() as u32
+    }
+}
+
+/// Reads a config file (TOML) into a table: the one TOML reader.
+pub fn load_file(path: &Path) -> Result<Table, ConfigError> {
+    let file = |reason: String| ConfigError::File {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| file(e.to_string()))?;
+    text.parse::<Table>().map_err(|e| file(e.to_string()))
+}
+
+/// Applies overrides in order (later ones win).
+pub fn apply_overrides(doc: &mut Table, overrides: &[Override]) -> Result<(), ConfigError> {
+    overrides.iter().try_for_each(|o| o.apply(doc))
+}
+
+/// The default of a pair key (`[hip, knee]`, Tables I and IV), for an
+/// override of one element.
+pub fn default_array(section: &str, key: &str) -> Option<Vec<Value>> {
+    let pair = |v: [f64; 2]| Some(v.iter().map(|x| Value::Float(*x)).collect());
+    if let Some(k) = keys::find(section, key) {
+        return match k.default {
+            keys::DefaultValue::Pair(p) => pair(p),
+            _ => None,
+        };
+    }
+    let m = plant::Model::paper_default();
+    let j = &m.joint;
+    match (section, key) {
+        ("robot", "link_length_m") => pair(m.robot.link_length_m),
+        ("robot", "link_mass_kg") => pair(m.robot.link_mass_kg),
+        ("joint", "motor_inertia") => pair(j.motor_inertia),
+        ("joint", "motor_friction") => pair(j.motor_friction),
+        ("joint", "transmission_stiffness") => pair(j.transmission_stiffness),
+        ("joint", "transmission_damping") => pair(j.transmission_damping),
+        ("joint", "transmission_inertia") => pair(j.transmission_inertia),
+        ("joint", "backlash_rad") => pair(j.backlash_rad),
+        ("joint", "restitution") => pair(j.restitution),
+        _ => None,
+    }
+}
+
+/// Refuses a section no part of the tool reads, naming the closest one.
+fn check_sections(doc: &Table) -> Result<(), ConfigError> {
+    let known: Vec<&str> = HOST_SECTIONS
+        .iter()
+        .chain(PLANT_SECTIONS)
+        .copied()
+        .collect();
+    for section in doc.keys() {
+        if !known.contains(&section.as_str()) {
+            return Err(ConfigError::UnknownSection {
+                section: section.clone(),
+                suggestion: keys::closest(section, known.iter().copied()).map(str::to_string),
+                known: known.iter().map(|s| s.to_string()).collect(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Validates the document and builds the run configuration.
+pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
+    check_sections(&doc)?;
+    let original = doc.clone();
+    // The paper lists the plant rate under [controller]; hand it to the plant.
+    let plant_rate = controller_plant_rate(&doc)?;
+    if let Some(rate) = plant_rate {
+        let plant = doc
+            .entry("plant".to_string())
+            .or_insert_with(|| Value::Table(Table::new()));
+        if let Value::Table(p) = plant {
+            if let Some(own) = p.get("rate_hz") {
+                if own.as_float().or(own.as_integer().map(|i| i as f64)) != Some(rate) {
+                    return Err(ConfigError::conflict(
+                        "controller.plant_rate_hz",
+                        format!("{rate} and plant.rate_hz = {own} disagree: give one"),
+                    ));
+                }
+            }
+            p.insert("rate_hz".into(), Value::Float(rate));
+        }
+    }
+    let text = toml::to_string(&doc).map_err(|e| ConfigError::File {
+        path: "(config)".into(),
+        reason: format!("cannot be re-serialised: {e}"),
+    })?;
+    let model = plant::Model::from_toml_str(&text, HOST_SECTIONS)?;
+    let legs = leg_configs(&doc, &model)?;
+    let run = run_settings(&doc)?;
+    check_rates(&model, &legs)?;
+    check_stability(&model, &legs)?;
+    let faults = faults::parse(&doc, legs.len(), f64::from(legs[0].control_rate_hz))?;
+    if faults.reset.is_some() && run.transport != TransportKind::Inproc {
+        return Err(ConfigError::conflict(
+            "faults.reset_leg",
+            format!(
+                "resetting a controller needs --transport inproc (over {} the host cannot power-cycle the controller)",
+                run.transport.name()
+            ),
+        ));
+    }
+    let qemu = qemu_settings(&doc)?;
+    Ok(RunConfig {
+        doc: original,
+        model,
+        legs,
+        run,
+        faults,
+        qemu,
+    })
+}
+
+fn controller_plant_rate(doc: &Table) -> Result<Option<f64>, ConfigError> {
+    let Some(Value::Table(c)) = doc.get("controller") else {
+        return Ok(None);
+    };
+    if c.get("plant_rate_hz").is_none() {
+        return Ok(None);
+    }
+    Section::open(doc, "controller")?
+        .number("plant_rate_hz")
+        .map(Some)
+}
+
+fn check_rates(model: &plant::Model, legs: &[LegConfig]) -> Result<(), ConfigError> {
+    let ratio = 1.0 / (model.dt() * f64::from(legs[0].control_rate_hz));
+    if (ratio - ratio.round()).abs() > 1e-9 || ratio.round() < 1.0 {
+        return Err(ConfigError::value(
+            "controller.control_rate_hz",
+            legs[0].control_rate_hz,
+            format!(
+                "a rate that divides the plant rate {} Hz into a whole number of steps (the paper: 20000 / 2000 = 10)",
+                1.0 / model.dt()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a plant rate below the explicit integrator's stability limit
+/// estimated from the model (`plant::stable_rate_estimate`): the stiff soils
+/// of Table II (concrete, wood) need far more than 20 kHz. The project
+/// refuses rather than sub-stepping silently; the message gives the rate.
+fn check_stability(model: &plant::Model, legs: &[LegConfig]) -> Result<(), ConfigError> {
+    let est = plant::stability::rate_estimate(model);
+    let rate = 1.0 / model.dt();
+    if rate >= est.rate_hz {
+        return Ok(());
+    }
+    let f_sc = f64::from(legs[0].control_rate_hz);
+    let needed = (est.rate_hz / f_sc).ceil() * f_sc;
+    Err(ConfigError::value(
+        "controller.plant_rate_hz",
+        rate,
+        format!(
+            "a rate at or above the stability limit of the explicit integrator for this model: about {:.0} Hz, set by the {} (soil {}); use --set controller.plant_rate_hz={needed} (a multiple of the {f_sc} Hz control rate) or a softer soil",
+            est.rate_hz,
+            est.limiting,
+            model.plant.soil.as_deref().unwrap_or("from [ground]"),
+        ),
+    ))
+}
+
+/// Reads `[locomotion]`, `[controller]`, `[pade]` and the geometry of
+/// `[robot]`/`[joint]` (already validated by the plant) into leg configs.
+fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, ConfigError> {
+    let n = model.n_legs();
+    let n_u8 = u8::try_from(n)
+        .ok()
+        .filter(|&n| n <= protocol::MAX_LEGS)
+        .ok_or_else(|| {
+            ConfigError::value(
+                "robot.legs",
+                n,
+                format!(
+                    "at most {} legs (the bus layout's node numbers)",
+                    protocol::MAX_LEGS
+                ),
+            )
+        })?;
+    let base = LegConfig::paper_default(1, n_u8);
+
+    let mut loc = Section::open(doc, "locomotion")?;
+    let gait = Gait::parse(loc.word("gait")?).expect("the key list holds the controller's gaits");
+    let duty_factor = loc.number("duty_factor")?;
+    let trajectory = loc.word("trajectory")?;
+    let step_length = loc.number("step_length_m")?;
+    let body_height = loc.number("body_height_m")?;
+    let foot_clearance = loc.number("foot_clearance_m")?;
+    let body_velocity = loc.number("body_velocity_mps")?;
+    loc.finish()?;
+
+    let mut c = Section::open(doc, "controller")?;
+    let kp = c.pair("kp")?;
+    let k_alpha = c.pair("k_alpha")?;
+    let alpha = c.pair("alpha")?;
+    let control_rate_hz = c.number("control_rate_hz")?;
+    c.number("plant_rate_hz")?; // handed to the plant by `build`
+    let force_feedback = c.flag("force_feedback")?;
+    let k_c2 = c.number("k_c2")?;
+    let watchdog_ticks = c.integer("watchdog_ticks")?;
+    let safe = c.word("safe_output")?;
+    let safe_kd = c.pair("safe_damping")?;
+    let recovery = c.word("recovery")?;
+    let recovery_samples = c.integer("recovery_samples")?;
+    c.finish()?;
+
+    check_pade_section(doc, alpha)?;
+
+    let robot = doc.get("robot").and_then(Value::as_table);
+    let get = |sec: Option<&Table>, key: &str, default: f32| -> f32 {
+        sec.and_then(|t| t.get(key))
+            .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
+            .map_or(default, |x| x as f32)
+    };
+    let link = get(robot, "link_length_m", base.link_lengths[0]);
+    let stroke_pitch = get(robot, "stroke_pitch_m", base.stroke_pitch);
+    let foot_offset = get(robot, "foot_offset_m", base.foot_offset);
+    let joint = doc.get("joint").and_then(Value::as_table);
+    let torque_max = get(joint, "torque_max_nm", base.torque_max);
+
+    let mut out = Vec::with_capacity(n);
+    for leg in 1..=n_u8 {
+        let cfg = LegConfig {
+            leg,
+            n_legs: n_u8,
+            gait,
+            trajectory: if trajectory == "sine" {
+                Trajectory::Sine
+            } else {
+                Trajectory::Cycloid
+            },
+            duty_factor: duty_factor as f32,
+            step_length: step_length as f32,
+            body_height: body_height as f32,
+            foot_clearance: foot_clearance as f32,
+            body_velocity: body_velocity as f32,
+            stroke_pitch,
+            foot_offset,
+            link_lengths: [link, link],
+            gains: [0, 1].map(|j| JointGains {
+                kp: kp[j] as f32,
+                k_alpha: k_alpha[j] as f32,
+                alpha: alpha[j] as f32,
+            }),
+            torque_max,
+            force_feedback,
+            k_c2: k_c2 as f32,
+            control_rate_hz: control_rate_hz as f32,
+            watchdog_ticks: watchdog_ticks as u16,
+            safe_output: if safe == "damping" {
+                SafeOutput::Damping {
+                    kd: [safe_kd[0] as f32, safe_kd[1] as f32],
+                }
+            } else {
+                SafeOutput::Zero
+            },
+            recovery: if recovery == "auto" {
+                Recovery::AutoAfter(recovery_samples as u16)
+            } else {
+                Recovery::Latched
+            },
+        };
+        cfg.validate()
+            .map_err(|e| ConfigError::conflict("locomotion", format!("leg {leg}: {e}")))?;
+        out.push(cfg);
+    }
+    Ok(out)
+}
+
+/// `[pade]` is reference data: if given, it must equal what the controller
+/// computes for the configured alpha (order 4), to 1e-9.
+fn check_pade_section(doc: &Table, alpha: [f64; 2]) -> Result<(), ConfigError> {
+    let Some(p) = doc.get("pade") else {
+        return Ok(());
+    };
+    let p = p.as_table().ok_or_else(|| ConfigError::NotASection {
+        section: "pade".into(),
+        found: p.type_str().into(),
+    })?;
+    let table = controller::pade::pade(alpha[0], 4)
+        .map_err(|e| ConfigError::value("controller.alpha", alpha[0], format!("{e:?}")))?;
+    for k in p.keys() {
+        if k != "a" && k != "b" {
+            return Err(ConfigError::UnknownKey {
+                section: "pade".into(),
+                key: k.clone(),
+                suggestion: keys::closest(k, ["a", "b"]).map(str::to_string),
+                known: vec!["a".into(), "b".into()],
+            });
+        }
+    }
+    for (name, want) in [("a", table.a()), ("b", table.b())] {
+        let Some(v) = p.get(name) else { continue };
+        let given: Vec<f64> = v
+            .as_array()
+            .map(|arr| {
+                arr.iter()
+                    .filter_map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let same = given.len() == want.len()
+            && given
+                .iter()
+                .zip(want.iter())
+                .all(|(g, w)| (g - w).abs() < 1e-9);
+        if !same {
+            return Err(ConfigError::value(
+                format!("pade.{name}"),
+                v,
+                format!(
+                    "the [4/4] Pade approximant for alpha = {}: {want:?} (the coefficients are computed, not configured)",
+                    alpha[0]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
+    let mut r = Section::open(doc, "run")?;
+    let duration_s = r.number("duration_s")?;
+    let mode = match r.word("mode")? {
+        "realtime" => Mode::Realtime,
+        _ => Mode::Lockstep,
+    };
+    let t = r.text("transport")?;
+    let transport = TransportKind::parse(&t).map_err(|_| {
+        ConfigError::value(
+            "run.transport",
+            format!("{t:?}"),
+            keys::find("run", "transport").map_or(String::new(), |k| k.kind.allowed()),
+        )
+    })?;
+    let lockstep_timeout_s = r.number("lockstep_timeout_s")?;
+    let missing_command = match r.word("missing_command")? {
+        "zero" => MissingCommand::Zero,
+        _ => MissingCommand::Hold,
+    };
+    let command_timeout_s = r.number("command_timeout_s")?;
+    let rt_priority = r.integer("rt_priority")? as u8;
+    let nice = r.integer("nice")? as i8;
+    let cpu = usize::try_from(r.integer("cpu")?).ok();
+    let wait = match r.word("wait")? {
+        "sleep" => Wait::Sleep,
+        _ => Wait::Spin,
+    };
+    if rt_priority > 0 && wait == Wait::Spin {
+        return Err(ConfigError::value(
+            "run.rt_priority",
+            rt_priority,
+            "0 unless run.wait = \"sleep\": a SCHED_FIFO thread that spins starves the kernel worker that moves the link's bytes and is throttled by the kernel for milliseconds",
+        ));
+    }
+    r.finish()?;
+    Ok(RunSettings {
+        duration_s,
+        mode,
+        transport,
+        lockstep_timeout_s,
+        missing_command,
+        command_timeout_s,
+        rt_priority,
+        cpu,
+        nice,
+        wait,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The key list's defaults are the paper's (Tables I and IV, as the
+    /// controller's own default holds them and reference/paper-tables.toml
+    /// prints them).
+    #[test]
+    fn the_key_list_holds_the_papers_defaults() {
+        let cfg = build(Table::new()).unwrap();
+        let base = LegConfig::paper_default(1, 6);
+        assert_eq!(cfg.legs[0], base);
+        let paper: Table = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../reference/paper-tables.toml"
+        ))
+        .unwrap()
+        .parse()
+        .unwrap();
+        let mut checked = 0;
+        for k in keys::KEYS {
+            let Some(v) = paper.get(k.section).and_then(|s| s.get(k.name)) else {
+                continue;
+            };
+            let as_f64 = |v: &Value| v.as_float().or(v.as_integer().map(|i| i as f64));
+            let same = match (k.default, v) {
+                (keys::DefaultValue::Number(x), v) => as_f64(v) == Some(x),
+                (keys::DefaultValue::Pair(p), Value::Array(a)) => {
+                    a.iter().map(as_f64).collect::<Vec<_>>() == p.map(Some).to_vec()
+                }
+                (keys::DefaultValue::Text(t), Value::String(s)) => t == s,
+                _ => false,
+            };
+            assert!(
+                same,
+                "{}.{}: default {:?}, the paper {v}",
+                k.section, k.name, k.default
+            );
+            checked += 1;
+        }
+        assert!(
+            checked >= 10,
+            "only {checked} keys checked against the paper"
+        );
+    }
+
+    #[test]
+    fn unknown_sections_and_keys_name_the_closest() {
+        let doc: Table = "[locomtion]\nduty_factor = 0.4\n".parse().unwrap();
+        let e = build(doc).unwrap_err().to_string();
+        assert!(e.contains("did you mean [locomotion]"), "{e}");
+        let doc: Table = "[run]\nDuration_s = 1\n".parse().unwrap();
+        let e = build(doc).unwrap_err();
+        assert_eq!(e.key().as_deref(), Some("run.Duration_s"));
+        assert!(e.to_string().contains("did you mean run.duration_s"), "{e}");
+    }
+}

@@ -1,0 +1,75 @@
+//! One row of `ticks.csv` (its columns are listed in
+//! [`crate::log::columns`]) and the run statistics fed from it.
+
+use crate::error::HilError;
+use crate::log::columns::{self, BodyRow, LegRow};
+use crate::log::csv::CsvWriter;
+use crate::log::summary::Stats;
+use crate::plant_node::LegCommand;
+use controller::trajectory::LegPlan;
+use plant::Plant;
+
+/// Writes row `k` and updates the statistics.
+pub fn write_row(
+    csv: &mut CsvWriter,
+    stats: &mut Stats,
+    t: f64,
+    plant: &Plant,
+    plans: &[LegPlan],
+    joint_refs: &[[f32; 2]],
+    cmds: &[LegCommand],
+) -> Result<(), HilError> {
+    let n = plant.model().n_legs();
+    let (mut bx, mut by) = (0.0, 0.0);
+    for i in 0..n {
+        let o = plant.leg(i);
+        bx += o.hip[0];
+        by += o.hip[1];
+    }
+    bx /= n as f64;
+    by /= n as f64;
+    stats.body(t, bx, by);
+    let mut any_sat = false;
+    for i in 0..n {
+        let o = plant.leg(i);
+        let p = &plans[i];
+        let r = joint_refs[i];
+        let c = &cmds[i];
+        any_sat |= c.saturated[0] || c.saturated[1];
+        let dh = [
+            o.hip[0] - f64::from(p.hip.p[0]),
+            o.hip[1] - f64::from(p.hip.p[1]),
+        ];
+        let df = [
+            o.foot[0] - f64::from(p.foot.p[0]),
+            o.foot[1] - f64::from(p.foot.p[1]),
+        ];
+        stats.tracking(
+            dh[0].hypot(dh[1]),
+            df[0].hypot(df[1]),
+            [f64::from(r[0]) - o.theta[0], f64::from(r[1]) - o.theta[1]],
+        );
+        let power =
+            (o.tau_motor[0] * o.motor_dot[0]).abs() + (o.tau_motor[1] * o.motor_dot[1]).abs();
+        stats.loads(c.tau, o.ground_force, power);
+        if c.missing {
+            stats.missing_commands += 1;
+        }
+    }
+    if any_sat {
+        stats.saturated_ticks += 1;
+    }
+    let body = BodyRow {
+        t,
+        body: [bx, by],
+        energy: plant.energy(),
+    };
+    let legs = (0..n).map(|i| LegRow {
+        o: plant.leg(i),
+        p: &plans[i],
+        r: joint_refs[i],
+        c: &cmds[i],
+    });
+    columns::write_row(csv, &body, legs);
+    csv.end_row()
+}
