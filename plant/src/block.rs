@@ -215,17 +215,18 @@ fn rates<const N: usize>(p: &Params, j: usize, s: &BlockState<N>, pm: &BlockMode
     }
 }
 
-/// Eq. (11) or (12) on every foot: (force, power of the ground dampers), zero where not in contact.
+/// The parts of eq. (11) or (12) on every foot: the spring force -K (p_F - p_F0) and the damping
+/// coefficients B (B'_F depth^v for eq. 12) per axis.
 #[inline(always)]
-fn ground<const N: usize>(
+fn ground_law<const N: usize>(
     p: &Params,
     k: &Consts,
     kin: &Kin<N>,
     pm: &BlockMode<N>,
     pow: &mut [PowRef<N>; 2],
-) -> ([F<N>; 2], F<N>) {
+) -> ([F<N>; 2], [F<N>; 2]) {
     let g = &p.ground;
-    let (fp, fv) = (kin.foot, kin.foot_vel);
+    let fp = kin.foot;
     let dx = fp[0] - pm.anchor[0];
     let dy = fp[1] - pm.anchor[1];
     let spring = [dx * -g.stiffness[0], dy * -g.stiffness[1]];
@@ -247,8 +248,21 @@ fn ground<const N: usize>(
             (bx * g.damping[0], by * g.damping[1])
         }
     };
-    let mut f = [spring[0] - bx * fv[0], spring[1] - by * fv[1]];
-    if let Some(mu) = g.coulomb {
+    (spring, [bx, by])
+}
+
+/// The Coulomb limit (if any), the damper power and the contact mask on a foot force `f`:
+/// (force, power of the ground dampers), zero where not in contact.
+#[inline(always)]
+fn ground_finish<const N: usize>(
+    p: &Params,
+    kin: &Kin<N>,
+    pm: &BlockMode<N>,
+    spring: [F<N>; 2],
+    mut f: [F<N>; 2],
+) -> ([F<N>; 2], F<N>) {
+    let fv = kin.foot_vel;
+    if let Some(mu) = p.ground.coulomb {
         let limit = f[1].fast_max(splat(0.0)) * mu;
         f[0] = f[0].fast_max(-limit).fast_min(limit);
     }
@@ -258,6 +272,119 @@ fn ground<const N: usize>(
         [pm.contact.blend(f[0], zero), pm.contact.blend(f[1], zero)],
         pm.contact.blend(power, zero),
     )
+}
+
+/// Eq. (11) or (12) on every foot: (force, power of the ground dampers), zero where not in contact.
+#[inline(always)]
+fn ground<const N: usize>(
+    p: &Params,
+    k: &Consts,
+    kin: &Kin<N>,
+    pm: &BlockMode<N>,
+    pow: &mut [PowRef<N>; 2],
+) -> ([F<N>; 2], F<N>) {
+    let (spring, [bx, by]) = ground_law(p, k, kin, pm, pow);
+    let fv = kin.foot_vel;
+    let f = [spring[0] - bx * fv[0], spring[1] - by * fv[1]];
+    ground_finish(p, kin, pm, spring, f)
+}
+
+/// Eq. (11) or (12) stepped by linearly implicit (backward) Euler over h = 1 / f_sr: the force
+/// F = -K (d + h v+) - B v+ with the foot's velocity at the end of the step v+ = v + h (a_0 + W F),
+/// where a_0 is the foot's acceleration without the ground force (`free`, of `q''` without it)
+/// and W = J_F H^-1 J_F^T its mobility (`unit`: H^-1 J_F^T per axis), so
+/// (I + h C W) F = -K d - C (v + h a_0), C = B + h K. Stable for any K and B (the stiff mode's
+/// roots tend to (-1 +- i sqrt 3) / (2 h)); at rest (v = 0, a_0 + W F = 0) it is -K d exactly.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn ground_implicit<const N: usize>(
+    p: &Params,
+    k: &Consts,
+    kin: &Kin<N>,
+    pm: &BlockMode<N>,
+    pow: &mut [PowRef<N>; 2],
+    free: &[F<N>; 4],
+    unit: &[[F<N>; 4]; 2],
+) -> ([F<N>; 2], F<N>) {
+    let (spring, b) = ground_law(p, k, kin, pm, pow);
+    let (fv, jac) = (kin.foot_vel, &kin.jac);
+    let h = p.dt;
+    // Foot rows of a generalized vector: J_F x.
+    let foot = |x: &[F<N>; 4]| {
+        [
+            x[0] + jac[0][0] * x[2] + jac[0][1] * x[3],
+            x[1] + jac[1][0] * x[2] + jac[1][1] * x[3],
+        ]
+    };
+    let a0 = foot(free);
+    let (wx, wy) = (foot(&unit[0]), foot(&unit[1]));
+    let c = [
+        b[0] + p.ground.stiffness[0] * h,
+        b[1] + p.ground.stiffness[1] * h,
+    ];
+    let rhs = [
+        spring[0] - c[0] * (fv[0] + a0[0] * h),
+        spring[1] - c[1] * (fv[1] + a0[1] * h),
+    ];
+    // A = I + h C W (W's column i is the foot's response to a unit force along axis i).
+    let one = splat(1.0);
+    let (a00, a01) = (one + c[0] * wx[0] * h, c[0] * wy[0] * h);
+    let (a10, a11) = (c[1] * wx[1] * h, one + c[1] * wy[1] * h);
+    let inv_det = one / (a00 * a11 - a01 * a10);
+    let f = [
+        (a11 * rhs[0] - a01 * rhs[1]) * inv_det,
+        (a00 * rhs[1] - a10 * rhs[0]) * inv_det,
+    ];
+    ground_finish(p, kin, pm, spring, f)
+}
+
+/// The hip-block Schur complement of H at a pose (`dynamics::Chain::solve`): H^-1 r by the
+/// hip block M I and the 2x2 joint block.
+struct Schur<const N: usize> {
+    cx: [F<N>; 2],
+    cy: [F<N>; 2],
+    s11: F<N>,
+    s12: F<N>,
+    s22: F<N>,
+    inv_det: F<N>,
+    inv_m: f64,
+}
+
+impl<const N: usize> Schur<N> {
+    #[inline(always)]
+    fn new(ch: &Chain, k: &Consts, kin: &Kin<N>) -> Schur<N> {
+        let (a, b) = (ch.a, ch.b);
+        let (cx1, cx2) = (kin.c1 * a + kin.c12 * b, kin.c12 * b);
+        let (cy1, cy2) = (kin.s1 * a + kin.s12 * b, kin.s12 * b);
+        let s11 = kin.c2 * k.s11_c + k.s11_0;
+        let s12 = kin.c2 * k.s12_c + k.s12_0;
+        let s22 = splat(k.s22);
+        let inv_det = splat(1.0) / (s11 * s22 - s12 * s12);
+        Schur {
+            cx: [cx1, cx2],
+            cy: [cy1, cy2],
+            s11,
+            s12,
+            s22,
+            inv_det,
+            inv_m: k.inv_m,
+        }
+    }
+
+    /// H^-1 r.
+    #[inline(always)]
+    fn solve(&self, r: &[F<N>; 4]) -> [F<N>; 4] {
+        let ([cx1, cx2], [cy1, cy2]) = (self.cx, self.cy);
+        let (s11, s12, s22, inv_det, inv_m) =
+            (self.s11, self.s12, self.s22, self.inv_det, self.inv_m);
+        let r1 = r[2] - (cx1 * r[0] + cy1 * r[1]) * inv_m;
+        let r2 = r[3] - (cx2 * r[0] + cy2 * r[1]) * inv_m;
+        let t1dd = (r1 * s22 - s12 * r2) * inv_det;
+        let t2dd = (s11 * r2 - s12 * r1) * inv_det;
+        let xdd = (r[0] - cx1 * t1dd - cx2 * t2dd) * inv_m;
+        let ydd = (r[1] - cy1 * t1dd - cy2 * t2dd) * inv_m;
+        [xdd, ydd, t1dd, t2dd]
+    }
 }
 
 /// Where [`rhs`] puts the derivative of field `j`.
@@ -308,14 +435,7 @@ pub fn rhs<const N: usize>(
 ) -> Extra<N> {
     let ch = &p.chain;
     let jr = [rates(p, 0, s, pm), rates(p, 1, s, pm)];
-    let (fg, p_ground) = ground(p, k, kin, pm, pow);
     let jac = &kin.jac;
-    let force = [
-        f_body[0] + fg[0],
-        f_body[1] + fg[1],
-        jr[0][0] + jac[0][0] * fg[0] + jac[1][0] * fg[1],
-        jr[1][0] + jac[0][1] * fg[0] + jac[1][1] * fg[1],
-    ];
     // c(q, q') and g(q) of eq. (6).
     let (a, b, dd) = (ch.a, ch.b, ch.d);
     let (v2, v3) = (s[V + 2], s[V + 3]);
@@ -329,26 +449,47 @@ pub fn rhs<const N: usize>(
     ];
     let g2 = (kin.s1 * a + kin.s12 * b) * ch.gravity;
     let g3 = kin.s12 * k.g_b;
-    let r = [
-        force[0] - c[0] - 0.0,
-        force[1] - c[1] - k.g_mass,
-        force[2] - c[2] - g2,
-        force[3] - c[3] - g3,
-    ];
-    // Hip-block Schur complement of H, 2x2 joint block (dynamics.rs, `Chain::solve`).
-    let inv_m = k.inv_m;
-    let (cx1, cx2) = (kin.c1 * a + kin.c12 * b, kin.c12 * b);
-    let (cy1, cy2) = (kin.s1 * a + kin.s12 * b, kin.s12 * b);
-    let s11 = kin.c2 * k.s11_c + k.s11_0;
-    let s12 = kin.c2 * k.s12_c + k.s12_0;
-    let s22 = k.s22;
-    let r1 = r[2] - (cx1 * r[0] + cy1 * r[1]) * inv_m;
-    let r2 = r[3] - (cx2 * r[0] + cy2 * r[1]) * inv_m;
-    let inv_det = splat(1.0) / (s11 * s22 - s12 * s12);
-    let t1dd = (r1 * s22 - s12 * r2) * inv_det;
-    let t2dd = (s11 * r2 - s12 * r1) * inv_det;
-    let xdd = (r[0] - cx1 * t1dd - cx2 * t2dd) * inv_m;
-    let ydd = (r[1] - cy1 * t1dd - cy2 * t2dd) * inv_m;
+    let schur = Schur::new(ch, k, kin);
+    let (fg, p_ground, r, [xdd, ydd, t1dd, t2dd]) = if p.implicit_contact {
+        // q'' without the ground force, and H^-1 J_F^T per axis (`ground_implicit`).
+        let r0 = [
+            f_body[0] - c[0] - 0.0,
+            f_body[1] - c[1] - k.g_mass,
+            jr[0][0] - c[2] - g2,
+            jr[1][0] - c[3] - g3,
+        ];
+        let free = schur.solve(&r0);
+        let (zero, one) = (splat(0.0), splat(1.0));
+        let unit = [
+            schur.solve(&[one, zero, jac[0][0], jac[0][1]]),
+            schur.solve(&[zero, one, jac[1][0], jac[1][1]]),
+        ];
+        let (fg, p_ground) = ground_implicit(p, k, kin, pm, pow, &free, &unit);
+        let r = [
+            r0[0] + fg[0],
+            r0[1] + fg[1],
+            r0[2] + jac[0][0] * fg[0] + jac[1][0] * fg[1],
+            r0[3] + jac[0][1] * fg[0] + jac[1][1] * fg[1],
+        ];
+        let qdd: [F<N>; 4] =
+            std::array::from_fn(|i| free[i] + unit[0][i] * fg[0] + unit[1][i] * fg[1]);
+        (fg, p_ground, r, qdd)
+    } else {
+        let (fg, p_ground) = ground(p, k, kin, pm, pow);
+        let force = [
+            f_body[0] + fg[0],
+            f_body[1] + fg[1],
+            jr[0][0] + jac[0][0] * fg[0] + jac[1][0] * fg[1],
+            jr[1][0] + jac[0][1] * fg[0] + jac[1][1] * fg[1],
+        ];
+        let r = [
+            force[0] - c[0] - 0.0,
+            force[1] - c[1] - k.g_mass,
+            force[2] - c[2] - g2,
+            force[3] - c[3] - g3,
+        ];
+        (fg, p_ground, r, schur.solve(&r))
+    };
     for i in 0..4 {
         d.set(Q + i, s[V + i]);
     }

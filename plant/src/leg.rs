@@ -70,6 +70,8 @@ pub struct Params {
     pub impact_inertia: ImpactInertia,
     /// Step 1 / f_sr [s].
     pub dt: f64,
+    /// The ground force is stepped implicitly (`block::ground_implicit`, `plant.contact_solver`).
+    pub implicit_contact: bool,
 }
 
 impl Params {
@@ -84,6 +86,7 @@ impl Params {
             engage_speed: model.plant.backlash_engage_speed_rad_s,
             impact_inertia: model.joint.impact_inertia,
             dt: model.dt(),
+            implicit_contact: crate::stability::implicit_contact(model),
         }
     }
 }

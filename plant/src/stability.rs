@@ -17,7 +17,7 @@
 //! added: a run at the estimate is at the edge; use some margin above it.
 
 use crate::dynamics::{Chain, Trig};
-use crate::model::{GroundModel, Integrator, JointLevel, Model};
+use crate::model::{ContactSolver, GroundModel, Integrator, JointLevel, Model};
 
 /// The estimate and its limiting element.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,15 +112,13 @@ fn inverse_h_times(ch: &Chain, q: &[f64; 4], force: &[f64; 4]) -> [f64; 4] {
     [a[0] - z[0], a[1] - z[1], a[2] - z[2], a[3] - z[3]]
 }
 
-/// The estimate with the per-element breakdown.
-pub fn rate_estimate(model: &Model) -> RateEstimate {
-    let integ = model.plant.integrator;
+/// The foot-ground modes (name, effective mass [kg], damping [N s/m], stiffness [N/m]) per axis.
+fn ground_modes(model: &Model) -> [(&'static str, f64, f64, f64); 2] {
     let ch = Chain::new(model);
     let q = nominal_pose(&ch);
     let jf = ch.foot_jacobian(&q);
-    let mut modes: Vec<(String, f64)> = Vec::new();
     let g = model.ground_params();
-    for (axis, name) in [(0, "ground x"), (1, "ground y")] {
+    [(0, "ground x"), (1, "ground y")].map(|(axis, name)| {
         let f = [jf[axis][0], jf[axis][1], jf[axis][2], jf[axis][3]];
         let qdd = inverse_h_times(&ch, &q, &f);
         let w: f64 = (0..4).map(|c| jf[axis][c] * qdd[c]).sum();
@@ -130,11 +128,78 @@ pub fn rate_estimate(model: &Model) -> RateEstimate {
                 g.damping[axis] * model.plant.conversion_penetration_m.powf(g.exponent[axis])
             }
         };
-        modes.push((
-            name.into(),
-            mode_rate(integ, 1.0 / w, damping, g.stiffness[axis]),
-        ));
+        (name, 1.0 / w, damping, g.stiffness[axis])
+    })
+}
+
+/// Whether the run steps the contact implicitly (`plant.contact_solver`; `auto`: when the
+/// explicit integrator would need more than half the plant rate for a ground mode).
+pub fn implicit_contact(model: &Model) -> bool {
+    match model.plant.contact_solver {
+        ContactSolver::Explicit => false,
+        ContactSolver::Implicit => true,
+        ContactSolver::Auto => {
+            let integ = model.plant.integrator;
+            let need = ground_modes(model)
+                .iter()
+                .map(|&(_, m, b, k)| mode_rate(integ, m, b, k))
+                .fold(0.0, f64::max);
+            need > 0.5 / model.dt()
+        }
     }
+}
+
+/// Whether the mode m s^2 + b s + k = 0 stepped as `block::ground_implicit` does at step h is
+/// stable: its roots are those of m s^2 + (C / D) s + K / D, C = b + h k, D = 1 + h C / m.
+fn implicit_stable(integ: Integrator, m: f64, b: f64, k: f64, h: f64) -> bool {
+    let c = b + h * k;
+    let d = 1.0 + h * c / m;
+    let (b1, k1) = (c / d, k / d);
+    let disc = b1 * b1 - 4.0 * m * k1;
+    let roots = if disc >= 0.0 {
+        let sq = disc.sqrt();
+        [((-b1 - sq) / (2.0 * m), 0.0), ((-b1 + sq) / (2.0 * m), 0.0)]
+    } else {
+        let im = (-disc).sqrt() / (2.0 * m);
+        [(-b1 / (2.0 * m), im), (-b1 / (2.0 * m), -im)]
+    };
+    roots
+        .iter()
+        .all(|&(re, im)| stability_poly(integ, re * h, im * h) <= 1.0 + 1e-12)
+}
+
+/// The rate the implicitly stepped mode needs: above the highest rate in 100 Hz..10 MHz (steps
+/// of 2 %) at which it is unstable; 0 if stable at every one.
+fn implicit_mode_rate(integ: Integrator, m: f64, b: f64, k: f64) -> f64 {
+    let mut f = 1.0e7;
+    let mut need = 0.0;
+    while f >= 100.0 {
+        if !implicit_stable(integ, m, b, k, 1.0 / f) {
+            need = f * 1.02;
+            break;
+        }
+        f /= 1.02;
+    }
+    need
+}
+
+/// The estimate with the per-element breakdown.
+pub fn rate_estimate(model: &Model) -> RateEstimate {
+    let integ = model.plant.integrator;
+    let implicit = implicit_contact(model);
+    let mut modes: Vec<(String, f64)> = Vec::new();
+    for (name, m, b, k) in ground_modes(model) {
+        modes.push(if implicit {
+            (
+                format!("{name} (implicit)"),
+                implicit_mode_rate(integ, m, b, k),
+            )
+        } else {
+            (name.into(), mode_rate(integ, m, b, k))
+        });
+    }
+    let ch = Chain::new(model);
+    let q = nominal_pose(&ch);
     let j = &model.joint;
     for (i, name) in [(0, "hip"), (1, "knee")] {
         match model.plant.joint_level {

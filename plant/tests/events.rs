@@ -249,7 +249,11 @@ fn other_leg_counts_run() {
 #[test]
 fn divergence_names_step_leg_quantity_and_keeps_the_state() {
     // Concrete is far too stiff for explicit RK2 at 20 kHz: the estimate says so, and the run diverges.
-    let m = with(&[("plant.soil", "concrete"), ("plant.ground_model", "linear")]);
+    let m = with(&[
+        ("plant.soil", "concrete"),
+        ("plant.ground_model", "linear"),
+        ("plant.contact_solver", "explicit"),
+    ]);
     let need = plant::stable_rate_estimate(&m);
     assert!(need > 20000.0, "concrete needs {need} Hz");
     let init = stance(&m, 0.9, 0.0, -1e-4);
@@ -293,7 +297,13 @@ fn rate_estimate_accepts_clay_and_the_run_is_stable() {
     for soil in ["wood", "concrete"] {
         let mut s = m.clone();
         s.set("plant.soil", Value::String(soil.into())).unwrap();
+        s.set("plant.contact_solver", Value::String("explicit".into()))
+            .unwrap();
         assert!(plant::stable_rate_estimate(&s) > 20000.0, "{soil}");
+        // With the contact stepped implicitly (`auto` picks it here) the ground no longer limits.
+        s.set("plant.contact_solver", Value::String("auto".into()))
+            .unwrap();
+        assert!(plant::stable_rate_estimate(&s) < 20000.0, "{soil} implicit");
     }
     // The default hexapod (backlash, K_T = 1e5, non-linear clay) under load for 0.5 s at 20 kHz.
     let init = stance(&m, 0.9, 0.0, -5e-4);
