@@ -81,9 +81,18 @@ fn pade_prints_table_iii() {
 }
 
 #[test]
-fn stiff_soil_at_20_khz_is_refused_with_the_rate_needed() {
+fn stiff_soil_at_20_khz_with_the_explicit_contact_is_refused_with_the_rate_needed() {
+    // With `plant.contact_solver = "auto"` (the default) concrete's contact is stepped
+    // implicitly and runs at 20 kHz; the explicit contact is refused.
     bad(
-        &["--soil", "concrete", "--ground", "linear"],
+        &[
+            "--soil",
+            "concrete",
+            "--ground",
+            "linear",
+            "--set",
+            "plant.contact_solver=explicit",
+        ],
         &["stability limit", "concrete", "controller.plant_rate_hz="],
     );
 }

@@ -314,10 +314,12 @@ fn check_rates(model: &plant::Model, legs: &[LegConfig]) -> Result<(), ConfigErr
     Ok(())
 }
 
-/// Refuses a plant rate below the explicit integrator's stability limit
-/// estimated from the model (`plant::stable_rate_estimate`): the stiff soils
-/// of Table II (concrete, wood) need far more than 20 kHz. The project
-/// refuses rather than sub-stepping silently; the message gives the rate.
+/// Refuses a plant rate below the integrator's stability limit estimated
+/// from the model (`plant::stable_rate_estimate`). The stiff soils of
+/// Table II (concrete, wood) need far more than 20 kHz with the explicit
+/// contact; `plant.contact_solver = "auto"` steps their contact implicitly,
+/// and the estimate then charges the ground with what that form needs. The
+/// message gives the rate.
 fn check_stability(model: &plant::Model, legs: &[LegConfig]) -> Result<(), ConfigError> {
     let est = plant::stability::rate_estimate(model);
     let rate = 1.0 / model.dt();
