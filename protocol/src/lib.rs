@@ -31,23 +31,27 @@
 //!
 //! # Ranges
 //!
-//! Every value the plant produces on the default robot fits its field: the
-//! largest seen over the six gaits at duty factors 0.35-0.85 (3 s each) and
-//! over the Table II soils with force feedback on. A finite value beyond a
+//! Every value the plant produces on the default robot fits its field over
+//! the six gaits at duty factors 0.35-0.85 (3 s each) and over the Table II
+//! soils from gravel to peat with force feedback on. A finite value beyond a
 //! field is sent as the field's end and reported by the plant as saturated
-//! (the controller uses the clamped value); the "not available" raw value
-//! is kept for a value that is not finite.
+//! (the controller uses the clamped value; the run ends `faulted` with
+//! `sensor_out_of_range`); the "not available" raw value is kept for a
+//! value that is not finite.
 //!
 //! | field | resolution | range | largest seen, gaits | largest seen, soils (FF on) | beyond the range |
 //! |---|---|---|---|---|---|
 //! | THETA1, THETA2 | 1e-4 rad | +-3.2767 rad | 1.290 rad (BW, beta 0.65, knee) | below that | saturated |
-//! | FX | 1 N | +-8191 N | 4,487 N (BW, beta 0.85) | 1,919 N (sand, linear ground) | saturated |
-//! | FY | 1 N | +-8191 N | 6,644 N (WG, beta 0.85) | 4,646 N (gravel, linear ground) | saturated |
+//! | FX | 1 N | +-8191 N | 4,559 N (WG, beta 0.85) | 979 N (gravel, linear ground) | saturated |
+//! | FY | 1 N | +-8191 N | 6,701 N (BEPHC, beta 0.85) | 3,908 N (gravel, linear ground) | saturated |
 //! | TAU1, TAU2 | 0.02 N m | +-655.34 N m | the actuator limit, 400 N m | same | refused (the controller clamps to its limit first) |
 //!
-//! Without force feedback, on linear ground the stiff soils exceed the force
-//! field: sand 8,511 N, gravel 21,173 N (|f_x|); those runs end `faulted`
-//! with `sensor_out_of_range`.
+//! Beyond the force field (default walk, 3 s): without force feedback on
+//! linear ground, sand (14,102 N) and gravel (10,017 N); concrete and wood
+//! in every setting, force feedback on or off (11-23 kN with it, up to
+//! 48 kN without: their landing spikes on the implicitly stepped contact).
+//! A field wide enough for those would need more than the 8-byte frame
+//! holds beside the angles and SEQ4.
 //!
 //! Status byte: bits 0-1 [`NodeState`], 2-5 [`FaultCode`], 6 SAT1, 7 SAT2 (hip/knee
 //! demand clamped, eq. 7). Per-message details: [`wire`]'s modules; the tick rule
