@@ -315,6 +315,25 @@ fn edit_distance(a: &str, b: &str) -> usize {
     d[a.len()][b.len()]
 }
 
+/// Every key of this list with its value in `doc`, or its default where
+/// `doc` does not set it: the resolved host configuration of a run.
+pub fn resolved(doc: &toml::Table) -> toml::Table {
+    let mut out = toml::Table::new();
+    for k in KEYS {
+        let given = doc
+            .get(k.section)
+            .and_then(toml::Value::as_table)
+            .and_then(|t| t.get(k.name));
+        let v = given.cloned().unwrap_or_else(|| k.default.value());
+        out.entry(k.section)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .expect("a section is a table")
+            .insert(k.name.into(), v);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -348,23 +367,4 @@ mod tests {
         assert_eq!(closest("trajcetory", names), Some("trajectory"));
         assert_eq!(closest("completely_else", names), None);
     }
-}
-
-/// Every key of this list with its value in `doc`, or its default where
-/// `doc` does not set it: the resolved host configuration of a run.
-pub fn resolved(doc: &toml::Table) -> toml::Table {
-    let mut out = toml::Table::new();
-    for k in KEYS {
-        let given = doc
-            .get(k.section)
-            .and_then(toml::Value::as_table)
-            .and_then(|t| t.get(k.name));
-        let v = given.cloned().unwrap_or_else(|| k.default.value());
-        out.entry(k.section)
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-            .as_table_mut()
-            .expect("a section is a table")
-            .insert(k.name.into(), v);
-    }
-    out
 }
