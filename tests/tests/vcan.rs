@@ -68,7 +68,10 @@ fn musl_hil() -> PathBuf {
     let status = Command::new(cargo)
         .args([
             "build",
-            "--release",
+            // The test suite's profile: the same bits as release, built in
+            // a fraction of its time.
+            "--profile",
+            "fast",
             "-p",
             "hil",
             "--target",
@@ -83,9 +86,7 @@ fn musl_hil() -> PathBuf {
         "building hil for x86_64-unknown-linux-musl failed (if {})",
         testkit::target_hint("x86_64-unknown-linux-musl")
     );
-    PathBuf::from(format!(
-        "{target_dir}/x86_64-unknown-linux-musl/release/hil"
-    ))
+    PathBuf::from(format!("{target_dir}/x86_64-unknown-linux-musl/fast/hil"))
 }
 
 fn hash_of(path: &Path) -> String {
