@@ -293,11 +293,14 @@ impl Signal {
 
     /// `value` clamped to the field's range, and whether it had to be: a
     /// finite value beyond the range is sent as the range's end (saturated:
-    /// information for the receiver, not a fault). NaN stays NaN (it is
-    /// sent as "not available").
+    /// information for the receiver, not a fault). A value that is not
+    /// finite (NaN, an infinity) is passed through: it is sent as "not
+    /// available".
     pub fn saturate(&self, value: f32) -> (f32, bool) {
         let (lo, hi) = (self.min() as f32, self.max() as f32);
-        if value > hi {
+        if !value.is_finite() {
+            (value, false)
+        } else if value > hi {
             (hi, true)
         } else if value < lo {
             (lo, true)
@@ -333,6 +336,22 @@ mod tests {
         unit: "N",
         comment: "",
     };
+
+    #[test]
+    fn saturate_clamps_finite_values_and_passes_non_finite_ones() {
+        assert_eq!(T.saturate(100.0), (100.0, false));
+        assert_eq!(T.saturate(4095.5), (4095.5, false));
+        assert_eq!(T.saturate(5000.0), (4095.5, true));
+        assert_eq!(T.saturate(-1e9), (-4095.5, true));
+        let (v, clamped) = T.saturate(f32::NAN);
+        assert!(v.is_nan() && !clamped);
+        assert_eq!(T.saturate(f32::INFINITY), (f32::INFINITY, false));
+        assert_eq!(T.saturate(f32::NEG_INFINITY), (f32::NEG_INFINITY, false));
+        // A clamped value encodes; a non-finite one is out of range (sent
+        // as "not available" under RangePolicy::Flag).
+        assert!(T.encode(Some(T.saturate(5000.0).0), RangePolicy::Refuse).is_ok());
+        assert!(T.encode(Some(f32::INFINITY), RangePolicy::Refuse).is_err());
+    }
 
     #[test]
     fn ranges() {
