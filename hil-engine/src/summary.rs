@@ -32,19 +32,6 @@ impl Status {
             Status::Stopped => "stopped",
         }
     }
-
-    /// The process exit code of a run that ended so (README, "Exit codes"):
-    /// 0 completed (or faulted when faults were expected), 1 failed, 3
-    /// faulted, 130 stopped.
-    pub fn exit_code(self, faults_expected: bool) -> i32 {
-        match self {
-            Status::Completed => 0,
-            Status::Faulted if faults_expected => 0,
-            Status::Faulted => 3,
-            Status::Failed => 1,
-            Status::Stopped => 130,
-        }
-    }
 }
 
 /// What went wrong in a run, of which kind, when and where.

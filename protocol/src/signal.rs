@@ -349,7 +349,9 @@ mod tests {
         assert_eq!(T.saturate(f32::NEG_INFINITY), (f32::NEG_INFINITY, false));
         // A clamped value encodes; a non-finite one is out of range (sent
         // as "not available" under RangePolicy::Flag).
-        assert!(T.encode(Some(T.saturate(5000.0).0), RangePolicy::Refuse).is_ok());
+        assert!(T
+            .encode(Some(T.saturate(5000.0).0), RangePolicy::Refuse)
+            .is_ok());
         assert!(T.encode(Some(f32::INFINITY), RangePolicy::Refuse).is_err());
     }
 

@@ -85,9 +85,7 @@ pub struct RunArgs {
     /// exits 0; its status still says "faulted" (run.expect_faults).
     #[arg(long = "expect-faults")]
     pub expect_faults: bool,
-    /// `hil plant`: give up when the legs have not all answered within this
-    /// time [s] (run.connect_timeout_s; default: wait as long as it takes).
-    #[arg(long = "connect-timeout", value_name = "SECONDS")]
+    #[arg(long = "connect-timeout", value_name = "SECONDS", help = key_help("run", "connect_timeout_s"))]
     pub connect_timeout: Option<String>,
     /// Write into --out even when it is not empty and not a run folder.
     #[arg(long)]
@@ -141,7 +139,7 @@ fn set(
 }
 
 /// The named flags of `hil run` and `hil plant`: the flag and the key it sets.
-const NAMED: [(&str, &str, &str); 10] = [
+const NAMED: [(&str, &str, &str); 11] = [
     ("--mode", "run", "mode"),
     ("--duration", "run", "duration_s"),
     ("--gait", "locomotion", "gait"),
@@ -152,10 +150,11 @@ const NAMED: [(&str, &str, &str); 10] = [
     ("--soil", "plant", "soil"),
     ("--force-feedback", "controller", "force_feedback"),
     ("--transport", "run", "transport"),
+    ("--connect-timeout", "run", "connect_timeout_s"),
 ];
 
 impl RunArgs {
-    fn named(&self) -> [&Option<String>; 10] {
+    fn named(&self) -> [&Option<String>; 11] {
         [
             &self.mode,
             &self.duration,
@@ -167,6 +166,7 @@ impl RunArgs {
             &self.soil,
             &self.force_feedback,
             &self.common.transport,
+            &self.connect_timeout,
         ]
     }
 
@@ -190,11 +190,6 @@ impl RunArgs {
                             .into(),
                 })?
                 .apply(&mut doc)?;
-        }
-        if let Some(t) = &self.connect_timeout {
-            set(&mut doc, "run", "connect_timeout_s", t, "--connect-timeout").map_err(|e| {
-                name_flag(e, &[(true, "--connect-timeout", "run.connect_timeout_s")])
-            })?;
         }
         if self.expect_faults {
             set(&mut doc, "run", "expect_faults", "true", "--expect-faults")?;

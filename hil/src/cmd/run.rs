@@ -19,7 +19,7 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
         spawn_controllers,
         controller_exe: None,
         stop: Some(crate::interrupt::flag()),
-        notify: Some(std::sync::Arc::new(tell)),
+        notify: Some(std::sync::Arc::new(move |e| tell(e, !spawn_controllers))),
     };
     let outcome = run::run(&cfg, &opts)?;
     crate::progress::clear();
@@ -31,19 +31,14 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
     }
 }
 
-/// Prints what the run waits for.
-fn tell(e: Event) {
-    use std::sync::atomic::{AtomicBool, Ordering};
-    // Only a plant that waited for controllers started by hand says when they came.
-    static WAITED: AtomicBool = AtomicBool::new(false);
+/// Prints what the run waits for; `by_hand`: the controllers are started
+/// by the user (`hil plant`), who is told when they have all answered.
+fn tell(e: Event, by_hand: bool) {
     match e {
-        Event::WaitingForControllers { peer, legs } => {
-            WAITED.store(true, Ordering::Relaxed);
-            eprintln!(
-                "hil plant: serving on {peer}; waiting for {legs} legs (no time limit unless --connect-timeout; Ctrl-C stops). Start the controllers with\n  hil controller --transport {peer} --legs 1-{legs}"
-            )
-        }
-        Event::LegsConfigured { legs } if WAITED.load(Ordering::Relaxed) => {
+        Event::WaitingForControllers { peer, legs } => eprintln!(
+            "hil plant: serving on {peer}; waiting for {legs} legs (no time limit unless --connect-timeout; Ctrl-C stops). Start the controllers with\n  hil controller --transport {peer} --legs 1-{legs}"
+        ),
+        Event::LegsConfigured { legs } if by_hand => {
             eprintln!("hil plant: all {legs} legs answered; the walk starts");
         }
         _ => {}
