@@ -41,7 +41,7 @@
 //!
 //! | field | resolution | range | largest seen, gaits | largest seen, soils (FF on) | beyond the range |
 //! |---|---|---|---|---|---|
-//! | THETA1, THETA2 | 1e-4 rad | +-3.2767 rad | 1.290 rad (BW, beta 0.65, knee) | below that | saturated |
+//! | THETA1, THETA2 | 1e-4 rad | +-3.2767 rad | 1.289 rad (BW, beta 0.65, knee) | below that | saturated |
 //! | FX | 1 N | +-8191 N | 4,559 N (WG, beta 0.85) | 979 N (gravel, linear ground) | saturated |
 //! | FY | 1 N | +-8191 N | 6,701 N (BEPHC, beta 0.85) | 3,908 N (gravel, linear ground) | saturated |
 //! | TAU1, TAU2 | 0.02 N m | +-655.34 N m | the actuator limit, 400 N m | same | refused (the controller clamps to its limit first) |
