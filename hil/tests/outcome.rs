@@ -134,6 +134,25 @@ fn bad_folders_and_devices_exit_2_and_leave_no_folder() {
 }
 
 #[test]
+fn a_fall_height_at_or_above_the_planned_body_height_is_refused() {
+    let dir = common::scratch("outcome-fall-height");
+    let (c, err) = code(&[
+        "run",
+        "--quiet",
+        "-o",
+        dir.to_str().unwrap(),
+        "--set",
+        "locomotion.body_height_m=0.45",
+    ]);
+    assert_eq!(c, Some(2), "{err}");
+    assert!(
+        err.contains("run.min_body_height_m") && err.contains("0.4500 m"),
+        "{err}"
+    );
+    assert!(!dir.exists());
+}
+
+#[test]
 fn foot_tracking_relative_to_the_hip_is_flat_over_3_and_30_s() {
     let a = common::scratch("outcome-track-3");
     let b = common::scratch("outcome-track-30");

@@ -274,6 +274,17 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
     let run = run_settings(&doc)?;
     check_rates(&model, &legs)?;
     check_stability(&model, &legs)?;
+    let planned = f64::from(legs[0].body_height);
+    if run.min_body_height_m >= planned {
+        // Else the health check would call a walk at its planned height a fall.
+        return Err(ConfigError::conflict(
+            "run.min_body_height_m",
+            format!(
+                "{} m is not below the planned body height locomotion.body_height_m = {planned:.4} m",
+                run.min_body_height_m
+            ),
+        ));
+    }
     let faults = faults::parse(&doc, legs.len(), f64::from(legs[0].control_rate_hz))?;
     if faults.reset.is_some() && run.transport != TransportKind::Inproc {
         return Err(ConfigError::conflict(
