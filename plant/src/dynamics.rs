@@ -230,25 +230,12 @@ impl Chain {
             force[2] - c[2] - g[2],
             force[3] - c[3] - g[3],
         ];
-        let (a, b, m) = (self.a, self.b, self.mass);
-        let inv_m = 1.0 / m;
-        // C = [[cx1, cx2], [cy1, cy2]] couples hip and joints.
-        let (cx1, cx2) = (a * t.c1 + b * t.c12, b * t.c12);
-        let (cy1, cy2) = (a * t.s1 + b * t.s12, b * t.s12);
-        // Schur complement S = R - C^T C / M, with C^T C in closed form.
-        let dc2 = self.d * t.c2;
-        let s11 = self.i1 + self.i2 + 2.0 * dc2 - (a * a + b * b + 2.0 * a * b * t.c2) * inv_m;
-        let s12 = self.i2 + dc2 - (a * b * t.c2 + b * b) * inv_m;
-        let s22 = self.i2 - b * b * inv_m;
-        let r1 = r[2] - (cx1 * r[0] + cy1 * r[1]) * inv_m;
-        let r2 = r[3] - (cx2 * r[0] + cy2 * r[1]) * inv_m;
-        let inv_det = 1.0 / (s11 * s22 - s12 * s12);
-        let t1dd = (s22 * r1 - s12 * r2) * inv_det;
-        let t2dd = (s11 * r2 - s12 * r1) * inv_det;
-        let xdd = (r[0] - cx1 * t1dd - cx2 * t2dd) * inv_m;
-        let ydd = (r[1] - cy1 * t1dd - cy2 * t2dd) * inv_m;
+        // The same operations, in the same order, as the block route of
+        // `mobility` (C couples hip and joints; the 2x2 joint block is the
+        // Schur complement S = R - C^T C / M in closed form).
+        let qdd = self.mobility(t, &r);
         Solved {
-            qdd: [xdd, ydd, t1dd, t2dd],
+            qdd,
             tau_coriolis: [c[2], c[3]],
             tau_gravity: [g[2], g[3]],
             tau_inertial: [r[2], r[3]],
