@@ -176,17 +176,21 @@ impl<P: Port> FaultInjector<P> {
         &self.injected
     }
 
-    fn note(&mut self, kind: &'static str, dir: usize, f: Option<&CanFrame>) {
-        let withholds = !matches!(kind, "duplicate" | "reorder");
-        let command = f.is_some_and(|f| {
-            matches!(
-                protocol::id::unpack(f.raw_id()),
-                Ok((protocol::Function::Command, _))
-            )
-        });
-        if dir == 1 && withholds && command {
+    /// Notes a fault that takes `f` out of this tick's stream (lost,
+    /// corrupted, silenced or delayed): a withheld uplink command is counted
+    /// for lockstep (see [`PortInfo::withheld_commands`]).
+    fn withhold(&mut self, kind: &'static str, dir: usize, f: &CanFrame) {
+        let command = matches!(
+            protocol::id::unpack(f.raw_id()),
+            Ok((protocol::Function::Command, _))
+        );
+        if dir == 1 && command {
             self.withheld_commands += 1;
         }
+        self.note(kind, dir, Some(f));
+    }
+
+    fn note(&mut self, kind: &'static str, dir: usize, f: Option<&CanFrame>) {
         self.injected.push(Injected {
             tick: self.tick,
             kind,
@@ -216,7 +220,7 @@ impl<P: Port> FaultInjector<P> {
             let f = frames[i];
             i += 1;
             if self.silenced(&f) {
-                self.note("silence", dir, Some(&f));
+                self.withhold("silence", dir, &f);
                 continue;
             }
             if !self.targets(&f) {
@@ -231,19 +235,19 @@ impl<P: Port> FaultInjector<P> {
                 self.bad[dir] = true;
             }
             if self.bad[dir] {
-                self.note("burst", dir, Some(&f));
+                self.withhold("burst", dir, &f);
                 continue;
             }
             if self.rng.hit(lf.loss) {
-                self.note("loss", dir, Some(&f));
+                self.withhold("loss", dir, &f);
                 continue;
             }
             if self.rng.hit(lf.corrupt) {
-                self.note("corrupt", dir, Some(&f));
+                self.withhold("corrupt", dir, &f);
                 continue;
             }
             if lf.delay_ticks > 0 {
-                self.note("delay", dir, Some(&f));
+                self.withhold("delay", dir, &f);
                 self.delayed[dir].push_back((self.tick + lf.delay_ticks, f));
                 continue;
             }
