@@ -228,11 +228,16 @@ impl From<plant::ConfigError> for ConfigError {
             },
             P::UnknownKey { key } => {
                 let (section, k) = key.split_once('.').unwrap_or(("", key.as_str()));
+                let known: Vec<&str> = plant::config::KEYS
+                    .iter()
+                    .filter(|p| p.section == section)
+                    .map(|p| p.name)
+                    .collect();
                 Self::UnknownKey {
                     section: section.to_string(),
                     key: k.to_string(),
-                    suggestion: None,
-                    known: Vec::new(),
+                    suggestion: crate::spell::closest(k, known.iter().copied()).map(str::to_string),
+                    known: known.iter().map(|s| s.to_string()).collect(),
                 }
             }
             P::Invalid {

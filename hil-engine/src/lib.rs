@@ -26,6 +26,7 @@ mod record;
 pub mod run;
 pub mod rundir;
 mod serve;
+mod spell;
 pub mod summary;
 pub mod transport;
 mod walk;

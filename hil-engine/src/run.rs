@@ -467,17 +467,10 @@ fn write_config(out: &Path, cfg: &RunConfig) -> Result<(), HilError> {
         toml::to_string(&cfg.doc).unwrap_or_default()
     );
     std::fs::write(&path, text).map_err(|e| HilError::io(path.display().to_string(), e))?;
-    // Every host key with the value used; the plant's sections as given.
-    let mut all = crate::config::keys::resolved(&cfg.doc);
-    for section in ["robot", "joint", "ground", "plant", "soil"] {
-        if let Some(v) = cfg.doc.get(section) {
-            all.insert(section.into(), v.clone());
-        }
-    }
     let path = out.join("resolved.toml");
     let text = format!(
-        "# Every [locomotion], [controller], [run], [faults] and [qemu] key with the value this run used (given or default).\n# [robot], [joint], [ground], [plant]: as given; their defaults are the paper's Tables I-II.\n{}",
-        toml::to_string(&all).unwrap_or_default()
+        "# Every key with the value this run used, given or default (hil config show prints them with their meaning).\n{}",
+        toml::to_string(&crate::config::resolved(cfg)).unwrap_or_default()
     );
     std::fs::write(&path, text).map_err(|e| HilError::io(path.display().to_string(), e))
 }

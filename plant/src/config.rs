@@ -85,7 +85,7 @@ pub fn parse(text: &str, foreign: &[&str]) -> Result<Model, ConfigError> {
             read_soils(&mut m, body)?;
             continue;
         }
-        if !matches!(section.as_str(), "robot" | "joint" | "ground" | "plant") {
+        if !SECTIONS.contains(&section.as_str()) {
             return Err(ConfigError::UnknownSection {
                 section: section.clone(),
             });
@@ -168,181 +168,336 @@ fn read_soils(m: &mut Model, body: &Value) -> Result<(), ConfigError> {
     Ok(())
 }
 
-/// Writes one `section.key = value` into the model (no range checks; see [`validate`]).
-pub fn apply(m: &mut Model, section: &str, key: &str, v: &Value) -> Result<(), ConfigError> {
-    let full = format!("{section}.{key}");
-    let k = full.as_str();
-    let (r, j, g, p) = (&mut m.robot, &mut m.joint, &mut m.ground, &mut m.plant);
-    match (section, key) {
-        ("robot", "legs") => {
-            let n = v
-                .as_integer()
-                .ok_or_else(|| invalid(k, v, "an even integer >= 4"))?;
-            r.legs = usize::try_from(n).map_err(|_| invalid(k, n, "an even integer >= 4"))?;
-        }
-        ("robot", "stroke_pitch_m") => r.stroke_pitch_m = num(k, v)?,
-        ("robot", "link_length_m") => r.link_length_m = pair(k, v)?,
-        ("robot", "foot_offset_m") => r.foot_offset_m = num(k, v)?,
-        ("robot", "body_mass_kg") => r.body_mass_kg = num(k, v)?,
-        ("robot", "link_mass_kg") => r.link_mass_kg = pair(k, v)?,
-        ("robot", "foot_mass_kg") => r.foot_mass_kg = num(k, v)?,
-        ("robot", "body_stiffness_x") => r.body_stiffness[0] = num(k, v)?,
-        ("robot", "body_stiffness_y") => r.body_stiffness[1] = num(k, v)?,
-        ("robot", "body_damping_x") => r.body_damping[0] = num(k, v)?,
-        ("robot", "body_damping_y") => r.body_damping[1] = num(k, v)?,
-        ("joint", "motor_inertia") => j.motor_inertia = pair(k, v)?,
-        ("joint", "motor_friction") => j.motor_friction = pair(k, v)?,
-        ("joint", "transmission_stiffness") => j.transmission_stiffness = pair(k, v)?,
-        ("joint", "transmission_damping") => j.transmission_damping = pair(k, v)?,
-        ("joint", "transmission_inertia") => j.transmission_inertia = pair(k, v)?,
-        ("joint", "backlash_rad") => j.backlash_rad = pair(k, v)?,
-        ("joint", "restitution") => j.restitution = pair(k, v)?,
-        ("joint", "torque_max_nm") => j.torque_max_nm = num(k, v)?,
-        ("joint", "impact_inertia") => {
-            let a = "\"transmission\" or \"link\"";
-            j.impact_inertia =
-                ImpactInertia::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
-        }
-        ("ground", "stiffness_x") => g.stiffness[0] = num(k, v)?,
-        ("ground", "stiffness_y") => g.stiffness[1] = num(k, v)?,
-        ("ground", "damping_nl_x") => g.damping_nl[0] = num(k, v)?,
-        ("ground", "damping_nl_y") => g.damping_nl[1] = num(k, v)?,
-        ("ground", "exponent_x") => g.exponent[0] = num(k, v)?,
-        ("ground", "exponent_y") => g.exponent[1] = num(k, v)?,
-        ("ground", "damping_x") => g.damping_lin.get_or_insert([0.0; 2])[0] = num(k, v)?,
-        ("ground", "damping_y") => g.damping_lin.get_or_insert([0.0; 2])[1] = num(k, v)?,
-        ("plant", "rate_hz") => p.rate_hz = num(k, v)?,
-        ("plant", "integrator") => {
-            let a = "\"rk2\" or \"rk4\"";
-            p.integrator = Integrator::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
-        }
-        ("plant", "joint_level") => {
-            let a = "\"ideal\", \"flexible\" or \"backlash\"";
-            p.joint_level = JointLevel::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
-        }
-        ("plant", "ground_model") => {
-            let a = "\"linear\" or \"nonlinear\"";
-            p.ground_model = GroundModel::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
-        }
-        ("plant", "contact_solver") => {
-            let a = "\"auto\", \"explicit\" or \"implicit\"";
-            p.contact_solver =
-                ContactSolver::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
-        }
-        ("plant", "encoder") => {
-            let a = "\"link\" or \"motor\"";
-            p.encoder = EncoderSide::parse(word(k, v, a)?).ok_or_else(|| invalid(k, v, a))?;
-        }
-        ("plant", "soil") => {
-            let s = word(k, v, "a soil name or \"none\"")?;
-            p.soil = (s != "none").then(|| s.to_string());
-        }
-        ("plant", "coulomb_friction") => {
-            p.coulomb_friction = match v {
-                Value::String(s) if s == "none" => None,
-                _ => {
-                    Some(num(k, v).map_err(|_| invalid(k, v, "\"none\" or a number in (0, 100]"))?)
-                }
+/// A number range: `[lo, hi]`, or `(lo, hi]` when `lo_open`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Lower bound.
+    pub lo: f64,
+    /// The lower bound itself is excluded.
+    pub lo_open: bool,
+    /// Upper bound (included).
+    pub hi: f64,
+}
+
+impl Range {
+    /// Whether `x` is finite and inside.
+    pub fn contains(&self, x: f64) -> bool {
+        x.is_finite()
+            && (if self.lo_open {
+                x > self.lo
+            } else {
+                x >= self.lo
+            })
+            && x <= self.hi
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let lb = if self.lo_open { '(' } else { '[' };
+        write!(f, "{lb}{}, {}]", self.lo, self.hi)
+    }
+}
+
+/// Where a key's value lives in the [`Model`] and what it may be.
+#[derive(Clone, Copy)]
+pub enum Field {
+    /// A number in a range.
+    Number(fn(&mut Model) -> &mut f64, Range),
+    /// `[hip, knee]` (or one number for both), each in a range.
+    Pair(fn(&mut Model) -> &mut [f64; 2], Range),
+    /// The number of legs: an even integer in `[lo, hi]`.
+    Legs(fn(&mut Model) -> &mut usize, usize, usize),
+    /// One of a list of words.
+    Word {
+        /// The words.
+        words: &'static [&'static str],
+        /// The model's word.
+        get: fn(&Model) -> &'static str,
+        /// Sets the word; `false` if it is not one of `words`.
+        set: fn(&mut Model, &str) -> bool,
+    },
+    /// `"none"` (off) or a number in a range.
+    NoneOrNumber(fn(&mut Model) -> &mut Option<f64>, Range),
+    /// A number in a range, or `"eq13"`: derived from the non-linear damping by eq. (13).
+    Eq13OrNumber(fn(&mut Model) -> &mut Option<f64>, Range),
+    /// `"none"` (the `[ground]` numbers) or the name of a soil.
+    Soil,
+}
+
+impl fmt::Debug for Field {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.allowed())
+    }
+}
+
+impl Field {
+    /// What is allowed, in words (errors and `hil config show`).
+    pub fn allowed(&self) -> String {
+        match self {
+            Field::Number(_, r) => format!("a number in {r}"),
+            Field::Pair(_, r) => format!("two numbers [hip, knee] or one number, each in {r}"),
+            Field::Legs(_, lo, hi) => format!("an even integer in [{lo}, {hi}]"),
+            Field::Word { words, .. } => format!(
+                "one of {}",
+                words
+                    .iter()
+                    .map(|w| format!("\"{w}\""))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            Field::NoneOrNumber(_, r) => format!("\"none\" or a number in {r}"),
+            Field::Eq13OrNumber(_, r) => format!("\"eq13\" (from B' by eq. 13) or a number in {r}"),
+            Field::Soil => {
+                "\"none\" (the [ground] numbers) or a soil of Table II or [[soil]]".into()
             }
         }
-        ("plant", "conversion_penetration_m") => p.conversion_penetration_m = num(k, v)?,
-        ("plant", "backlash_engage_speed_rad_s") => p.backlash_engage_speed_rad_s = num(k, v)?,
-        ("plant", "gravity_mps2") => p.gravity_mps2 = num(k, v)?,
-        ("plant", "max_penetration_m") => p.guard.max_penetration_m = num(k, v)?,
-        ("plant", "max_joint_speed_rad_s") => p.guard.max_joint_speed_rad_s = num(k, v)?,
-        _ => return Err(ConfigError::UnknownKey { key: full }),
     }
-    Ok(())
 }
 
-/// A closed or half-open range check; `lo_open` excludes `lo`.
-fn range(key: &str, x: f64, lo: f64, lo_open: bool, hi: f64) -> Result<(), ConfigError> {
-    let ok = x.is_finite() && (if lo_open { x > lo } else { x >= lo }) && x <= hi;
-    if ok {
+/// One plant configuration key.
+#[derive(Debug, Clone, Copy)]
+pub struct Key {
+    /// Its section: `robot`, `joint`, `ground` or `plant`.
+    pub section: &'static str,
+    /// Its name inside the section.
+    pub name: &'static str,
+    /// Where it lives and what it may be.
+    pub field: Field,
+    /// Its SI unit ("" when dimensionless).
+    pub unit: &'static str,
+    /// What it means, with the paper's symbol or equation.
+    pub meaning: &'static str,
+}
+
+impl Key {
+    /// `section.name`.
+    pub fn path(&self) -> String {
+        format!("{}.{}", self.section, self.name)
+    }
+
+    /// The key's value in `m`, as TOML.
+    pub fn value(&self, m: &Model) -> Value {
+        let mut m = m.clone();
+        match self.field {
+            Field::Number(at, _) => Value::Float(*at(&mut m)),
+            Field::Pair(at, _) => {
+                Value::Array(at(&mut m).iter().map(|x| Value::Float(*x)).collect())
+            }
+            Field::Legs(at, ..) => Value::Integer(*at(&mut m) as i64),
+            Field::Word { get, .. } => Value::String(get(&m).into()),
+            Field::NoneOrNumber(at, _) => {
+                at(&mut m).map_or(Value::String("none".into()), Value::Float)
+            }
+            Field::Eq13OrNumber(at, _) => {
+                at(&mut m).map_or(Value::String("eq13".into()), Value::Float)
+            }
+            Field::Soil => Value::String(m.plant.soil.clone().unwrap_or_else(|| "none".into())),
+        }
+    }
+
+    /// Writes `v` into the model (the range is checked by [`validate`]).
+    fn set(&self, m: &mut Model, v: &Value) -> Result<(), ConfigError> {
+        let k = self.path();
+        let k = k.as_str();
+        let bad = || invalid(k, v, &self.field.allowed());
+        match self.field {
+            Field::Number(at, _) => *at(m) = num(k, v).map_err(|_| bad())?,
+            Field::Pair(at, _) => *at(m) = pair(k, v).map_err(|_| bad())?,
+            Field::Legs(at, ..) => {
+                let n = v.as_integer().ok_or_else(bad)?;
+                *at(m) = usize::try_from(n).map_err(|_| bad())?;
+            }
+            Field::Word { set, .. } => {
+                let w = v.as_str().ok_or_else(bad)?;
+                if !set(m, w) {
+                    return Err(bad());
+                }
+            }
+            Field::NoneOrNumber(at, _) | Field::Eq13OrNumber(at, _) => {
+                let word = if matches!(self.field, Field::NoneOrNumber(..)) {
+                    "none"
+                } else {
+                    "eq13"
+                };
+                *at(m) = match v {
+                    Value::String(s) if s == word => None,
+                    _ => Some(num(k, v).map_err(|_| bad())?),
+                }
+            }
+            Field::Soil => {
+                let s = v.as_str().ok_or_else(bad)?;
+                m.plant.soil = (s != "none").then(|| s.to_string());
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks the key's value in `m` against its range.
+    fn check(&self, m: &Model) -> Result<(), ConfigError> {
+        let mut c = m.clone();
+        let k = self.path();
+        let out = |x: f64, key: &str, r: &Range| within(key, x, *r);
+        match self.field {
+            Field::Number(at, r) => out(*at(&mut c), &k, &r),
+            Field::Pair(at, r) => {
+                let x = *at(&mut c);
+                out(x[0], &format!("{k}[0]"), &r)?;
+                out(x[1], &format!("{k}[1]"), &r)
+            }
+            Field::Legs(at, lo, hi) => {
+                let n = *at(&mut c);
+                if n < lo || n > hi || !n.is_multiple_of(2) {
+                    return Err(invalid(&k, n, &self.field.allowed()));
+                }
+                Ok(())
+            }
+            Field::Word { .. } => Ok(()),
+            Field::NoneOrNumber(at, r) | Field::Eq13OrNumber(at, r) => match *at(&mut c) {
+                Some(x) => out(x, &k, &r),
+                None => Ok(()),
+            },
+            Field::Soil => match &m.plant.soil {
+                Some(name) if m.soil(name).is_none() => Err(ConfigError::UnknownSoil {
+                    name: name.clone(),
+                    known: m.soils.iter().map(|s| s.name.clone()).collect(),
+                }),
+                _ => Ok(()),
+            },
+        }
+    }
+}
+
+/// `x` in `r`, else the error naming `key`.
+fn within(key: &str, x: f64, r: Range) -> Result<(), ConfigError> {
+    if r.contains(x) {
         Ok(())
     } else {
-        let lb = if lo_open { '(' } else { '[' };
-        Err(invalid(key, x, &format!("a number in {lb}{lo}, {hi}]")))
+        Err(invalid(key, x, &format!("a number in {r}")))
     }
 }
 
-fn range2(key: &str, x: [f64; 2], lo: f64, lo_open: bool, hi: f64) -> Result<(), ConfigError> {
-    for (i, xi) in x.iter().enumerate() {
-        range(&format!("{key}[{i}]"), *xi, lo, lo_open, hi)?;
+const BIG: f64 = 1.0e12;
+const STIFF: f64 = 1.0e13;
+
+/// `[lo, hi]`.
+const fn closed(lo: f64, hi: f64) -> Range {
+    Range {
+        lo,
+        lo_open: false,
+        hi,
     }
-    Ok(())
+}
+
+/// `(lo, hi]`.
+const fn above(lo: f64, hi: f64) -> Range {
+    Range {
+        lo,
+        lo_open: true,
+        hi,
+    }
+}
+
+const fn key(
+    section: &'static str,
+    name: &'static str,
+    field: Field,
+    unit: &'static str,
+    meaning: &'static str,
+) -> Key {
+    Key {
+        section,
+        name,
+        field,
+        unit,
+        meaning,
+    }
+}
+
+macro_rules! word {
+    ($ty:ty, $($path:ident).+) => {
+        Field::Word {
+            words: &<$ty>::NAMES,
+            get: |m| m.$($path).+.name(),
+            set: |m, w| <$ty>::parse(w).map(|x| m.$($path).+ = x).is_some(),
+        }
+    };
+}
+
+/// The plant's keys (`[robot]`, `[joint]`, `[ground]`, `[plant]`), listed once:
+/// [`apply`] sets through them, [`validate`] checks their ranges, [`resolved`]
+/// and `hil config show` print them. Defaults are [`Model::paper_default`]'s.
+#[rustfmt::skip]
+pub const KEYS: &[Key] = &[
+    // [robot]: Table I.
+    key("robot", "legs", Field::Legs(|m| &mut m.robot.legs, 4, 1000), "", "number of legs n"),
+    key("robot", "stroke_pitch_m", Field::Number(|m| &mut m.robot.stroke_pitch_m, above(0.0, 100.0)), "m", "stroke pitch S_P: the x spacing of consecutive pairs' hips"),
+    key("robot", "link_length_m", Field::Pair(|m| &mut m.robot.link_length_m, above(0.0, 100.0)), "m", "link lengths L_i1, L_i2"),
+    key("robot", "foot_offset_m", Field::Number(|m| &mut m.robot.foot_offset_m, closed(-100.0, 100.0)), "m", "foot offset O_i (a planning quantity)"),
+    key("robot", "body_mass_kg", Field::Number(|m| &mut m.robot.body_mass_kg, above(0.0, 1.0e6)), "kg", "body mass M_b, divided into n segments of M_b/n"),
+    key("robot", "link_mass_kg", Field::Pair(|m| &mut m.robot.link_mass_kg, above(0.0, 1.0e6)), "kg", "link masses M_ij [hip link, knee link]"),
+    key("robot", "foot_mass_kg", Field::Number(|m| &mut m.robot.foot_mass_kg, above(0.0, 1.0e6)), "kg", "foot mass M_if"),
+    key("robot", "body_stiffness_x", Field::Number(|m| &mut m.robot.body_stiffness[0], above(0.0, BIG)), "N/m", "stiffness K_xH of the springs between body segments, x"),
+    key("robot", "body_stiffness_y", Field::Number(|m| &mut m.robot.body_stiffness[1], above(0.0, BIG)), "N/m", "stiffness K_yH of the springs between body segments, y"),
+    key("robot", "body_damping_x", Field::Number(|m| &mut m.robot.body_damping[0], closed(0.0, BIG)), "N s/m", "damping B_xH between body segments, x"),
+    key("robot", "body_damping_y", Field::Number(|m| &mut m.robot.body_damping[1], closed(0.0, BIG)), "N s/m", "damping B_yH between body segments, y"),
+    // [joint]: Table I, eq. (7)-(9).
+    key("joint", "motor_inertia", Field::Pair(|m| &mut m.joint.motor_inertia, above(0.0, 1.0e3)), "kg m^2", "motor inertia J_ijm [hip, knee], eq. (8)"),
+    key("joint", "motor_friction", Field::Pair(|m| &mut m.joint.motor_friction, closed(0.0, BIG)), "N m s/rad", "motor viscous friction B_ijm [hip, knee], eq. (8)"),
+    key("joint", "transmission_stiffness", Field::Pair(|m| &mut m.joint.transmission_stiffness, above(0.0, BIG)), "N m/rad", "transmission stiffness K_ijT [hip, knee], eq. (8)"),
+    key("joint", "transmission_damping", Field::Pair(|m| &mut m.joint.transmission_damping, closed(0.0, BIG)), "N m s/rad", "transmission damping B_ijT [hip, knee], eq. (8)"),
+    key("joint", "transmission_inertia", Field::Pair(|m| &mut m.joint.transmission_inertia, above(0.0, 1.0e3)), "kg m^2", "transmission output inertia J_ijT [hip, knee] (backlash joints), eq. (9)"),
+    key("joint", "backlash_rad", Field::Pair(|m| &mut m.joint.backlash_rad, closed(0.0, 0.5)), "rad", "backlash dead-zone total width h_ij [hip, knee], eq. (9)"),
+    key("joint", "restitution", Field::Pair(|m| &mut m.joint.restitution, closed(0.0, 1.0)), "", "restitution coefficient epsilon_ij of the gear impacts, eq. (9b, 9c)"),
+    key("joint", "impact_inertia", word!(ImpactInertia, joint.impact_inertia), "", "the inertia the motor collides with at a backlash impact, eq. (9b, 9c): the transmission output or the link"),
+    key("joint", "torque_max_nm", Field::Number(|m| &mut m.joint.torque_max_nm, above(0.0, 1.0e7)), "N m", "actuator saturation tau_ijMax, eq. (7)"),
+    // [ground]: Table I, eq. (11)-(13).
+    key("ground", "stiffness_x", Field::Number(|m| &mut m.ground.stiffness[0], above(0.0, STIFF)), "N/m", "ground stiffness K_xF, eq. (11, 12)"),
+    key("ground", "stiffness_y", Field::Number(|m| &mut m.ground.stiffness[1], above(0.0, STIFF)), "N/m", "ground stiffness K_yF, eq. (11, 12)"),
+    key("ground", "damping_nl_x", Field::Number(|m| &mut m.ground.damping_nl[0], closed(0.0, STIFF)), "N s/m^(1+v_x)", "non-linear ground damping B'_xF, eq. (12)"),
+    key("ground", "damping_nl_y", Field::Number(|m| &mut m.ground.damping_nl[1], closed(0.0, STIFF)), "N s/m^(1+v_y)", "non-linear ground damping B'_yF, eq. (12)"),
+    key("ground", "exponent_x", Field::Number(|m| &mut m.ground.exponent[0], closed(0.0, 3.0)), "", "penetration exponent v_x, eq. (12)"),
+    key("ground", "exponent_y", Field::Number(|m| &mut m.ground.exponent[1], closed(0.0, 3.0)), "", "penetration exponent v_y, eq. (12)"),
+    key("ground", "damping_x", Field::Eq13OrNumber(|m| &mut m.ground.damping_lin[0], closed(0.0, STIFF)), "N s/m", "linear ground damping B_xF of a linear run without a soil, eq. (11)"),
+    key("ground", "damping_y", Field::Eq13OrNumber(|m| &mut m.ground.damping_lin[1], closed(0.0, STIFF)), "N s/m", "linear ground damping B_yF of a linear run without a soil, eq. (11)"),
+    // [plant]: the simulation.
+    key("plant", "rate_hz", Field::Number(|m| &mut m.plant.rate_hz, closed(1.0, 1.0e8)), "Hz", "plant step rate f_sr (the same as controller.plant_rate_hz)"),
+    key("plant", "integrator", word!(Integrator, plant.integrator), "", "fixed-step integrator: rk2 (Heun, the paper's) or rk4"),
+    key("plant", "joint_level", word!(JointLevel, plant.joint_level), "", "joint model: ideal (Fig. 2a), flexible (eq. 8, Fig. 2b) or backlash (eq. 9, Fig. 2c)"),
+    key("plant", "ground_model", word!(GroundModel, plant.ground_model), "", "contact law: linear (eq. 11) or nonlinear (eq. 12)"),
+    key("plant", "contact_solver", word!(ContactSolver, plant.contact_solver), "", "how the contact spring-damper is stepped: explicit, implicit (backward Euler through the foot mobility) or auto (implicit where explicit would be unstable)"),
+    key("plant", "encoder", word!(EncoderSide, plant.encoder), "", "which angle the joint sensor reports: the link or the motor"),
+    key("plant", "soil", Field::Soil, "", "the soil of Table II (or [[soil]]) whose K and B the ground uses; none: the [ground] numbers"),
+    key("plant", "coulomb_friction", Field::NoneOrNumber(|m| &mut m.plant.coulomb_friction, above(0.0, 100.0)), "", "Coulomb friction coefficient mu limiting |f_x| <= mu f_y (beyond the paper); none: off"),
+    key("plant", "conversion_penetration_m", Field::Number(|m| &mut m.plant.conversion_penetration_m, above(0.0, 1.0)), "m", "penetration Delta_yFMax of eq. (13) converting B <-> B'"),
+    key("plant", "backlash_engage_speed_rad_s", Field::Number(|m| &mut m.plant.backlash_engage_speed_rad_s, closed(0.0, 1.0e3)), "rad/s", "relative gear speed below which a backlash impact ends in engagement"),
+    key("plant", "gravity_mps2", Field::Number(|m| &mut m.plant.gravity_mps2, closed(0.0, 100.0)), "m/s^2", "gravity acceleration g"),
+    key("plant", "max_penetration_m", Field::Number(|m| &mut m.plant.guard.max_penetration_m, above(0.0, 10.0)), "m", "divergence guard: the largest foot penetration below y = 0"),
+    key("plant", "max_joint_speed_rad_s", Field::Number(|m| &mut m.plant.guard.max_joint_speed_rad_s, above(0.0, 1.0e7)), "rad/s", "divergence guard: the largest link, motor or transmission speed"),
+];
+
+/// The sections of [`KEYS`], in order (`[[soil]]` is read apart).
+pub const SECTIONS: &[&str] = &["robot", "joint", "ground", "plant"];
+
+/// The key `section.name`.
+pub fn find(section: &str, name: &str) -> Option<&'static Key> {
+    KEYS.iter().find(|k| k.section == section && k.name == name)
+}
+
+/// Writes one `section.key = value` into the model (no range checks; see [`validate`]).
+pub fn apply(m: &mut Model, section: &str, key: &str, v: &Value) -> Result<(), ConfigError> {
+    match find(section, key) {
+        Some(k) => k.set(m, v),
+        None => Err(ConfigError::UnknownKey {
+            key: format!("{section}.{key}"),
+        }),
+    }
 }
 
 /// Rejects every non-physical value, naming the key, the value and the allowed range.
 pub fn validate(m: &Model) -> Result<(), ConfigError> {
-    let r = &m.robot;
-    if r.legs < 4 || !r.legs.is_multiple_of(2) || r.legs > 1000 {
-        return Err(invalid(
-            "robot.legs",
-            r.legs,
-            "an even integer in [4, 1000]",
-        ));
-    }
-    const BIG: f64 = 1.0e12;
-    range("robot.stroke_pitch_m", r.stroke_pitch_m, 0.0, true, 100.0)?;
-    range2("robot.link_length_m", r.link_length_m, 0.0, true, 100.0)?;
-    range("robot.foot_offset_m", r.foot_offset_m, -100.0, false, 100.0)?;
-    range("robot.body_mass_kg", r.body_mass_kg, 0.0, true, 1.0e6)?;
-    range2("robot.link_mass_kg", r.link_mass_kg, 0.0, true, 1.0e6)?;
-    range("robot.foot_mass_kg", r.foot_mass_kg, 0.0, true, 1.0e6)?;
-    range(
-        "robot.body_stiffness_x",
-        r.body_stiffness[0],
-        0.0,
-        true,
-        BIG,
-    )?;
-    range(
-        "robot.body_stiffness_y",
-        r.body_stiffness[1],
-        0.0,
-        true,
-        BIG,
-    )?;
-    range("robot.body_damping_x", r.body_damping[0], 0.0, false, BIG)?;
-    range("robot.body_damping_y", r.body_damping[1], 0.0, false, BIG)?;
-    let j = &m.joint;
-    range2("joint.motor_inertia", j.motor_inertia, 0.0, true, 1.0e3)?;
-    range2("joint.motor_friction", j.motor_friction, 0.0, false, BIG)?;
-    range2(
-        "joint.transmission_stiffness",
-        j.transmission_stiffness,
-        0.0,
-        true,
-        BIG,
-    )?;
-    range2(
-        "joint.transmission_damping",
-        j.transmission_damping,
-        0.0,
-        false,
-        BIG,
-    )?;
-    range2(
-        "joint.transmission_inertia",
-        j.transmission_inertia,
-        0.0,
-        true,
-        1.0e3,
-    )?;
-    range2("joint.backlash_rad", j.backlash_rad, 0.0, false, 0.5)?;
-    range2("joint.restitution", j.restitution, 0.0, false, 1.0)?;
-    range("joint.torque_max_nm", j.torque_max_nm, 0.0, true, 1.0e7)?;
-    let g = &m.ground;
-    range("ground.stiffness_x", g.stiffness[0], 0.0, true, 1.0e13)?;
-    range("ground.stiffness_y", g.stiffness[1], 0.0, true, 1.0e13)?;
-    range("ground.damping_nl_x", g.damping_nl[0], 0.0, false, 1.0e13)?;
-    range("ground.damping_nl_y", g.damping_nl[1], 0.0, false, 1.0e13)?;
-    range("ground.exponent_x", g.exponent[0], 0.0, false, 3.0)?;
-    range("ground.exponent_y", g.exponent[1], 0.0, false, 3.0)?;
-    if let Some(b) = g.damping_lin {
-        range("ground.damping_x", b[0], 0.0, false, 1.0e13)?;
-        range("ground.damping_y", b[1], 0.0, false, 1.0e13)?;
+    for k in KEYS {
+        k.check(m)?;
     }
     for (i, s) in m.soils.iter().enumerate() {
         if s.name.is_empty() || s.name == "none" {
@@ -353,55 +508,50 @@ pub fn validate(m: &Model) -> Result<(), ConfigError> {
             ));
         }
         let key = |k: &str| format!("soil[{i}].{k}");
-        range2(&key("young_kn_m2"), s.young_kn_m2, 0.0, false, 1.0e12)?;
-        range(&key("k_x"), s.stiffness[0], 0.0, true, 1.0e13)?;
-        range(&key("k_y"), s.stiffness[1], 0.0, true, 1.0e13)?;
-        range(&key("b_x"), s.damping[0], 0.0, false, 1.0e13)?;
-        range(&key("b_y"), s.damping[1], 0.0, false, 1.0e13)?;
+        within(&key("young_kn_m2[0]"), s.young_kn_m2[0], closed(0.0, BIG))?;
+        within(&key("young_kn_m2[1]"), s.young_kn_m2[1], closed(0.0, BIG))?;
+        within(&key("k_x"), s.stiffness[0], above(0.0, STIFF))?;
+        within(&key("k_y"), s.stiffness[1], above(0.0, STIFF))?;
+        within(&key("b_x"), s.damping[0], closed(0.0, STIFF))?;
+        within(&key("b_y"), s.damping[1], closed(0.0, STIFF))?;
     }
-    let p = &m.plant;
-    range("plant.rate_hz", p.rate_hz, 1.0, false, 1.0e8)?;
-    if let Some(name) = &p.soil {
-        if m.soil(name).is_none() {
-            return Err(ConfigError::UnknownSoil {
-                name: name.clone(),
-                known: m.soils.iter().map(|s| s.name.clone()).collect(),
-            });
-        }
-    }
-    if let Some(mu) = p.coulomb_friction {
-        range("plant.coulomb_friction", mu, 0.0, true, 100.0)?;
-    }
-    range(
-        "plant.conversion_penetration_m",
-        p.conversion_penetration_m,
-        0.0,
-        true,
-        1.0,
-    )?;
-    range(
-        "plant.backlash_engage_speed_rad_s",
-        p.backlash_engage_speed_rad_s,
-        0.0,
-        false,
-        1.0e3,
-    )?;
-    range("plant.gravity_mps2", p.gravity_mps2, 0.0, false, 100.0)?;
-    range(
-        "plant.max_penetration_m",
-        p.guard.max_penetration_m,
-        0.0,
-        true,
-        10.0,
-    )?;
-    range(
-        "plant.max_joint_speed_rad_s",
-        p.guard.max_joint_speed_rad_s,
-        0.0,
-        true,
-        1.0e7,
-    )?;
     Ok(())
+}
+
+/// Every plant key with its value in `m`, and the soils as `[[soil]]`: a
+/// configuration that builds the same model.
+pub fn resolved(m: &Model) -> Table {
+    let mut out = Table::new();
+    for k in KEYS {
+        out.entry(k.section)
+            .or_insert_with(|| Value::Table(Table::new()))
+            .as_table_mut()
+            .expect("a section is a table")
+            .insert(k.name.into(), k.value(m));
+    }
+    let soils = m
+        .soils
+        .iter()
+        .map(|s| {
+            let mut t = Table::new();
+            t.insert("name".into(), Value::String(s.name.clone()));
+            t.insert(
+                "young_kn_m2".into(),
+                Value::Array(s.young_kn_m2.iter().map(|x| Value::Float(*x)).collect()),
+            );
+            for (name, x) in [
+                ("k_x", s.stiffness[0]),
+                ("b_x", s.damping[0]),
+                ("k_y", s.stiffness[1]),
+                ("b_y", s.damping[1]),
+            ] {
+                t.insert(name.into(), Value::Float(x));
+            }
+            Value::Table(t)
+        })
+        .collect();
+    out.insert("soil".into(), Value::Array(soils));
+    out
 }
 
 impl Model {

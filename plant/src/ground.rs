@@ -10,13 +10,23 @@ pub enum GroundModel {
 }
 
 impl GroundModel {
+    /// Every variant, in the order of the config's word list.
+    pub const ALL: [Self; 2] = [Self::Linear, Self::NonLinear];
+
+    /// The config words, in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 2] = [Self::Linear.name(), Self::NonLinear.name()];
+
+    /// The config word (`linear | nonlinear`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::NonLinear => "nonlinear",
+        }
+    }
+
     /// Parses `linear | nonlinear`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "linear" => Some(Self::Linear),
-            "nonlinear" => Some(Self::NonLinear),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|v| v.name() == s)
     }
 }
 

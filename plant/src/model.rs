@@ -15,14 +15,28 @@ pub enum JointLevel {
 }
 
 impl JointLevel {
+    /// Every variant, in the order of the config's word list.
+    pub const ALL: [Self; 3] = [Self::Ideal, Self::Flexible, Self::Backlash];
+
+    /// The config words, in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 3] = [
+        Self::Ideal.name(),
+        Self::Flexible.name(),
+        Self::Backlash.name(),
+    ];
+
+    /// The config word (`ideal | flexible | backlash`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Ideal => "ideal",
+            Self::Flexible => "flexible",
+            Self::Backlash => "backlash",
+        }
+    }
+
     /// Parses `ideal | flexible | backlash`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "ideal" => Some(Self::Ideal),
-            "flexible" => Some(Self::Flexible),
-            "backlash" => Some(Self::Backlash),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|v| v.name() == s)
     }
 }
 
@@ -36,13 +50,23 @@ pub enum Integrator {
 }
 
 impl Integrator {
+    /// Every variant, in the order of the config's word list.
+    pub const ALL: [Self; 2] = [Self::Rk2, Self::Rk4];
+
+    /// The config words, in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 2] = [Self::Rk2.name(), Self::Rk4.name()];
+
+    /// The config word (`rk2 | rk4`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Rk2 => "rk2",
+            Self::Rk4 => "rk4",
+        }
+    }
+
     /// Parses `rk2 | rk4`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "rk2" => Some(Self::Rk2),
-            "rk4" => Some(Self::Rk4),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|v| v.name() == s)
     }
 }
 
@@ -56,13 +80,23 @@ pub enum EncoderSide {
 }
 
 impl EncoderSide {
+    /// Every variant, in the order of the config's word list.
+    pub const ALL: [Self; 2] = [Self::Link, Self::Motor];
+
+    /// The config words, in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 2] = [Self::Link.name(), Self::Motor.name()];
+
+    /// The config word (`link | motor`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Link => "link",
+            Self::Motor => "motor",
+        }
+    }
+
     /// Parses `link | motor`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "link" => Some(Self::Link),
-            "motor" => Some(Self::Motor),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|v| v.name() == s)
     }
 }
 
@@ -78,13 +112,23 @@ pub enum ImpactInertia {
 }
 
 impl ImpactInertia {
+    /// Every variant, in the order of the config's word list.
+    pub const ALL: [Self; 2] = [Self::Transmission, Self::Link];
+
+    /// The config words, in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 2] = [Self::Transmission.name(), Self::Link.name()];
+
+    /// The config word (`transmission | link`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Transmission => "transmission",
+            Self::Link => "link",
+        }
+    }
+
     /// Parses `transmission | link`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "transmission" => Some(Self::Transmission),
-            "link" => Some(Self::Link),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|v| v.name() == s)
     }
 }
 
@@ -102,14 +146,28 @@ pub enum ContactSolver {
 }
 
 impl ContactSolver {
+    /// Every variant, in the order of the config's word list.
+    pub const ALL: [Self; 3] = [Self::Explicit, Self::Implicit, Self::Auto];
+
+    /// The config words, in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 3] = [
+        Self::Explicit.name(),
+        Self::Implicit.name(),
+        Self::Auto.name(),
+    ];
+
+    /// The config word (`explicit | implicit | auto`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Explicit => "explicit",
+            Self::Implicit => "implicit",
+            Self::Auto => "auto",
+        }
+    }
+
     /// Parses `explicit | implicit | auto`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "explicit" => Some(Self::Explicit),
-            "implicit" => Some(Self::Implicit),
-            "auto" => Some(Self::Auto),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|v| v.name() == s)
     }
 }
 
@@ -168,8 +226,8 @@ pub struct Ground {
     pub damping_nl: [f64; 2],
     /// Exponents v_x, v_y, eq. (12).
     pub exponent: [f64; 2],
-    /// Linear damping B_xF, B_yF [N s/m] for a linear run without a soil; `None` = eq. (13).
-    pub damping_lin: Option<[f64; 2]>,
+    /// Linear damping B_xF, B_yF [N s/m] for a linear run without a soil; `None` = from B' by eq. (13).
+    pub damping_lin: [Option<f64>; 2],
 }
 
 /// Divergence-guard bounds.
@@ -258,7 +316,7 @@ impl Model {
                 stiffness: [1302152.0, 1705199.0],
                 damping_nl: [2364932.0, 2706233.0],
                 exponent: [1.0, 0.9],
-                damping_lin: None,
+                damping_lin: [None, None],
             },
             soils: TABLE_II.iter().map(|s| s.to_soil()).collect(),
             plant: Settings {
@@ -311,8 +369,8 @@ impl Model {
             ),
             (GroundModel::Linear, None) => (
                 g.stiffness,
-                g.damping_lin.unwrap_or_else(|| {
-                    [0, 1].map(|k| {
+                [0, 1].map(|k| {
+                    g.damping_lin[k].unwrap_or_else(|| {
                         crate::ground::linear_from_nonlinear(g.damping_nl[k], delta, g.exponent[k])
                     })
                 }),

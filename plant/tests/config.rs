@@ -271,3 +271,61 @@ fn set_overrides_and_keeps_the_model_valid() {
     assert!(m.set("nosuchkey", Value::Float(2.0)).is_err());
     assert_eq!(m, before, "a rejected set leaves the model unchanged");
 }
+
+/// The key table: every key's default is inside its own range, the resolved
+/// configuration of a model builds that model again, and each key's range
+/// refuses a value just outside it.
+#[test]
+fn the_key_table_drives_reading_validation_and_the_resolved_configuration() {
+    use plant::config::{resolved, Field, KEYS, SECTIONS};
+    let m = Model::paper_default();
+    let mut seen = std::collections::HashSet::new();
+    for k in KEYS {
+        assert!(seen.insert(k.path()), "{} listed twice", k.path());
+        assert!(SECTIONS.contains(&k.section), "{}", k.path());
+        assert!(!k.meaning.is_empty(), "{} has no meaning", k.path());
+    }
+    // Round trip: the default, and a model with every kind of field changed.
+    let text = toml::to_string(&resolved(&m)).unwrap();
+    assert_eq!(Model::from_toml_str(&text, &[]).unwrap(), m, "{text}");
+    let mut changed = m.clone();
+    for (key, v) in [
+        ("robot.legs", Value::Integer(8)),
+        ("joint.backlash_rad", Value::Float(0.002)),
+        ("plant.integrator", Value::String("rk4".into())),
+        ("plant.soil", Value::String("sand".into())),
+        ("plant.coulomb_friction", Value::Float(0.6)),
+        ("ground.damping_y", Value::Float(1234.0)),
+    ] {
+        changed.set(key, v).unwrap();
+    }
+    let text = toml::to_string(&resolved(&changed)).unwrap();
+    assert_eq!(Model::from_toml_str(&text, &[]).unwrap(), changed, "{text}");
+    // One linear damping given: the other stays eq. (13), not zero.
+    assert_eq!(changed.ground.damping_lin, [None, Some(1234.0)]);
+    // Each numeric range refuses the value just outside it.
+    for k in KEYS {
+        let r = match k.field {
+            Field::Number(_, r) | Field::Pair(_, r) | Field::NoneOrNumber(_, r) => r,
+            Field::Eq13OrNumber(_, r) => r,
+            _ => continue,
+        };
+        let bad = if r.lo_open { r.lo } else { r.lo - 1.0 };
+        let e = m
+            .clone()
+            .set(&k.path(), Value::Float(bad))
+            .expect_err(&k.path());
+        assert!(e.to_string().contains(k.name), "{}: {e}", k.path());
+        let e = m
+            .clone()
+            .set(&k.path(), Value::Float(r.hi * 2.0 + 1.0))
+            .expect_err(&k.path());
+        assert!(e.to_string().contains(k.name), "{}: {e}", k.path());
+    }
+    // Words: the allowed list is the enum's.
+    let e = m
+        .clone()
+        .set("plant.integrator", Value::String("euler".into()))
+        .unwrap_err();
+    assert!(e.to_string().contains("\"rk2\", \"rk4\""), "{e}");
+}

@@ -313,6 +313,22 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
     })
 }
 
+/// Every key of the host's list and of the plant's with the value `cfg`
+/// uses (given or default), and the soils: a configuration file that builds
+/// the same run (`resolved.toml`, `hil config show`).
+pub fn resolved(cfg: &RunConfig) -> Table {
+    let mut all = keys::resolved(&cfg.doc);
+    // The plant rate is one fact with two names; the plant's is the one used.
+    if let Some(Value::Table(c)) = all.get_mut("controller") {
+        c.insert(
+            "plant_rate_hz".into(),
+            Value::Float(cfg.model.plant.rate_hz),
+        );
+    }
+    all.extend(plant::config::resolved(&cfg.model));
+    all
+}
+
 fn controller_plant_rate(doc: &Table) -> Result<Option<f64>, ConfigError> {
     let Some(Value::Table(c)) = doc.get("controller") else {
         return Ok(None);
@@ -383,8 +399,6 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
                 ),
             )
         })?;
-    let base = LegConfig::paper_default(1, n_u8);
-
     let mut loc = Section::open(doc, "locomotion")?;
     let gait = Gait::parse(loc.word("gait")?).expect("the key list holds the controller's gaits");
     let duty_factor = loc.number("duty_factor")?;
@@ -412,17 +426,15 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
 
     check_pade_section(doc, alpha)?;
 
-    let robot = doc.get("robot").and_then(Value::as_table);
-    let get = |sec: Option<&Table>, key: &str, default: f32| -> f32 {
-        sec.and_then(|t| t.get(key))
-            .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-            .map_or(default, |x| x as f32)
-    };
-    let link = get(robot, "link_length_m", base.link_lengths[0]);
-    let stroke_pitch = get(robot, "stroke_pitch_m", base.stroke_pitch);
-    let foot_offset = get(robot, "foot_offset_m", base.foot_offset);
-    let joint = doc.get("joint").and_then(Value::as_table);
-    let torque_max = get(joint, "torque_max_nm", base.torque_max);
+    // The geometry and the saturation the controller plans with are the
+    // plant's (validated) numbers.
+    let r = &model.robot;
+    let (link_lengths, stroke_pitch, foot_offset, torque_max) = (
+        r.link_length_m.map(|l| l as f32),
+        r.stroke_pitch_m as f32,
+        r.foot_offset_m as f32,
+        model.joint.torque_max_nm as f32,
+    );
 
     let mut out = Vec::with_capacity(n);
     for leg in 1..=n_u8 {
@@ -442,7 +454,7 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
             body_velocity: body_velocity as f32,
             stroke_pitch,
             foot_offset,
-            link_lengths: [link, link],
+            link_lengths,
             gains: [0, 1].map(|j| JointGains {
                 kp: kp[j] as f32,
                 k_alpha: k_alpha[j] as f32,

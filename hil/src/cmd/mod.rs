@@ -6,6 +6,7 @@ pub mod args;
 pub mod bench;
 pub mod budget;
 pub mod columns;
+pub mod config;
 pub mod controller;
 pub mod dbc;
 pub mod doctor;
@@ -33,6 +34,7 @@ pub fn dispatch(command: Command) -> Result<(), HilError> {
         Command::Plot(a) => plot::run(&a),
         Command::Doctor => doctor::run(),
         Command::Columns(a) => columns::run(&a),
+        Command::Config(a) => config::run(&a),
         Command::Dbc(a) => dbc::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::RtHost(a) => rt_host::run(&a),
@@ -62,6 +64,8 @@ pub enum Command {
     Dbc(dbc::Args),
     /// List the columns of ticks.csv: name, unit, type, meaning (or the schema as JSON).
     Columns(columns::Args),
+    /// Show the configuration: every key with its value, unit, range and meaning (`config show [--defaults]`).
+    Config(config::Args),
     /// Say what this machine offers: CAN support, vcan interfaces, serial devices, emulators.
     Doctor,
     /// Measure plant, controller, lockstep and real-time speed on this machine; print a table (or --json).
