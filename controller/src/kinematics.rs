@@ -7,7 +7,6 @@
 use crate::float::F;
 use crate::math::{atan2_f, sin_cos, sin_cos_f, sqrt};
 use crate::trajectory::LegPlan;
-use core::f32::consts::PI;
 use nalgebra::{Matrix2, Vector2};
 
 /// Smallest |sin theta_2| at which the Jacobian is inverted (below it the leg is stretched or folded flat).
@@ -116,26 +115,27 @@ fn jacobian_sc(s1: F, c1: F, s12: F, c12: F, l: [f32; 2]) -> Matrix2<F> {
     Matrix2::new(l1 * c1 + l2 * c12, l2 * c12, l1 * s1 + l2 * s12, l2 * s12)
 }
 
-/// Wraps an angle into (-pi, pi].
-#[inline]
-fn wrap(a: F) -> F {
-    if a > F(PI) {
-        a - F(2.0 * PI)
-    } else if a <= F(-PI) {
-        a + F(2.0 * PI)
-    } else {
-        a
-    }
-}
-
 /// Inverse kinematics, forward-knee branch theta_2 < 0 (eq. 4b); `d` = foot - hip \[m\].
 pub fn inverse(d: [f32; 2], l: [f32; 2]) -> Result<[f32; 2], IkError> {
-    inverse_f(Vector2::new(F(d[0]), F(d[1])), &Links::new(l)).map(|t| [t.x.0, t.y.0])
+    inverse_f(Vector2::new(F(d[0]), F(d[1])), &Links::new(l)).map(|s| [s.theta.x.0, s.theta.y.0])
 }
 
-/// [`inverse`] in [`F`] arithmetic: `d` and (theta_1, theta_2) as nalgebra's vectors.
+/// The IK's angles with the sines and cosines of theta_1, theta_2 and
+/// theta_1 + theta_2 found on the way (no trigonometric call beyond two atan2).
+struct Solution {
+    theta: Vector2<F>,
+    s1: F,
+    c1: F,
+    s2: F,
+    s12: F,
+    c12: F,
+}
+
+/// [`inverse`] in [`F`] arithmetic (eq. 4b). With k = (L1 + L2 c2, L2 s2),
+/// |k| = r and theta_1 = atan2(d_x, -d_y) - atan2(k_y, k_x), so sin and cos
+/// of theta_1 are the angle difference's products over r^2.
 #[inline]
-fn inverse_f(d: Vector2<F>, links: &Links) -> Result<Vector2<F>, IkError> {
+fn inverse_f(d: Vector2<F>, links: &Links) -> Result<Solution, IkError> {
     let [l1, l2] = [F(links.l[0]), F(links.l[1])];
     if !(d.x.is_finite() && d.y.is_finite() && l1.is_finite() && l2.is_finite()) {
         return Err(IkError::NotFinite);
@@ -150,10 +150,17 @@ fn inverse_f(d: Vector2<F>, links: &Links) -> Result<Vector2<F>, IkError> {
     }
     let c2 = ((r2 - links.l1_l1 - links.l2_l2) / links.two_l1_l2).clamp(F(-1.0), F(1.0));
     let s2 = -F(sqrt(((F(1.0) - c2) * (F(1.0) + c2)).0));
-    let theta2 = atan2_f(s2, c2);
-    let gamma = atan2_f(d.x, -d.y);
-    let theta1 = wrap(gamma - atan2_f(l2 * s2, l1 + l2 * c2));
-    Ok(Vector2::new(theta1, theta2))
+    let (k1, k2) = (l1 + l2 * c2, l2 * s2);
+    let s1 = (d.x * k1 + d.y * k2) / r2;
+    let c1 = (d.x * k2 - d.y * k1) / r2;
+    Ok(Solution {
+        theta: Vector2::new(atan2_f(s1, c1), atan2_f(s2, c2)),
+        s1,
+        c1,
+        s2,
+        s12: s1 * c2 + c1 * s2,
+        c12: c1 * c2 - s1 * s2,
+    })
 }
 
 /// Joint reference from a plan: 4a (d = foot - hip), 4b (IK) and 4c (J^-1 d_dot).
@@ -212,10 +219,14 @@ impl Parts {
 #[inline]
 fn reference_parts(plan: &LegPlan, links: &Links) -> Result<(JointRef, Parts), IkError> {
     let l = links.l;
-    let theta = inverse_f(Vector2::new(F(plan.d.p[0]), F(plan.d.p[1])), links)?;
-    let (s1, c1) = sin_cos_f(theta.x);
-    let (s12, c12) = sin_cos_f(theta.x + theta.y);
-    let s2 = c1 * s12 - s1 * c12; // sin(theta_2)
+    let Solution {
+        theta,
+        s1,
+        c1,
+        s2,
+        s12,
+        c12,
+    } = inverse_f(Vector2::new(F(plan.d.p[0]), F(plan.d.p[1])), links)?;
     if s2.abs() < F(SINGULAR_SIN) {
         return Err(IkError::Singular {
             distance: sqrt(plan.d.p[0] * plan.d.p[0] + plan.d.p[1] * plan.d.p[1]),

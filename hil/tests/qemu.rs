@@ -29,11 +29,12 @@ fn require_qemu(m: &QemuMachine) {
 }
 
 /// Machines whose class budget is not met yet, with the ceiling the test
-/// holds them to so that they do not get worse: the RISC-V virt machine
-/// (rv32imac) costs 14,400 median / 16,544 max instructions per leg per
-/// tick against 15,000 (issue 19; docs/PERFORMANCE.md). Every other
-/// machine is asserted within its class budget.
-const NOT_YET_MET: &[(&str, u64)] = &[("virt", 17_000)];
+/// holds them to so that they do not get worse. None today: since the IK
+/// finds theta_1's sine and cosine from the geometry (issue 19), the RISC-V
+/// virt machine costs 12,832 median / 14,880 max instructions per leg per
+/// tick against 15,000 (docs/PERFORMANCE.md). Every machine is asserted
+/// within its class budget.
+const NOT_YET_MET: &[(&str, u64)] = &[];
 
 fn machine(name: &str) -> &'static QemuMachine {
     firmware::machine(name).unwrap_or_else(|e| panic!("{e}"))
