@@ -24,6 +24,7 @@ mod plant_node;
 mod preflight;
 mod record;
 pub mod run;
+pub mod scenario;
 mod serve;
 pub mod summary;
 pub mod transport;

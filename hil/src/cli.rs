@@ -44,6 +44,7 @@ pub fn dispatch(cli: Cli) -> Result<(), HilError> {
         Command::RtHost(a) => cmd::rt_host::run(&a),
         Command::Sweep(a) => cmd::sweep::run(&a),
         Command::Firmware(a) => cmd::firmware::run(&a),
+        Command::Test(a) => cmd::test::run(&a),
     }
 }
 
@@ -78,4 +79,6 @@ pub enum Command {
     Sweep(cmd::sweep::Args),
     /// The firmware's board images: `firmware boards` lists them, `firmware build --board NAME` builds one.
     Firmware(cmd::firmware::Args),
+    /// Run scenario files (a run plus expectations; docs/SCENARIOS.md): a table, a summary line, --junit FILE; exit 0 only if every check passed.
+    Test(cmd::test::Args),
 }

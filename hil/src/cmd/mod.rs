@@ -14,3 +14,4 @@ pub mod reproduce;
 pub mod rt_host;
 pub mod run;
 pub mod sweep;
+pub mod test;
