@@ -34,12 +34,25 @@ impl Status {
     }
 }
 
+/// The kinds of [`Problem`], in the order [`Problem::kind`] lists them.
+pub const PROBLEM_KINDS: &[&str] = &[
+    "leg_fault",
+    "missing_commands",
+    "sensor_not_finite",
+    "sensor_out_of_range",
+    "fell",
+    "all_legs_faulted",
+    "silent",
+    "diverged",
+    "link",
+];
+
 /// What went wrong in a run, of which kind, when and where.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Problem {
     /// `leg_fault`, `missing_commands`, `sensor_not_finite`,
     /// `sensor_out_of_range`, `fell`, `all_legs_faulted`, `silent`,
-    /// `diverged` or `link`.
+    /// `diverged` or `link` ([`PROBLEM_KINDS`]).
     pub kind: String,
     /// The first tick it was seen.
     pub tick: u32,
