@@ -724,8 +724,12 @@ impl Scenario {
         let started = std::time::Instant::now();
         // The same check the run makes first, said in the scenario's terms.
         crate::run::check_transport(&self.config.run.transport).map_err(|e| {
+            let why = match e {
+                HilError::BadInput(m) => m,
+                e => e.to_string(),
+            };
             HilError::BadInput(format!(
-                "{}: run.transport = {:?} cannot be used on this machine ({e}); allowed: inproc or pty (every machine has them), or a serial device or CAN interface this machine has (`hil doctor` lists them)",
+                "{}: run.transport = {:?} cannot be used on this machine ({why}); allowed: inproc or pty (every machine has them), or a serial device or CAN interface this machine has (`hil doctor` lists them)",
                 self.path.display(),
                 self.transport()
             ))

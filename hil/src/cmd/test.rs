@@ -88,10 +88,9 @@ pub fn run(args: &Args) -> Result<(), HilError> {
             r.dir.display()
         ),
         Outcome::NotRun(n) => eprintln!(
-            "  ERROR {}: {}: could not run: {}",
+            "  ERROR {}: could not run: {}",
             n.name,
-            n.file.display(),
-            n.error
+            not_run_reason(&n.file, &n.error)
         ),
     });
     let stop = crate::interrupt::flag();
@@ -145,10 +144,10 @@ pub fn run(args: &Args) -> Result<(), HilError> {
     }
     if let Some((file, e)) = errors.iter().find(|(_, e)| e.exit_code() == 2) {
         return Err(HilError::BadInput(format!(
-            "{} scenario{} could not run; {}: {e}",
+            "{} scenario{} could not run; {}",
             errors.len(),
             if errors.len() == 1 { "" } else { "s" },
-            file.display()
+            not_run_reason(file, e)
         )));
     }
     if failed > 0 || !errors.is_empty() {
@@ -163,6 +162,20 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         )));
     }
     Ok(())
+}
+
+/// Why a scenario could not run, naming its file once.
+fn not_run_reason(file: &Path, e: &HilError) -> String {
+    let why = match e {
+        HilError::BadInput(m) => m.clone(),
+        e => e.to_string(),
+    };
+    let shown = file.display().to_string();
+    if why.contains(&shown) {
+        why
+    } else {
+        format!("{shown}: {why}")
+    }
 }
 
 fn print_table(outcomes: &[Outcome]) {
