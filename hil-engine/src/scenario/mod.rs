@@ -395,7 +395,7 @@ pub struct NotRun {
 #[derive(Debug)]
 pub enum Outcome {
     /// It ran; its checks passed or failed.
-    Ran(Report),
+    Ran(Box<Report>),
     /// It could not run (bad input for this machine, a transport that is
     /// not there, a run that failed before writing its logs).
     NotRun(NotRun),
@@ -790,6 +790,9 @@ impl Scenario {
     }
 }
 
+/// Told of each scenario of [`run_all`] as it finishes.
+pub type OnDone = Arc<dyn Fn(&Outcome) + Send + Sync>;
+
 /// How [`run_all`] runs scenarios.
 #[derive(Clone, Default)]
 pub struct SuiteOptions {
@@ -808,7 +811,7 @@ pub struct SuiteOptions {
     /// started are not run.
     pub stop: Option<Arc<AtomicBool>>,
     /// Told of each scenario as it finishes.
-    pub on_done: Option<Arc<dyn Fn(&Outcome) + Send + Sync>>,
+    pub on_done: Option<OnDone>,
 }
 
 /// Runs every scenario (lockstep ones in parallel on `opts.jobs` threads,
@@ -882,7 +885,7 @@ fn run_in_suite(s: &Scenario, opts: &SuiteOptions) -> Outcome {
             if r.passed() && !opts.keep_passed && std::fs::remove_dir_all(&dir).is_ok() {
                 r.kept = false;
             }
-            Outcome::Ran(r)
+            Outcome::Ran(Box::new(r))
         }
         Err(e) => not_run(e),
     }

@@ -73,7 +73,7 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         scenarios.len(),
         args.out.display()
     );
-    let on_done: Arc<dyn Fn(&Outcome) + Send + Sync> = Arc::new(|o: &Outcome| match o {
+    let on_done: scenario::OnDone = Arc::new(|o: &Outcome| match o {
         Outcome::Ran(r) if r.passed() => eprintln!(
             "  pass  {} ({} checks, {:.1} s)",
             r.name,
