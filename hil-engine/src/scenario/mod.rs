@@ -13,9 +13,9 @@
 //!
 //! Default expectations, unless the scenario says otherwise: the run ends
 //! `completed`, or `faulted` when faults are injected or `run.expect_faults`
-//! is set (any check on `status` replaces this); and a run expected to end
-//! faulted has no leg fault (`fault_count == 0`; any `fault ...` check, a
-//! `problem leg_fault` check or a check on `fault_count` or `problems`
+//! is set (any check on `status` replaces this); and with that default
+//! faulted ending, no leg fault (`fault_count == 0`; any `fault ...` check,
+//! a `problem leg_fault` check or a check on `fault_count` or `problems`
 //! replaces it).
 
 mod eval;
@@ -585,7 +585,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
             implicit: true,
         });
     }
-    if status == Status::Faulted && !on_faults {
+    if !on_status && status == Status::Faulted && !on_faults {
         expectations.push(Expectation {
             text: "fault_count == 0 (default)".into(),
             check: expr::parse("fault_count == 0").expect("the default check parses"),
