@@ -25,6 +25,7 @@ mod preflight;
 mod record;
 pub mod run;
 pub mod rundir;
+pub mod scenario;
 mod serve;
 mod spell;
 pub mod summary;

@@ -17,6 +17,7 @@ pub mod reproduce;
 pub mod rt_host;
 pub mod run;
 pub mod sweep;
+pub mod test;
 
 use args::{ConfigArgs, RunArgs};
 use clap::Subcommand;
@@ -40,6 +41,7 @@ pub fn dispatch(command: Command) -> Result<(), HilError> {
         Command::RtHost(a) => rt_host::run(&a),
         Command::Sweep(a) => sweep::run(&a),
         Command::Firmware(a) => firmware::run(&a),
+        Command::Test(a) => test::run(&a),
     }
 }
 
@@ -76,4 +78,6 @@ pub enum Command {
     Sweep(sweep::Args),
     /// The firmware's board images: `firmware boards` lists them, `firmware build --board NAME` builds one.
     Firmware(firmware::Args),
+    /// Run scenario files (a run plus expectations; docs/SCENARIOS.md): a table, a summary line, --junit FILE; exit 0 only if every check passed.
+    Test(test::Args),
 }
