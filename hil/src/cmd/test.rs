@@ -69,8 +69,9 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let checks: usize = scenarios.iter().map(|s| s.expectations.len()).sum();
     eprintln!(
-        "hil test: {} scenarios, {checks} checks, {jobs} at a time; run folders in {}",
+        "hil test: {} scenario{}, {checks} checks, {jobs} at a time; run folders in {}",
         scenarios.len(),
+        if scenarios.len() == 1 { "" } else { "s" },
         args.out.display()
     );
     let on_done: scenario::OnDone = Arc::new(|o: &Outcome| match o {
@@ -130,8 +131,9 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         }
     }
     say!(
-        "hil test: {passed} passed, {failed} failed, {not_run} not run; {} scenarios ({failed_scenarios} failed, {} could not run) in {wall:.1} s{}",
+        "hil test: {passed} passed, {failed} failed, {not_run} not run; {} scenario{} ({failed_scenarios} failed, {} could not run) in {wall:.1} s{}",
         outcomes.len(),
+        if outcomes.len() == 1 { "" } else { "s" },
         errors.len(),
         args.junit
             .as_ref()
