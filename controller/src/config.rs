@@ -57,25 +57,32 @@ impl Gait {
     }
 }
 
-/// The foot's transfer trajectory: cycloid (1a) or sinusoid (1b); the one
-/// list, as [`Gait`] is.
+/// The foot's transfer trajectory: cycloid (1a) or one of the two readings
+/// of the sinusoid (1b) (docs/MODEL.md section 3.3); the one list, as
+/// [`Gait`] is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Trajectory {
     /// Eq. (1a): vertical lift-off and touchdown.
     Cycloid,
-    /// Eq. (1b): horizontal lift-off and touchdown.
+    /// Eq. (1b), reading A: the sinusoid's y with the cycloid's x (every T of (1b) read as t_T).
     Sine,
+    /// Eq. (1b), reading B: the printed x (T the cycle time), scaled to end at L_S; horizontal at contact.
+    SinePrinted,
 }
 
 impl Trajectory {
     /// Every trajectory, by code.
-    pub const ALL: [Trajectory; 2] = [Trajectory::Cycloid, Trajectory::Sine];
+    pub const ALL: [Trajectory; 3] = [
+        Trajectory::Cycloid,
+        Trajectory::Sine,
+        Trajectory::SinePrinted,
+    ];
 
     /// Their names, in the order of [`Trajectory::ALL`].
-    pub const NAMES: [&'static str; 2] = ["cycloid", "sine"];
+    pub const NAMES: [&'static str; 3] = ["cycloid", "sine", "sine-printed"];
 
-    /// Parses "cycloid" or "sine" (ASCII case-insensitive).
+    /// Parses "cycloid", "sine" or "sine-printed" (ASCII case-insensitive).
     pub fn parse(s: &str) -> Option<Trajectory> {
         Trajectory::ALL
             .into_iter()
@@ -95,6 +102,58 @@ impl Trajectory {
     /// The trajectory of a code.
     pub fn from_code(code: u8) -> Option<Trajectory> {
         Trajectory::ALL.get(usize::from(code)).copied()
+    }
+}
+
+/// What happens at t = 0 (docs/MODEL.md section 3.5): leg 1 lifts off (eq.
+/// 1's example) or touches down (the clock of the paper's Section V text);
+/// the one list, as [`Gait`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum TimeOrigin {
+    /// Leg 1 lifts off at t = 0 and touches down at t_T.
+    Liftoff,
+    /// Leg 1 touches down at t = 0: it lifts off at t_S = beta T and touches down again at T.
+    Touchdown,
+}
+
+impl TimeOrigin {
+    /// Every time origin, by code.
+    pub const ALL: [TimeOrigin; 2] = [TimeOrigin::Liftoff, TimeOrigin::Touchdown];
+
+    /// Their names, in the order of [`TimeOrigin::ALL`].
+    pub const NAMES: [&'static str; 2] = ["liftoff", "touchdown"];
+
+    /// Parses "liftoff" or "touchdown" (ASCII case-insensitive).
+    pub fn parse(s: &str) -> Option<TimeOrigin> {
+        TimeOrigin::ALL
+            .into_iter()
+            .find(|t| t.name().eq_ignore_ascii_case(s))
+    }
+
+    /// The name that [`TimeOrigin::parse`] accepts.
+    pub fn name(self) -> &'static str {
+        TimeOrigin::NAMES[self as usize]
+    }
+
+    /// The code the protocol carries.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The time origin of a code.
+    pub fn from_code(code: u8) -> Option<TimeOrigin> {
+        TimeOrigin::ALL.get(usize::from(code)).copied()
+    }
+
+    /// The cycle fraction by which every leg's lift-off is moved later: 0,
+    /// or beta for touchdown (leg 1's lift-off then falls at t = -t_T, that
+    /// is beta T modulo T).
+    pub fn lift_off_shift(self, duty_factor: f32) -> f32 {
+        match self {
+            TimeOrigin::Liftoff => 0.0,
+            TimeOrigin::Touchdown => duty_factor,
+        }
     }
 }
 
@@ -141,6 +200,8 @@ pub struct LegConfig {
     pub gait: Gait,
     /// Transfer trajectory (eq. 1a or 1b).
     pub trajectory: Trajectory,
+    /// What happens at t = 0: leg 1's lift-off or touchdown (docs/MODEL.md section 3.5).
+    pub time_origin: TimeOrigin,
     /// Duty factor beta in (0, 1).
     pub duty_factor: f32,
     /// Step length L_S \[m\].
@@ -298,6 +359,7 @@ impl LegConfig {
             n_legs,
             gait: Gait::Wg,
             trajectory: Trajectory::Cycloid,
+            time_origin: TimeOrigin::Liftoff,
             duty_factor: 0.5,
             step_length: 1.0,
             body_height: 0.9,

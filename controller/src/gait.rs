@@ -1,11 +1,12 @@
 //! Leg phases phi_i of the six gaits and support counting (MODEL.md section 3).
 //!
-//! `phi_i` in [0, 1) is the fraction of the cycle, after leg 1 touches down,
-//! at which leg i touches down. Leg i is in transfer during
-//! `[phi_i, phi_i + 1 - beta)` (cycle fractions, modulo 1) and in support for
-//! the rest of the cycle: leg 1 lifts off at t = 0 (docs/MODEL.md section 7.3).
+//! `phi_i` in [0, 1) is the fraction of a cycle by which leg i's events
+//! (lift-off and touchdown) follow leg 1's. Measured from leg 1's lift-off,
+//! leg i is in transfer during `[phi_i, phi_i + 1 - beta)` (cycle fractions,
+//! modulo 1) and in support for the rest of the cycle. Where t = 0 falls is
+//! the time origin ([`lift_off_phase`], docs/MODEL.md section 3.5).
 
-use crate::config::Gait;
+use crate::config::{Gait, TimeOrigin};
 
 /// Fractional part F(x) in [0, 1).
 #[inline]
@@ -36,6 +37,24 @@ pub fn leg_phase(gait: Gait, leg: u8, n_legs: u8, duty_factor: f32) -> f32 {
         left
     } else {
         frac(left + 0.5)
+    }
+}
+
+/// The cycle fraction of t = 0 after which leg `leg` first lifts off, in
+/// [0, 1): phi_i for `TimeOrigin::Liftoff`, F(phi_i + beta) for
+/// `TimeOrigin::Touchdown` (leg 1 then lifts off at t = beta T, MODEL.md section 3.5).
+pub fn lift_off_phase(
+    gait: Gait,
+    origin: TimeOrigin,
+    leg: u8,
+    n_legs: u8,
+    duty_factor: f32,
+) -> f32 {
+    let phase = leg_phase(gait, leg, n_legs, duty_factor);
+    match origin {
+        // Untouched: the default walk keeps its bits.
+        TimeOrigin::Liftoff => phase,
+        TimeOrigin::Touchdown => frac(phase + origin.lift_off_shift(duty_factor)),
     }
 }
 

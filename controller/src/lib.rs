@@ -19,7 +19,8 @@
 //!
 //! # Time base
 //! Tick `k` is at `t = k / f_sc`; the reference of tick `now` comes from `now`
-//! and the configuration alone. Leg 1 lifts off at `t = 0` (docs/MODEL.md section 7.3).
+//! and the configuration alone. Leg 1 lifts off at `t = 0`, or touches down
+//! there with [`TimeOrigin::Touchdown`] (docs/MODEL.md section 3.5).
 //! The tick's cycle and the fraction of it come from [`GaitClock`] in exact
 //! integer arithmetic (the cycle L_S f_sc / V_F as a fraction of integers),
 //! so the phase does not drift over any run and the tick uses no f64.
@@ -85,10 +86,11 @@ pub mod trajectory;
 
 pub use clock::{CyclePosition, GaitClock};
 pub use config::{
-    ConfigError, ConfigField, Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory,
+    ConfigError, ConfigField, Gait, JointGains, LegConfig, Recovery, SafeOutput, TimeOrigin,
+    Trajectory,
 };
 pub use fo::FoDerivative;
-pub use gait::{leg_phase, min_support_count, support_count};
+pub use gait::{leg_phase, lift_off_phase, min_support_count, support_count};
 pub use kinematics::{
     forward, inverse, jacobian, joint_reference, joint_reference_links,
     joint_reference_with_acceleration, IkError, JointRef, Links,

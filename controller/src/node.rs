@@ -27,7 +27,7 @@
 //! two give the same frames tick by tick; a tick whose sample is not there
 //! runs without one, as lockstep runs a tick whose sensor frame never came.
 
-use crate::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory};
+use crate::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, TimeOrigin, Trajectory};
 use crate::leg::{Fault, LegController, Sample, State};
 use protocol::wire::heartbeat::HEARTBEAT_PERIOD_TICKS;
 use protocol::wire::status::STATUS_MIN_INTERVAL_TICKS;
@@ -433,15 +433,17 @@ pub fn fault_code(f: Fault) -> FaultCode {
 }
 
 /// The controller configuration carried by the config exchange; None for
-/// a gait or trajectory code this controller does not know.
+/// a gait, trajectory or time-origin code this controller does not know.
 pub fn leg_config(p: &LegParams, s: &NodeSettings) -> Option<LegConfig> {
     let gait = Gait::from_code(p.gait)?;
     let trajectory = Trajectory::from_code(p.trajectory)?;
+    let time_origin = TimeOrigin::from_code(p.time_origin)?;
     Some(LegConfig {
         leg: p.leg_index,
         n_legs: p.n_legs,
         gait,
         trajectory,
+        time_origin,
         duty_factor: p.duty_factor,
         step_length: p.step_length,
         body_height: p.body_height,
@@ -470,6 +472,7 @@ pub fn leg_params(c: &LegConfig) -> LegParams {
     LegParams {
         gait: c.gait.code(),
         trajectory: c.trajectory.code(),
+        time_origin: c.time_origin.code(),
         leg_index: c.leg,
         n_legs: c.n_legs,
         duty_factor: c.duty_factor,
@@ -560,27 +563,38 @@ mod tests {
     }
 
     #[test]
-    fn a_gait_code_this_controller_does_not_know_is_refused() {
-        let mut params = leg_params(&LegConfig::paper_default(2, 6));
-        params.gait = Gait::ALL.len() as u8;
-        let mut node: Node = Node::new(2, NodeSettings::default());
-        let mut results = Vec::new();
-        for f in params.to_frames(2).unwrap() {
-            for r in node.handle(&f) {
-                if let Message::ConfigAck(a) = Message::parse(&r).unwrap() {
-                    results.push(a.result);
+    fn a_gait_trajectory_or_time_origin_code_this_controller_does_not_know_is_refused() {
+        type Bad = fn(&mut LegParams);
+        let cases: [(&str, Bad); 3] = [
+            ("gait", |p| p.gait = Gait::ALL.len() as u8),
+            ("trajectory", |p| p.trajectory = Trajectory::ALL.len() as u8),
+            ("time origin", |p| {
+                p.time_origin = TimeOrigin::ALL.len() as u8
+            }),
+        ];
+        for (what, bad) in cases {
+            let mut params = leg_params(&LegConfig::paper_default(2, 6));
+            bad(&mut params);
+            let mut node: Node = Node::new(2, NodeSettings::default());
+            let mut results = Vec::new();
+            for f in params.to_frames(2).unwrap() {
+                for r in node.handle(&f) {
+                    if let Message::ConfigAck(a) = Message::parse(&r).unwrap() {
+                        results.push(a.result);
+                    }
                 }
             }
+            assert_eq!(results, [protocol::AckResult::InvalidValue], "{what}");
+            assert!(node.controller().is_none(), "{what}");
         }
-        assert_eq!(results, [protocol::AckResult::InvalidValue]);
-        assert!(node.controller().is_none());
     }
 
     #[test]
     fn config_round_trip_keeps_every_field() {
         let mut c = LegConfig::paper_default(3, 6);
         c.gait = Gait::Bepfc;
-        c.trajectory = Trajectory::Sine;
+        c.trajectory = Trajectory::SinePrinted;
+        c.time_origin = TimeOrigin::Touchdown;
         c.k_c2 = 0.25;
         assert_eq!(
             leg_config(&leg_params(&c), &NodeSettings::default()),

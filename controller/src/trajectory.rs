@@ -1,7 +1,8 @@
 //! The planner: hip (3), foot transfer (1a/1b) and support (2) references (MODEL.md section 3).
 //!
 //! Time base (docs/MODEL.md section 8): tick k is at t = k / f_sc; leg i lifts off at
-//! `t = phi_i T (mod T)` and touches down `t_T = (1 - beta) T` later. During
+//! `t = phi_i T (mod T)`, or `(phi_i + beta) T (mod T)` when t = 0 is leg 1's
+//! touchdown (section 3.5), and touches down `t_T = (1 - beta) T` later. During
 //! support the foot stays where it touched down, placed so that the hip
 //! passes over it (plus the offset O_i) at mid-stance. A tick's cycle and
 //! the fraction of it come from the exact integer [`GaitClock`], so a long
@@ -12,7 +13,7 @@
 use crate::clock::GaitClock;
 use crate::config::{LegConfig, Trajectory};
 use crate::float::F;
-use crate::gait::leg_phase;
+use crate::gait::lift_off_phase;
 use crate::math::sin_cos_f;
 use core::f32::consts::PI;
 
@@ -55,7 +56,7 @@ pub struct Planner {
     trajectory: Trajectory,
     /// The exact cycle position of a tick.
     clock: GaitClock,
-    /// phi_i.
+    /// The cycle fraction of t = 0 after which the leg first lifts off: phi_i, shifted by the time origin (MODEL.md section 3.5).
     phase: f32,
     /// Cycles per second, V_F / L_S (for [`Planner::at`] only).
     cycles_per_second: f64,
@@ -101,6 +102,43 @@ struct TransferCoefficients {
     sine_vy: f32,
     /// Sine y_ddot factor 8 pi h / t_T^2 \[m/s^2\].
     sine_ay: f32,
+    /// The printed x of (1b) (reading B, MODEL.md section 3.3).
+    printed: PrintedX,
+}
+
+/// Reading B of eq. (1b)'s x: `x / L_S = (s - sin(omega s) / (2 pi)) / N`,
+/// omega = 2 pi (1 - beta) (the printed 2 pi t / T), N = 1 - sin(omega) / (2 pi)
+/// (the printed stroke at s = 1, so that the foot ends L_S ahead).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PrintedX {
+    /// omega = 2 pi (1 - beta) \[rad\].
+    omega: f32,
+    /// 1 - beta, the printed t_T / T.
+    c: f32,
+    /// 1 / N.
+    inv_n: f32,
+    /// x_dot factor L_S / (t_T N) \[m/s\].
+    vx: f32,
+    /// x_ddot factor L_S (1 - beta) omega / (t_T^2 N) \[m/s^2\].
+    ax: f32,
+}
+
+impl PrintedX {
+    /// The factors for duty factor `beta`, step length `ls` \[m\] and transfer time `tt` \[s\].
+    fn new(beta: f32, ls: f32, tt: f32) -> Self {
+        let two_pi = 2.0 * PI;
+        let c = 1.0 - beta;
+        let omega = two_pi * c;
+        // N > 1 - 1 / (2 pi) > 0 for every beta.
+        let inv_n = 1.0 / (1.0 - sin_cos_f(F(omega)).0 .0 / two_pi);
+        PrintedX {
+            omega,
+            c,
+            inv_n,
+            vx: ls / tt * inv_n,
+            ax: ls / (tt * tt) * c * omega * inv_n,
+        }
+    }
 }
 
 impl TransferCoefficients {
@@ -119,6 +157,7 @@ impl TransferCoefficients {
             sine_y: [2.0 * fc, fc / two_pi],
             sine_vy: 2.0 * fc / tt,
             sine_ay: 8.0 * PI * fc / (tt * tt),
+            printed: PrintedX::new(beta, ls, tt),
         }
     }
 }
@@ -128,7 +167,13 @@ impl Planner {
     pub fn new(cfg: &LegConfig) -> Self {
         let pair = (cfg.leg.saturating_sub(1) / 2) as f64;
         let cycle_time = cfg.step_length / cfg.body_velocity;
-        let phase = leg_phase(cfg.gait, cfg.leg, cfg.n_legs, cfg.duty_factor);
+        let phase = lift_off_phase(
+            cfg.gait,
+            cfg.time_origin,
+            cfg.leg,
+            cfg.n_legs,
+            cfg.duty_factor,
+        );
         let ls = cfg.step_length as f64;
         Planner {
             trajectory: cfg.trajectory,
@@ -157,7 +202,8 @@ impl Planner {
         }
     }
 
-    /// The leg's phase phi_i in [0, 1).
+    /// The cycle fraction in [0, 1) of t = 0 after which the leg first lifts
+    /// off: phi_i, shifted by the time origin (MODEL.md section 3.5).
     pub fn phase(&self) -> f32 {
         self.phase
     }
@@ -243,27 +289,47 @@ impl Planner {
         let k = &self.k;
         let two_pi = F(2.0 * PI);
         let one = F(1.0);
-        let (s2, c2) = sin_cos_f(two_pi * s);
-        let fx = s - s2 / two_pi;
-        let vx = F(k.vx) * (one - c2);
-        let ax = F(k.ax) * s2;
-        let (y, vy, ay) = match self.trajectory {
-            Trajectory::Cycloid => (F(k.y) * (one - c2), F(k.vy) * s2, F(k.ay) * c2),
-            Trajectory::Sine => {
-                // sign * 2 h / t_T is +-(2 h / t_T) exactly: rounding is symmetric.
-                let (sp, vy) = if s < F(0.5) {
-                    (s, F(k.sine_vy))
-                } else {
-                    (one - s, -F(k.sine_vy))
-                };
-                let (s4, c4) = sin_cos_f(F(2.0 * 2.0 * PI) * sp);
-                (
-                    F(k.sine_y[0]) * sp - F(k.sine_y[1]) * s4,
-                    vy * (one - c4),
-                    F(k.sine_ay) * s4,
-                )
+        let cycloid_x = |s2: F, c2: F| (s - s2 / two_pi, F(k.vx) * (one - c2), F(k.ax) * s2);
+        match self.trajectory {
+            Trajectory::Cycloid => {
+                let (s2, c2) = sin_cos_f(two_pi * s);
+                let (fx, vx, ax) = cycloid_x(s2, c2);
+                (fx, vx, ax, F(k.y) * (one - c2), F(k.vy) * s2, F(k.ay) * c2)
             }
+            Trajectory::Sine => {
+                let (s2, c2) = sin_cos_f(two_pi * s);
+                let (fx, vx, ax) = cycloid_x(s2, c2);
+                let (y, vy, ay) = self.sine_y(s);
+                (fx, vx, ax, y, vy, ay)
+            }
+            Trajectory::SinePrinted => {
+                let p = &k.printed;
+                let (sw, cw) = sin_cos_f(F(p.omega) * s);
+                let fx = (s - sw / two_pi) * F(p.inv_n);
+                let vx = F(p.vx) * (one - F(p.c) * cw);
+                let ax = F(p.ax) * sw;
+                let (y, vy, ay) = self.sine_y(s);
+                (fx, vx, ax, y, vy, ay)
+            }
+        }
+    }
+
+    /// The sinusoid's y of eq. (1b), folded at s = 1/2: (y, y_dot, y_ddot).
+    #[inline]
+    fn sine_y(&self, s: F) -> (F, F, F) {
+        let k = &self.k;
+        let one = F(1.0);
+        // sign * 2 h / t_T is +-(2 h / t_T) exactly: rounding is symmetric.
+        let (sp, vy) = if s < F(0.5) {
+            (s, F(k.sine_vy))
+        } else {
+            (one - s, -F(k.sine_vy))
         };
-        (fx, vx, ax, y, vy, ay)
+        let (s4, c4) = sin_cos_f(F(2.0 * 2.0 * PI) * sp);
+        (
+            F(k.sine_y[0]) * sp - F(k.sine_y[1]) * s4,
+            vy * (one - c4),
+            F(k.sine_ay) * s4,
+        )
     }
 }

@@ -19,7 +19,7 @@ fn round_trip_over_every_gait_and_f32_matches_f64() {
     let mut worst_p = 0.0f64;
     let mut worst_t = 0.0f64;
     for gait in Gait::ALL {
-        for trajectory in [Trajectory::Cycloid, Trajectory::Sine] {
+        for trajectory in Trajectory::ALL {
             for (n, beta) in [(6u8, 0.5f32), (6, 0.35), (4, 0.75), (8, 0.6)] {
                 for leg in 1..=n {
                     let mut cfg = LegConfig::paper_default(leg, n);
@@ -87,7 +87,7 @@ fn jacobian_matches_finite_differences() {
 
 #[test]
 fn joint_reference_velocity_and_acceleration_are_consistent() {
-    for trajectory in [Trajectory::Cycloid, Trajectory::Sine] {
+    for trajectory in Trajectory::ALL {
         let mut cfg = LegConfig::paper_default(1, 6);
         cfg.trajectory = trajectory;
         let p = Planner::new(&cfg);

@@ -1,17 +1,24 @@
 //! Planner (eq. 1-3): continuity, step advance, clearance, lift-off/touchdown speed, derivatives.
 
-use controller::{Gait, LegConfig, Phase, Planner, Trajectory};
+use controller::{Gait, LegConfig, Phase, Planner, TimeOrigin, Trajectory};
 
 fn configs() -> Vec<LegConfig> {
     let mut v = Vec::new();
     for gait in Gait::ALL {
-        for trajectory in [Trajectory::Cycloid, Trajectory::Sine] {
+        for trajectory in Trajectory::ALL {
             for (n, beta) in [(6u8, 0.5f32), (6, 0.35), (4, 0.75)] {
                 for leg in 1..=n {
                     let mut c = LegConfig::paper_default(leg, n);
                     c.gait = gait;
                     c.trajectory = trajectory;
                     c.duty_factor = beta;
+                    // Both origins for the sinusoids; the cycloid's other
+                    // origin is in `touchdown_origin_is_the_lift_off_plan_shifted`.
+                    c.time_origin = if trajectory == Trajectory::Cycloid || leg % 2 == 0 {
+                        TimeOrigin::Liftoff
+                    } else {
+                        TimeOrigin::Touchdown
+                    };
                     v.push(c);
                 }
             }
@@ -124,7 +131,7 @@ fn analytic_derivatives_match_finite_differences() {
                 let (a, b, c) = (p.at(t - h), p.at(t), p.at(t + h));
                 // Skip switches, and the sine's fold at mid-transfer (its jerk jumps
                 // there, so a central difference of v is only first-order accurate).
-                let fold = cfg.trajectory == Trajectory::Sine && i == 20;
+                let fold = cfg.trajectory != Trajectory::Cycloid && i == 20;
                 if a.phase != c.phase || fold {
                     continue;
                 }
@@ -173,4 +180,130 @@ fn hip_follows_eq_3_and_long_runs_keep_the_phase() {
         );
     }
     assert_eq!(a.phase, b.phase);
+}
+
+/// Foot velocity at `t` from positions alone: the second-order one-sided
+/// difference over `t, t + h, t + 2h` (`h` signed: negative looks back).
+fn velocity_from_positions(p: &Planner, t: f32, h: f32) -> [f32; 2] {
+    let x = [0.0, 1.0, 2.0].map(|k| p.at(t + k * h).foot.p);
+    [0, 1].map(|i| (-3.0 * x[0][i] + 4.0 * x[1][i] - x[2][i]) / (2.0 * h))
+}
+
+#[test]
+fn printed_sine_contact_velocities_are_those_of_model_md() {
+    use std::f64::consts::PI;
+    // (beta, lift-off x_dot, touchdown x_dot) as MODEL.md section 3.3 prints them, T = 1 s.
+    for (beta, lift, land) in [
+        (0.5f32, 1.0, 3.0),
+        (0.35, 0.4770, 1.8837),
+        (0.75, 3.5678, 4.7571),
+    ] {
+        let mut cfg = LegConfig::paper_default(1, 6);
+        cfg.trajectory = Trajectory::SinePrinted;
+        cfg.duty_factor = beta;
+        let p = Planner::new(&cfg);
+        let t_cycle = cfg.step_length / cfg.body_velocity;
+        let tt = (1.0 - beta) * t_cycle;
+        // The closed forms of MODEL.md section 3.3.
+        let (b, ls, tt64) = (f64::from(beta), f64::from(cfg.step_length), f64::from(tt));
+        let w = 2.0 * PI * (1.0 - b);
+        let n = 1.0 - w.sin() / (2.0 * PI);
+        let v_lift = ls / tt64 * b / n;
+        let v_land = ls / tt64 * (1.0 - (1.0 - b) * w.cos()) / n;
+        assert!(
+            (v_lift - lift).abs() < 1e-3,
+            "beta {beta}: lift-off {v_lift}"
+        );
+        assert!(
+            (v_land - land).abs() < 1e-3,
+            "beta {beta}: touchdown {v_land}"
+        );
+        for t0 in lift_offs(&cfg, &p) {
+            let eps = 1e-5;
+            let h = 1e-3;
+            let after_lift = p.at(t0 + eps);
+            let before_land = p.at(t0 + tt - eps);
+            assert_eq!(after_lift.phase, Phase::Transfer);
+            assert_eq!(before_land.phase, Phase::Transfer);
+            for (plan, fd, v_x, what) in [
+                (
+                    after_lift,
+                    velocity_from_positions(&p, t0 + eps, h),
+                    v_lift,
+                    "lift-off",
+                ),
+                (
+                    before_land,
+                    velocity_from_positions(&p, t0 + tt - eps, -h),
+                    v_land,
+                    "touchdown",
+                ),
+            ] {
+                // The planner's own velocity, and the one its positions imply.
+                for v in [plan.foot.v, fd] {
+                    assert!(
+                        (f64::from(v[0]) - v_x).abs() < 3e-3,
+                        "beta {beta} {what}: x_dot {} vs {v_x}",
+                        v[0]
+                    );
+                    assert!(v[1].abs() < 3e-3, "beta {beta} {what}: y_dot {}", v[1]);
+                }
+            }
+            // The stroke closes: the foot lands L_S ahead of its lift-off point.
+            let before = p.at(t0 - eps).foot.p[0];
+            let land = p.at(t0 + tt + eps).foot.p[0];
+            assert!((land - before - cfg.step_length).abs() < 1e-4);
+        }
+    }
+}
+
+#[test]
+fn touchdown_origin_is_the_lift_off_plan_shifted() {
+    for gait in Gait::ALL {
+        for (n, beta) in [(6u8, 0.5f32), (6, 0.35), (4, 0.75)] {
+            let t_cycle = 1.0f32;
+            let t_s = beta * t_cycle;
+            for leg in 1..=n {
+                let mut lo = LegConfig::paper_default(leg, n);
+                lo.gait = gait;
+                lo.duty_factor = beta;
+                let mut td = lo;
+                td.time_origin = TimeOrigin::Touchdown;
+                let (pl, pt) = (Planner::new(&lo), Planner::new(&td));
+                if leg == 1 {
+                    // Leg 1 is in support from t = 0 to t_S, in the air
+                    // until T, and touches down again at T.
+                    assert_eq!(pt.at(1e-4).phase, Phase::Support);
+                    assert_eq!(pt.at(t_s - 1e-4).phase, Phase::Support);
+                    assert_eq!(pt.at(t_s + 1e-4).phase, Phase::Transfer);
+                    assert_eq!(pt.at(t_cycle - 1e-4).phase, Phase::Transfer);
+                    assert_eq!(pt.at(t_cycle + 1e-4).phase, Phase::Support);
+                }
+                // The hip is where eq. (3) puts it under either origin
+                // (within the f32 rounding of the lift-off point it is planned from).
+                let (ht, hl) = (pt.at_tick(0).hip.p, pl.at_tick(0).hip.p);
+                assert!(
+                    (ht[0] - hl[0]).abs() < 1e-6 && ht[1] == hl[1],
+                    "{ht:?} vs {hl:?}"
+                );
+                // Every leg's plan relative to its hip is the lift-off plan t_S earlier.
+                for k in 0..40 {
+                    let t = 1.1 + k as f32 * 0.0437;
+                    let (a, b) = (pt.at(t), pl.at(t - t_s));
+                    if a.phase != b.phase {
+                        continue; // within rounding of a switch
+                    }
+                    for i in 0..2 {
+                        assert!(
+                            (a.d.p[i] - b.d.p[i]).abs() < 1e-4,
+                            "{} beta {beta} leg {leg} t {t}: {:?} vs {:?}",
+                            gait.name(),
+                            a.d.p,
+                            b.d.p
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

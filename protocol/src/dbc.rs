@@ -22,13 +22,15 @@ pub struct Dbc<'a> {
 }
 
 /// The names of the codes this crate carries but does not define (the
-/// controller's lists of gaits and trajectories), for the value tables.
+/// controller's lists of gaits, trajectories and time origins), for the value tables.
 #[derive(Debug, Clone, Copy)]
 pub struct Names<'a> {
     /// Gait names by code (`WG`, `EPHC`, ...).
     pub gait: &'a [&'a str],
-    /// Trajectory names by code (`CYCLOID`, `SINE`).
+    /// Trajectory names by code (`CYCLOID`, `SINE`, ...).
     pub trajectory: &'a [&'a str],
+    /// Time-origin names by code (`LIFTOFF`, `TOUCHDOWN`).
+    pub time_origin: &'a [&'a str],
 }
 
 /// The DBC for legs `1..=legs` (clamped to 1..=MAX_LEGS) and the plant.
@@ -299,6 +301,7 @@ fn param_range(p: Param, names: &Names<'_>) -> Option<(u32, u32)> {
     match p {
         Param::Gait => Some((0, last(names.gait))),
         Param::Trajectory => Some((0, last(names.trajectory))),
+        Param::TimeOrigin => Some((0, last(names.time_origin))),
         Param::ForceFeedback => Some((0, 1)),
         Param::LegIndex | Param::NLegs => Some((1, u32::from(MAX_LEGS))),
         Param::WatchdogTicks => Some((1, u32::MAX)),
@@ -528,6 +531,17 @@ impl Display for Dbc<'_> {
                     &mut self
                         .names
                         .trajectory
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| (i as i64, *n)),
+                )?;
+                write_values(
+                    f,
+                    id,
+                    "TIME_ORIGIN",
+                    &mut self
+                        .names
+                        .time_origin
                         .iter()
                         .enumerate()
                         .map(|(i, n)| (i as i64, *n)),

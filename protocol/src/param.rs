@@ -2,7 +2,7 @@
 //! index, value type and description (the table is in [`crate::params`]).
 
 /// Number of configuration parameters.
-pub const PARAM_COUNT: usize = 23;
+pub const PARAM_COUNT: usize = 24;
 
 /// One configuration parameter (its index is the Config frame's index byte).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -54,6 +54,8 @@ pub enum Param {
     KC2,
     /// Watchdog, in ticks.
     WatchdogTicks,
+    /// Time origin code (leg 1's lift-off or touchdown at t = 0).
+    TimeOrigin,
 }
 
 impl Param {
@@ -82,6 +84,7 @@ impl Param {
         Param::ForceFeedback,
         Param::KC2,
         Param::WatchdogTicks,
+        Param::TimeOrigin,
     ];
 
     /// The parameter of an index byte.
@@ -99,6 +102,7 @@ impl Param {
                 | Param::NLegs
                 | Param::ForceFeedback
                 | Param::WatchdogTicks
+                | Param::TimeOrigin
         )
     }
 
@@ -143,6 +147,11 @@ impl Param {
                 "WATCHDOG_TICKS",
                 "tick",
                 "ticks without valid sensor data before a fault",
+            ),
+            Param::TimeOrigin => (
+                "TIME_ORIGIN",
+                "",
+                "what happens at t = 0: leg 1's lift-off or touchdown (the TIME_ORIGIN value table)",
             ),
         }
     }

@@ -25,6 +25,7 @@
 //! | 20 | FORCE_FEEDBACK | u32, 0 off / 1 on | |
 //! | 21 | K_C2 | f32, G_c2 gain of the force loop | |
 //! | 22 | WATCHDOG_TICKS | u32, >= 1 | tick |
+//! | 23 | TIME_ORIGIN | u32 code of the controller's time-origin list (TIME_ORIGIN value table) | |
 
 use crate::error::{Error, Field};
 use crate::id::MAX_LEGS;
@@ -73,6 +74,8 @@ pub struct LegParams {
     pub k_c2: f32,
     /// Ticks without a valid Sensor frame before the Watchdog fault.
     pub watchdog_ticks: u32,
+    /// Time origin code (the controller's list: leg 1's lift-off or touchdown at t = 0).
+    pub time_origin: u8,
 }
 
 const CRC32C: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
@@ -124,12 +127,13 @@ impl LegParams {
             Param::ForceFeedback => u32::from(self.force_feedback),
             Param::KC2 => f(self.k_c2),
             Param::WatchdogTicks => self.watchdog_ticks,
+            Param::TimeOrigin => u32::from(self.time_origin),
         }
     }
 
     /// Rebuilds the parameters from raw values, checking every code and value.
     ///
-    /// Refuses (naming the parameter): gait/trajectory codes beyond a byte, a
+    /// Refuses (naming the parameter): gait/trajectory/time-origin codes beyond a byte, a
     /// force-feedback flag other than 0/1, `n_legs` outside 1..=MAX_LEGS, a
     /// leg index other than `node` or above `n_legs`, a zero watchdog, and
     /// non-finite floats.
@@ -178,6 +182,7 @@ impl LegParams {
             force_feedback,
             k_c2: f(Param::KC2),
             watchdog_ticks: u(Param::WatchdogTicks),
+            time_origin: u8::try_from(u(Param::TimeOrigin)).map_err(|_| bad(Param::TimeOrigin))?,
         })
     }
 
@@ -213,6 +218,7 @@ pub(crate) mod tests {
             force_feedback: true,
             k_c2: 1.0,
             watchdog_ticks: 20,
+            time_origin: 1,
         }
     }
 
@@ -241,6 +247,7 @@ pub(crate) mod tests {
         };
         check(Param::Gait, 256, 2);
         check(Param::Trajectory, 256, 2);
+        check(Param::TimeOrigin, 256, 2);
         check(Param::ForceFeedback, 2, 2);
         check(Param::LegIndex, 2, 3);
         check(Param::LegIndex, 7, 7);

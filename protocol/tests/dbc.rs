@@ -19,6 +19,7 @@ fn dbc_mentions_every_frame_of_a_hexapod() {
     let names = protocol::dbc::Names {
         gait: &["G0", "G1"],
         trajectory: &["T0"],
+        time_origin: &["O0", "O1"],
     };
     let text = protocol::dbc::dbc(6, names).to_string();
     for f in Function::ALL {

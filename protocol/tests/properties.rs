@@ -141,6 +141,7 @@ fn leg_params() -> impl Strategy<Value = LegParams> {
             force_feedback: ff,
             k_c2: f[0] * 0.5,
             watchdog_ticks: wd,
+            time_origin: u8::from(!sine),
         })
 }
 

@@ -160,6 +160,8 @@ use DefaultValue::{Flag as F, Integer as I, Number as N, Pair as P, Text as T};
 pub const GAITS: &[&str] = &controller::config::Gait::NAMES;
 /// The foot transfer trajectories, by name (the controller's list).
 pub const TRAJECTORIES: &[&str] = &controller::config::Trajectory::NAMES;
+/// What happens at t = 0, by name (the controller's list).
+pub const TIME_ORIGINS: &[&str] = &controller::config::TimeOrigin::NAMES;
 
 /// Longest run [s] (ten hours).
 pub const MAX_DURATION_S: f64 = 36000.0;
@@ -172,7 +174,9 @@ pub const KEYS: &[Key] = &[
     key("locomotion", "duty_factor", open(0.0, 1.0), N(0.5), "",
         "duty factor beta: the share of a cycle each foot is on the ground"),
     key("locomotion", "trajectory", Kind::Word(TRAJECTORIES), T("cycloid"), "",
-        "foot transfer trajectory: cycloid (eq. 1a) or sine (eq. 1b)"),
+        "foot transfer trajectory: cycloid (eq. 1a); sine (eq. 1b's y with the cycloid's x, reading A) or sine-printed (1b's printed x, horizontal at contact, reading B) (docs/MODEL.md section 3.3)"),
+    key("locomotion", "time_origin", Kind::Word(TIME_ORIGINS), T("liftoff"), "",
+        "what happens at t = 0: leg 1 lifts off (eq. 1's example) or touches down (the clock of the paper's Section V text) (docs/MODEL.md section 3.5)"),
     key("locomotion", "step_length_m", open(0.0, 100.0), N(1.0), "m", "step length L_S"),
     key("locomotion", "body_height_m", open(0.0, 100.0), N(0.9), "m", "body height H_B"),
     key("locomotion", "foot_clearance_m", num(0.0, 100.0), N(0.1), "m", "foot clearance F_C"),

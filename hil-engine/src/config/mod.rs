@@ -16,7 +16,9 @@ pub use crate::error::ConfigError;
 
 use crate::config::overrides::Override;
 use crate::config::section::Section;
-use controller::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, Trajectory};
+use controller::config::{
+    Gait, JointGains, LegConfig, Recovery, SafeOutput, TimeOrigin, Trajectory,
+};
 use std::path::Path;
 use toml::{Table, Value};
 
@@ -402,7 +404,10 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
     let mut loc = Section::open(doc, "locomotion")?;
     let gait = Gait::parse(loc.word("gait")?).expect("the key list holds the controller's gaits");
     let duty_factor = loc.number("duty_factor")?;
-    let trajectory = loc.word("trajectory")?;
+    let trajectory = Trajectory::parse(loc.word("trajectory")?)
+        .expect("the key list holds the controller's trajectories");
+    let time_origin = TimeOrigin::parse(loc.word("time_origin")?)
+        .expect("the key list holds the controller's time origins");
     let step_length = loc.number("step_length_m")?;
     let body_height = loc.number("body_height_m")?;
     let foot_clearance = loc.number("foot_clearance_m")?;
@@ -442,11 +447,8 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
             leg,
             n_legs: n_u8,
             gait,
-            trajectory: if trajectory == "sine" {
-                Trajectory::Sine
-            } else {
-                Trajectory::Cycloid
-            },
+            trajectory,
+            time_origin,
             duty_factor: duty_factor as f32,
             step_length: step_length as f32,
             body_height: body_height as f32,

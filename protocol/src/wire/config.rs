@@ -261,7 +261,7 @@ mod tests {
         want[1..].copy_from_slice(&0.5f32.to_bits().to_le_bytes());
         assert_eq!(b, want);
         assert_eq!(ConfigRepr::parse(&b), Ok(c));
-        b[0] = 23;
+        b[0] = crate::params::PARAM_COUNT as u8;
         assert_eq!(
             ConfigRepr::parse(&b),
             Err(Error::BadCode(Field::ParamIndex))
