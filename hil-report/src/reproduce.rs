@@ -4,6 +4,7 @@
 //! this run's numbers and a verdict per figure.
 
 pub mod claims;
+pub mod events;
 pub mod experiments;
 pub mod figures;
 pub mod metrics;
@@ -39,6 +40,8 @@ pub struct FigureFile {
 pub struct Reproduction {
     /// The claims with their numbers and verdicts.
     pub claims: Vec<Claim>,
+    /// The event times the paper's text names, ours beside them.
+    pub events: Vec<events::EventTime>,
     /// The pictures.
     pub figures: Vec<FigureFile>,
     /// Path of REPRODUCTION.md.
@@ -68,6 +71,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     let wg = find(&runs, "wg-ideal")?;
     let epfc = find(&runs, "epfc-ideal")?;
     let sine = find(&runs, "wg-sine-ideal")?;
+    let printed = find(&runs, "wg-sine-printed-ideal")?;
     let lin = find(&runs, "wg-linear-ideal")?;
     let flex = find(&runs, "wg-flexible")?;
     let bl = find(&runs, "wg-backlash")?;
@@ -114,7 +118,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
         (
             Some(9),
             "fig09-fx-cycloid-sine",
-            figures::fx_cycloid_sine(wg, sine),
+            figures::fx_cycloid_sine(wg, printed, sine),
         ),
         (
             Some(10),
@@ -164,7 +168,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
         claims::foot_planning(&p_wg, &p_epfc, [t_transfer(wg), t_transfer(epfc)]),
         claims::joint_planning(&p_wg),
         claims::torque_gait(wg, epfc),
-        claims::fx_trajectory(wg, sine),
+        claims::fx_trajectory(wg, printed, sine),
         claims::ground_model(lin, wg, fc),
         claims::flexible(flex, wg),
         claims::flexible_foot(flex, fc),
@@ -193,15 +197,18 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
         total_wall_s: started.elapsed().as_secs_f64(),
         threads: opts.threads,
     };
-    let md = report::markdown(&claims, &files, &runs, &info);
+    let event_times = events::paper_events(wg, epfc, flex);
+    let md = report::markdown(&claims, &event_times, &files, &runs, &info);
     let path = opts.out.join("REPRODUCTION.md");
     std::fs::write(&path, md).map_err(|e| HilError::io(path.display().to_string(), e))?;
-    let js = serde_json::to_string_pretty(&report::json(&claims, &files, &runs, &info))
-        .map_err(|e| HilError::RunFailed(format!("reproduction.json: {e}")))?;
+    let js =
+        serde_json::to_string_pretty(&report::json(&claims, &event_times, &files, &runs, &info))
+            .map_err(|e| HilError::RunFailed(format!("reproduction.json: {e}")))?;
     let jp = opts.out.join("reproduction.json");
     std::fs::write(&jp, js + "\n").map_err(|e| HilError::io(jp.display().to_string(), e))?;
     Ok(Reproduction {
         claims,
+        events: event_times,
         figures: files,
         report: path,
         runs_wall_s,

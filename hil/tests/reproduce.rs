@@ -94,9 +94,10 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
         ];
         verdict(count(&c) == 4, count(&c) >= 2)
     } else if has("fx_td_cycloid") {
+        // The rule judges the printed sinusoid (reading B); reading A is printed beside it.
         let c = [
-            v("fx_td_sine") > v("fx_td_cycloid"),
-            v("fx_lo_sine") > v("fx_lo_cycloid"),
+            v("fx_td_sine_printed") > v("fx_td_cycloid"),
+            v("fx_lo_sine_printed") > v("fx_lo_cycloid"),
         ];
         verdict(count(&c) == 2, count(&c) == 1)
     } else if has("fy_min_linear") {
@@ -268,12 +269,47 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         fy.iter().copied().fold(f64::INFINITY, f64::min),
         "min f1yF linear",
     );
-    let fx = column(&runs.join("wg-sine-ideal"), "leg1_fx");
-    close(
-        get("fx_peak_sine"),
-        fx.iter().map(|x| x.abs()).fold(0.0, f64::max),
-        "peak f1xF sine",
+    for (run, key) in [
+        ("wg-sine-ideal", "fx_peak_sine_a"),
+        ("wg-sine-printed-ideal", "fx_peak_sine_printed"),
+    ] {
+        let fx = column(&runs.join(run), "leg1_fx");
+        close(
+            get(key),
+            fx.iter().map(|x| x.abs()).fold(0.0, f64::max),
+            &format!("peak f1xF {run}"),
+        );
+    }
+    // The event times beside the paper's: leg 1's first touchdown on the
+    // paper's clock (issue 20: within 0.93-0.97 s in the flexible walk),
+    // recomputed here from the run's own contact column.
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| 14 | leg 1 touches the ground | `wg-flexible` |"))
+        .expect("event row: Fig. 14 first touchdown");
+    let printed: f64 = row.split(" | ").nth(5).unwrap().parse().unwrap();
+    let t = column(&runs.join("wg-flexible"), "t");
+    let contact = column(&runs.join("wg-flexible"), "leg1_contact");
+    let support = column(&runs.join("wg-flexible"), "leg1_support_d");
+    // Past the middle of leg 1's first planned transfer (the feet settle at t = 0).
+    let a = support
+        .iter()
+        .position(|s| *s < 0.5)
+        .expect("a planned transfer");
+    let b = (a..support.len())
+        .find(|&k| support[k] > 0.5)
+        .unwrap_or(t.len() - 1);
+    let middle = 0.5 * (t[a] + t[b]);
+    let first = (1..t.len())
+        .find(|&k| t[k] > middle && contact[k] > 0.5 && contact[k - 1] < 0.5)
+        .map(|k| t[k])
+        .expect("leg 1 touches down");
+    close(printed, first, "first touchdown of leg 1, flexible");
+    assert!(
+        (0.93..=0.97).contains(&first),
+        "first touchdown at {first} s"
     );
+    assert!(row.contains("| yes |"), "{row}");
     let ti = column(&runs.join("epfc-ideal"), "leg1_tau_i1");
     close(
         get("tau_i_peak_epfc"),

@@ -405,35 +405,62 @@ pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
         rule: "four conditions: tau_i_air_p90_wg > tau_i_air_p90_epfc; tau_c_air_p90_wg > tau_c_air_p90_epfc; |tau_g_mean_epfc / tau_g_mean_wg - 1| <= 0.25; tau_i_spike_ratio_wg >= 2. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
         verdict,
         reason,
-        model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. Leg 1 touches down at t = (1 - beta) T = 0.5 s (WG) and 0.65 s (EPFC) here (docs/MODEL.md section 8); the paper's spikes are 'around t = 0.9 s', so its clock differs; events are this project's planned touchdowns.",
+        model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. The runs use the paper's clock (leg 1 touches down at t = 0 and is planned to land again at T = 1 s in both gaits, docs/MODEL.md section 3.5); the section 'Event times' prints the spike times found beside the paper's 'around t = 0.9 s'. Events are this project's planned touchdowns.",
     }
 }
 
-/// Fig. 9: f_1xF at touchdown and lift-off, cycloid vs sinusoid.
-pub fn fx_trajectory(cyc: &Done, sine: &Done) -> Claim {
+/// Fig. 9: f_1xF at touchdown and lift-off, cycloid vs the printed sinusoid
+/// (reading B); the other reading (A) is measured beside it.
+pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done) -> Claim {
     let mut ms = Ms::default();
+    // Touchdown: the foot's actual landings, which come up to ~60 ms before
+    // the planned ones as the body sags (MODEL.md section 3.5); lift-off:
+    // the planned ones, where the feet leave.
     let near = |d: &Done, td: bool| {
-        let (a, b) = events(d);
+        let t = col(d, Col::T);
         if td {
-            m::peak_near(col(d, Col::T), legc(d, 1, LegCol::Fx), &a, 0.01, 0.05)
+            let lands = m::landings(t, legc(d, 1, LegCol::Contact), legc(d, 1, LegCol::SupportD));
+            m::peak_near(t, legc(d, 1, LegCol::Fx), &lands, 0.01, 0.05)
         } else {
-            m::peak_near(col(d, Col::T), legc(d, 1, LegCol::Fx), &b, 0.05, 0.01)
+            m::peak_near(t, legc(d, 1, LegCol::Fx), &events(d).1, 0.05, 0.01)
         }
     };
     let tc = ms.put(
         "fx_td_cycloid",
         near(cyc, true),
         "N",
-        "peak |f_1xF| from 10 ms before to 50 ms after touchdown, cycloid",
+        "peak |f_1xF| from 10 ms before to 50 ms after each landing of foot 1 (its contact onset ending a planned transfer), cycloid",
     );
-    let ts = ms.put("fx_td_sine", near(sine, true), "N", "same, sinusoid");
+    let ts = ms.put(
+        "fx_td_sine_printed",
+        near(printed, true),
+        "N",
+        "same, sinusoid with the printed x (reading B)",
+    );
     let lc = ms.put(
         "fx_lo_cycloid",
         near(cyc, false),
         "N",
-        "peak |f_1xF| from 50 ms before to 10 ms after lift-off, cycloid",
+        "peak |f_1xF| from 50 ms before to 10 ms after a planned lift-off, cycloid",
     );
-    let ls = ms.put("fx_lo_sine", near(sine, false), "N", "same, sinusoid");
+    let ls = ms.put(
+        "fx_lo_sine_printed",
+        near(printed, false),
+        "N",
+        "same, sinusoid with the printed x (reading B)",
+    );
+    let ta = ms.put(
+        "fx_td_sine_a",
+        near(sine_a, true),
+        "N",
+        "peak |f_1xF| near touchdown, sinusoid with the cycloid's x (reading A); not in the rule",
+    );
+    let la = ms.put(
+        "fx_lo_sine_a",
+        near(sine_a, false),
+        "N",
+        "peak |f_1xF| near lift-off, reading A; not in the rule",
+    );
     ms.put(
         "fx_peak_cycloid",
         m::peak(legc(cyc, 1, LegCol::Fx)),
@@ -441,27 +468,51 @@ pub fn fx_trajectory(cyc: &Done, sine: &Done) -> Claim {
         "peak |f_1xF| over the run, cycloid",
     );
     ms.put(
-        "fx_peak_sine",
-        m::peak(legc(sine, 1, LegCol::Fx)),
+        "fx_peak_sine_printed",
+        m::peak(legc(printed, 1, LegCol::Fx)),
         "N",
-        "peak |f_1xF| over the run, sinusoid",
+        "peak |f_1xF| over the run, reading B",
+    );
+    ms.put(
+        "fx_peak_sine_a",
+        m::peak(legc(sine_a, 1, LegCol::Fx)),
+        "N",
+        "peak |f_1xF| over the run, reading A",
     );
     let conds = [
-        (ts > tc, "sinusoid higher at touchdown"),
-        (ls > lc, "sinusoid higher at lift-off"),
+        (ts > tc, "printed sinusoid higher at touchdown"),
+        (ls > lc, "printed sinusoid higher at lift-off"),
     ];
-    let (verdict, reason) = grade(&conds, 1, &[tc, ts, lc, ls]);
+    let (verdict, mut reason) = grade(&conds, 1, &[tc, ts, lc, ls]);
+    let pct = |x: f64, base: f64| 100.0 * (x / base - 1.0);
+    let a_conds = [ta > tc, la > lc];
+    let a_verdict = match a_conds.iter().filter(|c| **c).count() {
+        2 => Verdict::Reproduced,
+        1 => Verdict::Partly,
+        _ => Verdict::Not,
+    };
+    reason = format!(
+        "{reason}; reading B vs cycloid: {:+.0} % at touchdown, {:+.0} % at lift-off; reading A (sine, the cycloid's x) by the same rule: {a_verdict} ({:+.0} % at touchdown, {:+.0} % at lift-off)",
+        pct(ts, tc),
+        pct(ls, lc),
+        pct(ta, tc),
+        pct(la, lc)
+    );
     Claim {
         id: "fx_trajectory",
         figures: vec![9],
         title: "Horizontal ground force, cycloid vs sinusoid",
         paper: "The sinusoidal foot trajectory imposes higher f_1xF, particularly at landing and take-off.",
-        runs: vec!["wg-ideal".into(), "wg-sine-ideal".into()],
+        runs: vec![
+            "wg-ideal".into(),
+            "wg-sine-printed-ideal".into(),
+            "wg-sine-ideal".into(),
+        ],
         measures: ms.0,
-        rule: "reproduced if fx_td_sine > fx_td_cycloid and fx_lo_sine > fx_lo_cycloid; partly if one holds; not otherwise".into(),
+        rule: "reproduced if fx_td_sine_printed > fx_td_cycloid and fx_lo_sine_printed > fx_lo_cycloid; partly if one holds; not otherwise (reading A's numbers are printed, not judged)".into(),
         verdict,
         reason,
-        model_note: "Eq. (1b) read with t_T for T and s' folded at s = 1/2 (MODEL.md section 3): both trajectories then have zero velocity at lift-off and touchdown, so any difference comes from the acceleration profile.",
+        model_note: "Eq. (1b) has two readings (MODEL.md section 3.3). The rule judges reading B, the printed x scaled to close the stroke: the foot leaves and meets the ground horizontally, at 1 m/s at lift-off and 3 m/s at touchdown (WG 0.5), which is what the paper's comparison is about. Reading A (the cycloid's x, zero velocity at contact) differs from the cycloid only in y's acceleration profile.",
     }
 }
 
@@ -658,7 +709,7 @@ pub fn flexible_foot(flex: &Done, foot_clearance: f64) -> Claim {
         rule: "reproduced if rebounds_flex >= 1 and rebound_height_flex <= 0.1 F_C (0.01 m); partly if one holds; not otherwise".into(),
         verdict,
         reason,
-        model_note: "The paper's rebound is at t ~ 0.95 s; leg 1 touches down at 0.5 s and 1.5 s here (docs/MODEL.md section 8).",
+        model_note: "On the paper's clock (leg 1 touches down at t = 0, lifts off at 0.5 s and is planned to land at 1 s, docs/MODEL.md section 3.5); the section 'Event times' prints the first contact and rebound times beside the paper's 't ≈ 0.95 s'.",
     }
 }
 

@@ -43,6 +43,9 @@ fn paper(name: &str, what: &str, extra: &[(&'static str, &'static str, Value)]) 
         ("locomotion", "gait", s("wg")),
         ("locomotion", "duty_factor", Value::Float(0.5)),
         ("locomotion", "trajectory", s("cycloid")),
+        // The paper's clock: its text's event times fit leg 1 touching down
+        // at t = 0 (docs/MODEL.md section 3.5).
+        ("locomotion", "time_origin", s("touchdown")),
         ("plant", "joint_level", s("ideal")),
         ("plant", "ground_model", s("nonlinear")),
     ];
@@ -58,7 +61,8 @@ fn paper(name: &str, what: &str, extra: &[(&'static str, &'static str, Value)]) 
 }
 
 /// Section V's runs: WG 0.5 and EPFC 0.35 (ideal joints, non-linear ground),
-/// the sinusoid, the linear ground, and the flexible and backlash joints.
+/// the sinusoid in both readings, the linear ground, and the flexible and
+/// backlash joints; all on the paper's clock (leg 1 touches down at t = 0).
 pub fn paper_experiments() -> Vec<Experiment> {
     vec![
         paper("wg-ideal", "WG, beta 0.5, cycloid, ideal joints, non-linear ground (Table I)", &[]),
@@ -71,8 +75,13 @@ pub fn paper_experiments() -> Vec<Experiment> {
             ],
         ),
         paper(
+            "wg-sine-printed-ideal",
+            "WG, beta 0.5, sinusoid (1b) with its printed x (reading B, horizontal at contact), ideal joints, non-linear ground",
+            &[("locomotion", "trajectory", s("sine-printed"))],
+        ),
+        paper(
             "wg-sine-ideal",
-            "WG, beta 0.5, sinusoid (1b), ideal joints, non-linear ground",
+            "WG, beta 0.5, sinusoid (1b) y with the cycloid's x (reading A), ideal joints, non-linear ground",
             &[("locomotion", "trajectory", s("sine"))],
         ),
         paper(

@@ -178,28 +178,25 @@ pub fn foot_resulting(d: &Done, case: &str) -> Figure {
     )
 }
 
-/// Fig. 9: f_1xF for the cycloid and the sinusoid.
-pub fn fx_cycloid_sine(cyc: &Done, sine: &Done) -> Figure {
-    let (tc, ts) = (col(cyc, Col::T), col(sine, Col::T));
+/// Fig. 9: f_1xF for the cycloid and the sinusoid, both readings of (1b).
+pub fn fx_cycloid_sine(cyc: &Done, printed: &Done, sine_a: &Done) -> Figure {
+    let runs = [
+        ("cycloid (1a)", cyc),
+        ("sinusoid (1b), printed x (B)", printed),
+        ("sinusoid (1b), cycloid's x (A)", sine_a),
+    ];
+    let panel = |y_label: &str, c: LegCol| {
+        Panel::new(
+            y_label,
+            runs.iter()
+                .map(|(label, d)| Series::new(*label, col(d, Col::T), legc(d, 1, c)))
+                .collect(),
+        )
+    };
     fig(
         "Ground reaction force f1xF: cycloidal vs sinusoidal foot trajectory (WG, β = 0.5, ideal joints)".into(),
         SIMULATED_WINDOW,
-        vec![
-            Panel::new(
-                "f1xF [N]",
-                vec![
-                    Series::new("cycloid (1a)", tc, legc(cyc, 1, LegCol::Fx)),
-                    Series::new("sinusoid (1b)", ts, legc(sine, 1, LegCol::Fx)),
-                ],
-            ),
-            Panel::new(
-                "y1F [m]",
-                vec![
-                    Series::new("cycloid (1a)", tc, legc(cyc, 1, LegCol::FootY)),
-                    Series::new("sinusoid (1b)", ts, legc(sine, 1, LegCol::FootY)),
-                ],
-            ),
-        ],
+        vec![panel("f1xF [N]", LegCol::Fx), panel("y1F [m]", LegCol::FootY)],
     )
 }
 

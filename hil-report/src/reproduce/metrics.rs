@@ -17,6 +17,33 @@ pub fn edges(t: &[f64], flag: &[f64], rising: bool) -> Vec<f64> {
         .collect()
 }
 
+/// The landings: for each planned transfer (`support` < 0.5, the last one
+/// possibly cut by the end of the log), the first sample in contact after
+/// one without past its middle, where the foot is at its clearance (so
+/// this is the contact that ends that transfer, however early) [s].
+pub fn landings(t: &[f64], contact: &[f64], support: &[f64]) -> Vec<f64> {
+    let n = t.len().min(contact.len()).min(support.len());
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < n {
+        if support[k] >= 0.5 {
+            k += 1;
+            continue;
+        }
+        let a = k;
+        while k < n && support[k] < 0.5 {
+            k += 1;
+        }
+        let middle = 0.5 * (t[a] + t[k.min(n - 1)]);
+        if let Some(j) =
+            (a.max(1)..n).find(|&j| t[j] > middle && contact[j] > 0.5 && contact[j - 1] < 0.5)
+        {
+            out.push(t[j]);
+        }
+    }
+    out
+}
+
 /// Largest |v| over samples whose time is in [e - before, e + after] for some event e.
 pub fn peak_near(t: &[f64], v: &[f64], events: &[f64], before: f64, after: f64) -> f64 {
     t.iter()

@@ -1,6 +1,7 @@
 //! REPRODUCTION.md (for people) and reproduction.json (for programs).
 
 use super::claims::{Claim, Verdict};
+use super::events::EventTime;
 use super::experiments::{Done, FF_SOILS, FF_TORQUE_MAX_NM};
 use super::FigureFile;
 use serde_json::{json, Value};
@@ -30,7 +31,13 @@ fn cell(s: &str) -> String {
 }
 
 /// The markdown text.
-pub fn markdown(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &RunInfo) -> String {
+pub fn markdown(
+    claims: &[Claim],
+    events: &[EventTime],
+    figs: &[FigureFile],
+    runs: &[Done],
+    info: &RunInfo,
+) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -102,6 +109,7 @@ pub fn markdown(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &Run
             sm.backlash_impacts
         );
     }
+    s.push_str(&events_table(events));
     for c in claims {
         let figs_text = match c.figures.as_slice() {
             [] => "Beyond the figures".to_string(),
@@ -154,6 +162,29 @@ pub fn markdown(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &Run
     s
 }
 
+/// The event times of the paper's text beside this run's.
+fn events_table(events: &[EventTime]) -> String {
+    let mut s = String::from(
+        "\n## Event times: the paper's clock\n\nThe paper's text names the times of some events. The Section V runs put leg 1's touchdown at t = 0 (`locomotion.time_origin = \"touchdown\"`, docs/MODEL.md section 3.5), so leg 1 lifts off at t = beta T and is planned to land again at T = 1 s. With leg 1 lifting off at t = 0 instead (the default, eq. 1's example) every event below comes beta T earlier (0.5 s for WG 0.5, 0.35 s for EPFC 0.35). An event agrees when it lies in the window the paper's words allow (a rebound: when its interval overlaps the window).\n\n| figure | event | run | the paper | window [s] | this run [s] | agrees | how it is found |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for e in events {
+        let _ = writeln!(
+            s,
+            "| {} | {} | `{}` | {} | {:.2} - {:.2} | {} | {} | {} |",
+            e.figure,
+            cell(e.event),
+            e.run,
+            cell(e.paper),
+            e.window.0,
+            e.window.1,
+            e.found_text(),
+            if e.agrees() { "yes" } else { "no" },
+            cell(e.how)
+        );
+    }
+    s
+}
+
 /// The force-feedback table, from the claim's printed measures.
 fn ff_table(c: &Claim) -> String {
     let get = |k: String| {
@@ -183,12 +214,19 @@ fn ff_table(c: &Claim) -> String {
 }
 
 /// The same content as JSON.
-pub fn json(claims: &[Claim], figs: &[FigureFile], runs: &[Done], info: &RunInfo) -> Value {
+pub fn json(
+    claims: &[Claim],
+    events: &[EventTime],
+    figs: &[FigureFile],
+    runs: &[Done],
+    info: &RunInfo,
+) -> Value {
     json!({
         "runs_wall_s": info.runs_wall_s,
         "total_wall_s": info.total_wall_s,
         "threads": info.threads,
         "figures": figs.iter().map(|f| json!({"number": f.number, "png": format!("{}.png", f.stem), "svg": format!("{}.svg", f.stem)})).collect::<Vec<_>>(),
+        "events": events.iter().map(|e| json!({"figure": e.figure, "event": e.event, "run": e.run, "paper": e.paper, "window_s": [e.window.0, e.window.1], "found_s": [e.found.0, e.found.1], "agrees": e.agrees(), "how": e.how})).collect::<Vec<_>>(),
         "runs": runs.iter().map(|d| json!({"name": d.exp.name, "what": d.exp.what, "failure": d.failure, "summary": d.summary})).collect::<Vec<_>>(),
         "claims": claims.iter().map(|c| json!({
             "id": c.id,
