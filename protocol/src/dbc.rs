@@ -1,7 +1,7 @@
 //! The DBC description of the bus, generated from the same [`Signal`]s the code uses.
 //!
 //! `protocol/hexapod.dbc` is `dbc(6)`; a test fails when the committed file and
-//! this generator differ (regenerate with `UPDATE_DBC=1 cargo test -p protocol --test dbc`).
+//! this generator differ (regenerate with `UPDATE_DBC=1 cargo test -p hil-engine --test dbc`).
 
 use core::fmt::{self, Display, Formatter, Write};
 

@@ -14,7 +14,7 @@
 //!
 //! # Messages
 //!
-//! Protocol version [`PROTOCOL_VERSION`] = 2. Rates at f_sc = 2 kHz; n = leg node
+//! Protocol version [`PROTOCOL_VERSION`] = 3. Rates at f_sc = 2 kHz; n = leg node
 //! 1..=[`MAX_LEGS`]. Layout as `bits: signal`.
 //!
 //! | id | message | direction | rate | len | layout | scale | range | unit |
@@ -22,36 +22,41 @@
 //! | 0x080 | Sync (CiA 301 SYNC) | plant -> all | 2 kHz | 1 | 0-7 COUNTER u8 = k mod 240 + 1 | 1 | 1..=240 | |
 //! | 0x100+n | Status | leg n -> plant | on change, <= 100 Hz | 8 | 0-7 status byte; 8-39 EVENT_TICK u32; 40-47 MISSED, 48-55 REJECTED, 56-63 FAULTS u8 | 1 | saturating | tick, frames |
 //! | 0x120+n | Command | leg n -> plant | 2 kHz | 6 | 0-15 TAU1, 16-31 TAU2 i16; 32-39 SEQ8 u8; 40-47 status byte | 0.02 | +-655.34 (-32768 = n/a) | N m |
-//! | 0x140+n | Sensor | plant -> leg n | 2 kHz | 8 | 0-15 THETA1, 16-31 THETA2 i16; 32-45 FX, 46-59 FY i14; 60-63 SEQ4 u4 | 1e-4; 1 | +-3.2767 (-32768 = n/a); +-8191 (-8192 = n/a) | rad; N |
+//! | 0x140+n | Sensor | plant -> leg n | 2 kHz | 8 | 0-14 THETA1, 15-29 THETA2 i15; 30-44 FX, 45-59 FY i15; 60-63 SEQ4 u4 | 1e-4; 1 | +-1.6383 (-16384 = n/a); +-16383 (-16384 = n/a) | rad; N |
 //! | 0x160 | Clock | plant -> all | before a re-configuration | 4 | 0-31 TICK u32 | 1 | | tick |
 //! | 0x700+n | Heartbeat (CiA 301) | leg n -> all | 10 Hz; boot-up after a reset | 1 | 0-7 NMT_STATE u8 | | 0x00, 0x04, 0x05, 0x7F | |
 //! | 0x780+n | Config | plant -> leg n | before the run | 5 | 0-7 INDEX (mux); 8-39 value u32 / f32 bits | exact | [`params`] table | SI |
-//! | 0x7A0+n | ConfigCommit | plant -> leg n | after the Config set | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 COUNT u8 | | 2; CRC-32C; 23 | |
-//! | 0x7C0+n | ConfigAck | leg n -> plant | answer to commit | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 RESULT u8 | | 2; [`AckResult`] | |
+//! | 0x7A0+n | ConfigCommit | plant -> leg n | after the Config set | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 COUNT u8 | | 3; CRC-32C; 23 | |
+//! | 0x7C0+n | ConfigAck | leg n -> plant | answer to commit | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 RESULT u8 | | 3; [`AckResult`] | |
 //!
 //! # Ranges
 //!
 //! Every value the plant produces on the default robot fits its field over
 //! the six gaits at duty factors 0.35-0.85 (3 s each) and over the Table II
-//! soils from gravel to peat with force feedback on. A finite value beyond a
-//! field is sent as the field's end and reported by the plant as saturated
-//! (the controller uses the clamped value; the run ends `faulted` with
-//! `sensor_out_of_range`); the "not available" raw value is kept for a
-//! value that is not finite.
+//! soils from gravel to peat, force feedback on or off, linear and
+//! non-linear ground. A finite value beyond a field is sent as the field's
+//! end and reported by the plant as saturated (the controller uses the
+//! clamped value; the run ends `faulted` with `sensor_out_of_range`); the
+//! "not available" raw value is kept for a value that is not finite. The
+//! angles are i15 and the forces i15 (version 3; i16 and i14 before): the
+//! angles gave up a bit they never used so that the forces keep their 1 N
+//! resolution (the force feedback sees the same numbers) and double their
+//! range.
 //!
-//! | field | resolution | range | largest seen, gaits | largest seen, soils (FF on) | beyond the range |
+//! | field | resolution | range | largest seen, gaits | largest seen, soils (runs within the field) | beyond the range |
 //! |---|---|---|---|---|---|
-//! | THETA1, THETA2 | 1e-4 rad | +-3.2767 rad | 1.289 rad (BW, beta 0.65, knee) | below that | saturated |
-//! | FX | 1 N | +-8191 N | 4,559 N (WG, beta 0.85) | 979 N (gravel, linear ground) | saturated |
-//! | FY | 1 N | +-8191 N | 6,701 N (BEPHC, beta 0.85) | 3,908 N (gravel, linear ground) | saturated |
+//! | THETA1, THETA2 | 1e-4 rad | +-1.6383 rad | 1.2894 rad (BW, beta 0.65, knee) | 1.2869 rad (loose clay, knee) | saturated |
+//! | FX | 1 N | +-16,383 N | 4,559 N (WG, beta 0.85) | 14,102 N (sand, force feedback off, linear ground) | saturated |
+//! | FY | 1 N | +-16,383 N | 6,701 N (BEPHC, beta 0.85) | 9,137 N (wood, force feedback on, linear ground) | saturated |
 //! | TAU1, TAU2 | 0.02 N m | +-655.34 N m | the actuator limit, 400 N m | same | refused (the controller clamps to its limit first) |
 //!
-//! Beyond the force field (default walk, 3 s): without force feedback on
-//! linear ground, sand (14,102 N) and gravel (10,017 N); concrete and wood
-//! in every setting, force feedback on or off (11-23 kN with it, up to
-//! 48 kN without: their landing spikes on the implicitly stepped contact).
-//! A field wide enough for those would need more than the 8-byte frame
-//! holds beside the angles and SEQ4.
+//! Beyond the force field (default walk, 3 s): concrete in every setting
+//! (with force feedback 21-23 kN in y, 2-4 values a run; without it up to
+//! 48 kN, 10 values) and wood in every setting but force feedback on
+//! linear ground (20 kN in y with force feedback on non-linear ground, 2
+//! values; up to 31 kN without, 9-10 values): their landing spikes on the
+//! implicitly stepped contact. A field wide enough for those would need
+//! more than the 8-byte frame holds beside the angles and SEQ4.
 //!
 //! Status byte: bits 0-1 [`NodeState`], 2-5 [`FaultCode`], 6 SAT1, 7 SAT2 (hip/knee
 //! demand clamped, eq. 7). Per-message details: [`wire`]'s modules; the tick rule

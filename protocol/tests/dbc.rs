@@ -54,14 +54,25 @@ fn sample_frames() -> String {
         "THETA1=0.5123 THETA2=-1.2345 FX=-12 FY=480 SEQ4=9",
     );
     let s = SensorRepr {
-        theta: [None, Some(3.2767)],
-        force: [Some(-8191.0), None],
+        theta: [None, Some(1.6383)],
+        force: [Some(-16383.0), None],
         seq: 0,
     };
     line(
         &Message::Sensor(s),
         6,
-        "THETA1=NOT_AVAILABLE THETA2=3.2767 FX=-8191 FY=NOT_AVAILABLE SEQ4=0",
+        "THETA1=NOT_AVAILABLE THETA2=1.6383 FX=-16383 FY=NOT_AVAILABLE SEQ4=0",
+    );
+    // Every i15 field at an end of its range, each spanning a byte boundary.
+    let s = SensorRepr {
+        theta: [Some(-1.6383), Some(1.6383)],
+        force: [Some(16383.0), Some(-16383.0)],
+        seq: 15,
+    };
+    line(
+        &Message::Sensor(s),
+        1,
+        "THETA1=-1.6383 THETA2=1.6383 FX=16383 FY=-16383 SEQ4=15",
     );
     let c = CommandRepr {
         tau: [Some(-399.98), Some(12.34)],
@@ -141,7 +152,7 @@ fn sample_frames() -> String {
             count: 23,
         }),
         4,
-        "PROTO_VERSION=2 HASH=3735928559 COUNT=23",
+        "PROTO_VERSION=3 HASH=3735928559 COUNT=23",
     );
     line(
         &Message::ConfigAck(AckRepr {
@@ -149,7 +160,7 @@ fn sample_frames() -> String {
             result: AckResult::HashMismatch,
         }),
         4,
-        "PROTO_VERSION=2 HASH=7 RESULT=HASH_MISMATCH",
+        "PROTO_VERSION=3 HASH=7 RESULT=HASH_MISMATCH",
     );
     out
 }

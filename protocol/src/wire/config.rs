@@ -36,7 +36,8 @@ pub const COMMIT_LEN: u8 = 6;
 /// whenever a frame's identifier, length or layout does.
 /// Version 1: ids `function << 7 | node`, a 2-byte Sync on 0x000.
 /// Version 2: the CANopen-safe plan of [`crate::id`], a 1-byte Sync on 0x080.
-pub const PROTOCOL_VERSION: u8 = 2;
+/// Version 3: Sensor angles i15 (+-1.6383 rad), forces i15 (+-16,383 N).
+pub const PROTOCOL_VERSION: u8 = 3;
 
 const fn u(name: &'static str, field: Field, start: u8, bits: u8, c: &'static str) -> Signal {
     Signal {
@@ -277,7 +278,8 @@ mod tests {
         b[5] = 5;
         assert_eq!(AckRepr::parse(&b), Err(Error::BadCode(Field::AckResult)));
         // Another version is refused by its first byte, whatever its length.
-        for other in [[1u8, 4, 3, 2, 1].as_slice(), &[3, 0, 0, 0, 0, 0, 0, 0]] {
+        let next = PROTOCOL_VERSION + 1;
+        for other in [[1u8, 4, 3, 2, 1].as_slice(), &[next, 0, 0, 0, 0, 0, 0, 0]] {
             assert_eq!(AckRepr::parse(other), Err(Error::Version { got: other[0] }));
             assert_eq!(
                 CommitRepr::parse(other),

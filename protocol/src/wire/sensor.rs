@@ -1,17 +1,21 @@
-//! Sensor (id 0x180 + n, plant -> leg n, every tick, 8 bytes).
+//! Sensor (id 0x140 + n, plant -> leg n, every tick, 8 bytes).
 //!
 //! | bits | signal | raw | scale | range | unit |
 //! |---|---|---|---|---|---|
-//! | 0-15 | THETA1 | i16 | 1e-4 | +-3.2767 | rad |
-//! | 16-31 | THETA2 | i16 | 1e-4 | +-3.2767 | rad |
-//! | 32-45 | FX | i14 | 1 | +-8191 | N |
-//! | 46-59 | FY | i14 | 1 | +-8191 | N |
+//! | 0-14 | THETA1 | i15 | 1e-4 | +-1.6383 | rad |
+//! | 15-29 | THETA2 | i15 | 1e-4 | +-1.6383 | rad |
+//! | 30-44 | FX | i15 | 1 | +-16383 | N |
+//! | 45-59 | FY | i15 | 1 | +-16383 | N |
 //! | 60-63 | SEQ4 | u4 | 1 | 0..=15 | tick mod 16 |
 //!
 //! theta_1 (hip, from the downward vertical) and theta_2 (knee, relative to link 1)
 //! as in MODEL.md section 2; (FX, FY) the ground force on the foot, world frame.
-//! The most negative raw value of each signed field (-32768, -8192) means "not
-//! available / out of range".
+//! The most negative raw value of each signed field (-16384) means "not
+//! available". The angles give up the bit the forces need: no joint angle
+//! the plant produces comes near 1.6 rad, while landing forces pass 8 kN
+//! (the ranges and the largest values seen: the crate docs, "Ranges").
+//! Fields are little-endian (DBC `@1`) and need not start on a byte: THETA2,
+//! FX and FY each span three bytes.
 
 use crate::error::{Error, Field};
 use crate::signal::{Kind, RangePolicy, Scale, Signal};
@@ -25,7 +29,7 @@ const fn angle(name: &'static str, field: Field, start: u8, c: &'static str) -> 
         name,
         field,
         start,
-        bits: 16,
+        bits: 15,
         kind: Kind::SignedNa,
         scale: Scale::new(1, -4),
         unit: "rad",
@@ -38,7 +42,7 @@ const fn force(name: &'static str, field: Field, start: u8, c: &'static str) -> 
         name,
         field,
         start,
-        bits: 14,
+        bits: 15,
         kind: Kind::SignedNa,
         scale: Scale::new(1, 0),
         unit: "N",
@@ -57,21 +61,21 @@ pub const THETA1: Signal = angle(
 pub const THETA2: Signal = angle(
     "THETA2",
     Field::Theta2,
-    16,
+    15,
     "knee angle theta_2 relative to link 1",
 );
 /// Foot force, x.
 pub const FX: Signal = force(
     "FX",
     Field::Fx,
-    32,
+    30,
     "ground force on the foot, x (forward), world frame",
 );
 /// Foot force, y.
 pub const FY: Signal = force(
     "FY",
     Field::Fy,
-    46,
+    45,
     "ground force on the foot, y (up), world frame",
 );
 /// Tick mod 16.
@@ -137,6 +141,9 @@ mod tests {
     #[test]
     fn layout_and_bytes() {
         crate::wire::tests::check_layout(&SIGNALS, LEN);
+        // The table above, and every one of the 64 bits used.
+        let layout: [(u8, u8); 5] = SIGNALS.map(|s| (s.start, s.bits));
+        assert_eq!(layout, [(0, 15), (15, 15), (30, 15), (45, 15), (60, 4)]);
         let r = SensorRepr {
             theta: [Some(1.0), Some(-0.0001)],
             force: [Some(-1.0), None],
@@ -144,12 +151,78 @@ mod tests {
         };
         let mut b = [0u8; 8];
         r.emit(&mut b, RangePolicy::Refuse).unwrap();
-        // 10000 = 0x2710; -1 = 0xFFFF; fx = -1 (14 bits), fy = -8192 = 0x2000 (14 bits).
-        let fx = 0x3FFFu64;
-        let fy = 0x2000u64;
-        let word = 0x2710u64 | 0xFFFF << 16 | fx << 32 | fy << 46 | 0xA << 60;
+        // theta1 = 10000 = 0x2710; theta2 = -1 and fx = -1 (15 bits: 0x7FFF);
+        // fy = -16384 = 0x4000 (15 bits, "not available").
+        let word = 0x2710u64 | 0x7FFF << 15 | 0x7FFF << 30 | 0x4000 << 45 | 0xA << 60;
         assert_eq!(b, word.to_le_bytes());
         assert_eq!(SensorRepr::parse(&b), Ok(r));
+    }
+
+    /// The sample with `value` in field `i` (0, 1: angles; 2, 3: forces), zero elsewhere.
+    fn with(i: usize, value: f32) -> SensorRepr {
+        let mut v = [Some(0.0f32); 4];
+        v[i] = Some(value);
+        SensorRepr {
+            theta: [v[0], v[1]],
+            force: [v[2], v[3]],
+            seq: 15,
+        }
+    }
+
+    fn field(r: &SensorRepr, i: usize) -> Option<f32> {
+        [r.theta[0], r.theta[1], r.force[0], r.force[1]][i]
+    }
+
+    #[test]
+    fn each_fields_ends_round_trip_and_one_step_beyond_saturates() {
+        let ends = [1.6383f32, 1.6383, 16383.0, 16383.0];
+        let steps = [1e-4f32, 1e-4, 1.0, 1.0];
+        for (i, s) in [THETA1, THETA2, FX, FY].iter().enumerate() {
+            assert_eq!(
+                (s.min() as f32, s.max() as f32),
+                (-ends[i], ends[i]),
+                "{}",
+                s.name
+            );
+            assert_eq!(
+                (s.raw_min(), s.raw_max(), s.raw_na()),
+                (-16383, 16383, Some(-16384))
+            );
+            let mut b = [0u8; 8];
+            // The largest and the smallest value in range: raw +-16383, back exactly.
+            for (v, raw) in [(ends[i], 16383), (-ends[i], -16383)] {
+                with(i, v).emit(&mut b, RangePolicy::Refuse).unwrap();
+                assert_eq!(s.read(&b), raw, "{}", s.name);
+                let back = SensorRepr::parse(&b).unwrap();
+                assert_eq!(back, with(i, v), "{} at {v}", s.name);
+                assert_eq!(s.saturate(v), (v, false), "{} at {v} is in range", s.name);
+            }
+            // One step beyond either end: refused as it is; the plant's
+            // saturation sends the field's end and says it clamped.
+            for (v, end) in [
+                (ends[i] + steps[i], ends[i]),
+                (-ends[i] - steps[i], -ends[i]),
+            ] {
+                assert_eq!(
+                    with(i, v).emit(&mut b, RangePolicy::Refuse),
+                    Err(Error::OutOfRange(s.field)),
+                    "{} at {v}",
+                    s.name
+                );
+                let (sent, clamped) = s.saturate(v);
+                assert_eq!((sent, clamped), (end, true), "{} at {v}", s.name);
+                with(i, sent).emit(&mut b, RangePolicy::Refuse).unwrap();
+                assert_eq!(field(&SensorRepr::parse(&b).unwrap(), i), Some(end));
+                // Far beyond (the landing spikes of stiff soils) too.
+                assert_eq!(
+                    s.saturate(v * 100.0),
+                    (end, true),
+                    "{} at {}",
+                    s.name,
+                    v * 100.0
+                );
+            }
+        }
     }
 
     #[test]
@@ -160,7 +233,7 @@ mod tests {
             seq: 0,
         };
         let mut b = [0u8; 8];
-        r.force[1] = Some(8192.0);
+        r.force[1] = Some(16384.0);
         assert_eq!(
             r.emit(&mut b, RangePolicy::Refuse),
             Err(Error::OutOfRange(Field::Fy))
@@ -168,6 +241,12 @@ mod tests {
         r.emit(&mut b, RangePolicy::Flag).unwrap();
         assert_eq!(SensorRepr::parse(&b).unwrap().force[1], None);
         r.force[1] = Some(0.0);
+        r.theta[0] = Some(1.6384);
+        assert_eq!(
+            r.emit(&mut b, RangePolicy::Refuse),
+            Err(Error::OutOfRange(Field::Theta1))
+        );
+        r.theta[0] = Some(0.0);
         r.seq = 16;
         assert_eq!(
             r.emit(&mut b, RangePolicy::Flag),
