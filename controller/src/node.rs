@@ -732,8 +732,12 @@ mod tests {
     fn a_commit_of_another_protocol_version_is_refused_with_ours() {
         let mut node: Node = Node::new(3, NodeSettings::default());
         let id = protocol::id::pack(Function::ConfigCommit, 3).unwrap();
-        // A version-1 commit (5 bytes) and a later one (byte 0 = 3, 8 bytes).
-        for data in [[1u8, 0, 0, 0, 23].as_slice(), &[3, 0, 0, 0, 0, 23, 0, 0]] {
+        // A version-1 commit (5 bytes) and a later one (8 bytes).
+        let later = protocol::PROTOCOL_VERSION + 1;
+        for data in [
+            [1u8, 0, 0, 0, 23].as_slice(),
+            &[later, 0, 0, 0, 0, 23, 0, 0],
+        ] {
             let out = node.handle(&CanFrame::new(id, data).unwrap());
             assert_eq!(out.len(), 1);
             assert_eq!(out[0].payload()[0], protocol::PROTOCOL_VERSION);
