@@ -26,7 +26,7 @@
 //! | 0x160 | Clock | plant -> all | before a re-configuration | 4 | 0-31 TICK u32 | 1 | | tick |
 //! | 0x700+n | Heartbeat (CiA 301) | leg n -> all | 10 Hz; boot-up after a reset | 1 | 0-7 NMT_STATE u8 | | 0x00, 0x04, 0x05, 0x7F | |
 //! | 0x780+n | Config | plant -> leg n | before the run | 5 | 0-7 INDEX (mux); 8-39 value u32 / f32 bits | exact | [`params`] table | SI |
-//! | 0x7A0+n | ConfigCommit | plant -> leg n | after the Config set | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 COUNT u8 | | 3; CRC-32C; 23 | |
+//! | 0x7A0+n | ConfigCommit | plant -> leg n | after the Config set | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 COUNT u8 | | 3; CRC-32C; 24 (PARAM_COUNT) | |
 //! | 0x7C0+n | ConfigAck | leg n -> plant | answer to commit | 6 | 0-7 PROTO_VERSION u8; 8-39 HASH u32; 40-47 RESULT u8 | | 3; [`AckResult`] | |
 //!
 //! # Ranges

@@ -413,8 +413,13 @@ fn six_one_leg_boards_on_one_bus_walk_as_in_process() {
             (0, 0, 0, 0, 0),
             "board {i}: {c:?}"
         );
-        // Its own frames only: configuration (24), then a tick frame and a sensor frame a tick.
-        assert_eq!(c.received, 24 + 2 * 6000, "board {i}");
+        // Its own frames only: the Config frames and their commit, then a
+        // tick frame and a sensor frame a tick.
+        assert_eq!(
+            c.received,
+            protocol::params::PARAM_COUNT as u32 + 1 + 2 * 6000,
+            "board {i}"
+        );
         assert!(seen.filters_match[i]);
         assert_eq!(seen.overruns[i], 0);
         assert_eq!(seen.ticks[i].ticks, 6000);

@@ -89,8 +89,12 @@ fn one_leg_over_can_answers_as_the_node_itself() {
         ),
         (0, 0, 0, 0, 0)
     );
-    // Only the leg's own frames reached it: 24 config frames, 2 a tick.
-    assert_eq!(c.received, 24 + 2 * 600);
+    // Only the leg's own frames reached it: the Config frames and their
+    // commit, then 2 a tick.
+    assert_eq!(
+        c.received,
+        protocol::params::PARAM_COUNT as u32 + 1 + 2 * 600
+    );
     assert_eq!((ls.stats.ticks, ls.stats.late), (600, 0));
 }
 
