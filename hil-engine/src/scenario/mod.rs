@@ -18,6 +18,12 @@
 //! a `problem leg_fault` check or a check on `fault_count` or `problems`
 //! replaces it).
 
+// ScenarioError names the file, the key, the value and what is allowed by
+// value; with Windows' larger PathBuf it passes clippy's 128-byte mark. It
+// is returned once per scenario file loaded, never in a loop, so its size
+// costs nothing.
+#![allow(clippy::result_large_err)]
+
 mod eval;
 pub mod expr;
 pub mod junit;
