@@ -138,8 +138,9 @@ pub fn write_marker(out: &Path) -> Result<(), HilError> {
     .map_err(|e| HilError::io(path.display().to_string(), e))
 }
 
-/// `YYYY-MM-DDTHH:MM:SSZ` of a Unix time (civil-from-days, proleptic Gregorian).
-fn utc(secs: u64) -> String {
+/// `YYYY-MM-DDTHH:MM:SS` of a Unix time in UTC, without zone (civil-from-days,
+/// proleptic Gregorian; JUnit's `timestamp` form).
+pub(crate) fn iso8601(secs: u64) -> String {
     let days = (secs / 86_400) as i64;
     let rem = secs % 86_400;
     let z = days + 719_468;
@@ -152,11 +153,16 @@ fn utc(secs: u64) -> String {
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + i64::from(m <= 2);
     format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}",
         rem / 3600,
         rem % 3600 / 60,
         rem % 60
     )
+}
+
+/// `YYYY-MM-DDTHH:MM:SSZ` of a Unix time.
+fn utc(secs: u64) -> String {
+    format!("{}Z", iso8601(secs))
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@
 //! Every test case's `<system-out>` holds what it expected and measured.
 
 use super::{Outcome, ScenarioError};
+use crate::rundir::iso8601;
 use std::fmt::Write as _;
 
 /// Escapes text for XML content and attribute values; characters XML 1.0
@@ -34,29 +35,6 @@ pub fn escape(text: &str) -> String {
 /// Text content (newlines kept as they are).
 fn content(text: &str) -> String {
     escape(text).replace("&#10;", "\n")
-}
-
-/// Seconds since the Unix epoch as an ISO 8601 time in UTC, without zone
-/// (the form JUnit's `timestamp` takes).
-fn iso8601(secs: u64) -> String {
-    let days = (secs / 86_400) as i64;
-    let rem = secs % 86_400;
-    // Civil from days (proleptic Gregorian), after H. Hinnant's algorithm.
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}",
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
-    )
 }
 
 fn now() -> String {
