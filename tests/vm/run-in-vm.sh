@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# run-in-vm.sh BINARY [ARGS...]: run a static x86_64 Linux binary inside a
-# tiny QEMU VM whose kernel has CAN, with vcan0..vcan5 up (one bus per leg).
+# run-in-vm.sh BINARY [ARGS...]: run an x86_64 Linux binary (static, or
+# dynamic with the libraries ldd lists) inside a tiny QEMU VM whose kernel
+# has CAN, with vcan0..vcan5 up (one bus per leg).
 #
 # The payload's stdout comes back on this script's stdout; every harness
 # message goes to stderr. Needs tests/vm/prepare.sh to have run.
@@ -52,8 +53,18 @@ shift
 if [ ! -f "$BIN" ] || [ ! -x "$BIN" ]; then
     fail $E_HOST "payload $BIN is not an executable file"
 fi
-elf_is_static "$BIN" ||
-    msg "warning: $BIN is not a static ELF; the guest has no libc (build it with --target x86_64-unknown-linux-musl)"
+# A dynamically linked payload takes its loader and libraries along (ldd's
+# list, at the same paths): the guest has no libc of its own.
+LIBS=()
+if ! elf_is_static "$BIN"; then
+    command -v ldd >/dev/null || fail $E_HOST "$BIN is dynamically linked and ldd is missing to list its libraries"
+    ldd_out=$(ldd "$BIN" 2>&1) || fail $E_HOST "ldd $BIN failed: $ldd_out"
+    while read -r lib; do
+        [ -f "$lib" ] || fail $E_HOST "$BIN needs $lib, which is not a file (ldd: $ldd_out)"
+        LIBS+=("$lib")
+    done < <(printf '%s\n' "$ldd_out" | grep -oE '(^|[[:space:]])/[^[:space:]]+' | tr -d '[:blank:]' | LC_ALL=C sort -u)
+    [ ${#LIBS[@]} -gt 0 ] || fail $E_HOST "$BIN is dynamically linked but ldd lists no library: $ldd_out"
+fi
 [ -f "$CACHE/vm.env" ] || fail $E_HOST "no VM prepared in $CACHE: run tests/vm/prepare.sh first"
 # shellcheck source=/dev/null
 . "$CACHE/vm.env"
@@ -80,6 +91,11 @@ cp "$VM_BUSYBOX" "$ROOT/bin/busybox"
 cp "$HERE/guest-init.sh" "$ROOT/init"
 chmod 755 "$ROOT/init"
 cp "$BIN" "$ROOT/bin/payload"
+for lib in "${LIBS[@]}"; do
+    mkdir -p "$ROOT$(dirname "$lib")"
+    cp -L "$lib" "$ROOT$lib" || fail $E_HOST "copying $lib into the initramfs failed"
+done
+[ ${#LIBS[@]} -eq 0 ] || msg "payload is dynamically linked: ${#LIBS[@]} file(s) from ldd copied (${LIBS[*]})"
 chmod 755 "$ROOT/bin/payload"
 ln -s /bin/payload "$ROOT/usr/local/bin/$(basename "$BIN")"
 

@@ -6,13 +6,14 @@
 //! Route: where the running kernel can create vcan interfaces the test runs
 //! natively; where it cannot (this project's CI kernels have no CAN at all)
 //! it boots the small VM of `tests/vm` (Debian's stock kernel with the CAN
-//! modules) and runs the same command there. It prints the route it took and
-//! is never skipped.
+//! modules) and runs the same command there: this package's own `hil`
+//! binary, the one the other tests run, with its libraries copied into the
+//! guest. It prints the route it took and is never skipped.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-const VM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/vm");
+const VM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/vm");
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 
 /// One interface per leg.
@@ -58,37 +59,6 @@ fn inproc_hash(out: &Path) -> String {
     o.summary.log_sha256.clone()
 }
 
-/// A static hil for the VM (or the host), built on demand into its own target dir.
-fn musl_hil() -> PathBuf {
-    if let Ok(p) = std::env::var("HIL_MUSL_BIN") {
-        return PathBuf::from(p);
-    }
-    let target_dir = format!("{ROOT}/target/musl");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
-        .args([
-            "build",
-            // The test suite's profile: the same bits as release, built in
-            // a fraction of its time.
-            "--profile",
-            "fast",
-            "-p",
-            "hil",
-            "--target",
-            "x86_64-unknown-linux-musl",
-        ])
-        .env("CARGO_TARGET_DIR", &target_dir)
-        .current_dir(ROOT)
-        .status()
-        .expect("cargo runs");
-    assert!(
-        status.success(),
-        "building hil for x86_64-unknown-linux-musl failed (if {})",
-        testkit::target_hint("x86_64-unknown-linux-musl")
-    );
-    PathBuf::from(format!("{target_dir}/x86_64-unknown-linux-musl/fast/hil"))
-}
-
 fn hash_of(path: &Path) -> String {
     use sha2::{Digest, Sha256};
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -126,7 +96,7 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
         .output()
         .expect("sh runs");
     let native = probe.status.success();
-    let bin = musl_hil();
+    let bin = Path::new(env!("CARGO_BIN_EXE_hil"));
     let got = if native {
         eprintln!("vcan route: native (this kernel has vcan)");
         for i in 0..6 {
@@ -139,7 +109,7 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
                 .status();
         }
         let out = scratch.join("native");
-        let o = Command::new(&bin)
+        let o = Command::new(bin)
             .args(["run", "--quiet", "--transport", TRANSPORT, "--out"])
             .arg(&out)
             .output()
@@ -173,7 +143,7 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
         std::fs::create_dir_all(&share).unwrap();
         let o = Command::new("bash")
             .arg(format!("{VM}/run-in-vm.sh"))
-            .arg(&bin)
+            .arg(bin)
             .args([
                 "run",
                 "--quiet",
