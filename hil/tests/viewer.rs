@@ -1,5 +1,7 @@
-//! viewer.html opens in headless Chromium without console errors, and the
-//! drawing changes between two times (`viewer.html#t=...`).
+//! viewer.html opens in headless Chromium without console errors; two
+//! signals picked and a zoom asked by URL are what the plot shows, at every
+//! row of the log; the zoom changes the plot and not the stick figure, a
+//! later time changes the stick figure; a leg the run faulted is marked.
 //!
 //! Needs Debian's `chromium` (`./dev setup` installs it); the test fails,
 //! naming the command, if it is missing.
@@ -66,51 +68,136 @@ fn attr<'a>(dom: &'a str, name: &str) -> Option<&'a str> {
     dom[start..].split('"').next()
 }
 
+/// One page load: what the page reports about itself.
+struct Shown {
+    t: f64,
+    series: String,
+    xrange: (f64, f64),
+    points: usize,
+    faulted: String,
+    frame_hash: String,
+    plot_hash: String,
+}
+
+fn load(page: &Path, fragment: &str, name: &str) -> Shown {
+    let profile = common::scratch(&format!("viewer-profile-{name}"));
+    std::fs::create_dir_all(&profile).unwrap();
+    let url = format!(
+        "file://{}#{fragment}",
+        page.canonicalize().unwrap().display()
+    );
+    let (dom, log) = dump_dom(&url, &profile);
+    let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
+    assert!(
+        console.is_empty(),
+        "console messages at {fragment}: {console:?}"
+    );
+    assert_eq!(
+        attr(&dom, "data-errors"),
+        None,
+        "script errors at {fragment}"
+    );
+    assert_eq!(
+        attr(&dom, "data-ready"),
+        Some("1"),
+        "the viewer script ran to the end at {fragment}"
+    );
+    let get = |k: &str| {
+        attr(&dom, k)
+            .unwrap_or_else(|| panic!("{k} missing at {fragment}"))
+            .to_string()
+    };
+    let xr = get("data-xrange");
+    let (a, b) = xr.split_once(',').unwrap();
+    std::fs::remove_dir_all(&profile).ok();
+    Shown {
+        t: get("data-t").parse().unwrap(),
+        series: get("data-series"),
+        xrange: (a.parse().unwrap(), b.parse().unwrap()),
+        points: get("data-points").parse().unwrap(),
+        faulted: attr(&dom, "data-faulted").unwrap_or("").to_string(),
+        frame_hash: get("data-frame-hash"),
+        plot_hash: get("data-plot-hash"),
+    }
+}
+
 #[test]
-fn viewer_loads_without_console_errors_and_the_drawing_moves() {
+fn viewer_plots_two_signals_zooms_follows_time_and_marks_a_faulted_leg() {
     let dir = common::scratch("viewer-run");
-    common::run(&dir, &["--duration", "1.5"]);
+    // Leg 3 loses its link for 0.1 s from 0.6 s: its watchdog faults it.
+    common::run(
+        &dir,
+        &[
+            "--duration",
+            "1.5",
+            "--expect-faults",
+            "--fault",
+            "silence_leg=3",
+            "--fault",
+            "silence_from_s=0.6",
+            "--fault",
+            "silence_duration_s=0.1",
+        ],
+    );
     let page = dir.join("viewer.html");
     assert!(page.is_file(), "hil run writes viewer.html");
     let html = std::fs::read_to_string(&page).unwrap();
-    for banned in ["http://", "https://", "<link", " src="] {
+    for banned in [
+        "<link",
+        " src=",
+        "fetch(",
+        "XMLHttpRequest",
+        "import(",
+        "@import",
+        "url(",
+        "WebSocket",
+    ] {
         assert!(
             !html.contains(banned),
             "the viewer must not load anything ({banned:?} found)"
         );
     }
-    let mut hashes = Vec::new();
-    for t in ["0.2", "1.2"] {
-        let profile = common::scratch(&format!("viewer-profile-{t}"));
-        std::fs::create_dir_all(&profile).unwrap();
-        let url = format!("file://{}#t={t}", page.canonicalize().unwrap().display());
-        let (dom, log) = dump_dom(&url, &profile);
-        let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
-        assert!(
-            console.is_empty(),
-            "console messages at t = {t}: {console:?}"
-        );
-        assert_eq!(attr(&dom, "data-errors"), None, "script errors at t = {t}");
+    let rows = std::fs::read_to_string(dir.join("ticks.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    let two = "signals=leg1_fy,leg2_theta1";
+    let whole = load(&page, &format!("t=0.2&{two}"), "whole");
+    let zoomed = load(&page, &format!("t=0.2&{two}&zoom=0.5,1.0"), "zoomed");
+    let later = load(&page, &format!("t=1.2&{two}&zoom=0.5,1.0"), "later");
+    for s in [&whole, &zoomed, &later] {
         assert_eq!(
-            attr(&dom, "data-ready"),
-            Some("1"),
-            "the viewer script ran to the end at t = {t}"
+            s.series, "leg1_fy,leg2_theta1",
+            "the two signals are plotted"
         );
-        let shown: f64 = attr(&dom, "data-t").unwrap().parse().unwrap();
-        let asked: f64 = t.parse().unwrap();
-        assert!(
-            (shown - asked).abs() < 0.01,
-            "asked t = {asked}, shown {shown}"
-        );
-        hashes.push(
-            attr(&dom, "data-frame-hash")
-                .expect("canvas hash")
-                .to_string(),
-        );
-        std::fs::remove_dir_all(&profile).ok();
+        assert_eq!(s.points, rows, "the plot has every row of ticks.csv");
     }
+    assert!((whole.t - 0.2).abs() < 0.01 && (later.t - 1.2).abs() < 0.01);
+    assert!(
+        whole.xrange.0 <= 0.001 && whole.xrange.1 >= 1.49,
+        "unzoomed: the whole run {:?}",
+        whole.xrange
+    );
+    assert!(
+        (zoomed.xrange.0 - 0.5).abs() < 1e-3 && (zoomed.xrange.1 - 1.0).abs() < 1e-3,
+        "zoomed to 0.5-1.0 s: {:?}",
+        zoomed.xrange
+    );
     assert_ne!(
-        hashes[0], hashes[1],
+        whole.plot_hash, zoomed.plot_hash,
+        "the zoom changed the plot"
+    );
+    assert_eq!(
+        whole.frame_hash, zoomed.frame_hash,
+        "the zoom did not change the stick figure (same t)"
+    );
+    assert_ne!(
+        zoomed.frame_hash, later.frame_hash,
         "the drawing at t = 0.2 s and 1.2 s is the same"
     );
+    let s = common::summary(&dir);
+    assert_eq!(s["status"], "faulted", "{s}");
+    assert_eq!(whole.faulted, "", "no leg is faulted at 0.2 s");
+    assert_eq!(later.faulted, "3", "leg 3 is marked faulted at 1.2 s");
 }

@@ -1,9 +1,16 @@
 //! `viewer.html`: one self-contained page (no network, data embedded) that
 //! animates the walk as a stick figure (hips, knees from theta_i1 and L_i1,
-//! feet, ground line) with the ground forces as arrows, play/pause, a time
-//! slider, and a plot of any logged signal under the animation.
+//! feet, ground line) with the ground forces as arrows and faulted legs
+//! marked, and plots any number of logged signals in a time-series panel
+//! that zooms and pans, its cursor moving the stick figure.
 //!
-//! URL parameters: `viewer.html#t=0.5&signal=leg1_fy&play=1`.
+//! The plot is uPlot (MIT, vendored in `vendor/` with its licence), inlined
+//! so the page stays one offline file. The data are every row of
+//! `ticks.csv` (up to [`MAX_VALUES`] numbers; beyond that every k-th row,
+//! and the page says so): `t` as float64, every other column as float32,
+//! little-endian, base64 in one script element, about 5.3 bytes a number.
+//!
+//! URL parameters: `viewer.html#t=0.5&signals=leg1_fy,leg2_fy&zoom=0.4,0.9&speed=5&play=1`.
 
 use crate::ticks::{unit_of, Ticks};
 use hil_engine::log::columns::{self, Col, LegCol};
@@ -11,9 +18,13 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 const TEMPLATE: &str = include_str!("viewer.html");
+const UPLOT_JS: &str = include_str!("vendor/uPlot.iife.min.js");
+const UPLOT_CSS: &str = include_str!("vendor/uPlot.min.css");
+const UPLOT_LICENSE: &str = include_str!("vendor/LICENSE");
 
-/// Numbers embedded at most (rows x columns), so the page stays a few MB.
-const MAX_CELLS: usize = 260_000;
+/// Numbers embedded at most (rows x columns): 16 s of the default walk at
+/// every tick, a page of about 45 MB.
+pub const MAX_VALUES: usize = 8_000_000;
 
 /// What the page shows beyond the data.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,7 +73,7 @@ pub fn legs_of(ticks: &Ticks) -> usize {
         .count()
 }
 
-/// The page as text, every `stride`-th row embedded (stride chosen from MAX_CELLS).
+/// The page as text, every `stride`-th row embedded (stride 1 up to [`MAX_VALUES`]).
 pub fn render(ticks: &Ticks, opts: &ViewerOptions) -> Result<String, ViewerError> {
     let n = legs_of(ticks);
     let mut need = vec![Col::T.name().to_string(), Col::BodyX.name().to_string()];
@@ -78,41 +89,113 @@ pub fn render(ticks: &Ticks, opts: &ViewerOptions) -> Result<String, ViewerError
     if rows == 0 {
         return Err(ViewerError::NoRows);
     }
-    let cols = ticks.header.len().max(1);
-    let stride = (rows * cols).div_ceil(MAX_CELLS).max(1);
-    let mut data = String::with_capacity(MAX_CELLS * 10);
+    // `t` first (as float64), then the other columns in file order.
+    let mut names: Vec<&str> = vec![Col::T.name()];
+    names.extend(
+        ticks
+            .header
+            .iter()
+            .map(String::as_str)
+            .filter(|h| *h != Col::T.name()),
+    );
+    let stride = stride_for(rows, names.len());
+    let frames = rows.div_ceil(stride);
+    let mut meta = String::with_capacity(64 * names.len());
+    let note = if stride == 1 {
+        format!(
+            "All {rows} rows of ticks.csv are embedded. Knees drawn from theta1 and L1 = {} m; feet at the logged foot position.",
+            opts.link_lengths[0]
+        )
+    } else {
+        format!(
+            "{rows} rows of ticks.csv read; every {stride}th embedded ({frames} frames: the page holds at most {MAX_VALUES} numbers; `hil plot` reads every row). Knees drawn from theta1 and L1 = {} m; feet at the logged foot position.",
+            opts.link_lengths[0]
+        )
+    };
     let _ = write!(
-        data,
-        "{{\"legs\":{n},\"links\":[{},{}],\"stride\":{stride},\"note\":{},\"units\":{{",
+        meta,
+        "{{\"legs\":{n},\"links\":[{},{}],\"rows\":{frames},\"stride\":{stride},\"note\":{},\"names\":[",
         opts.link_lengths[0],
         opts.link_lengths[1],
-        json_str(&format!(
-            "{rows} rows of ticks.csv read; every {stride}th embedded ({} frames). Knees drawn from theta1 and L1 = {} m; feet at the logged foot position.",
-            rows.div_ceil(stride),
-            opts.link_lengths[0]
-        ))
+        json_str(&note)
     );
-    for (k, h) in ticks.header.iter().enumerate() {
+    for (k, h) in names.iter().enumerate() {
         let sep = if k == 0 { "" } else { "," };
-        let _ = write!(data, "{sep}{}:{}", json_str(h), json_str(unit_of(h)));
+        let _ = write!(meta, "{sep}{}", json_str(h));
     }
-    data.push_str("},\"columns\":{");
-    for (k, h) in ticks.header.iter().enumerate() {
+    meta.push_str("],\"units\":{");
+    for (k, h) in names.iter().enumerate() {
         let sep = if k == 0 { "" } else { "," };
-        let _ = write!(data, "{sep}{}:[", json_str(h));
+        let _ = write!(meta, "{sep}{}:{}", json_str(h), json_str(unit_of(h)));
+    }
+    meta.push_str("},\"meaning\":{");
+    for (k, h) in names.iter().enumerate() {
+        let sep = if k == 0 { "" } else { "," };
+        let meaning = columns::info_of(h).map(|i| i.meaning).unwrap_or("");
+        let _ = write!(meta, "{sep}{}:{}", json_str(h), json_str(meaning));
+    }
+    meta.push_str("}}");
+    let mut bytes = Vec::with_capacity(frames * (8 + 4 * names.len()));
+    for (k, h) in names.iter().enumerate() {
         let col = ticks.col(h).unwrap_or(&[]);
-        for (j, v) in col.iter().step_by(stride).enumerate() {
-            if j > 0 {
-                data.push(',');
+        for v in col.iter().step_by(stride) {
+            if k == 0 {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            } else {
+                // Beyond f32's range reads as +-inf, NaN stays NaN: the page
+                // draws both as gaps.
+                bytes.extend_from_slice(&(*v as f32).to_le_bytes());
             }
-            number(&mut data, *v);
         }
-        data.push(']');
     }
-    data.push_str("}}");
+    let licence = format!(
+        "/* uPlot {}, vendored unmodified; its licence:\n{}*/",
+        uplot_version(),
+        UPLOT_LICENSE
+    );
     Ok(TEMPLATE
         .replace("__HIL_TITLE__", &html_escape(&opts.title))
-        .replace("__HIL_DATA__", &data))
+        .replace("__HIL_UPLOT_CSS__", UPLOT_CSS)
+        .replace("__HIL_UPLOT_JS__", &format!("{licence}\n{UPLOT_JS}"))
+        .replace("__HIL_META__", &meta)
+        .replace("__HIL_DATA__", &base64(&bytes)))
+}
+
+/// Every how many rows the page embeds: 1 while rows x columns fit [`MAX_VALUES`].
+fn stride_for(rows: usize, columns: usize) -> usize {
+    (rows * columns).div_ceil(MAX_VALUES).max(1)
+}
+
+/// The version in the vendored file's first line (`(v1.6.32)`).
+fn uplot_version() -> &'static str {
+    UPLOT_JS
+        .lines()
+        .next()
+        .and_then(|l| l.split("(v").nth(1))
+        .and_then(|l| l.split(')').next())
+        .unwrap_or("(unknown version)")
+}
+
+/// Standard base64 with padding (RFC 4648), as `atob` reads it.
+fn base64(data: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(data.len().div_ceil(3) * 4);
+    for chunk in data.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let v = u32::from(b[0]) << 16 | u32::from(b[1]) << 8 | u32::from(b[2]);
+        for (k, shift) in [18u32, 12, 6, 0].into_iter().enumerate() {
+            if k <= chunk.len() {
+                out.push(char::from(A[(v >> shift & 63) as usize]));
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
 }
 
 /// Writes DIR/viewer.html from DIR/ticks.csv data already read.
@@ -121,17 +204,6 @@ pub fn write(dir: &Path, ticks: &Ticks, opts: &ViewerOptions) -> Result<PathBuf,
     let path = dir.join("viewer.html");
     std::fs::write(&path, page).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
-}
-
-/// A number as JSON (f32 precision is plenty for a picture; beyond f32's range or non-finite = null).
-fn number(out: &mut String, v: f64) {
-    let x = v as f32;
-    if x.is_finite() {
-        // The same text as `{x}`, several times faster.
-        hil_engine::log::decimal::push(out, x);
-    } else {
-        out.push_str("null");
-    }
 }
 
 /// A JSON string literal that is also safe inside a `<script>` element.
@@ -187,29 +259,96 @@ mod tests {
         Ticks::parse(&text).unwrap()
     }
 
+    /// Decodes standard base64 (the test's own reading of RFC 4648).
+    fn unbase64(s: &str) -> Vec<u8> {
+        let val = |c: u8| match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' => 62,
+            b'/' => 63,
+            _ => panic!("not base64: {c}"),
+        };
+        let mut out = Vec::new();
+        for q in s.as_bytes().chunks(4) {
+            let pad = q.iter().filter(|c| **c == b'=').count();
+            let v = q
+                .iter()
+                .take(4 - pad)
+                .fold(0u32, |a, c| a << 6 | u32::from(val(*c)))
+                << (6 * pad);
+            out.extend_from_slice(&v.to_be_bytes()[1..4 - pad]);
+        }
+        out
+    }
+
     #[test]
-    fn embeds_data_decimated_and_script_safe() {
+    fn base64_matches_rfc_4648_vectors() {
+        for (plain, enc) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(base64(plain.as_bytes()), enc);
+            assert_eq!(unbase64(enc), plain.as_bytes());
+        }
+    }
+
+    #[test]
+    fn embeds_every_row_and_is_script_safe() {
         let opts = ViewerOptions {
             title: "a </script> b".into(),
             link_lengths: [0.5, 0.5],
         };
-        let page = render(&ticks(100_000), &opts).unwrap();
+        let rows = 100_000;
+        let page = render(&ticks(rows), &opts).unwrap();
         assert!(!page.contains("__HIL_"), "placeholders filled");
         assert_eq!(
             page.matches("</script>").count(),
-            3,
+            5,
             "the title cannot close a script"
         );
-        let start = page.find("id=\"hil-data\">").unwrap() + 14;
-        let end = start + page[start..].find("</script>").unwrap();
-        let v: serde_json::Value = serde_json::from_str(&page[start..end]).unwrap();
+        let inner = |id: &str| {
+            let key = format!("id=\"{id}\">");
+            let start = page.find(&key).unwrap() + key.len();
+            let end = start + page[start..].find("</script>").unwrap();
+            &page[start..end]
+        };
+        let v: serde_json::Value = serde_json::from_str(inner("hil-meta")).unwrap();
         assert_eq!(v["legs"], 2);
-        let frames = v["columns"]["t"].as_array().unwrap().len();
-        assert!(
-            frames * 18 <= MAX_CELLS + 18 && frames > 1000,
-            "{frames} frames"
-        );
+        assert_eq!(v["rows"], rows, "every row embedded");
+        assert_eq!(v["stride"], 1);
         assert_eq!(v["units"]["leg1_fx"], "N");
+        let names = v["names"].as_array().unwrap();
+        assert_eq!(names[0], "t");
+        let bytes = unbase64(inner("hil-data").trim());
+        assert_eq!(bytes.len(), rows * (8 + 4 * (names.len() - 1)));
+        // Row 777's t (float64) and body_x (float32, the next column).
+        let t777 = f64::from_le_bytes(bytes[777 * 8..777 * 8 + 8].try_into().unwrap());
+        assert_eq!(t777, 777.0 * 0.001);
+        let o = rows * 8 + 777 * 4;
+        let x777 = f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+        assert_eq!(x777, (777.0f64 * 0.001) as f32);
+    }
+
+    #[test]
+    fn long_logs_are_decimated_and_say_so() {
+        assert_eq!(stride_for(6_000, 241), 1);
+        assert_eq!(
+            stride_for(33_000, 241),
+            1,
+            "16 s of the default walk: every tick"
+        );
+        assert_eq!(stride_for(34_000, 241), 2);
+        assert_eq!(
+            stride_for(7_200_000, 241),
+            217,
+            "an hour: a page of MAX_VALUES numbers"
+        );
     }
 
     #[test]
