@@ -148,7 +148,7 @@ pub fn write(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     let format = Format::of(path)?;
     check(fig)?;
     register_font();
-    let size = (960, 240 + 230 * fig.panels.len() as u32);
+    let size = (960 + legend_width(fig), 240 + 230 * fig.panels.len() as u32);
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .map_err(|e| PlotError::Draw(format!("{}: {e}", dir.display())))?;
@@ -258,6 +258,19 @@ pub fn decimate(s: &Series, x0: f64, x1: f64) -> Vec<(f64, f64)> {
     out
 }
 
+/// Width [px] of the legend column right of the panels, from the longest
+/// label: legends sit beside the data, never over it.
+fn legend_width(fig: &Figure) -> u32 {
+    let longest = fig
+        .panels
+        .iter()
+        .flat_map(|p| &p.series)
+        .map(|s| s.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    (44 + 8 * longest as u32).clamp(110, 420)
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
@@ -271,8 +284,12 @@ where
     let root = root.titled(&fig.title, (FAMILY, 18)).map_err(e)?;
     let (x0, x1) = x_range(fig);
     let n = fig.panels.len();
+    let legend_w = legend_width(fig);
     let areas = root.split_evenly((n, 1));
-    for (k, (area, panel)) in areas.iter().zip(&fig.panels).enumerate() {
+    for (k, (whole, panel)) in areas.iter().zip(&fig.panels).enumerate() {
+        let width = whole.dim_in_pixel().0;
+        let (area, legend) = whole.split_horizontally(width.saturating_sub(legend_w));
+        let area = &area;
         let lines: Vec<Vec<(f64, f64)>> =
             panel.series.iter().map(|s| decimate(s, x0, x1)).collect();
         let (y0, y1) = finite_range(lines.iter().flatten().map(|p| p.1));
@@ -304,20 +321,22 @@ where
             let color = PALETTE[j % PALETTE.len()];
             chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(line_width)))
-                .map_err(e)?
-                .label(s.label.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(3))
-                });
+                .map_err(e)?;
+            let y = 16 + 20 * j as i32;
+            legend
+                .draw(&PathElement::new(
+                    vec![(4, y), (28, y)],
+                    color.stroke_width(3),
+                ))
+                .map_err(e)?;
+            legend
+                .draw(&Text::new(
+                    s.label.as_str(),
+                    (34, y - 8),
+                    (FAMILY, 14).into_font(),
+                ))
+                .map_err(e)?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FAMILY, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(e)?;
     }
     root.present().map_err(e)
 }

@@ -11,11 +11,15 @@ use std::path::{Path, PathBuf};
 /// What `hil plot` draws.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotRequest {
-    /// The run folder (or a ticks.csv file).
-    pub dir: PathBuf,
-    /// Columns of ticks.csv, one panel each.
-    pub signals: Vec<String>,
-    /// Output file (.png or .svg); `None` = DIR/plots/<signals>.png and .svg.
+    /// The run folders (or ticks.csv files), the first the reference of `diff`.
+    pub dirs: Vec<PathBuf>,
+    /// Legend names of the runs, one per folder; empty = the folders' names.
+    pub labels: Vec<String>,
+    /// Panels, top to bottom: the ticks.csv columns each overlays.
+    pub panels: Vec<Vec<String>>,
+    /// Under each panel, one of every other run minus the first.
+    pub diff: bool,
+    /// Output file (.png or .svg); `None` = FIRST_DIR/plots/<signals>.png and .svg.
     pub out: Option<PathBuf>,
     /// Time window [s]; `None` = the whole run.
     pub window: Option<(f64, f64)>,
@@ -38,12 +42,28 @@ pub fn label(column: &str) -> String {
     }
 }
 
-/// `hil plot`: one panel per signal over the time axis; returns the files written.
+/// `hil plot`: panels of overlaid signals of one or more runs over the time
+/// axis, with difference panels if asked; returns the files written.
 pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
-    if req.signals.is_empty() {
+    if req.panels.iter().all(Vec::is_empty) {
         return Err(HilError::BadInput(
             "--signal: give at least one column of ticks.csv".into(),
         ));
+    }
+    if req.dirs.is_empty() {
+        return Err(HilError::BadInput("give at least one run folder".into()));
+    }
+    if req.diff && req.dirs.len() < 2 {
+        return Err(HilError::BadInput(
+            "--diff: give two or more run folders (the others minus the first)".into(),
+        ));
+    }
+    if !req.labels.is_empty() && req.labels.len() != req.dirs.len() {
+        return Err(HilError::BadInput(format!(
+            "--label: {} label(s) for {} run folder(s); give one per folder or none",
+            req.labels.len(),
+            req.dirs.len()
+        )));
     }
     if let Some((a, b)) = req.window {
         if !(a.is_finite() && b.is_finite() && b > a) {
@@ -52,17 +72,69 @@ pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
             )));
         }
     }
-    let ticks = Ticks::read(&req.dir).map_err(ticks_err)?;
-    let t = ticks.get(Col::T).map_err(ticks_err)?;
+    let runs: Vec<Ticks> = req
+        .dirs
+        .iter()
+        .map(|d| Ticks::read(d).map_err(ticks_err))
+        .collect::<Result<_, _>>()?;
+    let names = if req.labels.is_empty() {
+        run_names(&req.dirs)
+    } else {
+        req.labels.clone()
+    };
+    let one_run = runs.len() == 1;
     let mut panels = Vec::new();
-    for s in &req.signals {
-        let y = ticks
-            .col(s)
-            .map_err(|e| HilError::BadInput(format!("--signal: {e}")))?;
-        panels.push(Panel::new(label(s), vec![Series::new(s.as_str(), t, y)]));
+    for cols in req.panels.iter().filter(|p| !p.is_empty()) {
+        let mut lines = Vec::new();
+        let mut diffs = Vec::new();
+        for (k, (run, name)) in runs.iter().zip(&names).enumerate() {
+            let t = run.get(Col::T).map_err(ticks_err)?;
+            for c in cols {
+                let y = run.col(c).map_err(|e| {
+                    HilError::BadInput(format!("--signal: {}: {e}", req.dirs[k].display()))
+                })?;
+                let legend = if one_run {
+                    c.clone()
+                } else {
+                    format!("{name}: {c}")
+                };
+                lines.push(Series::new(legend, t, y));
+                if req.diff && k > 0 {
+                    let t0 = runs[0].get(Col::T).map_err(ticks_err)?;
+                    let y0 = runs[0].col(c).map_err(ticks_err)?;
+                    let (x, d) = difference(t0, y0, t, y);
+                    diffs.push(Series::new(format!("{name} - {}: {c}", names[0]), &x, &d));
+                }
+            }
+        }
+        let y_label = if cols.len() == 1 {
+            label(&cols[0])
+        } else {
+            let units: Vec<&str> = cols.iter().map(|c| unit_of(c)).collect();
+            match units.iter().all(|u| *u == units[0]) {
+                true if !units[0].is_empty() => format!("[{}]", units[0]),
+                true => String::new(),
+                false => format!("[{}]", units.join(", ")),
+            }
+        };
+        panels.push(Panel::new(y_label.clone(), lines));
+        if req.diff {
+            let d_label = if y_label.is_empty() {
+                "difference".to_string()
+            } else {
+                format!("difference {y_label}")
+            };
+            panels.push(Panel::new(d_label, diffs));
+        }
     }
+    let all: Vec<String> = req.panels.iter().flatten().cloned().collect();
+    let title = if one_run {
+        format!("{}: {}", req.dirs[0].display(), all.join(", "))
+    } else {
+        format!("{}: {}", names.join(" vs "), all.join(", "))
+    };
     let fig = Figure {
-        title: format!("{}: {}", req.dir.display(), req.signals.join(", ")),
+        title,
         x_label: "t [s]".into(),
         x_range: req.window,
         panels,
@@ -73,17 +145,23 @@ pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
             Ok(vec![path.clone()])
         }
         None => {
-            let dir = if req.dir.is_dir() {
-                req.dir.clone()
+            let first = &req.dirs[0];
+            let dir = if first.is_dir() {
+                first.clone()
             } else {
-                req.dir.parent().map(Path::to_path_buf).unwrap_or_default()
+                first.parent().map(Path::to_path_buf).unwrap_or_default()
             };
-            let stem: String = req
-                .signals
-                .join("+")
+            let mut stem = all.join("+");
+            if !one_run {
+                stem = format!("{stem}-vs-{}", names[1..].join("+"));
+            }
+            if req.diff {
+                stem.push_str("-diff");
+            }
+            let stem: String = stem
                 .chars()
                 .map(|c| {
-                    if c.is_ascii_alphanumeric() || c == '_' || c == '+' {
+                    if c.is_ascii_alphanumeric() || c == '_' || c == '+' || c == '-' {
                         c
                     } else {
                         '-'
@@ -94,6 +172,61 @@ pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
             plot::write_png_svg(&fig, &dir.join("plots").join(stem)).map_err(plot_err)
         }
     }
+}
+
+/// Legend names of run folders: each folder's own name, or the whole path
+/// given when two folders share a name.
+fn run_names(dirs: &[PathBuf]) -> Vec<String> {
+    let short: Vec<String> = dirs
+        .iter()
+        .map(|d| {
+            let d = if d.file_name().is_some_and(|n| n == "ticks.csv") {
+                d.parent().unwrap_or(d)
+            } else {
+                d.as_path()
+            };
+            d.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| d.display().to_string())
+        })
+        .collect();
+    let unique = short
+        .iter()
+        .enumerate()
+        .all(|(i, a)| short.iter().skip(i + 1).all(|b| a != b));
+    if unique {
+        short
+    } else {
+        dirs.iter().map(|d| d.display().to_string()).collect()
+    }
+}
+
+/// `y(t) - y0(t)` at the reference times `t0` inside the other run's span
+/// (`y` linearly interpolated between its samples; exact where the times
+/// coincide, as in two runs of one rate).
+pub fn difference(t0: &[f64], y0: &[f64], t: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let (mut xs, mut ds) = (Vec::new(), Vec::new());
+    let mut j = 0;
+    for (&x, &r) in t0.iter().zip(y0) {
+        while j + 1 < t.len() && t[j + 1] <= x {
+            j += 1;
+        }
+        let Some(&tj) = t.get(j) else { break };
+        if x < tj {
+            continue;
+        }
+        let v = if tj == x {
+            y[j]
+        } else if j + 1 < t.len() {
+            let w = (x - tj) / (t[j + 1] - tj);
+            y[j] + (y[j + 1] - y[j]) * w
+        } else {
+            break;
+        };
+        xs.push(x);
+        ds.push(v - r);
+    }
+    (xs, ds)
 }
 
 /// The standard plots of a run: body height and distance, leg-1 joint
@@ -242,6 +375,32 @@ mod tests {
             (e1 - l1).abs() < 1e-9 && (e2 - l2).abs() < 1e-9,
             "{e1} {e2}"
         );
+    }
+
+    #[test]
+    fn differences_are_exact_on_one_grid_and_interpolated_on_another() {
+        let t0 = [0.0, 0.5, 1.0, 1.5, 2.0];
+        let y0 = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let (x, d) = difference(&t0, &y0, &t0, &[1.5, 2.0, 2.5, 4.0, 5.5]);
+        assert_eq!(x, t0);
+        assert_eq!(d, [0.5, 0.0, -0.5, 0.0, 0.5]);
+        // The other run sampled at 0.25..1.75 s every 0.5 s, y = 10 t:
+        // compared at 0.5, 1.0 and 1.5 s only (inside its span).
+        let t = [0.25, 0.75, 1.25, 1.75];
+        let y = [2.5, 7.5, 12.5, 17.5];
+        let (x, d) = difference(&t0, &y0, &t, &y);
+        assert_eq!(x, [0.5, 1.0, 1.5]);
+        assert_eq!(d, [5.0 - 2.0, 10.0 - 3.0, 15.0 - 4.0]);
+    }
+
+    #[test]
+    fn run_names_are_the_folders_unless_they_clash() {
+        let p = |v: &[&str]| v.iter().map(PathBuf::from).collect::<Vec<_>>();
+        assert_eq!(
+            run_names(&p(&["a/soft", "b/stiff/ticks.csv"])),
+            ["soft", "stiff"]
+        );
+        assert_eq!(run_names(&p(&["a/run", "b/run"])), ["a/run", "b/run"]);
     }
 
     #[test]

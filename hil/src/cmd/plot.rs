@@ -1,4 +1,5 @@
-//! `hil plot DIR --signal NAME ...`: any columns of any run folder.
+//! `hil plot DIR... --signal NAME[,NAME...] ...`: any columns of any run
+//! folders, overlaid, with difference panels.
 
 use hil_engine::HilError;
 use hil_report::ticks::Ticks;
@@ -8,13 +9,25 @@ use std::path::PathBuf;
 /// Flags of `hil plot`.
 #[derive(Debug, clap::Args, Clone)]
 pub struct Args {
-    /// A run folder (or its ticks.csv); a truncated last line is ignored.
-    #[arg(value_name = "DIR")]
-    pub dir: PathBuf,
-    /// A ticks.csv column to plot, one panel each; repeatable (e.g. leg1_fy).
-    #[arg(long = "signal", value_name = "NAME", required = true)]
+    /// Run folders (or their ticks.csv), plotted together, legend by run;
+    /// a truncated last line is ignored.
+    #[arg(value_name = "DIR", required = true, num_args = 1..)]
+    pub dirs: Vec<PathBuf>,
+    /// A panel: ticks.csv columns overlaid in it, comma-separated (e.g.
+    /// leg1_fy,leg2_fy); repeat for more panels.
+    #[arg(long = "signal", value_name = "NAME[,NAME...]", required = true)]
     pub signals: Vec<String>,
-    /// Output file, .png or .svg (default: DIR/plots/NAME+NAME.png and .svg).
+    /// Every signal in one panel (instead of one panel per --signal).
+    #[arg(long)]
+    pub overlay: bool,
+    /// Under each panel, a panel of every other run minus the first (at the
+    /// first run's times; needs two or more folders).
+    #[arg(long)]
+    pub diff: bool,
+    /// Legend name of a run, one per folder in order (default: the folder's name).
+    #[arg(long = "label", value_name = "NAME")]
+    pub labels: Vec<String>,
+    /// Output file, .png or .svg (default: FIRST_DIR/plots/NAME+NAME[-vs-RUN][-diff].png and .svg).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Start of the time window [s].
@@ -25,7 +38,7 @@ pub struct Args {
     pub to: Option<f64>,
 }
 
-/// `hil plot DIR --signal NAME ...`: prints the files written.
+/// `hil plot DIR... --signal NAME[,NAME...] ...`: prints the files written.
 pub fn run(args: &Args) -> Result<(), HilError> {
     let window = match (args.from, args.to) {
         (None, None) => None,
@@ -33,7 +46,7 @@ pub fn run(args: &Args) -> Result<(), HilError> {
     };
     let window = match window {
         Some((a, b)) if a.is_infinite() || b.is_infinite() => {
-            let ticks = Ticks::read(&args.dir).map_err(views::ticks_err)?;
+            let ticks = Ticks::read(&args.dirs[0]).map_err(views::ticks_err)?;
             let t = ticks.t();
             let lo = if a.is_infinite() {
                 t.first().copied().unwrap_or(0.0)
@@ -49,9 +62,24 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         }
         w => w,
     };
+    let mut panels = Vec::new();
+    for group in &args.signals {
+        let cols: Vec<String> = group.split(',').map(|c| c.trim().to_string()).collect();
+        if cols.iter().any(String::is_empty) {
+            return Err(HilError::BadInput(format!(
+                "--signal {group:?}: an empty column name (columns are separated by single commas)"
+            )));
+        }
+        panels.push(cols);
+    }
+    if args.overlay {
+        panels = vec![panels.concat()];
+    }
     let req = views::PlotRequest {
-        dir: args.dir.clone(),
-        signals: args.signals.clone(),
+        dirs: args.dirs.clone(),
+        labels: args.labels.clone(),
+        panels,
+        diff: args.diff,
         out: args.out.clone(),
         window,
     };
