@@ -12,7 +12,7 @@ pub mod report;
 
 use crate::plot::{self, Figure};
 use claims::Claim;
-use experiments::Done;
+use experiments::{Done, Experiment};
 use hil_engine::HilError;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -58,6 +58,86 @@ fn find<'a>(runs: &'a [Done], name: &str) -> Result<&'a Done, HilError> {
         .ok_or_else(|| HilError::RunFailed(format!("experiment {name} missing")))
 }
 
+/// The runs one set of claims rests on: the paper's experiments and the
+/// force-feedback walks, at one plant rate (their names end in `suffix`).
+struct RunSet<'a> {
+    wg: &'a Done,
+    epfc: &'a Done,
+    sine: &'a Done,
+    printed: &'a Done,
+    lin: &'a Done,
+    flex: &'a Done,
+    bl: &'a Done,
+    ff: Vec<&'a Done>,
+}
+
+impl<'a> RunSet<'a> {
+    fn of(runs: &'a [Done], suffix: &str) -> Result<Self, HilError> {
+        let get = |name: &str| find(runs, &format!("{name}{suffix}"));
+        let ff = runs
+            .iter()
+            .filter(|d| {
+                d.exp.name.starts_with("ff-")
+                    && d.exp.name.ends_with(suffix)
+                    && (!suffix.is_empty() || !d.exp.name.ends_with(experiments::DOUBLED_SUFFIX))
+            })
+            .collect();
+        Ok(Self {
+            wg: get("wg-ideal")?,
+            epfc: get("epfc-ideal")?,
+            sine: get("wg-sine-ideal")?,
+            printed: get("wg-sine-printed-ideal")?,
+            lin: get("wg-linear-ideal")?,
+            flex: get("wg-flexible")?,
+            bl: get("wg-backlash")?,
+            ff,
+        })
+    }
+
+    /// Every claim on these runs; a verdict rests only on runs that
+    /// completed cleanly (force feedback leaves out the soils with an
+    /// invalid run itself).
+    fn claims(&self, runs: &[Done]) -> Vec<claims::Claim> {
+        let leg = |d: &Done| d.cfg.legs[0];
+        let t_transfer = |d: &Done| {
+            let c = leg(d);
+            f64::from((1.0 - c.duty_factor) * c.step_length / c.body_velocity)
+        };
+        let fc = f64::from(leg(self.wg).foot_clearance);
+        let (p_wg, p_epfc) = (
+            figures::planned(&leg(self.wg)),
+            figures::planned(&leg(self.epfc)),
+        );
+        let mut claims = vec![
+            claims::foot_planning(&p_wg, &p_epfc, [t_transfer(self.wg), t_transfer(self.epfc)]),
+            claims::joint_planning(&p_wg),
+            claims::torque_gait(self.wg, self.epfc),
+            claims::fx_trajectory(self.wg, self.printed, self.sine),
+            claims::ground_model(self.lin, self.wg, fc),
+            claims::flexible(self.flex, self.wg),
+            claims::flexible_foot(self.flex, fc),
+            claims::backlash(self.bl, self.flex),
+            claims::backlash_foot(self.bl, self.flex),
+            claims::force_feedback(&self.ff),
+        ];
+        for c in claims.iter_mut().filter(|c| c.id != "force_feedback") {
+            let bad: Vec<String> = c
+                .runs
+                .iter()
+                .filter_map(|r| {
+                    let d = runs.iter().find(|d| d.exp.name == *r)?;
+                    d.invalid().map(|why| format!("`{r}` {why}"))
+                })
+                .collect();
+            if !bad.is_empty() {
+                c.verdict = claims::Verdict::Invalid;
+                c.reason = format!("no verdict: {}", bad.join("; "));
+            }
+        }
+        claims
+    }
+}
+
 /// Runs everything and writes the report; fails only if a run cannot start or a file cannot be written.
 pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     let started = Instant::now();
@@ -65,28 +145,27 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
         .map_err(|e| HilError::io(format!("creating {}", opts.out.display()), e))?;
     let mut exps = experiments::paper_experiments();
     exps.extend(experiments::ff_experiments());
+    // The convergence check: every experiment again with the plant at twice
+    // its rate; each claim is computed on both sets.
+    let doubled: Vec<Experiment> = exps.iter().map(experiments::doubled).collect();
+    exps.extend(doubled);
     let runs = experiments::run_all(&exps, &opts.out, opts.threads)?;
     let runs_wall_s = started.elapsed().as_secs_f64();
 
-    let wg = find(&runs, "wg-ideal")?;
-    let epfc = find(&runs, "epfc-ideal")?;
-    let sine = find(&runs, "wg-sine-ideal")?;
-    let printed = find(&runs, "wg-sine-printed-ideal")?;
-    let lin = find(&runs, "wg-linear-ideal")?;
-    let flex = find(&runs, "wg-flexible")?;
-    let bl = find(&runs, "wg-backlash")?;
-    let ff: Vec<&Done> = runs
-        .iter()
-        .filter(|d| d.exp.name.starts_with("ff-"))
-        .collect();
-    let leg = |d: &Done| d.cfg.legs[0];
-    let p_wg = figures::planned(&leg(wg));
-    let p_epfc = figures::planned(&leg(epfc));
-    let t_transfer = |d: &Done| {
-        let c = leg(d);
-        f64::from((1.0 - c.duty_factor) * c.step_length / c.body_velocity)
-    };
-    let fc = f64::from(leg(wg).foot_clearance);
+    let base = RunSet::of(&runs, "")?;
+    let twin = RunSet::of(&runs, experiments::DOUBLED_SUFFIX)?;
+    let (wg, epfc, sine, printed, lin, flex, bl) = (
+        base.wg,
+        base.epfc,
+        base.sine,
+        base.printed,
+        base.lin,
+        base.flex,
+        base.bl,
+    );
+    let ff = base.ff.clone();
+    let p_wg = figures::planned(&base.wg.cfg.legs[0]);
+    let p_epfc = figures::planned(&base.epfc.cfg.legs[0]);
 
     let ideal = "WG, β = 0.5, ideal joints";
     let pictures: Vec<(Option<u8>, &'static str, Figure)> = vec![
@@ -164,38 +243,18 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     ];
     let files = write_pictures(&pictures, &opts.out, opts.threads)?;
 
-    let mut claims = vec![
-        claims::foot_planning(&p_wg, &p_epfc, [t_transfer(wg), t_transfer(epfc)]),
-        claims::joint_planning(&p_wg),
-        claims::torque_gait(wg, epfc),
-        claims::fx_trajectory(wg, printed, sine),
-        claims::ground_model(lin, wg, fc),
-        claims::flexible(flex, wg),
-        claims::flexible_foot(flex, fc),
-        claims::backlash(bl, flex),
-        claims::backlash_foot(bl, flex),
-        claims::force_feedback(&ff),
-    ];
-    // A verdict rests only on runs that completed cleanly (force feedback
-    // leaves out the soils with an invalid run itself).
-    for c in claims.iter_mut().filter(|c| c.id != "force_feedback") {
-        let bad: Vec<String> = c
-            .runs
-            .iter()
-            .filter_map(|r| {
-                let d = runs.iter().find(|d| d.exp.name == *r)?;
-                d.invalid().map(|why| format!("`{r}` {why}"))
-            })
-            .collect();
-        if !bad.is_empty() {
-            c.verdict = claims::Verdict::Invalid;
-            c.reason = format!("no verdict: {}", bad.join("; "));
-        }
+    let mut claims = base.claims(&runs);
+    for (c, t) in claims.iter_mut().zip(twin.claims(&runs)) {
+        c.set_doubled(&t);
     }
     let info = report::RunInfo {
         runs_wall_s,
         total_wall_s: started.elapsed().as_secs_f64(),
         threads: opts.threads,
+        rates_hz: [
+            base.wg.cfg.model.plant.rate_hz,
+            twin.wg.cfg.model.plant.rate_hz,
+        ],
     };
     let event_times = events::paper_events(wg, epfc, flex);
     let md = report::markdown(&claims, &event_times, &files, &runs, &info);

@@ -8,11 +8,14 @@ use std::collections::HashMap;
 use std::path::Path;
 
 /// One `## ...` section of the report: its measures and verdict.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct Section {
     title: String,
     values: HashMap<String, f64>,
     verdict: String,
+    /// The same numbers with the plant at twice its rate, and that verdict.
+    values_doubled: HashMap<String, f64>,
+    verdict_doubled: String,
 }
 
 fn parse(md: &str) -> Vec<Section> {
@@ -23,11 +26,13 @@ fn parse(md: &str) -> Vec<Section> {
                 title: title.to_string(),
                 values: HashMap::new(),
                 verdict: String::new(),
+                values_doubled: HashMap::new(),
+                verdict_doubled: String::new(),
             });
             continue;
         }
         let Some(sec) = out.last_mut() else { continue };
-        if line == "| key | value | what |" {
+        if line.starts_with("| key | value | at ") && line.ends_with(" kHz | change | what |") {
             sec.verdict = "?".into(); // a claim section: its measure rows follow
             continue;
         }
@@ -36,15 +41,25 @@ fn parse(md: &str) -> Vec<Section> {
         }
         if let Some(rest) = line.strip_prefix("| `") {
             let (key, rest) = rest.split_once("` | ").expect("key cell");
-            let value = rest.split(" | ").next().unwrap();
-            let number = value.split(' ').next().unwrap();
-            let v: f64 = number
-                .parse()
-                .unwrap_or_else(|_| panic!("{key}: {value:?} is not a number"));
-            sec.values.insert(key.to_string(), v);
+            let cells: Vec<&str> = rest.split(" | ").collect();
+            let number = |value: &str| -> f64 {
+                value
+                    .split(' ')
+                    .next()
+                    .unwrap()
+                    .parse()
+                    .unwrap_or_else(|_| panic!("{key}: {value:?} is not a number"))
+            };
+            sec.values.insert(key.to_string(), number(cells[0]));
+            sec.values_doubled.insert(key.to_string(), number(cells[1]));
         }
         if let Some(rest) = line.strip_prefix("Verdict: **") {
             sec.verdict = rest.split("**").next().unwrap().to_string();
+        }
+        if let Some(rest) = line.strip_prefix("At ") {
+            if let Some((_, v)) = rest.split_once(" kHz, by the same rule: ") {
+                sec.verdict_doubled = v.to_string();
+            }
         }
     }
     out
@@ -226,6 +241,20 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
             s.title,
             s.values
         );
+        // The convergence twin: the verdict at twice the plant rate follows
+        // from the numbers at that rate by the same rule.
+        let twin = Section {
+            values: s.values_doubled.clone(),
+            verdict: s.verdict_doubled.clone(),
+            ..s.clone()
+        };
+        assert_eq!(
+            twin.verdict,
+            expected(&twin, fc),
+            "section {:?} at twice the plant rate: {:?}",
+            s.title,
+            twin.values
+        );
     }
     // Every figure of the summary carries its section's verdict.
     for n in 4..=17u8 {
@@ -244,7 +273,8 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
             })
             .unwrap_or_else(|| panic!("section for figure {n}"));
         assert!(
-            row.trim_end().ends_with(&format!("| {} |", sec.verdict)),
+            row.trim_end()
+                .ends_with(&format!("| {} | {} |", sec.verdict, sec.verdict_doubled)),
             "{row}"
         );
     }
@@ -263,6 +293,23 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         imp.last().unwrap() - imp[0],
         "leg-1 hip impacts",
     );
+    let imp2 = column(&runs.join("wg-backlash-2x"), "leg1_impacts1");
+    let printed2 = sections
+        .iter()
+        .find_map(|s| s.values_doubled.get("impacts_backlash").copied())
+        .unwrap();
+    close(
+        printed2,
+        imp2.last().unwrap() - imp2[0],
+        "leg-1 hip impacts at twice the plant rate",
+    );
+    let rate2: f64 = std::fs::read_to_string(runs.join("wg-backlash-2x/resolved.toml"))
+        .unwrap()
+        .parse::<toml::Table>()
+        .unwrap()["plant"]["rate_hz"]
+        .as_float()
+        .unwrap();
+    assert_eq!(rate2, 40_000.0, "the twin runs the plant at twice 20 kHz");
     let fy = column(&runs.join("wg-linear-ideal"), "leg1_fy");
     close(
         get("fy_min_linear"),

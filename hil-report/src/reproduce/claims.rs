@@ -46,6 +46,9 @@ pub struct Measure {
     pub unit: &'static str,
     /// What it is.
     pub what: String,
+    /// The same measure with the plant at twice its rate (the value the
+    /// rules would see); `None` before [`Claim::set_doubled`] or if missing.
+    pub doubled: Option<f64>,
 }
 
 /// Prints a value with 4 significant digits (scientific below 1e-3).
@@ -91,6 +94,24 @@ pub struct Claim {
     pub reason: String,
     /// Where this project's reading of the paper (docs/MODEL.md) matters.
     pub model_note: &'static str,
+    /// The verdict of the same rule on the runs with the plant at twice its
+    /// rate (the convergence check); `None` if they were not run.
+    pub verdict_doubled: Option<Verdict>,
+}
+
+impl Claim {
+    /// Takes the convergence check from `twin`, the same claim computed on
+    /// the runs at twice the plant rate: its values by key, and its verdict.
+    pub fn set_doubled(&mut self, twin: &Claim) {
+        for m in &mut self.measures {
+            m.doubled = twin
+                .measures
+                .iter()
+                .find(|t| t.key == m.key)
+                .map(|t| t.value);
+        }
+        self.verdict_doubled = Some(twin.verdict);
+    }
 }
 
 /// Collects measures and looks them up by key.
@@ -113,6 +134,7 @@ impl Ms {
             value,
             unit,
             what: what.into(),
+            doubled: None,
         });
         value
     }
@@ -256,6 +278,7 @@ pub fn foot_planning(wg: &Planned, epfc: &Planned, t_t: [f64; 2]) -> Claim {
         verdict,
         reason,
         model_note: "Eq. (1a)/(1b) are printed with the cycle time T where the transfer time t_T belongs (MODEL.md section 3); with the printed T the foot would not finish its stroke in t_T. The claim depends on t_T, so it is tested with the corrected reading.",
+        verdict_doubled: None,
     }
 }
 
@@ -318,6 +341,7 @@ pub fn joint_planning(wg: &Planned) -> Claim {
         verdict,
         reason,
         model_note: "Joint references by inverse kinematics of the forward-knee branch theta_2 < 0 (MODEL.md section 2); the planned acceleration of the cycloid jumps at touchdown (d2y/dt2 = F_C/2 (2 pi / t_T)^2 at s = 1), which the paper does not discuss.",
+        verdict_doubled: None,
     }
 }
 
@@ -406,6 +430,7 @@ pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
         verdict,
         reason,
         model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. The runs use the paper's clock (leg 1 touches down at t = 0 and is planned to land again at T = 1 s in both gaits, docs/MODEL.md section 3.5); the section 'Event times' prints the spike times found beside the paper's 'around t = 0.9 s'. Events are this project's planned touchdowns.",
+        verdict_doubled: None,
     }
 }
 
@@ -513,6 +538,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done) -> Claim {
         verdict,
         reason,
         model_note: "Eq. (1b) has two readings (MODEL.md section 3.3). The rule judges reading B, the printed x scaled to close the stroke: the foot leaves and meets the ground horizontally, at 1 m/s at lift-off and 3 m/s at touchdown (WG 0.5), which is what the paper's comparison is about. Reading A (the cycloid's x, zero velocity at contact) differs from the cycloid only in y's acceleration profile.",
+        verdict_doubled: None,
     }
 }
 
@@ -575,6 +601,7 @@ pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64) -> Claim {
         verdict,
         reason,
         model_note: "The linear run uses Table II's compact clay (its K equals Table I's; B_yF = 3917 N s/m); the non-linear run Table I's B' with v_y = 0.9 (MODEL.md section 6). Forces are logged at 2 kHz, so 'instantaneous' means within 0.5 ms.",
+        verdict_doubled: None,
     }
 }
 
@@ -648,6 +675,7 @@ pub fn flexible(flex: &Done, ideal: &Done) -> Claim {
         verdict,
         reason,
         model_note: "Eq. (8) omits the transmission damping B_T of Table I; it is included (MODEL.md section 5). The encoder reads the link side.",
+        verdict_doubled: None,
     }
 }
 
@@ -710,6 +738,7 @@ pub fn flexible_foot(flex: &Done, foot_clearance: f64) -> Claim {
         verdict,
         reason,
         model_note: "On the paper's clock (leg 1 touches down at t = 0, lifts off at 0.5 s and is planned to land at 1 s, docs/MODEL.md section 3.5); the section 'Event times' prints the first contact and rebound times beside the paper's 't ≈ 0.95 s'.",
+        verdict_doubled: None,
     }
 }
 
@@ -794,6 +823,7 @@ pub fn backlash(bl: &Done, flex: &Done) -> Claim {
         verdict,
         reason,
         model_note: "Impacts by (9b, 9c) with restitution 0.8 and engagement once repeated impacts decay (MODEL.md section 5: no Zeno chatter). Logged at 2 kHz, so chattering above 1 kHz is aliased in the figures. The paper's figures are link-side quantities; here the link sits behind K_T = 1e5 N m/rad and B_T = 10 N m s/rad, which filter the gear impacts, so the chattering shows mainly on the motor side.",
+        verdict_doubled: None,
     }
 }
 
@@ -847,6 +877,7 @@ pub fn backlash_foot(bl: &Done, flex: &Done) -> Claim {
         verdict,
         reason,
         model_note: "Rebound = foot 1 losing contact more than 50 ms away from a planned lift-off (contact latched per MODEL.md section 6); a foot that lands early and bounces before its planned support counts.",
+        verdict_doubled: None,
     }
 }
 
@@ -952,6 +983,7 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
         verdict,
         reason,
         model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F and K_c2 = 0.75 are this project's choice (docs/MODEL.md section 7.3); the paper gives neither. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13).",
+        verdict_doubled: None,
     }
 }
 

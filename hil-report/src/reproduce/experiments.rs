@@ -22,6 +22,30 @@ pub const FF_TORQUE_MAX_NM: f64 = 150.0;
 /// left out: at f_sr = 20 kHz their contact frequency is beyond RK2's reach).
 pub const FF_SOILS: [&str; 5] = ["gravel", "sand", "compact-clay", "loose-clay", "peat"];
 
+/// Folder-name suffix of an experiment run again at twice the plant rate.
+pub const DOUBLED_SUFFIX: &str = "-2x";
+
+/// `e` with the plant at twice its rate (the paper's 20 kHz: 40 kHz), the
+/// rest unchanged: the convergence twin of each run.
+pub fn doubled(e: &Experiment) -> Experiment {
+    let rate = e
+        .config()
+        .map(|c| c.model.plant.rate_hz)
+        .unwrap_or(plant::Model::paper_default().plant.rate_hz);
+    let mut set = e.set.clone();
+    set.retain(|(sec, key, _)| !(*sec == "plant" && *key == "rate_hz"));
+    set.push(("plant", "rate_hz", Value::Float(2.0 * rate)));
+    Experiment {
+        name: format!("{}{DOUBLED_SUFFIX}", e.name),
+        what: format!(
+            "{}; plant at {:.0} kHz (twice its rate)",
+            e.what,
+            2.0 * rate / 1000.0
+        ),
+        set,
+    }
+}
+
 /// One configuration to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Experiment {

@@ -1,6 +1,6 @@
 //! REPRODUCTION.md (for people) and reproduction.json (for programs).
 
-use super::claims::{Claim, Verdict};
+use super::claims::{self, Claim, Verdict};
 use super::events::EventTime;
 use super::experiments::{Done, FF_SOILS, FF_TORQUE_MAX_NM};
 use super::FigureFile;
@@ -16,6 +16,21 @@ pub struct RunInfo {
     pub total_wall_s: f64,
     /// Threads used.
     pub threads: usize,
+    /// The plant rates of the runs and of their convergence twins [Hz].
+    pub rates_hz: [f64; 2],
+}
+
+/// The change from `a` to `b`: relative in % where `a` is not 0, else absolute.
+fn change(a: f64, b: f64) -> String {
+    if !a.is_finite() || !b.is_finite() {
+        "-".into()
+    } else if a == b {
+        "0".into()
+    } else if a != 0.0 {
+        format!("{:+.2} %", 100.0 * (b - a) / a.abs())
+    } else {
+        format!("{:+}", b - a)
+    }
 }
 
 fn verdict_of(claims: &[Claim], fig: Option<u8>) -> Option<&Claim> {
@@ -63,8 +78,19 @@ pub fn markdown(
         "Claims: {} reproduced, {} partly, {} not reproduced, {} without a verdict (a run they rest on did not complete cleanly).\n",
         counts[0], counts[1], counts[2], counts[3]
     );
-    s.push_str(
-        "## Summary\n\n| figure | picture | the paper's claim | verdict |\n|---|---|---|---|\n",
+    let (f1, f2) = (info.rates_hz[0] / 1000.0, info.rates_hz[1] / 1000.0);
+    let same = claims
+        .iter()
+        .filter(|c| c.verdict_doubled == Some(c.verdict))
+        .count();
+    let _ = writeln!(
+        s,
+        "Convergence: every experiment ran twice, with the plant at f_sr = {f1:.0} kHz and at {f2:.0} kHz (the `-2x` runs). Each table prints every number at both rates and the change; the verdict at {f2:.0} kHz, by the same rule, is beside each verdict. {same} of {} claims have the same verdict at both rates.\n",
+        claims.len()
+    );
+    let _ = write!(
+        s,
+        "## Summary\n\n| figure | picture | the paper's claim | verdict | at {f2:.0} kHz |\n|---|---|---|---|---|\n"
     );
     for f in figs {
         let Some(c) = verdict_of(claims, f.number) else {
@@ -73,10 +99,11 @@ pub fn markdown(
         let label = f.number.map_or("FF".to_string(), |n| n.to_string());
         let _ = writeln!(
             s,
-            "| {label} | [{0}.png]({0}.png) ([svg]({0}.svg)) | {1} | {2} |",
+            "| {label} | [{0}.png]({0}.png) ([svg]({0}.svg)) | {1} | {2} | {3} |",
             f.stem,
             cell(c.paper),
-            c.verdict
+            c.verdict,
+            c.verdict_doubled.map_or("-".to_string(), |v| v.to_string())
         );
     }
     s.push_str("\n## Runs\n\n| run | what | status | faults | simulated [s] | distance [m] | foot RMS [m] | peak hip torque [N m] | saturated ticks | backlash impacts |\n|---|---|---|---|---|---|---|---|---|---|\n");
@@ -142,17 +169,36 @@ pub fn markdown(
                 .collect::<Vec<_>>()
                 .join(", ")
         );
-        s.push_str("| key | value | what |\n|---|---|---|\n");
+        let _ = writeln!(
+            s,
+            "| key | value | at {f2:.0} kHz | change | what |\n|---|---|---|---|---|"
+        );
         for m in &c.measures {
             let unit = if m.unit.is_empty() {
                 String::new()
             } else {
                 format!(" {}", m.unit)
             };
-            let _ = writeln!(s, "| `{}` | {}{unit} | {} |", m.key, m.text, cell(&m.what));
+            let (twin, delta) = match m.doubled {
+                Some(v) => (
+                    format!("{}{unit}", claims::print_value(v)),
+                    change(m.value, v),
+                ),
+                None => ("-".into(), "-".into()),
+            };
+            let _ = writeln!(
+                s,
+                "| `{}` | {}{unit} | {twin} | {delta} | {} |",
+                m.key,
+                m.text,
+                cell(&m.what)
+            );
         }
         let _ = writeln!(s, "\nRule: {}\n", c.rule);
         let _ = writeln!(s, "Verdict: **{}** ({})\n", c.verdict, c.reason);
+        if let Some(v) = c.verdict_doubled {
+            let _ = writeln!(s, "At {f2:.0} kHz, by the same rule: {v}\n");
+        }
         let _ = writeln!(s, "This project's reading: {}", c.model_note);
         if c.id == "force_feedback" {
             s.push('\n');
@@ -225,6 +271,7 @@ pub fn json(
         "runs_wall_s": info.runs_wall_s,
         "total_wall_s": info.total_wall_s,
         "threads": info.threads,
+        "plant_rates_hz": info.rates_hz,
         "figures": figs.iter().map(|f| json!({"number": f.number, "png": format!("{}.png", f.stem), "svg": format!("{}.svg", f.stem)})).collect::<Vec<_>>(),
         "events": events.iter().map(|e| json!({"figure": e.figure, "event": e.event, "run": e.run, "paper": e.paper, "window_s": [e.window.0, e.window.1], "found_s": [e.found.0, e.found.1], "agrees": e.agrees(), "how": e.how})).collect::<Vec<_>>(),
         "runs": runs.iter().map(|d| json!({"name": d.exp.name, "what": d.exp.what, "failure": d.failure, "summary": d.summary})).collect::<Vec<_>>(),
@@ -233,9 +280,10 @@ pub fn json(
             "figures": c.figures,
             "paper": c.paper,
             "runs": c.runs,
-            "measures": c.measures.iter().map(|m| json!({"key": m.key, "value": m.value, "text": m.text, "unit": m.unit, "what": m.what})).collect::<Vec<_>>(),
+            "measures": c.measures.iter().map(|m| json!({"key": m.key, "value": m.value, "text": m.text, "unit": m.unit, "what": m.what, "value_doubled_rate": m.doubled})).collect::<Vec<_>>(),
             "rule": c.rule,
             "verdict": c.verdict.to_string(),
+            "verdict_doubled_rate": c.verdict_doubled.map(|v| v.to_string()),
             "reason": c.reason,
             "reading": c.model_note,
         })).collect::<Vec<_>>(),
