@@ -61,6 +61,8 @@ fn find<'a>(runs: &'a [Done], name: &str) -> Result<&'a Done, HilError> {
 /// The runs one set of claims rests on: the paper's experiments and the
 /// force-feedback walks, at one plant rate (their names end in `suffix`).
 struct RunSet<'a> {
+    /// What the run names end in (`""` or [`experiments::DOUBLED_SUFFIX`]).
+    suffix: &'static str,
     wg: &'a Done,
     epfc: &'a Done,
     sine: &'a Done,
@@ -72,7 +74,7 @@ struct RunSet<'a> {
 }
 
 impl<'a> RunSet<'a> {
-    fn of(runs: &'a [Done], suffix: &str) -> Result<Self, HilError> {
+    fn of(runs: &'a [Done], suffix: &'static str) -> Result<Self, HilError> {
         let get = |name: &str| find(runs, &format!("{name}{suffix}"));
         let ff = runs
             .iter()
@@ -83,6 +85,7 @@ impl<'a> RunSet<'a> {
             })
             .collect();
         Ok(Self {
+            suffix,
             wg: get("wg-ideal")?,
             epfc: get("epfc-ideal")?,
             sine: get("wg-sine-ideal")?,
@@ -97,7 +100,7 @@ impl<'a> RunSet<'a> {
     /// Every claim on these runs; a verdict rests only on runs that
     /// completed cleanly (force feedback leaves out the soils with an
     /// invalid run itself).
-    fn claims(&self, runs: &[Done]) -> Vec<claims::Claim> {
+    fn claims(&self, runs: &[Done], twins: Option<&[Claim]>) -> Vec<claims::Claim> {
         let leg = |d: &Done| d.cfg.legs[0];
         let t_transfer = |d: &Done| {
             let c = leg(d);
@@ -108,18 +111,30 @@ impl<'a> RunSet<'a> {
             figures::planned(&leg(self.wg)),
             figures::planned(&leg(self.epfc)),
         );
+        // The twin of claim k (the same list, in the same order).
+        let tw = |k: usize| twins.and_then(|t| t.get(k));
         let mut claims = vec![
-            claims::foot_planning(&p_wg, &p_epfc, [t_transfer(self.wg), t_transfer(self.epfc)]),
-            claims::joint_planning(&p_wg),
-            claims::torque_gait(self.wg, self.epfc),
-            claims::fx_trajectory(self.wg, self.printed, self.sine),
-            claims::ground_model(self.lin, self.wg, fc),
-            claims::flexible(self.flex, self.wg),
-            claims::flexible_foot(self.flex, fc),
-            claims::backlash(self.bl, self.flex),
-            claims::backlash_foot(self.bl, self.flex),
-            claims::force_feedback(&self.ff),
+            claims::foot_planning(
+                &p_wg,
+                &p_epfc,
+                [t_transfer(self.wg), t_transfer(self.epfc)],
+                tw(0),
+            ),
+            claims::joint_planning(&p_wg, tw(1)),
+            claims::torque_gait(self.wg, self.epfc, tw(2)),
+            claims::fx_trajectory(self.wg, self.printed, self.sine, tw(3)),
+            claims::ground_model(self.lin, self.wg, fc, tw(4)),
+            claims::flexible(self.flex, self.wg, tw(5)),
+            claims::flexible_foot(self.flex, fc, tw(6)),
+            claims::backlash(self.bl, self.flex, tw(7)),
+            claims::backlash_foot(self.bl, self.flex, tw(8)),
+            claims::force_feedback(&self.ff, tw(9)),
         ];
+        for c in &mut claims {
+            for r in &mut c.runs {
+                r.push_str(self.suffix);
+            }
+        }
         for c in claims.iter_mut().filter(|c| c.id != "force_feedback") {
             let bad: Vec<String> = c
                 .runs
@@ -243,9 +258,12 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     ];
     let files = write_pictures(&pictures, &opts.out, opts.threads)?;
 
-    let mut claims = base.claims(&runs);
-    for (c, t) in claims.iter_mut().zip(twin.claims(&runs)) {
-        c.set_doubled(&t);
+    // The twins first (their rules without the tolerance: they have no
+    // twin), then each claim judging its differences against its twin's.
+    let twins = twin.claims(&runs, None);
+    let mut claims = base.claims(&runs, Some(&twins));
+    for (c, t) in claims.iter_mut().zip(&twins) {
+        c.set_doubled(t);
     }
     let info = report::RunInfo {
         runs_wall_s,

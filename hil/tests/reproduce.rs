@@ -87,11 +87,29 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
     }
     let count = |c: &[bool]| c.iter().filter(|b| **b).count();
     let has = |k: &str| sec.values.contains_key(k);
+    // a > f b (strict) or a >= f b, the difference counting only where it
+    // exceeds its change with the plant rate doubled (the report's rule);
+    // a section without twin numbers compares plainly.
+    let exceeds = |a: &str, f: f64, b: &str, strict: bool| -> bool {
+        let d = v(a) - f * v(b);
+        let change = match (sec.values_doubled.get(a), sec.values_doubled.get(b)) {
+            (Some(a2), Some(b2)) => (a2 - f * b2 - d).abs(),
+            _ => 0.0,
+        };
+        if !(change.is_finite() && d.is_finite()) {
+            return false;
+        }
+        if strict {
+            d > change
+        } else {
+            d >= change
+        }
+    };
     if has("y_peak_wg") {
         let same = (v("y_peak_epfc") - v("y_peak_wg")).abs() <= 0.01 * v("y_peak_wg");
         let (a, b) = (
-            v("vy_peak_epfc") < v("vy_peak_wg"),
-            v("ay_peak_epfc") < v("ay_peak_wg"),
+            exceeds("vy_peak_wg", 1.0, "vy_peak_epfc", true),
+            exceeds("ay_peak_wg", 1.0, "ay_peak_epfc", true),
         );
         verdict(same && a && b, same && (a || b))
     } else if has("foot_speed_event_ratio") {
@@ -102,8 +120,8 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
         verdict(count(&c) == 2, count(&c) == 1)
     } else if has("tau_i_air_p90_wg") {
         let c = [
-            v("tau_i_air_p90_wg") > v("tau_i_air_p90_epfc"),
-            v("tau_c_air_p90_wg") > v("tau_c_air_p90_epfc"),
+            exceeds("tau_i_air_p90_wg", 1.0, "tau_i_air_p90_epfc", true),
+            exceeds("tau_c_air_p90_wg", 1.0, "tau_c_air_p90_epfc", true),
             (v("tau_g_mean_epfc") / v("tau_g_mean_wg") - 1.0).abs() <= 0.25,
             v("tau_i_spike_ratio_wg") >= 2.0,
         ];
@@ -111,15 +129,15 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
     } else if has("fx_td_cycloid") {
         // The rule judges the printed sinusoid (reading B); reading A is printed beside it.
         let c = [
-            v("fx_td_sine_printed") > v("fx_td_cycloid"),
-            v("fx_lo_sine_printed") > v("fx_lo_cycloid"),
+            exceeds("fx_td_sine_printed", 1.0, "fx_td_cycloid", true),
+            exceeds("fx_lo_sine_printed", 1.0, "fx_lo_cycloid", true),
         ];
         verdict(count(&c) == 2, count(&c) == 1)
     } else if has("fy_min_linear") {
         let c = [
             v("fy_min_linear") < 0.0,
             v("fy_min_nonlinear") >= 0.0,
-            v("first_ratio_linear") > v("first_ratio_nonlinear"),
+            exceeds("first_ratio_linear", 1.0, "first_ratio_nonlinear", true),
             v("y_rms_diff_ratio") <= 0.1,
         ];
         verdict(count(&c) == 4, count(&c) >= 2)
@@ -139,13 +157,13 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
         verdict(count(&c) == 2, count(&c) == 1)
     } else if has("impacts_backlash") {
         let n = v("impacts_backlash") > 0.0;
-        let a = v("ddtheta_rms_backlash") >= 1.2 * v("ddtheta_rms_flex");
-        let s = v("tau_i_step_backlash") >= 1.2 * v("tau_i_step_flex");
+        let a = exceeds("ddtheta_rms_backlash", 1.2, "ddtheta_rms_flex", false);
+        let s = exceeds("tau_i_step_backlash", 1.2, "tau_i_step_flex", false);
         verdict(n && a && s, n && (a || s))
     } else if has("foot_rms_backlash") {
         let c = [
-            v("foot_rms_backlash") > v("foot_rms_flex"),
-            v("rebounds_backlash") > v("rebounds_flex"),
+            exceeds("foot_rms_backlash", 1.0, "foot_rms_flex", true),
+            exceeds("rebounds_backlash", 1.0, "rebounds_flex", true),
             v("rebounds_backlash") >= 2.0,
         ];
         verdict(count(&c) == 3, count(&c) >= 1)
@@ -158,7 +176,14 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
         assert!(soils.len() >= 3, "at least three soils: {soils:?}");
         let better = soils
             .iter()
-            .filter(|s| v(&format!("foot_rms_on_{s}")) < v(&format!("foot_rms_off_{s}")))
+            .filter(|s| {
+                exceeds(
+                    &format!("foot_rms_off_{s}"),
+                    1.0,
+                    &format!("foot_rms_on_{s}"),
+                    true,
+                )
+            })
             .count();
         let saturated = soils.iter().any(|s| {
             v(&format!("saturated_on_{s}")) > 0.0 || v(&format!("saturated_off_{s}")) > 0.0
@@ -246,6 +271,7 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         let twin = Section {
             values: s.values_doubled.clone(),
             verdict: s.verdict_doubled.clone(),
+            values_doubled: HashMap::new(),
             ..s.clone()
         };
         assert_eq!(

@@ -84,6 +84,9 @@ pub struct Claim {
     pub paper: &'static str,
     /// The runs (folders under runs/) the numbers come from.
     pub runs: Vec<String>,
+    /// The control: the run the tested one is compared with (the same
+    /// configuration but the one factor the claim is about) and its values.
+    pub control: &'static str,
     /// The numbers.
     pub measures: Vec<Measure>,
     /// The rule, in words, over the keys.
@@ -97,6 +100,9 @@ pub struct Claim {
     /// The verdict of the same rule on the runs with the plant at twice its
     /// rate (the convergence check); `None` if they were not run.
     pub verdict_doubled: Option<Verdict>,
+    /// The differences the rule judged against their change with the plant
+    /// rate doubled, one line each.
+    pub differences: Vec<String>,
 }
 
 impl Claim {
@@ -114,11 +120,78 @@ impl Claim {
     }
 }
 
-/// Collects measures and looks them up by key.
+/// Collects measures and looks them up by key; judges differences between
+/// two of them against their change with the plant rate doubled.
 #[derive(Debug, Default)]
-struct Ms(Vec<Measure>);
+struct Ms {
+    list: Vec<Measure>,
+    /// The twin claim's values (the plant at twice its rate) by key.
+    twin: Option<Vec<(String, f64)>>,
+    /// One line per difference judged, for the report.
+    differences: Vec<String>,
+}
 
 impl Ms {
+    /// Measures for a claim whose twin at twice the plant rate is `twin`.
+    fn new(twin: Option<&Claim>) -> Self {
+        Self {
+            twin: twin.map(|c| {
+                c.measures
+                    .iter()
+                    .map(|m| (m.key.clone(), m.value))
+                    .collect()
+            }),
+            ..Self::default()
+        }
+    }
+
+    fn value(&self, key: &str) -> f64 {
+        self.list
+            .iter()
+            .find(|m| m.key == key)
+            .map_or(f64::NAN, |m| m.value)
+    }
+
+    fn twin_value(&self, key: &str) -> Option<f64> {
+        let t = self.twin.as_ref()?;
+        t.iter().find(|(k, _)| k == key).map(|(_, v)| *v)
+    }
+
+    /// Whether `a` exceeds `factor` times `b` (`strict`: >, else >=) by more
+    /// than that difference changes with the plant rate doubled: a smaller
+    /// difference counts as none. Without a twin, the plain comparison.
+    fn exceeds(&mut self, a: &str, factor: f64, b: &str, strict: bool) -> bool {
+        let d = self.value(a) - factor * self.value(b);
+        let scaled = if factor == 1.0 {
+            format!("`{b}`")
+        } else {
+            format!("{factor} `{b}`")
+        };
+        let op = if strict { ">" } else { ">=" };
+        let Some((a2, b2)) = self.twin_value(a).zip(self.twin_value(b)) else {
+            return if strict { d > 0.0 } else { d >= 0.0 };
+        };
+        let change = (a2 - factor * b2 - d).abs();
+        if !change.is_finite() || !d.is_finite() {
+            self.differences.push(format!(
+                "`{a}` {op} {scaled}: not measured at both rates: does not count"
+            ));
+            return false;
+        }
+        let holds = if strict { d > change } else { d >= change };
+        self.differences.push(format!(
+            "`{a}` {op} {scaled}: difference {}, its change with the plant rate doubled {}: {}",
+            print_value(d),
+            print_value(change),
+            match (holds, d > 0.0 || (!strict && d == 0.0)) {
+                (true, _) => "holds",
+                (false, true) => "no difference (smaller than its change)",
+                (false, false) => "does not hold",
+            }
+        ));
+        holds
+    }
+
     fn put(
         &mut self,
         key: impl Into<String>,
@@ -128,7 +201,7 @@ impl Ms {
     ) -> f64 {
         let text = print_value(v);
         let value = text.parse().unwrap_or(f64::NAN);
-        self.0.push(Measure {
+        self.list.push(Measure {
             key: key.into(),
             text,
             value,
@@ -207,8 +280,8 @@ fn touchdown_peak(d: &Done, c: LegCol) -> f64 {
 }
 
 /// Figs 4-5: the planned foot height, velocity and acceleration, WG 0.5 vs EPFC 0.35.
-pub fn foot_planning(wg: &Planned, epfc: &Planned, t_t: [f64; 2]) -> Claim {
-    let mut ms = Ms::default();
+pub fn foot_planning(wg: &Planned, epfc: &Planned, t_t: [f64; 2], twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     ms.put(
         "t_transfer_wg",
         t_t[0],
@@ -260,8 +333,14 @@ pub fn foot_planning(wg: &Planned, epfc: &Planned, t_t: [f64; 2]) -> Claim {
     let same = (ye - yw).abs() <= 0.01 * yw;
     let conds = [
         (same, "same foot clearance (within 1 %)"),
-        (ve < vw, "EPFC velocity lower"),
-        (ae < aw, "EPFC acceleration lower"),
+        (
+            ms.exceeds("vy_peak_wg", 1.0, "vy_peak_epfc", true),
+            "EPFC velocity lower",
+        ),
+        (
+            ms.exceeds("ay_peak_wg", 1.0, "ay_peak_epfc", true),
+            "EPFC acceleration lower",
+        ),
     ];
     let (mut verdict, reason) = grade(&conds, 2, &[yw, ye, vw, ve, aw, ae]);
     if !same && verdict == Verdict::Partly {
@@ -269,11 +348,13 @@ pub fn foot_planning(wg: &Planned, epfc: &Planned, t_t: [f64; 2]) -> Claim {
     }
     Claim {
         id: "foot_planning",
+        control: "the WG 0.5 plan (`wg-ideal`) for the EPFC 0.35 plan; the same clearance and stroke, a shorter t_T: `vy_peak_wg`, `ay_peak_wg`",
         figures: vec![4, 5],
         title: "Planned foot trajectory, WG 0.5 vs EPFC 0.35",
         paper: "With EPFC at beta = 0.35 the same foot trajectory is achieved with lower velocity and acceleration, because t_T is longer.",
         runs: vec!["wg-ideal".into(), "epfc-ideal".into()],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "reproduced if |y_peak_epfc - y_peak_wg| <= 0.01 y_peak_wg and vy_peak_epfc < vy_peak_wg and ay_peak_epfc < ay_peak_wg; partly if the clearance matches and one of the two is lower; not otherwise".into(),
         verdict,
         reason,
@@ -283,8 +364,8 @@ pub fn foot_planning(wg: &Planned, epfc: &Planned, t_t: [f64; 2]) -> Claim {
 }
 
 /// Fig. 6: planned hip joint trajectory; null foot velocity at landing and lift-off.
-pub fn joint_planning(wg: &Planned) -> Claim {
-    let mut ms = Ms::default();
+pub fn joint_planning(wg: &Planned, twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     let lo = wg.theta[0].iter().copied().fold(f64::INFINITY, f64::min);
     let hi = wg.theta[0]
         .iter()
@@ -332,11 +413,13 @@ pub fn joint_planning(wg: &Planned) -> Claim {
     let (verdict, reason) = grade(&conds, 1, &[fr, sr]);
     Claim {
         id: "joint_planning",
+        control: "none needed: a property of one planned trajectory, judged against fixed bounds",
         figures: vec![6],
         title: "Planned hip joint trajectory, WG 0.5",
         paper: "Planning makes the foot velocity null at landing and lift-off, so the planned joint velocity is continuous.",
         runs: vec!["wg-ideal".into()],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "reproduced if foot_speed_event_ratio <= 0.02 and dtheta11_step_ratio <= 0.05; partly if one holds; not otherwise".into(),
         verdict,
         reason,
@@ -346,8 +429,8 @@ pub fn joint_planning(wg: &Planned) -> Claim {
 }
 
 /// Figs 7-8: torque terms, WG 0.5 vs EPFC 0.35.
-pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
-    let mut ms = Ms::default();
+pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     let iw = ms.put(
         "tau_i_air_p90_wg",
         air_p90(wg, LegCol::TauI1),
@@ -410,8 +493,14 @@ pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
     );
     let gr = ge / gw;
     let conds = [
-        (iw > ie, "inertial term higher for WG"),
-        (cw > ce, "Coriolis term higher for WG"),
+        (
+            ms.exceeds("tau_i_air_p90_wg", 1.0, "tau_i_air_p90_epfc", true),
+            "inertial term higher for WG",
+        ),
+        (
+            ms.exceeds("tau_c_air_p90_wg", 1.0, "tau_c_air_p90_epfc", true),
+            "Coriolis term higher for WG",
+        ),
         (
             (gr - 1.0).abs() <= 0.25,
             "gravity term similar (means within 25 %)",
@@ -421,11 +510,13 @@ pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
     let (verdict, reason) = grade(&conds, 2, &[iw, ie, cw, ce, gw, ge, sr]);
     Claim {
         id: "torque_gait",
+        control: "`epfc-ideal` for `wg-ideal` (the same robot, joints and ground; only beta, so t_T, differs): the `_epfc` values",
         figures: vec![7, 8],
         title: "Hip torque terms, WG 0.5 vs EPFC 0.35",
         paper: "The inertial and Coriolis terms are higher for WG 0.5 (shorter t_T), gravity is similar, and the inertial term spikes at touchdown.",
         runs: vec!["wg-ideal".into(), "epfc-ideal".into()],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "four conditions: tau_i_air_p90_wg > tau_i_air_p90_epfc; tau_c_air_p90_wg > tau_c_air_p90_epfc; |tau_g_mean_epfc / tau_g_mean_wg - 1| <= 0.25; tau_i_spike_ratio_wg >= 2. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
         verdict,
         reason,
@@ -436,8 +527,8 @@ pub fn torque_gait(wg: &Done, epfc: &Done) -> Claim {
 
 /// Fig. 9: f_1xF at touchdown and lift-off, cycloid vs the printed sinusoid
 /// (reading B); the other reading (A) is measured beside it.
-pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done) -> Claim {
-    let mut ms = Ms::default();
+pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     // Touchdown: the foot's actual landings, which come up to ~60 ms before
     // the planned ones as the body sags (MODEL.md section 3.5); lift-off:
     // the planned ones, where the feet leave.
@@ -505,8 +596,14 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done) -> Claim {
         "peak |f_1xF| over the run, reading A",
     );
     let conds = [
-        (ts > tc, "printed sinusoid higher at touchdown"),
-        (ls > lc, "printed sinusoid higher at lift-off"),
+        (
+            ms.exceeds("fx_td_sine_printed", 1.0, "fx_td_cycloid", true),
+            "printed sinusoid higher at touchdown",
+        ),
+        (
+            ms.exceeds("fx_lo_sine_printed", 1.0, "fx_lo_cycloid", true),
+            "printed sinusoid higher at lift-off",
+        ),
     ];
     let (verdict, mut reason) = grade(&conds, 1, &[tc, ts, lc, ls]);
     let pct = |x: f64, base: f64| 100.0 * (x / base - 1.0);
@@ -525,6 +622,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done) -> Claim {
     );
     Claim {
         id: "fx_trajectory",
+        control: "`wg-ideal`, the cycloid, for the printed sinusoid `wg-sine-printed-ideal` (only the trajectory differs): the `_cycloid` values",
         figures: vec![9],
         title: "Horizontal ground force, cycloid vs sinusoid",
         paper: "The sinusoidal foot trajectory imposes higher f_1xF, particularly at landing and take-off.",
@@ -533,7 +631,8 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done) -> Claim {
             "wg-sine-printed-ideal".into(),
             "wg-sine-ideal".into(),
         ],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "reproduced if fx_td_sine_printed > fx_td_cycloid and fx_lo_sine_printed > fx_lo_cycloid; partly if one holds; not otherwise (reading A's numbers are printed, not judged)".into(),
         verdict,
         reason,
@@ -543,8 +642,8 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done) -> Claim {
 }
 
 /// Figs 10-11: linear vs non-linear ground.
-pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64) -> Claim {
-    let mut ms = Ms::default();
+pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64, twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     let fl = ms.put(
         "fy_min_linear",
         legc(lin, 1, LegCol::Fy)
@@ -586,17 +685,22 @@ pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64) -> Claim {
     let conds = [
         (fl < 0.0, "linear ground pulls the foot (f_1yF < 0)"),
         (fnl >= 0.0, "non-linear ground never pulls"),
-        (jl > jn, "linear force jumps more at contact"),
+        (
+            ms.exceeds("first_ratio_linear", 1.0, "first_ratio_nonlinear", true),
+            "linear force jumps more at contact",
+        ),
         (dr <= 0.1, "y_1F similar (RMS difference <= 0.1 F_C)"),
     ];
     let (verdict, reason) = grade(&conds, 2, &[fl, fnl, jl, jn, dr]);
     Claim {
         id: "ground_model",
+        control: "`wg-ideal`, the non-linear ground, for the linear ground `wg-linear-ideal` (only the ground model differs): the `_nonlinear` values",
         figures: vec![10, 11],
         title: "Linear vs non-linear ground",
         paper: "y_1F is similar for both models, but the linear model gives f_1yF < 0 (the ground pulls) and a jump at contact; the non-linear model has neither.",
         runs: vec!["wg-linear-ideal".into(), "wg-ideal".into()],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "four conditions: fy_min_linear < 0; fy_min_nonlinear >= 0; first_ratio_linear > first_ratio_nonlinear; y_rms_diff_ratio <= 0.1. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
         verdict,
         reason,
@@ -606,8 +710,8 @@ pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64) -> Claim {
 }
 
 /// Figs 12-13: friction and flexibility vs ideal joints.
-pub fn flexible(flex: &Done, ideal: &Done) -> Claim {
-    let mut ms = Ms::default();
+pub fn flexible(flex: &Done, ideal: &Done, twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     let both: Vec<bool> = airborne(flex)
         .iter()
         .zip(airborne(ideal))
@@ -666,11 +770,13 @@ pub fn flexible(flex: &Done, ideal: &Done) -> Claim {
     let (verdict, reason) = grade(&conds, 2, &[dr, er, tsr, asr]);
     Claim {
         id: "flexible",
+        control: "`wg-ideal`, ideal joints, for `wg-flexible` (only the joint model differs): `tau_i_diff_ratio` and the spike ratios against its",
         figures: vec![12, 13],
         title: "Joints with friction and flexibility: torque terms and joint motion",
         paper: "With friction and flexibility the torque terms and joint motion are almost as with ideal joints (Figs 7, 6), with large spikes at landing.",
         runs: vec!["wg-flexible".into(), "wg-ideal".into()],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "four conditions: tau_i_diff_ratio <= 0.25; theta11_err_ratio <= 0.05; tau_i_spike_ratio_flex >= 2; ddtheta_spike_ratio_flex >= 2. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
         verdict,
         reason,
@@ -701,8 +807,8 @@ fn rebounds(d: &Done) -> (u32, f64) {
 }
 
 /// Fig. 14: the foot trajectory with flexible joints: smooth, a small rebound.
-pub fn flexible_foot(flex: &Done, foot_clearance: f64) -> Claim {
-    let mut ms = Ms::default();
+pub fn flexible_foot(flex: &Done, foot_clearance: f64, twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     ms.put(
         "foot_rms_flex",
         foot_rms(flex),
@@ -729,11 +835,13 @@ pub fn flexible_foot(flex: &Done, foot_clearance: f64) -> Claim {
     let (verdict, reason) = grade(&conds, 1, &[n, h]);
     Claim {
         id: "flexible_foot",
+        control: "none: the rebound is judged against the foot clearance F_C (a fixed bound)",
         figures: vec![14],
         title: "Foot trajectory with friction and flexibility",
         paper: "The foot trajectory is quite smooth, with a small rebound of y_1F after touchdown.",
         runs: vec!["wg-flexible".into()],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "reproduced if rebounds_flex >= 1 and rebound_height_flex <= 0.1 F_C (0.01 m); partly if one holds; not otherwise".into(),
         verdict,
         reason,
@@ -743,8 +851,8 @@ pub fn flexible_foot(flex: &Done, foot_clearance: f64) -> Claim {
 }
 
 /// Figs 15-16: backlash adds chattering to the inertial torque and joint acceleration.
-pub fn backlash(bl: &Done, flex: &Done) -> Claim {
-    let mut ms = Ms::default();
+pub fn backlash(bl: &Done, flex: &Done, twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     let imp = legc(bl, 1, LegCol::Impacts1);
     let count = imp.last().copied().unwrap_or(f64::NAN) - imp.first().copied().unwrap_or(0.0);
     let n = ms.put(
@@ -800,11 +908,11 @@ pub fn backlash(bl: &Done, flex: &Done) -> Claim {
     let conds = [
         (n > 0.0, "gear impacts occur"),
         (
-            ab >= 1.2 * af,
+            ms.exceeds("ddtheta_rms_backlash", 1.2, "ddtheta_rms_flex", false),
             "joint acceleration RMS >= 1.2x without backlash",
         ),
         (
-            sb >= 1.2 * sf,
+            ms.exceeds("tau_i_step_backlash", 1.2, "tau_i_step_flex", false),
             "inertial torque chatter >= 1.2x without backlash",
         ),
     ];
@@ -814,11 +922,13 @@ pub fn backlash(bl: &Done, flex: &Done) -> Claim {
     }
     Claim {
         id: "backlash",
+        control: "`wg-flexible`, the same joints without backlash, for `wg-backlash`: the `_flex` values",
         figures: vec![15, 16],
         title: "Backlash: chattering in torque and joint acceleration",
         paper: "With backlash the inertial torque and the joint acceleration chatter, from the multiple impacts at the gear.",
         runs: vec!["wg-backlash".into(), "wg-flexible".into()],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "reproduced if impacts_backlash > 0 and ddtheta_rms_backlash >= 1.2 ddtheta_rms_flex and tau_i_step_backlash >= 1.2 tau_i_step_flex; partly if there are impacts and one of the two holds; not otherwise".into(),
         verdict,
         reason,
@@ -828,8 +938,8 @@ pub fn backlash(bl: &Done, flex: &Done) -> Claim {
 }
 
 /// Fig. 17: backlash degrades the foot trajectory, with several rebounds.
-pub fn backlash_foot(bl: &Done, flex: &Done) -> Claim {
-    let mut ms = Ms::default();
+pub fn backlash_foot(bl: &Done, flex: &Done, twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     let rf = ms.put(
         "foot_rms_flex",
         foot_rms(flex),
@@ -861,18 +971,26 @@ pub fn backlash_foot(bl: &Done, flex: &Done) -> Claim {
         "highest y_1F in those rebounds, with backlash",
     );
     let conds = [
-        (rb > rf, "foot tracking worse with backlash"),
-        (nb > nf, "more rebounds with backlash"),
+        (
+            ms.exceeds("foot_rms_backlash", 1.0, "foot_rms_flex", true),
+            "foot tracking worse with backlash",
+        ),
+        (
+            ms.exceeds("rebounds_backlash", 1.0, "rebounds_flex", true),
+            "more rebounds with backlash",
+        ),
         (nb >= 2.0, "several (>= 2) rebounds"),
     ];
     let (verdict, reason) = grade(&conds, 1, &[rf, rb, nf, nb]);
     Claim {
         id: "backlash_foot",
+        control: "`wg-flexible`, the same joints without backlash, for `wg-backlash`: the `_flex` values",
         figures: vec![17],
         title: "Foot trajectory with backlash",
         paper: "With backlash the foot trajectory following degrades and several rebounds occur.",
         runs: vec!["wg-backlash".into(), "wg-flexible".into()],
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: "three conditions: foot_rms_backlash > foot_rms_flex; rebounds_backlash > rebounds_flex; rebounds_backlash >= 2. Reproduced if all hold, partly if 1 or 2, not otherwise".into(),
         verdict,
         reason,
@@ -881,9 +999,16 @@ pub fn backlash_foot(bl: &Done, flex: &Done) -> Claim {
     }
 }
 
+/// A run's experiment name without the convergence twin's suffix.
+fn base_name(d: &Done) -> &str {
+    let n = d.exp.name.as_str();
+    n.strip_suffix(super::experiments::DOUBLED_SUFFIX)
+        .unwrap_or(n)
+}
+
 /// Section V.1 / ref. 23: force feedback with a saturating actuator on several soils.
-pub fn force_feedback(runs: &[&Done]) -> Claim {
-    let mut ms = Ms::default();
+pub fn force_feedback(runs: &[&Done], twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
     let mut conds_held = Vec::new();
     let mut values = Vec::new();
     let mut saturated = 0.0;
@@ -893,8 +1018,8 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
             .iter()
             .filter_map(|&on| {
                 let name = ff_name(soil, on);
-                let d = runs.iter().find(|d| d.exp.name == name)?;
-                d.invalid().map(|why| format!("`{name}`: {why}"))
+                let d = runs.iter().find(|d| base_name(d) == name)?;
+                d.invalid().map(|why| format!("`{}`: {why}", d.exp.name))
             })
             .collect();
         if !invalid.is_empty() {
@@ -903,7 +1028,7 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
         }
         for on in [true, false] {
             let name = ff_name(soil, on);
-            let d = runs.iter().find(|d| d.exp.name == name);
+            let d = runs.iter().find(|d| base_name(d) == name);
             let s = |k: fn(&Summary) -> f64| d.map_or(f64::NAN, |d| k(&d.summary));
             let tag = if on { "on" } else { "off" };
             let ff = if on { "with" } else { "without" };
@@ -939,8 +1064,13 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
             );
             values.push(f);
         }
-        let n = values.len();
-        conds_held.push((values[n - 2] < values[n - 1], soil));
+        let held = ms.exceeds(
+            &format!("foot_rms_off_{soil}"),
+            1.0,
+            &format!("foot_rms_on_{soil}"),
+            true,
+        );
+        conds_held.push((held, soil));
     }
     let conds: Vec<(bool, String)> = conds_held
         .iter()
@@ -969,6 +1099,7 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
     }
     Claim {
         id: "force_feedback",
+        control: "per soil, the same walk with force feedback off (`ff-SOIL-off`) for the one with it on: the `_off_` values",
         figures: vec![],
         title: "Force feedback, weak actuator, several soils",
         paper: "Force feedback (the cascade G_c1, G_c2) is superior with non-ideal actuators that saturate and with variable ground (ref. 23).",
@@ -976,7 +1107,8 @@ pub fn force_feedback(runs: &[&Done]) -> Claim {
             .iter()
             .flat_map(|s| [ff_name(s, true), ff_name(s, false)])
             .collect(),
-        measures: ms.0,
+        measures: ms.list,
+        differences: ms.differences,
         rule: format!(
             "per soil: foot_rms_on_SOIL < foot_rms_off_SOIL; reproduced if it holds on every soil and some run saturates (tau_max = {FF_TORQUE_MAX_NM} N m), partly if on at least one soil, not otherwise"
         ),

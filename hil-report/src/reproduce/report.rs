@@ -85,7 +85,7 @@ pub fn markdown(
         .count();
     let _ = writeln!(
         s,
-        "Convergence: every experiment ran twice, with the plant at f_sr = {f1:.0} kHz and at {f2:.0} kHz (the `-2x` runs). Each table prints every number at both rates and the change; the verdict at {f2:.0} kHz, by the same rule, is beside each verdict. {same} of {} claims have the same verdict at both rates.\n",
+        "Convergence: every experiment ran twice, with the plant at f_sr = {f1:.0} kHz and at {f2:.0} kHz (the `-2x` runs). Each table prints every number at both rates and the change; the verdict at {f2:.0} kHz, by the same rule, is beside each verdict. {same} of {} claims have the same verdict at both rates. A rule's comparison of two runs counts a difference only where it is larger than the change of that difference with the plant rate doubled (the verdicts at {f2:.0} kHz compare plainly).\n",
         claims.len()
     );
     let _ = write!(
@@ -194,7 +194,18 @@ pub fn markdown(
                 cell(&m.what)
             );
         }
-        let _ = writeln!(s, "\nRule: {}\n", c.rule);
+        let _ = writeln!(s, "\nControl: {}.\n", c.control);
+        let _ = writeln!(s, "Rule: {}\n", c.rule);
+        if !c.differences.is_empty() {
+            let _ = writeln!(
+                s,
+                "A difference between two runs counts only if it exceeds its own change with the plant rate doubled ({f1:.0} to {f2:.0} kHz):\n"
+            );
+            for d in &c.differences {
+                let _ = writeln!(s, "- {d}");
+            }
+            s.push('\n');
+        }
         let _ = writeln!(s, "Verdict: **{}** ({})\n", c.verdict, c.reason);
         if let Some(v) = c.verdict_doubled {
             let _ = writeln!(s, "At {f2:.0} kHz, by the same rule: {v}\n");
@@ -281,9 +292,11 @@ pub fn json(
             "paper": c.paper,
             "runs": c.runs,
             "measures": c.measures.iter().map(|m| json!({"key": m.key, "value": m.value, "text": m.text, "unit": m.unit, "what": m.what, "value_doubled_rate": m.doubled})).collect::<Vec<_>>(),
+            "control": c.control,
             "rule": c.rule,
             "verdict": c.verdict.to_string(),
             "verdict_doubled_rate": c.verdict_doubled.map(|v| v.to_string()),
+            "differences": c.differences,
             "reason": c.reason,
             "reading": c.model_note,
         })).collect::<Vec<_>>(),
