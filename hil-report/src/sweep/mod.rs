@@ -5,6 +5,7 @@
 //! resumable and shardable; `hil sweep merge` joins shards and `hil sweep
 //! plot` draws heat-maps and line plots.
 
+pub mod array;
 pub mod axis;
 pub mod exec;
 pub mod figures;

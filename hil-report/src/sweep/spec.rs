@@ -39,6 +39,11 @@ impl Shard {
         Ok(Self { part, count })
     }
 
+    /// The folder of this shard under a sweep's output folder with `--shard auto`: `shard-I-of-N`.
+    pub fn dir_name(&self) -> String {
+        format!("shard-{}-of-{}", self.part, self.count)
+    }
+
     /// Whether point `index` belongs to this shard.
     pub fn owns(&self, index: usize) -> bool {
         index % self.count == self.part

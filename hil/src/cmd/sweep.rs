@@ -45,8 +45,10 @@ pub struct SweepRunArgs {
     /// Output folder: sweep.csv, sweep.toml, points/, runs/.
     #[arg(short, long, value_name = "DIR", default_value = "hil-sweep")]
     pub out: PathBuf,
-    /// Run only every N-th point starting at i (0-based: 0/N .. N-1/N).
-    #[arg(long, value_name = "i/N")]
+    /// Run only every N-th point starting at i (0-based: 0/N .. N-1/N), into --out.
+    /// `auto`: i and N from the job array (Slurm's SLURM_ARRAY_TASK_*; `auto/N`
+    /// under Kubernetes Indexed Jobs, i = JOB_COMPLETION_INDEX), into OUT/shard-i-of-N.
+    #[arg(long, value_name = "i/N|auto|auto/N")]
     pub shard: Option<String>,
     /// Parallel runs (default: the machine's cores).
     #[arg(short, long, value_name = "N")]
@@ -125,15 +127,21 @@ impl SweepRunArgs {
 
     /// The run options.
     pub fn options(&self) -> Result<SweepOptions, HilError> {
-        let shard = match &self.shard {
-            Some(s) => Shard::parse(s)?,
-            None => Shard::ALL,
+        let (shard, out) = match &self.shard {
+            None => (Shard::ALL, self.out.clone()),
+            Some(s) => match sweep::array::Auto::parse(s) {
+                None => (Shard::parse(s)?, self.out.clone()),
+                Some(auto) => {
+                    let shard = auto?.resolve(|k| std::env::var(k).ok())?;
+                    (shard, self.out.join(shard.dir_name()))
+                }
+            },
         };
         if self.jobs == Some(0) {
             return Err(HilError::BadInput("--jobs 0: at least one".into()));
         }
         Ok(SweepOptions {
-            out: self.out.clone(),
+            out,
             shard,
             jobs: self.jobs,
             keep_runs: self.keep_runs,
