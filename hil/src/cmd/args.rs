@@ -93,6 +93,20 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Print only this number from the summary on stdout (e.g. tracking.foot_rms_m),
+    /// for an optimiser; the rest goes to stderr, no plots. A run that does not
+    /// complete prints nothing and exits non-zero (see --objective-penalty).
+    #[arg(long, value_name = "KEY")]
+    pub objective: Option<String>,
+    /// With --objective: for a run that does not complete (faulted, failed,
+    /// stopped) or whose value is not finite, print X and exit 0.
+    #[arg(
+        long = "objective-penalty",
+        value_name = "X",
+        allow_hyphen_values = true,
+        requires = "objective"
+    )]
+    pub objective_penalty: Option<String>,
 }
 
 impl ConfigArgs {

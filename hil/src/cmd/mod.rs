@@ -11,6 +11,7 @@ pub mod controller;
 pub mod dbc;
 pub mod doctor;
 pub mod firmware;
+pub mod objective;
 pub mod pade;
 pub mod plot;
 pub mod reproduce;

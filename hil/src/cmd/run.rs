@@ -2,6 +2,7 @@
 //! (the plant side alone, for controllers on a real bus).
 
 use super::args::RunArgs;
+use super::objective::Objective;
 use hil_engine::run::{self, Event, RunOptions};
 use hil_engine::summary::{Firmware, Summary};
 use hil_engine::HilError;
@@ -11,11 +12,16 @@ use std::path::Path;
 
 /// `hil run` (`spawn_controllers`) and `hil plant`.
 pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
+    let objective = match &args.objective {
+        Some(k) => Some(Objective::parse(k, args.objective_penalty.as_deref())?),
+        None => None,
+    };
     let cfg = args.build()?;
+    let quiet = args.quiet || objective.is_some();
     let opts = RunOptions {
         out: args.out.clone(),
         force: args.force,
-        progress: (!args.quiet && std::io::stderr().is_terminal()).then(crate::progress::ticks),
+        progress: (!quiet && std::io::stderr().is_terminal()).then(crate::progress::ticks),
         spawn_controllers,
         controller_exe: None,
         stop: Some(crate::interrupt::flag()),
@@ -23,6 +29,13 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
     };
     let outcome = run::run(&cfg, &opts)?;
     crate::progress::clear();
+    if let Some(o) = objective {
+        // stdout carries the number alone; the summary goes to stderr.
+        let _ = write_summary(&mut std::io::stderr().lock(), &outcome.summary, &opts);
+        let value = o.outcome(&outcome.summary, outcome.failure)?;
+        crate::say!("{value}");
+        return Ok(());
+    }
     print_summary(&outcome.summary, &opts);
     after_run(&opts.out);
     match outcome.failure {
