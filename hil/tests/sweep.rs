@@ -327,3 +327,94 @@ fn failed_points_are_rows_and_bad_keys_are_refused_before_any_run() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--shard"));
 }
+
+/// `hil sweep --shard auto` with a job array's variables (set on the child
+/// only, never in this process): each task's folder `OUT/shard-i-of-N`, the
+/// merge equal to the unsharded table; no array, or two that disagree, refused.
+#[test]
+fn shard_auto_takes_the_task_from_the_environment() {
+    let grid = [
+        "--set-grid",
+        "controller.kp[0]=[1000,1500,2000]",
+        "--duration",
+        "0.25",
+    ];
+    let run = |out: &Path, env: &[(&str, &str)]| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_hil"));
+        c.args(["sweep", "--quiet", "--out", out.to_str().unwrap()])
+            .args(["--shard", "auto"])
+            .args(grid);
+        for k in [
+            "SLURM_ARRAY_TASK_ID",
+            "SLURM_ARRAY_TASK_MIN",
+            "SLURM_ARRAY_TASK_MAX",
+            "SLURM_ARRAY_TASK_STEP",
+            "SLURM_ARRAY_TASK_COUNT",
+            "JOB_COMPLETION_INDEX",
+        ] {
+            c.env_remove(k);
+        }
+        c.envs(env.iter().copied()).output().expect("hil runs")
+    };
+    let whole = scratch("sweep-auto-whole");
+    let mut args = vec!["sweep", "--quiet", "--out", whole.to_str().unwrap()];
+    args.extend_from_slice(&grid);
+    ok(&args);
+    let arr = scratch("sweep-auto");
+    // --array=3-5:2 (ids 3 and 5): tasks 0 and 1 of 2.
+    for id in ["3", "5"] {
+        let o = run(
+            &arr,
+            &[
+                ("SLURM_ARRAY_TASK_ID", id),
+                ("SLURM_ARRAY_TASK_MIN", "3"),
+                ("SLURM_ARRAY_TASK_MAX", "5"),
+                ("SLURM_ARRAY_TASK_STEP", "2"),
+                ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ],
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let parts: Vec<String> = (0..2)
+        .map(|i| {
+            arr.join(format!("shard-{i}-of-2/sweep.csv"))
+                .to_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    let merged = arr.join("sweep.csv");
+    ok(&[
+        "sweep",
+        "merge",
+        &parts[0],
+        &parts[1],
+        "-o",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        std::fs::read(&merged).unwrap(),
+        std::fs::read(whole.join("sweep.csv")).unwrap()
+    );
+    // Kubernetes: the index and the count given as auto/N.
+    let k8s = scratch("sweep-auto-k8s");
+    let o = run(&k8s, &[("JOB_COMPLETION_INDEX", "1")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("auto/N"));
+    let fresh = scratch("sweep-auto-none");
+    let o = run(&fresh, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not in a job array"));
+    let o = run(
+        &fresh,
+        &[
+            ("SLURM_ARRAY_TASK_ID", "0"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ("JOB_COMPLETION_INDEX", "1"),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("Slurm says shard 0/2"));
+    assert!(!fresh.exists(), "nothing was run");
+}
