@@ -33,6 +33,8 @@ pub struct FigureFile {
     pub number: Option<u8>,
     /// File stem under the output folder (`.png` and `.svg`).
     pub stem: &'static str,
+    /// The claim a picture beyond the paper's figures illustrates (its id).
+    pub claim: Option<&'static str>,
 }
 
 /// What the command produced.
@@ -71,6 +73,10 @@ struct RunSet<'a> {
     flex: &'a Done,
     bl: &'a Done,
     ff: Vec<&'a Done>,
+    /// WG at each duty factor of the transfer-time study.
+    tt: Vec<&'a Done>,
+    /// Every gait at beta 0.5.
+    gaits: Vec<(&'static str, &'a Done)>,
 }
 
 impl<'a> RunSet<'a> {
@@ -94,6 +100,14 @@ impl<'a> RunSet<'a> {
             flex: get("wg-flexible")?,
             bl: get("wg-backlash")?,
             ff,
+            tt: experiments::TT_BETAS
+                .iter()
+                .map(|b| get(&experiments::gait_name("wg", *b)))
+                .collect::<Result<_, _>>()?,
+            gaits: controller::config::Gait::NAMES
+                .iter()
+                .map(|g| Ok((*g, get(&experiments::gait_name(g, 0.5))?)))
+                .collect::<Result<_, HilError>>()?,
         })
     }
 
@@ -129,6 +143,8 @@ impl<'a> RunSet<'a> {
             claims::backlash(self.bl, self.flex, tw(7)),
             claims::backlash_foot(self.bl, self.flex, tw(8)),
             claims::force_feedback(&self.ff, tw(9)),
+            claims::transfer_time(&self.tt, tw(10)),
+            claims::support(&self.gaits, tw(11)),
         ];
         for c in &mut claims {
             for r in &mut c.runs {
@@ -160,6 +176,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
         .map_err(|e| HilError::io(format!("creating {}", opts.out.display()), e))?;
     let mut exps = experiments::paper_experiments();
     exps.extend(experiments::ff_experiments());
+    exps.extend(experiments::gait_experiments());
     // The convergence check: every experiment again with the plant at twice
     // its rate; each claim is computed on both sets.
     let doubled: Vec<Experiment> = exps.iter().map(experiments::doubled).collect();
@@ -255,6 +272,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
             figures::foot_resulting(bl, "WG, β = 0.5, friction, flexibility and backlash"),
         ),
         (None, "force-feedback", figures::force_feedback(&ff)),
+        (None, "transfer-time", figures::transfer_time(&base.tt)),
     ];
     let files = write_pictures(&pictures, &opts.out, opts.threads)?;
 
@@ -325,6 +343,11 @@ fn write_pictures(
         .map(|(number, stem, _)| FigureFile {
             number: *number,
             stem,
+            claim: match *stem {
+                "force-feedback" => Some("force_feedback"),
+                "transfer-time" => Some("transfer_time"),
+                _ => None,
+            },
         })
         .collect())
 }

@@ -189,6 +189,49 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
             v(&format!("saturated_on_{s}")) > 0.0 || v(&format!("saturated_off_{s}")) > 0.0
         });
         verdict(saturated && better == soils.len(), saturated && better >= 1)
+    } else if has("tau_i_air_slope") {
+        // The slope recomputed here from the printed points.
+        let tags: Vec<&str> = sec
+            .values
+            .keys()
+            .filter_map(|k| k.strip_prefix("tau_i_air_p90_b"))
+            .collect();
+        assert_eq!(tags.len(), 4, "four duty factors: {tags:?}");
+        let pts: Vec<(f64, f64)> = tags
+            .iter()
+            .map(|t| {
+                (
+                    v(&format!("t_transfer_b{t}")).ln(),
+                    v(&format!("tau_i_air_p90_b{t}")).ln(),
+                )
+            })
+            .collect();
+        let n = pts.len() as f64;
+        let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+        let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+        let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+            / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+        assert!(
+            (slope - v("tau_i_air_slope")).abs() < 5e-3,
+            "slope {slope} vs printed {}",
+            v("tau_i_air_slope")
+        );
+        let s = v("tau_i_air_slope");
+        verdict((-2.5..=-1.5).contains(&s), s < 0.0)
+    } else if has("support_min_planned_wg") {
+        let gaits: Vec<&str> = sec
+            .values
+            .keys()
+            .filter_map(|k| k.strip_prefix("support_min_planned_"))
+            .collect();
+        assert_eq!(gaits.len(), 6, "six gaits: {gaits:?}");
+        let met = gaits
+            .iter()
+            .all(|g| v(&format!("support_min_{g}")) >= v(&format!("support_min_planned_{g}")));
+        let short = gaits
+            .iter()
+            .all(|g| v(&format!("support_short_share_{g}")) <= 0.05);
+        verdict(met, short)
     } else {
         panic!("unknown section {:?}", sec.title)
     }
@@ -254,7 +297,7 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         .collect();
     assert_eq!(
         sections.len(),
-        10,
+        12,
         "claims: {:?}",
         sections.iter().map(|s| &s.title).collect::<Vec<_>>()
     );
@@ -318,6 +361,26 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         get("impacts_backlash"),
         imp.last().unwrap() - imp[0],
         "leg-1 hip impacts",
+    );
+    // The fewest feet on the ground in WG, and how often fewer than planned,
+    // from the contact columns (after the first 0.1 s).
+    let t = column(&runs.join("wg-ideal"), "t");
+    let contact: Vec<Vec<f64>> = (1..=6)
+        .map(|i| column(&runs.join("wg-ideal"), &format!("leg{i}_contact")))
+        .collect();
+    let settle = t.iter().position(|x| *x >= t[0] + 0.1).unwrap();
+    let feet: Vec<f64> = (settle..t.len())
+        .map(|k| contact.iter().map(|c| c[k]).sum())
+        .collect();
+    close(
+        get("support_min_wg"),
+        feet.iter().copied().fold(f64::INFINITY, f64::min),
+        "fewest feet on the ground, WG",
+    );
+    close(
+        get("support_short_share_wg"),
+        feet.iter().filter(|f| **f < 3.0).count() as f64 / feet.len() as f64,
+        "share of ticks with fewer than 3 feet, WG",
     );
     let imp2 = column(&runs.join("wg-backlash-2x"), "leg1_impacts1");
     let printed2 = sections

@@ -2,7 +2,7 @@
 //! verdict each rule gives on those numbers (as printed: values are rounded
 //! to the printed digits before any rule sees them).
 
-use super::experiments::{ff_name, Done, FF_SOILS, FF_TORQUE_MAX_NM};
+use super::experiments::{ff_name, Done, FF_SOILS, FF_TORQUE_MAX_NM, TT_BETAS};
 use super::figures::{self, Planned};
 use super::metrics as m;
 use hil_engine::log::columns::{Col, LegCol};
@@ -270,7 +270,7 @@ fn airborne(d: &Done) -> Vec<bool> {
 const SMOOTH_Q: f64 = 0.9;
 
 /// The 90th percentile of |v| while foot 1 is in the air (the smooth part).
-fn air_p90(d: &Done, c: LegCol) -> f64 {
+pub(super) fn air_p90(d: &Done, c: LegCol) -> f64 {
     m::quantile_abs(legc(d, 1, c), &airborne(d), SMOOTH_Q)
 }
 
@@ -995,6 +995,161 @@ pub fn backlash_foot(bl: &Done, flex: &Done, twin: Option<&Claim>) -> Claim {
         verdict,
         reason,
         model_note: "Rebound = foot 1 losing contact more than 50 ms away from a planned lift-off (contact latched per MODEL.md section 6); a foot that lands early and bounces before its planned support counts.",
+        verdict_doubled: None,
+    }
+}
+
+/// Least-squares slope of ln y against ln x.
+fn log_slope(x: &[f64], y: &[f64]) -> f64 {
+    let (lx, ly): (Vec<f64>, Vec<f64>) = x.iter().zip(y).map(|(a, b)| (a.ln(), b.ln())).unzip();
+    let n = lx.len() as f64;
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = lx.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+/// Beyond the figures: the in-air inertial torque grows as the transfer
+/// time t_T = (1 - beta) T shrinks, roughly as 1 / t_T^2 (the same stroke in
+/// less time: accelerations scale as 1 / t_T^2). `runs` are WG at each of
+/// [`TT_BETAS`], in that order.
+pub fn transfer_time(runs: &[&Done], twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
+    let (mut tts, mut taus) = (Vec::new(), Vec::new());
+    for (beta, d) in TT_BETAS.iter().zip(runs) {
+        let tag = format!("b{:03.0}", beta * 100.0);
+        let c = d.cfg.legs[0];
+        let tt = ms.put(
+            format!("t_transfer_{tag}"),
+            f64::from((1.0 - c.duty_factor) * c.step_length / c.body_velocity),
+            "s",
+            format!("transfer time t_T, WG beta {beta}"),
+        );
+        let tau = ms.put(
+            format!("tau_i_air_p90_{tag}"),
+            air_p90(d, LegCol::TauI1),
+            "N m",
+            format!("90th percentile of abs(tau_11I) while foot 1 is in the air, WG beta {beta}"),
+        );
+        tts.push(tt);
+        taus.push(tau);
+    }
+    let slope = ms.put(
+        "tau_i_air_slope",
+        log_slope(&tts, &taus),
+        "",
+        "least-squares slope of ln tau_i_air_p90 against ln t_T over the four duty factors (1 / t_T^2: -2)",
+    );
+    let conds = [
+        (
+            (-2.5..=-1.5).contains(&slope),
+            "slope within -2 +- 0.5 (roughly 1 / t_T^2)",
+        ),
+        (
+            slope < 0.0,
+            "the in-air inertial torque grows as t_T shrinks",
+        ),
+    ];
+    let mut values = tts.clone();
+    values.extend(&taus);
+    values.push(slope);
+    let (verdict, reason) = grade(&conds, 1, &values);
+    Claim {
+        id: "transfer_time",
+        control: "none: one gait over four duty factors, the slope judged against the 1 / t_T^2 scaling",
+        figures: vec![],
+        title: "In-air inertial torque against the transfer time (WG, four duty factors)",
+        paper: "Shorter transfer times (higher duty factors) need higher accelerations, so the inertial torque grows (Section V on Figs 7-8; roughly as 1 / t_T^2).",
+        runs: runs.iter().map(|d| base_name(d).to_string()).collect(),
+        measures: ms.list,
+        differences: ms.differences,
+        rule: "reproduced if -2.5 <= tau_i_air_slope <= -1.5 (and so < 0); partly if only tau_i_air_slope < 0; not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "t_T = (1 - beta) L_S / V_F with the same stroke and clearance at every beta (MODEL.md section 3); tau_11I is the hip row of H q'', so it includes the hip's coupling to the body, which does not scale with t_T.",
+        verdict_doubled: None,
+    }
+}
+
+/// Beyond the figures: the fewest feet on the ground in each gait, planned
+/// and logged. `runs` are (gait, run) at beta 0.5.
+pub fn support(runs: &[(&str, &Done)], twin: Option<&Claim>) -> Claim {
+    let mut ms = Ms::new(twin);
+    let mut values = Vec::new();
+    let (mut all_met, mut short_ok) = (true, true);
+    for (gait, d) in runs {
+        let n = d.cfg.legs.len();
+        let t = col(d, Col::T);
+        let count = |c: LegCol| -> Vec<f64> {
+            (0..t.len())
+                .map(|k| (1..=n).map(|i| legc(d, i, c)[k]).sum())
+                .collect()
+        };
+        // After the first 0.1 s: the feet settle onto the ground from the start pose.
+        let settle = t.iter().position(|x| *x >= t[0] + 0.1).unwrap_or(0);
+        let min = |v: Vec<f64>| v[settle..].iter().copied().fold(f64::INFINITY, f64::min);
+        let planned = ms.put(
+            format!("support_min_planned_{gait}"),
+            min(count(LegCol::SupportD)),
+            "",
+            format!(
+                "fewest legs the plan has in support at once, {}",
+                gait.to_uppercase()
+            ),
+        );
+        let logged = ms.put(
+            format!("support_min_{gait}"),
+            min(count(LegCol::Contact)),
+            "",
+            format!(
+                "fewest feet logged on the ground at once (after 0.1 s), {}",
+                gait.to_uppercase()
+            ),
+        );
+        let on_ground = count(LegCol::Contact);
+        let below = on_ground[settle..].iter().filter(|c| **c < planned).count();
+        let share = ms.put(
+            format!("support_short_share_{gait}"),
+            below as f64 / (on_ground.len() - settle).max(1) as f64,
+            "",
+            format!("share of the logged ticks (after 0.1 s) with fewer feet on the ground than the planned minimum, {}", gait.to_uppercase()),
+        );
+        values.extend([planned, logged, share]);
+        all_met &= logged >= planned;
+        short_ok &= share <= 0.05;
+    }
+    let (verdict, reason) = if values.iter().any(|v| !v.is_finite()) {
+        (Verdict::Not, "a measurement is missing".to_string())
+    } else if all_met {
+        (
+            Verdict::Reproduced,
+            "every gait keeps at least its planned support".to_string(),
+        )
+    } else if short_ok {
+        (
+            Verdict::Partly,
+            "some gait drops below its planned support, but in at most 5 % of its ticks"
+                .to_string(),
+        )
+    } else {
+        (
+            Verdict::Not,
+            "some gait is below its planned support in more than 5 % of its ticks".to_string(),
+        )
+    };
+    Claim {
+        id: "support",
+        control: "the plan: each gait's logged support against its own planned support",
+        figures: vec![],
+        title: "The fewest feet on the ground, per gait (beta 0.5)",
+        paper: "The six periodic gaits keep at least three legs in support at every instant (beta >= 0.5; Section II), so the body is always carried.",
+        runs: runs.iter().map(|(_, d)| base_name(d).to_string()).collect(),
+        measures: ms.list,
+        differences: ms.differences,
+        rule: "reproduced if support_min_GAIT >= support_min_planned_GAIT for every gait; partly if not, but support_short_share_GAIT <= 0.05 for every gait; not otherwise".into(),
+        verdict,
+        reason,
+        model_note: "Support is the plan's phase (support_d); contact is the plant's latched foot contact (MODEL.md section 6). The first 0.1 s, while the feet settle from the start pose, is left out.",
         verdict_doubled: None,
     }
 }

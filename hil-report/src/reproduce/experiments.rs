@@ -129,6 +129,47 @@ pub fn paper_experiments() -> Vec<Experiment> {
     ]
 }
 
+/// Duty factors of the transfer-time study (WG; beta 0.5 is `wg-ideal`).
+pub const TT_BETAS: [f64; 4] = [0.35, 0.5, 0.65, 0.8];
+
+/// Name of the run of `gait` at duty factor `beta` in the gait study
+/// (`wg-ideal` for WG at 0.5, the paper's own run).
+pub fn gait_name(gait: &str, beta: f64) -> String {
+    if gait == "wg" && beta == 0.5 {
+        "wg-ideal".into()
+    } else {
+        format!("gait-{gait}-b{:03.0}", beta * 100.0)
+    }
+}
+
+/// The experiments the paper implies beyond its figures: WG at every duty
+/// factor of [`TT_BETAS`] (in-air inertial torque against t_T) and every
+/// other gait at beta 0.5 (the fewest feet on the ground), otherwise as
+/// `wg-ideal`.
+pub fn gait_experiments() -> Vec<Experiment> {
+    let mut out = Vec::new();
+    for beta in TT_BETAS.into_iter().filter(|b| *b != 0.5) {
+        out.push(paper(
+            &gait_name("wg", beta),
+            &format!(
+                "WG, beta {beta}, cycloid, ideal joints, non-linear ground (transfer-time study)"
+            ),
+            &[("locomotion", "duty_factor", Value::Float(beta))],
+        ));
+    }
+    for gait in ["ephc", "epfc", "bw", "bephc", "bepfc"] {
+        out.push(paper(
+            &gait_name(gait, 0.5),
+            &format!(
+                "{}, beta 0.5, cycloid, ideal joints, non-linear ground (support study)",
+                gait.to_uppercase()
+            ),
+            &[("locomotion", "gait", s(gait))],
+        ));
+    }
+    out
+}
+
 /// Name of the force-feedback run for a soil, with (`on`) or without.
 pub fn ff_name(soil: &str, on: bool) -> String {
     format!("ff-{soil}-{}", if on { "on" } else { "off" })

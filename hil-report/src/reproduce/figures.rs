@@ -249,3 +249,39 @@ pub fn force_feedback(runs: &[&Done]) -> Figure {
         panels,
     }
 }
+
+/// In-air inertial torque (90th percentile of abs(tau_11I)) against t_T,
+/// with the 1 / t_T^2 law through the middle point.
+pub fn transfer_time(runs: &[&Done]) -> Figure {
+    let tt: Vec<f64> = runs
+        .iter()
+        .map(|d| {
+            let c = d.cfg.legs[0];
+            f64::from((1.0 - c.duty_factor) * c.step_length / c.body_velocity)
+        })
+        .collect();
+    let tau: Vec<f64> = runs
+        .iter()
+        .map(|d| super::claims::air_p90(d, LegCol::TauI1))
+        .collect();
+    // Sorted by t_T, so the lines run left to right.
+    let mut pts: Vec<(f64, f64)> = tt.iter().copied().zip(tau.iter().copied()).collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+    let mid = pts.len() / 2;
+    let k = pts.get(mid).map_or(f64::NAN, |p| p.1 * p.0 * p.0);
+    let law: Vec<f64> = x.iter().map(|t| k / (t * t)).collect();
+    Figure {
+        title: "In-air inertial hip torque against the transfer time t_T (WG, beta 0.35-0.8)"
+            .into(),
+        x_label: "t_T [s]".into(),
+        x_range: None,
+        panels: vec![Panel::new(
+            "tau_11I, 90th pct in air [N m]",
+            vec![
+                Series::new("measured", &x, &y),
+                Series::new("k / t_T^2 through the middle point", &x, &law),
+            ],
+        )],
+    }
+}

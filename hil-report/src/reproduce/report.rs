@@ -33,10 +33,11 @@ fn change(a: f64, b: f64) -> String {
     }
 }
 
-fn verdict_of(claims: &[Claim], fig: Option<u8>) -> Option<&Claim> {
-    claims.iter().find(|c| match fig {
-        Some(f) => c.figures.contains(&f),
-        None => c.figures.is_empty(),
+fn verdict_of<'a>(claims: &'a [Claim], f: &FigureFile) -> Option<&'a Claim> {
+    claims.iter().find(|c| match (f.claim, f.number) {
+        (Some(id), _) => c.id == id,
+        (None, Some(n)) => c.figures.contains(&n),
+        (None, None) => false,
     })
 }
 
@@ -93,14 +94,32 @@ pub fn markdown(
         "## Summary\n\n| figure | picture | the paper's claim | verdict | at {f2:.0} kHz |\n|---|---|---|---|---|\n"
     );
     for f in figs {
-        let Some(c) = verdict_of(claims, f.number) else {
+        let Some(c) = verdict_of(claims, f) else {
             continue;
         };
-        let label = f.number.map_or("FF".to_string(), |n| n.to_string());
+        let label = match (f.number, f.claim) {
+            (Some(n), _) => n.to_string(),
+            (None, Some("force_feedback")) => "FF".to_string(),
+            (None, _) => "t_T".to_string(),
+        };
         let _ = writeln!(
             s,
             "| {label} | [{0}.png]({0}.png) ([svg]({0}.svg)) | {1} | {2} | {3} |",
             f.stem,
+            cell(c.paper),
+            c.verdict,
+            c.verdict_doubled.map_or("-".to_string(), |v| v.to_string())
+        );
+    }
+    for c in claims.iter().filter(|c| {
+        !figs
+            .iter()
+            .any(|f| verdict_of(std::slice::from_ref(c), f).is_some())
+    }) {
+        let _ = writeln!(
+            s,
+            "| - | (no picture: {}) | {} | {} | {} |",
+            cell(c.title),
             cell(c.paper),
             c.verdict,
             c.verdict_doubled.map_or("-".to_string(), |v| v.to_string())
@@ -153,16 +172,17 @@ pub fn markdown(
         let _ = writeln!(s, "Paper: {}\n", c.paper);
         let pics: Vec<String> = figs
             .iter()
-            .filter(|f| match f.number {
-                Some(n) => c.figures.contains(&n),
-                None => c.figures.is_empty(),
-            })
+            .filter(|f| verdict_of(std::slice::from_ref(c), f).is_some())
             .map(|f| format!("[{0}.png]({0}.png)", f.stem))
             .collect();
         let _ = writeln!(
             s,
             "Pictures: {}. Runs: {}.\n",
-            pics.join(", "),
+            if pics.is_empty() {
+                "none".to_string()
+            } else {
+                pics.join(", ")
+            },
             c.runs
                 .iter()
                 .map(|r| format!("`runs/{r}`"))
@@ -283,7 +303,7 @@ pub fn json(
         "total_wall_s": info.total_wall_s,
         "threads": info.threads,
         "plant_rates_hz": info.rates_hz,
-        "figures": figs.iter().map(|f| json!({"number": f.number, "png": format!("{}.png", f.stem), "svg": format!("{}.svg", f.stem)})).collect::<Vec<_>>(),
+        "figures": figs.iter().map(|f| json!({"number": f.number, "claim": f.claim, "png": format!("{}.png", f.stem), "svg": format!("{}.svg", f.stem)})).collect::<Vec<_>>(),
         "events": events.iter().map(|e| json!({"figure": e.figure, "event": e.event, "run": e.run, "paper": e.paper, "window_s": [e.window.0, e.window.1], "found_s": [e.found.0, e.found.1], "agrees": e.agrees(), "how": e.how})).collect::<Vec<_>>(),
         "runs": runs.iter().map(|d| json!({"name": d.exp.name, "what": d.exp.what, "failure": d.failure, "summary": d.summary})).collect::<Vec<_>>(),
         "claims": claims.iter().map(|c| json!({

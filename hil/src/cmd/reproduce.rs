@@ -28,7 +28,7 @@ pub fn run(args: &Args) -> Result<(), HilError> {
     })?;
     for c in &r.claims {
         let figs = if c.figures.is_empty() {
-            "force feedback".to_string()
+            c.title.to_lowercase()
         } else {
             format!(
                 "fig {}",
