@@ -114,7 +114,12 @@ impl<'a> RunSet<'a> {
     /// Every claim on these runs; a verdict rests only on runs that
     /// completed cleanly (force feedback leaves out the soils with an
     /// invalid run itself).
-    fn claims(&self, runs: &[Done], twins: Option<&[Claim]>) -> Vec<claims::Claim> {
+    fn claims(
+        &self,
+        runs: &[Done],
+        selection: &[Done],
+        twins: Option<&[Claim]>,
+    ) -> Vec<claims::Claim> {
         let leg = |d: &Done| d.cfg.legs[0];
         let t_transfer = |d: &Done| {
             let c = leg(d);
@@ -142,7 +147,7 @@ impl<'a> RunSet<'a> {
             claims::flexible_foot(self.flex, fc, tw(6)),
             claims::backlash(self.bl, self.flex, tw(7)),
             claims::backlash_foot(self.bl, self.flex, tw(8)),
-            claims::force_feedback(&self.ff, tw(9)),
+            claims::force_feedback(&self.ff, selection, tw(9)),
             claims::transfer_time(&self.tt, tw(10)),
             claims::support(&self.gaits, tw(11)),
         ];
@@ -174,8 +179,21 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     let started = Instant::now();
     std::fs::create_dir_all(&opts.out)
         .map_err(|e| HilError::io(format!("creating {}", opts.out.display()), e))?;
+    // K_c2 first, on walks that are not judged (an invalid selection stops
+    // the command: the judged walks would have no gain).
+    let selection = experiments::run_all(&experiments::kc2_selection(), &opts.out, opts.threads)?;
+    let (k_c2, _) = claims::choose_kc2(&selection).ok_or_else(|| {
+        HilError::RunFailed(format!(
+            "no K_c2 selection walk completed cleanly: {}",
+            selection
+                .iter()
+                .filter_map(|d| d.invalid().map(|w| format!("{}: {w}", d.exp.name)))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ))
+    })?;
     let mut exps = experiments::paper_experiments();
-    exps.extend(experiments::ff_experiments());
+    exps.extend(experiments::ff_experiments(k_c2));
     exps.extend(experiments::gait_experiments());
     // The convergence check: every experiment again with the plant at twice
     // its rate; each claim is computed on both sets.
@@ -278,8 +296,8 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
 
     // The twins first (their rules without the tolerance: they have no
     // twin), then each claim judging its differences against its twin's.
-    let twins = twin.claims(&runs, None);
-    let mut claims = base.claims(&runs, Some(&twins));
+    let twins = twin.claims(&runs, &selection, None);
+    let mut claims = base.claims(&runs, &selection, Some(&twins));
     for (c, t) in claims.iter_mut().zip(&twins) {
         c.set_doubled(t);
     }
@@ -293,11 +311,13 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
         ],
     };
     let event_times = events::paper_events(wg, epfc, flex);
-    let md = report::markdown(&claims, &event_times, &files, &runs, &info);
+    // The selection walks first in the runs table, then the judged ones.
+    let listed: Vec<&Done> = selection.iter().chain(&runs).collect();
+    let md = report::markdown(&claims, &event_times, &files, &listed, &info);
     let path = opts.out.join("REPRODUCTION.md");
     std::fs::write(&path, md).map_err(|e| HilError::io(path.display().to_string(), e))?;
     let js =
-        serde_json::to_string_pretty(&report::json(&claims, &event_times, &files, &runs, &info))
+        serde_json::to_string_pretty(&report::json(&claims, &event_times, &files, &listed, &info))
             .map_err(|e| HilError::RunFailed(format!("reproduction.json: {e}")))?;
     let jp = opts.out.join("reproduction.json");
     std::fs::write(&jp, js + "\n").map_err(|e| HilError::io(jp.display().to_string(), e))?;

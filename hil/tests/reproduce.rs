@@ -362,6 +362,36 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         imp.last().unwrap() - imp[0],
         "leg-1 hip impacts",
     );
+    // K_c2 is the selection walks' best (not the judged walks'), and the
+    // judged walks ran with it.
+    let ff = sections
+        .iter()
+        .find(|s| s.values.contains_key("kc2_chosen"))
+        .expect("the force-feedback section");
+    let best = ff
+        .values
+        .iter()
+        .filter_map(|(k, v)| {
+            Some((
+                k.strip_prefix("kc2_select_foot_rms_")?
+                    .parse::<f64>()
+                    .ok()?,
+                *v,
+            ))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("selection walks printed");
+    assert_eq!(
+        ff.values["kc2_chosen"], best.0,
+        "K_c2 is the selection's best"
+    );
+    let k_used: f64 = std::fs::read_to_string(runs.join("ff-sand-on/resolved.toml"))
+        .unwrap()
+        .parse::<toml::Table>()
+        .unwrap()["controller"]["k_c2"]
+        .as_float()
+        .unwrap();
+    assert_eq!(k_used, best.0, "the judged walk used the chosen K_c2");
     // The fewest feet on the ground in WG, and how often fewer than planned,
     // from the contact columns (after the first 0.1 s).
     let t = column(&runs.join("wg-ideal"), "t");

@@ -1154,6 +1154,17 @@ pub fn support(runs: &[(&str, &Done)], twin: Option<&Claim>) -> Claim {
     }
 }
 
+/// The K_c2 of the selection walk with the lowest foot tracking RMS (relative
+/// to the hip) among those that completed cleanly; `None` if none did.
+pub fn choose_kc2(selection: &[Done]) -> Option<(f64, f64)> {
+    selection
+        .iter()
+        .filter(|d| d.invalid().is_none())
+        .map(|d| (f64::from(d.cfg.legs[0].k_c2), d.summary.tracking.foot_rms_m))
+        .filter(|(_, r)| r.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
 /// A run's experiment name without the convergence twin's suffix.
 fn base_name(d: &Done) -> &str {
     let n = d.exp.name.as_str();
@@ -1162,8 +1173,27 @@ fn base_name(d: &Done) -> &str {
 }
 
 /// Section V.1 / ref. 23: force feedback with a saturating actuator on several soils.
-pub fn force_feedback(runs: &[&Done], twin: Option<&Claim>) -> Claim {
+pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) -> Claim {
     let mut ms = Ms::new(twin);
+    // Only the selection walks that completed cleanly take part (and are printed).
+    for d in selection.iter().filter(|d| d.invalid().is_none()) {
+        let k = d.cfg.legs[0].k_c2;
+        ms.put(
+            format!("kc2_select_foot_rms_{k}"),
+            d.summary.tracking.foot_rms_m,
+            "m",
+            format!(
+                "foot tracking RMS of the selection walk with K_c2 = {k} (EPFC 0.35, compact clay)"
+            ),
+        );
+    }
+    let chosen = choose_kc2(selection).map_or(f64::NAN, |c| c.0);
+    ms.put(
+        "kc2_chosen",
+        chosen,
+        "",
+        "K_c2 of the judged walks: the selection walk's with the lowest foot RMS",
+    );
     let mut conds_held = Vec::new();
     let mut values = Vec::new();
     let mut saturated = 0.0;
@@ -1269,7 +1299,7 @@ pub fn force_feedback(runs: &[&Done], twin: Option<&Claim>) -> Claim {
         ),
         verdict,
         reason,
-        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F and K_c2 = 0.75 are this project's choice (docs/MODEL.md section 7.3); the paper gives neither. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13).",
+        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F is this project's choice (docs/MODEL.md section 7.3); the paper gives neither it nor K_c2. K_c2 is chosen on other walks than the judged ones: EPFC at beta 0.35 on compact clay (the kc2-select runs), the candidate with the lowest foot RMS relative to the hip. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13).",
         verdict_doubled: None,
     }
 }

@@ -177,7 +177,42 @@ pub fn ff_name(soil: &str, on: bool) -> String {
 
 /// The cascade with and without force feedback, weak actuator, per soil
 /// (default walk otherwise: WG 0.5, backlash joints, non-linear ground).
-pub fn ff_experiments() -> Vec<Experiment> {
+/// The force-feedback gains K_c2 the selection walks try.
+pub const KC2_CANDIDATES: [f64; 5] = [0.25, 0.5, 0.75, 1.0, 1.5];
+
+/// Name of the selection walk with gain `k_c2`.
+pub fn kc2_name(k_c2: f64) -> String {
+    format!("kc2-select-{k_c2}")
+}
+
+/// The walks K_c2 is chosen on: not the judged ones (the default WG 0.5
+/// walk on five soils) but EPFC at beta 0.35 on Table II's wood-free
+/// compact clay, with the same weaker actuator and force feedback on, one
+/// per candidate of [`KC2_CANDIDATES`].
+pub fn kc2_selection() -> Vec<Experiment> {
+    KC2_CANDIDATES
+        .iter()
+        .map(|k| Experiment {
+            name: kc2_name(*k),
+            what: format!(
+                "K_c2 selection: EPFC, beta 0.35, compact-clay, tau_max = {FF_TORQUE_MAX_NM} N m, force feedback on, K_c2 = {k}"
+            ),
+            set: vec![
+                ("run", "duration_s", Value::Float(FF_DURATION_S)),
+                ("joint", "torque_max_nm", Value::Float(FF_TORQUE_MAX_NM)),
+                ("plant", "soil", s("compact-clay")),
+                ("locomotion", "gait", s("epfc")),
+                ("locomotion", "duty_factor", Value::Float(0.35)),
+                ("controller", "force_feedback", Value::Boolean(true)),
+                ("controller", "k_c2", Value::Float(*k)),
+            ],
+        })
+        .collect()
+}
+
+/// The judged force-feedback walks, with feedback gain `k_c2` (chosen on
+/// the selection walks) where feedback is on.
+pub fn ff_experiments(k_c2: f64) -> Vec<Experiment> {
     let mut out = Vec::new();
     for soil in FF_SOILS {
         for on in [true, false] {
@@ -185,13 +220,18 @@ pub fn ff_experiments() -> Vec<Experiment> {
                 name: ff_name(soil, on),
                 what: format!(
                     "default walk on {soil}, tau_max = {FF_TORQUE_MAX_NM} N m, force feedback {}",
-                    if on { "on" } else { "off" }
+                    if on {
+                        format!("on (K_c2 = {k_c2})")
+                    } else {
+                        "off".to_string()
+                    }
                 ),
                 set: vec![
                     ("run", "duration_s", Value::Float(FF_DURATION_S)),
                     ("joint", "torque_max_nm", Value::Float(FF_TORQUE_MAX_NM)),
                     ("plant", "soil", s(soil)),
                     ("controller", "force_feedback", Value::Boolean(on)),
+                    ("controller", "k_c2", Value::Float(k_c2)),
                 ],
             });
         }

@@ -51,7 +51,7 @@ pub fn markdown(
     claims: &[Claim],
     events: &[EventTime],
     figs: &[FigureFile],
-    runs: &[Done],
+    runs: &[&Done],
     info: &RunInfo,
 ) -> String {
     let mut s = String::new();
@@ -295,7 +295,7 @@ pub fn json(
     claims: &[Claim],
     events: &[EventTime],
     figs: &[FigureFile],
-    runs: &[Done],
+    runs: &[&Done],
     info: &RunInfo,
 ) -> Value {
     json!({
