@@ -124,8 +124,9 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
             exceeds("tau_c_air_p90_wg", 1.0, "tau_c_air_p90_epfc", true),
             (v("tau_g_mean_epfc") / v("tau_g_mean_wg") - 1.0).abs() <= 0.25,
             v("tau_i_spike_ratio_wg") >= 2.0,
+            v("tau_i_spike_ratio_epfc") >= 2.0,
         ];
-        verdict(count(&c) == 4, count(&c) >= 2)
+        verdict(count(&c) == 5, count(&c) >= 3)
     } else if has("fx_td_cycloid") {
         // The rule judges the printed sinusoid (reading B); reading A is printed beside it.
         let c = [

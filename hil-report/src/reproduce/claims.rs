@@ -479,6 +479,21 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
         "",
         "tau_i_touchdown_wg / tau_i_air_p90_wg",
     );
+    // Fig. 8 on its own: the event the paper names is the feet's impact, so
+    // EPFC's spike is taken at its touchdowns too (its largest spike of the
+    // run may lie elsewhere; the event table says where).
+    let te = ms.put(
+        "tau_i_touchdown_epfc",
+        touchdown_peak(epfc, LegCol::TauI1),
+        "N m",
+        "peak abs(tau_11I) from 10 ms before to 40 ms after a planned touchdown, EPFC",
+    );
+    let se = ms.put(
+        "tau_i_spike_ratio_epfc",
+        te / ie,
+        "",
+        "tau_i_touchdown_epfc / tau_i_air_p90_epfc",
+    );
     ms.put(
         "tau_i_peak_wg",
         m::peak(legc(wg, 1, LegCol::TauI1)),
@@ -505,9 +520,16 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
             (gr - 1.0).abs() <= 0.25,
             "gravity term similar (means within 25 %)",
         ),
-        (sr >= 2.0, "touchdown spike at least twice the smooth part"),
+        (
+            sr >= 2.0,
+            "touchdown spike at least twice the smooth part, WG (Fig. 7)",
+        ),
+        (
+            se >= 2.0,
+            "touchdown spike at least twice the smooth part, EPFC (Fig. 8)",
+        ),
     ];
-    let (verdict, reason) = grade(&conds, 2, &[iw, ie, cw, ce, gw, ge, sr]);
+    let (verdict, reason) = grade(&conds, 3, &[iw, ie, cw, ce, gw, ge, sr, se]);
     Claim {
         id: "torque_gait",
         control: "`epfc-ideal` for `wg-ideal` (the same robot, joints and ground; only beta, so t_T, differs): the `_epfc` values",
@@ -517,7 +539,7 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
         runs: vec!["wg-ideal".into(), "epfc-ideal".into()],
         measures: ms.list,
         differences: ms.differences,
-        rule: "four conditions: tau_i_air_p90_wg > tau_i_air_p90_epfc; tau_c_air_p90_wg > tau_c_air_p90_epfc; |tau_g_mean_epfc / tau_g_mean_wg - 1| <= 0.25; tau_i_spike_ratio_wg >= 2. Reproduced if all hold, partly if 2 or 3, not otherwise".into(),
+        rule: "five conditions: tau_i_air_p90_wg > tau_i_air_p90_epfc; tau_c_air_p90_wg > tau_c_air_p90_epfc; |tau_g_mean_epfc / tau_g_mean_wg - 1| <= 0.25; tau_i_spike_ratio_wg >= 2; tau_i_spike_ratio_epfc >= 2. Reproduced if all hold, partly if 3 or 4, not otherwise".into(),
         verdict,
         reason,
         model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. The runs use the paper's clock (leg 1 touches down at t = 0 and is planned to land again at T = 1 s in both gaits, docs/MODEL.md section 3.5); the section 'Event times' prints the spike times found beside the paper's 'around t = 0.9 s'. Events are this project's planned touchdowns.",
