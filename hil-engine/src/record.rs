@@ -3,15 +3,19 @@
 
 use crate::error::HilError;
 use crate::log::columns::{self, BodyRow, LegRow};
-use crate::log::csv::CsvWriter;
+use crate::log::candump::CandumpWriter;
+use crate::log::rows::RowLogs;
 use crate::log::summary::Stats;
 use crate::plant_node::LegCommand;
 use controller::trajectory::LegPlan;
 use plant::Plant;
 
-/// Writes row `k` and updates the statistics.
+/// Writes row `k` (when the log rate has it logged) and updates the
+/// statistics; the row takes the frames `bus` logged since the last one.
+#[allow(clippy::too_many_arguments)]
 pub fn write_row(
-    csv: &mut CsvWriter,
+    logs: &mut RowLogs,
+    bus: &mut CandumpWriter,
     stats: &mut Stats,
     t: f64,
     plant: &Plant,
@@ -74,6 +78,9 @@ pub fn write_row(
     if any_sat {
         stats.saturated_ticks += 1;
     }
+    if !logs.take_due() {
+        return Ok(());
+    }
     let body = BodyRow {
         t,
         body: [bx, by],
@@ -85,6 +92,6 @@ pub fn write_row(
         r: joint_refs[i],
         c: &cmds[i],
     });
-    columns::write_row(csv, &body, legs);
-    csv.end_row()
+    columns::write_row(logs, &body, legs);
+    logs.end_row(bus)
 }

@@ -6,6 +6,8 @@ use crate::error::HilError;
 use crate::faults::FaultInjector;
 use crate::log::candump::CandumpWriter;
 use crate::log::csv::{CsvWriter, Writer};
+use crate::log::mcap::McapLog;
+use crate::log::rows::RowLogs;
 use crate::log::summary::Stats;
 use crate::plant_node::PlantNode;
 use crate::preflight;
@@ -308,21 +310,40 @@ pub fn run_over(
         Mode::Lockstep => Writer::Thread,
         Mode::Realtime => Writer::Inline,
     };
-    let schema = opts.out.join("ticks.schema.json");
-    std::fs::write(
-        &schema,
-        serde_json::to_string_pretty(&crate::log::columns::schema_json(n))
-            .expect("a schema serialises")
-            + "\n",
-    )
-    .map_err(|e| HilError::io(schema.display().to_string(), e))?;
-    let mut sinks = Sinks {
-        csv: CsvWriter::create(
+    let log = cfg.run.log;
+    let csv = if log.csv {
+        let schema = opts.out.join("ticks.schema.json");
+        std::fs::write(
+            &schema,
+            serde_json::to_string_pretty(&crate::log::columns::schema_json(n))
+                .expect("a schema serialises")
+                + "\n",
+        )
+        .map_err(|e| HilError::io(schema.display().to_string(), e))?;
+        Some(CsvWriter::create(
             &opts.out.join("ticks.csv"),
             &crate::log::columns::header(n),
             csv_writer,
-        )?,
-        bus: CandumpWriter::create(&opts.out.join("bus.log"))?,
+        )?)
+    } else {
+        None
+    };
+    let mut bus = CandumpWriter::create(&opts.out.join("bus.log"))?;
+    let mcap = if log.mcap {
+        let mut attachments = Vec::new();
+        for name in ["config.toml", "resolved.toml"] {
+            let p = opts.out.join(name);
+            let data = std::fs::read(&p).map_err(|e| HilError::io(p.display().to_string(), e))?;
+            attachments.push((name.to_string(), data));
+        }
+        bus.keep_frames();
+        Some(McapLog::create(&opts.out.join("run.mcap"), n, attachments)?)
+    } else {
+        None
+    };
+    let mut sinks = Sinks {
+        rows: RowLogs::new(csv, mcap, cfg.run.log_rate),
+        bus,
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
     let mut stats = Stats::new(cycle);
@@ -388,7 +409,13 @@ pub fn run_over(
     };
     sinks.bus.flush()?;
     let bus_frames = sinks.bus.frames();
-    let sha = sinks.csv.finish()?;
+    let sha = match sinks.rows.csv.take() {
+        Some(csv) => csv.finish()?,
+        None => String::new(),
+    };
+    if let Some(m) = &mut sinks.rows.mcap {
+        m.drain(&mut sinks.bus)?;
+    }
     // After the last row is written: the figure includes the logging.
     let wall = started.elapsed().as_secs_f64();
     #[cfg(unix)]
@@ -409,6 +436,9 @@ pub fn run_over(
         energy0,
     );
     summary.realtime = realtime;
+    summary.log = log.word().into();
+    summary.log_rate = cfg.run.log_rate;
+    summary.rows_hash = sinks.rows.rows_hash();
     if cfg.faults.active() {
         let injected = wire.injected().to_vec();
         crate::faults::write_csv(
@@ -432,6 +462,12 @@ pub fn run_over(
         Ok(f) => Firmware::Figures(f),
         Err(error) => Firmware::Error { error },
     });
+    if let Some(m) = sinks.rows.mcap.take() {
+        m.finish(
+            &mut sinks.bus,
+            crate::log::mcap::summary_metadata(&summary),
+        )?;
+    }
     let path = opts.out.join("summary.json");
     std::fs::write(&path, summary.to_json())
         .map_err(|e| HilError::io(path.display().to_string(), e))?;
@@ -597,6 +633,9 @@ fn summarize(
             })
             .collect(),
         log_sha256: sha.to_string(),
+        log: String::new(),
+        log_rate: 1,
+        rows_hash: String::new(),
         realtime: None,
         faults_injected: None,
         reconfigurations: None,

@@ -14,6 +14,7 @@ pub const OWNED: &[&str] = &[
     "summary.json",
     "ticks.csv",
     "ticks.schema.json",
+    "run.mcap",
     "bus.log",
     "faults.csv",
     "controller.log",

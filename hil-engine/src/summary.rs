@@ -360,8 +360,20 @@ pub struct Summary {
     /// The first sensor values sent saturated.
     #[serde(default)]
     pub sensor_saturations: Vec<SensorSaturation>,
-    /// SHA-256 of ticks.csv.
+    /// SHA-256 of ticks.csv (lowercase hex); empty when `run.log` wrote no
+    /// ticks.csv.
     pub log_sha256: String,
+    /// The logs written (`run.log`: csv, mcap, csv,mcap or none).
+    #[serde(default)]
+    pub log: String,
+    /// Every how many ticks a row was logged (`run.log_rate`) [tick].
+    #[serde(default)]
+    pub log_rate: u32,
+    /// The logged rows' fingerprint for every `run.log` choice: FNV-1a
+    /// (64-bit) over each cell's 64-bit word in ticks.csv's order (an f64's
+    /// bits, an f32 widened to f64, an integer as is), 16 hex digits.
+    #[serde(default)]
+    pub rows_hash: String,
     /// Real-time figures (real-time runs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub realtime: Option<Realtime>,
@@ -447,6 +459,9 @@ impl Default for Summary {
             },
             sensor_saturations: Vec::new(),
             log_sha256: String::new(),
+            log: String::new(),
+            log_rate: 1,
+            rows_hash: String::new(),
             realtime: None,
             faults_injected: None,
             reconfigurations: None,

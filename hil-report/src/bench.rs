@@ -40,6 +40,10 @@ pub const LEG_COUNTS: [usize; 4] = [4, 6, 8, 12];
 /// real-time factor, p99 round trip over a PTY [us].
 pub const TARGETS: (f64, f64, f64) = (100.0, 50.0, 250.0);
 
+/// The walk with run.mcap alone against the walk with no log: the least
+/// share of the speed the MCAP log may cost (issue 22).
+pub const MCAP_OVER_NONE_MIN: f64 = 0.90;
+
 /// Repetition counts of one mode.
 struct Plan {
     plant_steps: u64,
@@ -167,22 +171,52 @@ fn timed_run(
     Ok((outcome.summary, wall))
 }
 
-/// The default walk, lockstep in-process with ticks.csv and bus.log, timed
-/// from the call to `run::run` to its return.
+/// The `run.log` choices the lockstep walk is timed with.
+pub const LOGS: [&str; 4] = ["csv", "none", "mcap", "csv,mcap"];
+
+/// The default walk, lockstep in-process, with each of [`LOGS`] (bus.log
+/// always), timed from the call to `run::run` to its return. The choices
+/// take turns within each repetition, so that a slow spell of the machine
+/// falls on all of them.
 fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
-    let cfg = config_with(&[])?;
-    let sim = cfg.run.duration_s;
-    let (mut whole, mut inner) = (Vec::new(), Vec::new());
+    let mut whole = vec![Vec::new(); LOGS.len()];
+    let mut inner = vec![Vec::new(); LOGS.len()];
+    let mut sim = 0.0;
     for i in 0..p.lockstep_runs {
-        let (s, wall) = timed_run(&cfg, opts, opts.scratch.join(format!("lockstep{i}")))?;
-        whole.push(sim / wall);
-        inner.push(s.real_time_factor);
+        for (j, log) in LOGS.iter().enumerate() {
+            let cfg = config_with(&[format!("run.log={log:?}")])?;
+            sim = cfg.run.duration_s;
+            let dir = opts.scratch.join(format!("lockstep{i}-{}", log.replace(',', "-")));
+            let (s, wall) = timed_run(&cfg, opts, dir.clone())?;
+            let _ = std::fs::remove_dir_all(&dir);
+            whole[j].push(sim / wall);
+            inner[j].push(s.real_time_factor);
+        }
     }
+    let mut by_log = serde_json::Map::new();
+    for (j, log) in LOGS.iter().enumerate() {
+        by_log.insert(
+            (*log).into(),
+            json!({
+                "real_time_factor": median(whole[j].clone()),
+                "loop_real_time_factor": median(inner[j].clone()),
+            }),
+        );
+    }
+    let rtf = |log: &str| by_log[log]["real_time_factor"].as_f64().unwrap_or(f64::NAN);
+    let none = rtf("none");
+    let ratios = json!({
+        "mcap_over_none": rtf("mcap") / none,
+        "csv_over_none": rtf("csv") / none,
+        "csv_mcap_over_none": rtf("csv,mcap") / none,
+    });
     Ok(json!({
         "simulated_s": sim,
         "runs": p.lockstep_runs,
-        "real_time_factor": median(whole),
-        "loop_real_time_factor": median(inner),
+        "real_time_factor": by_log["csv"]["real_time_factor"],
+        "loop_real_time_factor": by_log["csv"]["loop_real_time_factor"],
+        "by_log": by_log,
+        "ratios": ratios,
     }))
 }
 
@@ -274,6 +308,9 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
         "plant_rtf": hexapod["real_time_factor"],
         "controller_ns_per_tick": ctrl,
         "lockstep_rtf": lock["real_time_factor"],
+        "lockstep_rtf_none": lock["by_log"]["none"]["real_time_factor"],
+        "lockstep_rtf_mcap": lock["by_log"]["mcap"]["real_time_factor"],
+        "lockstep_rtf_csv_mcap": lock["by_log"]["csv,mcap"]["real_time_factor"],
         "plant": {
             "model": "backlash joints (eq. 7-9), non-linear compact clay (eq. 12), RK2, 20 kHz, standing under load",
             "steps_per_run": p.plant_steps,
@@ -292,6 +329,7 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
         "targets": {
             "plant_rtf_min": TARGETS.0,
             "lockstep_rtf_min": TARGETS.1,
+            "mcap_over_none_min": MCAP_OVER_NONE_MIN,
             "pty_round_trip_p99_us_max": TARGETS.2,
             "pty_deadline_misses_max": 0,
         },
@@ -362,6 +400,24 @@ pub fn table(r: &Value) -> String {
         100.0 * f(&l["plant_share_estimate"]),
         TARGETS.1,
         ok(lrtf >= TARGETS.1)
+    );
+    let _ = writeln!(
+        s,
+        "the walk by log (run.log; bus.log always; the plant alone: {rtf:.1}x):"
+    );
+    for log in LOGS {
+        let _ = writeln!(
+            s,
+            "  {log:>9}: {:6.1}x real time ({:.3} of none)",
+            f(&l["by_log"][log]["real_time_factor"]),
+            f(&l["by_log"][log]["real_time_factor"]) / f(&l["by_log"]["none"]["real_time_factor"])
+        );
+    }
+    let ratio = f(&l["ratios"]["mcap_over_none"]);
+    let _ = writeln!(
+        s,
+        "run.mcap alone over no log: {ratio:.3} (target >= {MCAP_OVER_NONE_MIN}): {}",
+        ok(ratio >= MCAP_OVER_NONE_MIN)
     );
     for (name, key) in [("PTY", "realtime_pty"), ("vcan", "realtime_vcan")] {
         s.push('\n');

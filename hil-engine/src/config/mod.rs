@@ -89,6 +89,31 @@ pub struct RunSettings {
     /// (pty, serial:PATH) wait for bytes on both sides (`run.wait`, default
     /// spin). CAN and qemu links block for replies either way.
     pub wait: Wait,
+    /// The per-tick logs written (`run.log`, default csv).
+    pub log: LogChoice,
+    /// Every how many ticks a row is logged (`run.log_rate`, default 1) [tick].
+    pub log_rate: u32,
+}
+
+/// Which per-tick logs a run writes (`run.log`): `ticks.csv`, `run.mcap`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LogChoice {
+    /// Write `ticks.csv`.
+    pub csv: bool,
+    /// Write `run.mcap`.
+    pub mcap: bool,
+}
+
+impl LogChoice {
+    /// The word of `run.log`: csv, mcap, csv,mcap or none.
+    pub const fn word(self) -> &'static str {
+        match (self.csv, self.mcap) {
+            (true, true) => "csv,mcap",
+            (true, false) => "csv",
+            (false, true) => "mcap",
+            (false, false) => "none",
+        }
+    }
 }
 
 /// How a real-time run waits for the next tick and for replies.
@@ -570,6 +595,13 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         "sleep" => Wait::Sleep,
         _ => Wait::Spin,
     };
+    let log = match r.word("log")? {
+        "csv,mcap" => LogChoice { csv: true, mcap: true },
+        "mcap" => LogChoice { csv: false, mcap: true },
+        "none" => LogChoice { csv: false, mcap: false },
+        _ => LogChoice { csv: true, mcap: false },
+    };
+    let log_rate = r.integer("log_rate")? as u32;
     if rt_priority > 0 && wait == Wait::Spin {
         return Err(ConfigError::value(
             "run.rt_priority",
@@ -593,6 +625,8 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         cpu,
         nice,
         wait,
+        log,
+        log_rate,
     })
 }
 

@@ -3,6 +3,7 @@
 use crate::error::HilError;
 use std::fs::File;
 use std::io::{BufWriter, Write};
+use crate::log::mcap::TapFrame;
 use std::path::{Path, PathBuf};
 
 /// Writes one line per frame, in the order they crossed the bus.
@@ -14,6 +15,11 @@ pub struct CandumpWriter {
     prefix_t: Option<u64>,
     prefix_iface: String,
     frames: u64,
+    /// The frames since the last [`CandumpWriter::take_tap`], for run.mcap
+    /// (`None`: not kept).
+    tap: Option<Vec<TapFrame>>,
+    /// The interfaces the kept frames name.
+    tap_ifaces: Vec<String>,
 }
 
 impl CandumpWriter {
@@ -28,6 +34,8 @@ impl CandumpWriter {
             prefix_t: None,
             prefix_iface: String::new(),
             frames: 0,
+            tap: None,
+            tap_ifaces: Vec::new(),
         })
     }
 
@@ -64,6 +72,24 @@ impl CandumpWriter {
         for (i, &b) in data.iter().enumerate() {
             put_hex(&mut tail[4 + 2 * i..6 + 2 * i], u64::from(b));
         }
+        if let Some(tap) = &mut self.tap {
+            let iface = match self.tap_ifaces.iter().position(|i| i == iface) {
+                Some(i) => i,
+                None => {
+                    self.tap_ifaces.push(iface.to_string());
+                    self.tap_ifaces.len() - 1
+                }
+            };
+            let mut bytes = [0u8; 8];
+            bytes[..data.len()].copy_from_slice(data);
+            tap.push(TapFrame {
+                t_ns: crate::log::mcap::nanos(t),
+                iface: iface.min(255) as u8,
+                id,
+                len: data.len() as u8,
+                data: bytes,
+            });
+        }
         let end = 4 + 2 * data.len();
         tail[end] = b'\n';
         self.frames += 1;
@@ -72,6 +98,23 @@ impl CandumpWriter {
             .write_all(&self.line)
             .and_then(|()| self.out.write_all(&tail[..=end]))
             .map_err(|e| HilError::io(p.display().to_string(), e))
+    }
+
+    /// Keeps every frame from now on for run.mcap ([`CandumpWriter::take_tap`]).
+    pub(crate) fn keep_frames(&mut self) {
+        self.tap.get_or_insert_with(Vec::new);
+    }
+
+    /// Moves the frames kept since the last call to the end of `out`.
+    pub(crate) fn take_tap(&mut self, out: &mut Vec<TapFrame>) {
+        if let Some(tap) = &mut self.tap {
+            out.append(tap);
+        }
+    }
+
+    /// The interface names the kept frames' indices refer to.
+    pub(crate) fn tap_ifaces(&self) -> &[String] {
+        &self.tap_ifaces
     }
 
     /// Frames logged so far.

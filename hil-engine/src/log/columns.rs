@@ -8,7 +8,7 @@
 //! `k`, and the planned reference at `t_k` (computed by the host from the
 //! same planner the firmware runs, so every transport logs the same row).
 
-use crate::log::csv::CsvWriter;
+use crate::log::rows::RowLogs;
 use crate::plant_node::LegCommand;
 use controller::trajectory::{LegPlan, Phase};
 use plant::{Energy, LegOutputs};
@@ -102,17 +102,17 @@ macro_rules! columns {
         }
 
         /// Writes the body columns.
-        fn write_body(csv: &mut CsvWriter, row: &BodyRow<'_>) {
+        fn write_body(csv: &mut RowLogs, row: &BodyRow<'_>) {
             $( { let $b = row; write_cell!(csv, $bcell, $bexpr); } )*
         }
 
         /// Writes one leg's columns.
-        fn write_leg(csv: &mut CsvWriter, row: &LegRow<'_>) {
+        fn write_leg(csv: &mut RowLogs, row: &LegRow<'_>) {
             $( { let $l = row; write_cell!(csv, $lcell, $lexpr); } )*
         }
 
         /// Writes the columns after the legs'.
-        fn write_tail(csv: &mut CsvWriter, row: &BodyRow<'_>) {
+        fn write_tail(csv: &mut RowLogs, row: &BodyRow<'_>) {
             $( { let $t = row; write_cell!(csv, $tcell, $texpr); } )*
         }
     };
@@ -269,7 +269,7 @@ pub fn schema_json(n: usize) -> serde_json::Value {
 
 /// Writes one row: the body, each leg, the energy ledger.
 pub fn write_row<'a>(
-    csv: &mut CsvWriter,
+    csv: &mut RowLogs,
     body: &BodyRow<'_>,
     legs: impl Iterator<Item = LegRow<'a>>,
 ) {

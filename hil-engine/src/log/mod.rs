@@ -5,5 +5,7 @@
 pub(crate) mod candump;
 pub mod columns;
 pub(crate) mod csv;
+pub mod mcap;
+pub mod rows;
 pub mod decimal;
 pub(crate) mod summary;

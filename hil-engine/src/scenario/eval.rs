@@ -358,6 +358,11 @@ pub fn evaluate(
             t: Vec::new(),
             cols: Default::default(),
         })
+    } else if !dir.join("ticks.csv").is_file() && !summary.log.is_empty() {
+        Err(format!(
+            "the signal checks read ticks.csv, which this run did not write (run.log = \"{}\"); set run.log to \"csv\" or \"csv,mcap\"",
+            summary.log
+        ))
     } else {
         signals::read(&dir.join("ticks.csv"), &wanted)
     };

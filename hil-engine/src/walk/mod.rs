@@ -10,7 +10,7 @@ pub mod tick;
 use crate::config::RunConfig;
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
-use crate::log::csv::CsvWriter;
+use crate::log::rows::RowLogs;
 use crate::plant_node;
 use crate::transport::layout::BusPlan;
 use crate::transport::Port;
@@ -28,8 +28,8 @@ pub struct RealtimeTally {
 
 /// Where the run's logs go as it runs.
 pub struct Sinks {
-    /// `ticks.csv`.
-    pub csv: CsvWriter,
+    /// The rows' logs: `ticks.csv`, `run.mcap` (either, both or none).
+    pub rows: RowLogs,
     /// `bus.log`.
     pub bus: CandumpWriter,
 }

@@ -120,7 +120,8 @@ impl<'a> TickEngine<'a> {
             self.plans.push(plan);
         }
         record::write_row(
-            &mut sinks.csv,
+            &mut sinks.rows,
+            &mut sinks.bus,
             stats,
             t,
             plant,

@@ -245,7 +245,7 @@ fn run_point(sweep: &Sweep, i: usize, opts: &SweepOptions) -> Result<String, Sto
     };
     let outcome = catch_unwind(AssertUnwindSafe(|| run::run(&cfg, &ro)));
     if !opts.keep_runs {
-        for f in ["ticks.csv", "bus.log"] {
+        for f in ["ticks.csv", "run.mcap", "bus.log"] {
             let _ = std::fs::remove_file(dir.join(f));
         }
     }

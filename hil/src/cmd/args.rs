@@ -87,6 +87,10 @@ pub struct RunArgs {
     pub expect_faults: bool,
     #[arg(long = "connect-timeout", value_name = "SECONDS", help = key_help("run", "connect_timeout_s"))]
     pub connect_timeout: Option<String>,
+    #[arg(long, value_name = "csv|mcap|csv,mcap|none", help = key_help("run", "log"))]
+    pub log: Option<String>,
+    #[arg(long = "log-rate", value_name = "N", help = key_help("run", "log_rate"))]
+    pub log_rate: Option<String>,
     /// Write into --out even when it is not empty and not a run folder.
     #[arg(long)]
     pub force: bool,
@@ -139,7 +143,7 @@ fn set(
 }
 
 /// The named flags of `hil run` and `hil plant`: the flag and the key it sets.
-const NAMED: [(&str, &str, &str); 11] = [
+const NAMED: [(&str, &str, &str); 13] = [
     ("--mode", "run", "mode"),
     ("--duration", "run", "duration_s"),
     ("--gait", "locomotion", "gait"),
@@ -151,10 +155,12 @@ const NAMED: [(&str, &str, &str); 11] = [
     ("--force-feedback", "controller", "force_feedback"),
     ("--transport", "run", "transport"),
     ("--connect-timeout", "run", "connect_timeout_s"),
+    ("--log", "run", "log"),
+    ("--log-rate", "run", "log_rate"),
 ];
 
 impl RunArgs {
-    fn named(&self) -> [&Option<String>; 11] {
+    fn named(&self) -> [&Option<String>; 13] {
         [
             &self.mode,
             &self.duration,
@@ -167,6 +173,8 @@ impl RunArgs {
             &self.force_feedback,
             &self.common.transport,
             &self.connect_timeout,
+            &self.log,
+            &self.log_rate,
         ]
     }
 

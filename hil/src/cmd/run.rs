@@ -177,6 +177,10 @@ fn write_summary(
 /// After `hil run`: writes the standard plots and viewer.html next to the
 /// logs; a failure here is reported on stderr and does not fail the run.
 pub fn after_run(dir: &Path) {
+    if !dir.join("ticks.csv").is_file() {
+        say!("no plots or viewer: they are drawn from ticks.csv, which this run's --log (run.log) did not write");
+        return;
+    }
     match views::write_run_views(dir) {
         Ok(files) => say!(
             "plots in {} ({} files), viewer {}",

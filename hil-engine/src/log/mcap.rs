@@ -1,0 +1,623 @@
+//! `run.mcap`: the rows of `ticks.csv` and the frames of `bus.log` as
+//! protobuf messages in one MCAP file (docs/MCAP.md), which Foxglove and
+//! PlotJuggler open as it is.
+//!
+//! The messages' fields come from the one column list
+//! ([`crate::log::columns`]): the body message has the body and energy
+//! columns, each leg's `state` message its columns without a plan, its
+//! `reference` message the planned ones (the names ending in `_d`). The
+//! schemas are a FileDescriptorSet encoded here (descriptors are protobuf
+//! messages themselves), so no protobuf compiler is needed.
+//!
+//! The loop hands each row's values over as they are; a writer thread
+//! encodes (no float text: doubles are 8 bytes on the wire), compresses
+//! and writes them. Every time in the file is simulated time in
+//! nanoseconds, so a lockstep run's file is the same byte for byte.
+
+use crate::error::HilError;
+use crate::log::candump::CandumpWriter;
+use crate::log::columns::{self, Cell as Kind, ColumnInfo};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender};
+use std::thread::JoinHandle;
+
+/// Rows handed to the writer thread at a time.
+const BATCH_ROWS: usize = 100;
+
+/// Batches in flight before the loop waits for the writer (bounds memory).
+const BATCHES_IN_FLIGHT: usize = 8;
+
+/// The protobuf file all schemas are in.
+const PROTO_FILE: &str = "hil.proto";
+
+/// Uncompressed bytes of a chunk before it is compressed and written.
+const CHUNK_BYTES: u64 = 1 << 20;
+
+/// One cell of a row, as the loop produced it.
+#[derive(Clone, Copy)]
+enum Cell {
+    F64(f64),
+    F32(f32),
+    Int(u64),
+}
+
+/// A CAN frame as `bus.log` logged it.
+#[derive(Clone, Copy)]
+pub(crate) struct TapFrame {
+    /// The frame's time [ns] (bus.log's time, before its rounding to us).
+    pub t_ns: u64,
+    /// Index into the interface names.
+    pub iface: u8,
+    /// The 11-bit identifier.
+    pub id: u16,
+    /// Payload bytes used.
+    pub len: u8,
+    /// The payload.
+    pub data: [u8; 8],
+}
+
+/// Seconds to nanoseconds, as every time in the file is.
+pub(crate) fn nanos(t: f64) -> u64 {
+    (t * 1e9).round() as u64
+}
+
+/// What the writer thread is sent, in file order.
+enum Job {
+    /// Whole rows, the frames logged with them and the interface names so far.
+    Batch {
+        cells: Vec<Cell>,
+        frames: Vec<TapFrame>,
+        ifaces: Vec<String>,
+    },
+    /// Answer once everything before is written.
+    Barrier(Sender<()>),
+    /// The summary's metadata record; the file is then finished.
+    Finish(BTreeMap<String, String>),
+}
+
+/// The loop's side of `run.mcap`.
+pub struct McapLog {
+    cells: Vec<Cell>,
+    rows: usize,
+    columns: usize,
+    in_row: usize,
+    frames: Vec<TapFrame>,
+    jobs: Option<SyncSender<Job>>,
+    writer: Option<JoinHandle<Result<(), HilError>>>,
+}
+
+impl McapLog {
+    /// Creates `path` for a run with `legs` legs, attaches `attachments`
+    /// (name, bytes) and starts the writer thread.
+    pub fn create(
+        path: &Path,
+        legs: usize,
+        attachments: Vec<(String, Vec<u8>)>,
+    ) -> Result<Self, HilError> {
+        let file = File::create(path).map_err(|e| HilError::io(path.display().to_string(), e))?;
+        let mut sink = Sink::open(path, BufWriter::with_capacity(1 << 20, file), legs)?;
+        for (name, data) in attachments {
+            sink.attach(&name, &data)?;
+        }
+        let (tx, rx) = sync_channel::<Job>(BATCHES_IN_FLIGHT);
+        let loop_cpu = crate::os::affinity::current();
+        let handle = std::thread::Builder::new()
+            .name("run.mcap".into())
+            .spawn(move || {
+                if let Some(cpu) = loop_cpu {
+                    crate::os::affinity::start_off(cpu);
+                }
+                sink.serve(rx)
+            })
+            .map_err(|e| HilError::io("starting the run.mcap writer thread", e))?;
+        let columns = columns::BODY.len() + legs * columns::LEG.len() + columns::TAIL.len();
+        Ok(Self {
+            cells: Vec::with_capacity(BATCH_ROWS * columns),
+            rows: 0,
+            columns,
+            in_row: 0,
+            frames: Vec::new(),
+            jobs: Some(tx),
+            writer: Some(handle),
+        })
+    }
+
+    fn cell(&mut self, c: Cell) {
+        self.cells.push(c);
+        self.in_row += 1;
+    }
+
+    /// Appends an f64 cell.
+    pub fn f64(&mut self, x: f64) {
+        self.cell(Cell::F64(x));
+    }
+
+    /// Appends an f32 cell.
+    pub fn f32(&mut self, x: f32) {
+        self.cell(Cell::F32(x));
+    }
+
+    /// Appends an integer cell.
+    pub fn int(&mut self, x: u64) {
+        self.cell(Cell::Int(x));
+    }
+
+    /// Ends the row (a row of the wrong length is dropped) and takes the
+    /// frames `bus` logged since the last row; hands full batches over.
+    pub fn end_row(&mut self, bus: &mut CandumpWriter) -> Result<(), HilError> {
+        bus.take_tap(&mut self.frames);
+        if self.in_row != self.columns {
+            let cells = self.in_row;
+            self.cells.truncate(self.rows * self.columns);
+            self.in_row = 0;
+            return Err(HilError::RunFailed(format!(
+                "internal: run.mcap row has {cells} cells for {} columns; the row is dropped",
+                self.columns
+            )));
+        }
+        self.in_row = 0;
+        self.rows += 1;
+        if self.rows >= BATCH_ROWS {
+            self.hand_over(bus)?;
+        }
+        Ok(())
+    }
+
+    fn hand_over(&mut self, bus: &CandumpWriter) -> Result<(), HilError> {
+        self.cells.truncate(self.rows * self.columns);
+        self.in_row = 0;
+        self.rows = 0;
+        let cells = std::mem::replace(
+            &mut self.cells,
+            Vec::with_capacity(BATCH_ROWS * self.columns),
+        );
+        let frames = std::mem::take(&mut self.frames);
+        self.send(Job::Batch {
+            cells,
+            frames,
+            ifaces: bus.tap_ifaces().to_vec(),
+        })
+    }
+
+    fn send(&mut self, job: Job) -> Result<(), HilError> {
+        let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
+        if sent {
+            Ok(())
+        } else {
+            // The writer stopped: its own error says why.
+            Err(self.join().err().unwrap_or_else(|| {
+                HilError::RunFailed("internal: the run.mcap writer stopped".into())
+            }))
+        }
+    }
+
+    /// Hands over the rows and frames so far and waits until they are
+    /// written (a run's wall time then includes them).
+    pub fn drain(&mut self, bus: &mut CandumpWriter) -> Result<(), HilError> {
+        bus.take_tap(&mut self.frames);
+        self.hand_over(bus)?;
+        let (tx, rx) = channel();
+        self.send(Job::Barrier(tx))?;
+        if rx.recv().is_ok() {
+            Ok(())
+        } else {
+            Err(self.join().err().unwrap_or_else(|| {
+                HilError::RunFailed("internal: the run.mcap writer stopped".into())
+            }))
+        }
+    }
+
+    /// Writes the rest, the `summary` metadata record and the file's
+    /// summary section.
+    pub fn finish(
+        mut self,
+        bus: &mut CandumpWriter,
+        summary: BTreeMap<String, String>,
+    ) -> Result<(), HilError> {
+        bus.take_tap(&mut self.frames);
+        self.hand_over(bus)?;
+        self.send(Job::Finish(summary))?;
+        self.join()
+    }
+
+    fn join(&mut self) -> Result<(), HilError> {
+        self.jobs = None;
+        match self.writer.take().map(|w| w.join()) {
+            Some(Ok(result)) => result,
+            Some(Err(_)) => Err(HilError::RunFailed(
+                "internal: the run.mcap writer thread panicked".into(),
+            )),
+            None => Err(HilError::RunFailed(
+                "internal: the run.mcap writer already finished".into(),
+            )),
+        }
+    }
+}
+
+impl Drop for McapLog {
+    /// An early return (an error elsewhere) still leaves a complete file of
+    /// the rows logged, without the summary metadata.
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            self.cells.truncate(self.rows * self.columns);
+            let cells = std::mem::take(&mut self.cells);
+            let frames = std::mem::take(&mut self.frames);
+            let _ = self.send(Job::Batch {
+                cells,
+                frames,
+                ifaces: Vec::new(),
+            });
+            let _ = self.send(Job::Finish(BTreeMap::new()));
+            let _ = self.join();
+        }
+    }
+}
+
+/// Where a leg column's value goes.
+#[derive(Clone, Copy)]
+struct Slot {
+    /// In the reference message (else the state message).
+    reference: bool,
+    /// Its protobuf field number.
+    field: u32,
+}
+
+/// The writer thread's side.
+struct Sink {
+    path: PathBuf,
+    w: mcap::Writer<BufWriter<File>>,
+    legs: usize,
+    body: u16,
+    state: Vec<u16>,
+    reference: Vec<u16>,
+    can: u16,
+    slots: Vec<Slot>,
+    seq: u32,
+    buf: Vec<u8>,
+    ref_buf: Vec<u8>,
+}
+
+/// The error of writing `path`: an I/O error as it is, else the MCAP writer's.
+fn mcap_error(path: &Path, e: mcap::McapError) -> HilError {
+    let what = path.display().to_string();
+    match e {
+        mcap::McapError::Io(e) => HilError::io(what, e),
+        e => HilError::io(what, std::io::Error::other(e.to_string())),
+    }
+}
+
+/// A leg column that is part of the plan (`theta1_d`, `support_d`, ...).
+fn is_reference(c: &ColumnInfo) -> bool {
+    c.name.ends_with("_d")
+}
+
+impl Sink {
+    fn open(path: &Path, out: BufWriter<File>, legs: usize) -> Result<Self, HilError> {
+        let err = |e: mcap::McapError| mcap_error(path, e);
+        let opts = mcap::WriteOptions::new()
+            .library(concat!("hil ", env!("CARGO_PKG_VERSION")))
+            .chunk_size(Some(CHUNK_BYTES));
+        #[cfg(target_os = "linux")]
+        // One compressing thread whatever the machine: the same bytes everywhere.
+        let opts = opts
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_threads(0);
+        #[cfg(not(target_os = "linux"))]
+        let opts = opts.compression(None);
+        let mut w = opts.create(out).map_err(err)?;
+        let fds = descriptor_set();
+        let mut schema = |name: &str| w.add_schema(name, "protobuf", &fds).map_err(err);
+        let body_schema = schema("hil.Body")?;
+        let state_schema = schema("hil.LegState")?;
+        let ref_schema = schema("hil.LegReference")?;
+        let can_schema = schema("hil.CanFrame")?;
+        let none = BTreeMap::new();
+        let body = w
+            .add_channel(body_schema, "/body", "protobuf", &none)
+            .map_err(err)?;
+        let mut state = Vec::new();
+        let mut reference = Vec::new();
+        for i in 1..=legs {
+            state.push(
+                w.add_channel(state_schema, &format!("/leg{i}/state"), "protobuf", &none)
+                    .map_err(err)?,
+            );
+            reference.push(
+                w.add_channel(ref_schema, &format!("/leg{i}/reference"), "protobuf", &none)
+                    .map_err(err)?,
+            );
+        }
+        let can = w
+            .add_channel(can_schema, "/can", "protobuf", &none)
+            .map_err(err)?;
+        let (mut ns, mut nr) = (0, 0);
+        let slots = columns::LEG
+            .iter()
+            .map(|c| {
+                let reference = is_reference(c);
+                let n = if reference { &mut nr } else { &mut ns };
+                *n += 1;
+                Slot {
+                    reference,
+                    field: *n,
+                }
+            })
+            .collect();
+        Ok(Self {
+            path: path.to_path_buf(),
+            w,
+            legs,
+            body,
+            state,
+            reference,
+            can,
+            slots,
+            seq: 0,
+            buf: Vec::with_capacity(512),
+            ref_buf: Vec::with_capacity(128),
+        })
+    }
+
+    fn err(&self, e: mcap::McapError) -> HilError {
+        mcap_error(&self.path, e)
+    }
+
+    fn attach(&mut self, name: &str, data: &[u8]) -> Result<(), HilError> {
+        let a = mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.into(),
+            media_type: "application/toml".into(),
+            data: std::borrow::Cow::Borrowed(data),
+        };
+        self.w.attach(&a).map_err(|e| self.err(e))
+    }
+
+    fn serve(mut self, jobs: Receiver<Job>) -> Result<(), HilError> {
+        let mut summary = None;
+        for job in jobs {
+            match job {
+                Job::Batch {
+                    cells,
+                    frames,
+                    ifaces,
+                } => self.batch(&cells, &frames, &ifaces)?,
+                Job::Barrier(done) => {
+                    let _ = done.send(());
+                }
+                Job::Finish(s) => {
+                    summary = Some(s);
+                    break;
+                }
+            }
+        }
+        if let Some(s) = summary.filter(|s| !s.is_empty()) {
+            let m = mcap::records::Metadata {
+                name: "summary".into(),
+                metadata: s,
+            };
+            self.w.write_metadata(&m).map_err(|e| self.err(e))?;
+        }
+        self.w.finish().map_err(|e| self.err(e))?;
+        Ok(())
+    }
+
+    fn message(&mut self, channel: u16, t_ns: u64, reference: bool) -> Result<(), HilError> {
+        let h = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.seq,
+            log_time: t_ns,
+            publish_time: t_ns,
+        };
+        self.seq = self.seq.wrapping_add(1);
+        let data = if reference { &self.ref_buf } else { &self.buf };
+        let r = self.w.write_to_known_channel(&h, data);
+        r.map_err(|e| self.err(e))
+    }
+
+    fn batch(
+        &mut self,
+        cells: &[Cell],
+        frames: &[TapFrame],
+        ifaces: &[String],
+    ) -> Result<(), HilError> {
+        for f in frames {
+            self.buf.clear();
+            let b = &mut self.buf;
+            varint_field(b, 1, u64::from(f.id));
+            varint_field(b, 2, 0); // 11-bit identifiers only
+            bytes_field(b, 3, &f.data[..usize::from(f.len).min(8)]);
+            varint_field(b, 4, u64::from(f.len));
+            let iface = ifaces.get(usize::from(f.iface)).map_or("", String::as_str);
+            bytes_field(b, 5, iface.as_bytes());
+            self.message(self.can, f.t_ns, false)?;
+        }
+        let (nb, nl) = (columns::BODY.len(), columns::LEG.len());
+        let columns = nb + self.legs * nl + columns::TAIL.len();
+        for row in cells.chunks_exact(columns) {
+            let t_ns = match row[0] {
+                Cell::F64(t) => nanos(t),
+                _ => 0,
+            };
+            self.buf.clear();
+            let body = row[..nb].iter().chain(&row[nb + self.legs * nl..]);
+            for (i, c) in body.enumerate() {
+                cell_field(&mut self.buf, i as u32 + 1, *c);
+            }
+            self.message(self.body, t_ns, false)?;
+            for leg in 0..self.legs {
+                self.buf.clear();
+                self.ref_buf.clear();
+                let cols = &row[nb + leg * nl..nb + (leg + 1) * nl];
+                for (c, s) in cols.iter().zip(&self.slots) {
+                    let out = if s.reference {
+                        &mut self.ref_buf
+                    } else {
+                        &mut self.buf
+                    };
+                    cell_field(out, s.field, *c);
+                }
+                self.message(self.state[leg], t_ns, false)?;
+                self.message(self.reference[leg], t_ns, true)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+// Protobuf's wire format (https://protobuf.dev/programming-guides/encoding/).
+
+fn varint(b: &mut Vec<u8>, mut v: u64) {
+    while v >= 0x80 {
+        b.push((v as u8) | 0x80);
+        v >>= 7;
+    }
+    b.push(v as u8);
+}
+
+fn tag(b: &mut Vec<u8>, field: u32, wire: u8) {
+    varint(b, (u64::from(field) << 3) | u64::from(wire));
+}
+
+fn varint_field(b: &mut Vec<u8>, field: u32, v: u64) {
+    tag(b, field, 0);
+    varint(b, v);
+}
+
+fn bytes_field(b: &mut Vec<u8>, field: u32, data: &[u8]) {
+    tag(b, field, 2);
+    varint(b, data.len() as u64);
+    b.extend_from_slice(data);
+}
+
+fn cell_field(b: &mut Vec<u8>, field: u32, c: Cell) {
+    match c {
+        Cell::F64(x) => {
+            tag(b, field, 1);
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+        Cell::F32(x) => {
+            tag(b, field, 5);
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+        Cell::Int(x) => varint_field(b, field, x),
+    }
+}
+
+/// FieldDescriptorProto.Type of a column's cells.
+fn proto_type(k: Kind) -> u64 {
+    match k {
+        Kind::F64 => 1,  // TYPE_DOUBLE
+        Kind::F32 => 2,  // TYPE_FLOAT
+        Kind::Int => 4,  // TYPE_UINT64
+        Kind::Flag => 8, // TYPE_BOOL
+        Kind::Code => 13, // TYPE_UINT32
+    }
+}
+
+/// A FieldDescriptorProto: name (1), number (3), label (4, optional), type (5).
+fn field_descriptor(name: &str, number: u32, ty: u64) -> Vec<u8> {
+    let mut f = Vec::new();
+    bytes_field(&mut f, 1, name.as_bytes());
+    varint_field(&mut f, 3, u64::from(number));
+    varint_field(&mut f, 4, 1); // LABEL_OPTIONAL
+    varint_field(&mut f, 5, ty);
+    f
+}
+
+/// A DescriptorProto: name (1), fields (2).
+fn message_descriptor<'a>(name: &str, fields: impl Iterator<Item = (&'a str, u64)>) -> Vec<u8> {
+    let mut m = Vec::new();
+    bytes_field(&mut m, 1, name.as_bytes());
+    for (i, (n, ty)) in fields.enumerate() {
+        bytes_field(&mut m, 2, &field_descriptor(n, i as u32 + 1, ty));
+    }
+    m
+}
+
+/// The FileDescriptorSet of `hil.proto` (package `hil`): Body, LegState,
+/// LegReference (fields in column order, numbered from 1) and CanFrame.
+pub fn descriptor_set() -> Vec<u8> {
+    let col = |c: &'static ColumnInfo| (c.name, proto_type(c.cell));
+    let body = columns::BODY.iter().chain(columns::TAIL).map(col);
+    let state = columns::LEG.iter().filter(|c| !is_reference(c)).map(col);
+    let reference = columns::LEG.iter().filter(|c| is_reference(c)).map(col);
+    let can = [
+        ("id", 13),
+        ("extended", 8),
+        ("data", 12), // TYPE_BYTES
+        ("dlc", 13),
+        ("interface", 9), // TYPE_STRING
+    ];
+    let mut file = Vec::new();
+    bytes_field(&mut file, 1, PROTO_FILE.as_bytes());
+    bytes_field(&mut file, 2, b"hil");
+    for m in [
+        message_descriptor("Body", body),
+        message_descriptor("LegState", state),
+        message_descriptor("LegReference", reference),
+        message_descriptor("CanFrame", can.into_iter()),
+    ] {
+        bytes_field(&mut file, 4, &m);
+    }
+    bytes_field(&mut file, 12, b"proto3");
+    let mut set = Vec::new();
+    bytes_field(&mut set, 1, &file);
+    set
+}
+
+/// The summary's deterministic fields for the metadata record (each
+/// top-level key with its JSON text): without the wall-clock figures, so
+/// that a lockstep run's file is the same from run to run.
+pub fn summary_metadata(summary: &crate::summary::Summary) -> BTreeMap<String, String> {
+    let v = serde_json::to_value(summary).unwrap_or_default();
+    let mut m = BTreeMap::new();
+    if let serde_json::Value::Object(o) = v {
+        for (k, v) in o {
+            if !matches!(
+                k.as_str(),
+                "wall_time_s" | "real_time_factor" | "realtime" | "firmware"
+            ) {
+                m.insert(k, v.to_string());
+            }
+        }
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn varints_and_fields_encode_as_protobuf_does() {
+        let mut b = Vec::new();
+        varint(&mut b, 300);
+        assert_eq!(b, [0xac, 0x02]);
+        b.clear();
+        cell_field(&mut b, 1, Cell::F64(1.0));
+        assert_eq!(b, [0x09, 0, 0, 0, 0, 0, 0, 0xf0, 0x3f]);
+        b.clear();
+        cell_field(&mut b, 2, Cell::F32(1.0));
+        assert_eq!(b, [0x15, 0, 0, 0x80, 0x3f]);
+        b.clear();
+        bytes_field(&mut b, 16, b"ab");
+        assert_eq!(b, [0x82, 0x01, 2, b'a', b'b']);
+    }
+
+    #[test]
+    fn every_leg_column_has_one_slot_and_the_reference_is_the_plan() {
+        let r: Vec<&str> = columns::LEG
+            .iter()
+            .filter(|c| is_reference(c))
+            .map(|c| c.name)
+            .collect();
+        assert_eq!(
+            r,
+            ["theta1_d", "theta2_d", "hip_x_d", "hip_y_d", "foot_x_d", "foot_y_d", "support_d"]
+        );
+    }
+}
