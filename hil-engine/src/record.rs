@@ -2,8 +2,8 @@
 //! [`crate::log::columns`]) and the run statistics fed from it.
 
 use crate::error::HilError;
-use crate::log::columns::{self, BodyRow, LegRow};
 use crate::log::candump::CandumpWriter;
+use crate::log::columns::{self, BodyRow, LegRow};
 use crate::log::rows::RowLogs;
 use crate::log::summary::Stats;
 use crate::plant_node::LegCommand;

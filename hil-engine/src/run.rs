@@ -463,10 +463,7 @@ pub fn run_over(
         Err(error) => Firmware::Error { error },
     });
     if let Some(m) = sinks.rows.mcap.take() {
-        m.finish(
-            &mut sinks.bus,
-            crate::log::mcap::summary_metadata(&summary),
-        )?;
+        m.finish(&mut sinks.bus, crate::log::mcap::summary_metadata(&summary))?;
     }
     let path = opts.out.join("summary.json");
     std::fs::write(&path, summary.to_json())

@@ -76,15 +76,32 @@ fn log_rate_keeps_every_nth_row_and_bad_words_are_named() {
     let text = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
     // 1000 ticks: rows 0, 10, ..., 990 and the header.
     assert_eq!(text.lines().count(), 1 + 100);
-    assert!(text.lines().nth(2).unwrap().starts_with("0.005,"), "{text:.200}");
-    let out = common::hil(&["run", "--quiet", "--out", "/nonexistent/x", "--log", "parquet"]);
+    assert!(
+        text.lines().nth(2).unwrap().starts_with("0.005,"),
+        "{text:.200}"
+    );
+    let out = common::hil(&[
+        "run",
+        "--quiet",
+        "--out",
+        "/nonexistent/x",
+        "--log",
+        "parquet",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("run.log") && err.contains("parquet") && err.contains("csv,mcap"),
         "{err}"
     );
-    let out = common::hil(&["run", "--quiet", "--out", "/nonexistent/x", "--log-rate", "0"]);
+    let out = common::hil(&[
+        "run",
+        "--quiet",
+        "--out",
+        "/nonexistent/x",
+        "--log-rate",
+        "0",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("run.log_rate"), "{err}");

@@ -596,10 +596,22 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         _ => Wait::Spin,
     };
     let log = match r.word("log")? {
-        "csv,mcap" => LogChoice { csv: true, mcap: true },
-        "mcap" => LogChoice { csv: false, mcap: true },
-        "none" => LogChoice { csv: false, mcap: false },
-        _ => LogChoice { csv: true, mcap: false },
+        "csv,mcap" => LogChoice {
+            csv: true,
+            mcap: true,
+        },
+        "mcap" => LogChoice {
+            csv: false,
+            mcap: true,
+        },
+        "none" => LogChoice {
+            csv: false,
+            mcap: false,
+        },
+        _ => LogChoice {
+            csv: true,
+            mcap: false,
+        },
     };
     let log_rate = r.integer("log_rate")? as u32;
     if rt_priority > 0 && wait == Wait::Spin {

@@ -1,9 +1,9 @@
 //! `bus.log` in candump `-l` format: `(SECONDS.MICROS) IFACE ID#DATA`.
 
 use crate::error::HilError;
+use crate::log::mcap::TapFrame;
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use crate::log::mcap::TapFrame;
 use std::path::{Path, PathBuf};
 
 /// Writes one line per frame, in the order they crossed the bus.

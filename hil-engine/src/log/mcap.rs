@@ -301,9 +301,12 @@ impl Sink {
             .library(concat!("hil ", env!("CARGO_PKG_VERSION")))
             .chunk_size(Some(CHUNK_BYTES));
         #[cfg(target_os = "linux")]
-        // One compressing thread whatever the machine: the same bytes everywhere.
+        // Level 1, zstd's fastest: the writer thread keeps up with the
+        // loop (docs/PERFORMANCE.md); one compressing thread whatever the
+        // machine, so the bytes are the same everywhere.
         let opts = opts
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
             .compression_threads(0);
         #[cfg(not(target_os = "linux"))]
         let opts = opts.compression(None);
@@ -510,10 +513,10 @@ fn cell_field(b: &mut Vec<u8>, field: u32, c: Cell) {
 /// FieldDescriptorProto.Type of a column's cells.
 fn proto_type(k: Kind) -> u64 {
     match k {
-        Kind::F64 => 1,  // TYPE_DOUBLE
-        Kind::F32 => 2,  // TYPE_FLOAT
-        Kind::Int => 4,  // TYPE_UINT64
-        Kind::Flag => 8, // TYPE_BOOL
+        Kind::F64 => 1,   // TYPE_DOUBLE
+        Kind::F32 => 2,   // TYPE_FLOAT
+        Kind::Int => 4,   // TYPE_UINT64
+        Kind::Flag => 8,  // TYPE_BOOL
         Kind::Code => 13, // TYPE_UINT32
     }
 }
@@ -617,7 +620,15 @@ mod tests {
             .collect();
         assert_eq!(
             r,
-            ["theta1_d", "theta2_d", "hip_x_d", "hip_y_d", "foot_x_d", "foot_y_d", "support_d"]
+            [
+                "theta1_d",
+                "theta2_d",
+                "hip_x_d",
+                "hip_y_d",
+                "foot_x_d",
+                "foot_y_d",
+                "support_d"
+            ]
         );
     }
 }

@@ -21,6 +21,7 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
         stop: Some(crate::interrupt::flag()),
         notify: Some(std::sync::Arc::new(move |e| tell(e, !spawn_controllers))),
     };
+    tell_log_size(&cfg, args.quiet);
     let outcome = run::run(&cfg, &opts)?;
     crate::progress::clear();
     print_summary(&outcome.summary, &opts);
@@ -28,6 +29,42 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
     match outcome.failure {
         Some(e) => Err(e),
         None => Ok(()),
+    }
+}
+
+/// The logs above which a run is warned of their size [bytes].
+const LARGE_LOG_BYTES: u64 = 1 << 30;
+
+/// Prints the expected size of the logs (not with --quiet), with a
+/// warning above 1 GiB (always).
+fn tell_log_size(cfg: &hil_engine::config::RunConfig, quiet: bool) {
+    let sizes = hil_engine::log::expected_sizes(cfg);
+    if sizes.is_empty() {
+        return;
+    }
+    let total: u64 = sizes.iter().map(|(_, b)| b).sum();
+    let list: Vec<String> = sizes
+        .iter()
+        .map(|(f, b)| format!("{f} ~{:.1} MB", *b as f64 / 1e6))
+        .collect();
+    let mcap_note = if cfg.run.log.mcap {
+        " (run.mcap before compression)"
+    } else {
+        ""
+    };
+    if !quiet {
+        eprintln!(
+            "hil: logs expected: {}{mcap_note}, every {} tick(s) of {}",
+            list.join(", "),
+            cfg.run.log_rate,
+            cfg.ticks()
+        );
+    }
+    if total > LARGE_LOG_BYTES {
+        eprintln!(
+            "hil: warning: the logs will take about {:.1} GB; --log-rate N keeps every Nth row; --log mcap alone is compressed on Linux; --log none writes neither",
+            total as f64 / 1e9
+        );
     }
 }
 
