@@ -186,7 +186,9 @@ fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
         for (j, log) in LOGS.iter().enumerate() {
             let cfg = config_with(&[format!("run.log={log:?}")])?;
             sim = cfg.run.duration_s;
-            let dir = opts.scratch.join(format!("lockstep{i}-{}", log.replace(',', "-")));
+            let dir = opts
+                .scratch
+                .join(format!("lockstep{i}-{}", log.replace(',', "-")));
             let (s, wall) = timed_run(&cfg, opts, dir.clone())?;
             let _ = std::fs::remove_dir_all(&dir);
             whole[j].push(sim / wall);
