@@ -37,6 +37,15 @@ fn short_json_has_the_required_figures() {
         "RTF at 20 kHz"
     );
     positive(&r["lockstep_rtf"], "lockstep_rtf");
+    let none = positive(&r["lockstep_rtf_none"], "lockstep_rtf_none");
+    let mcap = positive(&r["lockstep_rtf_mcap"], "lockstep_rtf_mcap");
+    positive(&r["lockstep_rtf_csv_mcap"], "lockstep_rtf_csv_mcap");
+    // The ratio is reported, not asserted (a timed figure on a shared machine).
+    let ratio = positive(
+        &r["lockstep"]["ratios"]["mcap_over_none"],
+        "lockstep.ratios.mcap_over_none",
+    );
+    assert!((ratio - mcap / none).abs() < 1e-9 * ratio);
     positive(&r["controller_ns_per_tick"], "controller_ns_per_tick");
     let legs: Vec<u64> = r["plant"]["legs"]
         .as_array()
@@ -74,6 +83,8 @@ fn short_table_prints_every_section() {
         "hexapod plant:",
         "controller tick on the host:",
         "default lockstep walk",
+        "the walk by log",
+        "run.mcap alone over no log",
         "real time over PTY",
         "real time over vcan",
     ] {
