@@ -106,3 +106,28 @@ fn log_rate_keeps_every_nth_row_and_bad_words_are_named() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("run.log_rate"), "{err}");
 }
+
+#[test]
+fn a_signal_check_on_a_run_without_ticks_csv_fails_naming_run_log() {
+    let dir = common::scratch("mcap-scenario-nolog");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("nolog.toml");
+    std::fs::write(
+        &file,
+        "[scenario]\ndescription = \"a signal check without ticks.csv\"\nexpect = [\"max(leg*_missing) == 0\"]\n\n[run]\nduration_s = 0.1\nlog = \"none\"\n",
+    )
+    .unwrap();
+    let runs = dir.join("runs");
+    let out = common::hil(&[
+        "test",
+        file.to_str().unwrap(),
+        "--out",
+        runs.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains("did not write (run.log = \"none\")") && text.contains("FAIL"),
+        "{text}"
+    );
+}
