@@ -316,7 +316,7 @@ impl Sink {
         let body_schema = schema("hil.Body")?;
         let state_schema = schema("hil.LegState")?;
         let ref_schema = schema("hil.LegReference")?;
-        let can_schema = schema("hil.CanFrame")?;
+        let can_schema = schema("hil.CanFrames")?;
         let none = BTreeMap::new();
         let body = w
             .add_channel(body_schema, "/body", "protobuf", &none)
@@ -427,16 +427,27 @@ impl Sink {
         frames: &[TapFrame],
         ifaces: &[String],
     ) -> Result<(), HilError> {
-        for f in frames {
+        // One /can message per instant: the frames of a tick share its
+        // time, and one message instead of a dozen keeps the writer thread
+        // ahead of the loop (docs/PERFORMANCE.md).
+        let mut k = 0;
+        while k < frames.len() {
+            let t_ns = frames[k].t_ns;
+            let n = frames[k..].iter().take_while(|f| f.t_ns == t_ns).count();
             self.buf.clear();
-            let b = &mut self.buf;
-            varint_field(b, 1, u64::from(f.id));
-            varint_field(b, 2, 0); // 11-bit identifiers only
-            bytes_field(b, 3, &f.data[..usize::from(f.len).min(8)]);
-            varint_field(b, 4, u64::from(f.len));
-            let iface = ifaces.get(usize::from(f.iface)).map_or("", String::as_str);
-            bytes_field(b, 5, iface.as_bytes());
-            self.message(self.can, f.t_ns, false)?;
+            for f in &frames[k..k + n] {
+                self.ref_buf.clear();
+                let b = &mut self.ref_buf;
+                varint_field(b, 1, u64::from(f.id));
+                varint_field(b, 2, 0); // 11-bit identifiers only
+                bytes_field(b, 3, &f.data[..usize::from(f.len).min(8)]);
+                varint_field(b, 4, u64::from(f.len));
+                let iface = ifaces.get(usize::from(f.iface)).map_or("", String::as_str);
+                bytes_field(b, 5, iface.as_bytes());
+                bytes_field(&mut self.buf, 1, &self.ref_buf);
+            }
+            self.message(self.can, t_ns, false)?;
+            k += n;
         }
         let (nb, nl) = (columns::BODY.len(), columns::LEG.len());
         let columns = nb + self.legs * nl + columns::TAIL.len();
@@ -531,6 +542,21 @@ fn field_descriptor(name: &str, number: u32, ty: u64) -> Vec<u8> {
     f
 }
 
+/// A DescriptorProto `name` with one field 1, `field`, repeated, of message
+/// type `type_name` (fully qualified, `.hil.CanFrame`).
+fn repeated_message_descriptor(name: &str, field: &str, type_name: &str) -> Vec<u8> {
+    let mut f = Vec::new();
+    bytes_field(&mut f, 1, field.as_bytes());
+    varint_field(&mut f, 3, 1);
+    varint_field(&mut f, 4, 3); // LABEL_REPEATED
+    varint_field(&mut f, 5, 11); // TYPE_MESSAGE
+    bytes_field(&mut f, 6, type_name.as_bytes());
+    let mut m = Vec::new();
+    bytes_field(&mut m, 1, name.as_bytes());
+    bytes_field(&mut m, 2, &f);
+    m
+}
+
 /// A DescriptorProto: name (1), fields (2).
 fn message_descriptor<'a>(name: &str, fields: impl Iterator<Item = (&'a str, u64)>) -> Vec<u8> {
     let mut m = Vec::new();
@@ -542,7 +568,8 @@ fn message_descriptor<'a>(name: &str, fields: impl Iterator<Item = (&'a str, u64
 }
 
 /// The FileDescriptorSet of `hil.proto` (package `hil`): Body, LegState,
-/// LegReference (fields in column order, numbered from 1) and CanFrame.
+/// LegReference (fields in column order, numbered from 1), CanFrame and
+/// CanFrames (the frames of one instant).
 pub fn descriptor_set() -> Vec<u8> {
     let col = |c: &'static ColumnInfo| (c.name, proto_type(c.cell));
     let body = columns::BODY.iter().chain(columns::TAIL).map(col);
@@ -563,6 +590,7 @@ pub fn descriptor_set() -> Vec<u8> {
         message_descriptor("LegState", state),
         message_descriptor("LegReference", reference),
         message_descriptor("CanFrame", can.into_iter()),
+        repeated_message_descriptor("CanFrames", "frames", ".hil.CanFrame"),
     ] {
         bytes_field(&mut file, 4, &m);
     }

@@ -118,7 +118,12 @@ for k in range(0, n, max(1, n // 50)):
 check(mismatch == 0 and compared > 100, f"{compared} decoded values == ticks.csv cells ({mismatch} differ)")
 
 # The CAN channel is bus.log, frame for frame, in order.
-can = by_topic["/can"]
+# One /can message per instant, its frames in bus order.
+can = [(t_ns, fr) for t_ns, m in by_topic["/can"] for fr in m.frames]
+check(
+    all(len(m.frames) > 0 for _, m in by_topic["/can"]),
+    f"/can: {len(by_topic['/can'])} messages, none empty",
+)
 check(len(can) == len(frames), f"/can: {len(can)} frames == {len(frames)} lines of bus.log")
 bad = 0
 for (t_ns, m), (ts, iface, ident, data) in zip(can, frames):
