@@ -337,7 +337,13 @@ pub fn run_over(
             attachments.push((name.to_string(), data));
         }
         bus.keep_frames();
-        Some(McapLog::create(&opts.out.join("run.mcap"), n, attachments)?)
+        let links = cfg.legs[0].link_lengths.map(f64::from);
+        Some(McapLog::create(
+            &opts.out.join("run.mcap"),
+            n,
+            links,
+            attachments,
+        )?)
     } else {
         None
     };

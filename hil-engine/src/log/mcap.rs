@@ -16,7 +16,7 @@
 
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
-use crate::log::columns::{self, Cell as Kind, ColumnInfo};
+use crate::log::columns::{self, Cell as Kind, ColumnInfo, LegCol};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
@@ -90,15 +90,17 @@ pub struct McapLog {
 }
 
 impl McapLog {
-    /// Creates `path` for a run with `legs` legs, attaches `attachments`
-    /// (name, bytes) and starts the writer thread.
+    /// Creates `path` for a run with `legs` legs of link lengths `links`
+    /// [m] (L_i1, L_i2: the scene's knees), attaches `attachments` (name,
+    /// bytes) and starts the writer thread.
     pub fn create(
         path: &Path,
         legs: usize,
+        links: [f64; 2],
         attachments: Vec<(String, Vec<u8>)>,
     ) -> Result<Self, HilError> {
         let file = File::create(path).map_err(|e| HilError::io(path.display().to_string(), e))?;
-        let mut sink = Sink::open(path, BufWriter::with_capacity(1 << 20, file), legs)?;
+        let mut sink = Sink::open(path, BufWriter::with_capacity(1 << 20, file), legs, links)?;
         for (name, data) in attachments {
             sink.attach(&name, &data)?;
         }
@@ -274,11 +276,26 @@ struct Sink {
     state: Vec<u16>,
     reference: Vec<u16>,
     can: u16,
+    scene: u16,
+    /// L_i1 [m]: the knee is drawn from the hip, theta_i1 and L_i1.
+    l1: f64,
+    /// Rows seen so far (every [`SCENE_EVERY`]-th goes to the scene).
+    rows_seen: usize,
     slots: Vec<Slot>,
     seq: u32,
     buf: Vec<u8>,
     ref_buf: Vec<u8>,
 }
+
+/// Every how many logged rows `/scene` gets a message (50 Hz at 2 kHz).
+const SCENE_EVERY: usize = 40;
+
+/// Ground force drawn per newton [m/N] (1 kN: 0.3 m), arrows capped at 0.6 m.
+const SCENE_M_PER_N: f64 = 3e-4;
+
+/// The JSON schema of `/scene`: Foxglove knows `foxglove.SceneUpdate` by
+/// name; this lists the parts the messages use.
+const SCENE_SCHEMA: &str = r#"{"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object","properties":{"timestamp":{"type":"object"},"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":{"type":"object"},"frame_locked":{"type":"boolean"},"lines":{"type":"array"},"arrows":{"type":"array"}}}}}}"#;
 
 /// The error of writing `path`: an I/O error as it is, else the MCAP writer's.
 fn mcap_error(path: &Path, e: mcap::McapError) -> HilError {
@@ -295,7 +312,12 @@ fn is_reference(c: &ColumnInfo) -> bool {
 }
 
 impl Sink {
-    fn open(path: &Path, out: BufWriter<File>, legs: usize) -> Result<Self, HilError> {
+    fn open(
+        path: &Path,
+        out: BufWriter<File>,
+        legs: usize,
+        links: [f64; 2],
+    ) -> Result<Self, HilError> {
         let err = |e: mcap::McapError| mcap_error(path, e);
         let opts = mcap::WriteOptions::new()
             .library(concat!("hil ", env!("CARGO_PKG_VERSION")))
@@ -336,6 +358,16 @@ impl Sink {
         let can = w
             .add_channel(can_schema, "/can", "protobuf", &none)
             .map_err(err)?;
+        let scene_schema = w
+            .add_schema(
+                "foxglove.SceneUpdate",
+                "jsonschema",
+                SCENE_SCHEMA.as_bytes(),
+            )
+            .map_err(err)?;
+        let scene = w
+            .add_channel(scene_schema, "/scene", "json", &none)
+            .map_err(err)?;
         let (mut ns, mut nr) = (0, 0);
         let slots = columns::LEG
             .iter()
@@ -357,6 +389,9 @@ impl Sink {
             state,
             reference,
             can,
+            scene,
+            l1: links[0],
+            rows_seen: 0,
             slots,
             seq: 0,
             buf: Vec::with_capacity(512),
@@ -477,9 +512,141 @@ impl Sink {
                 self.message(self.state[leg], t_ns, false)?;
                 self.message(self.reference[leg], t_ns, true)?;
             }
+            if self.rows_seen % SCENE_EVERY == 0 {
+                self.buf.clear();
+                scene_json(&mut self.buf, row, self.legs, self.l1, t_ns);
+                self.message(self.scene, t_ns, false)?;
+            }
+            self.rows_seen += 1;
         }
         Ok(())
     }
+}
+
+/// A cell as a number.
+fn num(c: Cell) -> f64 {
+    match c {
+        Cell::F64(x) => x,
+        Cell::F32(x) => f64::from(x),
+        Cell::Int(x) => x as f64,
+    }
+}
+
+/// A number as JSON: `std`'s shortest text (fast), `null` if not finite.
+fn json_num(out: &mut String, x: f64) {
+    if x.is_finite() {
+        crate::log::decimal::push(out, x);
+    } else {
+        out.push_str("null");
+    }
+}
+
+/// Appends a JSON point `{"x":..,"y":..,"z":..}`.
+fn json_point(out: &mut String, x: f64, y: f64, z: f64) {
+    out.push_str(r#"{"x":"#);
+    json_num(out, x);
+    out.push_str(r#","y":"#);
+    json_num(out, y);
+    out.push_str(r#","z":"#);
+    json_num(out, z);
+    out.push('}');
+}
+
+/// Appends a LinePrimitive (a strip through `points`, colour `rgb`).
+fn json_line(out: &mut String, points: &[(f64, f64, f64)], rgb: &str, thickness: &str) {
+    out.push_str(r#"{"type":0,"pose":{"position":{"x":0,"y":0,"z":0},"orientation":{"x":0,"y":0,"z":0,"w":1}},"thickness":"#);
+    out.push_str(thickness);
+    out.push_str(r#","scale_invariant":false,"points":["#);
+    for (k, p) in points.iter().enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        json_point(out, p.0, p.1, p.2);
+    }
+    out.push_str(r#"],"color":"#);
+    out.push_str(rgb);
+    out.push_str(r#","colors":[],"indices":[]}"#);
+}
+
+/// One `foxglove.SceneUpdate` (JSON) of the robot at one row: every leg as
+/// a line (hip, knee, foot), each side's hips as the body, each loaded
+/// foot's ground force as an arrow. The paper's plane is x (forward) and y
+/// (up); in the scene up is z, the left (odd) legs at y = +0.25 m, the right
+/// at -0.25 m.
+fn scene_json(out: &mut Vec<u8>, row: &[Cell], legs: usize, l1: f64, t_ns: u64) {
+    let nb = columns::BODY.len();
+    let nl = columns::LEG.len();
+    let at = |c: LegCol| columns::LEG.iter().position(|i| i.name == c.name());
+    let (Some(hx), Some(hy), Some(th), Some(fx), Some(fy), Some(gx), Some(gy)) = (
+        at(LegCol::HipX),
+        at(LegCol::HipY),
+        at(LegCol::Theta1),
+        at(LegCol::FootX),
+        at(LegCol::FootY),
+        at(LegCol::Fx),
+        at(LegCol::Fy),
+    ) else {
+        return;
+    };
+    let mut s = String::with_capacity(4096);
+    let mut arrows = String::new();
+    let mut hips: Vec<(f64, f64, f64)> = Vec::with_capacity(legs);
+    s.push_str(r#"{"deletions":[],"entities":[{"timestamp":{"sec":"#);
+    s.push_str(&(t_ns / 1_000_000_000).to_string());
+    s.push_str(r#","nsec":"#);
+    s.push_str(&(t_ns % 1_000_000_000).to_string());
+    s.push_str(r#"},"frame_id":"world","id":"hexapod","lifetime":{"sec":0,"nsec":0},"frame_locked":false,"metadata":[],"lines":["#);
+    for leg in 0..legs {
+        let c = |k: usize| num(row[nb + leg * nl + k]);
+        let side = if leg % 2 == 0 { 0.25 } else { -0.25 };
+        let (x, y, t1) = (c(hx), c(hy), c(th));
+        let (px, py) = (c(fx), c(fy));
+        hips.push((x, side, y));
+        let rgb = if leg % 2 == 0 {
+            r#"{"r":0.12,"g":0.31,"b":0.61,"a":1}"#
+        } else {
+            r#"{"r":0.88,"g":0.54,"b":0.17,"a":1}"#
+        };
+        if leg > 0 {
+            s.push(',');
+        }
+        let knee = (x + l1 * t1.sin(), side, y - l1 * t1.cos());
+        json_line(&mut s, &[(x, side, y), knee, (px, side, py)], rgb, "0.03");
+        let (f_x, f_y) = (c(gx), c(gy));
+        let f = f_x.hypot(f_y);
+        if f > 1.0 {
+            let len = (f * SCENE_M_PER_N).min(0.6);
+            // The arrow's x axis turned about y onto (f_x, 0, f_y).
+            let phi = (-f_y).atan2(f_x);
+            if !arrows.is_empty() {
+                arrows.push(',');
+            }
+            arrows.push_str(r#"{"pose":{"position":"#);
+            json_point(&mut arrows, px, side, py);
+            arrows.push_str(r#","orientation":{"x":0,"y":"#);
+            json_num(&mut arrows, (phi / 2.0).sin());
+            arrows.push_str(r#","z":0,"w":"#);
+            json_num(&mut arrows, (phi / 2.0).cos());
+            arrows.push_str(r#"}},"shaft_length":"#);
+            json_num(&mut arrows, (len - 0.04).max(0.0));
+            arrows.push_str(r#","shaft_diameter":0.015,"head_length":0.04,"head_diameter":0.04,"color":{"r":0.17,"g":0.63,"b":0.17,"a":1}}"#);
+        }
+    }
+    // The body: a line through each side's hips, front to back.
+    hips.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.total_cmp(&b.0)));
+    for side in [-0.25, 0.25] {
+        let pts: Vec<(f64, f64, f64)> = hips.iter().copied().filter(|h| h.1 == side).collect();
+        if pts.len() > 1 {
+            s.push(',');
+            json_line(&mut s, &pts, r#"{"r":0.2,"g":0.2,"b":0.2,"a":1}"#, "0.06");
+        }
+    }
+    s.push_str(r#"],"arrows":["#);
+    s.push_str(&arrows);
+    s.push_str(
+        r#"],"cubes":[],"spheres":[],"cylinders":[],"triangles":[],"texts":[],"models":[]}]}"#,
+    );
+    out.extend_from_slice(s.as_bytes());
 }
 
 // Protobuf's wire format (https://protobuf.dev/programming-guides/encoding/).
