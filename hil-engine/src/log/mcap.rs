@@ -512,7 +512,7 @@ impl Sink {
                 self.message(self.state[leg], t_ns, false)?;
                 self.message(self.reference[leg], t_ns, true)?;
             }
-            if self.rows_seen % SCENE_EVERY == 0 {
+            if self.rows_seen.is_multiple_of(SCENE_EVERY) {
                 self.buf.clear();
                 scene_json(&mut self.buf, row, self.legs, self.l1, t_ns);
                 self.message(self.scene, t_ns, false)?;
