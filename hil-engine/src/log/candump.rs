@@ -1,10 +1,29 @@
 //! `bus.log` in candump `-l` format: `(SECONDS.MICROS) IFACE ID#DATA`.
 
 use crate::error::HilError;
-use crate::log::mcap::TapFrame;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+
+/// A CAN frame as `bus.log` logged it.
+#[derive(Clone, Copy)]
+pub(crate) struct TapFrame {
+    /// The frame's time [ns] (bus.log's time, before its rounding to us).
+    pub t_ns: u64,
+    /// Index into the interface names.
+    pub iface: u8,
+    /// The 11-bit identifier.
+    pub id: u16,
+    /// Payload bytes used.
+    pub len: u8,
+    /// The payload.
+    pub data: [u8; 8],
+}
+
+/// Seconds to nanoseconds, as every time in run.mcap is.
+pub(crate) fn nanos(t: f64) -> u64 {
+    (t * 1e9).round() as u64
+}
 
 /// Writes one line per frame, in the order they crossed the bus.
 pub struct CandumpWriter {
@@ -83,7 +102,7 @@ impl CandumpWriter {
             let mut bytes = [0u8; 8];
             bytes[..data.len()].copy_from_slice(data);
             tap.push(TapFrame {
-                t_ns: crate::log::mcap::nanos(t),
+                t_ns: nanos(t),
                 iface: iface.min(255) as u8,
                 id,
                 len: data.len() as u8,

@@ -8,7 +8,6 @@
 //! `k`, and the planned reference at `t_k` (computed by the host from the
 //! same planner the firmware runs, so every transport logs the same row).
 
-use crate::log::rows::RowLogs;
 use crate::plant_node::LegCommand;
 use controller::trajectory::{LegPlan, Phase};
 use plant::{Energy, LegOutputs};
@@ -102,20 +101,30 @@ macro_rules! columns {
         }
 
         /// Writes the body columns.
-        fn write_body(csv: &mut RowLogs, row: &BodyRow<'_>) {
+        fn write_body(csv: &mut impl CellSink, row: &BodyRow<'_>) {
             $( { let $b = row; write_cell!(csv, $bcell, $bexpr); } )*
         }
 
         /// Writes one leg's columns.
-        fn write_leg(csv: &mut RowLogs, row: &LegRow<'_>) {
+        fn write_leg(csv: &mut impl CellSink, row: &LegRow<'_>) {
             $( { let $l = row; write_cell!(csv, $lcell, $lexpr); } )*
         }
 
         /// Writes the columns after the legs'.
-        fn write_tail(csv: &mut RowLogs, row: &BodyRow<'_>) {
+        fn write_tail(csv: &mut impl CellSink, row: &BodyRow<'_>) {
             $( { let $t = row; write_cell!(csv, $tcell, $texpr); } )*
         }
     };
+}
+
+/// Where a row's cells go, in column order (the run's logs, `log::rows`).
+pub trait CellSink {
+    /// An f64 cell.
+    fn f64(&mut self, x: f64);
+    /// An f32 cell.
+    fn f32(&mut self, x: f32);
+    /// An integer cell.
+    fn int(&mut self, x: u64);
 }
 
 macro_rules! write_cell {
@@ -269,7 +278,7 @@ pub fn schema_json(n: usize) -> serde_json::Value {
 
 /// Writes one row: the body, each leg, the energy ledger.
 pub fn write_row<'a>(
-    csv: &mut RowLogs,
+    csv: &mut impl CellSink,
     body: &BodyRow<'_>,
     legs: impl Iterator<Item = LegRow<'a>>,
 ) {

@@ -15,7 +15,7 @@
 //! nanoseconds, so a lockstep run's file is the same byte for byte.
 
 use crate::error::HilError;
-use crate::log::candump::CandumpWriter;
+use crate::log::candump::{nanos, CandumpWriter, TapFrame};
 use crate::log::columns::{self, Cell as Kind, ColumnInfo, LegCol};
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -42,26 +42,6 @@ enum Cell {
     F64(f64),
     F32(f32),
     Int(u64),
-}
-
-/// A CAN frame as `bus.log` logged it.
-#[derive(Clone, Copy)]
-pub(crate) struct TapFrame {
-    /// The frame's time [ns] (bus.log's time, before its rounding to us).
-    pub t_ns: u64,
-    /// Index into the interface names.
-    pub iface: u8,
-    /// The 11-bit identifier.
-    pub id: u16,
-    /// Payload bytes used.
-    pub len: u8,
-    /// The payload.
-    pub data: [u8; 8],
-}
-
-/// Seconds to nanoseconds, as every time in the file is.
-pub(crate) fn nanos(t: f64) -> u64 {
-    (t * 1e9).round() as u64
 }
 
 /// What the writer thread is sent, in file order.

@@ -28,6 +28,18 @@ pub struct RowLogs {
     hash: u64,
 }
 
+impl crate::log::columns::CellSink for RowLogs {
+    fn f64(&mut self, x: f64) {
+        RowLogs::f64(self, x);
+    }
+    fn f32(&mut self, x: f32) {
+        RowLogs::f32(self, x);
+    }
+    fn int(&mut self, x: u64) {
+        RowLogs::int(self, x);
+    }
+}
+
 impl RowLogs {
     /// Logs into `csv` and `mcap` (either may be absent) every `rate`-th row.
     pub fn new(csv: Option<CsvWriter>, mcap: Option<McapLog>, rate: u32) -> Self {

@@ -256,22 +256,12 @@ fn events(d: &Done) -> (Vec<f64>, Vec<f64>) {
     (m::edges(t, s, true), m::edges(t, s, false))
 }
 
-/// Leg 1 in the air during its planned transfer (no contact).
 fn airborne(d: &Done) -> Vec<bool> {
-    legc(d, 1, LegCol::SupportD)
-        .iter()
-        .zip(legc(d, 1, LegCol::Contact))
-        .map(|(s, c)| *s < 0.5 && *c < 0.5)
-        .collect()
+    d.airborne()
 }
 
-/// Quantile used for the smooth part of a signal in flight: impact spikes
-/// take fewer than 10 % of the airborne samples.
-const SMOOTH_Q: f64 = 0.9;
-
-/// The 90th percentile of |v| while foot 1 is in the air (the smooth part).
-pub(super) fn air_p90(d: &Done, c: LegCol) -> f64 {
-    m::quantile_abs(legc(d, 1, c), &airborne(d), SMOOTH_Q)
+fn air_p90(d: &Done, c: LegCol) -> f64 {
+    d.air_p90(c)
 }
 
 /// Peak |v| from 10 ms before to 40 ms after each planned touchdown.

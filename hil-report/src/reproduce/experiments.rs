@@ -4,6 +4,7 @@
 
 use crate::ticks::Ticks;
 use hil_engine::config::{self, RunConfig};
+use hil_engine::log::columns::LegCol;
 use hil_engine::run::{self, RunOptions};
 use hil_engine::summary::Summary;
 use hil_engine::HilError;
@@ -273,6 +274,25 @@ pub struct Done {
 }
 
 impl Done {
+    /// Per logged row: foot 1 is in the air (neither planned in support nor
+    /// in contact).
+    pub fn airborne(&self) -> Vec<bool> {
+        let col = |c: LegCol| self.ticks.of_leg(1, c).unwrap_or(&[]);
+        col(LegCol::SupportD)
+            .iter()
+            .zip(col(LegCol::Contact))
+            .map(|(s, c)| *s < 0.5 && *c < 0.5)
+            .collect()
+    }
+
+    /// The 90th percentile of |leg 1's column `c`| while foot 1 is in the
+    /// air: the smooth part of a signal (impact spikes take fewer than 10 %
+    /// of the airborne samples).
+    pub fn air_p90(&self, c: LegCol) -> f64 {
+        let v = self.ticks.of_leg(1, c).unwrap_or(&[]);
+        super::metrics::quantile_abs(v, &self.airborne(), 0.9)
+    }
+
     /// Why no verdict may rest on this run: it did not complete cleanly
     /// (a leg faulted, a command was missing, a sensor value was out of
     /// range, or it stopped early); `None` for a clean run.

@@ -260,10 +260,7 @@ pub fn transfer_time(runs: &[&Done]) -> Figure {
             f64::from((1.0 - c.duty_factor) * c.step_length / c.body_velocity)
         })
         .collect();
-    let tau: Vec<f64> = runs
-        .iter()
-        .map(|d| super::claims::air_p90(d, LegCol::TauI1))
-        .collect();
+    let tau: Vec<f64> = runs.iter().map(|d| d.air_p90(LegCol::TauI1)).collect();
     // Sorted by t_T, so the lines run left to right.
     let mut pts: Vec<(f64, f64)> = tt.iter().copied().zip(tau.iter().copied()).collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
