@@ -111,7 +111,12 @@ fn realtime_mode_accounts_for_every_command() {
         0 => assert_eq!((slip_ms, max_us), (0.0, 0.0), "{rt}"),
         _ => {
             let slack = rt["period_us"].as_f64().unwrap() - rt["deadline_us"].as_f64().unwrap();
-            assert!(max_us > slack && slip_ms * 1e3 >= max_us, "{rt}");
+            // The slip is summed in ms, the stall in us: one stall gives
+            // the same time in both, equal up to the last bit.
+            assert!(
+                max_us > slack && slip_ms * 1e3 >= max_us * (1.0 - 1e-12),
+                "{rt}"
+            );
         }
     }
     assert!(rt["machine"]["other_cpu_ms"].is_object(), "{rt}");
