@@ -256,14 +256,6 @@ fn events(d: &Done) -> (Vec<f64>, Vec<f64>) {
     (m::edges(t, s, true), m::edges(t, s, false))
 }
 
-fn airborne(d: &Done) -> Vec<bool> {
-    d.airborne()
-}
-
-fn air_p90(d: &Done, c: LegCol) -> f64 {
-    d.air_p90(c)
-}
-
 /// Peak |v| from 10 ms before to 40 ms after each planned touchdown.
 fn touchdown_peak(d: &Done, c: LegCol) -> f64 {
     m::peak_near(col(d, Col::T), legc(d, 1, c), &events(d).0, 0.01, 0.04)
@@ -423,25 +415,25 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
     let mut ms = Ms::new(twin);
     let iw = ms.put(
         "tau_i_air_p90_wg",
-        air_p90(wg, LegCol::TauI1),
+        wg.air_p90(LegCol::TauI1),
         "N m",
         "90th percentile of abs(tau_11I) while foot 1 is in the air (the smooth part), WG",
     );
     let ie = ms.put(
         "tau_i_air_p90_epfc",
-        air_p90(epfc, LegCol::TauI1),
+        epfc.air_p90(LegCol::TauI1),
         "N m",
         "same, EPFC",
     );
     let cw = ms.put(
         "tau_c_air_p90_wg",
-        air_p90(wg, LegCol::TauC1),
+        wg.air_p90(LegCol::TauC1),
         "N m",
         "90th percentile of abs(tau_11C) while foot 1 is in the air, WG",
     );
     let ce = ms.put(
         "tau_c_air_p90_epfc",
-        air_p90(epfc, LegCol::TauC1),
+        epfc.air_p90(LegCol::TauC1),
         "N m",
         "same, EPFC",
     );
@@ -724,9 +716,10 @@ pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64, twin: Option<&Cl
 /// Figs 12-13: friction and flexibility vs ideal joints.
 pub fn flexible(flex: &Done, ideal: &Done, twin: Option<&Claim>) -> Claim {
     let mut ms = Ms::new(twin);
-    let both: Vec<bool> = airborne(flex)
+    let both: Vec<bool> = flex
+        .airborne()
         .iter()
-        .zip(airborne(ideal))
+        .zip(ideal.airborne())
         .map(|(a, b)| *a && b)
         .collect();
     let diff = m::rms_diff_masked(
@@ -757,13 +750,13 @@ pub fn flexible(flex: &Done, ideal: &Done, twin: Option<&Claim>) -> Claim {
     );
     let tsr = ms.put(
         "tau_i_spike_ratio_flex",
-        touchdown_peak(flex, LegCol::TauI1) / air_p90(flex, LegCol::TauI1),
+        touchdown_peak(flex, LegCol::TauI1) / flex.air_p90(LegCol::TauI1),
         "",
         "peak abs(tau_11I) near touchdown / its 90th percentile in the air, flexible",
     );
     let asr = ms.put(
         "ddtheta_spike_ratio_flex",
-        touchdown_peak(flex, LegCol::Theta1Ddot) / air_p90(flex, LegCol::Theta1Ddot),
+        touchdown_peak(flex, LegCol::Theta1Ddot) / flex.air_p90(LegCol::Theta1Ddot),
         "",
         "same for d2theta_11/dt2, flexible",
     );
@@ -1039,7 +1032,7 @@ pub fn transfer_time(runs: &[&Done], twin: Option<&Claim>) -> Claim {
         );
         let tau = ms.put(
             format!("tau_i_air_p90_{tag}"),
-            air_p90(d, LegCol::TauI1),
+            d.air_p90(LegCol::TauI1),
             "N m",
             format!("90th percentile of abs(tau_11I) while foot 1 is in the air, WG beta {beta}"),
         );
