@@ -29,7 +29,7 @@ pub struct ReproduceOptions {
 /// A picture written by the command.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FigureFile {
-    /// The paper's figure number (`None`: the force-feedback comparison).
+    /// The paper's figure number (`None`: a picture beyond the figures).
     pub number: Option<u8>,
     /// File stem under the output folder (`.png` and `.svg`).
     pub stem: &'static str,
@@ -218,79 +218,103 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     let p_epfc = figures::planned(&base.epfc.cfg.legs[0]);
 
     let ideal = "WG, β = 0.5, ideal joints";
-    let pictures: Vec<(Option<u8>, &'static str, Figure)> = vec![
+    let pictures: Vec<(Option<u8>, Option<&'static str>, &'static str, Figure)> = vec![
         (
             Some(4),
+            None,
             "fig04-foot-planned-wg",
             figures::foot_planned(&p_wg, "WG, β = 0.5"),
         ),
         (
             Some(5),
+            None,
             "fig05-foot-planned-epfc",
             figures::foot_planned(&p_epfc, "EPFC, β = 0.35"),
         ),
         (
             Some(6),
+            None,
             "fig06-joint-planned-wg",
             figures::joint_planned(&p_wg, "WG, β = 0.5"),
         ),
         (
             Some(7),
+            None,
             "fig07-torque-terms-wg",
             figures::torque_terms(wg, ideal),
         ),
         (
             Some(8),
+            None,
             "fig08-torque-terms-epfc",
             figures::torque_terms(epfc, "EPFC, β = 0.35, ideal joints"),
         ),
         (
             Some(9),
+            None,
             "fig09-fx-cycloid-sine",
             figures::fx_cycloid_sine(wg, printed, sine),
         ),
         (
             Some(10),
+            None,
             "fig10-ground-linear",
             figures::ground(lin, "linear ground (11), compact clay, ideal joints"),
         ),
         (
             Some(11),
+            None,
             "fig11-ground-nonlinear",
             figures::ground(wg, "non-linear ground (12), ideal joints"),
         ),
         (
             Some(12),
+            None,
             "fig12-torque-terms-flexible",
             figures::torque_terms(flex, "WG, β = 0.5, friction and flexibility"),
         ),
         (
             Some(13),
+            None,
             "fig13-joint-flexible",
             figures::joint_resulting(flex, "WG, β = 0.5, friction and flexibility"),
         ),
         (
             Some(14),
+            None,
             "fig14-foot-flexible",
             figures::foot_resulting(flex, "WG, β = 0.5, friction and flexibility"),
         ),
         (
             Some(15),
+            None,
             "fig15-torque-terms-backlash",
             figures::torque_terms(bl, "WG, β = 0.5, friction, flexibility and backlash"),
         ),
         (
             Some(16),
+            None,
             "fig16-joint-backlash",
             figures::joint_resulting(bl, "WG, β = 0.5, friction, flexibility and backlash"),
         ),
         (
             Some(17),
+            None,
             "fig17-foot-backlash",
             figures::foot_resulting(bl, "WG, β = 0.5, friction, flexibility and backlash"),
         ),
-        (None, "force-feedback", figures::force_feedback(&ff)),
-        (None, "transfer-time", figures::transfer_time(&base.tt)),
+        (
+            None,
+            Some("force_feedback"),
+            "force-feedback",
+            figures::force_feedback(&ff),
+        ),
+        (
+            None,
+            Some("transfer_time"),
+            "transfer-time",
+            figures::transfer_time(&base.tt),
+        ),
     ];
     let files = write_pictures(&pictures, &opts.out, opts.threads)?;
 
@@ -333,7 +357,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
 
 /// Writes every picture as PNG and SVG, on `threads` threads.
 fn write_pictures(
-    pictures: &[(Option<u8>, &'static str, Figure)],
+    pictures: &[(Option<u8>, Option<&'static str>, &'static str, Figure)],
     out: &Path,
     threads: usize,
 ) -> Result<Vec<FigureFile>, HilError> {
@@ -343,7 +367,7 @@ fn write_pictures(
         for _ in 0..threads.clamp(1, pictures.len().max(1)) {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some((_, stem, fig)) = pictures.get(i) else {
+                let Some((_, _, stem, fig)) = pictures.get(i) else {
                     break;
                 };
                 if let Err(e) = plot::write_png_svg(fig, &out.join(stem)) {
@@ -360,14 +384,10 @@ fn write_pictures(
     }
     Ok(pictures
         .iter()
-        .map(|(number, stem, _)| FigureFile {
+        .map(|(number, claim, stem, _)| FigureFile {
             number: *number,
             stem,
-            claim: match *stem {
-                "force-feedback" => Some("force_feedback"),
-                "transfer-time" => Some("transfer_time"),
-                _ => None,
-            },
+            claim: *claim,
         })
         .collect())
 }

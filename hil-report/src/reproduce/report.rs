@@ -97,11 +97,9 @@ pub fn markdown(
         let Some(c) = verdict_of(claims, f) else {
             continue;
         };
-        let label = match (f.number, f.claim) {
-            (Some(n), _) => n.to_string(),
-            (None, Some("force_feedback")) => "FF".to_string(),
-            (None, _) => "t_T".to_string(),
-        };
+        let label = f
+            .number
+            .map_or_else(|| f.stem.to_string(), |n| n.to_string());
         let _ = writeln!(
             s,
             "| {label} | [{0}.png]({0}.png) ([svg]({0}.svg)) | {1} | {2} | {3} |",
