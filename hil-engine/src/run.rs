@@ -347,9 +347,17 @@ pub fn run_over(
     } else {
         None
     };
+    let plant_log = match cfg.run.plant_log {
+        Some(leg) => Some(crate::log::plant::PlantLog::create(
+            &opts.out.join("plant.csv"),
+            usize::from(leg) - 1,
+        )?),
+        None => None,
+    };
     let mut sinks = Sinks {
         rows: RowLogs::new(csv, mcap, cfg.run.log_rate),
         bus,
+        plant: plant_log,
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
     let mut stats = Stats::new(cycle);
@@ -414,6 +422,9 @@ pub fn run_over(
         }
     };
     sinks.bus.flush()?;
+    if let Some(p) = sinks.plant.take() {
+        p.finish()?;
+    }
     let bus_frames = sinks.bus.frames();
     let sha = match sinks.rows.csv.take() {
         Some(csv) => csv.finish()?,

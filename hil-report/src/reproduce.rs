@@ -9,6 +9,7 @@ pub mod experiments;
 pub mod figures;
 pub mod metrics;
 pub mod report;
+pub mod sensitivity;
 
 use crate::plot::{self, Figure};
 use claims::Claim;
@@ -199,8 +200,12 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     // its rate; each claim is computed on both sets.
     let doubled: Vec<Experiment> = exps.iter().map(experiments::doubled).collect();
     exps.extend(doubled);
+    // The sensitivity study of Figs 15-17 (its own rate axis: no twins).
+    let (sens_exps, sens_points) = sensitivity::experiments();
+    exps.extend(sens_exps);
     let runs = experiments::run_all(&exps, &opts.out, opts.threads)?;
     let runs_wall_s = started.elapsed().as_secs_f64();
+    let sens = sensitivity::rows(&sens_points, &runs)?;
 
     let base = RunSet::of(&runs, "")?;
     let twin = RunSet::of(&runs, experiments::DOUBLED_SUFFIX)?;
@@ -315,6 +320,12 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
             "transfer-time",
             figures::transfer_time(&base.tt),
         ),
+        (
+            None,
+            Some("backlash"),
+            "sensitivity-gap",
+            sensitivity::figure(&sens),
+        ),
     ];
     let files = write_pictures(&pictures, &opts.out, opts.threads)?;
 
@@ -324,6 +335,19 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     let mut claims = base.claims(&runs, &selection, Some(&twins));
     for (c, t) in claims.iter_mut().zip(&twins) {
         c.set_doubled(t);
+    }
+    // The verdicts of Figs 15-17 say where their picture does appear.
+    let (chat, reb) = sensitivity::findings(&sens);
+    for c in &mut claims {
+        let found = match c.id {
+            "backlash" => &chat,
+            "backlash_foot" => &reb,
+            _ => continue,
+        };
+        c.reason = format!(
+            "{}; the sensitivity study finds the paper's picture {found}",
+            c.reason
+        );
     }
     let info = report::RunInfo {
         runs_wall_s,
@@ -337,12 +361,18 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     let event_times = events::paper_events(wg, epfc, flex);
     // The selection walks first in the runs table, then the judged ones.
     let listed: Vec<&Done> = selection.iter().chain(&runs).collect();
-    let md = report::markdown(&claims, &event_times, &files, &listed, &info);
+    let md = report::markdown(&claims, &event_times, &files, &listed, &sens, &info);
     let path = opts.out.join("REPRODUCTION.md");
     std::fs::write(&path, md).map_err(|e| HilError::io(path.display().to_string(), e))?;
-    let js =
-        serde_json::to_string_pretty(&report::json(&claims, &event_times, &files, &listed, &info))
-            .map_err(|e| HilError::RunFailed(format!("reproduction.json: {e}")))?;
+    let js = serde_json::to_string_pretty(&report::json(
+        &claims,
+        &event_times,
+        &files,
+        &listed,
+        &sens,
+        &info,
+    ))
+    .map_err(|e| HilError::RunFailed(format!("reproduction.json: {e}")))?;
     let jp = opts.out.join("reproduction.json");
     std::fs::write(&jp, js + "\n").map_err(|e| HilError::io(jp.display().to_string(), e))?;
     Ok(Reproduction {

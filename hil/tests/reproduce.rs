@@ -501,6 +501,104 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
             );
         }
     }
+    // The sensitivity study of Figs 15-17: its plant-rate logs hold every
+    // plant step, its numbers are the logs' own, and every finding follows
+    // from its numbers by the printed rule, at both plant rates.
+    let plant_csv = |run: &str| {
+        let text = std::fs::read_to_string(runs.join(run).join("plant.csv")).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let i = header.iter().position(|h| *h == "theta1_ddot").unwrap();
+        lines
+            .map(|l| l.split(',').nth(i).unwrap().parse::<f64>().unwrap())
+            .collect::<Vec<f64>>()
+    };
+    for (run, rate) in [("wg-backlash", 20_000.0), ("wg-backlash-80khz", 80_000.0)] {
+        let a = plant_csv(run);
+        assert_eq!(
+            a.len() as f64,
+            2.0 * rate,
+            "{run}: one plant.csv row per plant step of 2 s"
+        );
+    }
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("reproduction.json")).unwrap())
+            .unwrap();
+    let study = js["sensitivity"].as_array().expect("the sensitivity rows");
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
+    let a = plant_csv("wg-backlash");
+    let rms = (a.iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt();
+    let table_i = study
+        .iter()
+        .find(|r| r["parameter"] == "h" && r["table_i"] == true)
+        .expect("Table I's gap point");
+    close(
+        f(&table_i["backlash"], "accel_rms"),
+        rms,
+        "link acceleration RMS from plant.csv",
+    );
+    let chatter = |b: &serde_json::Value, c: &serde_json::Value| {
+        f(b, "accel_rms") >= 1.2 * f(c, "accel_rms")
+            && f(b, "high_band_energy") >= 1.44 * f(c, "high_band_energy")
+            && f(b, "torque_step_rms") >= 1.2 * f(c, "torque_step_rms")
+    };
+    let rebound = |b: &serde_json::Value, c: &serde_json::Value| {
+        f(b, "foot_rms") > f(c, "foot_rms")
+            && f(b, "rebounds") > f(c, "rebounds")
+            && f(b, "rebounds") >= 2.0
+    };
+    for axis in ["h", "B_m", "epsilon", "inertia pair", "f_sr"] {
+        let marked = study
+            .iter()
+            .filter(|r| r["parameter"] == axis && r["table_i"] == true)
+            .count();
+        assert_eq!(marked, 1, "axis {axis} marks Table I once");
+    }
+    let mut appears = Vec::new();
+    for r in study {
+        assert!(
+            r["invalid"].is_null(),
+            "a sensitivity run did not complete: {r}"
+        );
+        assert_eq!(r["chatter"], chatter(&r["backlash"], &r["control"]), "{r}");
+        assert_eq!(r["rebounds"], rebound(&r["backlash"], &r["control"]), "{r}");
+        if r["parameter"] != "f_sr" {
+            let fine = &r["fine"];
+            assert_eq!(
+                r["chatter_fine"],
+                chatter(&fine["backlash"], &fine["control"]),
+                "{r}"
+            );
+            assert_eq!(
+                r["rebounds_fine"],
+                rebound(&fine["backlash"], &fine["control"]),
+                "{r}"
+            );
+            if r["chatter"] == true && r["table_i"] == false {
+                appears.push(format!(
+                    "{} = {}",
+                    r["parameter"].as_str().unwrap(),
+                    r["value"].as_str().unwrap()
+                ));
+            }
+        }
+    }
+    // The Figs 15-16 verdict names where the picture appears.
+    let bl = js["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == "backlash")
+        .unwrap();
+    let reason = bl["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("the sensitivity study finds the paper's picture"),
+        "{reason}"
+    );
+    for p in &appears {
+        assert!(reason.contains(p.as_str()), "{p} missing from {reason}");
+    }
+    assert!(dir.join("sensitivity-gap.png").is_file());
     // About 300 MB of logs: removed once checked.
     std::fs::remove_dir_all(&dir).ok();
 }

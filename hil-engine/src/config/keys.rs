@@ -227,6 +227,8 @@ pub const KEYS: &[Key] = &[
         "the per-tick logs: ticks.csv (csv), run.mcap (mcap), both, or none (bus.log and summary.json are always written; docs/MCAP.md)"),
     key("run", "log_rate", int(1, 1_000_000), I(1), "tick",
         "write every Nth tick's row to ticks.csv and run.mcap (1: every tick); summary figures still use every tick"),
+    key("run", "plant_log", int(0, protocol::id::MAX_LEGS as i64), I(0), "leg",
+        "write plant.csv: this leg's link accelerations and inertial torques at every plant step (0: off; columns in hil-engine/src/log/plant.rs)"),
     key("run", "min_body_height_m", num(0.0, 10.0), N(0.5), "m",
         "health check: the run fails (\"fell\") when the body (mean hip height) is below this"),
     key("run", "max_silent_s", open(0.0, 3600.0), N(0.5), "s",

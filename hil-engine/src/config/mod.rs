@@ -93,6 +93,9 @@ pub struct RunSettings {
     pub log: LogChoice,
     /// Every how many ticks a row is logged (`run.log_rate`, default 1) [tick].
     pub log_rate: u32,
+    /// The leg whose plant-rate signals go to `plant.csv` (`run.plant_log`,
+    /// 1-based; `None`, the default 0: no such log).
+    pub plant_log: Option<u8>,
 }
 
 /// Which per-tick logs a run writes (`run.log`): `ticks.csv`, `run.mcap`.
@@ -310,6 +313,13 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
                 "{} m is not below the planned body height locomotion.body_height_m = {planned:.4} m",
                 run.min_body_height_m
             ),
+        ));
+    }
+    if let Some(leg) = run.plant_log.filter(|&l| usize::from(l) > legs.len()) {
+        return Err(ConfigError::value(
+            "run.plant_log",
+            leg,
+            &format!("a leg of this robot, 1..={} (0: no plant.csv)", legs.len()),
         ));
     }
     let faults = faults::parse(&doc, legs.len(), f64::from(legs[0].control_rate_hz))?;
@@ -614,6 +624,9 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         },
     };
     let log_rate = r.integer("log_rate")? as u32;
+    let plant_log = u8::try_from(r.integer("plant_log")?)
+        .ok()
+        .filter(|&l| l > 0);
     if rt_priority > 0 && wait == Wait::Spin {
         return Err(ConfigError::value(
             "run.rt_priority",
@@ -639,6 +652,7 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         wait,
         log,
         log_rate,
+        plant_log,
     })
 }
 
@@ -686,6 +700,22 @@ mod tests {
             checked >= 10,
             "only {checked} keys checked against the paper"
         );
+    }
+
+    /// `run.plant_log` names a leg of the robot or 0 (off); anything else
+    /// is refused with the key.
+    #[test]
+    fn plant_log_names_a_leg_of_this_robot() {
+        let cfg = build(Table::new()).unwrap();
+        assert_eq!(cfg.run.plant_log, None);
+        let doc: Table = "[run]\nplant_log = 6\n".parse().unwrap();
+        assert_eq!(build(doc).unwrap().run.plant_log, Some(6));
+        let doc: Table = "[robot]\nlegs = 4\n[run]\nplant_log = 5\n".parse().unwrap();
+        let e = build(doc).unwrap_err().to_string();
+        assert!(e.contains("run.plant_log") && e.contains("1..=4"), "{e}");
+        let doc: Table = "[run]\nplant_log = -1\n".parse().unwrap();
+        let e = build(doc).unwrap_err().to_string();
+        assert!(e.contains("run.plant_log"), "{e}");
     }
 
     #[test]

@@ -1,12 +1,14 @@
 //! Logs written as the run goes: `ticks.csv` (its [`columns`], written by a
 //! hashing CSV writer with the [`decimal`] number text), `bus.log` (candump
-//! -l) and the run statistics behind `summary.json`.
+//! -l), `plant.csv` (one leg at the plant rate, on request) and the run
+//! statistics behind `summary.json`.
 
 pub(crate) mod candump;
 pub mod columns;
 pub(crate) mod csv;
 pub mod decimal;
 pub mod mcap;
+pub mod plant;
 pub mod rows;
 pub(crate) mod summary;
 

@@ -32,6 +32,8 @@ pub struct Sinks {
     pub rows: RowLogs,
     /// `bus.log`.
     pub bus: CandumpWriter,
+    /// `plant.csv`, when `run.plant_log` names a leg.
+    pub plant: Option<crate::log::plant::PlantLog>,
 }
 
 /// What the loop reports when it ends.

@@ -133,7 +133,11 @@ impl<'a> TickEngine<'a> {
             plant.set_torque_command(i, c.tau);
         }
         for _ in 0..self.steps {
-            if let Err(d) = plant.step() {
+            let stepped = plant.step();
+            if let (Ok(()), Some(log)) = (&stepped, &mut sinks.plant) {
+                log.row(plant)?;
+            }
+            if let Err(d) = stepped {
                 let message = format!(
                     "plant diverged at t = {:.4} s (tick {k}): {d}",
                     plant.time()

@@ -791,12 +791,12 @@ pub fn flexible(flex: &Done, ideal: &Done, twin: Option<&Claim>) -> Claim {
 }
 
 /// Leg-1 foot tracking RMS [m].
-fn foot_rms(d: &Done) -> f64 {
+pub(crate) fn foot_rms(d: &Done) -> f64 {
     m::rms(&figures::foot_error(d))
 }
 
 /// Foot 1's rebounds: contact losses more than 50 ms from a planned lift-off.
-fn rebounds(d: &Done) -> (u32, f64) {
+pub(crate) fn rebounds(d: &Done) -> (u32, f64) {
     let t = col(d, Col::T);
     let mut lift_offs = events(d).1;
     if legc(d, 1, LegCol::SupportD).first() == Some(&0.0) {

@@ -62,7 +62,11 @@ fn s(v: &str) -> Value {
     Value::String(v.to_string())
 }
 
-fn paper(name: &str, what: &str, extra: &[(&'static str, &'static str, Value)]) -> Experiment {
+pub(crate) fn paper(
+    name: &str,
+    what: &str,
+    extra: &[(&'static str, &'static str, Value)],
+) -> Experiment {
     let mut set = vec![
         ("run", "duration_s", Value::Float(PAPER_DURATION_S)),
         ("locomotion", "gait", s("wg")),
@@ -120,12 +124,18 @@ pub fn paper_experiments() -> Vec<Experiment> {
         paper(
             "wg-flexible",
             "WG, beta 0.5, cycloid, joints with friction and flexibility (8), non-linear ground",
-            &[("plant", "joint_level", s("flexible"))],
+            &[
+                ("plant", "joint_level", s("flexible")),
+                ("run", "plant_log", Value::Integer(1)),
+            ],
         ),
         paper(
             "wg-backlash",
             "WG, beta 0.5, cycloid, joints with friction, flexibility and backlash (9), non-linear ground",
-            &[("plant", "joint_level", s("backlash"))],
+            &[
+                ("plant", "joint_level", s("backlash")),
+                ("run", "plant_log", Value::Integer(1)),
+            ],
         ),
     ]
 }

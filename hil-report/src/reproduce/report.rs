@@ -3,6 +3,7 @@
 use super::claims::{self, Claim, Verdict};
 use super::events::EventTime;
 use super::experiments::{Done, FF_SOILS, FF_TORQUE_MAX_NM};
+use super::sensitivity::{self, Row};
 use super::FigureFile;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -52,6 +53,7 @@ pub fn markdown(
     events: &[EventTime],
     figs: &[FigureFile],
     runs: &[&Done],
+    sens: &[Row],
     info: &RunInfo,
 ) -> String {
     let mut s = String::new();
@@ -234,6 +236,76 @@ pub fn markdown(
             s.push_str(&ff_table(c));
         }
     }
+    s.push_str(&sensitivity_table(sens));
+    s
+}
+
+/// The sensitivity study of Figs 15-17, one row per point and plant rate.
+fn sensitivity_table(rows: &[Row]) -> String {
+    let (chat, reb) = sensitivity::findings(rows);
+    let r2 = sensitivity::CHATTER_RATIO * sensitivity::CHATTER_RATIO;
+    let (lo, hi) = (
+        sensitivity::BAND_HZ.0 / 1000.0,
+        sensitivity::BAND_HZ.1 / 1000.0,
+    );
+    let fine = sensitivity::FINE_RATE_HZ / 1000.0;
+    let mut s = format!(
+        "\n## Sensitivity of Figs 15-17 to the backlash model\n\nThe backlash walk (WG, beta 0.5) with one parameter changed at a time from Table I (**bold**: Table I), each against the same joints without backlash at the same motor friction and plant rate, each at the paper's 20 kHz plant rate and again at {fine:.0} kHz. Link acceleration and its energy in {lo:.0}-{hi:.0} kHz come from each run's `plant.csv` (leg 1's hip at every plant step; the band lies above the 2 kHz rows' Nyquist frequency and below the 20 kHz plant's, so every rate resolves it); the inertial-torque steps, foot RMS and rebounds from `ticks.csv`. \"chatter\" = acceleration RMS and torque steps each >= {} x the control's and the band energy >= {r2:.2} x; \"rebounds\" = foot RMS worse, more rebounds than the control, and at least 2.\n\nThe Figs 15-16 picture (chattering) appears {chat}. The Fig. 17 picture (several rebounds) appears {reb}.\n\n| parameter | value | f_sr | runs (with vs without backlash) | gear impacts | accel. RMS [rad/s^2] | {lo:.0}-{hi:.0} kHz energy [rad^2/s^3] | tau_11I step RMS [N m] | foot RMS [m] | rebounds | chatter | rebounds |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        sensitivity::CHATTER_RATIO,
+    );
+    let p = claims::print_value;
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    let mark = |ok: bool| if ok { " ✓" } else { "" };
+    for r in rows {
+        let value = if r.point.table_i {
+            format!("**{}**", r.point.value)
+        } else {
+            r.point.value.clone()
+        };
+        let mut lines = vec![(
+            if r.point.axis == "f_sr" {
+                "-".to_string()
+            } else {
+                "20 kHz".to_string()
+            },
+            (r.point.run.clone(), r.point.control.clone()),
+            r.backlash,
+            r.control,
+        )];
+        if let (Some((b, c)), Some((rb, rc))) = (&r.fine, &r.point.fine) {
+            lines.push((format!("{fine:.0} kHz"), (rb.clone(), rc.clone()), *b, *c));
+        }
+        for (rate, (rb, rc), b, c) in lines {
+            let [a, h, t] = sensitivity::chatter(&b, &c);
+            let (ch, re) = match &r.invalid {
+                Some(why) => (format!("invalid: {}", cell(why)), String::new()),
+                None => (
+                    yes(a && h && t).to_string(),
+                    yes(sensitivity::rebound(&b, &c)).to_string(),
+                ),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {value} | {rate} | `{rb}` vs `{rc}` | {} | {}{} vs {} | {}{} vs {} | {}{} vs {} | {} vs {} | {} vs {} | {ch} | {re} |",
+                r.point.axis,
+                p(b.impacts),
+                p(b.accel_rms),
+                mark(a),
+                p(c.accel_rms),
+                p(b.high_band),
+                mark(h),
+                p(c.high_band),
+                p(b.torque_step_rms),
+                mark(t),
+                p(c.torque_step_rms),
+                p(b.foot_rms),
+                p(c.foot_rms),
+                b.rebounds,
+                c.rebounds,
+            );
+        }
+    }
+    s.push_str("\n✓ marks a chatter condition that holds. Picture: [sensitivity-gap.png](sensitivity-gap.png).\n");
     s
 }
 
@@ -294,8 +366,10 @@ pub fn json(
     events: &[EventTime],
     figs: &[FigureFile],
     runs: &[&Done],
+    sens: &[Row],
     info: &RunInfo,
 ) -> Value {
+    let chatter = |c: &sensitivity::Chatter| json!({"accel_rms": c.accel_rms, "high_band_energy": c.high_band, "torque_step_rms": c.torque_step_rms, "foot_rms": c.foot_rms, "rebounds": c.rebounds, "impacts": c.impacts});
     json!({
         "runs_wall_s": info.runs_wall_s,
         "total_wall_s": info.total_wall_s,
@@ -304,6 +378,7 @@ pub fn json(
         "figures": figs.iter().map(|f| json!({"number": f.number, "claim": f.claim, "png": format!("{}.png", f.stem), "svg": format!("{}.svg", f.stem)})).collect::<Vec<_>>(),
         "events": events.iter().map(|e| json!({"figure": e.figure, "event": e.event, "run": e.run, "paper": e.paper, "window_s": [e.window.0, e.window.1], "found_s": [e.found.0, e.found.1], "agrees": e.agrees(), "how": e.how})).collect::<Vec<_>>(),
         "runs": runs.iter().map(|d| json!({"name": d.exp.name, "what": d.exp.what, "failure": d.failure, "summary": d.summary})).collect::<Vec<_>>(),
+        "sensitivity": sens.iter().map(|r| json!({"parameter": r.point.axis, "value": r.point.value, "table_i": r.point.table_i, "run": r.point.run, "control_run": r.point.control, "backlash": chatter(&r.backlash), "control": chatter(&r.control), "fine_rate_hz": r.fine.map(|_| sensitivity::FINE_RATE_HZ), "fine": r.fine.as_ref().map(|(b, c)| json!({"backlash": chatter(b), "control": chatter(c)})), "chatter": r.chatters(), "chatter_fine": r.chatters_fine(), "rebounds": r.rebounds_more(), "rebounds_fine": r.rebounds_more_fine(), "invalid": r.invalid})).collect::<Vec<_>>(),
         "claims": claims.iter().map(|c| json!({
             "id": c.id,
             "figures": c.figures,
