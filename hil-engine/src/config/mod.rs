@@ -319,7 +319,7 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
         return Err(ConfigError::value(
             "run.plant_log",
             leg,
-            &format!("a leg of this robot, 1..={} (0: no plant.csv)", legs.len()),
+            format!("a leg of this robot, 1..={} (0: no plant.csv)", legs.len()),
         ));
     }
     let faults = faults::parse(&doc, legs.len(), f64::from(legs[0].control_rate_hz))?;
