@@ -226,6 +226,9 @@ pub struct LegConfig {
     pub force_feedback: bool,
     /// Proportional gain K_c2 of G_c2 (dimensionless).
     pub k_c2: f32,
+    /// Newtons per count of the Sensor frame's foot force (FORCE_LSB: 1, 2, 4
+    /// or 8 N; the force loop sees the forces in steps of it).
+    pub force_lsb: protocol::ForceLsb,
     /// Control rate f_sc \[Hz\].
     pub control_rate_hz: f32,
     /// Consecutive missing samples tolerated before `Fault::MissedSamples`.
@@ -372,6 +375,7 @@ impl LegConfig {
             torque_max: 400.0,
             force_feedback: true,
             k_c2: 0.75,
+            force_lsb: protocol::ForceLsb::N1,
             control_rate_hz: 2000.0,
             watchdog_ticks: 4,
             safe_output: SafeOutput::Zero,

@@ -280,7 +280,7 @@ impl<const N: usize> Node<N> {
     }
 
     fn on_sensor(&mut self, s: &protocol::SensorRepr, held: bool, out: &mut Replies) {
-        let (Some(_), Some(now)) = (self.ctrl.as_ref(), self.pending) else {
+        let (Some(ctrl), Some(now)) = (self.ctrl.as_ref(), self.pending) else {
             self.counters.rejected = self.counters.rejected.saturating_add(1);
             return;
         };
@@ -288,12 +288,13 @@ impl<const N: usize> Node<N> {
             self.counters.rejected = self.counters.rejected.saturating_add(1);
             return;
         }
+        let force = s.force_n(ctrl.config().force_lsb);
         self.pending = None;
         let f = |v: Option<f32>| v.unwrap_or(f32::NAN);
         let sample = Sample {
             tick: now,
             theta: [f(s.theta[0]), f(s.theta[1])],
-            foot_force: [f(s.force[0]), f(s.force[1])],
+            foot_force: [f(force[0]), f(force[1])],
         };
         if held {
             // A held sample no tick used came too late for its tick: rejected.
@@ -460,6 +461,7 @@ pub fn leg_config(p: &LegParams, s: &NodeSettings) -> Option<LegConfig> {
         torque_max: p.torque_max,
         force_feedback: p.force_feedback,
         k_c2: p.k_c2,
+        force_lsb: p.force_lsb,
         control_rate_hz: s.control_rate_hz,
         watchdog_ticks: u16::try_from(p.watchdog_ticks).unwrap_or(u16::MAX),
         safe_output: s.safe_output,
@@ -490,6 +492,7 @@ pub fn leg_params(c: &LegConfig) -> LegParams {
         force_feedback: c.force_feedback,
         k_c2: c.k_c2,
         watchdog_ticks: u32::from(c.watchdog_ticks),
+        force_lsb: c.force_lsb,
     }
 }
 
@@ -532,7 +535,7 @@ mod tests {
     fn sensor(leg: u8, k: u32, theta: [f32; 2]) -> CanFrame {
         Message::Sensor(SensorRepr {
             theta: [Some(theta[0]), Some(theta[1])],
-            force: [Some(0.0), Some(0.0)],
+            force_counts: [Some(0.0), Some(0.0)],
             seq: protocol::seq::seq4(k),
         })
         .emit(leg)
@@ -589,6 +592,80 @@ mod tests {
         }
     }
 
+    /// A node configured with `cfg` (its Config frames and commit).
+    fn configured_with(cfg: &LegConfig) -> Node {
+        let mut node = Node::new(cfg.leg, NodeSettings::default());
+        for f in leg_params(cfg).to_frames(cfg.leg).unwrap() {
+            node.handle(&f);
+        }
+        assert_eq!(node.controller().map(|c| c.config()), Some(cfg));
+        node
+    }
+
+    #[test]
+    fn a_sensor_frame_at_2_n_per_count_gives_the_controller_the_newtons_the_plant_sent() {
+        use protocol::ForceLsb;
+        let cfg = |lsb| {
+            let mut c = LegConfig::paper_default(2, 6);
+            c.force_feedback = true;
+            c.force_lsb = lsb;
+            c
+        };
+        // The same forces in N: at 2 N per count (half the counts) and at
+        // 1 N per count; and the 2 N frames read by a leg configured for 1 N.
+        let mut at2 = configured_with(&cfg(ForceLsb::N2));
+        let mut at1 = configured_with(&cfg(ForceLsb::N1));
+        let mut misread = configured_with(&cfg(ForceLsb::N1));
+        let command = |out: &Replies| {
+            out.iter()
+                .find_map(|f| match Message::parse(f).unwrap() {
+                    Message::Command(c) => Some(c),
+                    _ => None,
+                })
+                .expect("a command")
+        };
+        let mut misread_differs = 0;
+        for k in 0..200u32 {
+            // Even newtons, so that 2 N per count carries them exactly, and
+            // small enough that the torque stays below its limit.
+            let force = [Some(-100.0 + 2.0 * k as f32), Some(200.0 + 2.0 * k as f32)];
+            // On the reference (the torque then stays below its limit), a
+            // little off it.
+            let c = at2.controller().unwrap();
+            let r = crate::kinematics::joint_reference(
+                &c.planner().at_tick(k),
+                c.config().link_lengths,
+            )
+            .unwrap();
+            let theta = [Some(r.theta[0] + 1e-3), Some(r.theta[1] - 1e-3)];
+            let seq = protocol::seq::seq4(k);
+            let f2 = Message::Sensor(SensorRepr::from_newtons(theta, force, ForceLsb::N2, seq))
+                .emit(2)
+                .unwrap();
+            let f1 = Message::Sensor(SensorRepr::from_newtons(theta, force, ForceLsb::N1, seq))
+                .emit(2)
+                .unwrap();
+            assert_ne!(f1.payload(), f2.payload(), "tick {k}: the counts differ");
+            // What the plant sent, in N, is what a leg at 2 N per count reads.
+            let Message::Sensor(s2) = Message::parse(&f2).unwrap() else {
+                panic!()
+            };
+            assert_eq!(s2.force_n(ForceLsb::N2), force, "tick {k}");
+            for n in [&mut at2, &mut at1, &mut misread] {
+                n.handle(&sync(k));
+            }
+            let (c2, c1) = (command(&at2.handle(&f2)), command(&at1.handle(&f1)));
+            assert_eq!(c2, c1, "tick {k}: the same newtons give the same torques");
+            assert_eq!(c1.status.saturated, [false; 2], "tick {k}: below the limit");
+            misread_differs += usize::from(command(&misread.handle(&f2)) != c1);
+        }
+        // The control: read as 1 N counts, the force loop sees half the force.
+        assert!(
+            misread_differs > 150,
+            "{misread_differs} of 200 ticks differ"
+        );
+    }
+
     #[test]
     fn config_round_trip_keeps_every_field() {
         let mut c = LegConfig::paper_default(3, 6);
@@ -596,6 +673,7 @@ mod tests {
         c.trajectory = Trajectory::SinePrinted;
         c.time_origin = TimeOrigin::Touchdown;
         c.k_c2 = 0.25;
+        c.force_lsb = protocol::ForceLsb::N8;
         assert_eq!(
             leg_config(&leg_params(&c), &NodeSettings::default()),
             Some(c)

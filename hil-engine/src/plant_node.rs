@@ -5,7 +5,8 @@ use controller::config::LegConfig;
 use protocol::signal::Signal;
 use protocol::wire::sensor::{FX, FY, THETA1, THETA2};
 use protocol::{
-    CanFrame, CommandRepr, FaultCode, Message, NodeState, RangePolicy, SensorRepr, SyncRepr, PLANT,
+    CanFrame, CommandRepr, FaultCode, ForceLsb, Message, NodeState, RangePolicy, SensorRepr,
+    SyncRepr, PLANT,
 };
 
 /// A leg's command as decoded from its command frame for one tick.
@@ -72,7 +73,7 @@ pub struct Saturation {
     pub signal: &'static str,
     /// The plant's value [N or rad].
     pub value: f64,
-    /// The value sent, the field's end [N or rad].
+    /// The value sent, the field's end [N or rad] (forces: 16,383 counts of FORCE_LSB N).
     pub limit: f64,
 }
 
@@ -96,11 +97,15 @@ pub struct PlantNode {
     pub first_flagged: Option<(u32, u8, &'static str)>,
     /// Re-configurations: (tick sent, leg, tick acknowledged).
     pub reconfigured: Vec<(u32, u8, Option<u32>)>,
+    /// Newtons per count of the Sensor frames' FX and FY (the legs' FORCE_LSB).
+    pub force_lsb: ForceLsb,
+    /// The largest magnitude of a force sent saturated [N] (0: none).
+    pub largest_saturated_force_n: f64,
 }
 
 impl PlantNode {
-    /// A plant node for `n` legs.
-    pub fn new(n: usize) -> Self {
+    /// A plant node for `n` legs whose Sensor forces go at `force_lsb` N per count.
+    pub fn new(n: usize, force_lsb: ForceLsb) -> Self {
         Self {
             n,
             cmds: vec![LegCommand::default(); n],
@@ -112,38 +117,56 @@ impl PlantNode {
             saturations: Vec::new(),
             first_flagged: None,
             reconfigured: Vec::new(),
+            force_lsb,
+            largest_saturated_force_n: 0.0,
         }
     }
 
     /// The frames that open tick `k`: Sync, then one Sensor frame per leg
-    /// from the encoder angles and ground forces.
+    /// from the encoder angles and ground forces (the forces in counts of
+    /// [`PlantNode::force_lsb`]; a value beyond its field is sent as the
+    /// field's end and counted, in N for the forces).
     pub fn tick_frames(&mut self, k: u32, plant: &plant::Plant, out: &mut Vec<CanFrame>) {
         out.clear();
         if let Ok(f) = Message::Sync(SyncRepr::for_tick(k)).emit(PLANT) {
             out.push(f);
         }
+        // Exact: the division by a power of two, and f64 -> f32 rounding
+        // commutes with it (at 1 N per count, the division by 1).
+        let lsb = f64::from(self.force_lsb.newtons());
         for i in 0..self.n {
             let o = plant.leg(i);
             let node = (i + 1) as u8;
-            let mut value = |s: &Signal, v: f64| {
-                let (sent, clamped) = s.saturate(v as f32);
+            // `unit` [N or rad] per raw unit of the value handed to the field.
+            let mut value = |s: &Signal, v: f64, unit: f64| {
+                let (sent, clamped) = s.saturate((v / unit) as f32);
                 if clamped {
                     self.stats.saturated_sensor_values += 1;
+                    if s.field == FX.field || s.field == FY.field {
+                        self.largest_saturated_force_n =
+                            self.largest_saturated_force_n.max(v.abs());
+                    }
                     if self.saturations.len() < SATURATIONS_LISTED {
                         self.saturations.push(Saturation {
                             tick: k,
                             leg: node,
                             signal: s.name,
                             value: v,
-                            limit: f64::from(sent),
+                            limit: f64::from(sent) * unit,
                         });
                     }
                 }
                 Some(sent)
             };
             let repr = SensorRepr {
-                theta: [value(&THETA1, o.encoder[0]), value(&THETA2, o.encoder[1])],
-                force: [value(&FX, o.ground_force[0]), value(&FY, o.ground_force[1])],
+                theta: [
+                    value(&THETA1, o.encoder[0], 1.0),
+                    value(&THETA2, o.encoder[1], 1.0),
+                ],
+                force_counts: [
+                    value(&FX, o.ground_force[0], lsb),
+                    value(&FY, o.ground_force[1], lsb),
+                ],
                 seq: protocol::seq::seq4(k),
             };
             let msg = Message::Sensor(repr);
@@ -315,7 +338,7 @@ pub fn clock_frame(k: u32) -> Option<CanFrame> {
         .ok()
 }
 
-/// The configuration frames for every leg (Config x 23 + ConfigCommit each).
+/// The configuration frames for every leg (Config x PARAM_COUNT + ConfigCommit each).
 pub fn config_frames(legs: &[LegConfig]) -> Result<Vec<CanFrame>, String> {
     let mut out = Vec::new();
     for c in legs {

@@ -353,7 +353,7 @@ pub fn run_over(
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
     let mut stats = Stats::new(cycle);
-    let mut node = PlantNode::new(n);
+    let mut node = PlantNode::new(n, cfg.legs[0].force_lsb);
 
     // Controllers this process started answer within the lockstep timeout;
     // ones started by hand (`hil plant`) are waited for as long as it takes
@@ -646,6 +646,28 @@ fn summarize(
     }
 }
 
+/// For a run whose forces were sent saturated: the `controller.force_lsb_n`
+/// that would have carried the largest of them (empty when only angles were).
+fn force_lsb_advice(node: &PlantNode) -> String {
+    let largest = node.largest_saturated_force_n;
+    if largest <= 0.0 {
+        return String::new();
+    }
+    let now = node.force_lsb.newtons();
+    match protocol::ForceLsb::finest_fitting(largest) {
+        Some(l) => format!(
+            "; the largest force sent saturated, {largest:.1} N, fits the field at controller.force_lsb_n = {} (+-{:.0} N; this run: {now}, +-{:.0} N)",
+            l.newtons(),
+            l.range_n(),
+            node.force_lsb.range_n()
+        ),
+        None => format!(
+            "; the largest force sent saturated, {largest:.1} N, is beyond even controller.force_lsb_n = 8 (+-{:.0} N; this run: {now})",
+            protocol::ForceLsb::N8.range_n()
+        ),
+    }
+}
+
 /// What went wrong in the run, first seen first: leg faults, missing
 /// commands, sensor values not finite or beyond their field, and the check
 /// that stopped the run.
@@ -708,14 +730,15 @@ fn problems(
             t_s: at(s.tick),
             leg: Some(s.leg),
             message: format!(
-                "{} sensor value(s) beyond their field, sent saturated; the first: leg {} {} = {:.1} beyond the limit {} at t = {:.4} s (tick {})",
+                "{} sensor value(s) beyond their field, sent saturated; the first: leg {} {} = {:.1} beyond the limit {} at t = {:.4} s (tick {}){}",
                 node.stats.saturated_sensor_values,
                 s.leg,
                 s.signal,
                 s.value,
                 s.limit,
                 at(s.tick),
-                s.tick
+                s.tick,
+                force_lsb_advice(node)
             ),
         });
     }

@@ -39,6 +39,13 @@ fn bad_flags_and_keys_are_named() {
     bad(&["--duration", "-1"], &["--duration", "-1"]);
     bad(&["--set", "nodot=1"], &["nodot"]);
     bad(&["--set", "pade.a=[1, 2, 3, 4, 5]"], &["pade.a", "Pade"]);
+    // The Sensor frame's force resolution: a power of two from 1 to 8 N only.
+    for v in ["3", "0", "16", "2.0"] {
+        bad(
+            &["--set", &format!("controller.force_lsb_n={v}")],
+            &["controller.force_lsb_n", v, "one of 1, 2, 4, 8"],
+        );
+    }
 }
 
 #[test]

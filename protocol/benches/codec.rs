@@ -22,7 +22,7 @@ fn median_ns(iters: u32, mut f: impl FnMut()) -> f64 {
 fn main() {
     let sensor = Message::Sensor(SensorRepr {
         theta: [Some(0.5123), Some(-1.2345)],
-        force: [Some(-12.5), Some(480.0)],
+        force_counts: [Some(-12.5), Some(480.0)],
         seq: 9,
     });
     let command = Message::Command(CommandRepr {

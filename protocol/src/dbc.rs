@@ -11,6 +11,7 @@ use crate::params::Param;
 use crate::signal::{Kind, Signal};
 use crate::wire::config::{self, AckResult};
 use crate::wire::heartbeat::NmtState;
+use crate::wire::sensor::ForceLsb;
 use crate::wire::state::{FaultCode, NodeState};
 use crate::wire::{clock, command, heartbeat, sensor, status, sync};
 
@@ -19,6 +20,7 @@ use crate::wire::{clock, command, heartbeat, sensor, status, sync};
 pub struct Dbc<'a> {
     legs: u8,
     names: Names<'a>,
+    force_lsb: ForceLsb,
 }
 
 /// The names of the codes this crate carries but does not define (the
@@ -38,6 +40,34 @@ pub fn dbc<'a>(legs: u8, names: Names<'a>) -> Dbc<'a> {
     Dbc {
         legs: legs.clamp(1, MAX_LEGS),
         names,
+        force_lsb: ForceLsb::default(),
+    }
+}
+
+impl<'a> Dbc<'a> {
+    /// The same DBC with the Sensor frames' FX and FY scaled by `lsb` (factor
+    /// and range in N for a bus configured with that FORCE_LSB; the default,
+    /// and the committed file, is 1 N per count).
+    pub fn with_force_lsb(self, lsb: ForceLsb) -> Dbc<'a> {
+        Dbc {
+            force_lsb: lsb,
+            ..self
+        }
+    }
+
+    /// A signal as this DBC writes it: FX and FY of the Sensor frame at the
+    /// configured FORCE_LSB, every other one as it is.
+    fn scaled(&self, m: &Msg, s: &Signal) -> Signal {
+        let force = m.function == Function::Sensor
+            && (s.field == sensor::FX.field || s.field == sensor::FY.field);
+        if force {
+            Signal {
+                scale: crate::signal::Scale::new(self.force_lsb.newtons(), 0),
+                ..*s
+            }
+        } else {
+            *s
+        }
     }
 }
 
@@ -305,6 +335,7 @@ fn param_range(p: Param, names: &Names<'_>) -> Option<(u32, u32)> {
         Param::ForceFeedback => Some((0, 1)),
         Param::LegIndex | Param::NLegs => Some((1, u32::from(MAX_LEGS))),
         Param::WatchdogTicks => Some((1, u32::MAX)),
+        Param::ForceLsb => Some((1, 8)),
         _ => None,
     }
 }
@@ -413,7 +444,7 @@ impl Display for Dbc<'_> {
                 write_config_signals(f, m.rx, &self.names)?;
             }
             for s in m.signals() {
-                write_signal(f, s, "", m.rx)?;
+                write_signal(f, &self.scaled(m, s), "", m.rx)?;
             }
             f.write_char('\n')
         })?;

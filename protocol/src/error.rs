@@ -63,6 +63,15 @@ pub enum Error {
     },
     /// A value lies outside its field's range (emit refused it).
     OutOfRange(Field),
+    /// A value that is not one of the few its field allows (FORCE_LSB: 1, 2, 4, 8).
+    NotAllowed {
+        /// The field.
+        field: Field,
+        /// The value given.
+        value: u32,
+        /// The values allowed.
+        allowed: &'static [u32],
+    },
     /// A code is not in its field's table (state, fault, parameter index, ...).
     BadCode(Field),
     /// Extended (29-bit) identifiers and remote frames are not part of this protocol.
@@ -84,6 +93,20 @@ impl fmt::Display for Error {
                 write!(f, "data length {actual}, expected {expected}")
             }
             Error::OutOfRange(field) => write!(f, "{field:?} out of range"),
+            Error::NotAllowed {
+                field,
+                value,
+                allowed,
+            } => {
+                write!(f, "{field:?} = {value} is not allowed: one of ")?;
+                for (i, a) in allowed.iter().enumerate() {
+                    if i > 0 {
+                        f.write_str(", ")?;
+                    }
+                    write!(f, "{a}")?;
+                }
+                Ok(())
+            }
             Error::BadCode(field) => write!(f, "{field:?}: code not in table"),
             Error::NotStandardData => f.write_str("not a standard data frame"),
             Error::Version { got } => {

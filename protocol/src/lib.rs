@@ -96,7 +96,7 @@ pub use wire::clock::ClockRepr;
 pub use wire::command::CommandRepr;
 pub use wire::config::{AckRepr, AckResult, CommitRepr, ConfigRepr, PROTOCOL_VERSION};
 pub use wire::heartbeat::{HeartbeatRepr, NmtState};
-pub use wire::sensor::SensorRepr;
+pub use wire::sensor::{ForceLsb, SensorRepr};
 pub use wire::state::{FaultCode, NodeState, StatusByte};
 pub use wire::status::StatusRepr;
 pub use wire::sync::SyncRepr;

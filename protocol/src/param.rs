@@ -2,7 +2,7 @@
 //! index, value type and description (the table is in [`crate::params`]).
 
 /// Number of configuration parameters.
-pub const PARAM_COUNT: usize = 24;
+pub const PARAM_COUNT: usize = 25;
 
 /// One configuration parameter (its index is the Config frame's index byte).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -56,6 +56,8 @@ pub enum Param {
     WatchdogTicks,
     /// Time origin code (leg 1's lift-off or touchdown at t = 0).
     TimeOrigin,
+    /// Newtons per count of the Sensor frame's FX and FY (1, 2, 4 or 8).
+    ForceLsb,
 }
 
 impl Param {
@@ -85,6 +87,7 @@ impl Param {
         Param::KC2,
         Param::WatchdogTicks,
         Param::TimeOrigin,
+        Param::ForceLsb,
     ];
 
     /// The parameter of an index byte.
@@ -103,6 +106,7 @@ impl Param {
                 | Param::ForceFeedback
                 | Param::WatchdogTicks
                 | Param::TimeOrigin
+                | Param::ForceLsb
         )
     }
 
@@ -152,6 +156,11 @@ impl Param {
                 "TIME_ORIGIN",
                 "",
                 "what happens at t = 0: leg 1's lift-off or touchdown (the TIME_ORIGIN value table)",
+            ),
+            Param::ForceLsb => (
+                "FORCE_LSB",
+                "N",
+                "newtons per count of the Sensor frame's FX and FY: 1, 2, 4 or 8 (powers of two only)",
             ),
         }
     }

@@ -26,9 +26,11 @@
 //! | 21 | K_C2 | f32, G_c2 gain of the force loop | |
 //! | 22 | WATCHDOG_TICKS | u32, >= 1 | tick |
 //! | 23 | TIME_ORIGIN | u32 code of the controller's time-origin list (TIME_ORIGIN value table) | |
+//! | 24 | FORCE_LSB | u32, 1, 2, 4 or 8: newtons per count of the Sensor frame's FX and FY ([`ForceLsb`]) | N |
 
 use crate::error::{Error, Field};
 use crate::id::MAX_LEGS;
+use crate::wire::sensor::ForceLsb;
 
 pub use crate::param::{Param, PARAM_COUNT};
 
@@ -76,6 +78,8 @@ pub struct LegParams {
     pub watchdog_ticks: u32,
     /// Time origin code (the controller's list: leg 1's lift-off or touchdown at t = 0).
     pub time_origin: u8,
+    /// Newtons per count of the Sensor frame's FX and FY \[N\].
+    pub force_lsb: ForceLsb,
 }
 
 const CRC32C: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
@@ -128,6 +132,7 @@ impl LegParams {
             Param::KC2 => f(self.k_c2),
             Param::WatchdogTicks => self.watchdog_ticks,
             Param::TimeOrigin => u32::from(self.time_origin),
+            Param::ForceLsb => self.force_lsb.newtons(),
         }
     }
 
@@ -135,8 +140,9 @@ impl LegParams {
     ///
     /// Refuses (naming the parameter): gait/trajectory/time-origin codes beyond a byte, a
     /// force-feedback flag other than 0/1, `n_legs` outside 1..=MAX_LEGS, a
-    /// leg index other than `node` or above `n_legs`, a zero watchdog, and
-    /// non-finite floats.
+    /// leg index other than `node` or above `n_legs`, a zero watchdog,
+    /// non-finite floats, and a FORCE_LSB other than 1, 2, 4 or 8 (that one
+    /// as [`Error::NotAllowed`], with the value and the allowed set).
     pub fn from_raw(node: u8, raw: &[u32; PARAM_COUNT]) -> Result<LegParams, Error> {
         let bad = |p: Param| Error::OutOfRange(Field::Param(p));
         for p in Param::ALL {
@@ -162,6 +168,11 @@ impl LegParams {
         if u(Param::WatchdogTicks) == 0 {
             return Err(bad(Param::WatchdogTicks));
         }
+        let force_lsb = ForceLsb::from_newtons(u(Param::ForceLsb)).ok_or(Error::NotAllowed {
+            field: Field::Param(Param::ForceLsb),
+            value: u(Param::ForceLsb),
+            allowed: &ForceLsb::ALLOWED_N,
+        })?;
         Ok(LegParams {
             gait: u8::try_from(u(Param::Gait)).map_err(|_| bad(Param::Gait))?,
             trajectory: u8::try_from(u(Param::Trajectory)).map_err(|_| bad(Param::Trajectory))?,
@@ -183,6 +194,7 @@ impl LegParams {
             k_c2: f(Param::KC2),
             watchdog_ticks: u(Param::WatchdogTicks),
             time_origin: u8::try_from(u(Param::TimeOrigin)).map_err(|_| bad(Param::TimeOrigin))?,
+            force_lsb,
         })
     }
 
@@ -219,6 +231,7 @@ pub(crate) mod tests {
             k_c2: 1.0,
             watchdog_ticks: 20,
             time_origin: 1,
+            force_lsb: ForceLsb::N2,
         }
     }
 
@@ -256,6 +269,37 @@ pub(crate) mod tests {
         check(Param::WatchdogTicks, 0, 2);
         check(Param::KC2, f32::NAN.to_bits(), 2);
         check(Param::BodyHeight, f32::INFINITY.to_bits(), 2);
+    }
+
+    #[test]
+    fn force_lsb_is_1_2_4_or_8_and_anything_else_is_named_with_the_allowed_set() {
+        let p = paper_leg(2);
+        for lsb in ForceLsb::ALL {
+            let mut raw = p.to_raw();
+            raw[Param::ForceLsb as usize] = lsb.newtons();
+            assert_eq!(LegParams::from_raw(2, &raw).map(|q| q.force_lsb), Ok(lsb));
+        }
+        for bad in [0u32, 3, 5, 6, 7, 9, 16, 1 << 31] {
+            let mut raw = p.to_raw();
+            raw[Param::ForceLsb as usize] = bad;
+            let e = LegParams::from_raw(2, &raw).unwrap_err();
+            assert_eq!(
+                e,
+                Error::NotAllowed {
+                    field: Field::Param(Param::ForceLsb),
+                    value: bad,
+                    allowed: &[1, 2, 4, 8],
+                }
+            );
+            let text = std::format!("{e}");
+            assert!(
+                text.contains(&std::format!("= {bad}")) && text.contains("1, 2, 4, 8"),
+                "{text}"
+            );
+        }
+        // The default (a LegParams::default(), as the plant of before sent) is 1 N.
+        assert_eq!(LegParams::default().force_lsb, ForceLsb::N1);
+        assert_eq!(LegParams::default().raw(Param::ForceLsb), 1);
     }
 
     #[test]

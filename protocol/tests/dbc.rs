@@ -46,7 +46,7 @@ fn sample_frames() -> String {
     line(&Message::Clock(ClockRepr { tick: 70_000 }), 0, "TICK=70000");
     let s = SensorRepr {
         theta: [Some(0.5123), Some(-1.2345)],
-        force: [Some(-12.0), Some(480.0)],
+        force_counts: [Some(-12.0), Some(480.0)],
         seq: 9,
     };
     line(
@@ -56,7 +56,7 @@ fn sample_frames() -> String {
     );
     let s = SensorRepr {
         theta: [None, Some(1.6383)],
-        force: [Some(-16383.0), None],
+        force_counts: [Some(-16383.0), None],
         seq: 0,
     };
     line(
@@ -67,7 +67,7 @@ fn sample_frames() -> String {
     // Every i15 field at an end of its range, each spanning a byte boundary.
     let s = SensorRepr {
         theta: [Some(-1.6383), Some(1.6383)],
-        force: [Some(16383.0), Some(-16383.0)],
+        force_counts: [Some(16383.0), Some(-16383.0)],
         seq: 15,
     };
     line(
@@ -143,6 +143,14 @@ fn sample_frames() -> String {
         "INDEX=TRAJECTORY TRAJECTORY=SINE",
     );
     line(
+        &Message::Config(ConfigRepr {
+            param: Param::ForceLsb,
+            raw: 2,
+        }),
+        4,
+        "INDEX=FORCE_LSB FORCE_LSB=2",
+    );
+    line(
         &Message::Config(ConfigRepr::from_f32(Param::Kp2, 4000.0)),
         4,
         "INDEX=KP2 KP2=4000",
@@ -150,10 +158,10 @@ fn sample_frames() -> String {
     line(
         &Message::ConfigCommit(CommitRepr {
             hash: 0xDEAD_BEEF,
-            count: 23,
+            count: 25,
         }),
         4,
-        "PROTO_VERSION=3 HASH=3735928559 COUNT=23",
+        "PROTO_VERSION=4 HASH=3735928559 COUNT=25",
     );
     line(
         &Message::ConfigAck(AckRepr {
@@ -161,7 +169,7 @@ fn sample_frames() -> String {
             result: AckResult::HashMismatch,
         }),
         4,
-        "PROTO_VERSION=3 HASH=7 RESULT=HASH_MISMATCH",
+        "PROTO_VERSION=4 HASH=7 RESULT=HASH_MISMATCH",
     );
     out
 }
@@ -181,6 +189,63 @@ fn cantools_parses_the_dbc_and_decodes_like_the_crate() {
         .arg(script)
         .arg(dbc_path())
         .arg(&frames)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        out.status.success(),
+        "cantools check failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A DBC written for FORCE_LSB = 2 N (`Dbc::with_force_lsb`, what `hil dbc`
+/// writes for such a config) decodes the Sensor frames of such a bus to
+/// newtons, by cantools; the committed one (factor 1) reads their counts.
+#[test]
+fn cantools_decodes_forces_in_newtons_with_a_dbc_of_that_force_lsb() {
+    let names = protocol::dbc::Names {
+        gait: &["G0"],
+        trajectory: &["T0"],
+        time_origin: &["O0"],
+    };
+    let text = protocol::dbc::dbc(6, names)
+        .with_force_lsb(ForceLsb::N2)
+        .to_string();
+    assert!(
+        text.contains(" SG_ FX : 30|15@1- (2,0) [-32766|32766] \"N\" LEG1\n")
+            && text.contains(" SG_ FY : 45|15@1- (2,0) [-32766|32766] \"N\" LEG1\n"),
+        "{text}"
+    );
+    let committed = std::fs::read_to_string(dbc_path()).unwrap();
+    assert!(committed.contains(" SG_ FX : 30|15@1- (1,0) [-16383|16383] \"N\" LEG1\n"));
+    let dir = std::env::temp_dir().join(format!("protocol-dbc-lsb-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let dbc = dir.join("lsb2.dbc");
+    std::fs::write(&dbc, &text).unwrap();
+    let mut frames = String::new();
+    for (force, expect) in [
+        ([Some(-12.0), Some(480.0)], "FX=-12 FY=480"),
+        ([Some(32766.0), Some(-32766.0)], "FX=32766 FY=-32766"),
+        ([None, Some(2.0)], "FX=NOT_AVAILABLE FY=2"),
+    ] {
+        let s = SensorRepr::from_newtons([Some(0.5), Some(-0.25)], force, ForceLsb::N2, 7);
+        let f = Message::Sensor(s).emit(2).unwrap();
+        let hex: String = f.payload().iter().map(|b| format!("{b:02X}")).collect();
+        writeln!(
+            frames,
+            "{:03X} {hex} THETA1=0.5 THETA2=-0.25 {expect} SEQ4=7",
+            f.raw_id()
+        )
+        .unwrap();
+    }
+    let list = dir.join("frames.txt");
+    std::fs::write(&list, frames).unwrap();
+    let out = Command::new(testkit::python(&["cantools"]))
+        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/check_dbc.py"))
+        .arg(&dbc)
+        .arg(&list)
         .output()
         .unwrap();
     let _ = std::fs::remove_dir_all(&dir);

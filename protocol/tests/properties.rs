@@ -53,7 +53,7 @@ fn message() -> impl Strategy<Value = (u8, Message)> {
                 n,
                 Message::Sensor(SensorRepr {
                     theta: [a, b],
-                    force: [x, y],
+                    force_counts: [x, y],
                     seq
                 })
             )),
@@ -118,31 +118,34 @@ fn leg_params() -> impl Strategy<Value = LegParams> {
         any::<u8>(),
         any::<bool>(),
         any::<bool>(),
-        1u32..,
+        (1u32.., prop::sample::select(ForceLsb::ALL.to_vec())),
         prop::array::uniform16(finite()),
     )
-        .prop_map(|((n_legs, leg), gait, sine, ff, wd, f)| LegParams {
-            gait,
-            trajectory: u8::from(sine),
-            leg_index: leg,
-            n_legs,
-            duty_factor: f[0],
-            kp: [f[1], f[2]],
-            k_alpha: [f[3], f[4]],
-            alpha: [f[5], f[6]],
-            torque_max: f[7],
-            step_length: f[8],
-            body_height: f[9],
-            foot_clearance: f[10],
-            body_velocity: f[11],
-            stroke_pitch: f[12],
-            foot_offset: f[13],
-            link_length: [f[14], f[15]],
-            force_feedback: ff,
-            k_c2: f[0] * 0.5,
-            watchdog_ticks: wd,
-            time_origin: u8::from(!sine),
-        })
+        .prop_map(
+            |((n_legs, leg), gait, sine, ff, (wd, force_lsb), f)| LegParams {
+                gait,
+                trajectory: u8::from(sine),
+                leg_index: leg,
+                n_legs,
+                duty_factor: f[0],
+                kp: [f[1], f[2]],
+                k_alpha: [f[3], f[4]],
+                alpha: [f[5], f[6]],
+                torque_max: f[7],
+                step_length: f[8],
+                body_height: f[9],
+                foot_clearance: f[10],
+                body_velocity: f[11],
+                stroke_pitch: f[12],
+                foot_offset: f[13],
+                link_length: [f[14], f[15]],
+                force_feedback: ff,
+                k_c2: f[0] * 0.5,
+                watchdog_ticks: wd,
+                time_origin: u8::from(!sine),
+                force_lsb,
+            },
+        )
 }
 
 fn batch() -> impl Strategy<Value = Batch> {
@@ -202,17 +205,44 @@ proptest! {
         let v = (if neg { -mag } else { mag }) as f32;
         let mut vals = [Some(0.0f32); 6];
         vals[which] = Some(v);
-        let sensor = Message::Sensor(SensorRepr { theta: [vals[0], vals[1]], force: [vals[2], vals[3]], seq: 0 });
+        let sensor = Message::Sensor(SensorRepr { theta: [vals[0], vals[1]], force_counts: [vals[2], vals[3]], seq: 0 });
         let cmd = Message::Command(CommandRepr { tau: [vals[4], vals[5]], seq: 0, status: StatusByte::default() });
         let m = if which < 4 { sensor } else { cmd };
         prop_assert_eq!(m.emit(1), Err(Error::OutOfRange(s.field)));
         let flagged = Message::parse(&m.emit_with(1, RangePolicy::Flag).unwrap()).unwrap();
         let got = match flagged {
-            Message::Sensor(r) => [r.theta[0], r.theta[1], r.force[0], r.force[1]][which],
+            Message::Sensor(r) => [r.theta[0], r.theta[1], r.force_counts[0], r.force_counts[1]][which],
             Message::Command(r) => r.tau[which - 4],
             _ => unreachable!(),
         };
         prop_assert_eq!(got, None);
+    }
+
+    #[test]
+    fn forces_at_any_lsb_come_back_within_half_a_count_and_counts_exactly(
+        lsb in prop::sample::select(ForceLsb::ALL.to_vec()),
+        u in prop::array::uniform2(-1.0f64..1.0),
+        seq in 0u8..16,
+    ) {
+        let step = lsb.newtons() as f32;
+        let force = u.map(|x| Some((x * lsb.range_n()) as f32));
+        let r = SensorRepr::from_newtons([Some(0.1), None], force, lsb, seq);
+        let f = Message::Sensor(r).emit(4).unwrap();
+        let Ok(Message::Sensor(back)) = Message::parse(&f) else { panic!("{f:?}") };
+        for j in 0..2 {
+            let (sent, got) = (force[j].unwrap(), back.force_n(lsb)[j].unwrap());
+            // Half a count (the counts are exact in f32: N / lsb is, for a
+            // power of two), and the newtons back are counts x lsb exactly.
+            prop_assert!((got - sent).abs() <= step / 2.0, "{sent} -> {got} at {step} N");
+            let counts = back.force_counts[j].unwrap();
+            prop_assert_eq!(counts, counts.round());
+            prop_assert_eq!(got, counts * step);
+        }
+        // At 1 N per count a force is sent as the counts it always was.
+        if lsb == ForceLsb::N1 {
+            let old = SensorRepr { theta: [Some(0.1), None], force_counts: force, seq };
+            prop_assert_eq!(Message::Sensor(old).emit(4).unwrap(), f);
+        }
     }
 
     #[test]

@@ -447,6 +447,10 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
     c.number("plant_rate_hz")?; // handed to the plant by `build`
     let force_feedback = c.flag("force_feedback")?;
     let k_c2 = c.number("k_c2")?;
+    let force_lsb = u32::try_from(c.one_of("force_lsb_n")?)
+        .ok()
+        .and_then(protocol::ForceLsb::from_newtons)
+        .expect("the key list holds the protocol's force resolutions");
     let watchdog_ticks = c.integer("watchdog_ticks")?;
     let safe = c.word("safe_output")?;
     let safe_kd = c.pair("safe_damping")?;
@@ -490,6 +494,7 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
             torque_max,
             force_feedback,
             k_c2: k_c2 as f32,
+            force_lsb,
             control_rate_hz: control_rate_hz as f32,
             watchdog_ticks: watchdog_ticks as u16,
             safe_output: if safe == "damping" {

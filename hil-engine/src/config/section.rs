@@ -112,6 +112,18 @@ impl<'a> Section<'a> {
             .ok_or_else(|| self.err(k, v))
     }
 
+    /// An integer of the key's set.
+    pub fn one_of(&mut self, name: &'static str) -> Result<i64, ConfigError> {
+        let (k, v) = self.raw(name);
+        let (Kind::OneOf(values), DefaultValue::Integer(default)) = (k.kind, k.default) else {
+            panic!("{}.{name} is not a one-of key", self.name);
+        };
+        let Some(v) = v else { return Ok(default) };
+        v.as_integer()
+            .filter(|x| values.contains(x))
+            .ok_or_else(|| self.err(k, v))
+    }
+
     /// A flag; also `"on"` / `"off"`.
     pub fn flag(&mut self, name: &'static str) -> Result<bool, ConfigError> {
         let (k, v) = self.raw(name);
@@ -219,5 +231,26 @@ mod tests {
         );
         let mut c = Section::open(&d, "controller").unwrap();
         assert!(c.pair("kp").is_err());
+    }
+
+    #[test]
+    fn one_of_takes_only_its_values() {
+        let d = doc("[controller]\nforce_lsb_n = 4\n");
+        let mut c = Section::open(&d, "controller").unwrap();
+        assert_eq!(c.one_of("force_lsb_n").unwrap(), 4);
+        let empty = doc("");
+        let mut c = Section::open(&empty, "controller").unwrap();
+        assert_eq!(c.one_of("force_lsb_n").unwrap(), 1);
+        for bad in ["3", "0", "-2", "2.0", "\"2\""] {
+            let d = doc(&format!("[controller]\nforce_lsb_n = {bad}\n"));
+            let mut c = Section::open(&d, "controller").unwrap();
+            let e = c.one_of("force_lsb_n").unwrap_err();
+            assert_eq!(e.key().as_deref(), Some("controller.force_lsb_n"));
+            let text = e.to_string();
+            assert!(
+                text.contains(bad) && text.contains("one of 1, 2, 4, 8"),
+                "{text}"
+            );
+        }
     }
 }

@@ -1,6 +1,9 @@
 //! `hil dbc`: the protocol's DBC (the CAN database CANdb++, SavvyCAN,
-//! cantools and Wireshark read), with the controller's names for the codes.
+//! cantools and Wireshark read), with the controller's names for the codes;
+//! with `--config` or `--set`, FX and FY at that configuration's
+//! `controller.force_lsb_n`.
 
+use super::args::ConfigArgs;
 use hil_engine::HilError;
 
 /// Flags of `hil dbc`.
@@ -9,6 +12,10 @@ pub struct Args {
     /// Legs of the robot (a Sensor, Command, Status, Heartbeat and Config frame each).
     #[arg(long, default_value_t = 6)]
     pub legs: u8,
+    // A configuration (--config, --set) whose controller.force_lsb_n scales
+    // the Sensor frames' FX and FY (default: 1 N per count, protocol/hexapod.dbc).
+    #[command(flatten)]
+    pub common: ConfigArgs,
 }
 
 /// Prints the DBC.
@@ -20,6 +27,14 @@ pub fn run(a: &Args) -> Result<(), HilError> {
             protocol::MAX_LEGS
         )));
     }
-    say!("{}", hil_engine::dbc::text(a.legs).trim_end());
+    let force_lsb = if a.common.config.is_some() || !a.common.set.is_empty() {
+        a.common.build()?.legs[0].force_lsb
+    } else {
+        protocol::ForceLsb::default()
+    };
+    say!(
+        "{}",
+        hil_engine::dbc::text_for(a.legs, force_lsb).trim_end()
+    );
     Ok(())
 }

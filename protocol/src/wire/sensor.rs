@@ -4,8 +4,8 @@
 //! |---|---|---|---|---|---|
 //! | 0-14 | THETA1 | i15 | 1e-4 | +-1.6383 | rad |
 //! | 15-29 | THETA2 | i15 | 1e-4 | +-1.6383 | rad |
-//! | 30-44 | FX | i15 | 1 | +-16383 | N |
-//! | 45-59 | FY | i15 | 1 | +-16383 | N |
+//! | 30-44 | FX | i15 | FORCE_LSB (1, 2, 4 or 8) | +-16383 x FORCE_LSB | N |
+//! | 45-59 | FY | i15 | FORCE_LSB (1, 2, 4 or 8) | +-16383 x FORCE_LSB | N |
 //! | 60-63 | SEQ4 | u4 | 1 | 0..=15 | tick mod 16 |
 //!
 //! theta_1 (hip, from the downward vertical) and theta_2 (knee, relative to link 1)
@@ -16,6 +16,12 @@
 //! (the ranges and the largest values seen: the crate docs, "Ranges").
 //! Fields are little-endian (DBC `@1`) and need not start on a byte: THETA2,
 //! FX and FY each span three bytes.
+//!
+//! FX and FY are counts of [`ForceLsb`] newtons, the leg's FORCE_LSB
+//! configuration parameter (default 1 N: the frame alone does not say which;
+//! both ends take it from the configuration exchange). It is a power of two so
+//! that N / lsb (the plant) and counts x lsb (the leg) are exact in f32 on
+//! every processor.
 
 use crate::error::{Error, Field};
 use crate::signal::{Kind, RangePolicy, Scale, Signal};
@@ -69,14 +75,14 @@ pub const FX: Signal = force(
     "FX",
     Field::Fx,
     30,
-    "ground force on the foot, x (forward), world frame",
+    "ground force on the foot, x (forward), world frame, in counts of FORCE_LSB N (the factor: Config parameter 24, 1 N by default)",
 );
 /// Foot force, y.
 pub const FY: Signal = force(
     "FY",
     Field::Fy,
     45,
-    "ground force on the foot, y (up), world frame",
+    "ground force on the foot, y (up), world frame, in counts of FORCE_LSB N (the factor: Config parameter 24, 1 N by default)",
 );
 /// Tick mod 16.
 pub const SEQ4: Signal = Signal {
@@ -93,25 +99,113 @@ pub const SEQ4: Signal = Signal {
 /// Every signal, in bit order.
 pub const SIGNALS: [Signal; 5] = [THETA1, THETA2, FX, FY, SEQ4];
 
+/// Newtons per count of FX and FY (the FORCE_LSB parameter): 1, 2, 4 or 8 N.
+///
+/// Only powers of two: dividing a force by one and multiplying a count by
+/// one are exact in f32 (barring overflow), so the plant's counts and the
+/// leg's newtons are the same bits on every processor. At 1 N (the default)
+/// the frame carries exactly what it did before the parameter existed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+#[repr(u8)]
+pub enum ForceLsb {
+    /// 1 N per count: +-16,383 N (the default).
+    #[default]
+    N1 = 1,
+    /// 2 N per count: +-32,766 N.
+    N2 = 2,
+    /// 4 N per count: +-65,532 N.
+    N4 = 4,
+    /// 8 N per count: +-131,064 N.
+    N8 = 8,
+}
+
+impl ForceLsb {
+    /// Every allowed resolution, finest first.
+    pub const ALL: [ForceLsb; 4] = [ForceLsb::N1, ForceLsb::N2, ForceLsb::N4, ForceLsb::N8];
+
+    /// The allowed values in newtons, finest first (for errors and the config check).
+    pub const ALLOWED_N: [u32; 4] = [1, 2, 4, 8];
+
+    /// Newtons per count \[N\].
+    #[inline]
+    pub const fn newtons(self) -> u32 {
+        self as u32
+    }
+
+    /// The resolution of `n` newtons per count; `None` unless `n` is 1, 2, 4 or 8.
+    pub fn from_newtons(n: u32) -> Option<ForceLsb> {
+        ForceLsb::ALL.into_iter().find(|l| l.newtons() == n)
+    }
+
+    /// A force \[N\] in counts (not rounded: emit rounds); exact, the divisor
+    /// being a power of two (but for subnormal forces, 0 counts either way).
+    #[inline]
+    pub fn counts(self, force_n: f32) -> f32 {
+        force_n / self.newtons() as f32
+    }
+
+    /// Counts in newtons \[N\]; exact, the factor being a power of two.
+    #[inline]
+    pub fn force_n(self, counts: f32) -> f32 {
+        counts * self.newtons() as f32
+    }
+
+    /// The largest magnitude FX and FY carry at this resolution \[N\]: 16,383 counts.
+    pub fn range_n(self) -> f64 {
+        FX.max() * f64::from(self.newtons())
+    }
+
+    /// The finest resolution whose range holds `force_n` \[N\] in magnitude
+    /// (`None`: beyond even 8 N per count, or not finite).
+    pub fn finest_fitting(force_n: f64) -> Option<ForceLsb> {
+        ForceLsb::ALL
+            .into_iter()
+            .find(|l| force_n.abs() <= l.range_n())
+    }
+}
+
 /// The Sensor message (`None` = not available).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorRepr {
-    /// Link angles theta_1, theta_2 (rad).
+    /// Link angles theta_1, theta_2 \[rad\].
     pub theta: [Option<f32>; 2],
-    /// Ground force on the foot (f_x, f_y) (N).
-    pub force: [Option<f32>; 2],
+    /// Ground force on the foot (f_x, f_y) \[counts of FORCE_LSB N\]: whole
+    /// counts on the wire (emit rounds half away from zero); newtons are
+    /// [`SensorRepr::force_n`]. At the default 1 N per count, counts are newtons.
+    pub force_counts: [Option<f32>; 2],
     /// Tick mod 16.
     pub seq: u8,
 }
 
 impl SensorRepr {
+    /// A sample whose forces are given in newtons \[N\], carried at `lsb` N per
+    /// count (angles \[rad\], `seq` the tick mod 16).
+    pub fn from_newtons(
+        theta: [Option<f32>; 2],
+        force_n: [Option<f32>; 2],
+        lsb: ForceLsb,
+        seq: u8,
+    ) -> SensorRepr {
+        SensorRepr {
+            theta,
+            force_counts: force_n.map(|f| f.map(|v| lsb.counts(v))),
+            seq,
+        }
+    }
+
+    /// The ground force on the foot (f_x, f_y) \[N\] at `lsb` N per count.
+    #[inline]
+    pub fn force_n(&self, lsb: ForceLsb) -> [Option<f32>; 2] {
+        self.force_counts.map(|c| c.map(|v| lsb.force_n(v)))
+    }
+
     /// Parses the data bytes.
     #[inline]
     pub fn parse(data: &[u8]) -> Result<SensorRepr, Error> {
         let p = Packet::new_checked(data, LEN)?;
         Ok(SensorRepr {
             theta: [THETA1.decode(p.get(&THETA1)), THETA2.decode(p.get(&THETA2))],
-            force: [FX.decode(p.get(&FX)), FY.decode(p.get(&FY))],
+            force_counts: [FX.decode(p.get(&FX)), FY.decode(p.get(&FY))],
             seq: p.get(&SEQ4) as u8,
         })
     }
@@ -123,8 +217,8 @@ impl SensorRepr {
         let raw = [
             THETA1.encode(self.theta[0], policy)?,
             THETA2.encode(self.theta[1], policy)?,
-            FX.encode(self.force[0], policy)?,
-            FY.encode(self.force[1], policy)?,
+            FX.encode(self.force_counts[0], policy)?,
+            FY.encode(self.force_counts[1], policy)?,
         ];
         p.set_int(&SEQ4, i64::from(self.seq))?;
         for (s, r) in [THETA1, THETA2, FX, FY].iter().zip(raw) {
@@ -146,7 +240,7 @@ mod tests {
         assert_eq!(layout, [(0, 15), (15, 15), (30, 15), (45, 15), (60, 4)]);
         let r = SensorRepr {
             theta: [Some(1.0), Some(-0.0001)],
-            force: [Some(-1.0), None],
+            force_counts: [Some(-1.0), None],
             seq: 0xA,
         };
         let mut b = [0u8; 8];
@@ -164,13 +258,13 @@ mod tests {
         v[i] = Some(value);
         SensorRepr {
             theta: [v[0], v[1]],
-            force: [v[2], v[3]],
+            force_counts: [v[2], v[3]],
             seq: 15,
         }
     }
 
     fn field(r: &SensorRepr, i: usize) -> Option<f32> {
-        [r.theta[0], r.theta[1], r.force[0], r.force[1]][i]
+        [r.theta[0], r.theta[1], r.force_counts[0], r.force_counts[1]][i]
     }
 
     #[test]
@@ -229,18 +323,18 @@ mod tests {
     fn refuses_out_of_range_naming_the_field() {
         let mut r = SensorRepr {
             theta: [Some(0.0); 2],
-            force: [Some(0.0); 2],
+            force_counts: [Some(0.0); 2],
             seq: 0,
         };
         let mut b = [0u8; 8];
-        r.force[1] = Some(16384.0);
+        r.force_counts[1] = Some(16384.0);
         assert_eq!(
             r.emit(&mut b, RangePolicy::Refuse),
             Err(Error::OutOfRange(Field::Fy))
         );
         r.emit(&mut b, RangePolicy::Flag).unwrap();
-        assert_eq!(SensorRepr::parse(&b).unwrap().force[1], None);
-        r.force[1] = Some(0.0);
+        assert_eq!(SensorRepr::parse(&b).unwrap().force_counts[1], None);
+        r.force_counts[1] = Some(0.0);
         r.theta[0] = Some(1.6384);
         assert_eq!(
             r.emit(&mut b, RangePolicy::Refuse),
@@ -252,5 +346,103 @@ mod tests {
             r.emit(&mut b, RangePolicy::Flag),
             Err(Error::OutOfRange(Field::Seq4))
         );
+    }
+
+    #[test]
+    fn force_lsb_is_a_power_of_two_from_1_to_8_newtons() {
+        let allowed: Vec<u32> = (0..=64)
+            .filter(|&n| ForceLsb::from_newtons(n).is_some())
+            .collect();
+        assert_eq!(allowed, ForceLsb::ALLOWED_N);
+        for (l, n) in ForceLsb::ALL.iter().zip(ForceLsb::ALLOWED_N) {
+            assert_eq!(l.newtons(), n);
+            assert_eq!(ForceLsb::from_newtons(n), Some(*l));
+        }
+        for n in [0, 3, 5, 6, 7, 16, u32::MAX] {
+            assert_eq!(ForceLsb::from_newtons(n), None, "{n}");
+        }
+        assert_eq!(ForceLsb::default(), ForceLsb::N1);
+        let ranges = ForceLsb::ALL.map(ForceLsb::range_n);
+        assert_eq!(ranges, [16383.0, 32766.0, 65532.0, 131064.0]);
+        // The finest resolution that holds a force: the landing spikes of
+        // concrete (23,972 N) and wood (20,101 N) need 2 N per count.
+        for (f, want) in [
+            (0.0, Some(ForceLsb::N1)),
+            (16383.0, Some(ForceLsb::N1)),
+            (-16383.5, Some(ForceLsb::N2)),
+            (23971.6, Some(ForceLsb::N2)),
+            (20101.0, Some(ForceLsb::N2)),
+            (32767.0, Some(ForceLsb::N4)),
+            (-131064.0, Some(ForceLsb::N8)),
+            (131064.5, None),
+            (f64::NAN, None),
+            (f64::INFINITY, None),
+        ] {
+            assert_eq!(ForceLsb::finest_fitting(f), want, "{f}");
+        }
+    }
+
+    #[test]
+    fn forces_round_trip_at_each_lsb_to_their_ends_and_not_available() {
+        let theta = [Some(0.25), Some(-0.5)];
+        let mut b = [0u8; 8];
+        for lsb in ForceLsb::ALL {
+            let step = lsb.newtons() as f32;
+            let end = 16383.0 * step;
+            // The ends of the range: +-16383 counts, back exactly in N.
+            for (fx, fy) in [
+                (end, -end),
+                (-end, end),
+                (0.0, step),
+                (-step, 1000.0 * step),
+            ] {
+                let r = SensorRepr::from_newtons(theta, [Some(fx), Some(fy)], lsb, 3);
+                r.emit(&mut b, RangePolicy::Refuse).unwrap();
+                assert_eq!(
+                    (FX.read(&b), FY.read(&b)),
+                    ((fx / step) as i64, (fy / step) as i64)
+                );
+                let back = SensorRepr::parse(&b).unwrap();
+                assert_eq!(back.force_n(lsb), [Some(fx), Some(fy)], "lsb {step}");
+                assert_eq!(back.theta, theta);
+            }
+            // One count beyond an end is out of range at this resolution.
+            for v in [end + step, -end - step] {
+                let r = SensorRepr::from_newtons(theta, [Some(v), Some(0.0)], lsb, 3);
+                assert_eq!(
+                    r.emit(&mut b, RangePolicy::Refuse),
+                    Err(Error::OutOfRange(Field::Fx)),
+                    "{v} N at {step} N per count"
+                );
+                // The plant's saturation works in counts: the end, in N.
+                let (sent, clamped) = FX.saturate(lsb.counts(v));
+                assert!(clamped);
+                assert_eq!(lsb.force_n(sent), end.copysign(v));
+            }
+            // Between counts: the nearest count, within half a count in N.
+            let v = 1234.3 * step;
+            let r = SensorRepr::from_newtons(theta, [Some(v), Some(-v)], lsb, 3);
+            r.emit(&mut b, RangePolicy::Refuse).unwrap();
+            let back = SensorRepr::parse(&b).unwrap().force_n(lsb);
+            assert_eq!(back, [Some(1234.0 * step), Some(-1234.0 * step)]);
+            // Not available at every resolution: raw -16384, None back.
+            let r = SensorRepr::from_newtons(theta, [None, Some(f32::NAN)], lsb, 3);
+            assert_eq!(
+                r.emit(&mut b, RangePolicy::Refuse),
+                Err(Error::OutOfRange(Field::Fy))
+            );
+            r.emit(&mut b, RangePolicy::Flag).unwrap();
+            assert_eq!((FX.read(&b), FY.read(&b)), (-16384, -16384));
+            assert_eq!(SensorRepr::parse(&b).unwrap().force_n(lsb), [None, None]);
+        }
+        // At 2 N per count 480 N is 240 counts: the bytes say so.
+        let r =
+            SensorRepr::from_newtons([Some(0.0); 2], [Some(-2.0), Some(480.0)], ForceLsb::N2, 0);
+        r.emit(&mut b, RangePolicy::Refuse).unwrap();
+        assert_eq!((FX.read(&b), FY.read(&b)), (-1, 240));
+        // At 1 N per count the counts are the newtons: the frame of before.
+        let r1 =
+            SensorRepr::from_newtons([Some(0.0); 2], [Some(-2.0), Some(480.0)], ForceLsb::N1, 0);
+        assert_eq!(r1.force_counts, [Some(-2.0), Some(480.0)]);
     }
 }

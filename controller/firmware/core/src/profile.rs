@@ -96,11 +96,12 @@ fn run<M: Meter>(p: &mut Parts, leg: u8, inputs: &[[f32; 4]]) {
     };
     for (k, x) in inputs.iter().enumerate() {
         let k = k as u32;
-        let sensor = Message::Sensor(SensorRepr {
-            theta: [Some(x[0]), Some(x[1])],
-            force: [Some(x[2]), Some(x[3])],
-            seq: protocol::seq::seq4(k),
-        });
+        let sensor = Message::Sensor(SensorRepr::from_newtons(
+            [Some(x[0]), Some(x[1])],
+            [Some(x[2]), Some(x[3])],
+            cfg.force_lsb,
+            protocol::seq::seq4(k),
+        ));
         let Ok(frame) = sensor.emit(leg) else { return };
         let t0 = M::now();
         let _ = black_box(Message::parse_addressed(black_box(&frame)));

@@ -22,7 +22,8 @@ pub fn sensor(leg: u8, k: u32) -> CanFrame {
     let s = k as f32 * 0.37 + f32::from(leg);
     Message::Sensor(SensorRepr {
         theta: [Some(0.15 + 0.05 * s.sin()), Some(-0.6 + 0.04 * s.cos())],
-        force: [
+        // Counts at the default 1 N per count (newtons).
+        force_counts: [
             Some(5.0 * s.cos()),
             Some(if k % 16 < 8 { 180.0 } else { 0.0 }),
         ],
