@@ -2,16 +2,19 @@
 //!
 //! `protocol/hexapod.dbc` is `dbc(6)`; a test fails when the committed file and
 //! this generator differ (regenerate with `UPDATE_DBC=1 cargo test -p hil-engine --test dbc`).
+//! It carries FX and FY at factor 1 (FORCE_LSB = 1 N, the default); for a
+//! bus configured otherwise [`Dbc::with_force_lsb`] writes their factor
+//! (`hil dbc --set controller.force_lsb_n=2`).
 
 use core::fmt::{self, Display, Formatter, Write};
 
 use crate::id::{pack, Function, MAX_LEGS, PLANT};
 use crate::message::frame_len;
+use crate::param::ForceLsb;
 use crate::params::Param;
 use crate::signal::{Kind, Signal};
 use crate::wire::config::{self, AckResult};
 use crate::wire::heartbeat::NmtState;
-use crate::wire::sensor::ForceLsb;
 use crate::wire::state::{FaultCode, NodeState};
 use crate::wire::{clock, command, heartbeat, sensor, status, sync};
 

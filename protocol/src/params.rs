@@ -30,7 +30,7 @@
 
 use crate::error::{Error, Field};
 use crate::id::MAX_LEGS;
-use crate::wire::sensor::ForceLsb;
+use crate::param::ForceLsb;
 
 pub use crate::param::{Param, PARAM_COUNT};
 

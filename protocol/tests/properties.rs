@@ -229,12 +229,12 @@ proptest! {
         let r = SensorRepr::from_newtons([Some(0.1), None], force, lsb, seq);
         let f = Message::Sensor(r).emit(4).unwrap();
         let Ok(Message::Sensor(back)) = Message::parse(&f) else { panic!("{f:?}") };
-        for j in 0..2 {
-            let (sent, got) = (force[j].unwrap(), back.force_n(lsb)[j].unwrap());
+        let newtons = back.force_n(lsb);
+        for ((sent, got), counts) in force.iter().zip(newtons).zip(back.force_counts) {
+            let (sent, got, counts) = (sent.unwrap(), got.unwrap(), counts.unwrap());
             // Half a count (the counts are exact in f32: N / lsb is, for a
             // power of two), and the newtons back are counts x lsb exactly.
             prop_assert!((got - sent).abs() <= step / 2.0, "{sent} -> {got} at {step} N");
-            let counts = back.force_counts[j].unwrap();
             prop_assert_eq!(counts, counts.round());
             prop_assert_eq!(got, counts * step);
         }

@@ -24,6 +24,7 @@
 //! every processor.
 
 use crate::error::{Error, Field};
+pub use crate::param::ForceLsb;
 use crate::signal::{Kind, RangePolicy, Scale, Signal};
 use crate::wire::Packet;
 
@@ -98,71 +99,6 @@ pub const SEQ4: Signal = Signal {
 
 /// Every signal, in bit order.
 pub const SIGNALS: [Signal; 5] = [THETA1, THETA2, FX, FY, SEQ4];
-
-/// Newtons per count of FX and FY (the FORCE_LSB parameter): 1, 2, 4 or 8 N.
-///
-/// Only powers of two: dividing a force by one and multiplying a count by
-/// one are exact in f32 (barring overflow), so the plant's counts and the
-/// leg's newtons are the same bits on every processor. At 1 N (the default)
-/// the frame carries exactly what it did before the parameter existed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
-#[repr(u8)]
-pub enum ForceLsb {
-    /// 1 N per count: +-16,383 N (the default).
-    #[default]
-    N1 = 1,
-    /// 2 N per count: +-32,766 N.
-    N2 = 2,
-    /// 4 N per count: +-65,532 N.
-    N4 = 4,
-    /// 8 N per count: +-131,064 N.
-    N8 = 8,
-}
-
-impl ForceLsb {
-    /// Every allowed resolution, finest first.
-    pub const ALL: [ForceLsb; 4] = [ForceLsb::N1, ForceLsb::N2, ForceLsb::N4, ForceLsb::N8];
-
-    /// The allowed values in newtons, finest first (for errors and the config check).
-    pub const ALLOWED_N: [u32; 4] = [1, 2, 4, 8];
-
-    /// Newtons per count \[N\].
-    #[inline]
-    pub const fn newtons(self) -> u32 {
-        self as u32
-    }
-
-    /// The resolution of `n` newtons per count; `None` unless `n` is 1, 2, 4 or 8.
-    pub fn from_newtons(n: u32) -> Option<ForceLsb> {
-        ForceLsb::ALL.into_iter().find(|l| l.newtons() == n)
-    }
-
-    /// A force \[N\] in counts (not rounded: emit rounds); exact, the divisor
-    /// being a power of two (but for subnormal forces, 0 counts either way).
-    #[inline]
-    pub fn counts(self, force_n: f32) -> f32 {
-        force_n / self.newtons() as f32
-    }
-
-    /// Counts in newtons \[N\]; exact, the factor being a power of two.
-    #[inline]
-    pub fn force_n(self, counts: f32) -> f32 {
-        counts * self.newtons() as f32
-    }
-
-    /// The largest magnitude FX and FY carry at this resolution \[N\]: 16,383 counts.
-    pub fn range_n(self) -> f64 {
-        FX.max() * f64::from(self.newtons())
-    }
-
-    /// The finest resolution whose range holds `force_n` \[N\] in magnitude
-    /// (`None`: beyond even 8 N per count, or not finite).
-    pub fn finest_fitting(force_n: f64) -> Option<ForceLsb> {
-        ForceLsb::ALL
-            .into_iter()
-            .find(|l| force_n.abs() <= l.range_n())
-    }
-}
 
 /// The Sensor message (`None` = not available).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -362,6 +298,17 @@ mod tests {
             assert_eq!(ForceLsb::from_newtons(n), None, "{n}");
         }
         assert_eq!(ForceLsb::default(), ForceLsb::N1);
+        // The counts ForceLsb assumes are this frame's i15 fields'.
+        for s in [FX, FY] {
+            assert_eq!(
+                (s.raw_min(), s.raw_max()),
+                (
+                    -crate::param::FORCE_COUNTS_MAX,
+                    crate::param::FORCE_COUNTS_MAX
+                )
+            );
+            assert_eq!(s.scale, Scale::ONE);
+        }
         let ranges = ForceLsb::ALL.map(ForceLsb::range_n);
         assert_eq!(ranges, [16383.0, 32766.0, 65532.0, 131064.0]);
         // The finest resolution that holds a force: the landing spikes of
