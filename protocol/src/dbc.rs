@@ -2,11 +2,15 @@
 //!
 //! `protocol/hexapod.dbc` is `dbc(6)`; a test fails when the committed file and
 //! this generator differ (regenerate with `UPDATE_DBC=1 cargo test -p hil-engine --test dbc`).
+//! It carries FX and FY at factor 1 (FORCE_LSB = 1 N, the default); for a
+//! bus configured otherwise [`Dbc::with_force_lsb`] writes their factor
+//! (`hil dbc --set controller.force_lsb_n=2`).
 
 use core::fmt::{self, Display, Formatter, Write};
 
 use crate::id::{pack, Function, MAX_LEGS, PLANT};
 use crate::message::frame_len;
+use crate::param::ForceLsb;
 use crate::params::Param;
 use crate::signal::{Kind, Signal};
 use crate::wire::config::{self, AckResult};
@@ -19,6 +23,7 @@ use crate::wire::{clock, command, heartbeat, sensor, status, sync};
 pub struct Dbc<'a> {
     legs: u8,
     names: Names<'a>,
+    force_lsb: ForceLsb,
 }
 
 /// The names of the codes this crate carries but does not define (the
@@ -38,6 +43,34 @@ pub fn dbc<'a>(legs: u8, names: Names<'a>) -> Dbc<'a> {
     Dbc {
         legs: legs.clamp(1, MAX_LEGS),
         names,
+        force_lsb: ForceLsb::default(),
+    }
+}
+
+impl<'a> Dbc<'a> {
+    /// The same DBC with the Sensor frames' FX and FY scaled by `lsb` (factor
+    /// and range in N for a bus configured with that FORCE_LSB; the default,
+    /// and the committed file, is 1 N per count).
+    pub fn with_force_lsb(self, lsb: ForceLsb) -> Dbc<'a> {
+        Dbc {
+            force_lsb: lsb,
+            ..self
+        }
+    }
+
+    /// A signal as this DBC writes it: FX and FY of the Sensor frame at the
+    /// configured FORCE_LSB, every other one as it is.
+    fn scaled(&self, m: &Msg, s: &Signal) -> Signal {
+        let force = m.function == Function::Sensor
+            && (s.field == sensor::FX.field || s.field == sensor::FY.field);
+        if force {
+            Signal {
+                scale: crate::signal::Scale::new(self.force_lsb.newtons(), 0),
+                ..*s
+            }
+        } else {
+            *s
+        }
     }
 }
 
@@ -305,6 +338,7 @@ fn param_range(p: Param, names: &Names<'_>) -> Option<(u32, u32)> {
         Param::ForceFeedback => Some((0, 1)),
         Param::LegIndex | Param::NLegs => Some((1, u32::from(MAX_LEGS))),
         Param::WatchdogTicks => Some((1, u32::MAX)),
+        Param::ForceLsb => Some((1, 8)),
         _ => None,
     }
 }
@@ -413,7 +447,7 @@ impl Display for Dbc<'_> {
                 write_config_signals(f, m.rx, &self.names)?;
             }
             for s in m.signals() {
-                write_signal(f, s, "", m.rx)?;
+                write_signal(f, &self.scaled(m, s), "", m.rx)?;
             }
             f.write_char('\n')
         })?;
