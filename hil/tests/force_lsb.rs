@@ -43,6 +43,23 @@ fn mean_vertical_force(dir: &Path) -> f64 {
     sum / rows as f64
 }
 
+/// The mean of the feet's summed vertical force over every plant step of
+/// plant.csv [N]: the landing spikes, a few steps wide, are sampled as
+/// often as the plant steps, not hit or missed by the 2 kHz rows.
+fn mean_vertical_force_plant_rate(dir: &Path) -> f64 {
+    let text = std::fs::read_to_string(dir.join("plant.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let c = header.iter().position(|h| *h == "fy_feet").unwrap();
+    let (mut sum, mut rows) = (0.0, 0usize);
+    for line in lines {
+        sum += line.split(',').nth(c).unwrap().parse::<f64>().unwrap();
+        rows += 1;
+    }
+    assert_eq!(rows, 300_000, "3 s at 100 kHz");
+    sum / rows as f64
+}
+
 /// The default walk on `soil`, implicit contact at 100 kHz, `lsb` N per count.
 fn walk(dir: &Path, soil: &str, lsb: u32, more: &[&str]) -> std::process::Output {
     let lsb = format!("controller.force_lsb_n={lsb}");
@@ -78,7 +95,7 @@ fn concrete_and_wood_walk_at_100_khz_with_2_n_per_count_and_fault_at_1() {
     assert!((w - 986.9).abs() < 0.1, "m g = {w} N");
     for soil in ["concrete", "wood"] {
         let dir = common::scratch(&format!("force-lsb-{soil}-2"));
-        let out = walk(&dir, soil, 2, &[]);
+        let out = walk(&dir, soil, 2, &["--set", "run.plant_log=1"]);
         assert!(out.status.success(), "{soil} at 2 N: {}", text(&out));
         let s = common::summary(&dir);
         assert_eq!(s["status"], "completed", "{soil}: {s}");
@@ -98,6 +115,12 @@ fn concrete_and_wood_walk_at_100_khz_with_2_n_per_count_and_fault_at_1() {
         assert!(
             support.abs() < 0.01,
             "{soil}: mean vertical force off the weight by {:+.2} %",
+            support * 100.0
+        );
+        let support = mean_vertical_force_plant_rate(&dir) / w - 1.0;
+        assert!(
+            support.abs() < 0.01,
+            "{soil}: mean vertical force at the plant rate off the weight by {:+.2} %",
             support * 100.0
         );
         let resolved = std::fs::read_to_string(dir.join("resolved.toml")).unwrap();

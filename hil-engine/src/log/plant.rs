@@ -1,4 +1,5 @@
-//! `plant.csv`: one leg's joint signals at every plant step (`run.plant_log`),
+//! `plant.csv`: one leg's joint signals (and the feet's vertical force) at
+//! every plant step (`run.plant_log`),
 //! for what the 2 kHz rows cannot show: the gear impacts' chattering lies
 //! above the control rate's Nyquist frequency.
 //!
@@ -9,6 +10,7 @@
 //! | `tau1_I`, `tau2_I` | N m | joint rows of H q'' (the inertial torque) |
 //! | `motor1_dot`, `motor2_dot` | rad/s | motor rates |
 //! | `impacts1`, `impacts2` | | cumulative backlash gear impacts |
+//! | `fy_feet` | N | the vertical ground force on all feet (the weight check at the plant rate: its mean against m g) |
 
 use crate::error::HilError;
 use crate::log::decimal;
@@ -19,7 +21,7 @@ use std::path::Path;
 
 /// The header line of `plant.csv`.
 pub const HEADER: &str =
-    "t,theta1_ddot,theta2_ddot,tau1_I,tau2_I,motor1_dot,motor2_dot,impacts1,impacts2";
+    "t,theta1_ddot,theta2_ddot,tau1_I,tau2_I,motor1_dot,motor2_dot,impacts1,impacts2,fy_feet";
 
 /// Writes `plant.csv` as the plant steps.
 pub struct PlantLog {
@@ -58,6 +60,11 @@ impl PlantLog {
         for n in o.backlash_impacts {
             let _ = write!(l, ",{n}");
         }
+        l.push(',');
+        decimal::push(
+            l,
+            plant.legs().iter().map(|o| o.ground_force[1]).sum::<f64>(),
+        );
         l.push('\n');
         self.out
             .write_all(l.as_bytes())
