@@ -393,6 +393,46 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         .as_float()
         .unwrap();
     assert_eq!(k_used, best.0, "the judged walk used the chosen K_c2");
+    // Every soil of Table II is judged; the stiff two at 100 kHz with 4 N
+    // per force count, completed with nothing saturated on the bus.
+    for soil in [
+        "concrete",
+        "wood",
+        "gravel",
+        "sand",
+        "compact-clay",
+        "loose-clay",
+        "peat",
+    ] {
+        for tag in ["on", "off"] {
+            assert!(
+                ff.values.contains_key(&format!("foot_rms_{tag}_{soil}")),
+                "{soil} {tag} judged"
+            );
+        }
+    }
+    for soil in ["concrete", "wood"] {
+        for tag in ["on", "off"] {
+            let run = runs.join(format!("ff-{soil}-{tag}"));
+            let r: toml::Table = std::fs::read_to_string(run.join("resolved.toml"))
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert_eq!(
+                r["plant"]["rate_hz"].as_float(),
+                Some(100_000.0),
+                "{soil} {tag}"
+            );
+            assert_eq!(
+                r["controller"]["force_lsb_n"].as_integer(),
+                Some(4),
+                "{soil} {tag}"
+            );
+            let s = common::summary(&run);
+            assert_eq!(s["status"], "completed", "{soil} {tag}");
+            assert_eq!(s["bus"]["sensor_values_saturated"], 0, "{soil} {tag}");
+        }
+    }
     // The fewest feet on the ground in WG, and how often fewer than planned,
     // from the contact columns (after the first 0.1 s).
     let t = column(&runs.join("wg-ideal"), "t");

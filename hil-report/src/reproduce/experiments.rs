@@ -19,9 +19,22 @@ pub const PAPER_DURATION_S: f64 = 2.0;
 pub const FF_DURATION_S: f64 = 3.0;
 /// The weaker actuator of the force-feedback comparison, tau_max [N m] (eq. 7).
 pub const FF_TORQUE_MAX_NM: f64 = 150.0;
-/// Soils of Table II in the force-feedback comparison (the stiffest two are
-/// left out: at f_sr = 20 kHz their contact frequency is beyond RK2's reach).
-pub const FF_SOILS: [&str; 5] = ["gravel", "sand", "compact-clay", "loose-clay", "peat"];
+/// Soils of Table II in the force-feedback comparison: all seven.
+pub const FF_SOILS: [&str; 7] = [
+    "concrete",
+    "wood",
+    "gravel",
+    "sand",
+    "compact-clay",
+    "loose-clay",
+    "peat",
+];
+
+/// The stiff soils' plant rate [Hz] and Sensor force resolution [N per
+/// count]: their contact runs implicit at 100 kHz (the weight carried within
+/// 1 %), and their landings without force feedback pass the 2 N field's
+/// +-32,766 N, so both runs of a soil use 4 N (the same sensor either way).
+pub const FF_STIFF: [(&str, f64, i64); 2] = [("concrete", 100_000.0, 4), ("wood", 100_000.0, 4)];
 
 /// Folder-name suffix of an experiment run again at twice the plant rate.
 pub const DOUBLED_SUFFIX: &str = "-2x";
@@ -197,8 +210,7 @@ pub fn kc2_name(k_c2: f64) -> String {
 }
 
 /// The walks K_c2 is chosen on: not the judged ones (the default WG 0.5
-/// walk on five soils) but EPFC at beta 0.35 on Table II's wood-free
-/// compact clay, with the same weaker actuator and force feedback on, one
+/// walk on the seven soils) but EPFC at beta 0.35 on compact clay, with the same weaker actuator and force feedback on, one
 /// per candidate of [`KC2_CANDIDATES`].
 pub fn kc2_selection() -> Vec<Experiment> {
     KC2_CANDIDATES
@@ -237,13 +249,20 @@ pub fn ff_experiments(k_c2: f64) -> Vec<Experiment> {
                         "off".to_string()
                     }
                 ),
-                set: vec![
-                    ("run", "duration_s", Value::Float(FF_DURATION_S)),
-                    ("joint", "torque_max_nm", Value::Float(FF_TORQUE_MAX_NM)),
-                    ("plant", "soil", s(soil)),
-                    ("controller", "force_feedback", Value::Boolean(on)),
-                    ("controller", "k_c2", Value::Float(k_c2)),
-                ],
+                set: {
+                    let mut set = vec![
+                        ("run", "duration_s", Value::Float(FF_DURATION_S)),
+                        ("joint", "torque_max_nm", Value::Float(FF_TORQUE_MAX_NM)),
+                        ("plant", "soil", s(soil)),
+                        ("controller", "force_feedback", Value::Boolean(on)),
+                        ("controller", "k_c2", Value::Float(k_c2)),
+                    ];
+                    if let Some((_, rate, lsb)) = FF_STIFF.iter().find(|f| f.0 == soil) {
+                        set.push(("plant", "rate_hz", Value::Float(*rate)));
+                        set.push(("controller", "force_lsb_n", Value::Integer(*lsb)));
+                    }
+                    set
+                },
             });
         }
     }
