@@ -639,6 +639,6 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         assert!(reason.contains(p.as_str()), "{p} missing from {reason}");
     }
     assert!(dir.join("sensitivity-gap.png").is_file());
-    // About 300 MB of logs: removed once checked.
+    // About 2 GB of logs (93 runs; plant.csv 0.5 GB of it): removed once checked.
     std::fs::remove_dir_all(&dir).ok();
 }
