@@ -15,6 +15,7 @@ pub const OWNED: &[&str] = &[
     "ticks.csv",
     "ticks.schema.json",
     "run.mcap",
+    "plant.csv",
     "bus.log",
     "faults.csv",
     "controller.log",

@@ -63,14 +63,13 @@ pub enum Error {
     },
     /// A value lies outside its field's range (emit refused it).
     OutOfRange(Field),
-    /// A value that is not one of the few its field allows (FORCE_LSB: 1, 2, 4, 8).
+    /// A value that is not one of the few its field allows (FORCE_LSB: 1, 2,
+    /// 4, 8; the message lists them, so the error stays small).
     NotAllowed {
         /// The field.
         field: Field,
         /// The value given.
         value: u32,
-        /// The values allowed.
-        allowed: &'static [u32],
     },
     /// A code is not in its field's table (state, fault, parameter index, ...).
     BadCode(Field),
@@ -93,11 +92,13 @@ impl fmt::Display for Error {
                 write!(f, "data length {actual}, expected {expected}")
             }
             Error::OutOfRange(field) => write!(f, "{field:?} out of range"),
-            Error::NotAllowed {
-                field,
-                value,
-                allowed,
-            } => {
+            Error::NotAllowed { field, value } => {
+                let allowed: &[u32] = match field {
+                    Field::Param(crate::param::Param::ForceLsb) => {
+                        &crate::param::ForceLsb::ALLOWED_N
+                    }
+                    _ => &[],
+                };
                 write!(f, "{field:?} = {value} is not allowed: one of ")?;
                 for (i, a) in allowed.iter().enumerate() {
                     if i > 0 {

@@ -171,7 +171,6 @@ impl LegParams {
         let force_lsb = ForceLsb::from_newtons(u(Param::ForceLsb)).ok_or(Error::NotAllowed {
             field: Field::Param(Param::ForceLsb),
             value: u(Param::ForceLsb),
-            allowed: &ForceLsb::ALLOWED_N,
         })?;
         Ok(LegParams {
             gait: u8::try_from(u(Param::Gait)).map_err(|_| bad(Param::Gait))?,
@@ -288,7 +287,6 @@ pub(crate) mod tests {
                 Error::NotAllowed {
                     field: Field::Param(Param::ForceLsb),
                     value: bad,
-                    allowed: &[1, 2, 4, 8],
                 }
             );
             let text = std::format!("{e}");

@@ -239,7 +239,7 @@ pub const KEYS: &[Key] = &[
     key("run", "log_rate", int(1, 1_000_000), I(1), "tick",
         "write every Nth tick's row to ticks.csv and run.mcap (1: every tick); summary figures still use every tick"),
     key("run", "plant_log", int(0, protocol::id::MAX_LEGS as i64), I(0), "leg",
-        "write plant.csv: this leg's link accelerations and inertial torques at every plant step (0: off; columns in hil-engine/src/log/plant.rs)"),
+        "write plant.csv: this leg's link accelerations, inertial torques, motor rates and gear impacts, and all feet's vertical force, at every plant step (0: off; columns in hil-engine/src/log/plant.rs)"),
     key("run", "min_body_height_m", num(0.0, 10.0), N(0.5), "m",
         "health check: the run fails (\"fell\") when the body (mean hip height) is below this"),
     key("run", "max_silent_s", open(0.0, 3600.0), N(0.5), "s",

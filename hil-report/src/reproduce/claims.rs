@@ -1304,7 +1304,7 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
         ),
         verdict,
         reason,
-        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F is this project's choice (docs/MODEL.md section 7.3); the paper gives neither it nor K_c2. K_c2 is chosen on other walks than the judged ones: EPFC at beta 0.35 on compact clay (the kc2-select runs), the candidate with the lowest foot RMS relative to the hip. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13).",
+        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F is this project's choice (docs/MODEL.md section 7.3); the paper gives neither it nor K_c2. K_c2 is chosen on other walks than the judged ones: EPFC at beta 0.35 on compact clay (the kc2-select runs), the candidate with the lowest foot RMS relative to the hip. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13). Concrete and wood run with the contact implicit at a 100 kHz plant rate and 4 N per Sensor force count (their landings pass the 1 N field), both runs of each soil alike.",
         verdict_doubled: None,
     }
 }

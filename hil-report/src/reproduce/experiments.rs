@@ -31,9 +31,11 @@ pub const FF_SOILS: [&str; 7] = [
 ];
 
 /// The stiff soils' plant rate [Hz] and Sensor force resolution [N per
-/// count]: their contact runs implicit at 100 kHz (the weight carried within
-/// 1 %), and their landings without force feedback pass the 2 N field's
-/// +-32,766 N, so both runs of a soil use 4 N (the same sensor either way).
+/// count]: their contact runs implicit (set, not left to `auto`, so that the
+/// twins at twice the rate use it too) at 100 kHz, where the weight is
+/// carried within 1 %. Concrete's landings without force feedback pass the
+/// 2 N field's +-32,766 N (35,287 N); both soils and both runs of a soil use
+/// 4 N, the same sensor either way.
 pub const FF_STIFF: [(&str, f64, i64); 2] = [("concrete", 100_000.0, 4), ("wood", 100_000.0, 4)];
 
 /// Folder-name suffix of an experiment run again at twice the plant rate.
@@ -259,6 +261,7 @@ pub fn ff_experiments(k_c2: f64) -> Vec<Experiment> {
                     ];
                     if let Some((_, rate, lsb)) = FF_STIFF.iter().find(|f| f.0 == soil) {
                         set.push(("plant", "rate_hz", Value::Float(*rate)));
+                        set.push(("plant", "contact_solver", s("implicit")));
                         set.push(("controller", "force_lsb_n", Value::Integer(*lsb)));
                     }
                     set

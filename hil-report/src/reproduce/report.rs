@@ -341,7 +341,7 @@ fn ff_table(c: &Claim) -> String {
             .map_or("-".to_string(), |m| m.text.clone())
     };
     let mut s = format!(
-        "Weaker actuator: tau_max = {FF_TORQUE_MAX_NM} N m (Table I: 400 N m).\n\n| soil | force feedback | hip RMS [m] | foot RMS [m] | mean abs power [W] | saturated ticks | distance [m] |\n|---|---|---|---|---|---|---|\n"
+        "Weaker actuator: tau_max = {FF_TORQUE_MAX_NM} N m (Table I: 400 N m). Concrete and wood: implicit contact at 100 kHz, 4 N per force count; the other soils at 20 kHz, 1 N.\n\n| soil | force feedback | hip RMS [m] | foot RMS [m] | mean abs power [W] | saturated ticks | distance [m] |\n|---|---|---|---|---|---|---|\n"
     );
     for soil in FF_SOILS {
         for (on, tag) in [(true, "on"), (false, "off")] {

@@ -75,7 +75,7 @@ fn fine(e: &Experiment) -> Experiment {
     set.retain(|(sec, key, _)| !(*sec == "plant" && *key == "rate_hz"));
     set.push(("plant", "rate_hz", Value::Float(FINE_RATE_HZ)));
     Experiment {
-        name: format!("{}-80khz", e.name),
+        name: format!("{}-{:.0}khz", e.name, FINE_RATE_HZ / 1000.0),
         what: format!("{}; plant at {:.0} kHz", e.what, FINE_RATE_HZ / 1000.0),
         set,
     }
@@ -88,13 +88,16 @@ pub fn experiments() -> (Vec<Experiment>, Vec<Point>) {
     let mut points = Vec::new();
     let (bl, fl) = TABLE_I;
     // Table I at the fine rate, the control of every point with Table I's B_m.
-    let paper_run = |name: &str| {
+    let paper_run = |name: &str, level: &str| {
         super::experiments::paper_experiments()
             .into_iter()
             .find(|e| e.name == name)
-            .unwrap_or_else(|| walk("backlash", name, name, &[]))
+            .unwrap_or_else(|| walk(level, name, name, &[]))
     };
-    let (bl_fine, fl_fine) = (fine(&paper_run(bl)), fine(&paper_run(fl)));
+    let (bl_fine, fl_fine) = (
+        fine(&paper_run(bl, "backlash")),
+        fine(&paper_run(fl, "flexible")),
+    );
     let fine_names = (bl_fine.name.clone(), fl_fine.name.clone());
     exps.extend([bl_fine, fl_fine]);
     let mut add = |axis, value: String, x: f64, set: Option<(&str, Value)>, own_control: bool| {
@@ -116,9 +119,7 @@ pub fn experiments() -> (Vec<Experiment>, Vec<Point>) {
             "restitution" => "restitution",
             _ => "impact_inertia",
         };
-        let tag = format!("{axis}-{value}")
-            .replace([' ', '/'], "")
-            .replace("N m s", "Nms");
+        let tag = format!("{axis}-{value}").replace([' ', '/'], "");
         let b = walk(
             "backlash",
             &format!("sens-{tag}"),
@@ -317,6 +318,15 @@ pub fn measure(d: &Done) -> Result<Chatter, HilError> {
     };
     let a = col("theta1_ddot")?;
     let fs = d.cfg.model.plant.rate_hz;
+    if fs <= 2.0 * BAND_HZ.1 {
+        return Err(HilError::BadInput(format!(
+            "{}: a plant rate of {fs} Hz cannot resolve the {:.0}-{:.0} Hz band (needs more than {:.0} Hz)",
+            d.exp.name,
+            BAND_HZ.0,
+            BAND_HZ.1,
+            2.0 * BAND_HZ.1
+        )));
+    }
     let hb = band_pass(a, fs, BAND_HZ);
     let impacts = col("impacts1")?;
     Ok(Chatter {
@@ -420,13 +430,18 @@ pub fn figure(rows: &[Row]) -> Figure {
         )
     };
     let r2 = CHATTER_RATIO * CHATTER_RATIO;
+    let band_label = format!(
+        "{:.0}-{:.0} kHz energy ratio",
+        BAND_HZ.0 / 1000.0,
+        BAND_HZ.1 / 1000.0
+    );
     Figure {
         title: "With over without backlash, against the gap h (WG 0.5; Table I: h = 1 mrad)".into(),
         x_label: "h [mrad]".into(),
         x_range: None,
         panels: vec![
             panel("link accel. RMS ratio", &|c| c.accel_rms, CHATTER_RATIO),
-            panel("1-5 kHz energy ratio", &|c| c.high_band, r2),
+            panel(&band_label, &|c| c.high_band, r2),
             panel(
                 "tau_11I step RMS ratio",
                 &|c| c.torque_step_rms,
