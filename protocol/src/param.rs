@@ -217,9 +217,18 @@ impl ForceLsb {
     }
 
     /// Counts in newtons \[N\]; exact, the factor being a power of two.
+    /// At 1 N per count the counts are returned as they are: on a core
+    /// without an FPU the multiply (and an integer-to-float conversion) is a
+    /// library call, and the default must cost what version 3 cost.
     #[inline]
     pub fn force_n(self, counts: f32) -> f32 {
-        counts * self.newtons() as f32
+        let k: f32 = match self {
+            ForceLsb::N1 => return counts,
+            ForceLsb::N2 => 2.0,
+            ForceLsb::N4 => 4.0,
+            ForceLsb::N8 => 8.0,
+        };
+        counts * k
     }
 
     /// The largest magnitude FX and FY carry at this resolution \[N\]: 16,383 counts.
