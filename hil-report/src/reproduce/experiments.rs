@@ -48,16 +48,18 @@ pub fn doubled(e: &Experiment) -> Experiment {
         .config()
         .map(|c| c.model.plant.rate_hz)
         .unwrap_or(plant::Model::paper_default().plant.rate_hz);
+    at_rate(e, 2.0 * rate, DOUBLED_SUFFIX, " (twice its rate)")
+}
+
+/// `e` with the plant at `rate_hz`, named with `suffix`; `note` follows the
+/// rate in its description.
+pub fn at_rate(e: &Experiment, rate_hz: f64, suffix: &str, note: &str) -> Experiment {
     let mut set = e.set.clone();
     set.retain(|(sec, key, _)| !(*sec == "plant" && *key == "rate_hz"));
-    set.push(("plant", "rate_hz", Value::Float(2.0 * rate)));
+    set.push(("plant", "rate_hz", Value::Float(rate_hz)));
     Experiment {
-        name: format!("{}{DOUBLED_SUFFIX}", e.name),
-        what: format!(
-            "{}; plant at {:.0} kHz (twice its rate)",
-            e.what,
-            2.0 * rate / 1000.0
-        ),
+        name: format!("{}{suffix}", e.name),
+        what: format!("{}; plant at {:.0} kHz{note}", e.what, rate_hz / 1000.0),
         set,
     }
 }

@@ -262,26 +262,21 @@ fn sensitivity_table(rows: &[Row]) -> String {
         } else {
             r.point.value.clone()
         };
-        let mut lines = vec![(
-            if r.point.axis == "f_sr" {
-                "-".to_string()
-            } else {
-                "20 kHz".to_string()
-            },
-            (r.point.run.clone(), r.point.control.clone()),
-            r.backlash,
-            r.control,
-        )];
-        if let (Some((b, c)), Some((rb, rc))) = (&r.fine, &r.point.fine) {
-            lines.push((format!("{fine:.0} kHz"), (rb.clone(), rc.clone()), *b, *c));
-        }
-        for (rate, (rb, rc), b, c) in lines {
-            let [a, h, t] = sensitivity::chatter(&b, &c);
+        for fine_rate in [false, true] {
+            let (Some((b, c)), Some((rb, rc))) = (r.at(fine_rate), r.point.runs(fine_rate)) else {
+                continue;
+            };
+            let rate = match (fine_rate, r.point.axis) {
+                (true, _) => format!("{fine:.0} kHz"),
+                (false, "f_sr") => "-".to_string(),
+                (false, _) => "20 kHz".to_string(),
+            };
+            let [a, h, t] = sensitivity::chatter(b, c);
             let (ch, re) = match &r.invalid {
                 Some(why) => (format!("invalid: {}", cell(why)), String::new()),
                 None => (
-                    yes(a && h && t).to_string(),
-                    yes(sensitivity::rebound(&b, &c)).to_string(),
+                    yes(r.chatters(fine_rate) == Some(true)).to_string(),
+                    yes(r.rebounds_more(fine_rate) == Some(true)).to_string(),
                 ),
             };
             let _ = writeln!(
@@ -378,7 +373,7 @@ pub fn json(
         "figures": figs.iter().map(|f| json!({"number": f.number, "claim": f.claim, "png": format!("{}.png", f.stem), "svg": format!("{}.svg", f.stem)})).collect::<Vec<_>>(),
         "events": events.iter().map(|e| json!({"figure": e.figure, "event": e.event, "run": e.run, "paper": e.paper, "window_s": [e.window.0, e.window.1], "found_s": [e.found.0, e.found.1], "agrees": e.agrees(), "how": e.how})).collect::<Vec<_>>(),
         "runs": runs.iter().map(|d| json!({"name": d.exp.name, "what": d.exp.what, "failure": d.failure, "summary": d.summary})).collect::<Vec<_>>(),
-        "sensitivity": sens.iter().map(|r| json!({"parameter": r.point.axis, "value": r.point.value, "table_i": r.point.table_i, "run": r.point.run, "control_run": r.point.control, "backlash": chatter(&r.backlash), "control": chatter(&r.control), "fine_rate_hz": r.fine.map(|_| sensitivity::FINE_RATE_HZ), "fine": r.fine.as_ref().map(|(b, c)| json!({"backlash": chatter(b), "control": chatter(c)})), "chatter": r.chatters(), "chatter_fine": r.chatters_fine(), "rebounds": r.rebounds_more(), "rebounds_fine": r.rebounds_more_fine(), "invalid": r.invalid})).collect::<Vec<_>>(),
+        "sensitivity": sens.iter().map(|r| json!({"parameter": r.point.axis, "value": r.point.value, "table_i": r.point.table_i, "run": r.point.run, "control_run": r.point.control, "backlash": chatter(&r.backlash), "control": chatter(&r.control), "fine_rate_hz": r.fine.map(|_| sensitivity::FINE_RATE_HZ), "fine": r.fine.as_ref().map(|(b, c)| json!({"backlash": chatter(b), "control": chatter(c)})), "chatter": r.chatters(false), "chatter_fine": r.chatters(true), "rebounds": r.rebounds_more(false), "rebounds_fine": r.rebounds_more(true), "invalid": r.invalid})).collect::<Vec<_>>(),
         "claims": claims.iter().map(|c| json!({
             "id": c.id,
             "figures": c.figures,

@@ -6,7 +6,7 @@
 //! `plant.csv`, leg 1's hip at every plant step.
 
 use super::claims::{foot_rms, rebounds};
-use super::experiments::{paper, Done, Experiment, DOUBLED_SUFFIX};
+use super::experiments::{at_rate, paper, Done, Experiment, DOUBLED_SUFFIX};
 use super::metrics as m;
 use crate::plot::{Figure, Panel, Series};
 use crate::ticks::Ticks;
@@ -71,14 +71,8 @@ fn walk(
 
 /// `e` with the plant at [`FINE_RATE_HZ`].
 fn fine(e: &Experiment) -> Experiment {
-    let mut set = e.set.clone();
-    set.retain(|(sec, key, _)| !(*sec == "plant" && *key == "rate_hz"));
-    set.push(("plant", "rate_hz", Value::Float(FINE_RATE_HZ)));
-    Experiment {
-        name: format!("{}-{:.0}khz", e.name, FINE_RATE_HZ / 1000.0),
-        what: format!("{}; plant at {:.0} kHz", e.what, FINE_RATE_HZ / 1000.0),
-        set,
-    }
+    let khz = FINE_RATE_HZ / 1000.0;
+    at_rate(e, FINE_RATE_HZ, &format!("-{khz:.0}khz"), "")
 }
 
 /// The study's own runs (the Table I point and the 40 kHz point are the
@@ -88,70 +82,62 @@ pub fn experiments() -> (Vec<Experiment>, Vec<Point>) {
     let mut points = Vec::new();
     let (bl, fl) = TABLE_I;
     // Table I at the fine rate, the control of every point with Table I's B_m.
-    let paper_run = |name: &str, level: &str| {
-        super::experiments::paper_experiments()
+    let [bl_fine, fl_fine] = [bl, fl].map(|name| {
+        let e = super::experiments::paper_experiments()
             .into_iter()
             .find(|e| e.name == name)
-            .unwrap_or_else(|| walk(level, name, name, &[]))
-    };
-    let (bl_fine, fl_fine) = (
-        fine(&paper_run(bl, "backlash")),
-        fine(&paper_run(fl, "flexible")),
-    );
+            .expect("wg-backlash and wg-flexible are paper experiments");
+        fine(&e)
+    });
     let fine_names = (bl_fine.name.clone(), fl_fine.name.clone());
     exps.extend([bl_fine, fl_fine]);
-    let mut add = |axis, value: String, x: f64, set: Option<(&str, Value)>, own_control: bool| {
-        let Some((key, v)) = set else {
+    let mut add =
+        |axis, value: String, x: f64, set: Option<(&'static str, Value)>, own_control: bool| {
+            let Some((key, v)) = set else {
+                points.push(Point {
+                    axis,
+                    value,
+                    x,
+                    table_i: true,
+                    run: bl.into(),
+                    control: fl.into(),
+                    fine: Some(fine_names.clone()),
+                });
+                return;
+            };
+            let tag = format!("{axis}-{value}").replace([' ', '/'], "");
+            let b = walk(
+                "backlash",
+                &format!("sens-{tag}"),
+                &format!("WG 0.5, backlash, {axis} = {value}"),
+                &[("joint", key, v.clone())],
+            );
+            let c = if own_control {
+                let c = walk(
+                    "flexible",
+                    &format!("sens-{tag}-flexible"),
+                    &format!("WG 0.5, no backlash, {axis} = {value}"),
+                    &[("joint", key, v)],
+                );
+                exps.push(c.clone());
+                exps.push(fine(&c));
+                Some(c)
+            } else {
+                None
+            };
+            let (bf, cf) = (fine(&b), c.as_ref().map(fine));
             points.push(Point {
                 axis,
                 value,
                 x,
-                table_i: true,
-                run: bl.into(),
-                control: fl.into(),
-                fine: Some(fine_names.clone()),
+                table_i: false,
+                run: b.name.clone(),
+                control: c.map_or(fl.to_string(), |c| c.name),
+                fine: Some((bf.name.clone(), cf.map_or(fine_names.1.clone(), |c| c.name))),
             });
-            return;
+            exps.push(b);
+            exps.push(bf);
         };
-        let key: &'static str = match key {
-            "backlash_rad" => "backlash_rad",
-            "motor_friction" => "motor_friction",
-            "restitution" => "restitution",
-            _ => "impact_inertia",
-        };
-        let tag = format!("{axis}-{value}").replace([' ', '/'], "");
-        let b = walk(
-            "backlash",
-            &format!("sens-{tag}"),
-            &format!("WG 0.5, backlash, {axis} = {value}"),
-            &[("joint", key, v.clone())],
-        );
-        let c = if own_control {
-            let c = walk(
-                "flexible",
-                &format!("sens-{tag}-flexible"),
-                &format!("WG 0.5, no backlash, {axis} = {value}"),
-                &[("joint", key, v)],
-            );
-            exps.push(c.clone());
-            exps.push(fine(&c));
-            Some(c)
-        } else {
-            None
-        };
-        let (bf, cf) = (fine(&b), c.as_ref().map(fine));
-        points.push(Point {
-            axis,
-            value,
-            x,
-            table_i: false,
-            run: b.name.clone(),
-            control: c.map_or(fl.to_string(), |c| c.name),
-            fine: Some((bf.name.clone(), cf.map_or(fine_names.1.clone(), |c| c.name))),
-        });
-        exps.push(b);
-        exps.push(bf);
-    };
     for h in [0.25e-3, 0.5e-3, 1e-3, 2e-3, 5e-3, 10e-3] {
         let set = (h != 1e-3).then(|| ("backlash_rad", pair(h)));
         add("h", format!("{} mrad", h * 1e3), h * 1e3, set, false);
@@ -247,27 +233,38 @@ pub fn rebound(b: &Chatter, c: &Chatter) -> bool {
     b.foot_rms > c.foot_rms && b.rebounds > c.rebounds && b.rebounds >= 2
 }
 
+impl Point {
+    /// The backlash run and its control at the paper's rate, or (`fine`) at
+    /// [`FINE_RATE_HZ`] (`None` on the rate axis).
+    pub fn runs(&self, fine: bool) -> Option<(&str, &str)> {
+        if fine {
+            self.fine.as_ref().map(|(b, c)| (b.as_str(), c.as_str()))
+        } else {
+            Some((&self.run, &self.control))
+        }
+    }
+}
+
 impl Row {
-    /// The Figs 15-16 picture at the paper's rate: every chatter condition
-    /// holds, on clean runs.
-    pub fn chatters(&self) -> bool {
-        self.invalid.is_none() && chatter(&self.backlash, &self.control).iter().all(|c| *c)
+    /// The measures with and without backlash at the paper's rate, or
+    /// (`fine`) at [`FINE_RATE_HZ`] (`None` on the rate axis).
+    pub fn at(&self, fine: bool) -> Option<(&Chatter, &Chatter)> {
+        if fine {
+            self.fine.as_ref().map(|(b, c)| (b, c))
+        } else {
+            Some((&self.backlash, &self.control))
+        }
     }
 
-    /// The same at [`FINE_RATE_HZ`] (`None` on the rate axis).
-    pub fn chatters_fine(&self) -> Option<bool> {
-        let (b, c) = self.fine.as_ref()?;
+    /// The Figs 15-16 picture: every chatter condition holds, on clean runs.
+    pub fn chatters(&self, fine: bool) -> Option<bool> {
+        let (b, c) = self.at(fine)?;
         Some(self.invalid.is_none() && chatter(b, c).iter().all(|c| *c))
     }
 
-    /// The Fig. 17 picture at the paper's rate, on clean runs.
-    pub fn rebounds_more(&self) -> bool {
-        self.invalid.is_none() && rebound(&self.backlash, &self.control)
-    }
-
-    /// The same at [`FINE_RATE_HZ`].
-    pub fn rebounds_more_fine(&self) -> Option<bool> {
-        let (b, c) = self.fine.as_ref()?;
+    /// The Fig. 17 picture, on clean runs.
+    pub fn rebounds_more(&self, fine: bool) -> Option<bool> {
+        let (b, c) = self.at(fine)?;
         Some(self.invalid.is_none() && rebound(b, c))
     }
 }
@@ -375,9 +372,12 @@ pub fn rows(points: &[Point], runs: &[Done]) -> Result<Vec<Row>, HilError> {
 /// Where each picture appears: (Figs 15-16, Fig. 17), each a phrase naming
 /// the points at the paper's rate and at [`FINE_RATE_HZ`].
 pub fn findings(rows: &[Row]) -> (String, String) {
-    let names = |f: &dyn Fn(&Row) -> bool| -> String {
+    let names = |f: &dyn Fn(&Row) -> Option<bool>| -> String {
         let mut hit: Vec<String> = Vec::new();
-        for r in rows.iter().filter(|r| r.point.axis != "f_sr" && f(r)) {
+        for r in rows
+            .iter()
+            .filter(|r| r.point.axis != "f_sr" && f(r) == Some(true))
+        {
             // Table I is a point of every axis: named once.
             let name = if r.point.table_i {
                 "Table I".to_string()
@@ -395,16 +395,30 @@ pub fn findings(rows: &[Row]) -> (String, String) {
         }
     };
     let fine_khz = FINE_RATE_HZ / 1000.0;
-    let phrase = |coarse: &dyn Fn(&Row) -> bool, fine: &dyn Fn(&Row) -> Option<bool>| {
+    let phrase = |f: &dyn Fn(&Row, bool) -> Option<bool>| {
         format!(
             "{} with the plant at 20 kHz, and {} at {fine_khz:.0} kHz",
-            names(coarse),
-            names(&|r| fine(r) == Some(true))
+            names(&|r| f(r, false)),
+            names(&|r| f(r, true))
+        )
+    };
+    // A point whose runs did not complete is no finding either way: named.
+    let invalid: Vec<String> = rows
+        .iter()
+        .filter(|r| r.invalid.is_some())
+        .map(|r| format!("{} = {}", r.point.axis, r.point.value))
+        .collect();
+    let unknown = if invalid.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " (unknown at {}: a run did not complete cleanly)",
+            invalid.join(", ")
         )
     };
     (
-        phrase(&Row::chatters, &Row::chatters_fine),
-        phrase(&Row::rebounds_more, &Row::rebounds_more_fine),
+        phrase(&Row::chatters) + &unknown,
+        phrase(&Row::rebounds_more) + &unknown,
     )
 }
 
