@@ -35,7 +35,7 @@ pub enum Kind {
         hi: i64,
     },
     /// An integer, one of these.
-    OneOf(&'static [i64]),
+    OneOf(&'static [u32]),
     /// `true` or `false` (also `"on"` or `"off"`).
     Flag,
     /// One of these words.
@@ -61,7 +61,7 @@ impl Kind {
             }
             Kind::Integer { lo, hi } => format!("an integer in [{lo}, {hi}]"),
             Kind::OneOf(values) => {
-                let v: Vec<String> = values.iter().map(i64::to_string).collect();
+                let v: Vec<String> = values.iter().map(u32::to_string).collect();
                 format!("one of {}", v.join(", "))
             }
             Kind::Flag => "true or false (or \"on\" / \"off\")".into(),
@@ -169,9 +169,6 @@ pub const TRAJECTORIES: &[&str] = &controller::config::Trajectory::NAMES;
 /// What happens at t = 0, by name (the controller's list).
 pub const TIME_ORIGINS: &[&str] = &controller::config::TimeOrigin::NAMES;
 
-/// The Sensor frame's force resolutions [N per count] (protocol::ForceLsb::ALLOWED_N).
-pub const FORCE_LSBS_N: &[i64] = &[1, 2, 4, 8];
-
 /// Longest run [s] (ten hours).
 pub const MAX_DURATION_S: f64 = 36000.0;
 
@@ -206,7 +203,7 @@ pub const KEYS: &[Key] = &[
         "the force-feedback cascade tau_C = G_c1(e) - K_c2 J^T F (section 7)"),
     key("controller", "k_c2", num(0.0, 1e6), N(0.75), "",
         "gain K_c2 of the inner force loop G_c2"),
-    key("controller", "force_lsb_n", Kind::OneOf(FORCE_LSBS_N), I(1), "N",
+    key("controller", "force_lsb_n", Kind::OneOf(&protocol::ForceLsb::ALLOWED_N), I(1), "N",
         "newtons per count of the Sensor frame's foot force FX, FY (config parameter FORCE_LSB): 1 (+-16,383 N), 2 (+-32,766 N), 4 (+-65,532 N) or 8 (+-131,064 N); powers of two, so the scaling is exact; the landing spikes of concrete, and of wood at 100 kHz, need 2 (docs/PERFORMANCE.md)"),
     key("controller", "watchdog_ticks", int(1, 65535), I(4), "tick",
         "ticks without a valid Sensor frame before the leg faults (WATCHDOG)"),
@@ -345,8 +342,6 @@ mod tests {
 
     #[test]
     fn the_force_resolutions_are_the_protocols() {
-        let protocol: Vec<i64> = protocol::ForceLsb::ALLOWED_N.map(i64::from).to_vec();
-        assert_eq!(FORCE_LSBS_N, protocol);
         let k = find("controller", "force_lsb_n").unwrap();
         assert_eq!(k.default, DefaultValue::Integer(1));
         assert_eq!(k.kind.allowed(), "one of 1, 2, 4, 8");

@@ -457,9 +457,7 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
     c.number("plant_rate_hz")?; // handed to the plant by `build`
     let force_feedback = c.flag("force_feedback")?;
     let k_c2 = c.number("k_c2")?;
-    let force_lsb = u32::try_from(c.one_of("force_lsb_n")?)
-        .ok()
-        .and_then(protocol::ForceLsb::from_newtons)
+    let force_lsb = protocol::ForceLsb::from_newtons(c.one_of("force_lsb_n")?)
         .expect("the key list holds the protocol's force resolutions");
     let watchdog_ticks = c.integer("watchdog_ticks")?;
     let safe = c.word("safe_output")?;

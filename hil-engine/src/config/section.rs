@@ -113,13 +113,16 @@ impl<'a> Section<'a> {
     }
 
     /// An integer of the key's set.
-    pub fn one_of(&mut self, name: &'static str) -> Result<i64, ConfigError> {
+    pub fn one_of(&mut self, name: &'static str) -> Result<u32, ConfigError> {
         let (k, v) = self.raw(name);
         let (Kind::OneOf(values), DefaultValue::Integer(default)) = (k.kind, k.default) else {
             panic!("{}.{name} is not a one-of key", self.name);
         };
-        let Some(v) = v else { return Ok(default) };
+        let Some(v) = v else {
+            return Ok(u32::try_from(default).expect("a one-of key's default is one of its values"));
+        };
         v.as_integer()
+            .and_then(|x| u32::try_from(x).ok())
             .filter(|x| values.contains(x))
             .ok_or_else(|| self.err(k, v))
     }

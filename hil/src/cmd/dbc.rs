@@ -27,11 +27,8 @@ pub fn run(a: &Args) -> Result<(), HilError> {
             protocol::MAX_LEGS
         )));
     }
-    let force_lsb = if a.common.config.is_some() || !a.common.set.is_empty() {
-        a.common.build()?.legs[0].force_lsb
-    } else {
-        protocol::ForceLsb::default()
-    };
+    // With neither --config nor --set: the default configuration, 1 N.
+    let force_lsb = a.common.build()?.legs[0].force_lsb;
     say!(
         "{}",
         hil_engine::dbc::text_for(a.legs, force_lsb).trim_end()
