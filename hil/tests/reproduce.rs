@@ -395,15 +395,15 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
     assert_eq!(k_used, best.0, "the judged walk used the chosen K_c2");
     // Every soil of Table II is judged; the stiff two at 100 kHz with 4 N
     // per force count, completed with nothing saturated on the bus.
-    for soil in [
-        "concrete",
-        "wood",
-        "gravel",
-        "sand",
-        "compact-clay",
-        "loose-clay",
-        "peat",
-    ] {
+    // The soils from the reference tables, not from hil's own list.
+    let soils: Vec<&str> = tables["soil"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(soils.len(), 7, "Table II's soils: {soils:?}");
+    for soil in soils {
         for tag in ["on", "off"] {
             assert!(
                 ff.values.contains_key(&format!("foot_rms_{tag}_{soil}")),

@@ -3,7 +3,7 @@
 //! tests) decodes frames as the crate does, by an independent parser.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use protocol::wire::state::StatusByte;
@@ -184,14 +184,22 @@ fn cantools_parses_the_dbc_and_decodes_like_the_crate() {
     std::fs::create_dir_all(&dir).unwrap();
     let frames = dir.join("frames.txt");
     std::fs::write(&frames, sample_frames()).unwrap();
-    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/check_dbc.py");
-    let out = Command::new(python)
-        .arg(script)
-        .arg(dbc_path())
-        .arg(&frames)
-        .output()
-        .unwrap();
+    let out = check_dbc(&python, &dbc_path(), &frames);
     let _ = std::fs::remove_dir_all(&dir);
+    assert_cantools_passed(&out);
+}
+
+/// tests/check_dbc.py (cantools) on `dbc` and the frame list `frames`.
+fn check_dbc(python: &Path, dbc: &Path, frames: &Path) -> std::process::Output {
+    Command::new(python)
+        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/check_dbc.py"))
+        .arg(dbc)
+        .arg(frames)
+        .output()
+        .unwrap()
+}
+
+fn assert_cantools_passed(out: &std::process::Output) {
     assert!(
         out.status.success(),
         "cantools check failed:\n{}\n{}",
@@ -242,17 +250,7 @@ fn cantools_decodes_forces_in_newtons_with_a_dbc_of_that_force_lsb() {
     }
     let list = dir.join("frames.txt");
     std::fs::write(&list, frames).unwrap();
-    let out = Command::new(testkit::python(&["cantools"]))
-        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/check_dbc.py"))
-        .arg(&dbc)
-        .arg(&list)
-        .output()
-        .unwrap();
+    let out = check_dbc(&testkit::python(&["cantools"]), &dbc, &list);
     let _ = std::fs::remove_dir_all(&dir);
-    assert!(
-        out.status.success(),
-        "cantools check failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_cantools_passed(&out);
 }
