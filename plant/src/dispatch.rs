@@ -84,7 +84,7 @@ impl Engine {
     #[inline]
     pub(crate) fn step(&mut self, core: &mut Core) -> Result<(), Divergence> {
         match self {
-            Engine::Sse2(b) => step(core, b),
+            Engine::Sse2(b) => sse2::step2(core, b),
             // SAFETY: sound: an `Avx2` engine exists only if `Dispatch::available` detected
             // AVX2 at run time (`Engine::new` asserts it), so the CPU executes AVX2 code.
             Engine::Avx2(b) => unsafe { avx2::step4(core, b) },
@@ -98,7 +98,7 @@ impl Engine {
     /// The end-of-step evaluation alone (events, outputs, k1), as after a step.
     pub(crate) fn finish_eval(&mut self, core: &mut Core) -> Result<(), Divergence> {
         match self {
-            Engine::Sse2(b) => finish_eval(core, b),
+            Engine::Sse2(b) => sse2::finish2(core, b),
             // SAFETY: sound: as in `step`, AVX2 was detected before this engine was built.
             Engine::Avx2(b) => unsafe { avx2::finish4(core, b) },
             // SAFETY: sound for the same reason.
@@ -109,78 +109,67 @@ impl Engine {
     }
 }
 
+/// One module per entry point: the compiler gives each module its own codegen unit, so the
+/// large, fully inlined steps of each width are optimised in parallel, not one after another.
+macro_rules! entries {
+    ($($(#[$attr:meta])* [$($q:tt)*] fn $name:ident($n:literal) = $body:path;)*) => {$(
+        mod $name {
+            use super::*;
+            $(#[$attr])*
+            #[inline(never)]
+            pub(crate) $($q)* fn $name(core: &mut Core, b: &mut Blocks<$n>) -> Result<(), Divergence> {
+                $body(core, b)
+            }
+        }
+        pub(super) use $name::$name;
+    )*};
+}
+
+/// The SSE2 path (two legs per register), each entry in a module of its own (see `entries`).
+mod sse2 {
+    use super::*;
+    entries! {
+        /// `integrate::step` on pairs (SSE2, the x86_64 baseline; portable elsewhere).
+        [] fn step2(2) = step;
+        /// `integrate::finish_eval` on pairs.
+        [] fn finish2(2) = finish_eval;
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::*;
-
-    /// `integrate::step` on blocks of four, compiled for AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) fn step4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
-        step(core, b)
-    }
-
-    /// `integrate::finish_eval` on blocks of four, compiled for AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) fn finish4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
-        finish_eval(core, b)
-    }
-
-    /// `integrate::step` on blocks of eight, compiled for AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) fn step8(core: &mut Core, b: &mut Blocks<8>) -> Result<(), Divergence> {
-        step(core, b)
-    }
-
-    /// `integrate::finish_eval` on blocks of eight, compiled for AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) fn finish8(core: &mut Core, b: &mut Blocks<8>) -> Result<(), Divergence> {
-        finish_eval(core, b)
-    }
-
-    /// `integrate::step` on blocks of twelve, compiled for AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) fn step12(core: &mut Core, b: &mut Blocks<12>) -> Result<(), Divergence> {
-        step(core, b)
-    }
-
-    /// `integrate::finish_eval` on blocks of twelve, compiled for AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) fn finish12(core: &mut Core, b: &mut Blocks<12>) -> Result<(), Divergence> {
-        finish_eval(core, b)
+    entries! {
+        /// `integrate::step` on blocks of four, compiled for AVX2.
+        #[target_feature(enable = "avx2")] [] fn step4(4) = step;
+        /// `integrate::finish_eval` on blocks of four, compiled for AVX2.
+        #[target_feature(enable = "avx2")] [] fn finish4(4) = finish_eval;
+        /// `integrate::step` on blocks of eight, compiled for AVX2.
+        #[target_feature(enable = "avx2")] [] fn step8(8) = step;
+        /// `integrate::finish_eval` on blocks of eight, compiled for AVX2.
+        #[target_feature(enable = "avx2")] [] fn finish8(8) = finish_eval;
+        /// `integrate::step` on blocks of twelve, compiled for AVX2.
+        #[target_feature(enable = "avx2")] [] fn step12(12) = step;
+        /// `integrate::finish_eval` on blocks of twelve, compiled for AVX2.
+        #[target_feature(enable = "avx2")] [] fn finish12(12) = finish_eval;
     }
 }
 
 #[cfg(not(target_arch = "x86_64"))]
 mod avx2 {
     use super::*;
-
-    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
-    pub(super) unsafe fn step4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
-        step(core, b)
-    }
-
-    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
-    pub(super) unsafe fn finish4(core: &mut Core, b: &mut Blocks<4>) -> Result<(), Divergence> {
-        finish_eval(core, b)
-    }
-
-    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
-    pub(super) unsafe fn step8(core: &mut Core, b: &mut Blocks<8>) -> Result<(), Divergence> {
-        step(core, b)
-    }
-
-    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
-    pub(super) unsafe fn finish8(core: &mut Core, b: &mut Blocks<8>) -> Result<(), Divergence> {
-        finish_eval(core, b)
-    }
-
-    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
-    pub(super) unsafe fn step12(core: &mut Core, b: &mut Blocks<12>) -> Result<(), Divergence> {
-        step(core, b)
-    }
-
-    /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
-    pub(super) unsafe fn finish12(core: &mut Core, b: &mut Blocks<12>) -> Result<(), Divergence> {
-        finish_eval(core, b)
+    entries! {
+        /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
+        [unsafe] fn step4(4) = step;
+        /// Never called.
+        [unsafe] fn finish4(4) = finish_eval;
+        /// Never called.
+        [unsafe] fn step8(8) = step;
+        /// Never called.
+        [unsafe] fn finish8(8) = finish_eval;
+        /// Never called.
+        [unsafe] fn step12(12) = step;
+        /// Never called.
+        [unsafe] fn finish12(12) = finish_eval;
     }
 }
