@@ -7,6 +7,7 @@
 use crate::blocks::{Blocks, Core};
 use crate::guard::Divergence;
 use crate::integrate::{finish_eval, step};
+use crate::kernels::{Avx2, Portable};
 
 /// Which SIMD path steps the plant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,24 +32,21 @@ impl Dispatch {
     pub fn available(self) -> bool {
         match self {
             Dispatch::Sse2 => true,
-            #[cfg(target_arch = "x86_64")]
-            Dispatch::Avx2 => std::is_x86_feature_detected!("avx2"),
-            #[cfg(not(target_arch = "x86_64"))]
-            Dispatch::Avx2 => false,
+            Dispatch::Avx2 => Avx2::detect().is_some(),
         }
     }
 }
 
-/// The per-block data at the chosen width. Only [`Engine::new`] builds it.
+/// The per-block data at the chosen width, with the proof of AVX2 where it runs AVX2 code.
+/// Only [`Engine::new`] builds it.
 #[derive(Debug, Clone)]
 pub(crate) enum Engine {
     Sse2(Blocks<2>),
-    /// Invariant (both AVX2 variants): built only after `Dispatch::Avx2.available()` returned true.
-    Avx2(Blocks<4>),
+    Avx2(Blocks<4>, Avx2),
     /// Eight legs per block (two registers whose dependency chains interleave), n = 6, 8 and n > 12.
-    Avx2x8(Blocks<8>),
+    Avx2x8(Blocks<8>, Avx2),
     /// Twelve legs per block (three registers), n = 10, 12.
-    Avx2x12(Blocks<12>),
+    Avx2x12(Blocks<12>, Avx2),
 }
 
 impl Engine {
@@ -58,17 +56,14 @@ impl Engine {
         legs: &[crate::state::LegState],
         mode: &[crate::state::LegMode],
     ) -> Engine {
-        assert!(
-            d.available(),
-            "{d:?} requested but this CPU does not support it"
-        );
+        let avx2 = || Avx2::detect().expect("Dispatch::Avx2 requested but this CPU has no AVX2");
         match d {
             Dispatch::Sse2 => Engine::Sse2(Blocks::new(legs, mode)),
-            Dispatch::Avx2 if legs.len() <= 4 => Engine::Avx2(Blocks::new(legs, mode)),
+            Dispatch::Avx2 if legs.len() <= 4 => Engine::Avx2(Blocks::new(legs, mode), avx2()),
             Dispatch::Avx2 if (9..=12).contains(&legs.len()) => {
-                Engine::Avx2x12(Blocks::new(legs, mode))
+                Engine::Avx2x12(Blocks::new(legs, mode), avx2())
             }
-            Dispatch::Avx2 => Engine::Avx2x8(Blocks::new(legs, mode)),
+            Dispatch::Avx2 => Engine::Avx2x8(Blocks::new(legs, mode), avx2()),
         }
     }
 
@@ -76,7 +71,7 @@ impl Engine {
     pub(crate) fn dispatch(&self) -> Dispatch {
         match self {
             Engine::Sse2(_) => Dispatch::Sse2,
-            Engine::Avx2(_) | Engine::Avx2x8(_) | Engine::Avx2x12(_) => Dispatch::Avx2,
+            Engine::Avx2(..) | Engine::Avx2x8(..) | Engine::Avx2x12(..) => Dispatch::Avx2,
         }
     }
 
@@ -84,92 +79,65 @@ impl Engine {
     #[inline]
     pub(crate) fn step(&mut self, core: &mut Core) -> Result<(), Divergence> {
         match self {
-            Engine::Sse2(b) => sse2::step2(core, b),
-            // SAFETY: sound: an `Avx2` engine exists only if `Dispatch::available` detected
-            // AVX2 at run time (`Engine::new` asserts it), so the CPU executes AVX2 code.
-            Engine::Avx2(b) => unsafe { avx2::step4(core, b) },
-            // SAFETY: sound for the same reason.
-            Engine::Avx2x8(b) => unsafe { avx2::step8(core, b) },
-            // SAFETY: sound for the same reason.
-            Engine::Avx2x12(b) => unsafe { avx2::step12(core, b) },
+            Engine::Sse2(b) => entry::step2(core, b, Portable),
+            Engine::Avx2(b, t) => entry::step4(core, b, *t),
+            Engine::Avx2x8(b, t) => entry::step8(core, b, *t),
+            Engine::Avx2x12(b, t) => entry::step12(core, b, *t),
         }
     }
 
     /// The end-of-step evaluation alone (events, outputs, k1), as after a step.
     pub(crate) fn finish_eval(&mut self, core: &mut Core) -> Result<(), Divergence> {
         match self {
-            Engine::Sse2(b) => sse2::finish2(core, b),
-            // SAFETY: sound: as in `step`, AVX2 was detected before this engine was built.
-            Engine::Avx2(b) => unsafe { avx2::finish4(core, b) },
-            // SAFETY: sound for the same reason.
-            Engine::Avx2x8(b) => unsafe { avx2::finish8(core, b) },
-            // SAFETY: sound for the same reason.
-            Engine::Avx2x12(b) => unsafe { avx2::finish12(core, b) },
+            Engine::Sse2(b) => entry::finish2(core, b, Portable),
+            Engine::Avx2(b, t) => entry::finish4(core, b, *t),
+            Engine::Avx2x8(b, t) => entry::finish8(core, b, *t),
+            Engine::Avx2x12(b, t) => entry::finish12(core, b, *t),
         }
     }
 }
 
-/// One module per entry point: the compiler gives each module its own codegen unit, so the
-/// large, fully inlined steps of each width are optimised in parallel, not one after another.
-macro_rules! entries {
-    ($($(#[$attr:meta])* [$($q:tt)*] fn $name:ident($n:literal) = $body:path;)*) => {$(
-        mod $name {
-            use super::*;
-            $(#[$attr])*
-            #[inline(never)]
-            pub(crate) $($q)* fn $name(core: &mut Core, b: &mut Blocks<$n>) -> Result<(), Divergence> {
-                $body(core, b)
+/// The entry points: `integrate::step` and `integrate::finish_eval` at each width, compiled
+/// for its instruction set (what they inline runs as AVX2 code too), each in a module of its
+/// own so that each is a codegen unit of its own and they are optimised in parallel.
+mod entry {
+    use super::*;
+
+    macro_rules! entries {
+        ($($name:ident($n:literal, $k:ty) = $body:path, $(#[$tf:meta])*;)*) => {$(
+            mod $name {
+                use super::*;
+
+                $(#[$tf])*
+                #[inline(never)]
+                fn run(core: &mut Core, b: &mut Blocks<$n>, k: $k) -> Result<(), Divergence> {
+                    $body(core, b, k)
+                }
+
+                #[inline(always)]
+                #[allow(unused_unsafe)]
+                pub(crate) fn $name(
+                    core: &mut Core,
+                    b: &mut Blocks<$n>,
+                    k: $k,
+                ) -> Result<(), Divergence> {
+                    // SAFETY: sound: an `Avx2` value `k` exists only if `Avx2::detect` found
+                    // AVX2 on this CPU; the portable path needs nothing.
+                    unsafe { run(core, b, k) }
+                }
             }
-        }
-        pub(super) use $name::$name;
-    )*};
-}
-
-/// The SSE2 path (two legs per register), each entry in a module of its own (see `entries`).
-mod sse2 {
-    use super::*;
-    entries! {
-        /// `integrate::step` on pairs (SSE2, the x86_64 baseline; portable elsewhere).
-        [] fn step2(2) = step;
-        /// `integrate::finish_eval` on pairs.
-        [] fn finish2(2) = finish_eval;
+            pub(super) use $name::$name;
+        )*};
     }
-}
 
-#[cfg(target_arch = "x86_64")]
-mod avx2 {
-    use super::*;
     entries! {
-        /// `integrate::step` on blocks of four, compiled for AVX2.
-        #[target_feature(enable = "avx2")] [] fn step4(4) = step;
-        /// `integrate::finish_eval` on blocks of four, compiled for AVX2.
-        #[target_feature(enable = "avx2")] [] fn finish4(4) = finish_eval;
-        /// `integrate::step` on blocks of eight, compiled for AVX2.
-        #[target_feature(enable = "avx2")] [] fn step8(8) = step;
-        /// `integrate::finish_eval` on blocks of eight, compiled for AVX2.
-        #[target_feature(enable = "avx2")] [] fn finish8(8) = finish_eval;
-        /// `integrate::step` on blocks of twelve, compiled for AVX2.
-        #[target_feature(enable = "avx2")] [] fn step12(12) = step;
-        /// `integrate::finish_eval` on blocks of twelve, compiled for AVX2.
-        #[target_feature(enable = "avx2")] [] fn finish12(12) = finish_eval;
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-mod avx2 {
-    use super::*;
-    entries! {
-        /// Never called: `Dispatch::Avx2` is unavailable off x86_64.
-        [unsafe] fn step4(4) = step;
-        /// Never called.
-        [unsafe] fn finish4(4) = finish_eval;
-        /// Never called.
-        [unsafe] fn step8(8) = step;
-        /// Never called.
-        [unsafe] fn finish8(8) = finish_eval;
-        /// Never called.
-        [unsafe] fn step12(12) = step;
-        /// Never called.
-        [unsafe] fn finish12(12) = finish_eval;
+        step2(2, Portable) = step,;
+        finish2(2, Portable) = finish_eval,;
+        step4(4, Avx2) = step, #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))];
+        finish4(4, Avx2) = finish_eval, #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))];
+        step8(8, Avx2) = step, #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))];
+        finish8(8, Avx2) = finish_eval, #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))];
+        step12(12, Avx2) = step, #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))];
+        finish12(12, Avx2) = finish_eval, #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2"))];
     }
 }

@@ -12,6 +12,7 @@ use crate::body::Body;
 use crate::boundary::{candidates, closure_candidates};
 use crate::guard::{check_block, Divergence, Quantity};
 use crate::joint::{gap_closure, GearFlows};
+use crate::kernels::Kernels;
 use crate::lanes::splat;
 use crate::lanes::Cache;
 use crate::leg::events;
@@ -97,14 +98,18 @@ fn block_force<const N: usize>(f: &[[F<2>; 2]], b: usize) -> [F<N>; 2] {
 }
 
 /// Evaluates the right-hand side of every block at `states` into `k`; returns the body-damper power.
+///
+/// `HOT`: the stage every step takes (RK2's), with the kinematics and eq. (6) inlined; the
+/// other stages call them (`kernels`), so that the step's code stays small.
 #[inline(always)]
-fn stage<const N: usize, O: Out<N>>(
+fn stage<const N: usize, const HOT: bool, O: Out<N>>(
     core: &Core,
     states: &[BlockState<N>],
     bm: &[BlockMode<N>],
     cache: &mut [Cache<N>],
     f: &mut [[F<2>; 2]],
     k: impl Iterator<Item = O>,
+    kn: impl Kernels<N>,
 ) -> f64 {
     let power = body_forces(&core.body, core.body_rest, states, f);
     for (i, (((s, m), k), tr)) in states
@@ -114,17 +119,22 @@ fn stage<const N: usize, O: Out<N>>(
         .zip(cache.iter_mut())
         .enumerate()
     {
-        let kin = kinematics(&core.params.chain, &core.consts, s, &mut tr.trig);
-        rhs(
-            &core.params,
-            &core.consts,
-            s,
-            m,
-            block_force(f, i),
-            &kin,
-            &mut tr.pow,
-            k,
-        );
+        if HOT {
+            let kin = kinematics(&core.params.chain, &core.consts, s, &mut tr.trig);
+            let fb = block_force(f, i);
+            rhs(&core.params, &core.consts, s, m, fb, &kin, &mut tr.pow, k);
+        } else {
+            kn.stage(
+                &core.params,
+                &core.consts,
+                s,
+                m,
+                block_force(f, i),
+                &mut tr.trig,
+                &mut tr.pow,
+                k,
+            );
+        }
     }
     power
 }
@@ -237,9 +247,15 @@ fn gear_finish<const N: usize>(
 }
 
 /// The Runge-Kutta stages of a (sub)step of `h` seconds from `state` (whose derivative is `k[0]`)
-/// into `next`; returns the body-damper dissipation at its end.
+/// into `next`; returns the body-damper dissipation at its end. `HOT`: the trial of every step
+/// (RK2's stage inlined, see `stage`), not a re-trial up to a located closure.
 #[inline(always)]
-fn trial<const N: usize>(core: &mut Core, bl: &mut Blocks<N>, h: f64) -> f64 {
+fn trial<const N: usize, const HOT: bool>(
+    core: &mut Core,
+    bl: &mut Blocks<N>,
+    h: f64,
+    kn: impl Kernels<N>,
+) -> f64 {
     let Blocks {
         state,
         next,
@@ -282,7 +298,7 @@ fn trial<const N: usize>(core: &mut Core, bl: &mut Blocks<N>, h: f64) -> f64 {
                         k1,
                         h: half,
                     });
-            let p2 = stage(core, tmp, mode, cache, f_tmp, heun);
+            let p2 = stage::<N, HOT, _>(core, tmp, mode, cache, f_tmp, heun, kn);
             if etd {
                 let fl = if h == core.dt {
                     &core.flows_dt
@@ -302,11 +318,11 @@ fn trial<const N: usize>(core: &mut Core, bl: &mut Blocks<N>, h: f64) -> f64 {
         }
         Integrator::Rk4 => {
             axpy(tmp, state, 0.5 * h, k1);
-            let p2 = stage(core, tmp, mode, cache, f_tmp, k2.iter_mut());
+            let p2 = stage::<N, false, _>(core, tmp, mode, cache, f_tmp, k2.iter_mut(), kn);
             axpy(tmp, state, 0.5 * h, k2);
-            let p3 = stage(core, tmp, mode, cache, f_tmp, k3.iter_mut());
+            let p3 = stage::<N, false, _>(core, tmp, mode, cache, f_tmp, k3.iter_mut(), kn);
             axpy(tmp, state, h, k3);
-            let p4 = stage(core, tmp, mode, cache, f_tmp, k4.iter_mut());
+            let p4 = stage::<N, false, _>(core, tmp, mode, cache, f_tmp, k4.iter_mut(), kn);
             let h6 = h / 6.0;
             for ((((n, s), a), b), (c, d)) in next
                 .iter_mut()
@@ -406,15 +422,19 @@ fn guard<const N: usize>(core: &Core, bl: &Blocks<N>) -> Result<(), Divergence> 
 /// (`joint::gap_closure`): the stages are redone up to it, the impact (or engagement) applied
 /// there, and the rest of the step taken the same way, up to `MAX_SUBSTEPS` cuts.
 #[inline(always)]
-pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Result<(), Divergence> {
+pub(crate) fn step<const N: usize>(
+    core: &mut Core,
+    bl: &mut Blocks<N>,
+    kn: impl Kernels<N>,
+) -> Result<(), Divergence> {
     if core.any_dirty {
-        refresh_dirty(core, bl);
+        refresh_dirty(core, bl, kn);
     }
     let locate = core.params.level == JointLevel::Backlash;
     let mut left = core.dt;
     let mut cuts = 0;
     loop {
-        let mut diss = trial(core, bl, left);
+        let mut diss = trial::<N, true>(core, bl, left, kn);
         let mut h = left;
         let mut r = guard(core, bl);
         core.hits.clear();
@@ -430,7 +450,7 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
                 let mut tries = 0;
                 while s < 1.0 - 1e-12 && r.is_ok() {
                     h *= s;
-                    diss = trial(core, bl, h);
+                    diss = trial::<N, false>(core, bl, h, kn);
                     r = guard(core, bl);
                     let miss = closure_miss(core, bl);
                     if miss > CLOSURE_TOL && tries < 8 {
@@ -450,7 +470,7 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
         }
         // No closure here: it would not inherit the AVX2 target feature of the entry point.
         if r.is_ok() {
-            r = finish_eval(core, bl);
+            r = finish_eval(core, bl, kn);
         }
         core.hits.clear();
         if let Err(e) = r {
@@ -476,22 +496,24 @@ pub(crate) fn step<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) -> Resul
 
 /// Recomputes k1 for blocks whose held torque changed since the last evaluation.
 #[inline(always)]
-fn refresh_dirty<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) {
+fn refresh_dirty<const N: usize>(core: &mut Core, bl: &mut Blocks<N>, kn: impl Kernels<N>) {
     for i in 0..bl.state.len() {
         let legs = N * i..N * i + bl.lanes(i);
         if core.dirty[legs.clone()].iter().any(|d| *d) {
             let pm = Blocks::block_mode(bl.legs, &core.mode, i);
             bl.mode[i] = pm;
-            // The kinematics at the current state are those of its last evaluation.
+            // The kinematics are found again from the state: the same bits as those of its
+            // last evaluation (a lane's sine does not depend on the cache).
             let fb = block_force(&bl.f_body, i);
-            rhs(
+            let cache = &mut bl.cache[i];
+            kn.stage(
                 &core.params,
                 &core.consts,
                 &bl.state[i],
                 &pm,
                 fb,
-                &bl.aux[i].kin,
-                &mut bl.cache[i].pow,
+                &mut cache.trig,
+                &mut cache.pow,
                 &mut bl.k[0][i],
             );
             core.dirty[legs].iter_mut().for_each(|d| *d = false);
@@ -505,6 +527,7 @@ fn refresh_dirty<const N: usize>(core: &mut Core, bl: &mut Blocks<N>) {
 pub(crate) fn finish_eval<const N: usize>(
     core: &mut Core,
     bl: &mut Blocks<N>,
+    kn: impl Kernels<N>,
 ) -> Result<(), Divergence> {
     core.body_power_next = body_forces(&core.body, core.body_rest, &bl.next, &mut bl.f_tmp);
     core.touched.clear();
@@ -562,7 +585,7 @@ pub(crate) fn finish_eval<const N: usize>(
             bl.mode_next[i] = Blocks::block_mode(bl.legs, &core.mode_next, i);
             bl.remode[i] = true;
             if link_pair {
-                aux.kin = kinematics(&params.chain, &core.consts, s, &mut bl.cache[i].trig);
+                aux.kin = kn.kinematics(&params.chain, &core.consts, s, &mut bl.cache[i].trig);
                 chain_moved = true;
             }
         }
@@ -590,7 +613,7 @@ pub(crate) fn finish_eval<const N: usize>(
         for i in 0..bl.next.len() {
             let fb = block_force(&bl.f_tmp, i);
             let aux = &mut bl.aux_next[i];
-            aux.extra = rhs(
+            aux.extra = kn.rhs(
                 params,
                 &core.consts,
                 &bl.next[i],

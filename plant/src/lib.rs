@@ -18,6 +18,7 @@ pub mod ground;
 pub mod guard;
 mod integrate;
 pub mod joint;
+mod kernels;
 mod lanes;
 pub mod leg;
 pub mod model;

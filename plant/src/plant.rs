@@ -68,9 +68,9 @@ macro_rules! with_blocks {
     ($e:expr, $b:ident => $body:expr) => {
         match $e {
             Engine::Sse2($b) => $body,
-            Engine::Avx2($b) => $body,
-            Engine::Avx2x8($b) => $body,
-            Engine::Avx2x12($b) => $body,
+            Engine::Avx2($b, _) => $body,
+            Engine::Avx2x8($b, _) => $body,
+            Engine::Avx2x12($b, _) => $body,
         }
     };
 }

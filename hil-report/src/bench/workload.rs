@@ -1,4 +1,4 @@
-//! The measured workloads, shared by `hil bench` and the criterion benches:
+//! The measured workloads, of `hil bench`:
 //! a standing plant of n legs and a hexapod's leg controllers fed samples.
 
 use controller::{joint_reference, LegConfig, LegController, Sample};
