@@ -17,7 +17,7 @@
 //! see `protocol::serial` and its tests.)
 
 use crate::error::HilError;
-use crate::transport::inproc::ResetHandle;
+use crate::transport::inproc::InprocHandle;
 use crate::transport::{LinkError, Port, PortInfo};
 use protocol::CanFrame;
 use std::collections::VecDeque;
@@ -134,7 +134,7 @@ pub struct FaultInjector<P: Port> {
     inner: P,
     /// How to power-cycle a controller (`faults.reset_leg`): only an
     /// in-process link has one.
-    reset: Option<ResetHandle>,
+    reset: Option<InprocHandle>,
     cfg: FaultConfig,
     rng: Rng,
     bad: [bool; 2],
@@ -152,7 +152,7 @@ pub struct FaultInjector<P: Port> {
 impl<P: Port> FaultInjector<P> {
     /// Wraps `inner`; `reset` power-cycles a controller (needed by
     /// `faults.reset_leg`, refused without it when the reset is due).
-    pub fn new(inner: P, cfg: FaultConfig, reset: Option<ResetHandle>) -> Self {
+    pub fn new(inner: P, cfg: FaultConfig, reset: Option<InprocHandle>) -> Self {
         let rng = Rng::new(cfg.seed);
         Self {
             inner,

@@ -35,3 +35,5 @@ mod walk;
 pub use error::HilError;
 pub use host::{parse_legs, ControllerHost};
 pub use serve::{serve_controllers, ServeEnd};
+/// The lockstep loop's time by phase (`hil bench`).
+pub use walk::phases;

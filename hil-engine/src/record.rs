@@ -7,6 +7,7 @@ use crate::log::columns::{self, BodyRow, LegRow};
 use crate::log::rows::RowLogs;
 use crate::log::summary::Stats;
 use crate::plant_node::LegCommand;
+use crate::walk::phases::{Clock, Phase};
 use controller::trajectory::LegPlan;
 use plant::Plant;
 
@@ -22,6 +23,7 @@ pub fn write_row(
     plans: &[LegPlan],
     joint_refs: &[[f32; 2]],
     cmds: &[LegCommand],
+    clock: &mut Clock,
 ) -> Result<(), HilError> {
     let n = plant.model().n_legs();
     let (mut bx, mut by) = (0.0, 0.0);
@@ -78,6 +80,7 @@ pub fn write_row(
     if any_sat {
         stats.saturated_ticks += 1;
     }
+    clock.lap(Phase::Bookkeeping);
     if !logs.take_due() {
         return Ok(());
     }
@@ -93,5 +96,7 @@ pub fn write_row(
         c: &cmds[i],
     });
     columns::write_row(logs, &body, legs);
-    logs.end_row(bus)
+    let ended = logs.end_row(bus);
+    clock.lap(Phase::Rows);
+    ended
 }

@@ -94,6 +94,8 @@ pub struct RunOptions {
     pub controller_exe: Option<PathBuf>,
     /// Write into `out` even when it is neither empty nor a run folder.
     pub force: bool,
+    /// Time the lockstep loop by phase ([`RunOutcome::phases`], `hil bench`).
+    pub phases: bool,
 }
 
 /// The outcome of a run whose logs were written.
@@ -103,6 +105,8 @@ pub struct RunOutcome {
     pub summary: Summary,
     /// The run's failure, if it failed after starting (logs are kept).
     pub failure: Option<HilError>,
+    /// The lockstep loop's time by phase, when [`RunOptions::phases`] asked for it.
+    pub phases: Option<crate::walk::phases::Times>,
 }
 
 /// The node settings every leg's firmware runs with.
@@ -242,6 +246,13 @@ impl Wire {
     }
 }
 
+/// The plant of a run of `cfg` before its first tick: every leg at the plan's start (eq. 1-4).
+pub fn initial_plant(cfg: &RunConfig) -> Result<plant::Plant, HilError> {
+    let init = preflight::initial_state(&cfg.legs)?;
+    plant::Plant::new(cfg.model.clone(), &init)
+        .map_err(|e| HilError::BadInput(format!("initial state: {e}")))
+}
+
 /// Runs the walk and writes ticks.csv, bus.log, config.toml and summary.json into `opts.out`.
 pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
     // Before the run folder is made (a transport of the caller's own, given
@@ -263,9 +274,7 @@ pub fn run_over(
 ) -> Result<RunOutcome, HilError> {
     let ticks = cfg.ticks();
     preflight::check_reachable(&cfg.legs, ticks)?;
-    let init = preflight::initial_state(&cfg.legs)?;
-    let mut plant = plant::Plant::new(cfg.model.clone(), &init)
-        .map_err(|e| HilError::BadInput(format!("initial state: {e}")))?;
+    let mut plant = initial_plant(cfg)?;
     let energy0 = plant.energy().balance();
     if let (Mode::Realtime, Some(cpu)) = (cfg.run.mode, cfg.run.cpu) {
         // Before the controller process starts on the same CPU.
@@ -294,11 +303,12 @@ pub fn run_over(
     }
     #[cfg(unix)]
     let firmware = link.firmware;
+    let link_inproc = link.inproc;
     let mut wire = if cfg.faults.active() {
         Wire::Faulty(Box::new(FaultInjector::new(
             link.port,
             cfg.faults.clone(),
-            link.reset,
+            link_inproc.clone(),
         )))
     } else {
         Wire::Plain(link.port)
@@ -397,6 +407,11 @@ pub fn run_over(
     };
     let (end, realtime) = match cfg.run.mode {
         Mode::Lockstep => {
+            if opts.phases {
+                if let Some(h) = &link_inproc {
+                    h.time_ticks();
+                }
+            }
             let end = lockstep::run_loop(
                 cfg,
                 &mut plant,
@@ -405,6 +420,7 @@ pub fn run_over(
                 &mut sinks,
                 &mut stats,
                 &mut on_tick,
+                opts.phases,
             )?;
             (end, None)
         }
@@ -426,6 +442,8 @@ pub fn run_over(
         p.finish()?;
     }
     let bus_frames = sinks.bus.frames();
+    let csv_busy = sinks.rows.csv.as_ref().map(|c| c.busy());
+    let mcap_busy = sinks.rows.mcap.as_ref().map(|m| m.busy());
     let sha = match sinks.rows.csv.take() {
         Some(csv) => csv.finish()?,
         None => String::new(),
@@ -507,7 +525,17 @@ pub fn run_over(
         }
         (None, false) => None,
     };
-    Ok(RunOutcome { summary, failure })
+    let phases = end.times.map(|mut t| {
+        t.controllers = link_inproc.and_then(|h| h.tick_time()).unwrap_or_default();
+        t.csv_writer = csv_busy.map(|b| b.total()).unwrap_or_default();
+        t.mcap_writer = mcap_busy.map(|b| b.total()).unwrap_or_default();
+        t
+    });
+    Ok(RunOutcome {
+        summary,
+        failure,
+        phases,
+    })
 }
 
 fn write_config(out: &Path, cfg: &RunConfig) -> Result<(), HilError> {

@@ -46,6 +46,7 @@ fn legs_of_another_protocol_version_are_refused_naming_both_versions() {
             std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("version-{version}"));
         let opts = hil_engine::run::RunOptions {
             force: false,
+            phases: false,
             out,
             progress: None,
             spawn_controllers: false,

@@ -7,9 +7,11 @@
 //! (and vcan where the kernel has one). Every figure is the median of
 //! repeated runs; the report is one JSON value, printed as a table or as is.
 
+pub mod walk;
 pub mod workload;
 
 use hil_engine::config;
+use hil_engine::phases::Times;
 use hil_engine::run::{self, RunOptions};
 use hil_engine::summary::Summary;
 use hil_engine::HilError;
@@ -31,14 +33,17 @@ pub struct BenchOptions {
     pub scratch: PathBuf,
     /// Config overrides for the real-time runs (`--rt-set`).
     pub rt_set: Vec<String>,
+    /// A Python with the `mujoco` package: MuJoCo is timed on the same robot
+    /// (`contrib/mujoco/quick.py`) beside the plant.
+    pub mujoco: Option<PathBuf>,
 }
 
 /// The leg counts of the plant table.
 pub const LEG_COUNTS: [usize; 4] = [4, 6, 8, 12];
 
-/// The targets of issue 9 on one core: plant real-time factor, lockstep
-/// real-time factor, p99 round trip over a PTY [us].
-pub const TARGETS: (f64, f64, f64) = (100.0, 50.0, 250.0);
+/// The targets: the plant's real-time factor (issue 9), the lockstep walk's
+/// with its CSV (issue 29), p99 round trip over a PTY [us] (issue 9).
+pub const TARGETS: (f64, f64, f64) = (100.0, 100.0, 250.0);
 
 /// The walk with run.mcap alone against the walk with no log: the least
 /// share of the speed the MCAP log may cost (issue 22).
@@ -147,14 +152,17 @@ pub fn config_with(sets: &[String]) -> Result<config::RunConfig, HilError> {
     Ok(config::build(doc)?)
 }
 
-/// Runs `cfg` with logs under `dir`; returns the summary and the wall time [s].
+/// Runs `cfg` with logs under `dir`; returns the summary, the wall time [s] and, with
+/// `phases`, the loop's time by phase.
 fn timed_run(
     cfg: &config::RunConfig,
     opts: &BenchOptions,
     dir: PathBuf,
-) -> Result<(Summary, f64), HilError> {
+    phases: bool,
+) -> Result<(Summary, f64, Option<Times>), HilError> {
     let ro = RunOptions {
         force: false,
+        phases,
         out: dir,
         progress: None,
         spawn_controllers: true,
@@ -168,7 +176,7 @@ fn timed_run(
     if let Some(e) = outcome.failure {
         return Err(e);
     }
-    Ok((outcome.summary, wall))
+    Ok((outcome.summary, wall, outcome.phases))
 }
 
 /// The `run.log` choices the lockstep walk is timed with.
@@ -177,7 +185,9 @@ pub const LOGS: [&str; 4] = ["csv", "none", "mcap", "csv,mcap"];
 /// The default walk, lockstep in-process, with each of [`LOGS`] (bus.log
 /// always), timed from the call to `run::run` to its return. The choices
 /// take turns within each repetition, so that a slow spell of the machine
-/// falls on all of them.
+/// falls on all of them. After them, one run of each timed by phase (the
+/// clock reads cost the loop a little: its own figure is beside the shares),
+/// and the plant alone on the walk (`walk::walking_plant`).
 fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
     let mut whole = vec![Vec::new(); LOGS.len()];
     let mut inner = vec![Vec::new(); LOGS.len()];
@@ -189,11 +199,29 @@ fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
             let dir = opts
                 .scratch
                 .join(format!("lockstep{i}-{}", log.replace(',', "-")));
-            let (s, wall) = timed_run(&cfg, opts, dir.clone())?;
+            let (s, wall, _) = timed_run(&cfg, opts, dir.clone(), false)?;
             let _ = std::fs::remove_dir_all(&dir);
             whole[j].push(sim / wall);
             inner[j].push(s.real_time_factor);
         }
+    }
+    let mut phases = serde_json::Map::new();
+    let mut walking = Value::Null;
+    for log in LOGS {
+        let cfg = config_with(&[format!("run.log={log:?}")])?;
+        let dir = opts
+            .scratch
+            .join(format!("phases-{}", log.replace(',', "-")));
+        let (_, _, times) = timed_run(&cfg, opts, dir.clone(), true)?;
+        let times = times.ok_or_else(|| {
+            HilError::RunFailed("internal: the walk timed by phase reported no phases".into())
+        })?;
+        phases.insert(log.into(), walk::phases_json(&times, cfg.run.duration_s));
+        if log == "csv" {
+            let replay = walk::Replay::read(&cfg, &dir.join("ticks.csv"))?;
+            walking = walk::walking_plant(&cfg, &replay, p.plant_runs)?;
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
     let mut by_log = serde_json::Map::new();
     for (j, log) in LOGS.iter().enumerate() {
@@ -219,6 +247,8 @@ fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
         "loop_real_time_factor": by_log["csv"]["loop_real_time_factor"],
         "by_log": by_log,
         "ratios": ratios,
+        "phases": phases,
+        "walking_plant": walking,
     }))
 }
 
@@ -230,9 +260,10 @@ fn realtime(transport: &str, seconds: f64, opts: &BenchOptions, dir: &str) -> Va
         format!("run.duration_s={seconds}"),
     ];
     sets.extend(opts.rt_set.iter().cloned());
-    let result = config_with(&sets).and_then(|cfg| timed_run(&cfg, opts, opts.scratch.join(dir)));
+    let result =
+        config_with(&sets).and_then(|cfg| timed_run(&cfg, opts, opts.scratch.join(dir), false));
     match result {
-        Ok((s, _)) => {
+        Ok((s, _, _)) => {
             let mut r = serde_json::to_value(&s.realtime).unwrap_or(Value::Null);
             r["transport"] = json!(transport);
             r["simulated_s"] = json!(seconds);
@@ -277,6 +308,53 @@ fn vcan(seconds: f64, opts: &BenchOptions) -> Value {
     r
 }
 
+/// MuJoCo's Euler steps per second on the same hexapod at the plant's rate, one thread
+/// (`contrib/mujoco/quick.py` run by `python`), or why it could not be measured.
+fn mujoco(python: &std::path::Path) -> Value {
+    let script =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../contrib/mujoco/quick.py");
+    if !script.is_file() {
+        return json!({"available": false, "reason": format!("{} is missing: --mujoco needs the source tree", script.display())});
+    }
+    let out = match std::process::Command::new(python).arg(&script).output() {
+        Ok(o) => o,
+        Err(e) => {
+            return json!({"available": false, "reason": format!("cannot run {}: {e}", python.display())})
+        }
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    match text.trim().lines().last().map(str::parse::<f64>) {
+        Some(Ok(steps)) if out.status.success() && steps > 0.0 => json!({
+            "available": true,
+            "model": "contrib/mujoco/hexapod.xml: the planar hexapod of Table I, Euler, dt = 5e-5 s, one thread, standing",
+            "version": mujoco_version(python),
+            "steps_per_s": steps,
+        }),
+        _ => json!({
+            "available": false,
+            "reason": format!(
+                "{} {} did not print a step rate ({}): {}",
+                python.display(),
+                script.display(),
+                out.status,
+                String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("")
+            ),
+        }),
+    }
+}
+
+/// The `mujoco` package's version in `python`.
+fn mujoco_version(python: &std::path::Path) -> Value {
+    std::process::Command::new(python)
+        .args(["-c", "import mujoco; print(mujoco.__version__)"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map_or(Value::Null, |o| {
+            json!(String::from_utf8_lossy(&o.stdout).trim())
+        })
+}
+
 /// Measures everything; the report as one JSON object.
 pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
     let p = Plan::of(opts.short);
@@ -288,13 +366,22 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
         .and_then(|rows| rows.iter().find(|r| r["legs"] == 6))
         .cloned()
         .unwrap_or(Value::Null);
+    let mj = match &opts.mujoco {
+        Some(python) => mujoco(python),
+        None => json!({"available": false, "reason": "not asked for (hil bench --mujoco PYTHON)"}),
+    };
     let ctrl = controller_cost(&p)?;
-    let mut lock = lockstep(&p, opts)?;
-    // The plant's share of the lockstep wall time, if a walking plant step
-    // costs what a standing one does: (steps / plant rate) / wall.
-    let share = lock["real_time_factor"].as_f64().unwrap_or(f64::NAN)
-        / hexapod["real_time_factor"].as_f64().unwrap_or(f64::NAN);
-    lock["plant_share_estimate"] = json!(share);
+    let lock = lockstep(&p, opts)?;
+    let walking = &lock["walking_plant"];
+    let ratio = |a: &Value, b: &Value| match (a.as_f64(), b.as_f64()) {
+        (Some(a), Some(b)) => json!(a / b),
+        _ => Value::Null,
+    };
+    let mut mj = mj;
+    if mj["steps_per_s"].is_number() {
+        mj["plant_stand_over_mujoco"] = ratio(&hexapod["steps_per_s"], &mj["steps_per_s"]);
+        mj["plant_walk_over_mujoco"] = ratio(&walking["steps_per_s"], &mj["steps_per_s"]);
+    }
     let pty = realtime("pty", p.realtime_s, opts, "pty");
     let can = vcan(p.realtime_s, opts);
     let _ = std::fs::remove_dir_all(&opts.scratch);
@@ -306,8 +393,12 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
             "arch": std::env::consts::ARCH,
             "build": if cfg!(debug_assertions) { "debug" } else { "release" },
         },
-        "plant_steps_per_s": hexapod["steps_per_s"],
-        "plant_rtf": hexapod["real_time_factor"],
+        "plant_stand_steps_per_s": hexapod["steps_per_s"],
+        "plant_stand_rtf": hexapod["real_time_factor"],
+        "plant_walk_steps_per_s": walking["steps_per_s"],
+        "plant_walk_rtf": walking["real_time_factor"],
+        "phase_shares": lock["phases"]["csv"]["shares"],
+        "mujoco": mj,
         "controller_ns_per_tick": ctrl,
         "lockstep_rtf": lock["real_time_factor"],
         "lockstep_rtf_none": lock["by_log"]["none"]["real_time_factor"],
@@ -329,7 +420,7 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
         "realtime_pty": pty,
         "realtime_vcan": can,
         "targets": {
-            "plant_rtf_min": TARGETS.0,
+            "plant_walk_rtf_min": TARGETS.0,
             "lockstep_rtf_min": TARGETS.1,
             "mcap_over_none_min": MCAP_OVER_NONE_MIN,
             "pty_round_trip_p99_us_max": TARGETS.2,
@@ -378,13 +469,35 @@ pub fn table(r: &Value) -> String {
             f(&row["per_leg_cost_vs_4_legs"])
         );
     }
-    let rtf = f(&r["plant_rtf"]);
+    let rtf = f(&r["plant_stand_rtf"]);
+    let walk_rtf = f(&r["plant_walk_rtf"]);
+    let w = &r["lockstep"]["walking_plant"];
     let _ = writeln!(
         s,
-        "hexapod plant: {rtf:.1}x real time (target {}x): {}",
+        "hexapod plant, standing: {rtf:.1}x real time; on the default walk: {walk_rtf:.1}x ({} gear impacts; {}) (target {}x on the walk): {}",
+        w["gear_impacts"],
+        if w["identical_to_walk"] == true {
+            "the replay is the walk, tick for tick".to_string()
+        } else {
+            format!("the replay LEFT THE WALK at tick {}", w["first_different_tick"])
+        },
         TARGETS.0,
-        ok(rtf >= TARGETS.0)
+        ok(walk_rtf >= TARGETS.0)
     );
+    let mj = &r["mujoco"];
+    if mj["available"] == true {
+        let _ = writeln!(
+            s,
+            "MuJoCo {} on the same hexapod ({}): {:.0} steps/s; the plant standing {:.2}x, walking {:.2}x MuJoCo's rate",
+            mj["version"].as_str().unwrap_or("?"),
+            mj["model"].as_str().unwrap_or("?"),
+            f(&mj["steps_per_s"]),
+            f(&mj["plant_stand_over_mujoco"]),
+            f(&mj["plant_walk_over_mujoco"])
+        );
+    } else {
+        let _ = writeln!(s, "MuJoCo: {}", mj["reason"].as_str().unwrap_or("?"));
+    }
     let _ = writeln!(
         s,
         "\ncontroller tick on the host: {:.1} ns per leg per tick ({})",
@@ -395,17 +508,38 @@ pub fn table(r: &Value) -> String {
     let lrtf = f(&r["lockstep_rtf"]);
     let _ = writeln!(
         s,
-        "\ndefault lockstep walk, in-process, logs included: {lrtf:.1}x real time ({} s simulated, {} runs; loop alone {:.1}x; the plant is about {:.0} % of it) (target {}x): {}",
+        "\ndefault lockstep walk, in-process, logs included: {lrtf:.1}x real time ({} s simulated, {} runs; loop alone {:.1}x) (target {}x): {}",
         l["simulated_s"],
         l["runs"],
         f(&l["loop_real_time_factor"]),
-        100.0 * f(&l["plant_share_estimate"]),
         TARGETS.1,
         ok(lrtf >= TARGETS.1)
     );
     let _ = writeln!(
         s,
-        "the walk by log (run.log; bus.log always; the plant alone: {rtf:.1}x):"
+        "where the walk's time goes (one run per log, timed by phase in the loop; % of the loop's wall time; the writer threads on the other core):"
+    );
+    let _ = write!(s, "  {:>9} {:>7}", "log", "x real");
+    for ph in walk::PHASES {
+        let _ = write!(s, " {ph:>11}");
+    }
+    let _ = writeln!(s, " {:>11} {:>11}", "csv thread", "mcap thread");
+    for log in LOGS {
+        let p = &l["phases"][log];
+        let _ = write!(s, "  {log:>9} {:>7.1}", f(&p["real_time_factor"]));
+        for ph in walk::PHASES {
+            let _ = write!(s, " {:>10.1}%", 100.0 * f(&p["shares"][ph]));
+        }
+        let _ = writeln!(
+            s,
+            " {:>10.1}% {:>10.1}%",
+            100.0 * f(&p["csv_writer_thread_share"]),
+            100.0 * f(&p["mcap_writer_thread_share"])
+        );
+    }
+    let _ = writeln!(
+        s,
+        "the walk by log (run.log; bus.log always; the plant alone on the walk: {walk_rtf:.1}x):"
     );
     for log in LOGS {
         let _ = writeln!(

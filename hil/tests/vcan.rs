@@ -47,6 +47,7 @@ fn inproc_hash(out: &Path) -> String {
     let cfg = hil_engine::config::build(toml::Table::new()).expect("default config");
     let opts = hil_engine::run::RunOptions {
         force: false,
+        phases: false,
         out: out.to_path_buf(),
         progress: None,
         spawn_controllers: true,

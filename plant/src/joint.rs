@@ -344,6 +344,28 @@ fn mul2(a: &M2, b: &M2) -> M2 {
     std::array::from_fn(|i| std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j]))
 }
 
+/// The coefficients 1/k!, 1/(k+1)!, 1/(k+2)! of the series of exp, phi_1 and phi_2 for k =
+/// 0..TERMS, each from the one before by one division (as a loop would find them, so the same
+/// bits), found once at compile time rather than at every call.
+const fn series_factors<const TERMS: usize>() -> [[f64; 3]; TERMS] {
+    let mut t = [[0.0; 3]; TERMS];
+    let mut f = [1.0, 1.0, 0.5];
+    let mut k = 0;
+    while k < TERMS {
+        t[k] = f;
+        let kf = k as f64;
+        f = [f[0] / (kf + 1.0), f[1] / (kf + 2.0), f[2] / (kf + 3.0)];
+        k += 1;
+    }
+    t
+}
+
+/// The scalar series' coefficients (`C::phis`: |z|^18 / 18! < 1e-21 at |z| < 1/2).
+const PHI_SERIES: [[f64; 3]; 18] = series_factors();
+
+/// The matrix series' coefficients (`Flow2::taylor`, k = 0..=20).
+const TAYLOR_SERIES: [[f64; 3]; 21] = series_factors();
+
 /// A complex number for the eigenvalues of a 2x2 flow (plain IEEE operations).
 #[derive(Debug, Clone, Copy)]
 struct C(f64, f64);
@@ -377,17 +399,14 @@ impl C {
     /// (exp z, phi_1 z, phi_2 z): series below |z| = 1/2, else phi_1 = (e^z - 1)/z, phi_2 = (phi_1 - 1)/z.
     fn phis(self) -> [C; 3] {
         if self.abs() < 0.5 {
-            // Sum z^k / (k + i)! for i = 0, 1, 2 (|z|^18 / 18! < 1e-21).
+            // Sum z^k / (k + i)! for i = 0, 1, 2 (PHI_SERIES).
             let mut out = [C(0.0, 0.0); 3];
             let mut pow = C(1.0, 0.0);
-            let mut f = [1.0, 1.0, 0.5];
-            for k in 0..18 {
+            for f in PHI_SERIES {
                 for (o, fi) in out.iter_mut().zip(f) {
                     *o = o.add(C(pow.0 * fi, pow.1 * fi));
                 }
                 pow = pow.mul(self);
-                let k = f64::from(k);
-                f = [f[0] / (k + 1.0), f[1] / (k + 2.0), f[2] / (k + 3.0)];
             }
             return out;
         }
@@ -458,9 +477,7 @@ impl Flow2 {
         let eye: M2 = [[1.0, 0.0], [0.0, 1.0]];
         let (mut e, mut p1, mut p2) = ([[0.0; 2]; 2], [[0.0; 2]; 2], [[0.0; 2]; 2]);
         let mut pow = eye;
-        // 1/k!, 1/(k+1)!, 1/(k+2)! for k = 0..=20.
-        let mut f = [1.0, 1.0, 0.5];
-        for k in 0..=20u32 {
+        for f in TAYLOR_SERIES {
             for i in 0..2 {
                 for j in 0..2 {
                     e[i][j] += pow[i][j] * f[0];
@@ -469,8 +486,6 @@ impl Flow2 {
                 }
             }
             pow = mul2(&pow, &z);
-            let k = f64::from(k);
-            f = [f[0] / (k + 1.0), f[1] / (k + 2.0), f[2] / (k + 3.0)];
         }
         for _ in 0..s {
             let q = mul2(&p1, &p1);

@@ -316,6 +316,7 @@ fn scratch(name: &str) -> PathBuf {
 fn opts(out: &Path) -> hil_engine::run::RunOptions {
     hil_engine::run::RunOptions {
         force: false,
+        phases: false,
         out: out.to_path_buf(),
         progress: None,
         spawn_controllers: true,

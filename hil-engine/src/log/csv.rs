@@ -68,6 +68,7 @@ pub struct CsvWriter {
     inline: Option<Sink>,
     jobs: Option<SyncSender<Job>>,
     writer: Option<JoinHandle<Result<String, HilError>>>,
+    busy: super::Busy,
 }
 
 impl CsvWriter {
@@ -101,12 +102,14 @@ impl CsvWriter {
             inline: None,
             jobs: None,
             writer: None,
+            busy: super::Busy::default(),
         };
         match writer {
             Writer::Inline => w.inline = Some(sink),
             Writer::Thread => {
                 let (tx, rx) = sync_channel::<Job>(BATCHES_IN_FLIGHT);
                 let loop_cpu = crate::os::affinity::current();
+                let busy = w.busy.clone();
                 let handle = std::thread::Builder::new()
                     .name("ticks.csv".into())
                     .spawn(move || {
@@ -114,7 +117,7 @@ impl CsvWriter {
                         if let Some(cpu) = loop_cpu {
                             crate::os::affinity::start_off(cpu);
                         }
-                        sink.serve(rx)
+                        sink.serve(rx, &busy)
                     })
                     .map_err(|e| HilError::io("starting the ticks.csv writer thread", e))?;
                 w.batch_rows = BATCH_ROWS;
@@ -238,6 +241,11 @@ impl CsvWriter {
         }
     }
 
+    /// The writer thread's busy time (zero for [`Writer::Inline`]).
+    pub fn busy(&self) -> super::Busy {
+        self.busy.clone()
+    }
+
     /// Flushes and returns the SHA-256 of the file as lowercase hex.
     pub fn finish(mut self) -> Result<String, HilError> {
         self.hand_over()?;
@@ -268,14 +276,18 @@ struct Sink {
 
 impl Sink {
     /// Formats and writes every batch until the loop hangs up; returns the hash.
-    fn serve(mut self, jobs: std::sync::mpsc::Receiver<Job>) -> Result<String, HilError> {
+    fn serve(
+        mut self,
+        jobs: std::sync::mpsc::Receiver<Job>,
+        busy: &super::Busy,
+    ) -> Result<String, HilError> {
         for job in jobs {
-            match job {
-                Job::Cells(cells) => self.rows(&cells)?,
-                Job::Text(text, rows) => self.text_rows(&text, rows)?,
-            }
+            busy.time(|| match job {
+                Job::Cells(cells) => self.rows(&cells),
+                Job::Text(text, rows) => self.text_rows(&text, rows),
+            })?;
         }
-        self.finish()
+        busy.time(|| self.finish())
     }
 
     /// Formats whole rows, hashes and buffers them; flushes once per second of ticks.
@@ -433,7 +445,7 @@ mod tests {
                 tx.send(job).unwrap();
             }
             drop(tx);
-            let hash = sink.serve(rx).unwrap();
+            let hash = sink.serve(rx, &crate::log::Busy::default()).unwrap();
             let bytes = std::fs::read(&p).unwrap();
             assert_eq!(hash, hex(&Sha256::digest(&bytes)));
             assert_eq!(bytes.iter().filter(|&&c| c == b'\n').count(), 1 + 4500);

@@ -67,6 +67,7 @@ pub struct McapLog {
     frames: Vec<TapFrame>,
     jobs: Option<SyncSender<Job>>,
     writer: Option<JoinHandle<Result<(), HilError>>>,
+    busy: super::Busy,
 }
 
 impl McapLog {
@@ -86,13 +87,15 @@ impl McapLog {
         }
         let (tx, rx) = sync_channel::<Job>(BATCHES_IN_FLIGHT);
         let loop_cpu = crate::os::affinity::current();
+        let busy = super::Busy::default();
+        let thread_busy = busy.clone();
         let handle = std::thread::Builder::new()
             .name("run.mcap".into())
             .spawn(move || {
                 if let Some(cpu) = loop_cpu {
                     crate::os::affinity::start_off(cpu);
                 }
-                sink.serve(rx)
+                sink.serve(rx, &thread_busy)
             })
             .map_err(|e| HilError::io("starting the run.mcap writer thread", e))?;
         let columns = columns::BODY.len() + legs * columns::LEG.len() + columns::TAIL.len();
@@ -104,7 +107,13 @@ impl McapLog {
             frames: Vec::new(),
             jobs: Some(tx),
             writer: Some(handle),
+            busy,
         })
+    }
+
+    /// The writer thread's busy time.
+    pub fn busy(&self) -> super::Busy {
+        self.busy.clone()
     }
 
     fn cell(&mut self, c: Cell) {
@@ -394,7 +403,7 @@ impl Sink {
         self.w.attach(&a).map_err(|e| self.err(e))
     }
 
-    fn serve(mut self, jobs: Receiver<Job>) -> Result<(), HilError> {
+    fn serve(mut self, jobs: Receiver<Job>, busy: &super::Busy) -> Result<(), HilError> {
         let mut summary = None;
         for job in jobs {
             match job {
@@ -402,7 +411,7 @@ impl Sink {
                     cells,
                     frames,
                     ifaces,
-                } => self.batch(&cells, &frames, &ifaces)?,
+                } => busy.time(|| self.batch(&cells, &frames, &ifaces))?,
                 Job::Barrier(done) => {
                     let _ = done.send(());
                 }

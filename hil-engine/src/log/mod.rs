@@ -12,6 +12,30 @@ pub mod plant;
 pub mod rows;
 pub(crate) mod summary;
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// A writer thread's busy time, read on the loop's side (`hil bench`'s phases).
+#[derive(Debug, Clone, Default)]
+pub struct Busy(Arc<AtomicU64>);
+
+impl Busy {
+    /// Runs `f`, adding its wall time.
+    pub fn time<T>(&self, f: impl FnOnce() -> T) -> T {
+        let t0 = Instant::now();
+        let r = f();
+        let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        self.0.fetch_add(ns, Ordering::Relaxed);
+        r
+    }
+
+    /// The time so far.
+    pub fn total(&self) -> Duration {
+        Duration::from_nanos(self.0.load(Ordering::Relaxed))
+    }
+}
+
 /// The expected size of each log `cfg` chooses: (file, bytes), estimated
 /// before the run from the columns (the default walk's mean text width of
 /// each kind of cell; protobuf's sizes plus MCAP's record and index bytes,

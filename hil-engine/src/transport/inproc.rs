@@ -7,12 +7,14 @@ use protocol::CanFrame;
 use std::cell::RefCell;
 use std::collections::VecDeque;
 use std::rc::Rc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// The controllers and the frames they sent that the plant has not read.
 struct Shared {
     host: ControllerHost,
     queue: VecDeque<CanFrame>,
+    /// The controllers' time on the frames that run their ticks, when measured.
+    ticks: Option<Duration>,
 }
 
 /// The plant's end of an in-process link to a [`ControllerHost`].
@@ -21,16 +23,17 @@ pub struct InprocPort {
     stats: LinkStats,
 }
 
-/// Power-cycles a controller of an in-process link (fault injection: a
-/// brown-out of one leg's board); only this transport can reach them.
+/// The in-process controllers as the plant's side reaches them: power-cycles
+/// one (fault injection: a brown-out of one leg's board), times their ticks
+/// (`hil bench`); only this transport can reach its controllers.
 #[derive(Clone)]
-pub struct ResetHandle(Rc<RefCell<Shared>>);
+pub struct InprocHandle(Rc<RefCell<Shared>>);
 
-impl ResetHandle {
+impl InprocHandle {
     /// Reboots leg `leg`'s node; its boot-up frames are queued for the plant.
     pub fn reset(&self, leg: u8) -> Result<(), LinkError> {
         let mut s = self.0.borrow_mut();
-        let Shared { host, queue } = &mut *s;
+        let Shared { host, queue, .. } = &mut *s;
         if host.reboot(leg, |f| queue.push_back(f)) {
             Ok(())
         } else {
@@ -38,6 +41,18 @@ impl ResetHandle {
                 "no controller for leg {leg} in this process"
             )))
         }
+    }
+
+    /// From now on, times the controllers' work on each Sensor frame: the
+    /// node's parse, its tick (planner, IK, the law, the force cascade) and
+    /// the frames it answers with.
+    pub fn time_ticks(&self) {
+        self.0.borrow_mut().ticks.get_or_insert(Duration::ZERO);
+    }
+
+    /// The controllers' time on their ticks since [`InprocHandle::time_ticks`].
+    pub fn tick_time(&self) -> Option<Duration> {
+        self.0.borrow().ticks
     }
 }
 
@@ -48,25 +63,37 @@ impl InprocPort {
             shared: Rc::new(RefCell::new(Shared {
                 host,
                 queue: VecDeque::new(),
+                ticks: None,
             })),
             stats: LinkStats::default(),
         }
     }
 
-    /// The handle that power-cycles this link's controllers.
-    pub fn reset_handle(&self) -> ResetHandle {
-        ResetHandle(self.shared.clone())
+    /// The handle to this link's controllers.
+    pub fn handle(&self) -> InprocHandle {
+        InprocHandle(self.shared.clone())
     }
 }
 
 impl Port for InprocPort {
     fn send(&mut self, _tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
         let mut s = self.shared.borrow_mut();
-        let Shared { host, queue } = &mut *s;
+        let Shared { host, queue, ticks } = &mut *s;
         for f in frames {
             self.stats.frames_out += 1;
             self.stats.bytes_out += u64::from(f.len());
-            host.handle(f, |reply| queue.push_back(reply));
+            let sensor = || {
+                protocol::id::unpack(f.raw_id())
+                    .is_ok_and(|(func, _)| func == protocol::Function::Sensor)
+            };
+            match ticks {
+                Some(spent) if sensor() => {
+                    let t0 = Instant::now();
+                    host.handle(f, |reply| queue.push_back(reply));
+                    *spent += t0.elapsed();
+                }
+                _ => host.handle(f, |reply| queue.push_back(reply)),
+            }
         }
         Ok(())
     }

@@ -5,7 +5,7 @@
 //! A [`Port`] does only what every link does: send a tick's frames, receive
 //! what arrived, and say what it is. What one kind of link has beyond that
 //! lives on its own type: the in-process controllers' power switch
-//! ([`inproc::ResetHandle`]), the emulator's figures
+//! ([`inproc::InprocHandle`]), the emulator's figures
 //! ([`qemu::FirmwareHandle`]), the fault log of the injector
 //! (`faults::FaultInjector`), which is itself a `Port` over another.
 //! [`open`] is the one place that makes a link from a [`TransportKind`].

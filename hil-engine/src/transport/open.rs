@@ -1,7 +1,7 @@
 //! The one transport factory: a [`TransportKind`] and the side of the link
 //! this process is, to an open [`Link`].
 
-use super::inproc::{InprocPort, ResetHandle};
+use super::inproc::{InprocHandle, InprocPort};
 use super::spawn::SpawnedPort;
 use super::{can, serial, LinkError, Port, TransportKind};
 use crate::host::ControllerHost;
@@ -50,8 +50,8 @@ pub struct OpenRequest<'a> {
 pub struct Link {
     /// The link.
     pub port: Box<dyn Port>,
-    /// Power-cycles in-process controllers (fault injection).
-    pub reset: Option<ResetHandle>,
+    /// The in-process controllers (fault injection's resets, `hil bench`'s timing).
+    pub inproc: Option<InprocHandle>,
     /// The emulated firmware's figures after the walk.
     #[cfg(unix)]
     pub firmware: Option<super::qemu::FirmwareHandle>,
@@ -65,7 +65,7 @@ impl Link {
     pub fn of(port: Box<dyn Port>) -> Self {
         Self {
             port,
-            reset: None,
+            inproc: None,
             #[cfg(unix)]
             firmware: None,
             peer: None,
@@ -118,9 +118,9 @@ fn open_plant(
                 ));
             }
             let port = InprocPort::new(ControllerHost::new(req.legs, req.node_settings));
-            let reset = Some(port.reset_handle());
+            let inproc = Some(port.handle());
             return Ok(Link {
-                reset,
+                inproc,
                 ..Link::of(Box::new(port))
             });
         }

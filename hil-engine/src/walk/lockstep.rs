@@ -2,6 +2,7 @@
 //! command for tick k, holds it for the plant steps of one control period
 //! (zero-order hold), advances, and logs.
 
+use super::phases::{Clock, Phase};
 use super::tick::TickEngine;
 use super::{log_frames, stopped, LoopEnd, Sinks};
 use crate::config::RunConfig;
@@ -41,7 +42,8 @@ fn reconfigure(
     Ok(())
 }
 
-/// Runs the lockstep loop for every tick of the run.
+/// Runs the lockstep loop for every tick of the run; with `timed`, the loop's
+/// time by phase is in [`LoopEnd::times`].
 #[allow(clippy::too_many_arguments)]
 pub fn run_loop(
     cfg: &RunConfig,
@@ -51,11 +53,29 @@ pub fn run_loop(
     sinks: &mut Sinks,
     stats: &mut Stats,
     progress: &mut dyn FnMut(u32, Option<super::RealtimeTally>) -> bool,
+    timed: bool,
+) -> Result<LoopEnd, HilError> {
+    let mut eng = TickEngine::new(cfg, super::bus_plan(cfg, port));
+    eng.clock = Clock::new(timed);
+    let mut end = ticks(cfg, plant, port, node, sinks, stats, progress, &mut eng)?;
+    end.times = eng.clock.times();
+    Ok(end)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn ticks(
+    cfg: &RunConfig,
+    plant: &mut Plant,
+    port: &mut dyn Port,
+    node: &mut PlantNode,
+    sinks: &mut Sinks,
+    stats: &mut Stats,
+    progress: &mut dyn FnMut(u32, Option<super::RealtimeTally>) -> bool,
+    eng: &mut TickEngine<'_>,
 ) -> Result<LoopEnd, HilError> {
     let ticks = cfg.ticks();
     let rate = cfg.control_rate_hz();
     let timeout = Duration::from_secs_f64(cfg.run.lockstep_timeout_s);
-    let mut eng = TickEngine::new(cfg, super::bus_plan(cfg, port));
     // With faults injected, a missing command is expected: wait at most
     // `command_timeout_s` for it, then apply the missing-command policy; the
     // run gives up only when no leg answers for `lockstep_timeout_s`.
@@ -76,6 +96,7 @@ pub fn run_loop(
                 HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
             ));
         }
+        eng.clock.lap(Phase::Link);
         let deadline = Instant::now() + per_tick;
         let mut heard = false;
         let withheld_before = port.info().withheld_commands;
@@ -91,11 +112,13 @@ pub fn run_loop(
                     HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
                 ));
             }
+            eng.clock.lap(Phase::Link);
             let empty = eng.got.is_empty();
             heard |= !empty;
             eng.take(k, t, node, &mut sinks.bus)?;
             if !node.needs_config.is_empty() {
                 reconfigure(cfg, k, t, port, node, &mut sinks.bus)?;
+                eng.clock.lap(Phase::Frames);
                 continue;
             }
             if empty && (port.info().quiescent || Instant::now() >= deadline) {
@@ -126,19 +149,18 @@ pub fn run_loop(
             end.problem = eng.problem.take();
             return Ok(end);
         }
-        if !progress(k + 1, None) {
+        let go_on = progress(k + 1, None);
+        eng.clock.lap(Phase::Bookkeeping);
+        if !go_on {
             return Ok(LoopEnd {
                 ticks: k + 1,
-                failure: None,
                 interrupted: true,
-                problem: None,
+                ..LoopEnd::default()
             });
         }
     }
     Ok(LoopEnd {
         ticks,
-        failure: None,
-        interrupted: false,
-        problem: None,
+        ..LoopEnd::default()
     })
 }

@@ -4,6 +4,7 @@
 
 pub mod health;
 pub mod lockstep;
+pub mod phases;
 pub mod realtime;
 pub mod tick;
 
@@ -37,6 +38,7 @@ pub struct Sinks {
 }
 
 /// What the loop reports when it ends.
+#[derive(Default)]
 pub struct LoopEnd {
     /// Ticks completed (rows written).
     pub ticks: u32,
@@ -46,6 +48,8 @@ pub struct LoopEnd {
     pub interrupted: bool,
     /// The health check (or divergence) that stopped it, if one did.
     pub problem: Option<crate::summary::Problem>,
+    /// The loop's time by phase, when it was timed.
+    pub times: Option<phases::Times>,
 }
 
 /// Logs `frames` at time `t`, each on the interface of its bus (a
@@ -159,7 +163,6 @@ pub fn stopped(ticks: u32, e: HilError) -> LoopEnd {
     LoopEnd {
         ticks,
         failure: Some(e),
-        interrupted: false,
-        problem: None,
+        ..LoopEnd::default()
     }
 }

@@ -197,18 +197,15 @@ pub fn run_loop(
         if !progress(k + 1, Some(super::RealtimeTally { misses, stalls })) {
             end = Some(LoopEnd {
                 ticks: k + 1,
-                failure: None,
                 interrupted: true,
-                problem: None,
+                ..LoopEnd::default()
             });
             break;
         }
     }
     let end = end.unwrap_or(LoopEnd {
         ticks,
-        failure: None,
-        interrupted: false,
-        problem: None,
+        ..LoopEnd::default()
     });
     let report = Realtime {
         period_us: period.as_secs_f64() * 1e6,

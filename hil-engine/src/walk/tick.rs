@@ -1,5 +1,6 @@
 //! The per-tick work both pacing modes share.
 
+use super::phases::{Clock, Phase};
 use super::{log_frames, Sinks};
 use crate::config::RunConfig;
 use crate::error::HilError;
@@ -30,6 +31,8 @@ pub struct TickEngine<'a> {
     health: super::health::Health,
     /// The problem that made [`TickEngine::close`] end the run.
     pub problem: Option<crate::summary::Problem>,
+    /// The phases' clock (off unless the run is timed by phase).
+    pub clock: Clock,
 }
 
 impl<'a> TickEngine<'a> {
@@ -47,6 +50,7 @@ impl<'a> TickEngine<'a> {
             steps: cfg.steps_per_tick(),
             health: super::health::Health::new(cfg),
             problem: None,
+            clock: Clock::new(false),
         }
     }
 
@@ -60,7 +64,10 @@ impl<'a> TickEngine<'a> {
         bus: &mut CandumpWriter,
     ) -> Result<(), HilError> {
         node.tick_frames(k, plant, &mut self.out);
-        log_frames(bus, t, &self.plan, &self.out)
+        self.clock.lap(Phase::Frames);
+        let logged = log_frames(bus, t, &self.plan, &self.out);
+        self.clock.lap(Phase::BusLog);
+        logged
     }
 
     /// Logs (at time `t`) and takes the frames in `self.got` as tick `k`'s.
@@ -72,9 +79,11 @@ impl<'a> TickEngine<'a> {
         bus: &mut CandumpWriter,
     ) -> Result<(), HilError> {
         log_frames(bus, t, &self.plan, &self.got)?;
+        self.clock.lap(Phase::BusLog);
         for f in &self.got {
             node.on_frame(k, f);
         }
+        self.clock.lap(Phase::Frames);
         Ok(())
     }
 
@@ -119,6 +128,10 @@ impl<'a> TickEngine<'a> {
             }
             self.plans.push(plan);
         }
+        self.clock.lap(Phase::Bookkeeping);
+        // The outputs the row reads (computed on first use) are the plant's work.
+        plant.legs();
+        self.clock.lap(Phase::Plant);
         record::write_row(
             &mut sinks.rows,
             &mut sinks.bus,
@@ -128,6 +141,7 @@ impl<'a> TickEngine<'a> {
             &self.plans,
             &self.refs,
             &node.cmds,
+            &mut self.clock,
         )?;
         for (i, c) in node.cmds.iter().enumerate() {
             plant.set_torque_command(i, c.tau);
@@ -135,7 +149,9 @@ impl<'a> TickEngine<'a> {
         for _ in 0..self.steps {
             let stepped = plant.step();
             if let (Ok(()), Some(log)) = (&stepped, &mut sinks.plant) {
+                self.clock.lap(Phase::Plant);
                 log.row(plant)?;
+                self.clock.lap(Phase::PlantLog);
             }
             if let Err(d) = stepped {
                 let message = format!(
@@ -152,7 +168,10 @@ impl<'a> TickEngine<'a> {
                 return Ok(Some(HilError::RunFailed(message)));
             }
         }
-        if let Some(p) = self.health.check(k, plant, node) {
+        self.clock.lap(Phase::Plant);
+        let health = self.health.check(k, plant, node);
+        self.clock.lap(Phase::Bookkeeping);
+        if let Some(p) = health {
             let e = HilError::RunFailed(p.message.clone());
             self.problem = Some(p);
             return Ok(Some(e));

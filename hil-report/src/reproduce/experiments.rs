@@ -387,6 +387,7 @@ pub fn run_all(exps: &[Experiment], out: &Path, threads: usize) -> Result<Vec<Do
 fn run_one(exp: &Experiment, cfg: &RunConfig, dir: &Path) -> Result<Done, HilError> {
     let opts = RunOptions {
         force: false,
+        phases: false,
         out: dir.to_path_buf(),
         progress: None,
         spawn_controllers: true,

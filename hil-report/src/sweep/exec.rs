@@ -236,6 +236,7 @@ fn run_point(sweep: &Sweep, i: usize, opts: &SweepOptions) -> Result<String, Sto
     let dir = opts.out.join("runs").join(format!("{i:08}"));
     let ro = RunOptions {
         force: false,
+        phases: false,
         out: dir.clone(),
         progress: None,
         spawn_controllers: true,

@@ -17,6 +17,10 @@ pub struct Args {
     /// --rt-set run.nice=10` on a CPU prepared by `hil rt-host --apply`; repeatable.
     #[arg(long = "rt-set", value_name = "SECTION.KEY=VALUE")]
     pub rt_set: Vec<String>,
+    /// A Python with the `mujoco` package (e.g. a venv's bin/python): time MuJoCo on the
+    /// same hexapod (contrib/mujoco) in this run, beside the standing and the walking plant.
+    #[arg(long, value_name = "PYTHON")]
+    pub mujoco: Option<std::path::PathBuf>,
 }
 
 /// `hil bench [--short] [--json]`.
@@ -28,11 +32,33 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         HilError::BadInput(m) => HilError::BadInput(format!("--rt-set: {m}")),
         e => e,
     })?;
+    if let Some(py) = &args.mujoco {
+        let ok = std::process::Command::new(py)
+            .args(["-c", "import mujoco"])
+            .output()
+            .map_err(|e| e.to_string())
+            .and_then(|o| {
+                o.status.success().then_some(()).ok_or_else(|| {
+                    String::from_utf8_lossy(&o.stderr)
+                        .lines()
+                        .last()
+                        .unwrap_or("")
+                        .to_string()
+                })
+            });
+        if let Err(why) = ok {
+            return Err(HilError::BadInput(format!(
+                "--mujoco {}: that Python cannot import mujoco ({why}); e.g. python3 -m venv /tmp/mj && /tmp/mj/bin/pip install mujoco==4.0.1 (contrib/mujoco/README.md)",
+                py.display()
+            )));
+        }
+    }
     let opts = bench::BenchOptions {
         short: args.short,
         controller_exe: None,
         scratch: std::env::temp_dir().join(format!("hil-bench-{}", std::process::id())),
         rt_set: args.rt_set.clone(),
+        mujoco: args.mujoco.clone(),
     };
     let report = bench::run_bench(&opts)?;
     let text = if args.json {

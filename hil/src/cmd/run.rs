@@ -21,6 +21,7 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
     let opts = RunOptions {
         out: args.out.clone(),
         force: args.force,
+        phases: false,
         progress: (!quiet && std::io::stderr().is_terminal()).then(crate::progress::ticks),
         spawn_controllers,
         controller_exe: None,
