@@ -20,6 +20,7 @@ pub mod faults;
 mod host;
 pub mod log;
 pub mod os;
+pub mod phases;
 mod plant_node;
 mod preflight;
 mod record;
@@ -35,5 +36,3 @@ mod walk;
 pub use error::HilError;
 pub use host::{parse_legs, ControllerHost};
 pub use serve::{serve_controllers, ServeEnd};
-/// The lockstep loop's time by phase (`hil bench`).
-pub use walk::phases;

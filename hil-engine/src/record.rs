@@ -6,8 +6,8 @@ use crate::log::candump::CandumpWriter;
 use crate::log::columns::{self, BodyRow, LegRow};
 use crate::log::rows::RowLogs;
 use crate::log::summary::Stats;
+use crate::phases::{Clock, Phase};
 use crate::plant_node::LegCommand;
-use crate::walk::phases::{Clock, Phase};
 use controller::trajectory::LegPlan;
 use plant::Plant;
 

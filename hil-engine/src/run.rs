@@ -106,7 +106,7 @@ pub struct RunOutcome {
     /// The run's failure, if it failed after starting (logs are kept).
     pub failure: Option<HilError>,
     /// The lockstep loop's time by phase, when [`RunOptions::phases`] asked for it.
-    pub phases: Option<crate::walk::phases::Times>,
+    pub phases: Option<crate::phases::Times>,
 }
 
 /// The node settings every leg's firmware runs with.

@@ -2,13 +2,13 @@
 //! command for tick k, holds it for the plant steps of one control period
 //! (zero-order hold), advances, and logs.
 
-use super::phases::{Clock, Phase};
 use super::tick::TickEngine;
 use super::{log_frames, stopped, LoopEnd, Sinks};
 use crate::config::RunConfig;
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
 use crate::log::summary::Stats;
+use crate::phases::{Clock, Phase};
 use crate::plant_node::{self, PlantNode};
 use crate::transport::Port;
 use plant::Plant;

@@ -4,7 +4,6 @@
 
 pub mod health;
 pub mod lockstep;
-pub mod phases;
 pub mod realtime;
 pub mod tick;
 
@@ -49,7 +48,7 @@ pub struct LoopEnd {
     /// The health check (or divergence) that stopped it, if one did.
     pub problem: Option<crate::summary::Problem>,
     /// The loop's time by phase, when it was timed.
-    pub times: Option<phases::Times>,
+    pub times: Option<crate::phases::Times>,
 }
 
 /// Logs `frames` at time `t`, each on the interface of its bus (a

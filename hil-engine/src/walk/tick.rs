@@ -1,11 +1,11 @@
 //! The per-tick work both pacing modes share.
 
-use super::phases::{Clock, Phase};
 use super::{log_frames, Sinks};
 use crate::config::RunConfig;
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
 use crate::log::summary::Stats;
+use crate::phases::{Clock, Phase};
 use crate::plant_node::PlantNode;
 use crate::record;
 use crate::transport::layout::BusPlan;
