@@ -33,7 +33,11 @@ fn main() {
         let t0 = Instant::now();
         replay.run(&mut plant, false).expect("the replay runs");
         let r = replay.steps() as f64 / t0.elapsed().as_secs_f64();
-        println!("run {i}: {r:.0} steps/s ({:.1}x real time)", r / rate_hz);
+        println!(
+            "run {i}: {r:.0} steps/s ({:.1}x real time), {:.4} substeps per step",
+            r / rate_hz,
+            plant.substeps() as f64 / replay.steps() as f64
+        );
         rates.push(r);
     }
     if runs > 0 {

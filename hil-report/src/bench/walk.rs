@@ -81,6 +81,7 @@ pub fn walking_plant(cfg: &RunConfig, replay: &Replay, runs: usize) -> Result<Va
     let rate_hz = 1.0 / plant.model().dt();
     let mut rates = Vec::with_capacity(runs);
     let mut impacts = 0u64;
+    let mut substeps = 0u64;
     for _ in 0..runs {
         let mut plant = hil_engine::run::initial_plant(cfg)?;
         let t0 = Instant::now();
@@ -89,6 +90,7 @@ pub fn walking_plant(cfg: &RunConfig, replay: &Replay, runs: usize) -> Result<Va
         impacts = (0..plant.model().n_legs())
             .map(|i| plant.leg(i).backlash_impacts.iter().sum::<u64>())
             .sum();
+        substeps = plant.substeps();
         rates.push(replay.steps() as f64 / el);
     }
     let r = super::median(rates);
@@ -99,6 +101,8 @@ pub fn walking_plant(cfg: &RunConfig, replay: &Replay, runs: usize) -> Result<Va
         "steps_per_s": r,
         "real_time_factor": r / rate_hz,
         "gear_impacts": impacts,
+        // Steps cut at located gap closures take more than one stage evaluation each.
+        "substeps_per_step": substeps as f64 / replay.steps() as f64,
         "identical_to_walk": differs.is_none(),
         "first_different_tick": differs,
     }))
