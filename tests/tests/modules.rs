@@ -1,4 +1,7 @@
-//! No import cycle between the modules of any crate of the workspace.
+//! docs/ARCHITECTURE.md held true: each crate knows exactly the crates of
+//! ours its row of the crate table says; no import cycle between the modules
+//! of any crate; in the crates with a layer table, every module uses only
+//! modules of lower layers; each list of names is written in its one place.
 //!
 //! For each crate, every `crate::a::b` and `super::x` path in the code (not
 //! in comments) is an edge from the module that writes it to the module it
@@ -336,4 +339,325 @@ fn the_scanner_finds_a_planted_cycle() {
     );
     assert_eq!(circles(root), vec![vec!["a".to_string(), "b".to_string()]]);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The layer table of `### Inside KRATE` in docs/ARCHITECTURE.md: each row's
+/// layer number and its modules (the backticked words of its second cell).
+fn documented_layers(doc: &str, krate: &str) -> Vec<(usize, Vec<String>)> {
+    let heading = format!("### Inside {krate}\n");
+    let Some(at) = doc.find(&heading) else {
+        return Vec::new();
+    };
+    let body = &doc[at + heading.len()..];
+    let body = &body[..body.find("\n#").unwrap_or(body.len())];
+    body.lines()
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            let layer = cells.get(1)?.parse::<usize>().ok()?;
+            let mods = cells
+                .get(2)?
+                .split('`')
+                .skip(1)
+                .step_by(2)
+                .map(str::to_string)
+                .collect();
+            Some((layer, mods))
+        })
+        .collect()
+}
+
+/// What breaks the table `layers` in the crate at `src`: a top-level module
+/// the table lacks or names twice, a name with no module, and every use of a
+/// module of the same or a higher layer (with the file that makes it).
+fn layer_violations(src: &Path, layers: &[(usize, Vec<String>)]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut layer_of: BTreeMap<&str, usize> = BTreeMap::new();
+    for (n, mods) in layers {
+        for m in mods {
+            if layer_of.insert(m, *n).is_some() {
+                out.push(format!("`{m}` is in the table twice"));
+            }
+        }
+    }
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    let modules: BTreeSet<Module> = files.iter().map(|f| module_of(src, f)).collect();
+    let top: BTreeSet<&str> = modules
+        .iter()
+        .filter_map(|m| m.first().map(String::as_str))
+        .collect();
+    for m in &top {
+        if !layer_of.contains_key(m) {
+            out.push(format!("module `{m}` is in no layer of the table"));
+        }
+    }
+    for m in layer_of.keys() {
+        if !top.contains(m) {
+            out.push(format!("the table names `{m}`, which is no module"));
+        }
+    }
+    for f in &files {
+        let from = module_of(src, f);
+        let Some(a) = from.first() else { continue };
+        let text = std::fs::read_to_string(f).expect("readable source");
+        for (_, p) in paths(&code(&text)) {
+            let Some(to) = resolve(&from, &p, &modules) else {
+                continue;
+            };
+            let Some(b) = to.first() else { continue };
+            if a == b {
+                continue;
+            }
+            if let (Some(la), Some(lb)) = (layer_of.get(a.as_str()), layer_of.get(b.as_str())) {
+                if lb >= la {
+                    let file = f.strip_prefix(src).unwrap_or(f).display();
+                    out.push(format!(
+                        "`{a}` (layer {la}) uses `{b}` (layer {lb}) in {file}: `{}`",
+                        p.join("::")
+                    ));
+                }
+            }
+        }
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// The crates with a layer table, and their sources.
+const LAYERED: &[(&str, &str)] = &[("hil-engine", "hil-engine"), ("hil-report", "hil-report")];
+
+#[test]
+fn every_module_uses_only_modules_of_lower_layers_as_the_architecture_says() {
+    let doc = std::fs::read_to_string(Path::new(ROOT).join("docs/ARCHITECTURE.md"))
+        .expect("docs/ARCHITECTURE.md");
+    let mut found = Vec::new();
+    for (name, dir) in LAYERED {
+        let layers = documented_layers(&doc, name);
+        assert!(
+            layers.len() >= 3,
+            "docs/ARCHITECTURE.md has no layer table under `### Inside {name}`"
+        );
+        for v in layer_violations(&Path::new(ROOT).join(dir).join("src"), &layers) {
+            found.push(format!("{name}: {v}"));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "the code and docs/ARCHITECTURE.md's layers disagree:\n{}",
+        found.join("\n")
+    );
+}
+
+#[test]
+fn a_planted_upward_import_breaks_the_layers() {
+    let dir = std::env::temp_dir().join(format!("modlayers-{}", std::process::id()));
+    let src = dir.join("src");
+    std::fs::create_dir_all(src.join("high")).unwrap();
+    std::fs::write(src.join("lib.rs"), "mod low;\nmod mid;\nmod high;\n").unwrap();
+    std::fs::write(src.join("low.rs"), "pub struct L;\n").unwrap();
+    std::fs::write(src.join("mid.rs"), "use crate::low::L;\n").unwrap();
+    std::fs::write(src.join("high/mod.rs"), "mod part;\n").unwrap();
+    std::fs::write(src.join("high/part.rs"), "use crate::{low::L, mid};\n").unwrap();
+    let doc = "### Inside toy\n\n| layer | modules | holds |\n|---|---|---|\n\
+               | 1 | `low` | |\n| 2 | `mid` | |\n| 3 | `high` | |\n\n## Next\n";
+    let layers = documented_layers(doc, "toy");
+    assert_eq!(layers.len(), 3);
+    assert_eq!(layer_violations(&src, &layers), Vec::<String>::new());
+    // The plant: the lowest module reaches up to the highest.
+    std::fs::write(src.join("low.rs"), "pub struct L(crate::high::H);\n").unwrap();
+    assert_eq!(
+        layer_violations(&src, &layers),
+        ["`low` (layer 1) uses `high` (layer 3) in low.rs: `high::H`"]
+    );
+    // Two modules of one layer may not use each other either.
+    std::fs::write(src.join("low.rs"), "pub struct L;\n").unwrap();
+    let flat = documented_layers(
+        "### Inside toy\n| 1 | `low`, `mid` | |\n| 2 | `high` | |\n",
+        "toy",
+    );
+    assert_eq!(
+        layer_violations(&src, &flat),
+        ["`mid` (layer 1) uses `low` (layer 1) in mid.rs: `low::L`"]
+    );
+    // A module the table forgets, and a name that is no module.
+    let missing = documented_layers("### Inside toy\n| 1 | `low`, `gone` | |\n", "toy");
+    let v = layer_violations(&src, &missing);
+    assert!(
+        v.contains(&"module `mid` is in no layer of the table".to_string()),
+        "{v:?}"
+    );
+    assert!(
+        v.contains(&"the table names `gone`, which is no module".to_string()),
+        "{v:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The "knows" column of the crate table: package name -> the crates of ours it names.
+fn documented_knows(doc: &str) -> BTreeMap<String, BTreeSet<String>> {
+    let at = doc
+        .find("| crate | what it is | knows |")
+        .expect("the crate table");
+    doc[at..]
+        .lines()
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            let name = cells.get(1)?.split('`').nth(1)?.to_string();
+            let knows = cells.get(3)?;
+            if *knows == "everything" {
+                return None;
+            }
+            let ours: BTreeSet<String> = knows
+                .split('`')
+                .skip(1)
+                .step_by(2)
+                // A crate's name, not a file or a type named beside it.
+                .filter(|w| w.chars().all(|c| c.is_ascii_lowercase() || c == '-'))
+                .map(str::to_string)
+                .collect();
+            Some((name, ours))
+        })
+        .collect()
+}
+
+#[test]
+fn each_crate_knows_exactly_what_the_crate_table_says() {
+    let doc = std::fs::read_to_string(Path::new(ROOT).join("docs/ARCHITECTURE.md"))
+        .expect("docs/ARCHITECTURE.md");
+    let table = documented_knows(&doc);
+    assert!(table.len() >= 7, "the crate table: {table:?}");
+    let ws: toml::Table = std::fs::read_to_string(Path::new(ROOT).join("Cargo.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let mut dirs: Vec<String> = ws["workspace"]["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m.as_str().unwrap().to_string())
+        .collect();
+    dirs.push("controller/firmware/core".into());
+    let mut found = Vec::new();
+    let mut checked = 0;
+    for d in dirs {
+        let manifest: toml::Table =
+            std::fs::read_to_string(Path::new(ROOT).join(&d).join("Cargo.toml"))
+                .unwrap()
+                .parse()
+                .unwrap();
+        let name = manifest["package"]["name"].as_str().unwrap().to_string();
+        let Some(want) = table.get(&name) else {
+            continue;
+        };
+        checked += 1;
+        let mut have = BTreeSet::new();
+        let mut deps = vec![manifest.get("dependencies")];
+        if let Some(t) = manifest.get("target").and_then(|t| t.as_table()) {
+            deps.extend(t.values().map(|v| v.get("dependencies")));
+        }
+        for table in deps.into_iter().flatten().filter_map(|t| t.as_table()) {
+            for (dep, spec) in table {
+                if spec.get("path").is_some() {
+                    have.insert(dep.clone());
+                }
+            }
+        }
+        if &have != want {
+            found.push(format!(
+                "{name}: Cargo.toml's path dependencies {have:?}, the table says {want:?}"
+            ));
+        }
+    }
+    assert!(checked >= 7, "only {checked} crates of the table found");
+    assert!(found.is_empty(), "{}", found.join("\n"));
+}
+
+/// The non-test code of a file: everything before its `#[cfg(test)]` (this
+/// code base keeps its unit tests at the end of a file), comments removed.
+fn non_test_code(text: &str) -> String {
+    code(&text[..text.find("#[cfg(test)]").unwrap_or(text.len())])
+}
+
+/// The string literals of a list written as `["a", "b", ...]` or as
+/// `name: "a"` fields in `text` after `from`.
+fn quoted_after(text: &str, from: &str, until: &str) -> Vec<String> {
+    let at = text.find(from).unwrap_or_else(|| panic!("no {from:?}"));
+    let rest = &text[at + from.len()..];
+    let rest = &rest[..rest.find(until).unwrap_or(rest.len())];
+    rest.split('"')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect()
+}
+
+/// The names of `names` that `text` writes as string literals.
+fn written<'a>(text: &str, names: &'a [String]) -> Vec<&'a String> {
+    names
+        .iter()
+        .filter(|n| text.contains(&format!("\"{n}\"")))
+        .collect()
+}
+
+#[test]
+fn each_list_of_names_is_written_in_its_one_place() {
+    // The facts docs/ARCHITECTURE.md's "Facts listed once" says are held
+    // once, each list read from its one place. A file elsewhere that writes
+    // three of a list's names (or all, for a shorter list) as string
+    // literals, outside its tests, holds a copy of the list.
+    let read = |p: &str| std::fs::read_to_string(Path::new(ROOT).join(p)).expect(p);
+    let firmware = "hil-engine/src/transport/firmware.rs";
+    let machines: Vec<String> = quoted_after(&read(firmware), "pub const MACHINES", "];")
+        .into_iter()
+        .filter(|s| read(firmware).contains(&format!("name: \"{s}\"")))
+        .collect();
+    assert_eq!(machines.len(), 4, "the QEMU machines: {machines:?}");
+    // A planted copy is seen; a comment or a test module is not code.
+    let planted = "const M: [&str; 3] = [\"mps2-an386\", \"mps2-an385\", \"virt\"];";
+    assert_eq!(written(&non_test_code(planted), &machines).len(), 3);
+    let hidden = format!("// {planted}\n#[cfg(test)]\nmod tests {{ {planted} }}");
+    assert!(written(&non_test_code(&hidden), &machines).is_empty());
+    let config = "controller/src/config.rs";
+    let mut facts = vec![(firmware, "the QEMU machines", machines)];
+    for (what, ty) in [
+        ("the gaits", "Gait"),
+        ("the trajectories", "Trajectory"),
+        ("the time origins", "TimeOrigin"),
+    ] {
+        let text = read(config);
+        let at = text
+            .find(&format!("impl {ty} {{"))
+            .unwrap_or_else(|| panic!("impl {ty}"));
+        let names = quoted_after(&text[at..], "pub const NAMES", "];");
+        assert!(names.len() >= 2, "{what}: {names:?}");
+        facts.push((config, what, names));
+    }
+    let mut found = Vec::new();
+    for krate in CRATES {
+        let mut files = Vec::new();
+        rust_files(&Path::new(ROOT).join(krate).join("src"), &mut files);
+        for f in files {
+            let rel = f
+                .strip_prefix(Path::new(ROOT).join("."))
+                .unwrap_or(&f)
+                .to_string_lossy()
+                .into_owned();
+            let text = non_test_code(&std::fs::read_to_string(&f).unwrap());
+            for (place, what, names) in &facts {
+                if rel.ends_with(place) {
+                    continue;
+                }
+                let written = written(&text, names);
+                if written.len() >= names.len().min(3) {
+                    found.push(format!(
+                        "{rel} writes {what} {written:?} again (their place: {place})"
+                    ));
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "{}", found.join("\n"));
 }

@@ -275,8 +275,8 @@ pub const KEYS: &[Key] = &[
     key("faults", "stall_from_s", num(0.0, 1e6), N(0.0), "s", "when the plant stalls (sends nothing, does not advance)"),
     key("faults", "stall_duration_s", num(0.0, 1e6), N(0.0), "s", "for how long (0: no stall)"),
     // [qemu]: the emulated firmware.
-    key("qemu", "machine", Kind::Word(crate::transport::firmware::MACHINE_NAMES), T("mps2-an386"), "",
-        "the emulated machine and processor of --transport qemu (mps2-an386: Cortex-M4F; mps2-an385: Cortex-M3, no FPU; mps2-an505: Cortex-M33; virt: RISC-V rv32imac, no FPU)"),
+    key("qemu", "machine", Kind::Word(crate::transport::firmware::MACHINE_NAMES), T(crate::transport::firmware::MACHINES[0].name), "",
+        "the emulated machine and processor of --transport qemu (each one's processor: README, \"Processors in the loop\"; the first is the default)"),
     key("qemu", "firmware", Kind::Text("a path to an ELF image"), T(""), "",
         "the firmware image --transport qemu runs (empty: HIL_FIRMWARE, else built from the source tree for the machine)"),
 ];

@@ -186,7 +186,10 @@ fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {
         return Err(ConfigError::value(
             "qemu.firmware",
             format!("{firmware:?}"),
-            "an ELF image of the firmware that exists (no such file; build one with `hil firmware build --board mps2-an386` in a source checkout)",
+            format!(
+                "an ELF image of the firmware that exists (no such file; build one with `hil firmware build --board {}` in a source checkout)",
+                machine.name
+            ),
         ));
     }
     let path = std::path::absolute(&path).unwrap_or(path);

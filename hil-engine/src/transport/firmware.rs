@@ -96,7 +96,15 @@ pub const MACHINES: &[QemuMachine] = &[
 ];
 
 /// The machines' names, in the order of [`MACHINES`] (the config's choices).
-pub const MACHINE_NAMES: &[&str] = &["mps2-an386", "mps2-an385", "mps2-an505", "virt"];
+pub const MACHINE_NAMES: &[&str] = &{
+    let mut names = [""; MACHINES.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = MACHINES[i].name;
+        i += 1;
+    }
+    names
+};
 
 /// The default machine (`mps2-an386`).
 pub fn default_machine() -> &'static QemuMachine {

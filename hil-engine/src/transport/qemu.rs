@@ -26,11 +26,6 @@ use std::process::{Child, Command, Stdio};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
-/// The default machine's emulator program unless `HIL_QEMU` names another.
-pub const QEMU: &str = "qemu-system-arm";
-/// How to install it on Debian/Ubuntu (CI's kind of machine).
-pub const QEMU_INSTALL: &str = "apt-get install -y --no-install-recommends qemu-system-arm";
-
 /// How to install machine `m`'s emulator on Debian/Ubuntu.
 pub fn install_command(m: &QemuMachine) -> String {
     format!("apt-get install -y --no-install-recommends {}", m.package)

@@ -3,6 +3,7 @@
 //! in parallel threads, each into its own folder.
 
 use crate::ticks::Ticks;
+use controller::config::Trajectory;
 use hil_engine::config::{self, RunConfig};
 use hil_engine::log::columns::LegCol;
 use hil_engine::run::{self, RunOptions};
@@ -88,7 +89,7 @@ pub(crate) fn paper(
         ("run", "duration_s", Value::Float(PAPER_DURATION_S)),
         ("locomotion", "gait", s("wg")),
         ("locomotion", "duty_factor", Value::Float(0.5)),
-        ("locomotion", "trajectory", s("cycloid")),
+        ("locomotion", "trajectory", s(Trajectory::Cycloid.name())),
         // The paper's clock: its text's event times fit leg 1 touching down
         // at t = 0 (docs/MODEL.md section 3.5).
         ("locomotion", "time_origin", s("touchdown")),
@@ -123,12 +124,12 @@ pub fn paper_experiments() -> Vec<Experiment> {
         paper(
             "wg-sine-printed-ideal",
             "WG, beta 0.5, sinusoid (1b) with its printed x (reading B, horizontal at contact), ideal joints, non-linear ground",
-            &[("locomotion", "trajectory", s("sine-printed"))],
+            &[("locomotion", "trajectory", s(Trajectory::SinePrinted.name()))],
         ),
         paper(
             "wg-sine-ideal",
             "WG, beta 0.5, sinusoid (1b) y with the cycloid's x (reading A), ideal joints, non-linear ground",
-            &[("locomotion", "trajectory", s("sine"))],
+            &[("locomotion", "trajectory", s(Trajectory::Sine.name()))],
         ),
         paper(
             "wg-linear-ideal",
@@ -185,7 +186,10 @@ pub fn gait_experiments() -> Vec<Experiment> {
             &[("locomotion", "duty_factor", Value::Float(beta))],
         ));
     }
-    for gait in ["ephc", "epfc", "bw", "bephc", "bepfc"] {
+    let others = controller::config::Gait::ALL
+        .into_iter()
+        .filter(|g| *g != controller::config::Gait::Wg);
+    for gait in others.map(controller::config::Gait::name) {
         out.push(paper(
             &gait_name(gait, 0.5),
             &format!(
