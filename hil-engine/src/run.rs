@@ -5,8 +5,6 @@ use crate::error::HilError;
 
 use crate::faults::FaultInjector;
 use crate::log::candump::CandumpWriter;
-use crate::log::csv::{CsvWriter, Writer};
-use crate::log::mcap::McapLog;
 use crate::log::rows::RowLogs;
 use crate::log::summary::Stats;
 use crate::plant_node::PlantNode;
@@ -96,6 +94,8 @@ pub struct RunOptions {
     pub force: bool,
     /// Time the lockstep loop by phase ([`RunOutcome::phases`], `hil bench`).
     pub phases: bool,
+    /// Log formats of the caller's written beside `run.log`'s (their files in `out`).
+    pub extra_logs: Vec<crate::log::rows::LogFormat>,
 }
 
 /// The outcome of a run whose logs were written.
@@ -315,13 +315,8 @@ pub fn run_over(
     };
     let port = wire.port();
     let n = cfg.legs.len();
-    // Lockstep: format on a second core; real time: keep that core for the controllers.
-    let csv_writer = match cfg.run.mode {
-        Mode::Lockstep => Writer::Thread,
-        Mode::Realtime => Writer::Inline,
-    };
-    let log = cfg.run.log;
-    let csv = if log.csv {
+    let log = &cfg.run.log;
+    if log.has(crate::log::csv::FORMAT.name) {
         let schema = opts.out.join("ticks.schema.json");
         std::fs::write(
             &schema,
@@ -330,32 +325,27 @@ pub fn run_over(
                 + "\n",
         )
         .map_err(|e| HilError::io(schema.display().to_string(), e))?;
-        Some(CsvWriter::create(
-            &opts.out.join("ticks.csv"),
-            &crate::log::columns::header(n),
-            csv_writer,
-        )?)
-    } else {
-        None
-    };
+    }
     let mut bus = CandumpWriter::create(&opts.out.join("bus.log"))?;
-    let mcap = if log.mcap {
-        let mut attachments = Vec::new();
-        for name in ["config.toml", "resolved.toml"] {
-            let p = opts.out.join(name);
-            let data = std::fs::read(&p).map_err(|e| HilError::io(p.display().to_string(), e))?;
-            attachments.push((name.to_string(), data));
-        }
-        bus.keep_frames();
-        let links = cfg.legs[0].link_lengths.map(f64::from);
-        Some(McapLog::create(
-            &opts.out.join("run.mcap"),
-            n,
-            links,
-            attachments,
-        )?)
+    let mut formats = log.formats();
+    formats.extend(opts.extra_logs.iter().copied());
+    let header = crate::log::columns::header(n);
+    let kinds = crate::log::columns::kinds(n);
+    let ctx = crate::log::rows::Context {
+        dir: &opts.out,
+        path: PathBuf::new(),
+        legs: n,
+        header: &header,
+        kinds: &kinds,
+        links: cfg.legs[0].link_lengths.map(f64::from),
+    };
+    // Lockstep: write on a second core; real time: keep that core for the
+    // controllers (a format that can writes on the loop's thread).
+    let inline = cfg.run.mode == Mode::Realtime;
+    let rows = if formats.is_empty() {
+        RowLogs::hash_only(kinds.len(), cfg.run.log_rate)
     } else {
-        None
+        RowLogs::open(&formats, &ctx, inline, cfg.run.log_rate, &mut bus)?
     };
     let plant_log = match cfg.run.plant_log {
         Some(leg) => Some(crate::log::plant::PlantLog::create(
@@ -365,7 +355,7 @@ pub fn run_over(
         None => None,
     };
     let mut sinks = Sinks {
-        rows: RowLogs::new(csv, mcap, cfg.run.log_rate),
+        rows,
         bus,
         plant: plant_log,
     };
@@ -442,15 +432,13 @@ pub fn run_over(
         p.finish()?;
     }
     let bus_frames = sinks.bus.frames();
-    let csv_busy = sinks.rows.csv.as_ref().map(|c| c.busy());
-    let mcap_busy = sinks.rows.mcap.as_ref().map(|m| m.busy());
-    let sha = match sinks.rows.csv.take() {
-        Some(csv) => csv.finish()?,
-        None => String::new(),
-    };
-    if let Some(m) = &mut sinks.rows.mcap {
-        m.drain(&mut sinks.bus)?;
-    }
+    // Every row written (the wall time includes the logging); ticks.csv's hash.
+    let reports = sinks.rows.flush(&mut sinks.bus)?;
+    let sha = reports
+        .iter()
+        .find(|(name, _)| *name == crate::log::csv::FORMAT.name)
+        .and_then(|(_, r)| r.sha256.clone())
+        .unwrap_or_default();
     // After the last row is written: the figure includes the logging.
     let wall = started.elapsed().as_secs_f64();
     #[cfg(unix)]
@@ -471,7 +459,7 @@ pub fn run_over(
         energy0,
     );
     summary.realtime = realtime;
-    summary.log = log.word().into();
+    summary.log = log.word();
     summary.log_rate = cfg.run.log_rate;
     summary.rows_hash = sinks.rows.rows_hash();
     if cfg.faults.active() {
@@ -497,9 +485,10 @@ pub fn run_over(
         Ok(f) => Firmware::Figures(f),
         Err(error) => Firmware::Error { error },
     });
-    if let Some(m) = sinks.rows.mcap.take() {
-        m.finish(&mut sinks.bus, crate::log::mcap::summary_metadata(&summary))?;
-    }
+    sinks.rows.finish(
+        &mut sinks.bus,
+        &crate::log::mcap::summary_metadata(&summary),
+    )?;
     let path = opts.out.join("summary.json");
     std::fs::write(&path, summary.to_json())
         .map_err(|e| HilError::io(path.display().to_string(), e))?;
@@ -527,8 +516,8 @@ pub fn run_over(
     };
     let phases = end.times.map(|mut t| {
         t.controllers = link_inproc.and_then(|h| h.tick_time()).unwrap_or_default();
-        t.csv_writer = csv_busy.map(|b| b.total()).unwrap_or_default();
-        t.mcap_writer = mcap_busy.map(|b| b.total()).unwrap_or_default();
+        t.csv_writer = sinks.rows.busy("csv").unwrap_or_default();
+        t.mcap_writer = sinks.rows.busy("mcap").unwrap_or_default();
         t
     });
     Ok(RunOutcome {

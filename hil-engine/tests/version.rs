@@ -47,6 +47,7 @@ fn legs_of_another_protocol_version_are_refused_naming_both_versions() {
         let opts = hil_engine::run::RunOptions {
             force: false,
             phases: false,
+            extra_logs: Vec::new(),
             out,
             progress: None,
             spawn_controllers: false,

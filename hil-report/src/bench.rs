@@ -163,6 +163,7 @@ fn timed_run(
     let ro = RunOptions {
         force: false,
         phases,
+        extra_logs: Vec::new(),
         out: dir,
         progress: None,
         spawn_controllers: true,

@@ -48,6 +48,7 @@ fn inproc_hash(out: &Path) -> String {
     let opts = hil_engine::run::RunOptions {
         force: false,
         phases: false,
+        extra_logs: Vec::new(),
         out: out.to_path_buf(),
         progress: None,
         spawn_controllers: true,

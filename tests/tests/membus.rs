@@ -317,6 +317,7 @@ fn opts(out: &Path) -> hil_engine::run::RunOptions {
     hil_engine::run::RunOptions {
         force: false,
         phases: false,
+        extra_logs: Vec::new(),
         out: out.to_path_buf(),
         progress: None,
         spawn_controllers: true,

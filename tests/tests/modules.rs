@@ -412,8 +412,8 @@ fn layer_violations(src: &Path, layers: &[(usize, Vec<String>)]) -> Vec<String> 
                 if lb >= la {
                     let file = f.strip_prefix(src).unwrap_or(f).display();
                     out.push(format!(
-                        "`{a}` (layer {la}) uses `{b}` (layer {lb}) in {file}: `{}`",
-                        p.join("::")
+                        "`{a}` (layer {la}) uses `{b}` (layer {lb}) in {file}: `crate::{}`",
+                        to.join("::")
                     ));
                 }
             }
@@ -468,7 +468,7 @@ fn a_planted_upward_import_breaks_the_layers() {
     std::fs::write(src.join("low.rs"), "pub struct L(crate::high::H);\n").unwrap();
     assert_eq!(
         layer_violations(&src, &layers),
-        ["`low` (layer 1) uses `high` (layer 3) in low.rs: `high::H`"]
+        ["`low` (layer 1) uses `high` (layer 3) in low.rs: `crate::high`"]
     );
     // Two modules of one layer may not use each other either.
     std::fs::write(src.join("low.rs"), "pub struct L;\n").unwrap();
@@ -478,7 +478,7 @@ fn a_planted_upward_import_breaks_the_layers() {
     );
     assert_eq!(
         layer_violations(&src, &flat),
-        ["`mid` (layer 1) uses `low` (layer 1) in mid.rs: `low::L`"]
+        ["`mid` (layer 1) uses `low` (layer 1) in mid.rs: `crate::low`"]
     );
     // A module the table forgets, and a name that is no module.
     let missing = documented_layers("### Inside toy\n| 1 | `low`, `gone` | |\n", "toy");

@@ -42,6 +42,8 @@ pub enum Kind {
     Word(&'static [&'static str]),
     /// Text checked by its reader; what it is.
     Text(&'static str),
+    /// `none`, or log formats of `log::FORMATS` separated by commas (`run.log`).
+    Logs,
 }
 
 impl Kind {
@@ -67,6 +69,14 @@ impl Kind {
             Kind::Flag => "true or false (or \"on\" / \"off\")".into(),
             Kind::Word(words) => format!("one of {}", words.join(", ")),
             Kind::Text(what) => what.into(),
+            Kind::Logs => {
+                let names: Vec<&str> = crate::log::FORMATS.iter().map(|f| f.name).collect();
+                format!(
+                    "none, or one or more of {} separated by commas, e.g. {}",
+                    names.join(", "),
+                    names.join(",")
+                )
+            }
         }
     }
 }
@@ -231,7 +241,7 @@ pub const KEYS: &[Key] = &[
         "hil plant: how long to wait for every leg's controller to answer (0: as long as it takes)"),
     key("run", "expect_faults", Kind::Flag, F(false), "",
         "faults are expected (a fault-injection run): a run that ends faulted exits 0; its status still says faulted"),
-    key("run", "log", Kind::Word(&["csv", "mcap", "csv,mcap", "none"]), T("csv"), "",
+    key("run", "log", Kind::Logs, T("csv"), "",
         "the per-tick logs: ticks.csv (csv), run.mcap (mcap), both, or none (bus.log and summary.json are always written; docs/MCAP.md)"),
     key("run", "log_rate", int(1, 1_000_000), I(1), "tick",
         "write every Nth tick's row to ticks.csv and run.mcap (1: every tick); summary figures still use every tick"),

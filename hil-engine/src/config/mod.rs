@@ -90,7 +90,7 @@ pub struct RunSettings {
     /// spin). CAN and qemu links block for replies either way.
     pub wait: Wait,
     /// The per-tick logs written (`run.log`, default csv).
-    pub log: LogChoice,
+    pub log: Logs,
     /// Every how many ticks a row is logged (`run.log_rate`, default 1) [tick].
     pub log_rate: u32,
     /// The leg whose plant-rate signals go to `plant.csv` (`run.plant_log`,
@@ -98,24 +98,32 @@ pub struct RunSettings {
     pub plant_log: Option<u8>,
 }
 
-/// Which per-tick logs a run writes (`run.log`): `ticks.csv`, `run.mcap`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct LogChoice {
-    /// Write `ticks.csv`.
-    pub csv: bool,
-    /// Write `run.mcap`.
-    pub mcap: bool,
-}
+/// Which per-tick logs a run writes (`run.log`): the names of formats of
+/// [`crate::log::FORMATS`], in its order (none: only the rows' hash).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Logs(pub Vec<&'static str>);
 
-impl LogChoice {
-    /// The word of `run.log`: csv, mcap, csv,mcap or none.
-    pub const fn word(self) -> &'static str {
-        match (self.csv, self.mcap) {
-            (true, true) => "csv,mcap",
-            (true, false) => "csv",
-            (false, true) => "mcap",
-            (false, false) => "none",
+impl Logs {
+    /// The value of `run.log`: the names joined by commas, or `none`.
+    pub fn word(&self) -> String {
+        if self.0.is_empty() {
+            "none".into()
+        } else {
+            self.0.join(",")
         }
+    }
+
+    /// Whether the run writes the format named `name`.
+    pub fn has(&self, name: &str) -> bool {
+        self.0.contains(&name)
+    }
+
+    /// The formats, in their order.
+    pub fn formats(&self) -> Vec<crate::log::rows::LogFormat> {
+        self.0
+            .iter()
+            .filter_map(|n| crate::log::format(n).copied())
+            .collect()
     }
 }
 
@@ -200,6 +208,13 @@ fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {
 }
 
 impl RunConfig {
+    /// The expected size of each log `run.log` chooses: (file, bytes),
+    /// estimated before the run from the columns (each format's estimate).
+    pub fn expected_log_sizes(&self) -> Vec<(&'static str, u64)> {
+        let rows = f64::from(self.ticks()).div_euclid(f64::from(self.run.log_rate.max(1))) + 1.0;
+        crate::log::expected_sizes(&self.run.log.formats(), rows, self.legs.len())
+    }
+
     /// Number of control ticks of the run.
     pub fn ticks(&self) -> u32 {
         (self.run.duration_s * self.control_rate_hz()).round() as u32
@@ -611,24 +626,7 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         "sleep" => Wait::Sleep,
         _ => Wait::Spin,
     };
-    let log = match r.word("log")? {
-        "csv,mcap" => LogChoice {
-            csv: true,
-            mcap: true,
-        },
-        "mcap" => LogChoice {
-            csv: false,
-            mcap: true,
-        },
-        "none" => LogChoice {
-            csv: false,
-            mcap: false,
-        },
-        _ => LogChoice {
-            csv: true,
-            mcap: false,
-        },
-    };
+    let log = Logs(r.logs("log")?);
     let log_rate = r.integer("log_rate")? as u32;
     let plant_log = u8::try_from(r.integer("plant_log")?)
         .ok()

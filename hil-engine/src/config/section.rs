@@ -164,6 +164,48 @@ impl<'a> Section<'a> {
         }
     }
 
+    /// The log formats a `run.log`-like key names, in `log::FORMATS`' order
+    /// (none for `none`); a format unknown or named twice is refused, with
+    /// the closest name.
+    pub fn logs(&mut self, name: &'static str) -> Result<Vec<&'static str>, ConfigError> {
+        let (k, v) = self.raw(name);
+        let (Kind::Logs, DefaultValue::Text(default)) = (k.kind, k.default) else {
+            panic!("{}.{name} is not a log-list key", self.name);
+        };
+        let given = match v {
+            None => default,
+            Some(v) => v.as_str().ok_or_else(|| self.err(k, v))?,
+        };
+        if given == "none" {
+            return Ok(Vec::new());
+        }
+        let names = || crate::log::FORMATS.iter().map(|f| f.name);
+        let mut seen = Vec::new();
+        for part in given.split(',').map(str::trim) {
+            match names().find(|n| *n == part) {
+                Some(n) if !seen.contains(&n) => seen.push(n),
+                found => {
+                    let v = v
+                        .cloned()
+                        .unwrap_or_else(|| toml::Value::String(given.into()));
+                    let mut e = self.err(k, &v);
+                    if let ConfigError::Value { allowed, .. } = &mut e {
+                        match (found, keys::closest(part, names())) {
+                            (Some(n), _) => *allowed = format!("{allowed} ({n} is named twice)"),
+                            (None, Some(s)) => {
+                                *allowed =
+                                    format!("{allowed} (no format {part:?}; did you mean {s}?)")
+                            }
+                            (None, None) => *allowed = format!("{allowed} (no format {part:?})"),
+                        }
+                    }
+                    return Err(e);
+                }
+            }
+        }
+        Ok(names().filter(|n| seen.contains(n)).collect())
+    }
+
     /// Text, checked by the caller.
     pub fn text(&mut self, name: &'static str) -> Result<String, ConfigError> {
         let (k, v) = self.raw(name);

@@ -6,8 +6,8 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// A CAN frame as `bus.log` logged it.
-#[derive(Clone, Copy)]
-pub(crate) struct TapFrame {
+#[derive(Debug, Clone, Copy)]
+pub struct TapFrame {
     /// The frame's time [ns] (bus.log's time, before its rounding to us).
     pub t_ns: u64,
     /// Index into the interface names.

@@ -217,6 +217,16 @@ pub fn info_of(name: &str) -> Option<ColumnInfo> {
     }
 }
 
+/// Each column's kind for `n` legs, in file order.
+pub fn kinds(n: usize) -> Vec<Cell> {
+    let legs = (0..n).flat_map(|_| LEG.iter());
+    BODY.iter()
+        .chain(legs)
+        .chain(TAIL)
+        .map(|c| c.cell)
+        .collect()
+}
+
 /// The column names of `ticks.csv` for `n` legs, in file order.
 pub fn header(n: usize) -> Vec<String> {
     let mut h: Vec<String> = BODY.iter().map(|c| c.name.to_string()).collect();

@@ -15,20 +15,13 @@
 //! nanoseconds, so a lockstep run's file is the same byte for byte.
 
 use crate::error::HilError;
-use crate::log::candump::{nanos, CandumpWriter, TapFrame};
+use crate::log::candump::{nanos, TapFrame};
 use crate::log::columns::{self, Cell as Kind, ColumnInfo, LegCol};
+use crate::log::rows::{Batch, Context, LogFormat, Opened, Report, RowSink, Rows, Value};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender};
-use std::thread::JoinHandle;
-
-/// Rows handed to the writer thread at a time.
-const BATCH_ROWS: usize = 100;
-
-/// Batches in flight before the loop waits for the writer (bounds memory).
-const BATCHES_IN_FLIGHT: usize = 8;
 
 /// The protobuf file all schemas are in.
 const PROTO_FILE: &str = "hil.proto";
@@ -36,215 +29,49 @@ const PROTO_FILE: &str = "hil.proto";
 /// Uncompressed bytes of a chunk before it is compressed and written.
 const CHUNK_BYTES: u64 = 1 << 20;
 
-/// One cell of a row, as the loop produced it.
-#[derive(Clone, Copy)]
-enum Cell {
-    F64(f64),
-    F32(f32),
-    Int(u64),
-}
+/// `run.mcap` in [`super::FORMATS`].
+pub const FORMAT: LogFormat = LogFormat {
+    name: "mcap",
+    file: "run.mcap",
+    wants_frames: true,
+    inline: false,
+    open,
+    expected_bytes,
+};
 
-/// What the writer thread is sent, in file order.
-enum Job {
-    /// Whole rows, the frames logged with them and the interface names so far.
-    Batch {
-        cells: Vec<Cell>,
-        frames: Vec<TapFrame>,
-        ifaces: Vec<String>,
-    },
-    /// Answer once everything before is written.
-    Barrier(Sender<()>),
-    /// The summary's metadata record; the file is then finished.
-    Finish(BTreeMap<String, String>),
-}
-
-/// The loop's side of `run.mcap`.
-pub struct McapLog {
-    cells: Vec<Cell>,
-    rows: usize,
-    columns: usize,
-    in_row: usize,
-    frames: Vec<TapFrame>,
-    jobs: Option<SyncSender<Job>>,
-    writer: Option<JoinHandle<Result<(), HilError>>>,
-    busy: super::Busy,
-}
-
-impl McapLog {
-    /// Creates `path` for a run with `legs` legs of link lengths `links`
-    /// [m] (L_i1, L_i2: the scene's knees), attaches `attachments` (name,
-    /// bytes) and starts the writer thread.
-    pub fn create(
-        path: &Path,
-        legs: usize,
-        links: [f64; 2],
-        attachments: Vec<(String, Vec<u8>)>,
-    ) -> Result<Self, HilError> {
-        let file = File::create(path).map_err(|e| HilError::io(path.display().to_string(), e))?;
-        let mut sink = Sink::open(path, BufWriter::with_capacity(1 << 20, file), legs, links)?;
-        for (name, data) in attachments {
-            sink.attach(&name, &data)?;
-        }
-        let (tx, rx) = sync_channel::<Job>(BATCHES_IN_FLIGHT);
-        let loop_cpu = crate::os::affinity::current();
-        let busy = super::Busy::default();
-        let thread_busy = busy.clone();
-        let handle = std::thread::Builder::new()
-            .name("run.mcap".into())
-            .spawn(move || {
-                if let Some(cpu) = loop_cpu {
-                    crate::os::affinity::start_off(cpu);
-                }
-                sink.serve(rx, &thread_busy)
-            })
-            .map_err(|e| HilError::io("starting the run.mcap writer thread", e))?;
-        let columns = columns::BODY.len() + legs * columns::LEG.len() + columns::TAIL.len();
-        Ok(Self {
-            cells: Vec::with_capacity(BATCH_ROWS * columns),
-            rows: 0,
-            columns,
-            in_row: 0,
-            frames: Vec::new(),
-            jobs: Some(tx),
-            writer: Some(handle),
-            busy,
+/// Protobuf's sizes per tick plus MCAP's record and index bytes, before
+/// compression, with two CAN frames per leg per tick.
+fn expected_bytes(rows: f64, legs: usize) -> u64 {
+    // A message record (31 bytes) and its index entry (16); a field's tag.
+    let record = 31.0 + 16.0;
+    let fields: f64 = columns::kinds(legs)
+        .into_iter()
+        .map(|k| match k {
+            Kind::F64 => 10.0,
+            Kind::F32 => 6.0,
+            Kind::Int | Kind::Flag | Kind::Code => 3.0,
         })
-    }
-
-    /// The writer thread's busy time.
-    pub fn busy(&self) -> super::Busy {
-        self.busy.clone()
-    }
-
-    fn cell(&mut self, c: Cell) {
-        self.cells.push(c);
-        self.in_row += 1;
-    }
-
-    /// Appends an f64 cell.
-    pub fn f64(&mut self, x: f64) {
-        self.cell(Cell::F64(x));
-    }
-
-    /// Appends an f32 cell.
-    pub fn f32(&mut self, x: f32) {
-        self.cell(Cell::F32(x));
-    }
-
-    /// Appends an integer cell.
-    pub fn int(&mut self, x: u64) {
-        self.cell(Cell::Int(x));
-    }
-
-    /// Ends the row (a row of the wrong length is dropped) and takes the
-    /// frames `bus` logged since the last row; hands full batches over.
-    pub fn end_row(&mut self, bus: &mut CandumpWriter) -> Result<(), HilError> {
-        bus.take_tap(&mut self.frames);
-        if self.in_row != self.columns {
-            let cells = self.in_row;
-            self.cells.truncate(self.rows * self.columns);
-            self.in_row = 0;
-            return Err(HilError::RunFailed(format!(
-                "internal: run.mcap row has {cells} cells for {} columns; the row is dropped",
-                self.columns
-            )));
-        }
-        self.in_row = 0;
-        self.rows += 1;
-        if self.rows >= BATCH_ROWS {
-            self.hand_over(bus)?;
-        }
-        Ok(())
-    }
-
-    fn hand_over(&mut self, bus: &CandumpWriter) -> Result<(), HilError> {
-        self.cells.truncate(self.rows * self.columns);
-        self.in_row = 0;
-        self.rows = 0;
-        let cells = std::mem::replace(
-            &mut self.cells,
-            Vec::with_capacity(BATCH_ROWS * self.columns),
-        );
-        let frames = std::mem::take(&mut self.frames);
-        self.send(Job::Batch {
-            cells,
-            frames,
-            ifaces: bus.tap_ifaces().to_vec(),
-        })
-    }
-
-    fn send(&mut self, job: Job) -> Result<(), HilError> {
-        let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
-        if sent {
-            Ok(())
-        } else {
-            // The writer stopped: its own error says why.
-            Err(self.join().err().unwrap_or_else(|| {
-                HilError::RunFailed("internal: the run.mcap writer stopped".into())
-            }))
-        }
-    }
-
-    /// Hands over the rows and frames so far and waits until they are
-    /// written (a run's wall time then includes them).
-    pub fn drain(&mut self, bus: &mut CandumpWriter) -> Result<(), HilError> {
-        bus.take_tap(&mut self.frames);
-        self.hand_over(bus)?;
-        let (tx, rx) = channel();
-        self.send(Job::Barrier(tx))?;
-        if rx.recv().is_ok() {
-            Ok(())
-        } else {
-            Err(self.join().err().unwrap_or_else(|| {
-                HilError::RunFailed("internal: the run.mcap writer stopped".into())
-            }))
-        }
-    }
-
-    /// Writes the rest, the `summary` metadata record and the file's
-    /// summary section.
-    pub fn finish(
-        mut self,
-        bus: &mut CandumpWriter,
-        summary: BTreeMap<String, String>,
-    ) -> Result<(), HilError> {
-        bus.take_tap(&mut self.frames);
-        self.hand_over(bus)?;
-        self.send(Job::Finish(summary))?;
-        self.join()
-    }
-
-    fn join(&mut self) -> Result<(), HilError> {
-        self.jobs = None;
-        match self.writer.take().map(|w| w.join()) {
-            Some(Ok(result)) => result,
-            Some(Err(_)) => Err(HilError::RunFailed(
-                "internal: the run.mcap writer thread panicked".into(),
-            )),
-            None => Err(HilError::RunFailed(
-                "internal: the run.mcap writer already finished".into(),
-            )),
-        }
-    }
+        .sum();
+    let legs = legs as f64;
+    let per_tick = fields + record * (1.0 + 2.0 * legs) + 2.0 * legs * (record + 22.0);
+    (per_tick * rows) as u64
 }
 
-impl Drop for McapLog {
-    /// An early return (an error elsewhere) still leaves a complete file of
-    /// the rows logged, without the summary metadata.
-    fn drop(&mut self) {
-        if self.writer.is_some() {
-            self.cells.truncate(self.rows * self.columns);
-            let cells = std::mem::take(&mut self.cells);
-            let frames = std::mem::take(&mut self.frames);
-            let _ = self.send(Job::Batch {
-                cells,
-                frames,
-                ifaces: Vec::new(),
-            });
-            let _ = self.send(Job::Finish(BTreeMap::new()));
-            let _ = self.join();
-        }
+/// Creates the file, its schemas and channels, and attaches the run's
+/// `config.toml` and `resolved.toml`.
+fn open(ctx: &Context<'_>) -> Result<Opened, HilError> {
+    let path = &ctx.path;
+    let file = File::create(path).map_err(|e| HilError::io(path.display().to_string(), e))?;
+    let mut sink = Sink::open(path, BufWriter::with_capacity(1 << 20, file), ctx)?;
+    for name in ["config.toml", "resolved.toml"] {
+        let p = ctx.dir.join(name);
+        let data = std::fs::read(&p).map_err(|e| HilError::io(p.display().to_string(), e))?;
+        sink.attach(name, &data)?;
     }
+    Ok(Opened {
+        sink: Box::new(sink),
+        encoder: None,
+    })
 }
 
 /// Where a leg column's value goes.
@@ -268,6 +95,8 @@ struct Sink {
     scene: u16,
     /// L_i1 [m]: the knee is drawn from the hip, theta_i1 and L_i1.
     l1: f64,
+    /// Each column's kind, in file order.
+    kinds: Vec<Kind>,
     /// Rows seen so far (every [`SCENE_EVERY`]-th goes to the scene).
     rows_seen: usize,
     slots: Vec<Slot>,
@@ -300,13 +129,39 @@ fn is_reference(c: &ColumnInfo) -> bool {
     c.name.ends_with("_d")
 }
 
+impl RowSink for Sink {
+    fn write(&mut self, rows: Rows<'_>) -> Result<(), HilError> {
+        match rows {
+            Rows::Batch(b) => self.batch(b),
+            // No encoder: only batches come.
+            Rows::Encoded(..) => Err(HilError::RunFailed(
+                "internal: run.mcap was handed encoded rows".into(),
+            )),
+        }
+    }
+
+    fn flush(&mut self) -> Result<Report, HilError> {
+        // The rows taken are in the writer; the file is complete only once
+        // its summary section is written (`finish`).
+        Ok(Report::default())
+    }
+
+    fn finish(mut self: Box<Self>, meta: &BTreeMap<String, String>) -> Result<(), HilError> {
+        if !meta.is_empty() {
+            let m = mcap::records::Metadata {
+                name: "summary".into(),
+                metadata: meta.clone(),
+            };
+            self.w.write_metadata(&m).map_err(|e| self.err(e))?;
+        }
+        self.w.finish().map_err(|e| self.err(e))?;
+        Ok(())
+    }
+}
+
 impl Sink {
-    fn open(
-        path: &Path,
-        out: BufWriter<File>,
-        legs: usize,
-        links: [f64; 2],
-    ) -> Result<Self, HilError> {
+    fn open(path: &Path, out: BufWriter<File>, ctx: &Context<'_>) -> Result<Self, HilError> {
+        let (legs, links) = (ctx.legs, ctx.links);
         let err = |e: mcap::McapError| mcap_error(path, e);
         let opts = mcap::WriteOptions::new()
             .library(concat!("hil ", env!("CARGO_PKG_VERSION")))
@@ -380,6 +235,7 @@ impl Sink {
             can,
             scene,
             l1: links[0],
+            kinds: ctx.kinds.to_vec(),
             rows_seen: 0,
             slots,
             seq: 0,
@@ -403,35 +259,6 @@ impl Sink {
         self.w.attach(&a).map_err(|e| self.err(e))
     }
 
-    fn serve(mut self, jobs: Receiver<Job>, busy: &super::Busy) -> Result<(), HilError> {
-        let mut summary = None;
-        for job in jobs {
-            match job {
-                Job::Batch {
-                    cells,
-                    frames,
-                    ifaces,
-                } => busy.time(|| self.batch(&cells, &frames, &ifaces))?,
-                Job::Barrier(done) => {
-                    let _ = done.send(());
-                }
-                Job::Finish(s) => {
-                    summary = Some(s);
-                    break;
-                }
-            }
-        }
-        if let Some(s) = summary.filter(|s| !s.is_empty()) {
-            let m = mcap::records::Metadata {
-                name: "summary".into(),
-                metadata: s,
-            };
-            self.w.write_metadata(&m).map_err(|e| self.err(e))?;
-        }
-        self.w.finish().map_err(|e| self.err(e))?;
-        Ok(())
-    }
-
     fn message(&mut self, channel: u16, t_ns: u64, reference: bool) -> Result<(), HilError> {
         let h = mcap::records::MessageHeader {
             channel_id: channel,
@@ -445,12 +272,8 @@ impl Sink {
         r.map_err(|e| self.err(e))
     }
 
-    fn batch(
-        &mut self,
-        cells: &[Cell],
-        frames: &[TapFrame],
-        ifaces: &[String],
-    ) -> Result<(), HilError> {
+    fn batch(&mut self, b: &Batch) -> Result<(), HilError> {
+        let (frames, ifaces): (&[TapFrame], &[String]) = (&b.frames, &b.ifaces);
         // One /can message per instant: the frames of a tick share its
         // time, and one message instead of a dozen keeps the writer thread
         // ahead of the loop (docs/PERFORMANCE.md).
@@ -474,50 +297,42 @@ impl Sink {
             k += n;
         }
         let (nb, nl) = (columns::BODY.len(), columns::LEG.len());
-        let columns = nb + self.legs * nl + columns::TAIL.len();
-        for row in cells.chunks_exact(columns) {
-            let t_ns = match row[0] {
-                Cell::F64(t) => nanos(t),
-                _ => 0,
-            };
+        let kinds = std::mem::take(&mut self.kinds);
+        let value = |row: &[u64], i: usize| Value::of(kinds[i], row[i]);
+        for row in b.rows() {
+            let t_ns = nanos(value(row, 0).as_f64());
             self.buf.clear();
-            let body = row[..nb].iter().chain(&row[nb + self.legs * nl..]);
+            let tail = nb + self.legs * nl;
+            let body = (0..nb).chain(tail..row.len());
             for (i, c) in body.enumerate() {
-                cell_field(&mut self.buf, i as u32 + 1, *c);
+                cell_field(&mut self.buf, i as u32 + 1, value(row, c));
             }
             self.message(self.body, t_ns, false)?;
             for leg in 0..self.legs {
                 self.buf.clear();
                 self.ref_buf.clear();
-                let cols = &row[nb + leg * nl..nb + (leg + 1) * nl];
-                for (c, s) in cols.iter().zip(&self.slots) {
+                let at = nb + leg * nl;
+                for (c, s) in (at..at + nl).zip(&self.slots) {
                     let out = if s.reference {
                         &mut self.ref_buf
                     } else {
                         &mut self.buf
                     };
-                    cell_field(out, s.field, *c);
+                    cell_field(out, s.field, value(row, c));
                 }
                 self.message(self.state[leg], t_ns, false)?;
                 self.message(self.reference[leg], t_ns, true)?;
             }
             if self.rows_seen.is_multiple_of(SCENE_EVERY) {
                 self.buf.clear();
-                scene_json(&mut self.buf, row, self.legs, self.l1, t_ns);
+                let num = |i: usize| value(row, i).as_f64();
+                scene_json(&mut self.buf, &num, self.legs, self.l1, t_ns);
                 self.message(self.scene, t_ns, false)?;
             }
             self.rows_seen += 1;
         }
+        self.kinds = kinds;
         Ok(())
-    }
-}
-
-/// A cell as a number.
-fn num(c: Cell) -> f64 {
-    match c {
-        Cell::F64(x) => x,
-        Cell::F32(x) => f64::from(x),
-        Cell::Int(x) => x as f64,
     }
 }
 
@@ -562,7 +377,7 @@ fn json_line(out: &mut String, points: &[(f64, f64, f64)], rgb: &str, thickness:
 /// foot's ground force as an arrow. The paper's plane is x (forward) and y
 /// (up); in the scene up is z, the left (odd) legs at y = +0.25 m, the right
 /// at -0.25 m.
-fn scene_json(out: &mut Vec<u8>, row: &[Cell], legs: usize, l1: f64, t_ns: u64) {
+fn scene_json(out: &mut Vec<u8>, num: &dyn Fn(usize) -> f64, legs: usize, l1: f64, t_ns: u64) {
     let nb = columns::BODY.len();
     let nl = columns::LEG.len();
     let at = |c: LegCol| columns::LEG.iter().position(|i| i.name == c.name());
@@ -586,7 +401,7 @@ fn scene_json(out: &mut Vec<u8>, row: &[Cell], legs: usize, l1: f64, t_ns: u64) 
     s.push_str(&(t_ns % 1_000_000_000).to_string());
     s.push_str(r#"},"frame_id":"world","id":"hexapod","lifetime":{"sec":0,"nsec":0},"frame_locked":false,"metadata":[],"lines":["#);
     for leg in 0..legs {
-        let c = |k: usize| num(row[nb + leg * nl + k]);
+        let c = |k: usize| num(nb + leg * nl + k);
         let side = if leg % 2 == 0 { 0.25 } else { -0.25 };
         let (x, y, t1) = (c(hx), c(hy), c(th));
         let (px, py) = (c(fx), c(fy));
@@ -663,17 +478,17 @@ fn bytes_field(b: &mut Vec<u8>, field: u32, data: &[u8]) {
     b.extend_from_slice(data);
 }
 
-fn cell_field(b: &mut Vec<u8>, field: u32, c: Cell) {
+fn cell_field(b: &mut Vec<u8>, field: u32, c: Value) {
     match c {
-        Cell::F64(x) => {
+        Value::F64(x) => {
             tag(b, field, 1);
             b.extend_from_slice(&x.to_le_bytes());
         }
-        Cell::F32(x) => {
+        Value::F32(x) => {
             tag(b, field, 5);
             b.extend_from_slice(&x.to_le_bytes());
         }
-        Cell::Int(x) => varint_field(b, field, x),
+        Value::Int(x) => varint_field(b, field, x),
     }
 }
 
@@ -785,10 +600,10 @@ mod tests {
         varint(&mut b, 300);
         assert_eq!(b, [0xac, 0x02]);
         b.clear();
-        cell_field(&mut b, 1, Cell::F64(1.0));
+        cell_field(&mut b, 1, Value::F64(1.0));
         assert_eq!(b, [0x09, 0, 0, 0, 0, 0, 0, 0xf0, 0x3f]);
         b.clear();
-        cell_field(&mut b, 2, Cell::F32(1.0));
+        cell_field(&mut b, 2, Value::F32(1.0));
         assert_eq!(b, [0x15, 0, 0, 0x80, 0x3f]);
         b.clear();
         bytes_field(&mut b, 16, b"ab");

@@ -3,9 +3,9 @@
 //! -l), `plant.csv` (one leg at the plant rate, on request) and the run
 //! statistics behind `summary.json`.
 
-pub(crate) mod candump;
+pub mod candump;
 pub mod columns;
-pub(crate) mod csv;
+pub mod csv;
 pub mod decimal;
 pub mod mcap;
 pub mod plant;
@@ -36,49 +36,24 @@ impl Busy {
     }
 }
 
-/// The expected size of each log `cfg` chooses: (file, bytes), estimated
-/// before the run from the columns (the default walk's mean text width of
-/// each kind of cell; protobuf's sizes plus MCAP's record and index bytes,
-/// before compression, and two CAN frames per leg per tick).
-pub fn expected_sizes(cfg: &crate::config::RunConfig) -> Vec<(&'static str, u64)> {
-    use columns::Cell;
-    let legs = cfg.legs.len() as f64;
-    let rows = f64::from(cfg.ticks()).div_euclid(f64::from(cfg.run.log_rate.max(1))) + 1.0;
-    let all = || {
-        columns::BODY
-            .iter()
-            .chain(columns::TAIL)
-            .map(|c| (c.cell, 1.0))
-            .chain(columns::LEG.iter().map(|c| (c.cell, legs)))
-    };
-    let text: f64 = all()
-        .map(|(c, n)| {
-            n * match c {
-                Cell::F64 => 18.5,
-                Cell::F32 => 7.6,
-                Cell::Int => 3.4,
-                Cell::Flag | Cell::Code => 2.0,
-            }
-        })
-        .sum();
-    // A message record (31 bytes) and its index entry (16); a field's tag.
-    let record = 31.0 + 16.0;
-    let fields: f64 = all()
-        .map(|(c, n)| {
-            n * match c {
-                Cell::F64 => 10.0,
-                Cell::F32 => 6.0,
-                Cell::Int | Cell::Flag | Cell::Code => 3.0,
-            }
-        })
-        .sum();
-    let per_tick = fields + record * (1.0 + 2.0 * legs) + 2.0 * legs * (record + 22.0);
-    let mut v = Vec::new();
-    if cfg.run.log.csv {
-        v.push(("ticks.csv", (text * rows) as u64));
-    }
-    if cfg.run.log.mcap {
-        v.push(("run.mcap", (per_tick * rows) as u64));
-    }
-    v
+/// The log formats of the rows (`run.log`'s words), in the order a run
+/// opens them: adding a format is its file and a line here.
+pub const FORMATS: &[rows::LogFormat] = &[csv::FORMAT, mcap::FORMAT];
+
+/// The format `run.log` names `name`.
+pub fn format(name: &str) -> Option<&'static rows::LogFormat> {
+    FORMATS.iter().find(|f| f.name == name)
+}
+
+/// The expected size of each log of `formats` for `rows` rows of `legs`
+/// legs: (file, bytes), estimated before the run.
+pub fn expected_sizes(
+    formats: &[rows::LogFormat],
+    rows: f64,
+    legs: usize,
+) -> Vec<(&'static str, u64)> {
+    formats
+        .iter()
+        .map(|f| (f.file, (f.expected_bytes)(rows, legs)))
+        .collect()
 }

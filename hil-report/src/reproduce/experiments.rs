@@ -392,6 +392,7 @@ fn run_one(exp: &Experiment, cfg: &RunConfig, dir: &Path) -> Result<Done, HilErr
     let opts = RunOptions {
         force: false,
         phases: false,
+        extra_logs: Vec::new(),
         out: dir.to_path_buf(),
         progress: None,
         spawn_controllers: true,

@@ -237,6 +237,7 @@ fn run_point(sweep: &Sweep, i: usize, opts: &SweepOptions) -> Result<String, Sto
     let ro = RunOptions {
         force: false,
         phases: false,
+        extra_logs: Vec::new(),
         out: dir.clone(),
         progress: None,
         spawn_controllers: true,

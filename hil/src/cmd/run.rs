@@ -22,6 +22,7 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
         out: args.out.clone(),
         force: args.force,
         phases: false,
+        extra_logs: Vec::new(),
         progress: (!quiet && std::io::stderr().is_terminal()).then(crate::progress::ticks),
         spawn_controllers,
         controller_exe: None,
@@ -52,7 +53,7 @@ const LARGE_LOG_BYTES: u64 = 1 << 30;
 /// Prints the expected size of the logs (not with --quiet), with a
 /// warning above 1 GiB (always).
 fn tell_log_size(cfg: &hil_engine::config::RunConfig, quiet: bool) {
-    let sizes = hil_engine::log::expected_sizes(cfg);
+    let sizes = cfg.expected_log_sizes();
     if sizes.is_empty() {
         return;
     }
@@ -61,7 +62,7 @@ fn tell_log_size(cfg: &hil_engine::config::RunConfig, quiet: bool) {
         .iter()
         .map(|(f, b)| format!("{f} ~{:.1} MB", *b as f64 / 1e6))
         .collect();
-    let mcap_note = if cfg.run.log.mcap {
+    let mcap_note = if cfg.run.log.has(hil_engine::log::mcap::FORMAT.name) {
         " (run.mcap before compression)"
     } else {
         ""
