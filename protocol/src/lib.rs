@@ -101,8 +101,6 @@ pub mod serial;
 pub mod signal;
 pub mod wire;
 
-mod cobs;
-
 pub use config::{Commit, ConfigAssembler, ConfigError};
 pub use error::{Error, Field};
 pub use frame::CanFrame;

@@ -18,7 +18,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cobs;
 use crate::frame::CanFrame;
 
 /// Most frames in one batch.
@@ -30,7 +29,7 @@ pub const CRC_LEN: usize = 4;
 /// Length-prefix length.
 pub const LEN_LEN: usize = 2;
 /// Largest COBS packet (without delimiters).
-pub const MAX_PACKET: usize = cobs::max_encoded_len(LEN_LEN + MAX_PAYLOAD + CRC_LEN);
+pub const MAX_PACKET: usize = cobs::max_encoding_length(LEN_LEN + MAX_PAYLOAD + CRC_LEN);
 /// Largest packet on the wire, both delimiters included.
 pub const MAX_WIRE: usize = MAX_PACKET + 2;
 
@@ -93,11 +92,12 @@ pub fn encode(batch: &Batch, out: &mut [u8]) -> Result<usize, EncodeError> {
     let crc = CRC32C.checksum(&payload[..n]);
     payload[n..n + CRC_LEN].copy_from_slice(&crc.to_le_bytes());
     let body = n + CRC_LEN;
-    if out.len() < cobs::max_encoded_len(body) + 2 {
+    if out.len() < cobs::max_encoding_length(body) + 2 {
         return Err(EncodeError::BufferTooSmall);
     }
     out[0] = 0;
-    let m = cobs::encode(&payload[..body], &mut out[1..]).ok_or(EncodeError::BufferTooSmall)?;
+    let m = cobs::try_encode(&payload[..body], &mut out[1..])
+        .map_err(|_| EncodeError::BufferTooSmall)?;
     out[1 + m] = 0;
     Ok(m + 2)
 }
@@ -276,7 +276,7 @@ mod tests {
         let crc = CRC32C.checksum(&payload[..6]);
         payload[6..].copy_from_slice(&crc.to_le_bytes());
         let mut m = [0u8; 16];
-        let k = cobs::encode(&payload, &mut m).unwrap();
+        let k = cobs::encode(&payload, &mut m);
         let mut stream = Vec::new();
         stream.extend_from_slice(&bad);
         stream.extend_from_slice(cut);

@@ -6,36 +6,12 @@
 //! scenario that could not run has an `<error>` on each of its checks, a
 //! scenario file that could not be read has one errored test case.
 //! Every test case's `<system-out>` holds what it expected and measured.
+//! The XML is `quick-junit`'s (cargo-nextest's serializer).
 
 use super::{Outcome, ScenarioError};
 use crate::rundir::iso8601;
-use std::fmt::Write as _;
-
-/// Escapes text for XML content and attribute values; characters XML 1.0
-/// cannot carry at all are replaced by U+FFFD.
-pub fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            '\n' => out.push_str("&#10;"),
-            '\t' => out.push_str("&#9;"),
-            '\r' => out.push_str("&#13;"),
-            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('\u{FFFD}'),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// Text content (newlines kept as they are).
-fn content(text: &str) -> String {
-    escape(text).replace("&#10;", "\n")
-}
+use quick_junit::{NonSuccessKind, Property, Report, TestCase, TestCaseStatus, TestSuite};
+use std::time::Duration;
 
 fn now() -> String {
     let secs = std::time::SystemTime::now()
@@ -54,69 +30,55 @@ fn hostname() -> String {
         .unwrap_or_else(|| "localhost".into())
 }
 
-struct Suite {
-    xml: String,
-    tests: usize,
-    failures: usize,
-    errors: usize,
+/// A suite of the report: its name, file, time, stamp and host.
+fn new_suite(name: &str, file: &str, time_s: f64, stamp: &str, host: &str) -> TestSuite {
+    let mut s = TestSuite::new(name);
+    s.set_time(Duration::from_secs_f64(time_s.max(0.0)));
+    s.extra.insert("timestamp".into(), stamp.into());
+    s.extra.insert("hostname".into(), host.into());
+    s.extra.insert("file".into(), file.into());
+    s.add_property(Property::new("file", file));
+    s
 }
 
-fn suite(o: &Outcome, stamp: &str, host: &str) -> Suite {
-    let mut xml = String::new();
-    let (name, file, tests, failures, errors, time) = match o {
-        Outcome::Ran(r) => (
-            &r.name,
-            &r.file,
-            r.results.len(),
-            r.failures().count(),
-            0,
-            r.wall_time_s,
-        ),
-        Outcome::NotRun(n) => (&n.name, &n.file, n.checks.len(), 0, n.checks.len(), 0.0),
-    };
-    let file_attr = escape(&file.display().to_string());
-    let _ = writeln!(
-        xml,
-        "  <testsuite name=\"{}\" tests=\"{tests}\" failures=\"{failures}\" errors=\"{errors}\" skipped=\"0\" time=\"{time:.3}\" timestamp=\"{stamp}\" hostname=\"{}\" file=\"{file_attr}\">",
-        escape(name),
-        escape(host)
-    );
-    let _ = writeln!(xml, "    <properties>");
-    let mut prop = |k: &str, v: &str| {
-        let _ = writeln!(
-            xml,
-            "      <property name=\"{}\" value=\"{}\"/>",
-            escape(k),
-            escape(v)
-        );
-    };
-    prop("file", &file.display().to_string());
+/// A test case of `suite` in `file`.
+fn case(name: &str, suite: &str, file: &str, status: TestCaseStatus) -> TestCase {
+    let mut c = TestCase::new(name, status);
+    c.set_classname(suite);
+    c.set_time(Duration::ZERO);
+    c.extra.insert("file".into(), file.into());
+    c
+}
+
+/// A failure or error status with its message, type and text.
+fn non_success(kind: NonSuccessKind, message: &str, ty: &str, text: &str) -> TestCaseStatus {
+    let mut s = TestCaseStatus::non_success(kind);
+    s.set_message(message);
+    s.set_type(ty);
+    s.set_description(text);
+    s
+}
+
+fn suite(o: &Outcome, stamp: &str, host: &str) -> TestSuite {
     match o {
         Outcome::Ran(r) => {
-            prop("status", r.summary.status.name());
+            let file = r.file.display().to_string();
+            let mut s = new_suite(&r.name, &file, r.wall_time_s, stamp, host);
+            s.add_property(Property::new("status", r.summary.status.name()));
             for (i, p) in r.summary.problems.iter().enumerate() {
-                prop(&format!("problem{}", i + 1), &p.message);
+                s.add_property(Property::new(
+                    format!("problem{}", i + 1),
+                    p.message.as_str(),
+                ));
             }
-            prop("log_sha256", &r.summary.log_sha256);
+            s.add_property(Property::new("log_sha256", r.summary.log_sha256.as_str()));
             if r.kept {
-                prop("run_folder", &r.dir.display().to_string());
+                s.add_property(Property::new("run_folder", r.dir.display().to_string()));
             }
             if let Some(f) = &r.failure {
-                prop("failure", f);
+                s.add_property(Property::new("failure", f.as_str()));
             }
-        }
-        Outcome::NotRun(n) => prop("error", &n.error.to_string()),
-    }
-    let _ = writeln!(xml, "    </properties>");
-    match o {
-        Outcome::Ran(r) => {
             for c in &r.results {
-                let _ = writeln!(
-                    xml,
-                    "    <testcase name=\"{}\" classname=\"{}\" file=\"{file_attr}\" time=\"0\">",
-                    escape(&c.check),
-                    escape(name)
-                );
                 let detail = c
                     .detail
                     .as_ref()
@@ -125,72 +87,51 @@ fn suite(o: &Outcome, stamp: &str, host: &str) -> Suite {
                     "check: {}\nexpected: {}\nmeasured: {}{detail}",
                     c.check, c.expected, c.measured
                 );
-                if !c.passed {
+                let status = if c.passed {
+                    TestCaseStatus::success()
+                } else {
                     let folder = if r.kept {
                         format!("\nrun folder: {}", r.dir.display())
                     } else {
                         String::new()
                     };
-                    let _ = writeln!(
-                        xml,
-                        "      <failure message=\"{}\" type=\"check failed\">{}{}</failure>",
-                        escape(&c.message()),
-                        content(&body),
-                        content(&folder)
-                    );
-                }
-                let _ = writeln!(xml, "      <system-out>{}</system-out>", content(&body));
-                let _ = writeln!(xml, "    </testcase>");
+                    let text = format!("{body}{folder}");
+                    non_success(NonSuccessKind::Failure, &c.message(), "check failed", &text)
+                };
+                let mut t = case(&c.check, &r.name, &file, status);
+                t.set_system_out(body);
+                s.add_test_case(t);
             }
+            s
         }
         Outcome::NotRun(n) => {
+            let file = n.file.display().to_string();
+            let mut s = new_suite(&n.name, &file, 0.0, stamp, host);
+            s.add_property(Property::new("error", n.error.to_string()));
             let why = format!("the scenario could not run: {}", n.error);
             for c in &n.checks {
-                let _ = writeln!(
-                    xml,
-                    "    <testcase name=\"{}\" classname=\"{}\" file=\"{file_attr}\" time=\"0\">",
-                    escape(c),
-                    escape(name)
-                );
-                let _ = writeln!(
-                    xml,
-                    "      <error message=\"{}\" type=\"scenario error\">{}</error>",
-                    escape(&why),
-                    content(&format!("check: {c}\nnot evaluated: {why}"))
-                );
-                let _ = writeln!(xml, "    </testcase>");
+                let text = format!("check: {c}\nnot evaluated: {why}");
+                let status = non_success(NonSuccessKind::Error, &why, "scenario error", &text);
+                s.add_test_case(case(c, &n.name, &file, status));
             }
+            s
         }
-    }
-    let _ = writeln!(xml, "  </testsuite>");
-    Suite {
-        xml,
-        tests,
-        failures,
-        errors,
     }
 }
 
-fn document(suites: Vec<Suite>, wall_time_s: f64) -> String {
-    let tests: usize = suites.iter().map(|s| s.tests).sum();
-    let failures: usize = suites.iter().map(|s| s.failures).sum();
-    let errors: usize = suites.iter().map(|s| s.errors).sum();
-    let mut xml = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let _ = writeln!(
-        xml,
-        "<testsuites name=\"hil test\" tests=\"{tests}\" failures=\"{failures}\" errors=\"{errors}\" time=\"{wall_time_s:.3}\">"
-    );
-    for s in suites {
-        xml += &s.xml;
-    }
-    xml += "</testsuites>\n";
-    xml
+fn document(suites: Vec<TestSuite>, wall_time_s: f64) -> String {
+    let mut r = Report::new("hil test");
+    r.set_time(Duration::from_secs_f64(wall_time_s.max(0.0)));
+    r.add_test_suites(suites);
+    // Only text it was given, with the characters XML cannot carry dropped:
+    // serializing it cannot fail.
+    r.to_string().unwrap_or_default()
 }
 
 /// The report of scenarios that ran (or could not), `wall_time_s` the whole session's.
 pub fn report(outcomes: &[Outcome], wall_time_s: f64) -> String {
     let (stamp, host) = (now(), hostname());
-    let suites: Vec<Suite> = outcomes.iter().map(|o| suite(o, &stamp, &host)).collect();
+    let suites: Vec<TestSuite> = outcomes.iter().map(|o| suite(o, &stamp, &host)).collect();
     document(suites, wall_time_s)
 }
 
@@ -206,34 +147,11 @@ pub fn bad_files(errors: &[ScenarioError]) -> String {
                 .path()
                 .file_stem()
                 .map_or_else(|| path.clone(), |s| s.to_string_lossy().into_owned());
-            let mut xml = String::new();
-            let _ = writeln!(
-                xml,
-                "  <testsuite name=\"{}\" tests=\"1\" failures=\"0\" errors=\"1\" skipped=\"0\" time=\"0\" timestamp=\"{stamp}\" hostname=\"{}\" file=\"{}\">",
-                escape(&name),
-                escape(&host),
-                escape(&path)
-            );
-            let _ = writeln!(
-                xml,
-                "    <testcase name=\"scenario file\" classname=\"{}\" file=\"{}\" time=\"0\">",
-                escape(&name),
-                escape(&path)
-            );
-            let _ = writeln!(
-                xml,
-                "      <error message=\"{}\" type=\"bad scenario file\">{}</error>",
-                escape(&e.to_string()),
-                content(&e.to_string())
-            );
-            let _ = writeln!(xml, "    </testcase>");
-            let _ = writeln!(xml, "  </testsuite>");
-            Suite {
-                xml,
-                tests: 1,
-                failures: 0,
-                errors: 1,
-            }
+            let mut s = new_suite(&name, &path, 0.0, &stamp, &host);
+            let why = e.to_string();
+            let status = non_success(NonSuccessKind::Error, &why, "bad scenario file", &why);
+            s.add_test_case(case("scenario file", &name, &path, status));
+            s
         })
         .collect();
     document(suites, 0.0)
@@ -244,14 +162,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn escapes_and_times() {
-        assert_eq!(
-            escape("a < b && \"c\"\n'd'"),
-            "a &lt; b &amp;&amp; &quot;c&quot;&#10;&apos;d&apos;"
-        );
-        assert_eq!(escape("bell\u{7}"), "bell\u{FFFD}");
+    fn times_and_characters_xml_cannot_carry() {
         assert_eq!(iso8601(0), "1970-01-01T00:00:00");
         assert_eq!(iso8601(951_782_400), "2000-02-29T00:00:00");
         assert_eq!(iso8601(1_700_000_000), "2023-11-14T22:13:20");
+        let mut s = new_suite("a < b && \"c\"", "f.toml", 0.0, "t", "h");
+        s.add_test_case(case("bell\u{7}", "s", "f.toml", TestCaseStatus::success()));
+        let xml = document(vec![s], 0.0);
+        assert!(xml.contains("a &lt; b &amp;&amp; &quot;c&quot;"), "{xml}");
+        assert!(!xml.contains('\u{7}'), "{xml}");
     }
 }
