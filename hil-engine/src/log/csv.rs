@@ -8,7 +8,6 @@
 
 use crate::error::HilError;
 use crate::log::columns::Cell as Kind;
-use crate::log::decimal;
 use crate::log::rows::{Batch, Context, Encode, LogFormat, Opened, Report, RowSink, Rows};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -68,8 +67,8 @@ impl Encode for Text {
                     out.push(',');
                 }
                 match k {
-                    Kind::F64 => decimal::push(out, f64::from_bits(w)),
-                    Kind::F32 => decimal::push(out, f64::from_bits(w) as f32),
+                    Kind::F64 => crate::log::push_float(out, f64::from_bits(w)),
+                    Kind::F32 => crate::log::push_float(out, f64::from_bits(w) as f32),
                     Kind::Int | Kind::Flag | Kind::Code => {
                         out.push_str(itoa::Buffer::new().format(w));
                     }
@@ -238,8 +237,8 @@ mod tests {
             w.finish(&mut bus, &BTreeMap::new()).unwrap();
             let text = std::fs::read(dir.join("ticks.csv")).unwrap();
             assert!(String::from_utf8_lossy(&text)
-                .starts_with("a,b\n0.5,0.1\n3,4\n0,0\n1,0.33333334\n"));
-            assert!(String::from_utf8_lossy(&text).ends_with("\n4006,1335.3334\n"));
+                .starts_with("a,b\n0.5,0.1\n3.0,4.0\n0.0,0.0\n1.0,0.33333334\n"));
+            assert!(String::from_utf8_lossy(&text).ends_with("\n4006.0,1335.3334\n"));
             assert_eq!(
                 reports,
                 [(

@@ -339,7 +339,7 @@ impl Sink {
 /// A number as JSON: `std`'s shortest text (fast), `null` if not finite.
 fn json_num(out: &mut String, x: f64) {
     if x.is_finite() {
-        crate::log::decimal::push(out, x);
+        crate::log::push_float(out, x);
     } else {
         out.push_str("null");
     }

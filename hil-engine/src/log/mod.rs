@@ -1,16 +1,22 @@
 //! Logs written as the run goes: `ticks.csv` (its [`columns`], written by a
-//! hashing CSV writer with the [`decimal`] number text), `bus.log` (candump
+//! hashing CSV writer with the shortest number text, [`push_float`]), `bus.log` (candump
 //! -l), `plant.csv` (one leg at the plant rate, on request) and the run
 //! statistics behind `summary.json`.
 
 pub mod candump;
 pub mod columns;
 pub mod csv;
-pub mod decimal;
 pub mod mcap;
 pub mod plant;
 pub mod rows;
 pub(crate) mod summary;
+
+/// Appends the shortest text that reads back as `x` (zmij's layout: `3.0`,
+/// `0.000015`, `2.5e-7`, `NaN`, `inf`): every float of the logs.
+#[inline]
+pub fn push_float<F: zmij::Float>(out: &mut String, x: F) {
+    out.push_str(zmij::Buffer::new().format(x));
+}
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;

@@ -13,7 +13,6 @@
 //! | `fy_feet` | N | the vertical ground force on all feet (the weight check at the plant rate: its mean against m g) |
 
 use crate::error::HilError;
-use crate::log::decimal;
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -52,16 +51,16 @@ impl PlantLog {
         let o = plant.leg(self.leg);
         let l = &mut self.line;
         l.clear();
-        decimal::push(l, plant.time());
+        crate::log::push_float(l, plant.time());
         for x in [o.theta_ddot, o.tau_inertial, o.motor_dot].iter().flatten() {
             l.push(',');
-            decimal::push(l, *x);
+            crate::log::push_float(l, *x);
         }
         for n in o.backlash_impacts {
             let _ = write!(l, ",{n}");
         }
         l.push(',');
-        decimal::push(
+        crate::log::push_float(
             l,
             plant.legs().iter().map(|o| o.ground_force[1]).sum::<f64>(),
         );
