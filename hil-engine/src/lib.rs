@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod boards;
+pub mod bus;
 pub mod config;
 pub mod dbc;
 pub mod doctor;
@@ -21,7 +22,6 @@ mod host;
 pub mod log;
 pub mod os;
 pub mod phases;
-mod plant_node;
 mod preflight;
 mod record;
 pub mod run;

@@ -1,13 +1,13 @@
 //! One row of `ticks.csv` (its columns are listed in
 //! [`crate::log::columns`]) and the run statistics fed from it.
 
+use crate::bus::LegCommand;
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
 use crate::log::columns::{self, BodyRow, LegRow};
 use crate::log::rows::RowLogs;
 use crate::log::summary::Stats;
 use crate::phases::{Clock, Phase};
-use crate::plant_node::LegCommand;
 use controller::trajectory::LegPlan;
 use plant::Plant;
 

@@ -3,11 +3,11 @@
 use crate::config::{Mode, RunConfig};
 use crate::error::HilError;
 
+use crate::bus::PlantNode;
 use crate::faults::FaultInjector;
 use crate::log::candump::CandumpWriter;
 use crate::log::rows::RowLogs;
 use crate::log::summary::Stats;
-use crate::plant_node::PlantNode;
 use crate::preflight;
 use crate::rundir;
 use crate::summary::{
@@ -96,6 +96,8 @@ pub struct RunOptions {
     pub phases: bool,
     /// Log formats of the caller's written beside `run.log`'s (their files in `out`).
     pub extra_logs: Vec<crate::log::rows::LogFormat>,
+    /// A bus profile of the caller's spoken instead of `run.bus_profile`'s.
+    pub bus_profile: Option<crate::bus::Profile>,
 }
 
 /// The outcome of a run whose logs were written.
@@ -361,7 +363,8 @@ pub fn run_over(
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
     let mut stats = Stats::new(cycle);
-    let mut node = PlantNode::new(n, cfg.legs[0].force_lsb);
+    let profile = opts.bus_profile.unwrap_or(*cfg.run.bus_profile);
+    let mut node = PlantNode::new(n, (profile.new)(&cfg.legs));
 
     // Controllers this process started answer within the lockstep timeout;
     // ones started by hand (`hil plant`) are waited for as long as it takes
@@ -372,7 +375,14 @@ pub fn run_over(
         (cfg.run.connect_timeout_s > 0.0)
             .then(|| Duration::from_secs_f64(cfg.run.connect_timeout_s))
     };
-    walk::configure(cfg, port, &mut sinks.bus, connect, opts.stop.as_deref())?;
+    walk::configure(
+        cfg,
+        &node,
+        port,
+        &mut sinks.bus,
+        connect,
+        opts.stop.as_deref(),
+    )?;
     if let Some(notify) = &opts.notify {
         notify(Event::LegsConfigured {
             legs: cfg.legs.len(),
@@ -471,7 +481,8 @@ pub fn run_over(
         )?;
         summary.faults_injected = Some(crate::faults::counts(&injected));
         summary.reconfigurations = Some(
-            node.reconfigured
+            node.rec
+                .reconfigured
                 .iter()
                 .map(|&(tick_sent, leg, tick_acknowledged)| Reconfiguration {
                     leg,
@@ -562,15 +573,16 @@ fn summarize(
     let backlash_impacts: u64 = (0..cfg.legs.len())
         .map(|i| plant.leg(i).backlash_impacts.iter().sum::<u64>())
         .sum();
-    let change = |ev: &crate::plant_node::FaultEvent| StateChange {
+    let change = |ev: &crate::bus::FaultEvent| StateChange {
         tick: ev.tick,
         seen_tick: ev.seen,
         leg: ev.leg,
         state: ev.state.to_string(),
         fault: ev.fault.to_string(),
     };
-    let state_changes: Vec<StateChange> = node.events.iter().map(change).collect();
+    let state_changes: Vec<StateChange> = node.rec.events.iter().map(change).collect();
     let faults: Vec<StateChange> = node
+        .rec
         .events
         .iter()
         .filter(|ev| ev.is_fault)
@@ -645,14 +657,15 @@ fn summarize(
             bytes_out: link.bytes_out,
             bytes_in: link.bytes_in,
             decode_errors: link.decode_errors,
-            commands_used: node.stats.commands,
-            frames_rejected: node.stats.rejected,
-            status_frames: node.stats.status_frames,
-            heartbeats: node.stats.heartbeats,
-            sensor_values_flagged: node.stats.flagged_sensor_values,
-            sensor_values_saturated: node.stats.saturated_sensor_values,
+            commands_used: node.rec.stats.commands,
+            frames_rejected: node.rec.stats.rejected,
+            status_frames: node.rec.stats.status_frames,
+            heartbeats: node.rec.stats.heartbeats,
+            sensor_values_flagged: node.rec.stats.flagged_sensor_values,
+            sensor_values_saturated: node.rec.stats.saturated_sensor_values,
         },
         sensor_saturations: node
+            .rec
             .saturations
             .iter()
             .map(|s| SensorSaturation {
@@ -676,18 +689,18 @@ fn summarize(
 
 /// For a run whose forces were sent saturated: the `controller.force_lsb_n`
 /// that would have carried the largest of them (empty when only angles were).
-fn force_lsb_advice(node: &PlantNode) -> String {
-    let largest = node.largest_saturated_force_n;
+fn force_lsb_advice(node: &PlantNode, force_lsb: protocol::ForceLsb) -> String {
+    let largest = node.rec.largest_saturated_force_n;
     if largest <= 0.0 {
         return String::new();
     }
-    let now = node.force_lsb.newtons();
+    let now = force_lsb.newtons();
     match protocol::ForceLsb::finest_fitting(largest) {
         Some(l) => format!(
             "; the largest force sent saturated, {largest:.1} N, fits the field at controller.force_lsb_n = {} (+-{:.0} N; this run: {now}, +-{:.0} N)",
             l.newtons(),
             l.range_n(),
-            node.force_lsb.range_n()
+            force_lsb.range_n()
         ),
         None => format!(
             "; the largest force sent saturated, {largest:.1} N, is beyond even controller.force_lsb_n = 8 (+-{:.0} N; this run: {now})",
@@ -709,7 +722,7 @@ fn problems(
     let rate = cfg.control_rate_hz();
     let at = |k: u32| f64::from(k) / rate;
     let mut out = Vec::new();
-    for ev in node.events.iter().filter(|e| e.is_fault) {
+    for ev in node.rec.events.iter().filter(|e| e.is_fault) {
         out.push(Problem {
             kind: "leg_fault".into(),
             tick: ev.tick,
@@ -738,7 +751,7 @@ fn problems(
             ),
         });
     }
-    if let Some((k, leg, signal)) = node.first_flagged {
+    if let Some((k, leg, signal)) = node.rec.first_flagged {
         out.push(Problem {
             kind: "sensor_not_finite".into(),
             tick: k,
@@ -746,12 +759,12 @@ fn problems(
             leg: Some(leg),
             message: format!(
                 "{} sensor value(s) not finite, sent as not available; the first: leg {leg} {signal} at t = {:.4} s (tick {k})",
-                node.stats.flagged_sensor_values,
+                node.rec.stats.flagged_sensor_values,
                 at(k)
             ),
         });
     }
-    if let Some(s) = node.saturations.first() {
+    if let Some(s) = node.rec.saturations.first() {
         out.push(Problem {
             kind: "sensor_out_of_range".into(),
             tick: s.tick,
@@ -759,14 +772,14 @@ fn problems(
             leg: Some(s.leg),
             message: format!(
                 "{} sensor value(s) beyond their field, sent saturated; the first: leg {} {} = {:.1} beyond the limit {} at t = {:.4} s (tick {}){}",
-                node.stats.saturated_sensor_values,
+                node.rec.stats.saturated_sensor_values,
                 s.leg,
                 s.signal,
                 s.value,
                 s.limit,
                 at(s.tick),
                 s.tick,
-                force_lsb_advice(node)
+                force_lsb_advice(node, cfg.legs[0].force_lsb)
             ),
         });
     }

@@ -99,6 +99,7 @@ fn a_toy_format_of_ones_own_gets_the_rows_and_frames_of_the_run() {
         spawn_controllers: true,
         // The registration.
         extra_logs: vec![TOY],
+        bus_profile: None,
         ..Default::default()
     };
     let outcome = hil_engine::run::run(&cfg, &opts).expect("the run runs");

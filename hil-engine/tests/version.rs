@@ -48,6 +48,7 @@ fn legs_of_another_protocol_version_are_refused_naming_both_versions() {
             force: false,
             phases: false,
             extra_logs: Vec::new(),
+            bus_profile: None,
             out,
             progress: None,
             spawn_controllers: false,

@@ -164,6 +164,7 @@ fn timed_run(
         force: false,
         phases,
         extra_logs: Vec::new(),
+        bus_profile: None,
         out: dir,
         progress: None,
         spawn_controllers: true,

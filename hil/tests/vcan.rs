@@ -49,6 +49,7 @@ fn inproc_hash(out: &Path) -> String {
         force: false,
         phases: false,
         extra_logs: Vec::new(),
+        bus_profile: None,
         out: out.to_path_buf(),
         progress: None,
         spawn_controllers: true,

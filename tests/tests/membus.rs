@@ -318,6 +318,7 @@ fn opts(out: &Path) -> hil_engine::run::RunOptions {
         force: false,
         phases: false,
         extra_logs: Vec::new(),
+        bus_profile: None,
         out: out.to_path_buf(),
         progress: None,
         spawn_controllers: true,

@@ -231,6 +231,8 @@ pub const KEYS: &[Key] = &[
         "lockstep (deterministic: the plant waits for every command) or realtime (paced by the wall clock)"),
     key("run", "transport", Kind::Text("inproc, pty, qemu, serial:PATH or can:IFACE[,IFACE...]"), T("inproc"), "",
         "what carries the frames between the plant and the controllers (can: one bus per interface, the legs spread over them: hil budget)"),
+    key("run", "bus_profile", Kind::Word(&crate::bus::NAMES), T("hexapod"), "",
+        "what the plant's node speaks on the bus (hil-engine/src/bus/: one module per profile)"),
     key("run", "lockstep_timeout_s", open(0.0, 3600.0), N(5.0), "s",
         "how long lockstep waits for a command before the run fails"),
     key("run", "missing_command", Kind::Word(&["hold", "zero"]), T("hold"), "",

@@ -57,6 +57,8 @@ pub struct RunSettings {
     pub mode: Mode,
     /// The transport.
     pub transport: TransportKind,
+    /// What the plant's node speaks on it (`run.bus_profile`, default hexapod).
+    pub bus_profile: &'static crate::bus::Profile,
     /// How long the plant waits for a command in lockstep before it gives up [s].
     pub lockstep_timeout_s: f64,
     /// The missing-command policy (`run.missing_command`, default hold).
@@ -609,6 +611,8 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
             keys::find("run", "transport").map_or(String::new(), |k| k.kind.allowed()),
         )
     })?;
+    let bus_profile =
+        crate::bus::by_name(r.word("bus_profile")?).unwrap_or(&crate::bus::PROFILES[0]);
     let lockstep_timeout_s = r.number("lockstep_timeout_s")?;
     let missing_command = match r.word("missing_command")? {
         "zero" => MissingCommand::Zero,
@@ -643,6 +647,7 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         duration_s,
         mode,
         transport,
+        bus_profile,
         lockstep_timeout_s,
         missing_command,
         command_timeout_s,

@@ -8,7 +8,7 @@
 //! `k`, and the planned reference at `t_k` (computed by the host from the
 //! same planner the firmware runs, so every transport logs the same row).
 
-use crate::plant_node::LegCommand;
+use crate::bus::LegCommand;
 use controller::trajectory::{LegPlan, Phase};
 use plant::{Energy, LegOutputs};
 

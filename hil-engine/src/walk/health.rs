@@ -2,8 +2,8 @@
 //! no leg's command arrived for too long. They count simulated ticks, never
 //! wall time, so a run stops at the same tick over every transport.
 
+use crate::bus::PlantNode;
 use crate::config::RunConfig;
-use crate::plant_node::PlantNode;
 use crate::summary::Problem;
 use plant::Plant;
 

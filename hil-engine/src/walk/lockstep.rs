@@ -4,12 +4,12 @@
 
 use super::tick::TickEngine;
 use super::{log_frames, stopped, LoopEnd, Sinks};
+use crate::bus::PlantNode;
 use crate::config::RunConfig;
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
 use crate::log::summary::Stats;
 use crate::phases::{Clock, Phase};
-use crate::plant_node::{self, PlantNode};
 use crate::transport::Port;
 use plant::Plant;
 use std::time::{Duration, Instant};
@@ -26,18 +26,16 @@ fn reconfigure(
     let legs: Vec<_> = cfg
         .legs
         .iter()
-        .filter(|c| node.needs_config.contains(&c.leg))
+        .filter(|c| node.rec.needs_config.contains(&c.leg))
         .copied()
         .collect();
-    node.needs_config.clear();
-    // The Clock first: a leg that was reset has lost its tick.
-    let mut frames: Vec<_> = plant_node::clock_frame(k).into_iter().collect();
-    frames.extend(plant_node::config_frames(&legs).map_err(HilError::BadInput)?);
+    node.rec.needs_config.clear();
+    let frames = node.configure(Some(k), &legs).map_err(HilError::BadInput)?;
     log_frames(bus, t, &super::bus_plan(cfg, port), &frames)?;
     port.send(k, &frames)
         .map_err(|e| HilError::RunFailed(format!("tick {k}: re-configuring: {e}")))?;
     for c in &legs {
-        node.reconfigured.push((k, c.leg, None));
+        node.rec.reconfigured.push((k, c.leg, None));
     }
     Ok(())
 }
@@ -116,7 +114,7 @@ fn ticks(
             let empty = eng.got.is_empty();
             heard |= !empty;
             eng.take(k, t, node, &mut sinks.bus)?;
-            if !node.needs_config.is_empty() {
+            if !node.rec.needs_config.is_empty() {
                 reconfigure(cfg, k, t, port, node, &mut sinks.bus)?;
                 eng.clock.lap(Phase::Frames);
                 continue;

@@ -7,14 +7,14 @@ pub mod lockstep;
 pub mod realtime;
 pub mod tick;
 
+use crate::bus::{Ack, PlantNode};
 use crate::config::RunConfig;
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
 use crate::log::rows::RowLogs;
-use crate::plant_node;
 use crate::transport::layout::BusPlan;
 use crate::transport::Port;
-use protocol::{AckResult, CanFrame};
+use protocol::CanFrame;
 use std::time::{Duration, Instant};
 
 /// A real-time run's trouble so far (for a progress bar).
@@ -81,8 +81,10 @@ pub const CONFIG_RETRY: Duration = Duration::from_millis(250);
 /// Sends every leg its configuration and waits for all acknowledgements,
 /// re-sending to silent legs every [`CONFIG_RETRY`] until `timeout` (`None`:
 /// as long as it takes, for a controller started by hand) or until `stop`.
+/// A profile without a handshake starts at once.
 pub fn configure(
     cfg: &RunConfig,
+    node: &PlantNode,
     port: &mut dyn Port,
     bus: &mut CandumpWriter,
     timeout: Option<Duration>,
@@ -93,6 +95,13 @@ pub fn configure(
     let far = Instant::now() + Duration::from_secs(365 * 86_400);
     let deadline = timeout.map_or(far, |t| Instant::now() + t);
     let mut got = Vec::new();
+    if node
+        .configure(None, &cfg.legs)
+        .map_err(HilError::BadInput)?
+        .is_empty()
+    {
+        return Ok(());
+    }
     while acked.iter().any(|a| !a) {
         let now = Instant::now();
         if stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
@@ -120,7 +129,7 @@ pub fn configure(
             .filter(|c| !acked[usize::from(c.leg) - 1])
             .copied()
             .collect();
-        let frames = plant_node::config_frames(&pending).map_err(HilError::BadInput)?;
+        let frames = node.configure(None, &pending).map_err(HilError::BadInput)?;
         log_frames(bus, 0.0, &plan, &frames)?;
         // A link whose far end nobody reads yet (a PTY before `hil
         // controller` opens it) fills up and refuses more: that is waiting,
@@ -141,12 +150,11 @@ pub fn configure(
                 .map_err(|e| HilError::RunFailed(format!("waiting for configuration acks: {e}")))?;
             log_frames(bus, 0.0, &plan, &got)?;
             for f in &got {
-                match plant_node::check_ack(&cfg.legs, f) {
-                    Some(Ok(leg)) => acked[usize::from(leg) - 1] = true,
+                match node.ack(&cfg.legs, f) {
+                    Some(Ack::Accepted(leg)) => acked[usize::from(leg) - 1] = true,
                     // A set that arrived incomplete or garbled is sent again.
-                    Some(Err((AckResult::Incomplete | AckResult::HashMismatch, _))) => {}
-                    Some(Err((_, m))) => return Err(HilError::RunFailed(m)),
-                    None => {}
+                    Some(Ack::Retry) | None => {}
+                    Some(Ack::Refused(m)) => return Err(HilError::RunFailed(m)),
                 }
             }
             if got.is_empty() && port.info().quiescent {

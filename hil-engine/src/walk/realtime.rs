@@ -17,10 +17,10 @@
 
 use super::tick::TickEngine;
 use super::{stopped, LoopEnd, Sinks};
+use crate::bus::PlantNode;
 use crate::config::{MissingCommand, RunConfig, Wait};
 use crate::error::HilError;
 use crate::log::summary::Stats;
-use crate::plant_node::PlantNode;
 use crate::summary::{Percentiles, Realtime};
 use crate::transport::Port;
 use plant::Plant;
@@ -163,7 +163,7 @@ pub fn run_loop(
                 ));
                 break;
             }
-            let before = node.stats.commands;
+            let before = node.rec.stats.commands;
             let at = Instant::now();
             let t = (at - start).as_secs_f64();
             if at > deadline {
@@ -174,7 +174,7 @@ pub fn run_loop(
                 eng.take(k, t, node, &mut sinks.bus)?;
             }
             let rtt = (at - sent).as_secs_f64() * 1e6;
-            for _ in before..node.stats.commands {
+            for _ in before..node.rec.stats.commands {
                 latency.push(rtt);
             }
         }

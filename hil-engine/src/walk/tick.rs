@@ -1,12 +1,12 @@
 //! The per-tick work both pacing modes share.
 
 use super::{log_frames, Sinks};
+use crate::bus::PlantNode;
 use crate::config::RunConfig;
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
 use crate::log::summary::Stats;
 use crate::phases::{Clock, Phase};
-use crate::plant_node::PlantNode;
 use crate::record;
 use crate::transport::layout::BusPlan;
 use controller::kinematics::joint_reference;
@@ -100,9 +100,10 @@ impl<'a> TickEngine<'a> {
         log_frames(bus, t, &self.plan, &self.got)?;
         let mut dropped = 0;
         for f in &self.got {
-            match protocol::id::unpack(f.raw_id()) {
-                Ok((protocol::Function::Command, _)) => dropped += 1,
-                _ => node.on_frame(k, f),
+            if node.is_command(f) {
+                dropped += 1;
+            } else {
+                node.on_frame(k, f);
             }
         }
         Ok(dropped)
@@ -140,10 +141,10 @@ impl<'a> TickEngine<'a> {
             plant,
             &self.plans,
             &self.refs,
-            &node.cmds,
+            &node.rec.cmds,
             &mut self.clock,
         )?;
-        for (i, c) in node.cmds.iter().enumerate() {
+        for (i, c) in node.rec.cmds.iter().enumerate() {
             plant.set_torque_command(i, c.tau);
         }
         for _ in 0..self.steps {

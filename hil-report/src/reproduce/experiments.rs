@@ -393,6 +393,7 @@ fn run_one(exp: &Experiment, cfg: &RunConfig, dir: &Path) -> Result<Done, HilErr
         force: false,
         phases: false,
         extra_logs: Vec::new(),
+        bus_profile: None,
         out: dir.to_path_buf(),
         progress: None,
         spawn_controllers: true,

@@ -238,6 +238,7 @@ fn run_point(sweep: &Sweep, i: usize, opts: &SweepOptions) -> Result<String, Sto
         force: false,
         phases: false,
         extra_logs: Vec::new(),
+        bus_profile: None,
         out: dir.clone(),
         progress: None,
         spawn_controllers: true,

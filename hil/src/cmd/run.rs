@@ -23,6 +23,7 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
         force: args.force,
         phases: false,
         extra_logs: Vec::new(),
+        bus_profile: None,
         progress: (!quiet && std::io::stderr().is_terminal()).then(crate::progress::ticks),
         spawn_controllers,
         controller_exe: None,

@@ -1,0 +1,410 @@
+//! The plant's node on the bus, behind one seam: a [`BusProfile`] turns the
+//! plant's outputs into the frames that open a tick and the frames that
+//! come back into the legs' joint torque commands; the engine keeps what
+//! every profile reports in one [`Record`] (commands, faults, counters).
+//!
+//! A profile is one module and one registration: [`PROFILES`] for the ones
+//! `run.bus_profile` names, [`crate::run::RunOptions::bus_profile`] for a
+//! program's own (hil-engine/tests/bus_profile.rs adds a toy one).
+//! [`hexapod`], this project's protocol (`protocol/`), is the first.
+
+pub mod hexapod;
+
+use controller::config::LegConfig;
+use plant::Plant;
+use protocol::CanFrame;
+
+/// A leg's command as decoded from the bus for one tick.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LegCommand {
+    /// Joint torque commands [N m] (hip, knee), as quantised on the bus.
+    pub tau: [f64; 2],
+    /// The controller reported clamping its demand (hip, knee).
+    pub saturated: [bool; 2],
+    /// Controller state code (0 configured, 1 running, 2 faulted).
+    pub state: u8,
+    /// Fault code (0 none).
+    pub fault: u8,
+    /// The command for this tick did not arrive (the plant held the last one).
+    pub missing: bool,
+}
+
+/// A fault or state change a leg reported, with the tick it was seen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultEvent {
+    /// The tick it happened: for a fault, the tick the leg reported in its
+    /// Status frame; otherwise the tick in which the plant saw it.
+    pub tick: u32,
+    /// The tick in which the plant first saw it.
+    pub seen: u32,
+    /// The leg (1-based).
+    pub leg: u8,
+    /// The state reported.
+    pub state: &'static str,
+    /// The fault reported.
+    pub fault: &'static str,
+    /// True when the leg reported a fault (not just a state change).
+    pub is_fault: bool,
+}
+
+/// Counters of the plant's receive side.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PlantNodeStats {
+    /// Command frames used.
+    pub commands: u64,
+    /// Frames rejected: stale or duplicate commands, malformed frames.
+    pub rejected: u64,
+    /// Status frames received.
+    pub status_frames: u64,
+    /// Heartbeats received.
+    pub heartbeats: u64,
+    /// Sensor values sent flagged "not available" (not finite).
+    pub flagged_sensor_values: u64,
+    /// Sensor values beyond their field's range, sent as the range's end.
+    pub saturated_sensor_values: u64,
+}
+
+/// Saturated sensor values listed with their tick (the first ones).
+pub const SATURATIONS_LISTED: usize = 32;
+
+/// A sensor value beyond its field's range, sent saturated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Saturation {
+    /// The tick.
+    pub tick: u32,
+    /// The leg (1-based).
+    pub leg: u8,
+    /// The field (`FY`, `THETA1`, ...).
+    pub signal: &'static str,
+    /// The plant's value [N or rad].
+    pub value: f64,
+    /// The value sent, the field's end [N or rad].
+    pub limit: f64,
+}
+
+/// A frame's answer to the handshake ([`BusProfile::ack`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ack {
+    /// The leg (1-based) took its configuration.
+    Accepted(u8),
+    /// The set arrived incomplete or garbled: it is sent again.
+    Retry,
+    /// The leg refused it, in words; the run fails.
+    Refused(String),
+}
+
+/// The plant side of a bus protocol. The engine calls [`BusProfile::open`]
+/// once per tick, [`BusProfile::take`] for every frame received in it, and
+/// applies what the profile put in [`Record::cmds`].
+pub trait BusProfile {
+    /// The frames that open tick `k`, from the plant's outputs (the legs'
+    /// sensor readings); a value the frame cannot carry is reported in `rec`.
+    fn open(&mut self, k: u32, plant: &Plant, rec: &mut Record, out: &mut Vec<CanFrame>);
+    /// Takes one frame received during tick `k`: a command goes to
+    /// [`Record::command`], anything else it cannot use to [`Record::reject`].
+    fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record);
+    /// Whether `frame` carries a command (read after its tick's deadline it
+    /// is logged, not applied).
+    fn is_command(&self, frame: &CanFrame) -> bool;
+    /// The handshake's frames for `legs` before tick 0 (`after` None) and
+    /// after a leg announced a boot at tick `after`; empty: no handshake.
+    fn configure(&self, _after: Option<u32>, _legs: &[LegConfig]) -> Result<Vec<CanFrame>, String> {
+        Ok(Vec::new())
+    }
+    /// A received frame as an answer to the handshake, or None.
+    fn ack(&self, _legs: &[LegConfig], _frame: &CanFrame) -> Option<Ack> {
+        None
+    }
+}
+
+/// A bus profile as `run.bus_profile` names it.
+#[derive(Clone, Copy)]
+pub struct Profile {
+    /// Its name (`run.bus_profile`).
+    pub name: &'static str,
+    /// What it is, in a line (`hil config show`).
+    pub about: &'static str,
+    /// The plant's end for a run of these legs.
+    pub new: fn(&[LegConfig]) -> Box<dyn BusProfile>,
+}
+
+impl std::fmt::Debug for Profile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+/// The profiles `run.bus_profile` may name (the first is the default).
+pub const PROFILES: [Profile; 1] = [hexapod::PROFILE];
+
+/// Their names, in [`PROFILES`]' order.
+pub const NAMES: [&str; PROFILES.len()] = {
+    let mut names = [""; PROFILES.len()];
+    let mut i = 0;
+    while i < PROFILES.len() {
+        names[i] = PROFILES[i].name;
+        i += 1;
+    }
+    names
+};
+
+/// The profile named `name`.
+pub fn by_name(name: &str) -> Option<&'static Profile> {
+    PROFILES.iter().find(|p| p.name == name)
+}
+
+/// What the plant's end saw and sent in a run, whatever the profile: the
+/// tick's commands, the legs' reported states, the counters.
+pub struct Record {
+    n: usize,
+    /// This tick's commands (one slot per leg).
+    pub cmds: Vec<LegCommand>,
+    got: Vec<bool>,
+    /// Each leg's last state, fault, and whether that is a fault (every
+    /// leg starts INIT with no fault, CiA 301's first state).
+    last_state: Vec<(&'static str, &'static str, bool)>,
+    /// Fault and state changes seen so far.
+    pub events: Vec<FaultEvent>,
+    /// Counters.
+    pub stats: PlantNodeStats,
+    /// Legs (1-based) that announced a boot and must be configured again.
+    pub needs_config: Vec<u8>,
+    /// The first sensor values sent saturated.
+    pub saturations: Vec<Saturation>,
+    /// The first value sent as "not available": tick, leg, field.
+    pub first_flagged: Option<(u32, u8, &'static str)>,
+    /// Re-configurations: (tick sent, leg, tick acknowledged).
+    pub reconfigured: Vec<(u32, u8, Option<u32>)>,
+    /// The largest magnitude of a force sent saturated [N] (0: none).
+    pub largest_saturated_force_n: f64,
+}
+
+impl Record {
+    fn new(n: usize) -> Self {
+        Self {
+            n,
+            cmds: vec![LegCommand::default(); n],
+            got: vec![false; n],
+            last_state: vec![("INIT", "NONE", false); n],
+            events: Vec::new(),
+            stats: PlantNodeStats::default(),
+            needs_config: Vec::new(),
+            saturations: Vec::new(),
+            first_flagged: None,
+            reconfigured: Vec::new(),
+            largest_saturated_force_n: 0.0,
+        }
+    }
+
+    /// Legs served.
+    pub fn legs(&self) -> usize {
+        self.n
+    }
+
+    /// Leg `idx`'s (0-based) command for this tick; false, and counted as
+    /// rejected, when the leg's command for this tick was taken already.
+    pub fn command(&mut self, idx: usize, cmd: LegCommand) -> bool {
+        if idx >= self.n || self.got[idx] {
+            self.stats.rejected += 1;
+            return false;
+        }
+        self.got[idx] = true;
+        self.stats.commands += 1;
+        self.cmds[idx] = LegCommand {
+            missing: false,
+            ..cmd
+        };
+        true
+    }
+
+    /// The last command of leg `idx` (0-based), held or received.
+    pub fn last(&self, idx: usize) -> LegCommand {
+        self.cmds[idx]
+    }
+
+    /// A frame the profile could not use.
+    pub fn reject(&mut self) {
+        self.stats.rejected += 1;
+    }
+
+    /// Leg `idx` (0-based) reports `state` and `fault` at tick `k`: a
+    /// change is an event (a fault when `is_fault`).
+    pub fn state(
+        &mut self,
+        k: u32,
+        idx: usize,
+        state: &'static str,
+        fault: &'static str,
+        is_fault: bool,
+    ) {
+        if idx < self.n && self.last_state[idx] != (state, fault, is_fault) {
+            self.last_state[idx] = (state, fault, is_fault);
+            self.events.push(FaultEvent {
+                tick: k,
+                seen: k,
+                leg: (idx + 1) as u8,
+                state,
+                fault,
+                is_fault,
+            });
+        }
+    }
+
+    /// Leg `leg` (1-based) says its last fault happened at `tick` (it may
+    /// have happened while the plant could not hear it).
+    pub fn fault_dated(&mut self, leg: u8, tick: u32) {
+        if let Some(ev) = self.events.iter_mut().rev().find(|e| e.leg == leg) {
+            if ev.is_fault && tick < ev.tick {
+                ev.tick = tick;
+            }
+        }
+    }
+
+    /// A value of leg `leg` (1-based) beyond its field, sent as `limit`.
+    pub fn saturated(&mut self, s: Saturation, is_force: bool) {
+        self.stats.saturated_sensor_values += 1;
+        if is_force {
+            self.largest_saturated_force_n = self.largest_saturated_force_n.max(s.value.abs());
+        }
+        if self.saturations.len() < SATURATIONS_LISTED {
+            self.saturations.push(s);
+        }
+    }
+
+    /// A value of leg `leg` (1-based) sent as "not available".
+    pub fn flagged(&mut self, k: u32, leg: u8, signal: &'static str) {
+        self.stats.flagged_sensor_values += 1;
+        if self.first_flagged.is_none() {
+            self.first_flagged = Some((k, leg, signal));
+        }
+    }
+
+    /// Leg `leg` (1-based) announced a boot at tick `k`: it is configured
+    /// again, and its state is the first one (INIT, no fault).
+    pub fn booted(&mut self, k: u32, leg: u8) {
+        let idx = usize::from(leg).wrapping_sub(1);
+        if idx < self.n && !self.needs_config.contains(&leg) {
+            self.state(k, idx, "INIT", "NONE", false);
+            self.needs_config.push(leg);
+        }
+    }
+
+    /// Leg `leg` acknowledged its re-configuration at tick `k`; false when
+    /// none was pending.
+    pub fn reconfigured(&mut self, k: u32, leg: u8) -> bool {
+        match self
+            .reconfigured
+            .iter_mut()
+            .rev()
+            .find(|(_, l, done)| *l == leg && done.is_none())
+        {
+            Some(r) => {
+                r.2 = Some(k);
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn new_tick(&mut self) {
+        for (c, g) in self.cmds.iter_mut().zip(self.got.iter_mut()) {
+            *g = false;
+            c.missing = true;
+        }
+    }
+}
+
+/// The plant's node on the bus for one run: a profile and its record.
+pub struct PlantNode {
+    profile: Box<dyn BusProfile>,
+    /// What it saw and sent.
+    pub rec: Record,
+}
+
+impl PlantNode {
+    /// A node for `n` legs speaking `profile`.
+    pub fn new(n: usize, profile: Box<dyn BusProfile>) -> Self {
+        Self {
+            profile,
+            rec: Record::new(n),
+        }
+    }
+
+    /// The frames that open tick `k`; every leg's command is missing until it arrives.
+    pub fn tick_frames(&mut self, k: u32, plant: &Plant, out: &mut Vec<CanFrame>) {
+        out.clear();
+        self.profile.open(k, plant, &mut self.rec, out);
+        self.rec.new_tick();
+    }
+
+    /// Takes one frame received during tick `k`.
+    pub fn on_frame(&mut self, k: u32, frame: &CanFrame) {
+        self.profile.take(k, frame, &mut self.rec);
+    }
+
+    /// Whether `frame` carries a command.
+    pub fn is_command(&self, frame: &CanFrame) -> bool {
+        self.profile.is_command(frame)
+    }
+
+    /// The handshake's frames ([`BusProfile::configure`]).
+    pub fn configure(
+        &self,
+        after: Option<u32>,
+        legs: &[LegConfig],
+    ) -> Result<Vec<CanFrame>, String> {
+        self.profile.configure(after, legs)
+    }
+
+    /// A frame as an answer to the handshake ([`BusProfile::ack`]).
+    pub fn ack(&self, legs: &[LegConfig], frame: &CanFrame) -> Option<Ack> {
+        self.profile.ack(legs, frame)
+    }
+
+    /// For legs whose command did not arrive this tick: hold the last
+    /// command (`zero = false`) or command zero torque (`zero = true`).
+    /// Either way the slot is marked missing in the log.
+    pub fn apply_missing_policy(&mut self, zero: bool) {
+        for (c, g) in self.rec.cmds.iter_mut().zip(&self.rec.got) {
+            if !*g {
+                c.missing = true;
+                if zero {
+                    c.tau = [0.0; 2];
+                }
+            }
+        }
+    }
+
+    /// Legs served.
+    pub fn legs(&self) -> usize {
+        self.rec.n
+    }
+
+    /// Legs whose last reported state is a fault.
+    pub fn faulted_legs(&self) -> usize {
+        self.rec.last_state.iter().filter(|s| s.2).count()
+    }
+
+    /// Legs whose command for this tick arrived.
+    pub fn answered(&self) -> usize {
+        self.rec.got.iter().filter(|&&g| g).count()
+    }
+
+    /// True when any leg's command for this tick arrived.
+    pub fn any_command(&self) -> bool {
+        self.rec.got.iter().any(|&g| g)
+    }
+
+    /// True when every leg's command for this tick arrived.
+    pub fn complete(&self) -> bool {
+        self.rec.got.iter().all(|&g| g)
+    }
+
+    /// Legs (1-based) whose command for this tick is missing.
+    pub fn missing_legs(&self) -> Vec<usize> {
+        (0..self.rec.n)
+            .filter(|&i| !self.rec.got[i])
+            .map(|i| i + 1)
+            .collect()
+    }
+}
