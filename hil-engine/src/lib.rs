@@ -26,11 +26,11 @@ mod preflight;
 mod record;
 pub mod run;
 pub mod rundir;
-pub mod scenario;
 mod serve;
 mod spell;
 pub mod summary;
 pub mod transport;
+pub mod values;
 mod walk;
 
 pub use error::HilError;

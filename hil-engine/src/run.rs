@@ -150,7 +150,7 @@ fn check_qemu_settings(cfg: &RunConfig) -> Result<(), HilError> {
 
 /// What can be checked of a transport before the run folder is made: the
 /// serial device exists, the CAN interface exists (exit status 2 if not).
-pub(crate) fn check_transport(kind: &TransportKind) -> Result<(), HilError> {
+pub fn check_transport(kind: &TransportKind) -> Result<(), HilError> {
     match kind {
         TransportKind::Serial(path) if !Path::new(path).exists() => Err(HilError::BadInput(
             format!("--transport serial:{path}: no such device"),

@@ -142,7 +142,7 @@ pub fn write_marker(out: &Path) -> Result<(), HilError> {
 
 /// `YYYY-MM-DDTHH:MM:SS` of a Unix time in UTC, without zone (civil-from-days,
 /// proleptic Gregorian; JUnit's `timestamp` form).
-pub(crate) fn iso8601(secs: u64) -> String {
+pub fn iso8601(secs: u64) -> String {
     let days = (secs / 86_400) as i64;
     let rem = secs % 86_400;
     let z = days + 719_468;

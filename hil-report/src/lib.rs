@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod plot;
 pub mod reproduce;
+pub mod scenario;
 pub mod sweep;
 pub mod ticks;
 pub mod viewer;

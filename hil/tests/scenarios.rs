@@ -110,7 +110,7 @@ fn measured(report: &serde_json::Value) -> Vec<(String, String, String)> {
 #[test]
 fn shipped_scenarios_pass_their_junit_report_parses_and_a_second_run_measures_the_same() {
     let scenarios = repo().join("scenarios");
-    let loaded = hil_engine::scenario::load_all(std::slice::from_ref(&scenarios))
+    let loaded = hil_report::scenario::load_all(std::slice::from_ref(&scenarios))
         .unwrap_or_else(|e| panic!("the shipped scenarios load: {e:?}"));
     let checks: Vec<(String, String)> = loaded
         .iter()
@@ -264,7 +264,7 @@ fn a_scenario_that_cannot_run_exits_2_naming_the_file_the_key_and_what_is_allowe
 #[test]
 fn docs_list_every_summary_value_and_problem_kind() {
     let doc = std::fs::read_to_string(repo().join("docs/SCENARIOS.md")).expect("docs/SCENARIOS.md");
-    for v in hil_engine::scenario::values::VALUES {
+    for v in hil_engine::values::VALUES {
         assert!(
             doc.contains(&format!("| `{}` |", v.name)),
             "docs/SCENARIOS.md lacks the value {}",

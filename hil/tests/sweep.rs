@@ -172,7 +172,7 @@ fn hundred_points_and_the_merge_of_two_shards_is_the_whole() {
         "plot",
         csv.to_str().unwrap(),
         "--index",
-        "peak_torque_hip_nm",
+        "peak_torque_nm[0]",
         "--x",
         "controller.k_alpha[0]",
         "-o",
@@ -180,7 +180,7 @@ fn hundred_points_and_the_merge_of_two_shards_is_the_whole() {
     ]);
     assert!(std::fs::read_to_string(&svg)
         .unwrap()
-        .contains("peak_torque_hip_nm"));
+        .contains("peak_torque_nm[0]"));
 }
 
 #[test]

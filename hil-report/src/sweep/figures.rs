@@ -70,7 +70,7 @@ impl Results {
         let end = self
             .columns
             .iter()
-            .position(|c| c == table::INDICES[0].0)
+            .position(|c| c == table::INDICES[0])
             .unwrap_or(self.columns.len());
         self.columns[1.min(end)..end].to_vec()
     }

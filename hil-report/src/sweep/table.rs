@@ -8,36 +8,38 @@ use hil_engine::HilError;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// A summary index: the column name and how to read it.
-pub type Index = (&'static str, fn(&Summary) -> f64);
-
-/// Summary indices written per point.
-pub const INDICES: &[Index] = &[
-    ("distance_m", |s| s.distance_m),
-    ("mean_body_height_m", |s| s.mean_body_height_m),
-    ("body_height_std_m", |s| s.body_height_std_m),
-    ("tracking.hip_rms_m", |s| s.tracking.hip_rms_m),
-    ("tracking.foot_rms_m", |s| s.tracking.foot_rms_m),
-    ("tracking.joint_rms_hip_rad", |s| {
-        s.tracking.joint_rms_rad[0]
-    }),
-    ("tracking.joint_rms_knee_rad", |s| {
-        s.tracking.joint_rms_rad[1]
-    }),
-    ("peak_torque_hip_nm", |s| s.peak_torque_nm[0]),
-    ("peak_torque_knee_nm", |s| s.peak_torque_nm[1]),
-    ("mean_abs_power_w", |s| s.mean_abs_power_w),
-    ("saturated_ticks", |s| s.saturated_ticks as f64),
-    ("fault_count", |s| s.fault_count as f64),
-    ("backlash_impacts", |s| s.backlash_impacts as f64),
-    ("ticks", |s| f64::from(s.ticks)),
+/// The summary values written per point, by their names in the one table
+/// ([`hil_engine::values::VALUES`]; each a number there, a test checks).
+pub const INDICES: &[&str] = &[
+    "distance_m",
+    "mean_body_height_m",
+    "body_height_std_m",
+    "tracking.hip_rms_m",
+    "tracking.foot_rms_m",
+    "tracking.joint_rms_rad[0]",
+    "tracking.joint_rms_rad[1]",
+    "peak_torque_nm[0]",
+    "peak_torque_nm[1]",
+    "mean_abs_power_w",
+    "saturated_ticks",
+    "fault_count",
+    "backlash_impacts",
+    "ticks",
 ];
+
+/// Index `name`'s value in `s` (NaN: the run did not measure it).
+fn index_of(name: &str, s: &Summary) -> f64 {
+    match hil_engine::values::find(name).map(|e| (e.get)(s)) {
+        Some(hil_engine::values::Measured::Number(x)) => x,
+        _ => f64::NAN,
+    }
+}
 
 /// The header line: `point`, the keys, the indices, status, log_sha256, message.
 pub fn header(keys: &[String]) -> String {
     let mut cols = vec!["point".to_string()];
     cols.extend(keys.iter().cloned());
-    cols.extend(INDICES.iter().map(|(n, _)| n.to_string()));
+    cols.extend(INDICES.iter().map(|n| n.to_string()));
     cols.extend(["status", "log_sha256", "message"].map(String::from));
     line(&cols)
 }
@@ -91,7 +93,7 @@ fn number(x: f64) -> String {
 pub fn row_of_summary(index: usize, values: &[String], s: &Summary) -> String {
     let mut f = vec![index.to_string()];
     f.extend(values.iter().cloned());
-    f.extend(INDICES.iter().map(|(_, v)| number(v(s))));
+    f.extend(INDICES.iter().map(|n| number(index_of(n, s))));
     f.push(s.status.name().to_string());
     f.push(s.log_sha256.clone());
     f.push(s.failure.clone().unwrap_or_default());
@@ -263,6 +265,14 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_index_is_a_number_of_the_one_table() {
+        for name in INDICES {
+            let e = hil_engine::values::find(name).unwrap_or_else(|| panic!("{name}"));
+            assert_eq!(e.kind, hil_engine::values::Kind::Number, "{name}");
+        }
+    }
+
+    #[test]
     fn lines_round_trip_through_quoting() {
         let f: Vec<String> = ["1", "a,b", "say \"hi\"", "", " x", "multi\nline"]
             .map(String::from)
@@ -291,7 +301,7 @@ mod tests {
         let col = |n: &str| r[h.iter().position(|x| x == n).unwrap()].clone();
         assert_eq!(col("point"), "7");
         assert_eq!(col("tracking.foot_rms_m"), "0.02");
-        assert_eq!(col("peak_torque_hip_nm"), "120.5");
+        assert_eq!(col("peak_torque_nm[0]"), "120.5");
         assert_eq!(col("ticks"), "600");
         assert_eq!(col("mean_abs_power_w"), "");
         assert_eq!(col("status"), "completed");

@@ -10,9 +10,9 @@
 //! `--objective-penalty X` is given: then it prints X and exits 0. An
 //! optimiser never receives the value of a faulted run.
 
-use hil_engine::scenario::values::{self, Entry, Kind};
-use hil_engine::scenario::Measured;
 use hil_engine::summary::{Status, Summary};
+use hil_engine::values::Measured;
+use hil_engine::values::{self, Entry, Kind};
 use hil_engine::HilError;
 
 /// What `--objective` and `--objective-penalty` asked for, checked before the run.

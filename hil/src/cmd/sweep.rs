@@ -96,7 +96,7 @@ pub struct PlotArgs {
     /// The best point has the highest value (default: the lowest).
     #[arg(long)]
     pub max: bool,
-    /// Use only rows where a condition holds, e.g. saturated_ticks=0 or peak_torque_hip_nm<400; repeatable.
+    /// Use only rows where a condition holds, e.g. saturated_ticks=0 or peak_torque_nm[0]<400; repeatable.
     #[arg(long = "where", value_name = "COLUMN<=VALUE")]
     pub conditions: Vec<String>,
 }

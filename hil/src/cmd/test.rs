@@ -7,8 +7,8 @@
 //! scenario cannot run on this machine (a transport that is not there);
 //! 130 stopped by Ctrl-C.
 
-use hil_engine::scenario::{self, junit, Outcome, SuiteOptions};
 use hil_engine::HilError;
+use hil_report::scenario::{self, junit, Outcome, SuiteOptions};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;

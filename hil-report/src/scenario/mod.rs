@@ -27,14 +27,13 @@
 mod eval;
 pub mod expr;
 pub mod junit;
-mod signals;
-pub mod values;
+pub use hil_engine::values;
 
-use crate::config::{self, ConfigError, Mode, RunConfig, TransportKind};
-use crate::error::HilError;
-use crate::run::RunOptions;
-use crate::summary::{Status, Summary};
 pub use expr::Check;
+use hil_engine::config::{self, ConfigError, Mode, RunConfig, TransportKind};
+use hil_engine::run::RunOptions;
+use hil_engine::summary::{Status, Summary};
+use hil_engine::HilError;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -184,66 +183,7 @@ pub struct Scenario {
     pub expectations: Vec<Expectation>,
 }
 
-/// What a check measured.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Measured {
-    /// A number.
-    Number(f64),
-    /// true or false.
-    Bool(bool),
-    /// A word or text (a status, faults with their ticks).
-    Text(String),
-    /// `first(...)`: the condition never held in the window.
-    Never,
-    /// Nothing to measure, and why (a value this run did not measure, no
-    /// rows in the window, an unreadable ticks.csv).
-    Absent(String),
-}
-
-impl fmt::Display for Measured {
-    /// Numbers in full (shortest round-trip) precision.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Measured::Number(x) => write!(f, "{x}"),
-            Measured::Bool(b) => write!(f, "{b}"),
-            Measured::Text(t) => write!(f, "{t}"),
-            Measured::Never => write!(f, "never"),
-            Measured::Absent(why) => write!(f, "absent ({why})"),
-        }
-    }
-}
-
-impl Measured {
-    /// Short form for a table: numbers to 6 significant digits.
-    pub fn short(&self) -> String {
-        match self {
-            Measured::Number(x) => short_number(*x),
-            Measured::Absent(why) => format!("absent: {why}"),
-            m => m.to_string(),
-        }
-    }
-}
-
-/// `x` to 6 significant digits, without trailing zeros (integers as integers).
-pub fn short_number(x: f64) -> String {
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    if x == x.trunc() && x.abs() < 1e15 {
-        return format!("{x:.0}");
-    }
-    let magnitude = x.abs().log10().floor() as i32;
-    if !(-4..15).contains(&magnitude) {
-        return format!("{x:.5e}");
-    }
-    let decimals = (5 - magnitude).max(0) as usize;
-    let s = format!("{x:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
+pub use hil_engine::values::{short_number, Measured};
 
 /// One check's outcome.
 #[derive(Debug, Clone, PartialEq)]
@@ -713,7 +653,7 @@ impl Scenario {
 
     /// Runs the scenario into the run folder `dir` (a new or empty folder,
     /// or an earlier run's, whose files are replaced) through the engine's
-    /// [`crate::run::run`], and evaluates its checks. An error: it could not
+    /// [`hil_engine::run::run`], and evaluates its checks. An error: it could not
     /// run (bad input for this machine, a missing transport, a failure
     /// before the logs were written); a run that failed, faulted or stopped
     /// later is a report whose checks say so.
@@ -729,7 +669,7 @@ impl Scenario {
     pub fn run_with(&self, opts: &RunOptions) -> Result<Report, HilError> {
         let started = std::time::Instant::now();
         // The same check the run makes first, said in the scenario's terms.
-        crate::run::check_transport(&self.config.run.transport).map_err(|e| {
+        hil_engine::run::check_transport(&self.config.run.transport).map_err(|e| {
             let why = match e {
                 HilError::BadInput(m) => m,
                 e => e.to_string(),
@@ -740,7 +680,7 @@ impl Scenario {
                 self.transport()
             ))
         })?;
-        let outcome = crate::run::run(&self.config, opts)?;
+        let outcome = hil_engine::run::run(&self.config, opts)?;
         // A faulted ending is the status checks' to judge, not a failure.
         let failure = match outcome.failure {
             None | Some(HilError::Faulted(_)) => None,

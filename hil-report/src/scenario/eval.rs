@@ -4,11 +4,12 @@
 //! ticks.csv columns).
 
 use super::expr::{Agg, Check, Cmp, Interval, Legs, Literal, Series, Test};
-use super::values::{self, Kind, Only};
-use super::{signals, CheckResult, Measured, Scenario};
-use crate::config::{keys, Mode, RunConfig, TransportKind};
-use crate::log::columns;
-use crate::summary::{Status, Summary};
+use super::{CheckResult, Measured, Scenario};
+use crate::ticks::Ticks;
+use hil_engine::config::{keys, Mode, RunConfig, TransportKind};
+use hil_engine::log::columns;
+use hil_engine::summary::{Status, Summary};
+use hil_engine::values::{self, Kind, Only};
 use std::path::Path;
 
 /// The status words, from the typed [`Status`].
@@ -250,7 +251,7 @@ fn problems_text(summary: &Summary) -> String {
 
 /// One series' values in a window, with the leg and time of each.
 struct Samples<'a> {
-    cols: &'a signals::Columns,
+    cols: &'a Ticks,
     series: &'a Series,
     rows: Vec<usize>,
     columns: Vec<(Option<u8>, String)>,
@@ -268,9 +269,13 @@ impl Samples<'_> {
     /// (leg, row, value) in row order, legs in order within a row.
     fn iter(&self) -> impl Iterator<Item = (Option<u8>, usize, f64)> + '_ {
         self.rows.iter().flat_map(move |&r| {
-            self.columns
-                .iter()
-                .map(move |(leg, name)| (*leg, r, self.value(self.cols.cols[name][r])))
+            self.columns.iter().map(move |(leg, name)| {
+                (
+                    *leg,
+                    r,
+                    self.value(self.cols.col(name).map_or(f64::NAN, |c| c[r])),
+                )
+            })
         })
     }
 }
@@ -296,7 +301,7 @@ fn aggregate(agg: Agg, s: &Samples<'_>) -> (Measured, Option<String>) {
                 if x.is_nan() {
                     return (
                         Measured::Number(f64::NAN),
-                        Some(format!("NaN {}", place(leg, s.cols.t[r]))),
+                        Some(format!("NaN {}", place(leg, s.cols.t()[r]))),
                     );
                 }
                 let better = match best {
@@ -308,7 +313,7 @@ fn aggregate(agg: Agg, s: &Samples<'_>) -> (Measured, Option<String>) {
                 }
             }
             let (leg, r, x) = best.expect("a window with rows has values");
-            (Measured::Number(x), Some(place(leg, s.cols.t[r])))
+            (Measured::Number(x), Some(place(leg, s.cols.t()[r])))
         }
         Agg::Mean | Agg::Rms => {
             let (mut sum, mut n) = (0.0f64, 0usize);
@@ -354,17 +359,20 @@ pub fn evaluate(
         }
     }
     let cols = if wanted.is_empty() {
-        Ok(signals::Columns {
-            t: Vec::new(),
-            cols: Default::default(),
-        })
+        Ticks::parse("t\n").map_err(|e| e.to_string())
     } else if !dir.join("ticks.csv").is_file() && !summary.log.is_empty() {
         Err(format!(
             "the signal checks read ticks.csv, which this run did not write (run.log = \"{}\"); set run.log to \"csv\" or \"csv,mcap\"",
             summary.log
         ))
     } else {
-        signals::read(&dir.join("ticks.csv"), &wanted)
+        // Every column a check names is in the file, or every such check says which is not.
+        Ticks::read(dir).map_err(|e| e.to_string()).and_then(|t| {
+            match wanted.iter().find_map(|c| t.col(c).err()) {
+                Some(e) => Err(e.to_string()),
+                None => Ok(t),
+            }
+        })
     };
     s.expectations
         .iter()
@@ -399,7 +407,7 @@ pub fn evaluate(
                             let samples = Samples {
                                 cols: c,
                                 series,
-                                rows: rows_in(&c.t, window.as_ref()),
+                                rows: rows_in(c.t(), window.as_ref()),
                                 columns: series.columns(legs),
                             };
                             let (m, detail) = aggregate(*agg, &samples);
@@ -433,13 +441,13 @@ pub fn evaluate(
                             let samples = Samples {
                                 cols: c,
                                 series,
-                                rows: rows_in(&c.t, window.as_ref()),
+                                rows: rows_in(c.t(), window.as_ref()),
                                 columns: series.columns(legs),
                             };
                             let hit = samples.iter().find(|(_, _, x)| cmp.holds(*x, *threshold));
                             let (m, detail) = match hit {
                                 Some((leg, r, x)) => (
-                                    Measured::Number(c.t[r]),
+                                    Measured::Number(c.t()[r]),
                                     Some(match leg {
                                         Some(l) => format!("leg {l}, value {x}"),
                                         None => format!("value {x}"),

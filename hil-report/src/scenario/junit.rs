@@ -9,7 +9,7 @@
 //! The XML is `quick-junit`'s (cargo-nextest's serializer).
 
 use super::{Outcome, ScenarioError};
-use crate::rundir::iso8601;
+use hil_engine::rundir::iso8601;
 use quick_junit::{NonSuccessKind, Property, Report, TestCase, TestCaseStatus, TestSuite};
 use std::time::Duration;
 

@@ -240,7 +240,7 @@ impl Agg {
 pub enum Check {
     /// A summary value held to a test.
     Value {
-        /// Its name ([`super::values::VALUES`]: `tracking.foot_rms_m`, `peak_torque_nm[0]`).
+        /// Its name ([`hil_engine::values::VALUES`]: `tracking.foot_rms_m`, `peak_torque_nm[0]`).
         path: String,
         /// The test.
         test: Test,
@@ -280,7 +280,7 @@ pub enum Check {
     },
     /// A problem of the run (summary.json's `problems`) of a kind.
     Problem {
-        /// The kind ([`crate::summary::PROBLEM_KINDS`]).
+        /// The kind ([`hil_engine::summary::PROBLEM_KINDS`]).
         kind: String,
         /// The leg it must concern, 1-based; None: any or none.
         leg: Option<u8>,
@@ -775,7 +775,7 @@ fn ticks(p: &mut Parser) -> Result<Option<Interval>, String> {
 }
 
 fn problem(p: &mut Parser) -> Result<Check, String> {
-    let kinds = crate::summary::PROBLEM_KINDS;
+    let kinds = hil_engine::summary::PROBLEM_KINDS;
     let kind = match p.next() {
         Some(Tok::Word(w)) if kinds.contains(&w.as_str()) => w,
         t => {

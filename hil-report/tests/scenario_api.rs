@@ -5,7 +5,7 @@
 //! expected and measured values, the table and the run folder.
 //! docs/SCENARIOS.md ("From Rust") explains each step.
 
-use hil_engine::scenario::{self, Measured, Scenario};
+use hil_report::scenario::{self, Measured, Scenario};
 use std::path::{Path, PathBuf};
 
 /// A run folder for `name` under the target dir (an earlier run's is replaced).

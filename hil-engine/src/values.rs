@@ -1,11 +1,73 @@
-//! The summary values a check may name (`distance_m >= 2.9`): one table,
-//! each entry read from the typed [`Summary`] by a function, so a renamed
-//! field is a compile error here and not a check that silently measures
-//! nothing. docs/SCENARIOS.md lists the same table (a test keeps them
-//! together).
+//! The summary's values by name, held once: the names a scenario check
+//! (`distance_m >= 2.9`), a sweep's columns (`hil-report`'s `INDICES`),
+//! `hil objective` and the plots use. Each entry is read from the typed
+//! [`Summary`] by a function, so a renamed field is a compile error here
+//! and not a check that silently measures nothing. docs/SCENARIOS.md lists
+//! the same table (a test keeps them together).
 
-use super::Measured;
 use crate::summary::{Firmware, Percentiles, Realtime, Summary};
+use std::fmt;
+
+/// What a check measured.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Measured {
+    /// A number.
+    Number(f64),
+    /// true or false.
+    Bool(bool),
+    /// A word or text (a status, faults with their ticks).
+    Text(String),
+    /// `first(...)`: the condition never held in the window.
+    Never,
+    /// Nothing to measure, and why (a value this run did not measure, no
+    /// rows in the window, an unreadable ticks.csv).
+    Absent(String),
+}
+
+impl fmt::Display for Measured {
+    /// Numbers in full (shortest round-trip) precision.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Measured::Number(x) => write!(f, "{x}"),
+            Measured::Bool(b) => write!(f, "{b}"),
+            Measured::Text(t) => write!(f, "{t}"),
+            Measured::Never => write!(f, "never"),
+            Measured::Absent(why) => write!(f, "absent ({why})"),
+        }
+    }
+}
+
+impl Measured {
+    /// Short form for a table: numbers to 6 significant digits.
+    pub fn short(&self) -> String {
+        match self {
+            Measured::Number(x) => short_number(*x),
+            Measured::Absent(why) => format!("absent: {why}"),
+            m => m.to_string(),
+        }
+    }
+}
+
+/// `x` to 6 significant digits, without trailing zeros (integers as integers).
+pub fn short_number(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == x.trunc() && x.abs() < 1e15 {
+        return format!("{x:.0}");
+    }
+    let magnitude = x.abs().log10().floor() as i32;
+    if !(-4..15).contains(&magnitude) {
+        return format!("{x:.5e}");
+    }
+    let decimals = (5 - magnitude).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
 
 /// What kind of value an entry is, and so what it compares with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
