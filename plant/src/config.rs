@@ -1,4 +1,8 @@
-//! TOML reading, `section.key` setting and validation of a [`Model`].
+//! The model's parameters by key: one table ([`KEYS`]) through which a
+//! [`Model`] is set, read and validated, each value a typed [`Param`].
+//! TOML (`hil`'s configuration files) is one front end of it
+//! ([`from_table`]); another (an FMU's variables, a Python binding) sets
+//! the same keys with the same values and gets the same errors.
 
 use crate::ground::Soil;
 use crate::model::{
@@ -71,13 +75,100 @@ fn invalid(key: &str, value: impl fmt::Display, allowed: &str) -> ConfigError {
     }
 }
 
-/// Parses a document over the paper defaults.
+/// A parameter's value as the key table takes and gives it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Param {
+    /// A number, in the key's unit.
+    Number(f64),
+    /// `[hip, knee]`, in the key's unit.
+    Pair([f64; 2]),
+    /// An integer (the number of legs; a number key takes one too).
+    Integer(i64),
+    /// A word: one of a key's words, `none`, `eq13`, a soil's name.
+    Word(String),
+}
+
+impl fmt::Display for Param {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Param::Number(x) => write!(f, "{x}"),
+            Param::Pair([a, b]) => write!(f, "[{a}, {b}]"),
+            Param::Integer(i) => write!(f, "{i}"),
+            Param::Word(w) => write!(f, "{w:?}"),
+        }
+    }
+}
+
+impl From<f64> for Param {
+    fn from(x: f64) -> Self {
+        Param::Number(x)
+    }
+}
+
+impl From<[f64; 2]> for Param {
+    fn from(x: [f64; 2]) -> Self {
+        Param::Pair(x)
+    }
+}
+
+impl From<i64> for Param {
+    fn from(i: i64) -> Self {
+        Param::Integer(i)
+    }
+}
+
+impl From<&str> for Param {
+    fn from(w: &str) -> Self {
+        Param::Word(w.to_string())
+    }
+}
+
+impl Param {
+    /// A number (an integer as one).
+    fn number(&self) -> Option<f64> {
+        match *self {
+            Param::Number(x) => Some(x),
+            Param::Integer(i) => Some(i as f64),
+            _ => None,
+        }
+    }
+
+    /// The TOML value `v` as a parameter; `key` names it in the error.
+    pub fn from_toml(key: &str, v: &Value) -> Result<Param, ConfigError> {
+        let bad = || invalid(key, v, "a number, two numbers [hip, knee] or a word");
+        Ok(match v {
+            Value::Float(x) => Param::Number(*x),
+            Value::Integer(i) => Param::Integer(*i),
+            Value::String(w) => Param::Word(w.clone()),
+            Value::Array(a) if a.len() == 2 => Param::Pair([num(key, &a[0])?, num(key, &a[1])?]),
+            _ => return Err(bad()),
+        })
+    }
+
+    /// As a TOML value.
+    pub fn to_toml(&self) -> Value {
+        match self {
+            Param::Number(x) => Value::Float(*x),
+            Param::Pair(p) => Value::Array(p.iter().map(|x| Value::Float(*x)).collect()),
+            Param::Integer(i) => Value::Integer(*i),
+            Param::Word(w) => Value::String(w.clone()),
+        }
+    }
+}
+
+/// Parses a TOML document over the paper defaults.
 pub fn parse(text: &str, foreign: &[&str]) -> Result<Model, ConfigError> {
     let doc: Table = text
         .parse()
         .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
+    from_table(&doc, foreign)
+}
+
+/// The model a TOML document's plant sections give over the paper
+/// defaults; `foreign` sections (the host's) are skipped.
+pub fn from_table(doc: &Table, foreign: &[&str]) -> Result<Model, ConfigError> {
     let mut m = Model::paper_default();
-    for (section, body) in &doc {
+    for (section, body) in doc {
         if foreign.contains(&section.as_str()) {
             continue;
         }
@@ -94,7 +185,12 @@ pub fn parse(text: &str, foreign: &[&str]) -> Result<Model, ConfigError> {
             .as_table()
             .ok_or_else(|| invalid(section, body, "a section (table)"))?;
         for (key, value) in table {
-            apply(&mut m, section, key, value)?;
+            let path = format!("{section}.{key}");
+            let param = Param::from_toml(&path, value).map_err(|_| match find(section, key) {
+                Some(k) => invalid(&path, value, &k.field.allowed()),
+                None => ConfigError::UnknownKey { key: path.clone() },
+            })?;
+            apply(&mut m, section, key, &param)?;
         }
     }
     validate(&m)?;
@@ -276,57 +372,61 @@ impl Key {
         format!("{}.{}", self.section, self.name)
     }
 
-    /// The key's value in `m`, as TOML.
-    pub fn value(&self, m: &Model) -> Value {
+    /// The key's value in `m`.
+    pub fn get(&self, m: &Model) -> Param {
         let mut m = m.clone();
         match self.field {
-            Field::Number(at, _) => Value::Float(*at(&mut m)),
-            Field::Pair(at, _) => {
-                Value::Array(at(&mut m).iter().map(|x| Value::Float(*x)).collect())
-            }
-            Field::Legs(at, ..) => Value::Integer(*at(&mut m) as i64),
-            Field::Word { get, .. } => Value::String(get(&m).into()),
-            Field::NoneOrNumber(at, _) => {
-                at(&mut m).map_or(Value::String("none".into()), Value::Float)
-            }
-            Field::Eq13OrNumber(at, _) => {
-                at(&mut m).map_or(Value::String("eq13".into()), Value::Float)
-            }
-            Field::Soil => Value::String(m.plant.soil.clone().unwrap_or_else(|| "none".into())),
+            Field::Number(at, _) => Param::Number(*at(&mut m)),
+            Field::Pair(at, _) => Param::Pair(*at(&mut m)),
+            Field::Legs(at, ..) => Param::Integer(*at(&mut m) as i64),
+            Field::Word { get, .. } => Param::Word(get(&m).into()),
+            Field::NoneOrNumber(at, _) => at(&mut m).map_or("none".into(), Param::Number),
+            Field::Eq13OrNumber(at, _) => at(&mut m).map_or("eq13".into(), Param::Number),
+            Field::Soil => Param::Word(m.plant.soil.clone().unwrap_or_else(|| "none".into())),
         }
     }
 
     /// Writes `v` into the model (the range is checked by [`validate`]).
-    fn set(&self, m: &mut Model, v: &Value) -> Result<(), ConfigError> {
+    fn set(&self, m: &mut Model, v: &Param) -> Result<(), ConfigError> {
         let k = self.path();
-        let k = k.as_str();
-        let bad = || invalid(k, v, &self.field.allowed());
+        let bad = || invalid(&k, v, &self.field.allowed());
+        let word = || match v {
+            Param::Word(w) => Some(w.as_str()),
+            _ => None,
+        };
         match self.field {
-            Field::Number(at, _) => *at(m) = num(k, v).map_err(|_| bad())?,
-            Field::Pair(at, _) => *at(m) = pair(k, v).map_err(|_| bad())?,
+            Field::Number(at, _) => *at(m) = v.number().ok_or_else(bad)?,
+            Field::Pair(at, _) => {
+                *at(m) = match v {
+                    Param::Pair(p) => *p,
+                    // One number for both joints.
+                    _ => [v.number().ok_or_else(bad)?; 2],
+                }
+            }
             Field::Legs(at, ..) => {
-                let n = v.as_integer().ok_or_else(bad)?;
-                *at(m) = usize::try_from(n).map_err(|_| bad())?;
+                let Param::Integer(n) = v else {
+                    return Err(bad());
+                };
+                *at(m) = usize::try_from(*n).map_err(|_| bad())?;
             }
             Field::Word { set, .. } => {
-                let w = v.as_str().ok_or_else(bad)?;
-                if !set(m, w) {
+                if !set(m, word().ok_or_else(bad)?) {
                     return Err(bad());
                 }
             }
             Field::NoneOrNumber(at, _) | Field::Eq13OrNumber(at, _) => {
-                let word = if matches!(self.field, Field::NoneOrNumber(..)) {
+                let off = if matches!(self.field, Field::NoneOrNumber(..)) {
                     "none"
                 } else {
                     "eq13"
                 };
-                *at(m) = match v {
-                    Value::String(s) if s == word => None,
-                    _ => Some(num(k, v).map_err(|_| bad())?),
+                *at(m) = match word() {
+                    Some(w) if w == off => None,
+                    _ => Some(v.number().ok_or_else(bad)?),
                 }
             }
             Field::Soil => {
-                let s = v.as_str().ok_or_else(bad)?;
+                let s = word().ok_or_else(bad)?;
                 m.plant.soil = (s != "none").then(|| s.to_string());
             }
         }
@@ -485,7 +585,7 @@ pub fn find(section: &str, name: &str) -> Option<&'static Key> {
 }
 
 /// Writes one `section.key = value` into the model (no range checks; see [`validate`]).
-pub fn apply(m: &mut Model, section: &str, key: &str, v: &Value) -> Result<(), ConfigError> {
+pub fn apply(m: &mut Model, section: &str, key: &str, v: &Param) -> Result<(), ConfigError> {
     match find(section, key) {
         Some(k) => k.set(m, v),
         None => Err(ConfigError::UnknownKey {
@@ -527,7 +627,7 @@ pub fn resolved(m: &Model) -> Table {
             .or_insert_with(|| Value::Table(Table::new()))
             .as_table_mut()
             .expect("a section is a table")
-            .insert(k.name.into(), k.value(m));
+            .insert(k.name.into(), k.get(m).to_toml());
     }
     let soils = m
         .soils
@@ -554,21 +654,39 @@ pub fn resolved(m: &Model) -> Table {
     out
 }
 
+fn split(key: &str) -> Result<(&str, &str), ConfigError> {
+    key.split_once('.').ok_or_else(|| ConfigError::UnknownKey {
+        key: key.to_string(),
+    })
+}
+
 impl Model {
     /// Parses a TOML document over the paper defaults; `foreign_sections` are skipped.
     pub fn from_toml_str(text: &str, foreign_sections: &[&str]) -> Result<Model, ConfigError> {
         parse(text, foreign_sections)
     }
 
-    /// Sets one `section.key` (as in the TOML schema) and re-validates.
-    pub fn set(&mut self, key: &str, value: toml::Value) -> Result<(), ConfigError> {
-        let (section, name) = key.split_once('.').ok_or_else(|| ConfigError::UnknownKey {
-            key: key.to_string(),
-        })?;
+    /// Sets one `section.key` ([`KEYS`]) and re-validates; on an error the
+    /// model is unchanged.
+    pub fn set(&mut self, key: &str, value: impl Into<Param>) -> Result<(), ConfigError> {
+        let (section, name) = split(key)?;
         let mut m = self.clone();
-        apply(&mut m, section, name, &value)?;
+        apply(&mut m, section, name, &value.into())?;
         validate(&m)?;
         *self = m;
         Ok(())
+    }
+
+    /// The value of one `section.key` ([`KEYS`]).
+    pub fn get(&self, key: &str) -> Result<Param, ConfigError> {
+        let (section, name) = split(key)?;
+        find(section, name)
+            .map(|k| k.get(self))
+            .ok_or_else(|| ConfigError::UnknownKey { key: key.into() })
+    }
+
+    /// Checks every key's value and the soils ([`validate`]).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        validate(self)
     }
 }

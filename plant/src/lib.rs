@@ -27,7 +27,7 @@ mod simd;
 pub mod stability;
 pub mod state;
 
-pub use config::ConfigError;
+pub use config::{ConfigError, Param};
 pub use dispatch::Dispatch;
 pub use energy::{Dissipated, Energy};
 pub use ground::{Soil, TABLE_II};

@@ -4,14 +4,14 @@
 mod common;
 use common::{plant, stance};
 use plant::Model;
-use toml::Value;
+use plant::Param;
 
 /// The hexapod standing on clay with torques held at the 2 kHz control rate: a holding torque
 /// plus a load that reverses, so that the gears cross their dead zones, land and chatter.
 /// Returns the total impact count after `seconds`.
-fn chatter(rate: f64, seconds: f64, sets: &[(&str, Value)]) -> u64 {
+fn chatter(rate: f64, seconds: f64, sets: &[(&str, Param)]) -> u64 {
     let mut m = Model::paper_default();
-    m.set("plant.rate_hz", Value::Float(rate)).unwrap();
+    m.set("plant.rate_hz", rate).unwrap();
     for (k, v) in sets {
         m.set(k, v.clone()).unwrap();
     }

@@ -1,7 +1,7 @@
 //! TOML schema, defaults, presets and validation messages.
 
+use plant::Param;
 use plant::{ConfigError, GroundModel, Integrator, JointLevel, Model};
-use toml::Value;
 
 fn reference_text() -> String {
     let path = concat!(
@@ -91,14 +91,12 @@ fn defaults_are_tables_i_and_ii_read_independently() {
 #[test]
 fn soil_selection_and_eq_13() {
     let mut m = Model::paper_default();
-    m.set("plant.soil", Value::String("sand".into())).unwrap();
-    m.set("plant.ground_model", Value::String("linear".into()))
-        .unwrap();
+    m.set("plant.soil", "sand").unwrap();
+    m.set("plant.ground_model", "linear").unwrap();
     let g = m.ground_params();
     assert_eq!(g.stiffness, [6944811.0, 9094395.0]);
     assert_eq!(g.damping, [7906.0, 9047.0]);
-    m.set("plant.ground_model", Value::String("nonlinear".into()))
-        .unwrap();
+    m.set("plant.ground_model", "nonlinear").unwrap();
     let g = m.ground_params();
     let delta = m.plant.conversion_penetration_m;
     assert!((g.damping[0] * delta - 7906.0).abs() < 1e-9 * 7906.0);
@@ -259,16 +257,15 @@ fn unknown_names_are_rejected() {
 #[test]
 fn set_overrides_and_keeps_the_model_valid() {
     let mut m = Model::paper_default();
-    m.set("robot.legs", Value::Integer(8)).unwrap();
+    m.set("robot.legs", (8) as i64).unwrap();
     assert_eq!(m.n_legs(), 8);
-    m.set("plant.coulomb_friction", Value::Float(0.6)).unwrap();
+    m.set("plant.coulomb_friction", 0.6).unwrap();
     assert_eq!(m.plant.coulomb_friction, Some(0.6));
-    m.set("plant.coulomb_friction", Value::String("none".into()))
-        .unwrap();
+    m.set("plant.coulomb_friction", "none").unwrap();
     assert_eq!(m.plant.coulomb_friction, None);
     let before = m.clone();
-    assert!(m.set("joint.restitution", Value::Float(2.0)).is_err());
-    assert!(m.set("nosuchkey", Value::Float(2.0)).is_err());
+    assert!(m.set("joint.restitution", 2.0).is_err());
+    assert!(m.set("nosuchkey", 2.0).is_err());
     assert_eq!(m, before, "a rejected set leaves the model unchanged");
 }
 
@@ -290,17 +287,33 @@ fn the_key_table_drives_reading_validation_and_the_resolved_configuration() {
     assert_eq!(Model::from_toml_str(&text, &[]).unwrap(), m, "{text}");
     let mut changed = m.clone();
     for (key, v) in [
-        ("robot.legs", Value::Integer(8)),
-        ("joint.backlash_rad", Value::Float(0.002)),
-        ("plant.integrator", Value::String("rk4".into())),
-        ("plant.soil", Value::String("sand".into())),
-        ("plant.coulomb_friction", Value::Float(0.6)),
-        ("ground.damping_y", Value::Float(1234.0)),
+        ("robot.legs", Param::Integer(8)),
+        ("joint.backlash_rad", Param::Number(0.002)),
+        ("plant.integrator", Param::Word("rk4".into())),
+        ("plant.soil", Param::Word("sand".into())),
+        ("plant.coulomb_friction", Param::Number(0.6)),
+        ("ground.damping_y", Param::Number(1234.0)),
     ] {
         changed.set(key, v).unwrap();
     }
     let text = toml::to_string(&resolved(&changed)).unwrap();
     assert_eq!(Model::from_toml_str(&text, &[]).unwrap(), changed, "{text}");
+    // The typed API: every key's value read back is what was set, and a
+    // value refused leaves the model as it was.
+    for k in KEYS {
+        let v = changed.get(&k.path()).unwrap();
+        let mut again = Model::paper_default();
+        again.set(&k.path(), v.clone()).unwrap();
+        assert_eq!(again.get(&k.path()).unwrap(), v, "{}", k.path());
+    }
+    assert_eq!(changed.get("plant.integrator").unwrap(), Param::from("rk4"));
+    let before = changed.clone();
+    let e = changed.set("joint.restitution", [0.5, 1.5]).unwrap_err();
+    assert!(e.to_string().contains("joint.restitution[1]"), "{e}");
+    let e = changed.set("robot.legs", 6.0).unwrap_err();
+    assert!(e.to_string().contains("an even integer"), "{e}");
+    assert!(changed.get("robot.wheels").is_err());
+    assert_eq!(changed, before);
     // One linear damping given: the other stays eq. (13), not zero.
     assert_eq!(changed.ground.damping_lin, [None, Some(1234.0)]);
     // Each numeric range refuses the value just outside it.
@@ -313,19 +326,16 @@ fn the_key_table_drives_reading_validation_and_the_resolved_configuration() {
         let bad = if r.lo_open { r.lo } else { r.lo - 1.0 };
         let e = m
             .clone()
-            .set(&k.path(), Value::Float(bad))
+            .set(&k.path(), Param::Number(bad))
             .expect_err(&k.path());
         assert!(e.to_string().contains(k.name), "{}: {e}", k.path());
         let e = m
             .clone()
-            .set(&k.path(), Value::Float(r.hi * 2.0 + 1.0))
+            .set(&k.path(), Param::Number(r.hi * 2.0 + 1.0))
             .expect_err(&k.path());
         assert!(e.to_string().contains(k.name), "{}: {e}", k.path());
     }
     // Words: the allowed list is the enum's.
-    let e = m
-        .clone()
-        .set("plant.integrator", Value::String("euler".into()))
-        .unwrap_err();
+    let e = m.clone().set("plant.integrator", "euler").unwrap_err();
     assert!(e.to_string().contains("\"rk2\", \"rk4\""), "{e}");
 }

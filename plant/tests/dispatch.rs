@@ -3,8 +3,8 @@
 
 mod common;
 use common::{ik, plant};
+use plant::Param;
 use plant::{Dispatch, LegInit, Model, Plant};
-use toml::Value;
 
 /// A hip-height spread drop with time-varying torques: contacts, impacts, engagement, lift-off.
 fn run(m: &Model, d: Dispatch, steps: usize) -> Vec<u64> {
@@ -84,8 +84,8 @@ fn avx2_and_sse2_paths_give_identical_bits() {
         Dispatch::Avx2.available(),
         "this test needs a CPU with AVX2 to compare the two paths"
     );
-    let s = |x: &str| Value::String(x.into());
-    let cases: Vec<Vec<(&str, Value)>> = vec![
+    let s = |x: &str| Param::Word(x.into());
+    let cases: Vec<Vec<(&str, Param)>> = vec![
         vec![],
         vec![("plant.joint_level", s("flexible"))],
         vec![("plant.joint_level", s("ideal"))],
@@ -94,12 +94,12 @@ fn avx2_and_sse2_paths_give_identical_bits() {
             ("plant.soil", s("compact-clay")),
         ],
         vec![("plant.integrator", s("rk4")), ("plant.soil", s("sand"))],
-        vec![("plant.coulomb_friction", Value::Float(0.3))],
+        vec![("plant.coulomb_friction", Param::Number(0.3))],
     ];
     for sets in &cases {
         for n in [4, 6, 8, 12] {
             let mut m = Model::paper_default();
-            m.set("robot.legs", Value::Integer(n)).unwrap();
+            m.set("robot.legs", (n) as i64).unwrap();
             for (k, v) in sets {
                 m.set(k, v.clone()).unwrap();
             }

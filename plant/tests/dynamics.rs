@@ -130,19 +130,10 @@ fn close(a: f64, b: f64, scale: f64, what: &str) {
 
 fn models() -> Vec<Model> {
     let mut asym = Model::paper_default();
-    asym.set(
-        "robot.link_length_m",
-        toml::Value::try_from([0.45, 0.62]).unwrap(),
-    )
-    .unwrap();
-    asym.set(
-        "robot.link_mass_kg",
-        toml::Value::try_from([1.3, 0.7]).unwrap(),
-    )
-    .unwrap();
-    asym.set("robot.foot_mass_kg", toml::Value::Float(0.25))
-        .unwrap();
-    asym.set("robot.legs", toml::Value::Integer(8)).unwrap();
+    asym.set("robot.link_length_m", [0.45, 0.62]).unwrap();
+    asym.set("robot.link_mass_kg", [1.3, 0.7]).unwrap();
+    asym.set("robot.foot_mass_kg", 0.25).unwrap();
+    asym.set("robot.legs", (8) as i64).unwrap();
     vec![Model::paper_default(), asym]
 }
 

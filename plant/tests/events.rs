@@ -3,13 +3,13 @@
 mod common;
 use common::{plant, stance};
 use plant::joint::{gear_event, impact, rates, saturate, JointParams};
+use plant::Param;
 use plant::{Gear, JointLevel, Model, Quantity};
-use toml::Value;
 
 fn with(pairs: &[(&str, &str)]) -> Model {
     let mut m = Model::paper_default();
     for (k, v) in pairs {
-        m.set(k, Value::String((*v).into())).unwrap();
+        m.set(k, Param::Word((*v).into())).unwrap();
     }
     m
 }
@@ -235,7 +235,7 @@ fn saturation_and_encoder_side() {
 fn other_leg_counts_run() {
     for n in [4i64, 8, 12] {
         let mut m = Model::paper_default();
-        m.set("robot.legs", Value::Integer(n)).unwrap();
+        m.set("robot.legs", (n) as i64).unwrap();
         let init = stance(&m, 0.9, 0.0, 0.0);
         let mut p = plant(m, &init);
         common::run(&mut p, 0.05);
@@ -296,13 +296,11 @@ fn rate_estimate_accepts_clay_and_the_run_is_stable() {
     );
     for soil in ["wood", "concrete"] {
         let mut s = m.clone();
-        s.set("plant.soil", Value::String(soil.into())).unwrap();
-        s.set("plant.contact_solver", Value::String("explicit".into()))
-            .unwrap();
+        s.set("plant.soil", soil).unwrap();
+        s.set("plant.contact_solver", "explicit").unwrap();
         assert!(plant::stable_rate_estimate(&s) > 20000.0, "{soil}");
         // With the contact stepped implicitly (`auto` picks it here) the ground no longer limits.
-        s.set("plant.contact_solver", Value::String("auto".into()))
-            .unwrap();
+        s.set("plant.contact_solver", "auto").unwrap();
         assert!(plant::stable_rate_estimate(&s) < 20000.0, "{soil} implicit");
     }
     // The default hexapod (backlash, K_T = 1e5, non-linear clay) under load for 0.5 s at 20 kHz.

@@ -2,10 +2,10 @@
 
 mod common;
 use common::{flying, plant, run, stance};
+use plant::Param;
 use plant::{Model, Plant};
-use toml::Value;
 
-fn model(pairs: &[(&str, Value)]) -> Model {
+fn model(pairs: &[(&str, Param)]) -> Model {
     let mut m = Model::paper_default();
     for (k, v) in pairs {
         m.set(k, v.clone()).unwrap();
@@ -13,12 +13,12 @@ fn model(pairs: &[(&str, Value)]) -> Model {
     m
 }
 
-fn s(x: &str) -> Value {
-    Value::String(x.into())
+fn s(x: &str) -> Param {
+    Param::Word(x.into())
 }
 
-fn f(x: f64) -> Value {
-    Value::Float(x)
+fn f(x: f64) -> Param {
+    Param::Number(x)
 }
 
 /// Ideal joints, no dampers, robot 100 m up (ground out of reach), zero torques.

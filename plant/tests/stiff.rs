@@ -4,14 +4,12 @@
 mod common;
 use common::{plant, stance};
 use plant::{dynamics::Chain, Model};
-use toml::Value;
 
 fn model(soil: &str, rate: f64, solver: &str) -> Model {
     let mut m = Model::paper_default();
-    m.set("plant.soil", Value::String(soil.into())).unwrap();
-    m.set("plant.rate_hz", Value::Float(rate)).unwrap();
-    m.set("plant.contact_solver", Value::String(solver.into()))
-        .unwrap();
+    m.set("plant.soil", soil).unwrap();
+    m.set("plant.rate_hz", rate).unwrap();
+    m.set("plant.contact_solver", solver).unwrap();
     m
 }
 

@@ -315,11 +315,7 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
             p.insert("rate_hz".into(), Value::Float(rate));
         }
     }
-    let text = toml::to_string(&doc).map_err(|e| ConfigError::File {
-        path: "(config)".into(),
-        reason: format!("cannot be re-serialised: {e}"),
-    })?;
-    let model = plant::Model::from_toml_str(&text, HOST_SECTIONS)?;
+    let model = plant::config::from_table(&doc, HOST_SECTIONS)?;
     let legs = leg_configs(&doc, &model)?;
     let run = run_settings(&doc)?;
     check_rates(&model, &legs)?;

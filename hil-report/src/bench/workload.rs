@@ -2,7 +2,7 @@
 //! a standing plant of n legs and a hexapod's leg controllers fed samples.
 
 use controller::{joint_reference, LegConfig, LegController, Sample};
-use plant::{GroundModel, Integrator, JointLevel, LegInit, Model, Plant};
+use plant::{GroundModel, Integrator, JointLevel, LegInit, Model, Param, Plant};
 
 /// Why a workload could not be set up (a bad leg count or model key).
 #[derive(Debug, Clone, PartialEq)]
@@ -27,26 +27,17 @@ fn ik(l1: f64, l2: f64, rel: [f64; 2]) -> [f64; 2] {
 /// non-linear compact-clay ground (eq. 12), RK2 at 20 kHz.
 pub fn full_model(n: usize) -> Result<Model, WorkloadError> {
     let mut m = Model::paper_default();
-    let set = |m: &mut Model, k: &str, v: toml::Value| {
-        m.set(k, v).map_err(|e| WorkloadError(format!("{k}: {e}")))
-    };
     let legs = i64::try_from(n).map_err(|_| WorkloadError(format!("{n} legs")))?;
-    set(&mut m, "robot.legs", toml::Value::Integer(legs))?;
-    set(
-        &mut m,
-        "plant.integrator",
-        toml::Value::String("rk2".into()),
-    )?;
-    set(
-        &mut m,
-        "plant.joint_level",
-        toml::Value::String("backlash".into()),
-    )?;
-    set(
-        &mut m,
-        "plant.ground_model",
-        toml::Value::String("nonlinear".into()),
-    )?;
+    let sets: [(&str, Param); 4] = [
+        ("robot.legs", legs.into()),
+        ("plant.integrator", "rk2".into()),
+        ("plant.joint_level", "backlash".into()),
+        ("plant.ground_model", "nonlinear".into()),
+    ];
+    for (k, v) in sets {
+        m.set(k, v)
+            .map_err(|e| WorkloadError(format!("{k}: {e}")))?;
+    }
     let p = &m.plant;
     if p.integrator != Integrator::Rk2
         || p.joint_level != JointLevel::Backlash
