@@ -16,7 +16,7 @@ fn ik(l1: f64, l2: f64, rel: [f64; 2]) -> [f64; 2] {
 
 fn setup(n: usize, integrator: &str) -> Plant {
     let mut m = Model::paper_default();
-    m.set("robot.legs", (n as i64) as i64).unwrap();
+    m.set("robot.legs", n as i64).unwrap();
     m.set("plant.integrator", integrator).unwrap();
     let ch = plant::dynamics::Chain::new(&m);
     let sink = ch.mass * 9.81 / m.ground.stiffness[1];

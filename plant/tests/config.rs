@@ -257,7 +257,7 @@ fn unknown_names_are_rejected() {
 #[test]
 fn set_overrides_and_keeps_the_model_valid() {
     let mut m = Model::paper_default();
-    m.set("robot.legs", (8) as i64).unwrap();
+    m.set("robot.legs", 8_i64).unwrap();
     assert_eq!(m.n_legs(), 8);
     m.set("plant.coulomb_friction", 0.6).unwrap();
     assert_eq!(m.plant.coulomb_friction, Some(0.6));

@@ -99,7 +99,7 @@ fn avx2_and_sse2_paths_give_identical_bits() {
     for sets in &cases {
         for n in [4, 6, 8, 12] {
             let mut m = Model::paper_default();
-            m.set("robot.legs", (n) as i64).unwrap();
+            m.set("robot.legs", n as i64).unwrap();
             for (k, v) in sets {
                 m.set(k, v.clone()).unwrap();
             }

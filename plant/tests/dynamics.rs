@@ -133,7 +133,7 @@ fn models() -> Vec<Model> {
     asym.set("robot.link_length_m", [0.45, 0.62]).unwrap();
     asym.set("robot.link_mass_kg", [1.3, 0.7]).unwrap();
     asym.set("robot.foot_mass_kg", 0.25).unwrap();
-    asym.set("robot.legs", (8) as i64).unwrap();
+    asym.set("robot.legs", 8_i64).unwrap();
     vec![Model::paper_default(), asym]
 }
 
