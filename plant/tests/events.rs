@@ -235,7 +235,7 @@ fn saturation_and_encoder_side() {
 fn other_leg_counts_run() {
     for n in [4i64, 8, 12] {
         let mut m = Model::paper_default();
-        m.set("robot.legs", n as i64).unwrap();
+        m.set("robot.legs", n).unwrap();
         let init = stance(&m, 0.9, 0.0, 0.0);
         let mut p = plant(m, &init);
         common::run(&mut p, 0.05);
