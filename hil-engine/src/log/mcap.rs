@@ -18,6 +18,12 @@ use crate::error::HilError;
 use crate::log::candump::{nanos, TapFrame};
 use crate::log::columns::{self, Cell as Kind, ColumnInfo, LegCol};
 use crate::log::rows::{Batch, Context, LogFormat, Opened, Report, RowSink, Rows, Value};
+use foxglove::messages as fg;
+use foxglove::Encode as _;
+use prost::encoding::{encode_key, encode_varint, WireType};
+use prost::Message as _;
+use prost_types::field_descriptor_proto::{Label, Type};
+use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
@@ -111,10 +117,6 @@ const SCENE_EVERY: usize = 40;
 /// Ground force drawn per newton [m/N] (1 kN: 0.3 m), arrows capped at 0.6 m.
 const SCENE_M_PER_N: f64 = 3e-4;
 
-/// The JSON schema of `/scene`: Foxglove knows `foxglove.SceneUpdate` by
-/// name; this lists the parts the messages use.
-const SCENE_SCHEMA: &str = r#"{"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object","properties":{"timestamp":{"type":"object"},"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":{"type":"object"},"frame_locked":{"type":"boolean"},"lines":{"type":"array"},"arrows":{"type":"array"}}}}}}"#;
-
 /// The error of writing `path`: an I/O error as it is, else the MCAP writer's.
 fn mcap_error(path: &Path, e: mcap::McapError) -> HilError {
     let what = path.display().to_string();
@@ -177,7 +179,7 @@ impl Sink {
         #[cfg(not(target_os = "linux"))]
         let opts = opts.compression(None);
         let mut w = opts.create(out).map_err(err)?;
-        let fds = descriptor_set();
+        let fds = descriptor_set().encode_to_vec();
         let mut schema = |name: &str| w.add_schema(name, "protobuf", &fds).map_err(err);
         let body_schema = schema("hil.Body")?;
         let state_schema = schema("hil.LegState")?;
@@ -202,15 +204,18 @@ impl Sink {
         let can = w
             .add_channel(can_schema, "/can", "protobuf", &none)
             .map_err(err)?;
+        let scene_schema = fg::SceneUpdate::get_schema()
+            .ok_or_else(|| HilError::RunFailed("foxglove.SceneUpdate has no schema".into()))?;
         let scene_schema = w
             .add_schema(
-                "foxglove.SceneUpdate",
-                "jsonschema",
-                SCENE_SCHEMA.as_bytes(),
+                &scene_schema.name,
+                &scene_schema.encoding,
+                &scene_schema.data,
             )
             .map_err(err)?;
+        let encoding = fg::SceneUpdate::get_message_encoding();
         let scene = w
-            .add_channel(scene_schema, "/scene", "json", &none)
+            .add_channel(scene_schema, "/scene", &encoding, &none)
             .map_err(err)?;
         let (mut ns, mut nr) = (0, 0);
         let slots = columns::LEG
@@ -326,7 +331,7 @@ impl Sink {
             if self.rows_seen.is_multiple_of(SCENE_EVERY) {
                 self.buf.clear();
                 let num = |i: usize| value(row, i).as_f64();
-                scene_json(&mut self.buf, &num, self.legs, self.l1, t_ns);
+                scene(&num, self.legs, self.l1, t_ns).encode_raw(&mut self.buf);
                 self.message(self.scene, t_ns, false)?;
             }
             self.rows_seen += 1;
@@ -336,48 +341,37 @@ impl Sink {
     }
 }
 
-/// A number as JSON: `std`'s shortest text (fast), `null` if not finite.
-fn json_num(out: &mut String, x: f64) {
-    if x.is_finite() {
-        crate::log::push_float(out, x);
-    } else {
-        out.push_str("null");
+fn point(x: f64, y: f64, z: f64) -> fg::Point3 {
+    fg::Point3 { x, y, z }
+}
+
+fn rgb(r: f64, g: f64, b: f64) -> Option<fg::Color> {
+    Some(fg::Color { r, g, b, a: 1.0 })
+}
+
+/// A LinePrimitive: a strip through `points`.
+fn line(points: Vec<fg::Point3>, color: Option<fg::Color>, thickness: f64) -> fg::LinePrimitive {
+    fg::LinePrimitive {
+        pose: Some(fg::Pose {
+            position: Some(fg::Vector3::default()),
+            orientation: Some(fg::Quaternion {
+                w: 1.0,
+                ..Default::default()
+            }),
+        }),
+        thickness,
+        points,
+        color,
+        ..Default::default()
     }
 }
 
-/// Appends a JSON point `{"x":..,"y":..,"z":..}`.
-fn json_point(out: &mut String, x: f64, y: f64, z: f64) {
-    out.push_str(r#"{"x":"#);
-    json_num(out, x);
-    out.push_str(r#","y":"#);
-    json_num(out, y);
-    out.push_str(r#","z":"#);
-    json_num(out, z);
-    out.push('}');
-}
-
-/// Appends a LinePrimitive (a strip through `points`, colour `rgb`).
-fn json_line(out: &mut String, points: &[(f64, f64, f64)], rgb: &str, thickness: &str) {
-    out.push_str(r#"{"type":0,"pose":{"position":{"x":0,"y":0,"z":0},"orientation":{"x":0,"y":0,"z":0,"w":1}},"thickness":"#);
-    out.push_str(thickness);
-    out.push_str(r#","scale_invariant":false,"points":["#);
-    for (k, p) in points.iter().enumerate() {
-        if k > 0 {
-            out.push(',');
-        }
-        json_point(out, p.0, p.1, p.2);
-    }
-    out.push_str(r#"],"color":"#);
-    out.push_str(rgb);
-    out.push_str(r#","colors":[],"indices":[]}"#);
-}
-
-/// One `foxglove.SceneUpdate` (JSON) of the robot at one row: every leg as
-/// a line (hip, knee, foot), each side's hips as the body, each loaded
-/// foot's ground force as an arrow. The paper's plane is x (forward) and y
-/// (up); in the scene up is z, the left (odd) legs at y = +0.25 m, the right
-/// at -0.25 m.
-fn scene_json(out: &mut Vec<u8>, num: &dyn Fn(usize) -> f64, legs: usize, l1: f64, t_ns: u64) {
+/// The robot at one row as a `foxglove.SceneUpdate`: every leg as a line
+/// (hip, knee, foot), each side's hips as the body, each loaded foot's
+/// ground force as an arrow. The paper's plane is x (forward) and y (up);
+/// in the scene up is z, the left (odd) legs at y = +0.25 m, the right at
+/// -0.25 m.
+fn scene(num: &dyn Fn(usize) -> f64, legs: usize, l1: f64, t_ns: u64) -> fg::SceneUpdate {
     let nb = columns::BODY.len();
     let nl = columns::LEG.len();
     let at = |c: LegCol| columns::LEG.iter().position(|i| i.name == c.name());
@@ -390,185 +384,176 @@ fn scene_json(out: &mut Vec<u8>, num: &dyn Fn(usize) -> f64, legs: usize, l1: f6
         at(LegCol::Fx),
         at(LegCol::Fy),
     ) else {
-        return;
+        return fg::SceneUpdate::default();
     };
-    let mut s = String::with_capacity(4096);
-    let mut arrows = String::new();
+    let mut lines = Vec::with_capacity(legs + 2);
+    let mut arrows = Vec::new();
     let mut hips: Vec<(f64, f64, f64)> = Vec::with_capacity(legs);
-    s.push_str(r#"{"deletions":[],"entities":[{"timestamp":{"sec":"#);
-    s.push_str(&(t_ns / 1_000_000_000).to_string());
-    s.push_str(r#","nsec":"#);
-    s.push_str(&(t_ns % 1_000_000_000).to_string());
-    s.push_str(r#"},"frame_id":"world","id":"hexapod","lifetime":{"sec":0,"nsec":0},"frame_locked":false,"metadata":[],"lines":["#);
     for leg in 0..legs {
         let c = |k: usize| num(nb + leg * nl + k);
         let side = if leg % 2 == 0 { 0.25 } else { -0.25 };
         let (x, y, t1) = (c(hx), c(hy), c(th));
         let (px, py) = (c(fx), c(fy));
         hips.push((x, side, y));
-        let rgb = if leg % 2 == 0 {
-            r#"{"r":0.12,"g":0.31,"b":0.61,"a":1}"#
+        let color = if leg % 2 == 0 {
+            rgb(0.12, 0.31, 0.61)
         } else {
-            r#"{"r":0.88,"g":0.54,"b":0.17,"a":1}"#
+            rgb(0.88, 0.54, 0.17)
         };
-        if leg > 0 {
-            s.push(',');
-        }
-        let knee = (x + l1 * t1.sin(), side, y - l1 * t1.cos());
-        json_line(&mut s, &[(x, side, y), knee, (px, side, py)], rgb, "0.03");
+        let knee = point(x + l1 * t1.sin(), side, y - l1 * t1.cos());
+        lines.push(line(
+            vec![point(x, side, y), knee, point(px, side, py)],
+            color,
+            0.03,
+        ));
         let (f_x, f_y) = (c(gx), c(gy));
         let f = f_x.hypot(f_y);
         if f > 1.0 {
             let len = (f * SCENE_M_PER_N).min(0.6);
             // The arrow's x axis turned about y onto (f_x, 0, f_y).
             let phi = (-f_y).atan2(f_x);
-            if !arrows.is_empty() {
-                arrows.push(',');
-            }
-            arrows.push_str(r#"{"pose":{"position":"#);
-            json_point(&mut arrows, px, side, py);
-            arrows.push_str(r#","orientation":{"x":0,"y":"#);
-            json_num(&mut arrows, (phi / 2.0).sin());
-            arrows.push_str(r#","z":0,"w":"#);
-            json_num(&mut arrows, (phi / 2.0).cos());
-            arrows.push_str(r#"}},"shaft_length":"#);
-            json_num(&mut arrows, (len - 0.04).max(0.0));
-            arrows.push_str(r#","shaft_diameter":0.015,"head_length":0.04,"head_diameter":0.04,"color":{"r":0.17,"g":0.63,"b":0.17,"a":1}}"#);
+            arrows.push(fg::ArrowPrimitive {
+                pose: Some(fg::Pose {
+                    position: Some(fg::Vector3 {
+                        x: px,
+                        y: side,
+                        z: py,
+                    }),
+                    orientation: Some(fg::Quaternion {
+                        x: 0.0,
+                        y: (phi / 2.0).sin(),
+                        z: 0.0,
+                        w: (phi / 2.0).cos(),
+                    }),
+                }),
+                shaft_length: (len - 0.04).max(0.0),
+                shaft_diameter: 0.015,
+                head_length: 0.04,
+                head_diameter: 0.04,
+                color: rgb(0.17, 0.63, 0.17),
+            });
         }
     }
     // The body: a line through each side's hips, front to back.
     hips.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.total_cmp(&b.0)));
     for side in [-0.25, 0.25] {
-        let pts: Vec<(f64, f64, f64)> = hips.iter().copied().filter(|h| h.1 == side).collect();
+        let pts: Vec<fg::Point3> = hips
+            .iter()
+            .filter(|h| h.1 == side)
+            .map(|h| point(h.0, h.1, h.2))
+            .collect();
         if pts.len() > 1 {
-            s.push(',');
-            json_line(&mut s, &pts, r#"{"r":0.2,"g":0.2,"b":0.2,"a":1}"#, "0.06");
+            lines.push(line(pts, rgb(0.2, 0.2, 0.2), 0.06));
         }
     }
-    s.push_str(r#"],"arrows":["#);
-    s.push_str(&arrows);
-    s.push_str(
-        r#"],"cubes":[],"spheres":[],"cylinders":[],"triangles":[],"texts":[],"models":[]}]}"#,
-    );
-    out.extend_from_slice(s.as_bytes());
-}
-
-// Protobuf's wire format (https://protobuf.dev/programming-guides/encoding/).
-
-fn varint(b: &mut Vec<u8>, mut v: u64) {
-    while v >= 0x80 {
-        b.push((v as u8) | 0x80);
-        v >>= 7;
+    let t = u32::try_from(t_ns / 1_000_000_000).unwrap_or(u32::MAX);
+    fg::SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![fg::SceneEntity {
+            timestamp: Some(fg::Timestamp::new(t, (t_ns % 1_000_000_000) as u32)),
+            frame_id: "world".into(),
+            id: "hexapod".into(),
+            lifetime: Some(fg::Duration::new(0, 0)),
+            lines,
+            arrows,
+            ..Default::default()
+        }],
     }
-    b.push(v as u8);
 }
 
-fn tag(b: &mut Vec<u8>, field: u32, wire: u8) {
-    varint(b, (u64::from(field) << 3) | u64::from(wire));
-}
+// The rows' messages on protobuf's wire, through prost's encoding.
 
 fn varint_field(b: &mut Vec<u8>, field: u32, v: u64) {
-    tag(b, field, 0);
-    varint(b, v);
+    encode_key(field, WireType::Varint, b);
+    encode_varint(v, b);
 }
 
 fn bytes_field(b: &mut Vec<u8>, field: u32, data: &[u8]) {
-    tag(b, field, 2);
-    varint(b, data.len() as u64);
+    encode_key(field, WireType::LengthDelimited, b);
+    encode_varint(data.len() as u64, b);
     b.extend_from_slice(data);
 }
 
 fn cell_field(b: &mut Vec<u8>, field: u32, c: Value) {
     match c {
-        Value::F64(x) => {
-            tag(b, field, 1);
-            b.extend_from_slice(&x.to_le_bytes());
-        }
-        Value::F32(x) => {
-            tag(b, field, 5);
-            b.extend_from_slice(&x.to_le_bytes());
-        }
-        Value::Int(x) => varint_field(b, field, x),
+        Value::F64(x) => prost::encoding::double::encode(field, &x, b),
+        Value::F32(x) => prost::encoding::float::encode(field, &x, b),
+        Value::Int(x) => prost::encoding::uint64::encode(field, &x, b),
     }
 }
 
-/// FieldDescriptorProto.Type of a column's cells.
-fn proto_type(k: Kind) -> u64 {
+/// The protobuf type of a column's cells.
+fn proto_type(k: Kind) -> Type {
     match k {
-        Kind::F64 => 1,   // TYPE_DOUBLE
-        Kind::F32 => 2,   // TYPE_FLOAT
-        Kind::Int => 4,   // TYPE_UINT64
-        Kind::Flag => 8,  // TYPE_BOOL
-        Kind::Code => 13, // TYPE_UINT32
+        Kind::F64 => Type::Double,
+        Kind::F32 => Type::Float,
+        Kind::Int => Type::Uint64,
+        Kind::Flag => Type::Bool,
+        Kind::Code => Type::Uint32,
     }
 }
 
-/// A FieldDescriptorProto: name (1), number (3), label (4, optional), type (5).
-fn field_descriptor(name: &str, number: u32, ty: u64) -> Vec<u8> {
-    let mut f = Vec::new();
-    bytes_field(&mut f, 1, name.as_bytes());
-    varint_field(&mut f, 3, u64::from(number));
-    varint_field(&mut f, 4, 1); // LABEL_OPTIONAL
-    varint_field(&mut f, 5, ty);
-    f
-}
-
-/// A DescriptorProto `name` with one field 1, `field`, repeated, of message
-/// type `type_name` (fully qualified, `.hil.CanFrame`).
-fn repeated_message_descriptor(name: &str, field: &str, type_name: &str) -> Vec<u8> {
-    let mut f = Vec::new();
-    bytes_field(&mut f, 1, field.as_bytes());
-    varint_field(&mut f, 3, 1);
-    varint_field(&mut f, 4, 3); // LABEL_REPEATED
-    varint_field(&mut f, 5, 11); // TYPE_MESSAGE
-    bytes_field(&mut f, 6, type_name.as_bytes());
-    let mut m = Vec::new();
-    bytes_field(&mut m, 1, name.as_bytes());
-    bytes_field(&mut m, 2, &f);
-    m
-}
-
-/// A DescriptorProto: name (1), fields (2).
-fn message_descriptor<'a>(name: &str, fields: impl Iterator<Item = (&'a str, u64)>) -> Vec<u8> {
-    let mut m = Vec::new();
-    bytes_field(&mut m, 1, name.as_bytes());
-    for (i, (n, ty)) in fields.enumerate() {
-        bytes_field(&mut m, 2, &field_descriptor(n, i as u32 + 1, ty));
+/// A field `name` of `ty`, numbered `number`, optional (`type_name` for a message).
+fn field(name: &str, number: i32, ty: Type, label: Label) -> FieldDescriptorProto {
+    FieldDescriptorProto {
+        name: Some(name.into()),
+        number: Some(number),
+        label: Some(label as i32),
+        r#type: Some(ty as i32),
+        ..Default::default()
     }
-    m
+}
+
+/// A message `name` with `fields` numbered from 1, each optional.
+fn message<'a>(name: &str, fields: impl Iterator<Item = (&'a str, Type)>) -> DescriptorProto {
+    DescriptorProto {
+        name: Some(name.into()),
+        field: fields
+            .enumerate()
+            .map(|(i, (n, ty))| field(n, i as i32 + 1, ty, Label::Optional))
+            .collect(),
+        ..Default::default()
+    }
 }
 
 /// The FileDescriptorSet of `hil.proto` (package `hil`): Body, LegState,
 /// LegReference (fields in column order, numbered from 1), CanFrame and
 /// CanFrames (the frames of one instant).
-pub fn descriptor_set() -> Vec<u8> {
+pub fn descriptor_set() -> FileDescriptorSet {
     let col = |c: &'static ColumnInfo| (c.name, proto_type(c.cell));
     let body = columns::BODY.iter().chain(columns::TAIL).map(col);
     let state = columns::LEG.iter().filter(|c| !is_reference(c)).map(col);
     let reference = columns::LEG.iter().filter(|c| is_reference(c)).map(col);
     let can = [
-        ("id", 13),
-        ("extended", 8),
-        ("data", 12), // TYPE_BYTES
-        ("dlc", 13),
-        ("interface", 9), // TYPE_STRING
+        ("id", Type::Uint32),
+        ("extended", Type::Bool),
+        ("data", Type::Bytes),
+        ("dlc", Type::Uint32),
+        ("interface", Type::String),
     ];
-    let mut file = Vec::new();
-    bytes_field(&mut file, 1, PROTO_FILE.as_bytes());
-    bytes_field(&mut file, 2, b"hil");
-    for m in [
-        message_descriptor("Body", body),
-        message_descriptor("LegState", state),
-        message_descriptor("LegReference", reference),
-        message_descriptor("CanFrame", can.into_iter()),
-        repeated_message_descriptor("CanFrames", "frames", ".hil.CanFrame"),
-    ] {
-        bytes_field(&mut file, 4, &m);
+    let frames = DescriptorProto {
+        name: Some("CanFrames".into()),
+        field: vec![FieldDescriptorProto {
+            type_name: Some(".hil.CanFrame".into()),
+            ..field("frames", 1, Type::Message, Label::Repeated)
+        }],
+        ..Default::default()
+    };
+    FileDescriptorSet {
+        file: vec![FileDescriptorProto {
+            name: Some(PROTO_FILE.into()),
+            package: Some("hil".into()),
+            message_type: vec![
+                message("Body", body),
+                message("LegState", state),
+                message("LegReference", reference),
+                message("CanFrame", can.into_iter()),
+                frames,
+            ],
+            syntax: Some("proto3".into()),
+            ..Default::default()
+        }],
     }
-    bytes_field(&mut file, 12, b"proto3");
-    let mut set = Vec::new();
-    bytes_field(&mut set, 1, &file);
-    set
 }
 
 /// The summary's deterministic fields for the metadata record (each
@@ -595,10 +580,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn varints_and_fields_encode_as_protobuf_does() {
+    fn cells_encode_as_protobuf_does() {
         let mut b = Vec::new();
-        varint(&mut b, 300);
-        assert_eq!(b, [0xac, 0x02]);
+        varint_field(&mut b, 1, 300);
+        assert_eq!(b, [0x08, 0xac, 0x02]);
         b.clear();
         cell_field(&mut b, 1, Value::F64(1.0));
         assert_eq!(b, [0x09, 0, 0, 0, 0, 0, 0, 0xf0, 0x3f]);

@@ -49,9 +49,6 @@ with open(run / "run.mcap", "rb") as f:
     reader = make_reader(f)
     summary = reader.get_summary()
     for schema_id, schema in summary.schemas.items():
-        if schema.name == "foxglove.SceneUpdate":
-            json.loads(schema.data)
-            continue
         check(schema.encoding == "protobuf", f"schema {schema.name} is protobuf")
         fds = descriptor_pb2.FileDescriptorSet.FromString(schema.data)
         pool = descriptor_pool.DescriptorPool()
@@ -67,11 +64,11 @@ with open(run / "run.mcap", "rb") as f:
     )
     check(topics == want, f"channels {topics} == {want}")
     for schema, channel, message in reader.iter_messages(log_time_order=True):
-        if channel.topic == "/scene":
-            check_once = schema.name == "foxglove.SceneUpdate" and schema.encoding == "jsonschema" and channel.message_encoding == "json"
-            by_topic.setdefault("/scene", []).append((message.log_time, json.loads(message.data), check_once))
-            continue
         msg = classes[schema.id].FromString(message.data)
+        if channel.topic == "/scene":
+            check_once = schema.name == "foxglove.SceneUpdate" and channel.message_encoding == "protobuf"
+            by_topic.setdefault("/scene", []).append((message.log_time, msg, check_once))
+            continue
         by_topic.setdefault(channel.topic, []).append((message.log_time, msg))
     metadata = list(reader.iter_metadata())
     attachments = {a.name: a.data for a in reader.iter_attachments()}
@@ -150,25 +147,26 @@ check(bad == 0, f"/can: ids, payloads, interfaces and times == bus.log ({bad} di
 # foot, the foot where ticks.csv has it), a line per side's hips, an arrow per
 # loaded foot.
 scene = by_topic["/scene"]
-check(all(ok for _, _, ok in scene), "/scene: foxglove.SceneUpdate, jsonschema, json messages")
+check(all(ok for _, _, ok in scene), "/scene: foxglove.SceneUpdate, protobuf messages")
 check(len(scene) == (n + 39) // 40, f"/scene: {len(scene)} messages == one per 40 rows of {n}")
 bad = 0
 for j, (t_ns, upd, _) in enumerate(scene):
     row = rows[40 * j]
-    ent = upd["entities"][0]
+    ent = upd.entities[0]
     bad += t_ns != times[40 * j]
-    bad += ent["timestamp"]["sec"] * 10**9 + ent["timestamp"]["nsec"] != t_ns
-    bad += len(ent["lines"]) != legs + 2
+    bad += ent.timestamp.seconds * 10**9 + ent.timestamp.nanos != t_ns
+    bad += ent.frame_id != "world"
+    bad += len(ent.lines) != legs + 2
     for leg in range(1, legs + 1):
-        foot = ent["lines"][leg - 1]["points"][2]
-        bad += foot["x"] != float(row[col[f"leg{leg}_foot_x"]])
-        bad += foot["z"] != float(row[col[f"leg{leg}_foot_y"]])
+        foot = ent.lines[leg - 1].points[2]
+        bad += foot.x != float(row[col[f"leg{leg}_foot_x"]])
+        bad += foot.z != float(row[col[f"leg{leg}_foot_y"]])
     loaded = sum(
         1
         for leg in range(1, legs + 1)
         if math.hypot(float(row[col[f"leg{leg}_fx"]]), float(row[col[f"leg{leg}_fy"]])) > 1.0
     )
-    bad += len(ent["arrows"]) != loaded
+    bad += len(ent.arrows) != loaded
 check(bad == 0, f"/scene: times, legs, feet and arrows == ticks.csv ({bad} differ)")
 
 # The summary as metadata, the configuration as attachments.
