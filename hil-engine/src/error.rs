@@ -217,15 +217,6 @@ impl From<plant::ConfigError> for ConfigError {
     fn from(e: plant::ConfigError) -> Self {
         use plant::ConfigError as P;
         match e {
-            P::Parse(reason) => Self::File {
-                path: PathBuf::from("(config)"),
-                reason,
-            },
-            P::UnknownSection { section } => Self::UnknownSection {
-                section,
-                suggestion: None,
-                known: Vec::new(),
-            },
             P::UnknownKey { key } => {
                 let (section, k) = key.split_once('.').unwrap_or(("", key.as_str()));
                 let known: Vec<&str> = plant::config::KEYS

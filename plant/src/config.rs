@@ -1,26 +1,19 @@
 //! The model's parameters by key: one table ([`KEYS`]) through which a
-//! [`Model`] is set, read and validated, each value a typed [`Param`].
-//! TOML (`hil`'s configuration files) is one front end of it
-//! ([`from_table`]); another (an FMU's variables, a Python binding) sets
-//! the same keys with the same values and gets the same errors.
+//! [`Model`] is set, read and validated, each value a typed [`Param`]. The
+//! plant reads no file format: `hil`'s TOML configuration is one front end
+//! of this table (in `hil-engine`); another (an FMU's variables, a Python
+//! binding) sets the same keys with the same values and gets the same
+//! errors.
 
 use crate::ground::Soil;
 use crate::model::{
     ContactSolver, EncoderSide, GroundModel, ImpactInertia, Integrator, JointLevel, Model,
 };
 use std::fmt;
-use toml::{Table, Value};
 
 /// What is wrong with a configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ConfigError {
-    /// The text is not TOML.
-    Parse(String),
-    /// A section this crate does not know (and the caller did not declare foreign).
-    UnknownSection {
-        /// Section name.
-        section: String,
-    },
     /// A key this crate does not know.
     UnknownKey {
         /// `section.key`.
@@ -47,11 +40,6 @@ pub enum ConfigError {
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::Parse(e) => write!(f, "config is not valid TOML: {e}"),
-            Self::UnknownSection { section } => write!(
-                f,
-                "unknown section [{section}]: the plant reads [robot], [joint], [ground], [[soil]], [plant]"
-            ),
             Self::UnknownKey { key } => write!(f, "unknown key {key}"),
             Self::Invalid {
                 key,
@@ -59,7 +47,11 @@ impl fmt::Display for ConfigError {
                 allowed,
             } => write!(f, "{key} = {value}: allowed {allowed}"),
             Self::UnknownSoil { name, known } => {
-                write!(f, "plant.soil = {name:?}: unknown soil; known: {}", known.join(", "))
+                write!(
+                    f,
+                    "plant.soil = {name:?}: unknown soil; known: {}",
+                    known.join(", ")
+                )
             }
         }
     }
@@ -132,136 +124,6 @@ impl Param {
             _ => None,
         }
     }
-
-    /// The TOML value `v` as a parameter; `key` names it in the error.
-    pub fn from_toml(key: &str, v: &Value) -> Result<Param, ConfigError> {
-        let bad = || invalid(key, v, "a number, two numbers [hip, knee] or a word");
-        Ok(match v {
-            Value::Float(x) => Param::Number(*x),
-            Value::Integer(i) => Param::Integer(*i),
-            Value::String(w) => Param::Word(w.clone()),
-            Value::Array(a) if a.len() == 2 => Param::Pair([num(key, &a[0])?, num(key, &a[1])?]),
-            _ => return Err(bad()),
-        })
-    }
-
-    /// As a TOML value.
-    pub fn to_toml(&self) -> Value {
-        match self {
-            Param::Number(x) => Value::Float(*x),
-            Param::Pair(p) => Value::Array(p.iter().map(|x| Value::Float(*x)).collect()),
-            Param::Integer(i) => Value::Integer(*i),
-            Param::Word(w) => Value::String(w.clone()),
-        }
-    }
-}
-
-/// Parses a TOML document over the paper defaults.
-pub fn parse(text: &str, foreign: &[&str]) -> Result<Model, ConfigError> {
-    let doc: Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
-    from_table(&doc, foreign)
-}
-
-/// The model a TOML document's plant sections give over the paper
-/// defaults; `foreign` sections (the host's) are skipped.
-pub fn from_table(doc: &Table, foreign: &[&str]) -> Result<Model, ConfigError> {
-    let mut m = Model::paper_default();
-    for (section, body) in doc {
-        if foreign.contains(&section.as_str()) {
-            continue;
-        }
-        if section == "soil" {
-            read_soils(&mut m, body)?;
-            continue;
-        }
-        if !SECTIONS.contains(&section.as_str()) {
-            return Err(ConfigError::UnknownSection {
-                section: section.clone(),
-            });
-        }
-        let table = body
-            .as_table()
-            .ok_or_else(|| invalid(section, body, "a section (table)"))?;
-        for (key, value) in table {
-            let path = format!("{section}.{key}");
-            let param = Param::from_toml(&path, value).map_err(|_| match find(section, key) {
-                Some(k) => invalid(&path, value, &k.field.allowed()),
-                None => ConfigError::UnknownKey { key: path.clone() },
-            })?;
-            apply(&mut m, section, key, &param)?;
-        }
-    }
-    validate(&m)?;
-    Ok(m)
-}
-
-fn num(key: &str, v: &Value) -> Result<f64, ConfigError> {
-    match v {
-        Value::Float(x) => Ok(*x),
-        Value::Integer(i) => Ok(*i as f64),
-        _ => Err(invalid(key, v, "a number")),
-    }
-}
-
-/// A pair: `[a, b]`, or one number for both.
-fn pair(key: &str, v: &Value) -> Result<[f64; 2], ConfigError> {
-    match v {
-        Value::Array(a) if a.len() == 2 => Ok([num(key, &a[0])?, num(key, &a[1])?]),
-        Value::Array(_) => Err(invalid(key, v, "two numbers [hip, knee] or one number")),
-        _ => num(key, v).map(|x| [x, x]),
-    }
-}
-
-fn word<'a>(key: &str, v: &'a Value, allowed: &str) -> Result<&'a str, ConfigError> {
-    v.as_str().ok_or_else(|| invalid(key, v, allowed))
-}
-
-fn read_soils(m: &mut Model, body: &Value) -> Result<(), ConfigError> {
-    let list = body
-        .as_array()
-        .ok_or_else(|| invalid("soil", body, "an array of tables [[soil]]"))?;
-    for (i, entry) in list.iter().enumerate() {
-        let t = entry
-            .as_table()
-            .ok_or_else(|| invalid(&format!("soil[{i}]"), entry, "a table"))?;
-        let mut s = Soil {
-            name: String::new(),
-            young_kn_m2: [0.0, 0.0],
-            stiffness: [0.0; 2],
-            damping: [0.0; 2],
-        };
-        let mut have = [false; 5];
-        for (k, v) in t {
-            let key = format!("soil[{i}].{k}");
-            match k.as_str() {
-                "name" => {
-                    s.name = word(&key, v, "a string")?.to_string();
-                    have[0] = true;
-                }
-                "young_kn_m2" => s.young_kn_m2 = pair(&key, v)?,
-                "k_x" => (s.stiffness[0], have[1]) = (num(&key, v)?, true),
-                "b_x" => (s.damping[0], have[2]) = (num(&key, v)?, true),
-                "k_y" => (s.stiffness[1], have[3]) = (num(&key, v)?, true),
-                "b_y" => (s.damping[1], have[4]) = (num(&key, v)?, true),
-                _ => return Err(ConfigError::UnknownKey { key }),
-            }
-        }
-        let names = ["name", "k_x", "b_x", "k_y", "b_y"];
-        if let Some(j) = have.iter().position(|h| !h) {
-            return Err(invalid(
-                &format!("soil[{i}].{}", names[j]),
-                "(missing)",
-                "required",
-            ));
-        }
-        match m.soils.iter_mut().find(|o| o.name == s.name) {
-            Some(o) => *o = s,
-            None => m.soils.push(s),
-        }
-    }
-    Ok(())
 }
 
 /// A number range: `[lo, hi]`, or `(lo, hi]` when `lo_open`.
@@ -618,42 +480,6 @@ pub fn validate(m: &Model) -> Result<(), ConfigError> {
     Ok(())
 }
 
-/// Every plant key with its value in `m`, and the soils as `[[soil]]`: a
-/// configuration that builds the same model.
-pub fn resolved(m: &Model) -> Table {
-    let mut out = Table::new();
-    for k in KEYS {
-        out.entry(k.section)
-            .or_insert_with(|| Value::Table(Table::new()))
-            .as_table_mut()
-            .expect("a section is a table")
-            .insert(k.name.into(), k.get(m).to_toml());
-    }
-    let soils = m
-        .soils
-        .iter()
-        .map(|s| {
-            let mut t = Table::new();
-            t.insert("name".into(), Value::String(s.name.clone()));
-            t.insert(
-                "young_kn_m2".into(),
-                Value::Array(s.young_kn_m2.iter().map(|x| Value::Float(*x)).collect()),
-            );
-            for (name, x) in [
-                ("k_x", s.stiffness[0]),
-                ("b_x", s.damping[0]),
-                ("k_y", s.stiffness[1]),
-                ("b_y", s.damping[1]),
-            ] {
-                t.insert(name.into(), Value::Float(x));
-            }
-            Value::Table(t)
-        })
-        .collect();
-    out.insert("soil".into(), Value::Array(soils));
-    out
-}
-
 fn split(key: &str) -> Result<(&str, &str), ConfigError> {
     key.split_once('.').ok_or_else(|| ConfigError::UnknownKey {
         key: key.to_string(),
@@ -661,9 +487,12 @@ fn split(key: &str) -> Result<(&str, &str), ConfigError> {
 }
 
 impl Model {
-    /// Parses a TOML document over the paper defaults; `foreign_sections` are skipped.
-    pub fn from_toml_str(text: &str, foreign_sections: &[&str]) -> Result<Model, ConfigError> {
-        parse(text, foreign_sections)
+    /// Adds soil `s`, or replaces the soil of its name (checked by [`validate`]).
+    pub fn put_soil(&mut self, s: Soil) {
+        match self.soils.iter_mut().find(|o| o.name == s.name) {
+            Some(o) => *o = s,
+            None => self.soils.push(s),
+        }
     }
 
     /// Sets one `section.key` ([`KEYS`]) and re-validates; on an error the

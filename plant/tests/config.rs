@@ -1,92 +1,8 @@
-//! TOML schema, defaults, presets and validation messages.
+//! The model's parameters by key: the typed API (`Model::set`, `get`,
+//! `validate`), the soils, the key table. (The TOML front end's tests are
+//! hil-engine's, tests/plant_config.rs.)
 
-use plant::Param;
-use plant::{ConfigError, GroundModel, Integrator, JointLevel, Model};
-
-fn reference_text() -> String {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../reference/paper-tables.toml"
-    );
-    std::fs::read_to_string(path).expect("in-repo reference/paper-tables.toml")
-}
-
-const FOREIGN: &[&str] = &["locomotion", "pade", "controller"];
-
-#[test]
-fn the_paper_tables_parse_to_the_paper_default() {
-    let m = Model::from_toml_str(&reference_text(), FOREIGN).unwrap();
-    assert_eq!(m, Model::paper_default());
-    assert_eq!(m.n_legs(), 6);
-    assert!((m.dt() - 5e-5).abs() < 1e-18);
-    assert_eq!(m.plant.joint_level, JointLevel::Backlash);
-    assert_eq!(m.plant.ground_model, GroundModel::NonLinear);
-    assert_eq!(m.plant.integrator, Integrator::Rk2);
-    // An empty document is the same model.
-    assert_eq!(Model::from_toml_str("", &[]).unwrap(), m);
-}
-
-#[test]
-fn defaults_are_tables_i_and_ii_read_independently() {
-    let doc: toml::Table = reference_text().parse().unwrap();
-    let m = Model::paper_default();
-    let num = |sec: &str, key: &str| doc[sec][key].as_float().unwrap();
-    let pair = |sec: &str, key: &str| {
-        let a = doc[sec][key].as_array().unwrap();
-        [a[0].as_float().unwrap(), a[1].as_float().unwrap()]
-    };
-    assert_eq!(
-        m.robot.legs as i64,
-        doc["robot"]["legs"].as_integer().unwrap()
-    );
-    assert_eq!(m.robot.body_mass_kg, num("robot", "body_mass_kg"));
-    assert_eq!(m.robot.link_length_m, [num("robot", "link_length_m"); 2]);
-    assert_eq!(
-        m.robot.body_stiffness,
-        [
-            num("robot", "body_stiffness_x"),
-            num("robot", "body_stiffness_y")
-        ]
-    );
-    assert_eq!(
-        m.robot.body_damping,
-        [
-            num("robot", "body_damping_x"),
-            num("robot", "body_damping_y")
-        ]
-    );
-    assert_eq!(m.joint.motor_inertia, pair("joint", "motor_inertia"));
-    assert_eq!(
-        m.joint.transmission_inertia,
-        pair("joint", "transmission_inertia")
-    );
-    assert_eq!(m.joint.backlash_rad, pair("joint", "backlash_rad"));
-    assert_eq!(m.joint.restitution, pair("joint", "restitution"));
-    assert_eq!(
-        m.ground.damping_nl,
-        [num("ground", "damping_nl_x"), num("ground", "damping_nl_y")]
-    );
-    assert_eq!(
-        m.ground.exponent,
-        [num("ground", "exponent_x"), num("ground", "exponent_y")]
-    );
-    // Table II presets by name.
-    let soils = doc["soil"].as_array().unwrap();
-    assert_eq!(soils.len(), plant::TABLE_II.len());
-    for s in soils {
-        let name = s["name"].as_str().unwrap();
-        let p = m.soil(name).unwrap_or_else(|| panic!("preset {name}"));
-        let f = |k: &str| s[k].as_float().unwrap();
-        assert_eq!(p.stiffness, [f("k_x"), f("k_y")], "{name}");
-        assert_eq!(p.damping, [f("b_x"), f("b_y")], "{name}");
-        let e = s["young_kn_m2"].as_array().unwrap();
-        assert_eq!(
-            p.young_kn_m2,
-            [e[0].as_float().unwrap(), e[1].as_float().unwrap()],
-            "{name}"
-        );
-    }
-}
+use plant::{Model, Param};
 
 #[test]
 fn soil_selection_and_eq_13() {
@@ -107,151 +23,18 @@ fn soil_selection_and_eq_13() {
     let d = Model::paper_default().ground_params();
     assert_eq!(d.damping, [2364932.0, 2706233.0]);
     // A custom soil by its numbers.
-    let m = Model::from_toml_str(
-        "[plant]\nsoil = \"mud\"\nground_model = \"linear\"\n[[soil]]\nname = \"mud\"\nk_x = 1.0e4\nb_x = 100.0\nk_y = 2.0e4\nb_y = 200.0\n",
-        &[],
-    )
-    .unwrap();
+    let mut m = Model::paper_default();
+    m.put_soil(plant::Soil {
+        name: "mud".into(),
+        young_kn_m2: [0.0; 2],
+        stiffness: [1.0e4, 2.0e4],
+        damping: [100.0, 200.0],
+    });
+    m.set("plant.soil", "mud").unwrap();
+    m.set("plant.ground_model", "linear").unwrap();
     assert_eq!(m.ground_params().stiffness, [1.0e4, 2.0e4]);
     assert_eq!(m.ground_params().damping, [100.0, 200.0]);
-}
-
-fn err(text: &str) -> ConfigError {
-    Model::from_toml_str(text, FOREIGN).expect_err(text)
-}
-
-fn invalid(text: &str, key: &str, value: &str, allowed: &str) {
-    match err(text) {
-        ConfigError::Invalid {
-            key: k,
-            value: v,
-            allowed: a,
-        } => {
-            assert_eq!(k, key, "{text}");
-            assert_eq!(v, value, "{text}");
-            assert!(
-                a.contains(allowed),
-                "{text}: allowed {a:?} should mention {allowed:?}"
-            );
-            let msg = ConfigError::Invalid {
-                key: k,
-                value: v,
-                allowed: a,
-            }
-            .to_string();
-            assert!(msg.contains(key) && msg.contains(value), "{msg}");
-        }
-        other => panic!("{text}: {other:?}"),
-    }
-}
-
-#[test]
-fn non_physical_values_are_rejected_with_key_value_and_range() {
-    invalid(
-        "[robot]\nbody_mass_kg = -1.0",
-        "robot.body_mass_kg",
-        "-1",
-        "(0,",
-    );
-    invalid(
-        "[robot]\nfoot_mass_kg = 0.0",
-        "robot.foot_mass_kg",
-        "0",
-        "(0,",
-    );
-    invalid(
-        "[robot]\nlink_length_m = [0.5, 0.0]",
-        "robot.link_length_m[1]",
-        "0",
-        "(0,",
-    );
-    invalid(
-        "[robot]\nbody_stiffness_y = 0",
-        "robot.body_stiffness_y",
-        "0",
-        "(0,",
-    );
-    invalid("[robot]\nlegs = 5", "robot.legs", "5", "even");
-    invalid("[robot]\nlegs = 2", "robot.legs", "2", "even");
-    invalid(
-        "[joint]\nrestitution = [0.8, 1.2]",
-        "joint.restitution[1]",
-        "1.2",
-        "[0, 1]",
-    );
-    invalid(
-        "[joint]\ntransmission_stiffness = -5.0",
-        "joint.transmission_stiffness[0]",
-        "-5",
-        "(0,",
-    );
-    invalid(
-        "[joint]\ntorque_max_nm = 0",
-        "joint.torque_max_nm",
-        "0",
-        "(0,",
-    );
-    invalid(
-        "[ground]\nstiffness_x = -1",
-        "ground.stiffness_x",
-        "-1",
-        "(0,",
-    );
-    invalid("[plant]\nrate_hz = 0", "plant.rate_hz", "0", "[1,");
-    invalid(
-        "[plant]\nintegrator = \"euler\"",
-        "plant.integrator",
-        "\"euler\"",
-        "rk2",
-    );
-    invalid(
-        "[plant]\njoint_level = \"rigid\"",
-        "plant.joint_level",
-        "\"rigid\"",
-        "backlash",
-    );
-    invalid(
-        "[plant]\ncoulomb_friction = -0.5",
-        "plant.coulomb_friction",
-        "-0.5",
-        "(0,",
-    );
-    invalid(
-        "[robot]\nbody_mass_kg = \"heavy\"",
-        "robot.body_mass_kg",
-        "\"heavy\"",
-        "number",
-    );
-}
-
-#[test]
-fn unknown_names_are_rejected() {
-    assert_eq!(
-        err("[robot]\nwings = 2"),
-        ConfigError::UnknownKey {
-            key: "robot.wings".into()
-        }
-    );
-    assert_eq!(
-        err("[weather]\nrain = 1"),
-        ConfigError::UnknownSection {
-            section: "weather".into()
-        }
-    );
-    // Foreign sections are only skipped when the caller says so.
-    assert!(matches!(
-        Model::from_toml_str(&reference_text(), &[]),
-        Err(ConfigError::UnknownSection { .. })
-    ));
-    match err("[plant]\nsoil = \"lava\"") {
-        ConfigError::UnknownSoil { name, known } => {
-            assert_eq!(name, "lava");
-            assert!(known.iter().any(|k| k == "compact-clay") && known.len() == 7);
-            let msg = ConfigError::UnknownSoil { name, known }.to_string();
-            assert!(msg.contains("lava") && msg.contains("peat"), "{msg}");
-        }
-        other => panic!("{other:?}"),
-    }
+    assert!(m.set("plant.soil", "lava").is_err());
 }
 
 #[test]
@@ -269,12 +52,11 @@ fn set_overrides_and_keeps_the_model_valid() {
     assert_eq!(m, before, "a rejected set leaves the model unchanged");
 }
 
-/// The key table: every key's default is inside its own range, the resolved
-/// configuration of a model builds that model again, and each key's range
-/// refuses a value just outside it.
+/// The key table: every key once, each key's value read back as it was
+/// set, and each key's range refusing a value just outside it.
 #[test]
-fn the_key_table_drives_reading_validation_and_the_resolved_configuration() {
-    use plant::config::{resolved, Field, KEYS, SECTIONS};
+fn the_key_table_drives_setting_reading_and_validation() {
+    use plant::config::{Field, KEYS, SECTIONS};
     let m = Model::paper_default();
     let mut seen = std::collections::HashSet::new();
     for k in KEYS {
@@ -282,9 +64,6 @@ fn the_key_table_drives_reading_validation_and_the_resolved_configuration() {
         assert!(SECTIONS.contains(&k.section), "{}", k.path());
         assert!(!k.meaning.is_empty(), "{} has no meaning", k.path());
     }
-    // Round trip: the default, and a model with every kind of field changed.
-    let text = toml::to_string(&resolved(&m)).unwrap();
-    assert_eq!(Model::from_toml_str(&text, &[]).unwrap(), m, "{text}");
     let mut changed = m.clone();
     for (key, v) in [
         ("robot.legs", Param::Integer(8)),
@@ -296,8 +75,6 @@ fn the_key_table_drives_reading_validation_and_the_resolved_configuration() {
     ] {
         changed.set(key, v).unwrap();
     }
-    let text = toml::to_string(&resolved(&changed)).unwrap();
-    assert_eq!(Model::from_toml_str(&text, &[]).unwrap(), changed, "{text}");
     // The typed API: every key's value read back is what was set, and a
     // value refused leaves the model as it was.
     for k in KEYS {

@@ -2,13 +2,14 @@
 //! those of `reference/paper-tables.toml` wherever they overlap, plus the
 //! plant's `[plant]` section and the host's `[run]` section.
 //!
-//! The plant parses and validates `[robot]`, `[joint]`, `[ground]`,
-//! `[[soil]]` and `[plant]`; this module parses `[locomotion]`,
-//! `[controller]`, `[pade]` and `[run]`, and builds one controller
-//! configuration per leg.
+//! `[robot]`, `[joint]`, `[ground]`, `[[soil]]` and `[plant]` become the
+//! plant's model through its typed parameter API ([`model`]); this module
+//! reads `[locomotion]`, `[controller]`, `[pade]` and `[run]`, and builds
+//! one controller configuration per leg.
 
 mod faults;
 pub mod keys;
+pub mod model;
 pub mod overrides;
 pub mod section;
 
@@ -22,11 +23,8 @@ use controller::config::{
 use std::path::Path;
 use toml::{Table, Value};
 
-/// The sections this module owns (the plant is told they are foreign).
+/// The sections of the host's keys (the plant's: [`model::sections`]).
 pub const HOST_SECTIONS: &[&str] = &["locomotion", "controller", "pade", "run", "faults", "qemu"];
-
-/// The plant's sections (`soil` is the `[[soil]]` array of Table II).
-pub const PLANT_SECTIONS: &[&str] = &["robot", "joint", "ground", "plant", "soil"];
 
 /// How the plant and the controllers are paced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -278,8 +276,8 @@ pub fn default_array(section: &str, key: &str) -> Option<Vec<Value>> {
 fn check_sections(doc: &Table) -> Result<(), ConfigError> {
     let known: Vec<&str> = HOST_SECTIONS
         .iter()
-        .chain(PLANT_SECTIONS)
         .copied()
+        .chain(model::sections())
         .collect();
     for section in doc.keys() {
         if !known.contains(&section.as_str()) {
@@ -315,7 +313,7 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
             p.insert("rate_hz".into(), Value::Float(rate));
         }
     }
-    let model = plant::config::from_table(&doc, HOST_SECTIONS)?;
+    let model = model::read(&doc)?;
     let legs = leg_configs(&doc, &model)?;
     let run = run_settings(&doc)?;
     check_rates(&model, &legs)?;
@@ -378,7 +376,7 @@ pub fn resolved(cfg: &RunConfig) -> Table {
             Value::Float(cfg.model.plant.rate_hz),
         );
     }
-    all.extend(plant::config::resolved(&cfg.model));
+    all.extend(model::resolved(&cfg.model));
     all
 }
 

@@ -1,0 +1,160 @@
+//! The plant's sections of the document (`[robot]`, `[joint]`, `[ground]`,
+//! `[plant]`, `[[soil]]`) read into a `plant::Model` through its typed
+//! parameter API: each value becomes a `plant::Param` and is set by its key
+//! of `plant::config::KEYS` (no text in between); the model is validated
+//! once at the end. [`resolved`] is the way back: every key's value as TOML.
+
+use crate::error::ConfigError;
+use plant::config::{apply, find, validate, KEYS};
+use plant::{Model, Param, Soil};
+use toml::{Table, Value};
+
+/// The plant's sections: its keys' and `soil` (the `[[soil]]` array of Table II).
+pub fn sections() -> impl Iterator<Item = &'static str> {
+    plant::config::SECTIONS.iter().copied().chain(["soil"])
+}
+
+fn number(key: &str, v: &Value) -> Result<f64, ConfigError> {
+    match v {
+        Value::Float(x) => Ok(*x),
+        Value::Integer(i) => Ok(*i as f64),
+        _ => Err(ConfigError::value(key, v, "a number")),
+    }
+}
+
+/// The TOML value `v` of key `path` as a parameter (what the key allows, if not).
+fn param(path: &str, v: &Value, allowed: impl Fn() -> String) -> Result<Param, ConfigError> {
+    let bad = || ConfigError::value(path, v, allowed());
+    Ok(match v {
+        Value::Float(x) => Param::Number(*x),
+        Value::Integer(i) => Param::Integer(*i),
+        Value::String(w) => Param::Word(w.clone()),
+        Value::Array(a) if a.len() == 2 => Param::Pair([
+            number(path, &a[0]).map_err(|_| bad())?,
+            number(path, &a[1]).map_err(|_| bad())?,
+        ]),
+        _ => return Err(bad()),
+    })
+}
+
+/// As TOML.
+fn toml_of(p: Param) -> Value {
+    match p {
+        Param::Number(x) => Value::Float(x),
+        Param::Pair(p) => Value::Array(p.iter().map(|x| Value::Float(*x)).collect()),
+        Param::Integer(i) => Value::Integer(i),
+        Param::Word(w) => Value::String(w),
+    }
+}
+
+/// The model `doc`'s plant sections give over the paper defaults.
+pub fn read(doc: &Table) -> Result<Model, ConfigError> {
+    let mut m = Model::paper_default();
+    // The soils first: `plant.soil` may name one of them.
+    if let Some(list) = doc.get("soil") {
+        read_soils(&mut m, list)?;
+    }
+    for section in plant::config::SECTIONS {
+        let Some(body) = doc.get(*section) else {
+            continue;
+        };
+        let table = body.as_table().ok_or_else(|| ConfigError::NotASection {
+            section: section.to_string(),
+            found: body.type_str().into(),
+        })?;
+        for (key, value) in table {
+            let path = format!("{section}.{key}");
+            let k = find(section, key).ok_or_else(|| {
+                ConfigError::from(plant::ConfigError::UnknownKey { key: path.clone() })
+            })?;
+            let p = param(&path, value, || k.field.allowed())?;
+            apply(&mut m, section, key, &p)?;
+        }
+    }
+    validate(&m)?;
+    Ok(m)
+}
+
+fn read_soils(m: &mut Model, body: &Value) -> Result<(), ConfigError> {
+    let list = body
+        .as_array()
+        .ok_or_else(|| ConfigError::value("soil", body, "an array of tables [[soil]]"))?;
+    for (i, entry) in list.iter().enumerate() {
+        let at = |k: &str| format!("soil[{i}].{k}");
+        let t = entry
+            .as_table()
+            .ok_or_else(|| ConfigError::value(format!("soil[{i}]"), entry, "a table"))?;
+        let mut s = Soil {
+            name: String::new(),
+            young_kn_m2: [0.0, 0.0],
+            stiffness: [0.0; 2],
+            damping: [0.0; 2],
+        };
+        let mut have = [false; 5];
+        for (k, v) in t {
+            let key = at(k);
+            match k.as_str() {
+                "name" => {
+                    s.name = v
+                        .as_str()
+                        .ok_or_else(|| ConfigError::value(&key, v, "a string"))?
+                        .to_string();
+                    have[0] = true;
+                }
+                "young_kn_m2" => {
+                    s.young_kn_m2 = match param(&key, v, || "two numbers or one number".into())? {
+                        Param::Pair(p) => p,
+                        p => [number(&key, &toml_of(p))?; 2],
+                    }
+                }
+                "k_x" => (s.stiffness[0], have[1]) = (number(&key, v)?, true),
+                "b_x" => (s.damping[0], have[2]) = (number(&key, v)?, true),
+                "k_y" => (s.stiffness[1], have[3]) = (number(&key, v)?, true),
+                "b_y" => (s.damping[1], have[4]) = (number(&key, v)?, true),
+                _ => {
+                    return Err(ConfigError::from(plant::ConfigError::UnknownKey { key }));
+                }
+            }
+        }
+        let names = ["name", "k_x", "b_x", "k_y", "b_y"];
+        if let Some(j) = have.iter().position(|h| !h) {
+            return Err(ConfigError::value(at(names[j]), "(missing)", "required"));
+        }
+        m.put_soil(s);
+    }
+    Ok(())
+}
+
+/// Every plant key with its value in `m`, and the soils as `[[soil]]`: a
+/// configuration that builds the same model.
+pub fn resolved(m: &Model) -> Table {
+    let mut out = Table::new();
+    for k in KEYS {
+        let section = out
+            .entry(k.section)
+            .or_insert_with(|| Value::Table(Table::new()));
+        if let Value::Table(t) = section {
+            t.insert(k.name.into(), toml_of(k.get(m)));
+        }
+    }
+    let soils = m
+        .soils
+        .iter()
+        .map(|s| {
+            let mut t = Table::new();
+            t.insert("name".into(), Value::String(s.name.clone()));
+            t.insert("young_kn_m2".into(), toml_of(Param::Pair(s.young_kn_m2)));
+            for (name, x) in [
+                ("k_x", s.stiffness[0]),
+                ("b_x", s.damping[0]),
+                ("k_y", s.stiffness[1]),
+                ("b_y", s.damping[1]),
+            ] {
+                t.insert(name.into(), Value::Float(x));
+            }
+            Value::Table(t)
+        })
+        .collect();
+    out.insert("soil".into(), Value::Array(soils));
+    out
+}
