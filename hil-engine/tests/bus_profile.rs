@@ -22,7 +22,6 @@ const TORQUES: u16 = 0x200;
 /// The registration.
 const TOY: Profile = Profile {
     name: "toy",
-    about: "angles out, torques in, as f32 pairs",
     new: |_legs: &[LegConfig]| Box::new(Toy),
 };
 

@@ -15,8 +15,11 @@ use protocol::{
 /// `run.bus_profile = "hexapod"`.
 pub const PROFILE: Profile = Profile {
     name: "hexapod",
-    about: "this project's protocol: Sync, Sensor, Command, Status, Clock, the configuration handshake (docs/PROTOCOL.md)",
-    new: |legs| Box::new(Hexapod::new(legs.first().map(|c| c.force_lsb).unwrap_or_default())),
+    new: |legs| {
+        Box::new(Hexapod::new(
+            legs.first().map(|c| c.force_lsb).unwrap_or_default(),
+        ))
+    },
 };
 
 /// The plant's end of the protocol.

@@ -122,8 +122,6 @@ pub trait BusProfile {
 pub struct Profile {
     /// Its name (`run.bus_profile`).
     pub name: &'static str,
-    /// What it is, in a line (`hil config show`).
-    pub about: &'static str,
     /// The plant's end for a run of these legs.
     pub new: fn(&[LegConfig]) -> Box<dyn BusProfile>,
 }
