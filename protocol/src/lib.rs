@@ -94,6 +94,7 @@ pub mod error;
 pub mod frame;
 pub mod id;
 pub mod message;
+pub mod mit;
 pub mod param;
 pub mod params;
 pub mod seq;
