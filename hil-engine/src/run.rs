@@ -96,7 +96,7 @@ pub struct RunOptions {
     pub phases: bool,
     /// Log formats of the caller's written beside `run.log`'s (their files in `out`).
     pub extra_logs: Vec<crate::log::rows::LogFormat>,
-    /// A bus profile of the caller's spoken instead of `run.bus_profile`'s.
+    /// A bus profile of the caller's spoken instead of `bus.profile`'s.
     pub bus_profile: Option<crate::bus::Profile>,
 }
 
@@ -260,7 +260,24 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
     // Before the run folder is made (a transport of the caller's own, given
     // to `run_over`, is the caller's to check).
     check_transport(&cfg.run.transport)?;
+    check_profile(cfg, opts)?;
     run_over(cfg, opts, &mut open_link)
+}
+
+/// The transports know the `hil` profile's frames only: its controllers
+/// are the ones they host or start, and the `can:` layout spreads its
+/// identifiers over the buses. Another profile runs over a program's own
+/// port ([`run_over`]) until a transport carries it.
+fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
+    let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
+    if profile.name == crate::bus::PROFILES[0].name {
+        return Ok(());
+    }
+    Err(HilError::BadInput(format!(
+        "bus.profile = \"{}\" over --transport {}: not yet; the transports carry the hil profile's frames only (its leg controllers, its identifier layout). A program's own port runs it (hil_engine::run::run_over; hil-engine/tests/mit.rs); docs/ACTUATORS.md says what is done",
+        profile.name,
+        cfg.run.transport.name()
+    )))
 }
 
 /// Opens the plant's end of a link for [`run_over`].
@@ -363,8 +380,8 @@ pub fn run_over(
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
     let mut stats = Stats::new(cycle);
-    let profile = opts.bus_profile.unwrap_or(*cfg.run.bus_profile);
-    let mut node = PlantNode::new(n, (profile.new)(&cfg.legs));
+    let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
+    let mut node = PlantNode::new(n, (profile.new)(&cfg.legs, &cfg.bus.settings));
 
     // Controllers this process started answer within the lockstep timeout;
     // ones started by hand (`hil plant`) are waited for as long as it takes

@@ -22,7 +22,7 @@ const TORQUES: u16 = 0x200;
 /// The registration.
 const TOY: Profile = Profile {
     name: "toy",
-    new: |_legs: &[LegConfig]| Box::new(Toy),
+    new: |_legs: &[LegConfig], _| Box::new(Toy),
 };
 
 struct Toy;
@@ -51,7 +51,7 @@ impl BusProfile for Toy {
         }
     }
 
-    fn take(&mut self, _k: u32, frame: &CanFrame, rec: &mut Record) {
+    fn take(&mut self, _k: u32, frame: &CanFrame, rec: &mut Record, _out: &mut Vec<CanFrame>) {
         let leg = usize::from(frame.raw_id().wrapping_sub(TORQUES));
         match unpair(frame) {
             Some(tau) if (1..=rec.legs()).contains(&leg) => {

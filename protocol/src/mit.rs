@@ -195,7 +195,7 @@ pub fn special(r: Request) -> Option<[u8; 8]> {
 
 /// An actuator's state as it replies: position [rad], speed [rad/s],
 /// torque [N m].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct State {
     /// Position p [rad].
     pub p: f32,

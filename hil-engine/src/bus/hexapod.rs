@@ -12,10 +12,10 @@ use protocol::{
     SyncRepr, PLANT,
 };
 
-/// `run.bus_profile = "hexapod"`.
+/// `bus.profile = "hil"`.
 pub const PROFILE: Profile = Profile {
-    name: "hexapod",
-    new: |legs| {
+    name: "hil",
+    new: |legs, _| {
         Box::new(Hexapod::new(
             legs.first().map(|c| c.force_lsb).unwrap_or_default(),
         ))
@@ -101,7 +101,7 @@ impl BusProfile for Hexapod {
         }
     }
 
-    fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record) {
+    fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record, _out: &mut Vec<CanFrame>) {
         let Ok((node, msg)) = Message::parse_addressed(frame) else {
             rec.reject();
             return;

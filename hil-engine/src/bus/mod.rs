@@ -4,11 +4,13 @@
 //! every profile reports in one [`Record`] (commands, faults, counters).
 //!
 //! A profile is one module and one registration: [`PROFILES`] for the ones
-//! `run.bus_profile` names, [`crate::run::RunOptions::bus_profile`] for a
+//! `bus.profile` names, [`crate::run::RunOptions::bus_profile`] for a
 //! program's own (hil-engine/tests/bus_profile.rs adds a toy one).
-//! [`hexapod`], this project's protocol (`protocol/`), is the first.
+//! [`hexapod`] (`hil`), this project's protocol (`protocol/`), is the
+//! first; [`mit`] makes every joint an MIT-mode actuator.
 
 pub mod hexapod;
+pub mod mit;
 
 use controller::config::LegConfig;
 use plant::Plant;
@@ -101,8 +103,10 @@ pub trait BusProfile {
     /// sensor readings); a value the frame cannot carry is reported in `rec`.
     fn open(&mut self, k: u32, plant: &Plant, rec: &mut Record, out: &mut Vec<CanFrame>);
     /// Takes one frame received during tick `k`: a command goes to
-    /// [`Record::command`], anything else it cannot use to [`Record::reject`].
-    fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record);
+    /// [`Record::command`], anything else it cannot use to [`Record::reject`];
+    /// a frame that asks for an answer (an actuator's reply) has it in `out`,
+    /// sent at once.
+    fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record, out: &mut Vec<CanFrame>);
     /// Whether `frame` carries a command (read after its tick's deadline it
     /// is logged, not applied).
     fn is_command(&self, frame: &CanFrame) -> bool;
@@ -115,15 +119,43 @@ pub trait BusProfile {
     fn ack(&self, _legs: &[LegConfig], _frame: &CanFrame) -> Option<Ack> {
         None
     }
+    /// Whether the profile's actuators run a loop of their own at the plant
+    /// rate ([`BusProfile::torque`]); if not, a tick's command is held.
+    fn inner_loop(&self) -> bool {
+        false
+    }
+    /// The joint torques [N m] (hip, knee) the actuators of leg `leg`
+    /// (0-based) apply for the next plant step, from the plant's state now.
+    fn torque(&mut self, _leg: usize, _plant: &Plant) -> Option<[f64; 2]> {
+        None
+    }
 }
 
-/// A bus profile as `run.bus_profile` names it.
+/// The profiles' own settings (`[bus]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// The MIT actuators' ranges (`bus.mit_*_max`).
+    pub mit_ranges: protocol::mit::Ranges,
+    /// The identifier the MIT actuators reply on (`bus.mit_master_id`).
+    pub mit_master_id: u16,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            mit_ranges: mit::RANGES,
+            mit_master_id: 0,
+        }
+    }
+}
+
+/// A bus profile as `bus.profile` names it.
 #[derive(Clone, Copy)]
 pub struct Profile {
-    /// Its name (`run.bus_profile`).
+    /// Its name (`bus.profile`).
     pub name: &'static str,
     /// The plant's end for a run of these legs.
-    pub new: fn(&[LegConfig]) -> Box<dyn BusProfile>,
+    pub new: fn(&[LegConfig], &Settings) -> Box<dyn BusProfile>,
 }
 
 impl std::fmt::Debug for Profile {
@@ -132,8 +164,8 @@ impl std::fmt::Debug for Profile {
     }
 }
 
-/// The profiles `run.bus_profile` may name (the first is the default).
-pub const PROFILES: [Profile; 1] = [hexapod::PROFILE];
+/// The profiles `bus.profile` may name (the first is the default).
+pub const PROFILES: [Profile; 2] = [hexapod::PROFILE, mit::PROFILE];
 
 /// Their names, in [`PROFILES`]' order.
 pub const NAMES: [&str; PROFILES.len()] = {
@@ -335,9 +367,19 @@ impl PlantNode {
         self.rec.new_tick();
     }
 
-    /// Takes one frame received during tick `k`.
-    pub fn on_frame(&mut self, k: u32, frame: &CanFrame) {
-        self.profile.take(k, frame, &mut self.rec);
+    /// Takes one frame received during tick `k`; its answer, if any, in `out`.
+    pub fn on_frame(&mut self, k: u32, frame: &CanFrame, out: &mut Vec<CanFrame>) {
+        self.profile.take(k, frame, &mut self.rec, out);
+    }
+
+    /// Whether the actuators run a loop of their own ([`BusProfile::inner_loop`]).
+    pub fn inner_loop(&self) -> bool {
+        self.profile.inner_loop()
+    }
+
+    /// The torques of leg `leg` for the next plant step ([`BusProfile::torque`]).
+    pub fn torque(&mut self, leg: usize, plant: &Plant) -> Option<[f64; 2]> {
+        self.profile.torque(leg, plant)
     }
 
     /// Whether `frame` carries a command.

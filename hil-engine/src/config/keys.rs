@@ -231,8 +231,6 @@ pub const KEYS: &[Key] = &[
         "lockstep (deterministic: the plant waits for every command) or realtime (paced by the wall clock)"),
     key("run", "transport", Kind::Text("inproc, pty, qemu, serial:PATH or can:IFACE[,IFACE...]"), T("inproc"), "",
         "what carries the frames between the plant and the controllers (can: one bus per interface, the legs spread over them: hil budget)"),
-    key("run", "bus_profile", Kind::Word(&crate::bus::NAMES), T("hexapod"), "",
-        "what the plant's node speaks on the bus (hil-engine/src/bus/: one module per profile)"),
     key("run", "lockstep_timeout_s", open(0.0, 3600.0), N(5.0), "s",
         "how long lockstep waits for a command before the run fails"),
     key("run", "missing_command", Kind::Word(&["hold", "zero"]), T("hold"), "",
@@ -287,6 +285,15 @@ pub const KEYS: &[Key] = &[
     key("faults", "stall_from_s", num(0.0, 1e6), N(0.0), "s", "when the plant stalls (sends nothing, does not advance)"),
     key("faults", "stall_duration_s", num(0.0, 1e6), N(0.0), "s", "for how long (0: no stall)"),
     // [qemu]: the emulated firmware.
+    // [bus]: what the plant's end speaks (hil-engine/src/bus/, docs/ACTUATORS.md).
+    key("bus", "profile", Kind::Word(&crate::bus::NAMES), T("hil"), "",
+        "what the plant's node speaks on the bus: hil (this project's protocol, the leg firmware's) or mit (every joint an MIT-mode actuator)"),
+    key("bus", "mit_p_max_rad", open(0.0, 1e3), N(12.5), "rad", "mit: P_MAX, positions on the wire in [-P_MAX, P_MAX]"),
+    key("bus", "mit_v_max_rad_s", open(0.0, 1e4), N(50.0), "rad/s", "mit: V_MAX, speeds in [-V_MAX, V_MAX]"),
+    key("bus", "mit_t_max_nm", open(0.0, 1e5), N(400.0), "N m", "mit: T_MAX, torques in [-T_MAX, T_MAX], and the actuator's limit (default: joint.torque_max_nm of Table I)"),
+    key("bus", "mit_kp_max", open(0.0, 1e7), N(5000.0), "N m/rad", "mit: KP_MAX, kp in [0, KP_MAX]"),
+    key("bus", "mit_kd_max", open(0.0, 1e5), N(100.0), "N m s/rad", "mit: KD_MAX, kd in [0, KD_MAX]"),
+    key("bus", "mit_master_id", int(0, 0x7FF), I(0), "", "mit: the CAN identifier the actuators reply on (the drives' CAN_MASTER)"),
     key("qemu", "machine", Kind::Word(crate::transport::firmware::MACHINE_NAMES), T(crate::transport::firmware::MACHINES[0].name), "",
         "the emulated machine and processor of --transport qemu (each one's processor: README, \"Processors in the loop\"; the first is the default)"),
     key("qemu", "firmware", Kind::Text("a path to an ELF image"), T(""), "",
@@ -294,7 +301,7 @@ pub const KEYS: &[Key] = &[
 ];
 
 /// The sections these keys fill, in the order `hil config show` prints them.
-pub const SECTIONS: &[&str] = &["locomotion", "controller", "run", "faults", "qemu"];
+pub const SECTIONS: &[&str] = &["locomotion", "controller", "run", "bus", "faults", "qemu"];
 
 /// The key `section.name`.
 pub fn find(section: &str, name: &str) -> Option<&'static Key> {

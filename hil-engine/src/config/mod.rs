@@ -24,7 +24,15 @@ use std::path::Path;
 use toml::{Table, Value};
 
 /// The sections of the host's keys (the plant's: [`model::sections`]).
-pub const HOST_SECTIONS: &[&str] = &["locomotion", "controller", "pade", "run", "faults", "qemu"];
+pub const HOST_SECTIONS: &[&str] = &[
+    "locomotion",
+    "controller",
+    "pade",
+    "run",
+    "bus",
+    "faults",
+    "qemu",
+];
 
 /// How the plant and the controllers are paced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,8 +63,6 @@ pub struct RunSettings {
     pub mode: Mode,
     /// The transport.
     pub transport: TransportKind,
-    /// What the plant's node speaks on it (`run.bus_profile`, default hexapod).
-    pub bus_profile: &'static crate::bus::Profile,
     /// How long the plant waits for a command in lockstep before it gives up [s].
     pub lockstep_timeout_s: f64,
     /// The missing-command policy (`run.missing_command`, default hold).
@@ -151,6 +157,8 @@ pub struct RunConfig {
     pub run: RunSettings,
     /// Fault injection (`[faults]`; all off by default).
     pub faults: crate::faults::FaultConfig,
+    /// What the plant's end of the bus speaks (`[bus]`).
+    pub bus: BusSettings,
     /// The emulated firmware (`[qemu]`, used by `--transport qemu`).
     pub qemu: QemuSettings,
 }
@@ -174,6 +182,36 @@ impl Default for QemuSettings {
             machine: crate::transport::firmware::default_machine(),
         }
     }
+}
+
+/// What the plant's end of the bus speaks (`[bus]`).
+#[derive(Debug, Clone, Copy)]
+pub struct BusSettings {
+    /// The profile (`bus.profile`, default hil).
+    pub profile: &'static crate::bus::Profile,
+    /// The profiles' own settings.
+    pub settings: crate::bus::Settings,
+}
+
+fn bus_settings(doc: &Table) -> Result<BusSettings, ConfigError> {
+    let mut b = Section::open(doc, "bus")?;
+    let profile = crate::bus::by_name(b.word("profile")?).unwrap_or(&crate::bus::PROFILES[0]);
+    let mit_ranges = protocol::mit::Ranges {
+        p_max: b.number("mit_p_max_rad")? as f32,
+        v_max: b.number("mit_v_max_rad_s")? as f32,
+        t_max: b.number("mit_t_max_nm")? as f32,
+        kp_max: b.number("mit_kp_max")? as f32,
+        kd_max: b.number("mit_kd_max")? as f32,
+    };
+    let mit_master_id = b.integer("mit_master_id")? as u16;
+    b.finish()?;
+    Ok(BusSettings {
+        profile,
+        settings: crate::bus::Settings {
+            mit_ranges,
+            mit_master_id,
+        },
+    })
 }
 
 fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {
@@ -354,12 +392,14 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
             .map_err(|m| ConfigError::conflict("run.transport", m))?;
     }
     let qemu = qemu_settings(&doc)?;
+    let bus = bus_settings(&doc)?;
     Ok(RunConfig {
         doc: original,
         model,
         legs,
         run,
         faults,
+        bus,
         qemu,
     })
 }
@@ -605,8 +645,6 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
             keys::find("run", "transport").map_or(String::new(), |k| k.kind.allowed()),
         )
     })?;
-    let bus_profile =
-        crate::bus::by_name(r.word("bus_profile")?).unwrap_or(&crate::bus::PROFILES[0]);
     let lockstep_timeout_s = r.number("lockstep_timeout_s")?;
     let missing_command = match r.word("missing_command")? {
         "zero" => MissingCommand::Zero,
@@ -641,7 +679,6 @@ fn run_settings(doc: &Table) -> Result<RunSettings, ConfigError> {
         duration_s,
         mode,
         transport,
-        bus_profile,
         lockstep_timeout_s,
         missing_command,
         command_timeout_s,

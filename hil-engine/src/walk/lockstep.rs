@@ -114,6 +114,18 @@ fn ticks(
             let empty = eng.got.is_empty();
             heard |= !empty;
             eng.take(k, t, node, &mut sinks.bus)?;
+            if !eng.replies.is_empty() {
+                if let Err(e) = port.send(k, &eng.replies) {
+                    return Ok(stopped(
+                        k,
+                        HilError::RunFailed(format!(
+                            "tick {k} over {}: {e}",
+                            cfg.run.transport.name()
+                        )),
+                    ));
+                }
+                eng.clock.lap(Phase::Link);
+            }
             if !node.rec.needs_config.is_empty() {
                 reconfigure(cfg, k, t, port, node, &mut sinks.bus)?;
                 eng.clock.lap(Phase::Frames);

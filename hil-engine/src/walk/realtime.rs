@@ -173,6 +173,18 @@ pub fn run_loop(
             } else {
                 eng.take(k, t, node, &mut sinks.bus)?;
             }
+            if !eng.replies.is_empty() {
+                if let Err(e) = port.send(k, &eng.replies) {
+                    end = Some(stopped(
+                        k,
+                        HilError::RunFailed(format!(
+                            "tick {k} over {}: {e}",
+                            cfg.run.transport.name()
+                        )),
+                    ));
+                    break;
+                }
+            }
             let rtt = (at - sent).as_secs_f64() * 1e6;
             for _ in before..node.rec.stats.commands {
                 latency.push(rtt);

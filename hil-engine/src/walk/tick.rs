@@ -26,6 +26,8 @@ pub struct TickEngine<'a> {
     pub out: Vec<CanFrame>,
     /// Frames received in the current wait.
     pub got: Vec<CanFrame>,
+    /// The answers to them (an actuator's replies), to be sent at once.
+    pub replies: Vec<CanFrame>,
     plan: BusPlan,
     steps: u32,
     health: super::health::Health,
@@ -46,6 +48,7 @@ impl<'a> TickEngine<'a> {
             refs: vec![[0.0; 2]; n],
             out: Vec::with_capacity(n + 1),
             got: Vec::with_capacity(4 * n),
+            replies: Vec::new(),
             plan,
             steps: cfg.steps_per_tick(),
             health: super::health::Health::new(cfg),
@@ -70,7 +73,8 @@ impl<'a> TickEngine<'a> {
         logged
     }
 
-    /// Logs (at time `t`) and takes the frames in `self.got` as tick `k`'s.
+    /// Logs (at time `t`) and takes the frames in `self.got` as tick `k`'s;
+    /// their answers are in `self.replies`, logged, for the caller to send.
     pub fn take(
         &mut self,
         k: u32,
@@ -80,10 +84,15 @@ impl<'a> TickEngine<'a> {
     ) -> Result<(), HilError> {
         log_frames(bus, t, &self.plan, &self.got)?;
         self.clock.lap(Phase::BusLog);
+        self.replies.clear();
         for f in &self.got {
-            node.on_frame(k, f);
+            node.on_frame(k, f, &mut self.replies);
         }
         self.clock.lap(Phase::Frames);
+        if !self.replies.is_empty() {
+            log_frames(bus, t, &self.plan, &self.replies)?;
+            self.clock.lap(Phase::BusLog);
+        }
         Ok(())
     }
 
@@ -99,13 +108,15 @@ impl<'a> TickEngine<'a> {
     ) -> Result<usize, HilError> {
         log_frames(bus, t, &self.plan, &self.got)?;
         let mut dropped = 0;
+        self.replies.clear();
         for f in &self.got {
             if node.is_command(f) {
                 dropped += 1;
             } else {
-                node.on_frame(k, f);
+                node.on_frame(k, f, &mut self.replies);
             }
         }
+        log_frames(bus, t, &self.plan, &self.replies)?;
         Ok(dropped)
     }
 
@@ -116,7 +127,7 @@ impl<'a> TickEngine<'a> {
         &mut self,
         k: u32,
         plant: &mut Plant,
-        node: &PlantNode,
+        node: &mut PlantNode,
         sinks: &mut Sinks,
         stats: &mut Stats,
     ) -> Result<Option<HilError>, HilError> {
@@ -147,7 +158,15 @@ impl<'a> TickEngine<'a> {
         for (i, c) in node.rec.cmds.iter().enumerate() {
             plant.set_torque_command(i, c.tau);
         }
+        let inner = node.inner_loop();
         for _ in 0..self.steps {
+            if inner {
+                for i in 0..node.legs() {
+                    if let Some(tau) = node.torque(i, plant) {
+                        plant.set_torque_command(i, tau);
+                    }
+                }
+            }
             let stepped = plant.step();
             if let (Ok(()), Some(log)) = (&stepped, &mut sinks.plant) {
                 self.clock.lap(Phase::Plant);
