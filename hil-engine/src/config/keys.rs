@@ -172,6 +172,9 @@ const fn int(lo: i64, hi: i64) -> Kind {
 
 use DefaultValue::{Flag as F, Integer as I, Number as N, Pair as P, Text as T};
 
+/// The MIT actuators' default ranges.
+const MIT: protocol::mit::Ranges = crate::bus::mit::RANGES;
+
 /// The gaits, by name (the controller's list).
 pub const GAITS: &[&str] = &controller::config::Gait::NAMES;
 /// The foot transfer trajectories, by name (the controller's list).
@@ -285,14 +288,15 @@ pub const KEYS: &[Key] = &[
     key("faults", "stall_from_s", num(0.0, 1e6), N(0.0), "s", "when the plant stalls (sends nothing, does not advance)"),
     key("faults", "stall_duration_s", num(0.0, 1e6), N(0.0), "s", "for how long (0: no stall)"),
     // [qemu]: the emulated firmware.
-    // [bus]: what the plant's end speaks (hil-engine/src/bus/, docs/ACTUATORS.md).
+    // [bus]: what the plant's end speaks (hil-engine/src/bus/, docs/ACTUATORS.md);
+    // the MIT ranges' defaults are bus::mit::RANGES.
     key("bus", "profile", Kind::Word(&crate::bus::NAMES), T("hil"), "",
         "what the plant's node speaks on the bus: hil (this project's protocol, the leg firmware's) or mit (every joint an MIT-mode actuator)"),
-    key("bus", "mit_p_max_rad", open(0.0, 1e3), N(12.5), "rad", "mit: P_MAX, positions on the wire in [-P_MAX, P_MAX]"),
-    key("bus", "mit_v_max_rad_s", open(0.0, 1e4), N(50.0), "rad/s", "mit: V_MAX, speeds in [-V_MAX, V_MAX]"),
-    key("bus", "mit_t_max_nm", open(0.0, 1e5), N(400.0), "N m", "mit: T_MAX, torques in [-T_MAX, T_MAX], and the actuator's limit (default: joint.torque_max_nm of Table I)"),
-    key("bus", "mit_kp_max", open(0.0, 1e7), N(5000.0), "N m/rad", "mit: KP_MAX, kp in [0, KP_MAX]"),
-    key("bus", "mit_kd_max", open(0.0, 1e5), N(100.0), "N m s/rad", "mit: KD_MAX, kd in [0, KD_MAX]"),
+    key("bus", "mit_p_max_rad", open(0.0, 1e3), N(MIT.p_max as f64), "rad", "mit: P_MAX, positions on the wire in [-P_MAX, P_MAX]"),
+    key("bus", "mit_v_max_rad_s", open(0.0, 1e4), N(MIT.v_max as f64), "rad/s", "mit: V_MAX, speeds in [-V_MAX, V_MAX]"),
+    key("bus", "mit_t_max_nm", open(0.0, 1e5), N(MIT.t_max as f64), "N m", "mit: T_MAX, torques in [-T_MAX, T_MAX], and the actuator's limit (default: joint.torque_max_nm of Table I)"),
+    key("bus", "mit_kp_max", open(0.0, 1e7), N(MIT.kp_max as f64), "N m/rad", "mit: KP_MAX, kp in [0, KP_MAX]"),
+    key("bus", "mit_kd_max", open(0.0, 1e5), N(MIT.kd_max as f64), "N m s/rad", "mit: KD_MAX, kd in [0, KD_MAX]"),
     key("bus", "mit_master_id", int(0, 0x7FF), I(0), "", "mit: the CAN identifier the actuators reply on (the drives' CAN_MASTER)"),
     key("qemu", "machine", Kind::Word(crate::transport::firmware::MACHINE_NAMES), T(crate::transport::firmware::MACHINES[0].name), "",
         "the emulated machine and processor of --transport qemu (each one's processor: README, \"Processors in the loop\"; the first is the default)"),
