@@ -5,6 +5,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod plan;
 pub mod plot;
 pub mod reproduce;
 pub mod scenario;

@@ -13,6 +13,7 @@ pub mod doctor;
 pub mod firmware;
 pub mod objective;
 pub mod pade;
+pub mod plan;
 pub mod plot;
 pub mod reproduce;
 pub mod rt_host;
@@ -43,6 +44,7 @@ pub fn dispatch(command: Command) -> Result<(), HilError> {
         Command::Sweep(a) => sweep::run(&a),
         Command::Firmware(a) => firmware::run(&a),
         Command::Test(a) => test::run(&a),
+        Command::Plan(a) => plan::run(&a),
     }
 }
 
@@ -81,4 +83,6 @@ pub enum Command {
     Firmware(firmware::Args),
     /// Run scenario files (a run plus expectations; docs/SCENARIOS.md): a table, a summary line, --junit FILE; exit 0 only if every check passed.
     Test(test::Args),
+    /// Write every leg's joint references at every tick (CSV) for a controller of your own (docs/ACTUATORS.md).
+    Plan(plan::Args),
 }
