@@ -39,3 +39,52 @@ pub fn text_for(legs: u8, force_lsb: ForceLsb) -> String {
     .with_force_lsb(force_lsb)
     .to_string()
 }
+
+/// The DBC of `bus.profile = "mit"` for `joints` actuators with ranges `r`
+/// (docs/ACTUATORS.md): a command message per joint on its node number,
+/// and the replies on `master`. The enter, exit and set-zero frames share
+/// the command's identifier; they decode as a command of all-ones fields.
+pub fn mit_text(joints: u8, r: &protocol::mit::Ranges, master: u16) -> String {
+    use std::fmt::Write as _;
+    // (name, start bit of the MSB in DBC's Motorola numbering, bits, min, max, unit)
+    let signal = |out: &mut String,
+                  name: &str,
+                  start: u32,
+                  bits: u32,
+                  lo: f32,
+                  hi: f32,
+                  unit: &str,
+                  to: &str| {
+        let top = ((1u32 << bits) - 1) as f64;
+        let (lo, hi) = (f64::from(lo), f64::from(hi));
+        let scale = (hi - lo) / top;
+        let _ = writeln!(
+            out,
+            " SG_ {name} : {start}|{bits}@0+ ({scale},{lo}) [{lo}|{hi}] \"{unit}\" {to}"
+        );
+    };
+    let mut out =
+        String::from("VERSION \"hexapod-hil mit\"\n\n\nNS_ :\n\tCM_\n\nBS_:\n\nBU_: MASTER");
+    for j in 1..=joints {
+        let _ = write!(out, " JOINT{j}");
+    }
+    out.push_str("\n\n");
+    for j in 1..=joints {
+        let _ = writeln!(out, "BO_ {j} MIT_COMMAND_JOINT{j}: 8 MASTER");
+        let to = format!("JOINT{j}");
+        signal(&mut out, "P_DES", 7, 16, -r.p_max, r.p_max, "rad", &to);
+        signal(&mut out, "V_DES", 23, 12, -r.v_max, r.v_max, "rad/s", &to);
+        signal(&mut out, "KP", 27, 12, 0.0, r.kp_max, "N m/rad", &to);
+        signal(&mut out, "KD", 47, 12, 0.0, r.kd_max, "N m s/rad", &to);
+        signal(&mut out, "T_FF", 51, 12, -r.t_max, r.t_max, "N m", &to);
+        out.push('\n');
+    }
+    let _ = writeln!(out, "BO_ {master} MIT_REPLY: 6 JOINT1");
+    let _ = writeln!(out, " SG_ ID : 7|8@0+ (1,0) [0|255] \"\" MASTER");
+    signal(&mut out, "P", 15, 16, -r.p_max, r.p_max, "rad", "MASTER");
+    signal(&mut out, "V", 31, 12, -r.v_max, r.v_max, "rad/s", "MASTER");
+    signal(&mut out, "T", 35, 12, -r.t_max, r.t_max, "N m", "MASTER");
+    out.push('\n');
+    let _ = writeln!(out, "CM_ BO_ {master} \"Every actuator's reply to each 8-byte frame: its node id, position, speed, torque (protocol/src/mit.rs).\";");
+    out
+}

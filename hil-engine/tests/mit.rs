@@ -3,7 +3,8 @@
 //! each one a set point (hold the zero, kp and kd) and reads its reply.
 //! The robot stands on the actuators' own loop; each reply's position is
 //! the joint's angle in ticks.csv less its zero (within one count of the
-//! wire); bad frames are ignored, counted and never stop the plant.
+//! wire); bad frames are ignored, counted and never stop the plant. The
+//! profile's DBC decodes bus.log in cantools to the same values.
 
 use hil_engine::transport::{Link, LinkError, LinkStats, Port, PortInfo};
 use protocol::mit::{self, Command, Ranges, Request, SetPoint};
@@ -194,4 +195,73 @@ fn the_robot_stands_on_twelve_mit_actuators() {
         bus.lines().filter(|l| l.contains(" vcan0 000#")).count(),
         500 * 12 + 24
     );
+    // cantools, with the profile's DBC, reads bus.log as protocol::mit does.
+    let s = &cfg.bus.settings;
+    let dbc = out.join("mit.dbc");
+    std::fs::write(
+        &dbc,
+        hil_engine::dbc::mit_text(12, &s.mit_ranges, s.mit_master_id),
+    )
+    .unwrap();
+    let python = testkit::python(&["cantools"]);
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/mit_dbc.py");
+    let res = std::process::Command::new(python)
+        .args([
+            script,
+            dbc.to_str().unwrap(),
+            out.join("bus.log").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let got: serde_json::Value = serde_json::from_slice(&res.stdout).unwrap();
+    let nums = |k: &str| -> Vec<f64> {
+        got[k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let r = s.mit_ranges;
+    assert_eq!(got["unknown"], 1, "the frame to 0x55 alone");
+    let (kp, kd) = (nums("kp"), nums("kd"));
+    assert_eq!(kp.len(), 500 * 12);
+    let count = |max: f32| f64::from(max) / 4095.0;
+    assert!(
+        kp.iter()
+            .all(|x| (x - f64::from(KP)).abs() <= count(r.kp_max)),
+        "KP as sent"
+    );
+    assert!(
+        kd.iter()
+            .all(|x| (x - f64::from(KD)).abs() <= count(r.kd_max)),
+        "KD as sent"
+    );
+    let ours: Vec<(u8, f32)> = bus
+        .lines()
+        .filter(|l| l.contains(" vcan0 000#"))
+        .map(|l| {
+            let hex = l.rsplit('#').next().unwrap();
+            let data: Vec<u8> = (0..hex.len())
+                .step_by(2)
+                .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+                .collect();
+            let (id, st) = mit::parse_reply(&data, &r).unwrap();
+            (id, st.p)
+        })
+        .collect();
+    let (ids, ps) = (nums("reply_id"), nums("reply_p"));
+    assert_eq!(ids.len(), ours.len());
+    for (i, ((id, p), (cid, cp))) in ours.iter().zip(ids.iter().zip(&ps)).enumerate() {
+        assert_eq!(f64::from(*id), *cid, "reply {i}");
+        assert!(
+            (f64::from(*p) - cp).abs() < 1e-5,
+            "reply {i}: ours {p}, cantools {cp}"
+        );
+    }
 }

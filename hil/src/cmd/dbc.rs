@@ -1,7 +1,8 @@
 //! `hil dbc`: the protocol's DBC (the CAN database CANdb++, SavvyCAN,
 //! cantools and Wireshark read), with the controller's names for the codes;
 //! with `--config` or `--set`, FX and FY at that configuration's
-//! `controller.force_lsb_n`.
+//! `controller.force_lsb_n`; with `bus.profile = "mit"`, the MIT
+//! actuators' frames instead.
 
 use super::args::ConfigArgs;
 use hil_engine::HilError;
@@ -28,7 +29,16 @@ pub fn run(a: &Args) -> Result<(), HilError> {
         )));
     }
     // With neither --config nor --set: the default configuration, 1 N.
-    let force_lsb = a.common.build()?.legs[0].force_lsb;
+    let cfg = a.common.build()?;
+    if cfg.bus.profile.name == "mit" {
+        let s = &cfg.bus.settings;
+        say!(
+            "{}",
+            hil_engine::dbc::mit_text(2 * a.legs, &s.mit_ranges, s.mit_master_id).trim_end()
+        );
+        return Ok(());
+    }
+    let force_lsb = cfg.legs[0].force_lsb;
     say!(
         "{}",
         hil_engine::dbc::text_for(a.legs, force_lsb).trim_end()
