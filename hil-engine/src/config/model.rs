@@ -104,7 +104,7 @@ fn read_soils(m: &mut Model, body: &Value) -> Result<(), ConfigError> {
                 "young_kn_m2" => {
                     s.young_kn_m2 = match param(&key, v, || "two numbers or one number".into())? {
                         Param::Pair(p) => p,
-                        p => [number(&key, &toml_of(p))?; 2],
+                        _ => [number(&key, v)?; 2],
                     }
                 }
                 "k_x" => (s.stiffness[0], have[1]) = (number(&key, v)?, true),

@@ -3,7 +3,7 @@
 //! (zero-order hold), advances, and logs.
 
 use super::tick::TickEngine;
-use super::{log_frames, stopped, LoopEnd, Sinks};
+use super::{link_failed, log_frames, stopped, LoopEnd, Sinks};
 use crate::bus::PlantNode;
 use crate::config::RunConfig;
 use crate::error::HilError;
@@ -89,10 +89,7 @@ fn ticks(
         let t = f64::from(k) / rate;
         eng.open(k, t, plant, node, &mut sinks.bus)?;
         if let Err(e) = port.send(k, &eng.out) {
-            return Ok(stopped(
-                k,
-                HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
-            ));
+            return Ok(link_failed(cfg, k, e));
         }
         eng.clock.lap(Phase::Link);
         let deadline = Instant::now() + per_tick;
@@ -105,10 +102,7 @@ fn ticks(
         while !node.complete() && node.answered() as u64 + withheld(port) < node.legs() as u64 {
             eng.got.clear();
             if let Err(e) = port.recv(deadline, &mut eng.got) {
-                return Ok(stopped(
-                    k,
-                    HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
-                ));
+                return Ok(link_failed(cfg, k, e));
             }
             eng.clock.lap(Phase::Link);
             let empty = eng.got.is_empty();
@@ -116,13 +110,7 @@ fn ticks(
             eng.take(k, t, node, &mut sinks.bus)?;
             if !eng.replies.is_empty() {
                 if let Err(e) = port.send(k, &eng.replies) {
-                    return Ok(stopped(
-                        k,
-                        HilError::RunFailed(format!(
-                            "tick {k} over {}: {e}",
-                            cfg.run.transport.name()
-                        )),
-                    ));
+                    return Ok(link_failed(cfg, k, e));
                 }
                 eng.clock.lap(Phase::Link);
             }

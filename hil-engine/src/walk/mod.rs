@@ -165,6 +165,14 @@ pub fn configure(
     Ok(())
 }
 
+/// A loop that stopped at tick `k` because the link failed with `e`.
+pub fn link_failed(cfg: &RunConfig, k: u32, e: impl std::fmt::Display) -> LoopEnd {
+    stopped(
+        k,
+        HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
+    )
+}
+
 /// A loop that stopped at `ticks` because of `e`.
 pub fn stopped(ticks: u32, e: HilError) -> LoopEnd {
     LoopEnd {

@@ -16,7 +16,7 @@
 //! wake-up) is logged but not applied, and counted (`late_commands`).
 
 use super::tick::TickEngine;
-use super::{stopped, LoopEnd, Sinks};
+use super::{link_failed, stopped, LoopEnd, Sinks};
 use crate::bus::PlantNode;
 use crate::config::{MissingCommand, RunConfig, Wait};
 use crate::error::HilError;
@@ -142,10 +142,7 @@ pub fn run_loop(
         let t_wall = (opened - start).as_secs_f64();
         eng.open(k, t_wall, plant, node, &mut sinks.bus)?;
         if let Err(e) = port.send(k, &eng.out) {
-            end = Some(stopped(
-                k,
-                HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
-            ));
+            end = Some(link_failed(cfg, k, e));
             break;
         }
         let sent = Instant::now();
@@ -157,10 +154,7 @@ pub fn run_loop(
             polled = true;
             eng.got.clear();
             if let Err(e) = port.recv(deadline, &mut eng.got) {
-                end = Some(stopped(
-                    k,
-                    HilError::RunFailed(format!("tick {k} over {}: {e}", cfg.run.transport.name())),
-                ));
+                end = Some(link_failed(cfg, k, e));
                 break;
             }
             let before = node.rec.stats.commands;
@@ -175,13 +169,7 @@ pub fn run_loop(
             }
             if !eng.replies.is_empty() {
                 if let Err(e) = port.send(k, &eng.replies) {
-                    end = Some(stopped(
-                        k,
-                        HilError::RunFailed(format!(
-                            "tick {k} over {}: {e}",
-                            cfg.run.transport.name()
-                        )),
-                    ));
+                    end = Some(link_failed(cfg, k, e));
                     break;
                 }
             }
