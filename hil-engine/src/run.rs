@@ -219,6 +219,7 @@ pub fn open_link(cfg: &RunConfig, opts: &RunOptions) -> Result<Link, HilError> {
         qemu_machine: cfg.qemu.machine,
         qemu_firmware: cfg.qemu.firmware.as_deref(),
         out: &opts.out,
+        traffic: opts.bus_profile.unwrap_or(*cfg.bus.profile).traffic,
     };
     transport::open(&req).map_err(|e| match e {
         LinkError::Unavailable(m) => HilError::BadInput(m),
@@ -264,17 +265,24 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
     run_over(cfg, opts, &mut open_link)
 }
 
-/// The transports know the `hil` profile's frames only: its controllers
-/// are the ones they host or start, and the `can:` layout spreads its
-/// identifiers over the buses. Another profile runs over a program's own
-/// port ([`run_over`]) until a transport carries it.
+/// The leg controllers this program hosts or starts speak the `hil`
+/// profile; an actuator profile's master is the user's own program, on a
+/// SocketCAN bus (`hil plant --transport can:IF`) or over a program's own
+/// port ([`run_over`]).
 fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
     let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
     if profile.name == crate::bus::PROFILES[0].name {
         return Ok(());
     }
+    let why = if opts.spawn_controllers {
+        "`hil run` starts this project's leg controllers, which speak the hil profile; your own master drives the actuators of `hil plant`"
+    } else if matches!(cfg.run.transport, TransportKind::Can(_)) {
+        return Ok(());
+    } else {
+        "the actuators' masters are SocketCAN programs: give --transport can:IF[,IF...]"
+    };
     Err(HilError::BadInput(format!(
-        "bus.profile = \"{}\" over --transport {}: not yet; the transports carry the hil profile's frames only (its leg controllers, its identifier layout). A program's own port runs it (hil_engine::run::run_over; hil-engine/tests/mit.rs); docs/ACTUATORS.md says what is done",
+        "bus.profile = \"{}\" over --transport {}: {why} (docs/ACTUATORS.md)",
         profile.name,
         cfg.run.transport.name()
     )))
@@ -381,7 +389,8 @@ pub fn run_over(
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
     let mut stats = Stats::new(cycle);
     let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
-    let mut node = PlantNode::new(n, (profile.new)(&cfg.legs, &cfg.bus.settings));
+    let mut node =
+        PlantNode::new(n, (profile.new)(&cfg.legs, &cfg.bus.settings)).carrying(profile.traffic);
 
     // Controllers this process started answer within the lockstep timeout;
     // ones started by hand (`hil plant`) are waited for as long as it takes
@@ -429,6 +438,15 @@ pub fn run_over(
                     h.time_ticks();
                 }
             }
+            // A profile without a handshake meets its master at tick 0,
+            // waited for as the handshake would have been.
+            let first = node
+                .configure(None, &cfg.legs)
+                .is_ok_and(|f| f.is_empty())
+                .then_some(lockstep::FirstWait {
+                    timeout: connect,
+                    stop: opts.stop.as_deref(),
+                });
             let end = lockstep::run_loop(
                 cfg,
                 &mut plant,
@@ -438,6 +456,7 @@ pub fn run_over(
                 &mut stats,
                 &mut on_tick,
                 opts.phases,
+                first,
             )?;
             (end, None)
         }

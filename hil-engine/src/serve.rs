@@ -78,6 +78,12 @@ pub fn serve_controllers(
     legs: &[u8],
     notify: Option<&Notify>,
 ) -> Result<ServeEnd, HilError> {
+    if cfg.bus.profile.name != crate::bus::PROFILES[0].name {
+        return Err(HilError::BadInput(format!(
+            "bus.profile = \"{}\": `hil controller` runs this project's leg firmware, which speaks the hil profile; under {} the master is your own program (docs/ACTUATORS.md)",
+            cfg.bus.profile.name, cfg.bus.profile.name
+        )));
+    }
     let req = OpenRequest {
         kind: &cfg.run.transport,
         side: Side::Controllers,
@@ -88,6 +94,7 @@ pub fn serve_controllers(
         qemu_machine: crate::transport::firmware::default_machine(),
         qemu_firmware: None,
         out: std::path::Path::new("."),
+        traffic: crate::transport::layout::HIL,
     };
     let mut link = transport::open(&req).map_err(|e| match e {
         LinkError::Unavailable(m) => HilError::BadInput(m),

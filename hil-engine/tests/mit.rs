@@ -121,6 +121,11 @@ fn the_robot_stands_on_twelve_mit_actuators() {
             .unwrap();
     }
     let cfg = hil_engine::config::build(doc).expect("the configuration builds");
+    // Twelve joints on one bus: the fastest cycle under the load limit
+    // that divides 20 kHz (250 Hz would be 75 % exactly).
+    assert_eq!(cfg.control_rate_hz(), 200.0);
+    let ticks = cfg.ticks() as usize;
+    assert_eq!(ticks, 50);
     let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mit-stand");
     let _ = std::fs::remove_dir_all(&out);
     let opts = hil_engine::run::RunOptions {
@@ -147,7 +152,7 @@ fn the_robot_stands_on_twelve_mit_actuators() {
     assert_eq!(s.status.name(), "completed");
     assert_eq!(
         s.bus.commands_used,
-        500 * 6,
+        ticks as u64 * 6,
         "a leg's command: both its joints'"
     );
     assert_eq!(
@@ -156,7 +161,7 @@ fn the_robot_stands_on_twelve_mit_actuators() {
     );
     let seen = seen.borrow();
     assert_eq!(seen.other_replies, 2 * JOINTS, "zero and enter answered");
-    assert_eq!(seen.positions.len(), 500);
+    assert_eq!(seen.positions.len(), ticks);
     let csv = std::fs::read_to_string(out.join("ticks.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
@@ -193,7 +198,7 @@ fn the_robot_stands_on_twelve_mit_actuators() {
     let bus = std::fs::read_to_string(out.join("bus.log")).unwrap();
     assert_eq!(
         bus.lines().filter(|l| l.contains(" vcan0 000#")).count(),
-        500 * 12 + 24
+        ticks * 12 + 24
     );
     // cantools, with the profile's DBC, reads bus.log as protocol::mit does.
     let s = &cfg.bus.settings;
@@ -230,7 +235,7 @@ fn the_robot_stands_on_twelve_mit_actuators() {
     let r = s.mit_ranges;
     assert_eq!(got["unknown"], 1, "the frame to 0x55 alone");
     let (kp, kd) = (nums("kp"), nums("kd"));
-    assert_eq!(kp.len(), 500 * 12);
+    assert_eq!(kp.len(), ticks * 12);
     let count = |max: f32| f64::from(max) / 4095.0;
     assert!(
         kp.iter()

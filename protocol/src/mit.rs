@@ -237,9 +237,30 @@ pub fn parse_reply(data: &[u8], r: &Ranges) -> Result<(u8, State), MitError> {
     ))
 }
 
+/// Worst-case bits one actuator puts on its bus per master cycle: the
+/// master's 8-byte command and the 6-byte reply, stuff bits and
+/// interframe space included (`crate::budget::frame_bits_worst`).
+pub const JOINT_BITS_PER_CYCLE: u32 =
+    crate::budget::frame_bits_worst(8) + crate::budget::frame_bits_worst(6);
+
+/// The worst-case load (fraction of `bitrate_bps`) of `joints` actuators
+/// on one bus at a master cycle of `cycle_hz`.
+pub fn load(joints: u32, cycle_hz: f64, bitrate_bps: u32) -> f64 {
+    f64::from(joints * JOINT_BITS_PER_CYCLE) * cycle_hz / f64::from(bitrate_bps)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_joint_costs_a_command_and_a_reply_each_cycle() {
+        // 135 + 115 worst-case bits: twelve joints on one 1 Mbit/s bus reach
+        // 75 % at 250 Hz, two joints (a leg) at 1.5 kHz.
+        assert_eq!(JOINT_BITS_PER_CYCLE, 250);
+        assert!((load(12, 250.0, 1_000_000) - 0.75).abs() < 1e-12);
+        assert!((load(2, 1500.0, 1_000_000) - 0.75).abs() < 1e-12);
+    }
 
     #[test]
     fn special_frames_and_commands_round_trip() {

@@ -15,6 +15,7 @@
 //! long, a command out of motor mode, an identifier no joint has.
 
 use super::{BusProfile, LegCommand, Profile, Record, Settings};
+use crate::transport::layout::Traffic;
 use plant::{EncoderSide, Plant};
 use protocol::mit::{self, Ranges, Request, SetPoint, State};
 use protocol::CanFrame;
@@ -23,7 +24,26 @@ use protocol::CanFrame;
 pub const PROFILE: Profile = Profile {
     name: "mit",
     new: |legs, s| Box::new(Mit::new(legs.len(), s)),
+    traffic: TRAFFIC,
 };
+
+/// The actuators' frames on a layout: a command's leg is its joint's
+/// (the identifier), a reply's the joint in its first byte; every joint
+/// costs a command and a reply per master cycle.
+pub const TRAFFIC: Traffic = Traffic {
+    profile: "mit",
+    leg_of: |f| {
+        let joint = match f.payload() {
+            [id, _, _, _, _, _] => *id,
+            _ => u8::try_from(f.raw_id()).ok()?,
+        };
+        joint.checked_add(1).map(|j| j / 2).filter(|&l| l > 0)
+    },
+    load: |legs, cycle_hz| mit::load(2 * u32::from(legs), cycle_hz, BUS_BITRATE_BPS),
+};
+
+/// The bit rate the layout's loads are reckoned at [bit/s].
+pub const BUS_BITRATE_BPS: u32 = 1_000_000;
 
 /// The default ranges: the positions and speeds of AK-series drives, the
 /// torque limit of Table I's actuators (joint.torque_max_nm, 400 N m) and

@@ -156,6 +156,8 @@ pub struct Profile {
     pub name: &'static str,
     /// The plant's end for a run of these legs.
     pub new: fn(&[LegConfig], &Settings) -> Box<dyn BusProfile>,
+    /// Its frames on a bus layout: their legs, a bus's load.
+    pub traffic: crate::transport::layout::Traffic,
 }
 
 impl std::fmt::Debug for Profile {
@@ -349,6 +351,8 @@ pub struct PlantNode {
     profile: Box<dyn BusProfile>,
     /// What it saw and sent.
     pub rec: Record,
+    /// Its frames on a bus layout.
+    pub traffic: crate::transport::layout::Traffic,
 }
 
 impl PlantNode {
@@ -357,7 +361,13 @@ impl PlantNode {
         Self {
             profile,
             rec: Record::new(n),
+            traffic: crate::transport::layout::HIL,
         }
+    }
+
+    /// The same node, its frames routed as `traffic` says.
+    pub fn carrying(self, traffic: crate::transport::layout::Traffic) -> Self {
+        Self { traffic, ..self }
     }
 
     /// The frames that open tick `k`; every leg's command is missing until it arrives.

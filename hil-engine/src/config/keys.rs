@@ -298,6 +298,8 @@ pub const KEYS: &[Key] = &[
     key("bus", "mit_kp_max", open(0.0, 1e7), N(MIT.kp_max as f64), "N m/rad", "mit: KP_MAX, kp in [0, KP_MAX]"),
     key("bus", "mit_kd_max", open(0.0, 1e5), N(MIT.kd_max as f64), "N m s/rad", "mit: KD_MAX, kd in [0, KD_MAX]"),
     key("bus", "mit_master_id", int(0, 0x7FF), I(0), "", "mit: the CAN identifier the actuators reply on (the drives' CAN_MASTER)"),
+    key("bus", "cycle_hz", num(0.0, 1e6), N(0.0), "Hz",
+        "the master's cycle, the run's tick (mit; 0: the fastest whole-Hz rate that divides the plant rate, at most controller.control_rate_hz, with every bus of the layout under the 75 % load limit); the hil profile's cycle is controller.control_rate_hz"),
     key("qemu", "machine", Kind::Word(crate::transport::firmware::MACHINE_NAMES), T(crate::transport::firmware::MACHINES[0].name), "",
         "the emulated machine and processor of --transport qemu (each one's processor: README, \"Processors in the loop\"; the first is the default)"),
     key("qemu", "firmware", Kind::Text("a path to an ELF image"), T(""), "",

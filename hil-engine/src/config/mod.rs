@@ -189,6 +189,8 @@ impl Default for QemuSettings {
 pub struct BusSettings {
     /// The profile (`bus.profile`, default hil).
     pub profile: &'static crate::bus::Profile,
+    /// The master's cycle as given (`bus.cycle_hz`) [Hz]; 0: chosen.
+    pub cycle_hz: f64,
     /// The profiles' own settings.
     pub settings: crate::bus::Settings,
 }
@@ -204,14 +206,84 @@ fn bus_settings(doc: &Table) -> Result<BusSettings, ConfigError> {
         kd_max: b.number("mit_kd_max")? as f32,
     };
     let mit_master_id = b.integer("mit_master_id")? as u16;
+    let cycle_hz = b.number("cycle_hz")?;
     b.finish()?;
     Ok(BusSettings {
         profile,
+        cycle_hz,
         settings: crate::bus::Settings {
             mit_ranges,
             mit_master_id,
         },
     })
+}
+
+/// The master's cycle [Hz], the run's tick: the hil profile's is the
+/// control rate; an actuator profile's is `bus.cycle_hz`, or the fastest
+/// whole-Hz rate that divides the plant rate, at most the control rate,
+/// with every bus of the layout under the load limit (`can:IF1,...`; any
+/// other link is one bus). Either way each bus of a `can:` layout must stay
+/// under the limit, before anything runs.
+fn master_cycle(
+    bus: &BusSettings,
+    transport: &TransportKind,
+    model: &plant::Model,
+    legs: &[LegConfig],
+) -> Result<f64, ConfigError> {
+    use crate::transport::layout::BusPlan;
+    let n = legs.len() as u8;
+    let control = f64::from(legs[0].control_rate_hz);
+    let given = bus.cycle_hz;
+    let plan = match transport {
+        TransportKind::Can(ifaces) => {
+            BusPlan::new(ifaces, n).map_err(|m| ConfigError::conflict("run.transport", m))?
+        }
+        _ => BusPlan::single("the bus", n),
+    }
+    .carrying(bus.profile.traffic);
+    let is_can = matches!(transport, TransportKind::Can(_));
+    if bus.profile.name == crate::bus::PROFILES[0].name {
+        if given != 0.0 && given != control {
+            return Err(ConfigError::conflict(
+                "bus.cycle_hz",
+                format!("{given} Hz: the hil profile's cycle is controller.control_rate_hz = {control} Hz (bus.cycle_hz sets an actuator master's, with bus.profile = \"mit\")"),
+            ));
+        }
+        if is_can {
+            plan.check(control)
+                .map_err(|m| ConfigError::conflict("run.transport", m))?;
+        }
+        return Ok(control);
+    }
+    let plant_hz = 1.0 / model.dt();
+    if given != 0.0 {
+        let steps = plant_hz / given;
+        if (steps - steps.round()).abs() > 1e-9 {
+            return Err(ConfigError::value(
+                "bus.cycle_hz",
+                given,
+                format!(
+                    "a rate that divides the plant rate {plant_hz} Hz into a whole number of steps"
+                ),
+            ));
+        }
+        plan.check(given)
+            .map_err(|m| ConfigError::conflict("bus.cycle_hz", m))?;
+        return Ok(given);
+    }
+    let first = (plant_hz / control).ceil().max(1.0) as u64;
+    (first..=plant_hz as u64)
+        .map(|steps| plant_hz / steps as f64)
+        .find(|f| f.fract() == 0.0 && plan.check(*f).is_ok())
+        .ok_or_else(|| {
+            ConfigError::conflict(
+                "bus.cycle_hz",
+                format!(
+                    "no cycle of at least 1 Hz keeps every bus under the load limit: {}",
+                    plan.check(1.0).unwrap_err()
+                ),
+            )
+        })
 }
 
 fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {
@@ -352,8 +424,14 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
         }
     }
     let model = model::read(&doc)?;
-    let legs = leg_configs(&doc, &model)?;
+    let mut legs = leg_configs(&doc, &model)?;
     let run = run_settings(&doc)?;
+    let bus = bus_settings(&doc)?;
+    let cycle = master_cycle(&bus, &run.transport, &model, &legs)?;
+    for c in &mut legs {
+        // The tick is the master's cycle.
+        c.control_rate_hz = cycle as f32;
+    }
     check_rates(&model, &legs)?;
     check_stability(&model, &legs)?;
     let planned = f64::from(legs[0].body_height);
@@ -384,15 +462,7 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
             ),
         ));
     }
-    if let TransportKind::Can(ifaces) = &run.transport {
-        // The bus layout: legs spread over the interfaces, every bus under
-        // the load limit, before anything runs.
-        crate::transport::layout::BusPlan::new(ifaces, legs.len() as u8)
-            .and_then(|p| p.check())
-            .map_err(|m| ConfigError::conflict("run.transport", m))?;
-    }
     let qemu = qemu_settings(&doc)?;
-    let bus = bus_settings(&doc)?;
     Ok(RunConfig {
         doc: original,
         model,

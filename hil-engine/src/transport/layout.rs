@@ -11,13 +11,50 @@
 use protocol::budget::{budget, BudgetReport, BusLayout, LOAD_LIMIT};
 use protocol::CanFrame;
 
+/// What a bus profile's frames are to a layout: the leg a frame belongs
+/// to, and the load a bus of legs carries.
+#[derive(Clone, Copy)]
+pub struct Traffic {
+    /// The profile's name (`bus.profile`), for messages.
+    pub profile: &'static str,
+    /// The leg (1-based) a frame belongs to; None: every bus (the plant's
+    /// broadcasts, a frame that names no leg).
+    pub leg_of: fn(&CanFrame) -> Option<u8>,
+    /// The worst-case load (fraction of the bit rate) of one 1 Mbit/s bus
+    /// carrying `legs` legs at a cycle of `cycle_hz`.
+    pub load: fn(legs: u8, cycle_hz: f64) -> f64,
+}
+
+impl std::fmt::Debug for Traffic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Traffic({})", self.profile)
+    }
+}
+
+/// This project's protocol: a frame's leg is its identifier's node, its
+/// load the protocol's budget (`protocol::budget`).
+pub const HIL: Traffic = Traffic {
+    profile: "hil",
+    leg_of: |f| protocol::id::node_of(f.raw_id()).filter(|&n| n != protocol::PLANT),
+    load: |legs, cycle_hz| {
+        budget(&BusLayout {
+            legs_per_bus: legs,
+            tick_rate_hz: cycle_hz.round() as u32,
+            ..BusLayout::default()
+        })
+        .load
+    },
+};
+
 /// The legs of each interface.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct BusPlan {
     /// The interface names, bus by bus.
     pub ifaces: Vec<String>,
     /// The legs (1-based) on each bus.
     pub legs: Vec<Vec<u8>>,
+    /// Whose frames they carry.
+    pub traffic: Traffic,
 }
 
 impl BusPlan {
@@ -42,6 +79,7 @@ impl BusPlan {
         Ok(Self {
             ifaces: ifaces.to_vec(),
             legs,
+            traffic: HIL,
         })
     }
 
@@ -50,7 +88,13 @@ impl BusPlan {
         Self {
             ifaces: vec![iface.to_string()],
             legs: vec![(1..=n_legs).collect()],
+            traffic: HIL,
         }
+    }
+
+    /// The same layout carrying `traffic`'s frames.
+    pub fn carrying(self, traffic: Traffic) -> Self {
+        Self { traffic, ..self }
     }
 
     /// The bus (index into `ifaces`) of leg `leg`; bus 0 for a leg it does not know.
@@ -64,8 +108,8 @@ impl BusPlan {
         if self.ifaces.len() == 1 {
             return 0..1;
         }
-        match protocol::id::node_of(frame.raw_id()) {
-            Some(n) if n != protocol::PLANT && self.legs.iter().any(|l| l.contains(&n)) => {
+        match (self.traffic.leg_of)(frame) {
+            Some(n) if self.legs.iter().any(|l| l.contains(&n)) => {
                 let b = self.bus_of(n);
                 b..b + 1
             }
@@ -86,16 +130,25 @@ impl BusPlan {
             .collect()
     }
 
-    /// Refuses a layout with a bus at or over the load limit, naming the
-    /// bus, its legs and its load.
-    pub fn check(&self) -> Result<(), String> {
-        for ((iface, legs), b) in self.ifaces.iter().zip(&self.legs).zip(self.budgets()) {
-            if !b.ok() {
+    /// The worst-case load of each bus at a cycle of `cycle_hz`.
+    pub fn loads(&self, cycle_hz: f64) -> Vec<f64> {
+        self.legs
+            .iter()
+            .map(|l| (self.traffic.load)(l.len() as u8, cycle_hz))
+            .collect()
+    }
+
+    /// Refuses a layout with a bus at or over the load limit at a cycle of
+    /// `cycle_hz`, naming the bus, its legs and its load.
+    pub fn check(&self, cycle_hz: f64) -> Result<(), String> {
+        for ((iface, legs), load) in self.ifaces.iter().zip(&self.legs).zip(self.loads(cycle_hz)) {
+            if load >= LOAD_LIMIT {
                 return Err(format!(
-                    "bus {iface} would carry legs {}: {:.1} % worst-case load of {} kbit/s (limit {:.0} %); give one interface per leg, e.g. --transport can:{}",
+                    "bus {iface} would carry legs {} of the {} profile at {cycle_hz} Hz: {:.1} % worst-case load of {} kbit/s (limit {:.0} %); give one interface per leg, e.g. --transport can:{}",
                     leg_list(legs),
-                    b.load * 100.0,
-                    b.layout.bitrate_bps / 1000,
+                    self.traffic.profile,
+                    load * 100.0,
+                    BusLayout::default().bitrate_bps / 1000,
                     LOAD_LIMIT * 100.0,
                     suggestion(&self.ifaces[0], self.legs.iter().map(Vec::len).sum())
                 ));
@@ -138,7 +191,7 @@ mod tests {
     fn legs_spread_in_order() {
         let p = BusPlan::new(&names(6), 6).unwrap();
         assert_eq!(p.legs, (1..=6).map(|l| vec![l]).collect::<Vec<_>>());
-        assert!(p.check().is_ok());
+        assert!(p.check(2000.0).is_ok());
         let p = BusPlan::new(&names(3), 6).unwrap();
         assert_eq!(p.legs, [vec![1, 2], vec![3, 4], vec![5, 6]]);
         assert_eq!(p.bus_of(4), 1);
@@ -149,15 +202,27 @@ mod tests {
 
     #[test]
     fn an_overloaded_bus_is_refused_naming_it_and_its_load() {
-        let e = BusPlan::new(&names(1), 6).unwrap().check().unwrap_err();
-        assert!(e.starts_with("bus vcan0 would carry legs 1-6: "), "{e}");
+        let e = BusPlan::new(&names(1), 6)
+            .unwrap()
+            .check(2000.0)
+            .unwrap_err();
+        assert!(
+            e.starts_with("bus vcan0 would carry legs 1-6 of the hil profile at 2000 Hz: "),
+            "{e}"
+        );
         assert!(
             e.contains("% worst-case load of 1000 kbit/s (limit 75 %)"),
             "{e}"
         );
         assert!(e.contains("can:vcan0,vcan1,vcan2,vcan3,vcan4,vcan5"), "{e}");
-        let e = BusPlan::new(&names(3), 6).unwrap().check().unwrap_err();
-        assert!(e.starts_with("bus vcan0 would carry legs 1-2: 11"), "{e}");
+        let e = BusPlan::new(&names(3), 6)
+            .unwrap()
+            .check(2000.0)
+            .unwrap_err();
+        assert!(
+            e.contains("legs 1-2 of the hil profile at 2000 Hz: 11"),
+            "{e}"
+        );
     }
 
     #[test]

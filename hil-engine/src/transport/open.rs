@@ -44,6 +44,8 @@ pub struct OpenRequest<'a> {
     pub qemu_firmware: Option<&'a Path>,
     /// Where the peers' logs go (`controller.log`, `qemu.log`).
     pub out: &'a Path,
+    /// Whose frames a `can:` layout routes (the bus profile's).
+    pub traffic: super::layout::Traffic,
 }
 
 /// An open link and what its kind offers beyond a [`Port`].
@@ -74,8 +76,10 @@ impl Link {
 }
 
 /// The layout of `can:IFACES` (checked when the configuration was built).
-fn can_plan(ifaces: &[String], n_legs: u8) -> Result<super::layout::BusPlan, LinkError> {
-    super::layout::BusPlan::new(ifaces, n_legs).map_err(LinkError::Unavailable)
+fn can_plan(req: &OpenRequest<'_>, ifaces: &[String]) -> Result<super::layout::BusPlan, LinkError> {
+    super::layout::BusPlan::new(ifaces, req.n_legs)
+        .map(|p| p.carrying(req.traffic))
+        .map_err(LinkError::Unavailable)
 }
 
 /// Baud rate of real serial devices (a PTY ignores it).
@@ -97,7 +101,7 @@ fn open_controllers(req: &OpenRequest<'_>) -> Result<Link, LinkError> {
             Ok(Link::of(Box::new(link)))
         }
         TransportKind::Can(ifaces) => Ok(Link::of(Box::new(can::CanLink::open(&can_plan(
-            ifaces, req.n_legs,
+            req, ifaces,
         )?)?))),
         other => Err(LinkError::Unavailable(format!(
             "--transport {}: `hil controller` serves a bus: serial:PATH or can:IFACE",
@@ -135,7 +139,7 @@ fn open_plant(
             (Box::new(link), None)
         }
         TransportKind::Can(ifaces) => (
-            Box::new(can::CanLink::open(&can_plan(ifaces, req.n_legs)?)?),
+            Box::new(can::CanLink::open(&can_plan(req, ifaces)?)?),
             Some(format!("can:{}", ifaces.join(","))),
         ),
         #[cfg(unix)]

@@ -31,7 +31,7 @@ fn reconfigure(
         .collect();
     node.rec.needs_config.clear();
     let frames = node.configure(Some(k), &legs).map_err(HilError::BadInput)?;
-    log_frames(bus, t, &super::bus_plan(cfg, port), &frames)?;
+    log_frames(bus, t, &super::bus_plan(cfg, port, node), &frames)?;
     port.send(k, &frames)
         .map_err(|e| HilError::RunFailed(format!("tick {k}: re-configuring: {e}")))?;
     for c in &legs {
@@ -40,8 +40,23 @@ fn reconfigure(
     Ok(())
 }
 
+/// How tick 0 waits for a master that has no handshake to answer first
+/// (an actuator profile's): up to `timeout` (None: as long as it takes, a
+/// master started by hand) or until `stop`.
+#[derive(Clone, Copy)]
+pub struct FirstWait<'a> {
+    /// The longest wait for the master's first frame.
+    pub timeout: Option<Duration>,
+    /// Set by Ctrl-C.
+    pub stop: Option<&'a std::sync::atomic::AtomicBool>,
+}
+
+/// How often a wait without end looks at the stop flag.
+const STOP_POLL: Duration = Duration::from_millis(100);
+
 /// Runs the lockstep loop for every tick of the run; with `timed`, the loop's
-/// time by phase is in [`LoopEnd::times`].
+/// time by phase is in [`LoopEnd::times`]; `first`: how tick 0 waits for a
+/// master without a handshake.
 #[allow(clippy::too_many_arguments)]
 pub fn run_loop(
     cfg: &RunConfig,
@@ -52,10 +67,13 @@ pub fn run_loop(
     stats: &mut Stats,
     progress: &mut dyn FnMut(u32, Option<super::RealtimeTally>) -> bool,
     timed: bool,
+    first: Option<FirstWait<'_>>,
 ) -> Result<LoopEnd, HilError> {
-    let mut eng = TickEngine::new(cfg, super::bus_plan(cfg, port));
+    let mut eng = TickEngine::new(cfg, super::bus_plan(cfg, port, node));
     eng.clock = Clock::new(timed);
-    let mut end = ticks(cfg, plant, port, node, sinks, stats, progress, &mut eng)?;
+    let mut end = ticks(
+        cfg, plant, port, node, sinks, stats, progress, &mut eng, first,
+    )?;
     end.times = eng.clock.times();
     Ok(end)
 }
@@ -70,6 +88,7 @@ fn ticks(
     stats: &mut Stats,
     progress: &mut dyn FnMut(u32, Option<super::RealtimeTally>) -> bool,
     eng: &mut TickEngine<'_>,
+    mut first: Option<FirstWait<'_>>,
 ) -> Result<LoopEnd, HilError> {
     let ticks = cfg.ticks();
     let rate = cfg.control_rate_hz();
@@ -92,7 +111,14 @@ fn ticks(
             return Ok(link_failed(cfg, k, e));
         }
         eng.clock.lap(Phase::Link);
-        let deadline = Instant::now() + per_tick;
+        let mut deadline = Instant::now() + per_tick;
+        // Tick 0 of a master without a handshake: its first frame is waited
+        // for as long as `first` says.
+        let far = Instant::now() + Duration::from_secs(365 * 86_400);
+        let waiting = first.take();
+        if let Some(w) = waiting {
+            deadline = w.timeout.map_or(far, |t| Instant::now() + t);
+        }
         let mut heard = false;
         let withheld_before = port.info().withheld_commands;
         // Commands withheld by fault injection this tick will not come: the
@@ -101,7 +127,21 @@ fn ticks(
         let withheld = |port: &dyn Port| port.info().withheld_commands - withheld_before;
         while !node.complete() && node.answered() as u64 + withheld(port) < node.legs() as u64 {
             eng.got.clear();
-            if let Err(e) = port.recv(deadline, &mut eng.got) {
+            let until = match waiting {
+                Some(w) if !heard => {
+                    if w.stop
+                        .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+                    {
+                        return Ok(stopped(
+                            k,
+                            HilError::Stopped("while waiting for the master's first frame".into()),
+                        ));
+                    }
+                    deadline.min(Instant::now() + STOP_POLL)
+                }
+                _ => deadline,
+            };
+            if let Err(e) = port.recv(until, &mut eng.got) {
                 return Ok(link_failed(cfg, k, e));
             }
             eng.clock.lap(Phase::Link);
@@ -121,6 +161,10 @@ fn ticks(
             }
             if empty && (port.info().quiescent || Instant::now() >= deadline) {
                 break;
+            }
+            if heard && waiting.is_some() && deadline > Instant::now() + per_tick {
+                // The master is there: the rest of its tick as any other.
+                deadline = Instant::now() + per_tick;
             }
         }
         // Any frame from the controllers (even a stale one or one withheld

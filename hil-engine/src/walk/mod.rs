@@ -66,10 +66,11 @@ pub(crate) fn log_frames(
 }
 
 /// The bus layout the run's frames are logged by.
-pub(crate) fn bus_plan(cfg: &RunConfig, port: &dyn Port) -> BusPlan {
+pub(crate) fn bus_plan(cfg: &RunConfig, port: &dyn Port, node: &PlantNode) -> BusPlan {
     cfg.run
         .transport
         .plan(port.info().iface, cfg.legs.len() as u8)
+        .carrying(node.traffic)
 }
 
 /// How long the plant waits for acknowledgements before it sends the
@@ -90,7 +91,7 @@ pub fn configure(
     timeout: Option<Duration>,
     stop: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<(), HilError> {
-    let plan = bus_plan(cfg, port);
+    let plan = bus_plan(cfg, port, node);
     let mut acked = vec![false; cfg.legs.len()];
     let far = Instant::now() + Duration::from_secs(365 * 86_400);
     let deadline = timeout.map_or(far, |t| Instant::now() + t);

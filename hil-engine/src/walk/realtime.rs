@@ -104,7 +104,7 @@ pub fn run_loop(
     let period = Duration::from_secs_f64(1.0 / cfg.control_rate_hz());
     let wait = period.mul_f64(DEADLINE_SHARE);
     let zero = cfg.run.missing_command == MissingCommand::Zero;
-    let mut eng = TickEngine::new(cfg, super::bus_plan(cfg, port));
+    let mut eng = TickEngine::new(cfg, super::bus_plan(cfg, port, node));
     let mut latency = Vec::with_capacity(ticks as usize * cfg.legs.len());
     let mut jitter = Vec::with_capacity(ticks as usize);
     let (mut misses, mut missing_commands, mut overruns) = (0u64, 0u64, 0u64);

@@ -46,6 +46,8 @@ pub struct ConfigArgs {
     pub set: Vec<String>,
     #[arg(long, value_name = "KIND", help = key_help("run", "transport"))]
     pub transport: Option<String>,
+    #[arg(long, value_name = "PROFILE", help = key_help("bus", "profile"))]
+    pub profile: Option<String>,
 }
 
 /// Flags of `hil run` and `hil plant`.
@@ -135,12 +137,18 @@ impl ConfigArgs {
                 "--transport",
             )?;
         }
+        if let Some(p) = &self.profile {
+            set(&mut doc, "bus", "profile", &format!("{p:?}"), "--profile")?;
+        }
         Ok(doc)
     }
 
     /// Builds a validated run configuration.
     pub fn build(&self) -> Result<RunConfig, HilError> {
-        let given = [(self.transport.is_some(), "--transport", "run.transport")];
+        let given = [
+            (self.transport.is_some(), "--transport", "run.transport"),
+            (self.profile.is_some(), "--profile", "bus.profile"),
+        ];
         let doc = self.document().map_err(|e| name_flag(e, &given))?;
         config::build(doc).map_err(|e| name_flag(e, &given))
     }
@@ -199,8 +207,9 @@ impl RunArgs {
             .zip(self.named())
             .map(|((flag, section, key), v)| (v.is_some(), *flag, format!("{section}.{key}")))
             .collect();
-        let given: Vec<(bool, &str, &str)> =
+        let mut given: Vec<(bool, &str, &str)> =
             given.iter().map(|(g, f, k)| (*g, *f, k.as_str())).collect();
+        given.push((self.common.profile.is_some(), "--profile", "bus.profile"));
         let mut doc = self.common.document().map_err(|e| name_flag(e, &given))?;
         for f in &self.fault {
             Override::parse(&format!("faults.{f}"), "--fault")

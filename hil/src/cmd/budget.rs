@@ -12,6 +12,9 @@ use hil_engine::HilError;
 pub fn run(args: &ConfigArgs) -> Result<(), HilError> {
     let cfg = args.build()?;
     let n = cfg.legs.len() as u8;
+    if cfg.bus.profile.name != hil_engine::bus::PROFILES[0].name {
+        return actuators(&cfg);
+    }
     let (plan, given) = match &cfg.run.transport {
         TransportKind::Can(ifaces) => (BusPlan::new(ifaces, n).map_err(HilError::BadInput)?, true),
         _ => {
@@ -45,6 +48,58 @@ pub fn run(args: &ConfigArgs) -> Result<(), HilError> {
             b.layout.bitrate_bps / 1000,
             protocol::budget::LOAD_LIMIT * 100.0,
             if b.ok() { "OK" } else { "OVER" }
+        );
+    }
+    Ok(())
+}
+
+/// An actuator profile's budget: the master's cycle (the run's tick) and,
+/// bus by bus, the joints and their load: a command and a reply per joint
+/// and cycle. Without a `can:` transport the layout is one bus.
+fn actuators(cfg: &hil_engine::config::RunConfig) -> Result<(), HilError> {
+    let n = cfg.legs.len() as u8;
+    let traffic = cfg.bus.profile.traffic;
+    let plan = match &cfg.run.transport {
+        TransportKind::Can(ifaces) => BusPlan::new(ifaces, n).map_err(HilError::BadInput)?,
+        _ => BusPlan::single("can0", n),
+    }
+    .carrying(traffic);
+    let cycle = cfg.control_rate_hz();
+    crate::say!(
+        "profile {}: master cycle {cycle} Hz ({}), {} plant steps per cycle; per joint and cycle a command and a reply, {} bits worst case (8 and 6 data bytes, stuffing and interframe space included)",
+        traffic.profile,
+        if cfg.bus.cycle_hz == 0.0 {
+            "bus.cycle_hz = 0: the fastest that keeps every bus under the limit"
+        } else {
+            "bus.cycle_hz"
+        },
+        cfg.steps_per_tick(),
+        protocol::mit::JOINT_BITS_PER_CYCLE
+    );
+    crate::say!(
+        "layout: {} joint(s) of {n} leg(s) over {} bus(es) ({})",
+        2 * usize::from(n),
+        plan.ifaces.len(),
+        match &cfg.run.transport {
+            TransportKind::Can(_) => cfg.run.transport.name(),
+            _ => "one bus; --transport can:IF1,IF2,... for another".to_string(),
+        }
+    );
+    for ((iface, legs), load) in plan.ifaces.iter().zip(&plan.legs).zip(plan.loads(cycle)) {
+        let joints: Vec<String> = legs
+            .iter()
+            .flat_map(|&l| [2 * l - 1, 2 * l])
+            .map(|j| j.to_string())
+            .collect();
+        crate::say!(
+            "  bus {iface}: legs {}, joints {}, {:.1} % load ({:.1} kbit/s of {} kbit/s, limit {:.0} %): {}",
+            leg_list(legs),
+            joints.join(","),
+            load * 100.0,
+            load * f64::from(hil_engine::bus::mit::BUS_BITRATE_BPS) / 1000.0,
+            hil_engine::bus::mit::BUS_BITRATE_BPS / 1000,
+            protocol::budget::LOAD_LIMIT * 100.0,
+            if load < protocol::budget::LOAD_LIMIT { "OK" } else { "OVER" }
         );
     }
     Ok(())
