@@ -18,7 +18,7 @@ mount -t tmpfs tmp /tmp
 
 finish() { # $1 = verdict text
     sync
-    [ -n "$VM_GUEST_OUT" ] && umount "$VM_GUEST_OUT" 2>/dev/null
+    [ -n "$VM_GUEST_OUT" ] && umount "$VM_GUEST_OUT" "/host$VM_GUEST_OUT" 2>/dev/null
     echo "VM-VERDICT: $1"
     poweroff -f
     sleep 10 # poweroff -f does not return; never let PID 1 exit
@@ -43,7 +43,22 @@ if [ "$VM_VCAN" = 1 ]; then
     trace "vcan0..vcan5 up"
 fi
 ip link set up lo 2>/dev/null
-if [ -n "$VM_GUEST_OUT" ]; then
+if [ "$VM_HOST_ROOT" = 1 ]; then
+    # The host's files, read-only, with what a program in a chroot needs
+    # over them; the share the payload writes in at its host path.
+    mkdir -p /host
+    out=$(mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144,cache=loose,ro hostroot /host 2>&1) ||
+        setup_failed "mount the host's / (9p, read-only) at /host: $out"
+    mount -t proc proc /host/proc && mount -t sysfs sys /host/sys &&
+        mount -t devtmpfs dev /host/dev && mount -t tmpfs tmp /host/tmp ||
+        setup_failed "mount proc, sys, dev and tmp in /host"
+    mkdir -p "/host$VM_GUEST_OUT" 2>/dev/null
+    out=$(mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144,cache=none vmout "/host$VM_GUEST_OUT" 2>&1) ||
+        setup_failed "mount 9p share at /host$VM_GUEST_OUT: $out"
+    # On the share, so that host-set times compare with host-set times.
+    touch "/host$VM_GUEST_OUT/.vm-payload-start"
+    trace "mount the host's root"
+elif [ -n "$VM_GUEST_OUT" ]; then
     mkdir -p "$VM_GUEST_OUT"
     out=$(mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144,cache=none vmout "$VM_GUEST_OUT" 2>&1) ||
         setup_failed "mount 9p share at $VM_GUEST_OUT: $out"
@@ -72,7 +87,12 @@ sh /payload.sh </dev/null >/tmp/stdout.fifo 2>/tmp/stderr.fifo
 rc=$?
 wait $out_pid $err_pid
 echo "VM-PAYLOAD-END uptime=$(uptime_s)"
-if [ -n "$VM_GUEST_OUT" ]; then
+if [ "$VM_HOST_ROOT" = 1 ]; then
+    sync
+    (cd "/host$VM_GUEST_OUT" && find . \( -name target -o -name .git -o -name .venv \) -prune -o -type f -newer .vm-payload-start -print | sort | while read -r f; do
+        echo "VM-FILE| $(sha256sum "$f" | cut -d' ' -f1) $(stat -c %s "$f") $f"
+    done; rm -f .vm-payload-start)
+elif [ -n "$VM_GUEST_OUT" ]; then
     sync
     (cd "$VM_GUEST_OUT" && find . -type f | sort | while read -r f; do
         echo "VM-FILE| $(sha256sum "$f" | cut -d' ' -f1) $(stat -c %s "$f") $f"

@@ -97,7 +97,11 @@ fi
 step_done "kernel package: $(basename "$KDIR")"
 
 # ---- 3..6. download, unpack, vmlinux, modules (skipped when cached) --------
-if [ -f "$KDIR/ready" ]; then
+# The modules asked for; a cache made for another list is made again.
+WANT_CAN="can can_raw can_dev vcan vxcan"
+WANT_9P="virtio_pci 9pnet_virtio 9p"
+WANT="CAN [$WANT_CAN] 9p [$WANT_9P]"
+if [ -f "$KDIR/ready" ] && [ "$(cat "$KDIR/ready")" = "$WANT" ]; then
     say "cached: $KDIR"
 else
     rm -rf "$KDIR"
@@ -191,9 +195,9 @@ else
         for d in $(ko_deps "$n"); do visit "$d"; done
         ORDER+=("$n")
     }
-    ORDER=(); for m in can can_raw can_dev vcan; do visit "$m"; done
+    ORDER=(); for m in $WANT_CAN; do visit "$m"; done
     MODS_CAN="${ORDER[*]}"
-    ORDER=(); for m in virtio_pci 9pnet_virtio 9p; do visit "$m"; done
+    ORDER=(); for m in $WANT_9P; do visit "$m"; done
     MODS_9P="${ORDER[*]}"
     step_done "modules: CAN [$MODS_CAN] 9p [$MODS_9P]"
 
@@ -207,7 +211,7 @@ MODS_9P="$MODS_9P"
 EOF
     rm -rf "$WORK" "$deb"
     trap - EXIT
-    touch "$KDIR/ready"
+    echo "$WANT" >"$KDIR/ready"
     # A newer kernel replaces the older ones in the cache.
     for old in "$CACHE"/kernel/*/; do
         [ "${old%/}" = "$KDIR" ] || { say "removing old cached kernel $(basename "$old")"; rm -rf "$old"; }

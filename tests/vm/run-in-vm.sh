@@ -22,6 +22,12 @@
 #   VM_SKIP_MODULES="a b"  leave modules out (fault injection for tests)
 #   VM_KERNEL_ARGS extra kernel command line
 #   VM_ACCEL       tcg (default) or kvm
+#   VM_HOST_ROOT=1 also share this host's / read-only (9p tag hostroot, at
+#                  /host in the guest) for a payload that chroots into it
+#                  (tests/vm/chroot.sh, ./dev vm); VM_OUT_HOST is then
+#                  mounted at VM_OUT_GUEST inside it, and the manifest lists
+#                  only the files the payload wrote (newer than its start,
+#                  outside any target/, .git/ and .venv/)
 #
 # Exit codes (distinct, see README.md):
 #   0 payload exited 0         1 payload exited non-zero
@@ -108,6 +114,11 @@ if [ -n "${VM_OUT_HOST:-}" ]; then
     GUEST_OUT=${VM_OUT_GUEST:-/out}
     mods="$VM_MODS_9P $mods"
 fi
+HOST_ROOT=0
+if [ "${VM_HOST_ROOT:-0}" = 1 ]; then
+    [ -n "$GUEST_OUT" ] || fail $E_HOST "VM_HOST_ROOT=1 needs VM_OUT_HOST (the folder the payload writes in)"
+    HOST_ROOT=1
+fi
 load=""
 for m in $mods; do
     case " ${VM_SKIP_MODULES:-} " in *" $m "*) continue ;; esac
@@ -121,6 +132,7 @@ vcan=1
     echo "VM_VCAN=$vcan"
     echo "VM_TRACE=${VM_TRACE:-0}"
     echo "VM_GUEST_OUT=$(shq "$GUEST_OUT")"
+    echo "VM_HOST_ROOT=$HOST_ROOT"
 } >"$ROOT/vm.conf"
 
 {
@@ -158,6 +170,10 @@ qemu=(qemu-system-x86_64 -M pc "${accel[@]}" -cpu max -smp 1 -m "${VM_MEM:-256M}
 if [ -n "$GUEST_OUT" ]; then
     qemu+=(-fsdev "local,id=vmout,path=$VM_OUT_HOST,security_model=none"
         -device "virtio-9p-pci,fsdev=vmout,mount_tag=vmout")
+fi
+if [ "$HOST_ROOT" = 1 ]; then
+    qemu+=(-fsdev "local,id=hostroot,path=/,security_model=none,readonly=on"
+        -device "virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot")
 fi
 printf '%q ' "${qemu[@]}" >"$RUN/qemu.cmd"
 

@@ -9,7 +9,8 @@
 //!
 //! A tick of the plant is the master's cycle: it opens with no frame (the
 //! actuators speak only when spoken to), and in lockstep it closes once
-//! every joint's command of the cycle arrived. A reply carries the state
+//! every joint's command of the cycle arrived (in motor mode or not: a
+//! master that leaves a joint disabled still has its cycle). A reply carries the state
 //! at the tick's start. What real drives ignore is ignored, answered when
 //! they answer it, and counted as a rejected frame: a frame not 8 bytes
 //! long, a command out of motor mode, an identifier no joint has.
@@ -149,8 +150,14 @@ impl BusProfile for Mit {
                 joint.zero = joint.angle;
                 joint.state.p = 0.0;
             }
-            Request::Command(c) if joint.enabled => {
-                joint.set = Some(c.set_point(&r));
+            Request::Command(c) => {
+                // Out of motor mode a command is answered and ignored, as a
+                // drive does; it is still the master's word for the cycle.
+                if joint.enabled {
+                    joint.set = Some(c.set_point(&r));
+                } else {
+                    rec.reject();
+                }
                 if !joint.got {
                     joint.got = true;
                     let leg = j / 2;
@@ -158,14 +165,13 @@ impl BusProfile for Mit {
                     if pair.iter().all(|x| x.got) {
                         let cmd = LegCommand {
                             tau: [pair[0].tau, pair[1].tau],
-                            state: 1,
+                            state: u8::from(pair.iter().any(|x| x.enabled)),
                             ..LegCommand::default()
                         };
                         rec.command(leg, cmd);
                     }
                 }
             }
-            Request::Command(_) => rec.reject(),
         }
         let joint = &self.joints[j];
         let data = mit::reply((j + 1) as u8, &joint.state, &r);

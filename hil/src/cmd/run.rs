@@ -28,7 +28,10 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
         spawn_controllers,
         controller_exe: None,
         stop: Some(crate::interrupt::flag()),
-        notify: Some(std::sync::Arc::new(move |e| tell(e, !spawn_controllers))),
+        notify: Some({
+            let profile = cfg.bus.profile.name;
+            std::sync::Arc::new(move |e| tell(e, !spawn_controllers, profile))
+        }),
     };
     tell_log_size(&cfg, args.quiet);
     let outcome = run::run(&cfg, &opts)?;
@@ -86,12 +89,18 @@ fn tell_log_size(cfg: &hil_engine::config::RunConfig, quiet: bool) {
 
 /// Prints what the run waits for; `by_hand`: the controllers are started
 /// by the user (`hil plant`), who is told when they have all answered.
-fn tell(e: Event, by_hand: bool) {
+fn tell(e: Event, by_hand: bool, profile: &str) {
+    let actuators = profile != hil_engine::bus::PROFILES[0].name;
     match e {
+        Event::WaitingForControllers { peer, legs } if actuators => eprintln!(
+            "hil plant: serving {} {profile} actuators (nodes 1-{}) on {peer}; the run starts at the master's first frame (no time limit unless --connect-timeout; Ctrl-C stops)",
+            2 * legs,
+            2 * legs
+        ),
         Event::WaitingForControllers { peer, legs } => eprintln!(
             "hil plant: serving on {peer}; waiting for {legs} legs (no time limit unless --connect-timeout; Ctrl-C stops). Start the controllers with\n  hil controller --transport {peer} --legs 1-{legs}"
         ),
-        Event::LegsConfigured { legs } if by_hand => {
+        Event::LegsConfigured { legs } if by_hand && !actuators => {
             eprintln!("hil plant: all {legs} legs answered; the walk starts");
         }
         _ => {}
