@@ -117,3 +117,81 @@ fn the_pypi_mit_client_drives_every_joint_over_virtual_can() {
     let held = (0..JOINTS).any(|j| cycles[CYCLES - 3][j][2].as_f64().unwrap().abs() > 10.0);
     assert!(held, "the joints carried the body while enabled");
 }
+
+/// The firmware's default walk of `seconds`, in-process: (distance [m],
+/// mean body height [m]).
+fn firmware_walk(seconds: f64) -> (f64, f64) {
+    let mut doc = toml::Table::new();
+    for s in [
+        format!("run.duration_s={seconds}"),
+        "run.log=\"none\"".into(),
+    ] {
+        hil_engine::config::overrides::Override::parse(&s, "test")
+            .unwrap()
+            .apply(&mut doc)
+            .unwrap();
+    }
+    let cfg = hil_engine::config::build(doc).unwrap();
+    let opts = hil_engine::run::RunOptions {
+        out: Path::new(env!("CARGO_TARGET_TMPDIR")).join("mit-walk-firmware"),
+        force: true,
+        spawn_controllers: true,
+        ..Default::default()
+    };
+    let s = hil_engine::run::run(&cfg, &opts).unwrap().summary;
+    (s.distance_m, s.mean_body_height_m)
+}
+
+/// contrib/actuators/walk.py, twice in lockstep in the VM: the hexapod walks
+/// 3 s on the plan through the actuators' PD, as far as the firmware's walk
+/// within 5 % and as high within 1 cm, with no fault, the same ticks.csv
+/// both times.
+#[test]
+fn walk_py_walks_the_hexapod_on_mit_actuators_deterministically() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let (a, b) = (dir.join("walk-py-a"), dir.join("walk-py-b"));
+    let walk = |out: &Path| {
+        format!(
+            "python contrib/actuators/walk.py --profile mit --duration 3 --out {}",
+            out.display()
+        )
+    };
+    let run = Command::new(format!("{ROOT}/dev"))
+        .current_dir(ROOT)
+        .args(["vm", "--", "sh", "-c"])
+        .arg(format!("{} && {}", walk(&a), walk(&b)))
+        .env("HIL_BIN", env!("CARGO_BIN_EXE_hil"))
+        .env("VM_TIMEOUT", "600")
+        .output()
+        .expect("./dev vm starts");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "./dev vm: {:?}\n{stderr}", run.status);
+    let summary = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+    };
+    let (sa, sb) = (summary(&a), summary(&b));
+    for s in [&sa, &sb] {
+        assert_eq!(s["status"], "completed", "{s}");
+        assert_eq!(s["ticks"], 600, "3 s at the 200 Hz cycle of one bus");
+        assert_eq!(s["fault_count"], 0, "{s}");
+        assert_eq!(s["problems"].as_array().map(Vec::len), Some(0), "{s}");
+    }
+    let sha = |d: &Path| {
+        use sha2::Digest;
+        format!(
+            "{:x}",
+            sha2::Sha256::digest(std::fs::read(d.join("ticks.csv")).unwrap())
+        )
+    };
+    assert_eq!(sha(&a), sha(&b), "two lockstep runs, one ticks.csv");
+    assert_eq!(sa["log_sha256"], sha(&a));
+    let (distance, height) = firmware_walk(3.0);
+    let got = |k: &str| sa[k].as_f64().unwrap_or_else(|| panic!("{k} in {sa}"));
+    eprintln!(
+        "walk.py: {:.4} m at {:.4} m; firmware: {distance:.4} m at {height:.4} m",
+        got("distance_m"),
+        got("mean_body_height_m")
+    );
+    assert!((got("distance_m") - distance).abs() <= 0.05 * distance);
+    assert!((got("mean_body_height_m") - height).abs() <= 0.01);
+}

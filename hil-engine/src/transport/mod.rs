@@ -14,6 +14,7 @@ pub mod can;
 pub mod firmware;
 pub mod inproc;
 pub mod layout;
+pub mod mit_master;
 pub mod open;
 /// Unix hosts only: the emulator's UART is a unix socket.
 #[cfg(unix)]
