@@ -18,6 +18,7 @@
 
 use crate::error::HilError;
 use crate::transport::inproc::InprocHandle;
+use crate::transport::layout::Traffic;
 use crate::transport::{LinkError, Port, PortInfo};
 use protocol::CanFrame;
 use std::collections::VecDeque;
@@ -123,9 +124,6 @@ impl Rng {
 }
 
 /// The node a frame belongs to (its sender or addressee), 0 for the plant's broadcasts.
-fn node_of(f: &CanFrame) -> u8 {
-    protocol::id::unpack(f.raw_id()).map_or(0, |(_, n)| n)
-}
 
 /// The port with faults injected between the plant and the transport: a
 /// [`Port`] over another `Port` (as smoltcp's `FaultInjector` is a `Device`
@@ -143,6 +141,9 @@ pub struct FaultInjector<P: Port> {
     scratch: Vec<CanFrame>,
     injected: Vec<Injected>,
     withheld_commands: u64,
+    /// The tick and the legs whose command was withheld in it so far.
+    withheld_legs: (u32, Vec<u8>),
+    traffic: Traffic,
     reset_done: bool,
     stall_done: bool,
     /// Faults act from the walk's first Sync on; the configuration before it passes untouched.
@@ -150,9 +151,10 @@ pub struct FaultInjector<P: Port> {
 }
 
 impl<P: Port> FaultInjector<P> {
-    /// Wraps `inner`; `reset` power-cycles a controller (needed by
-    /// `faults.reset_leg`, refused without it when the reset is due).
-    pub fn new(inner: P, cfg: FaultConfig, reset: Option<InprocHandle>) -> Self {
+    /// Wraps `inner`, whose frames are `traffic`'s; `reset` power-cycles a
+    /// controller (needed by `faults.reset_leg`, refused without it when
+    /// the reset is due).
+    pub fn new(inner: P, cfg: FaultConfig, reset: Option<InprocHandle>, traffic: Traffic) -> Self {
         let rng = Rng::new(cfg.seed);
         Self {
             inner,
@@ -165,6 +167,8 @@ impl<P: Port> FaultInjector<P> {
             scratch: Vec::new(),
             injected: Vec::new(),
             withheld_commands: 0,
+            withheld_legs: (0, Vec::new()),
+            traffic,
             reset_done: false,
             stall_done: false,
             armed: false,
@@ -176,16 +180,25 @@ impl<P: Port> FaultInjector<P> {
         &self.injected
     }
 
+    /// The leg of a frame (0: none).
+    fn node_of(&self, f: &CanFrame) -> u8 {
+        (self.traffic.leg_of)(f).unwrap_or(0)
+    }
+
     /// Notes a fault that takes `f` out of this tick's stream (lost,
-    /// corrupted, silenced or delayed): a withheld uplink command is counted
-    /// for lockstep (see [`PortInfo::withheld_commands`]).
+    /// corrupted, silenced or delayed): a leg whose command (any part of
+    /// it: a joint's, under an actuator profile) was withheld is counted
+    /// once per tick for lockstep (see [`PortInfo::withheld_commands`]).
     fn withhold(&mut self, kind: &'static str, dir: usize, f: &CanFrame) {
-        let command = matches!(
-            protocol::id::unpack(f.raw_id()),
-            Ok((protocol::Function::Command, _))
-        );
-        if dir == 1 && command {
-            self.withheld_commands += 1;
+        if dir == 1 && (self.traffic.is_command)(f) {
+            let leg = self.node_of(f);
+            if self.withheld_legs.0 != self.tick {
+                self.withheld_legs = (self.tick, Vec::new());
+            }
+            if !self.withheld_legs.1.contains(&leg) {
+                self.withheld_legs.1.push(leg);
+                self.withheld_commands += 1;
+            }
         }
         self.note(kind, dir, Some(f));
     }
@@ -195,19 +208,19 @@ impl<P: Port> FaultInjector<P> {
             tick: self.tick,
             kind,
             direction: ["down", "up"][dir],
-            leg: f.map_or(0, node_of),
+            leg: f.map_or(0, |f| self.node_of(f)),
             id: f.map(CanFrame::raw_id),
         });
     }
 
     fn targets(&self, f: &CanFrame) -> bool {
-        let n = node_of(f);
+        let n = self.node_of(f);
         self.cfg.legs.is_empty() || n == 0 || self.cfg.legs.contains(&n)
     }
 
     fn silenced(&self, f: &CanFrame) -> bool {
         self.cfg.silence.is_some_and(|(leg, a, b)| {
-            let n = node_of(f);
+            let n = self.node_of(f);
             n == leg && (a..b).contains(&self.tick)
         })
     }
@@ -280,9 +293,7 @@ impl<P: Port> FaultInjector<P> {
 impl<P: Port> Port for FaultInjector<P> {
     fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
         self.tick = tick;
-        self.armed |= frames.iter().any(|f| {
-            protocol::id::unpack(f.raw_id()) == Ok((protocol::Function::Sync, protocol::PLANT))
-        });
+        self.armed |= (self.traffic.opens_walk)(frames);
         if !self.armed {
             return self.inner.send(tick, frames);
         }

@@ -336,6 +336,7 @@ pub fn run_over(
             link.port,
             cfg.faults.clone(),
             link_inproc.clone(),
+            opts.bus_profile.unwrap_or(*cfg.bus.profile).traffic,
         )))
     } else {
         Wire::Plain(link.port)

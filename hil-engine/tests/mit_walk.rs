@@ -54,3 +54,68 @@ fn the_robot_walks_on_the_plan_through_mit_actuators() {
     );
     assert!((s.mean_body_height_m - firmware.mean_body_height_m).abs() <= 0.01);
 }
+
+/// Leg 1's commands silenced for 0.5 s from t = 1 s: after
+/// `bus.mit_timeout_s` its actuators apply `bus.mit_on_timeout`, a fault in
+/// summary.json's problems with its tick; the rest of the robot walks on,
+/// and leg 1 takes its commands again when they come back.
+#[test]
+fn a_silent_master_times_the_actuators_out_by_the_policy() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let mut torques = Vec::new();
+    for policy in ["zero", "hold", "damp"] {
+        let cfg = config(&[
+            "run.duration_s=2",
+            "bus.profile=\"mit\"",
+            "bus.mit_timeout_s=0.05",
+            &format!("bus.mit_on_timeout=\"{policy}\""),
+            "faults.silence_leg=1",
+            "faults.silence_from_s=1",
+            "faults.silence_duration_s=0.5",
+        ]);
+        let out = dir.join(format!("mit-timeout-{policy}"));
+        let opts = RunOptions {
+            out: out.clone(),
+            force: true,
+            ..Default::default()
+        };
+        let mut master = Some(MitMaster::new(&cfg, GAINS));
+        let o = run_over(&cfg, &opts, &mut |_, _| {
+            Ok(Link::of(Box::new(master.take().expect("opened once"))))
+        })
+        .expect("the run runs");
+        let s = &o.summary;
+        assert_eq!(s.status.name(), "faulted", "{policy}: {:?}", s.problems);
+        let p: Vec<_> = s
+            .problems
+            .iter()
+            .filter(|p| p.kind == "leg_fault")
+            .collect();
+        assert_eq!(p.len(), 1, "{policy}: {:?}", s.problems);
+        // Silent from tick 200; ten ticks of 5 ms without a command.
+        assert_eq!((p[0].tick, p[0].leg), (210, Some(1)), "{policy}");
+        assert!(p[0].message.contains("MASTER_TIMEOUT"), "{}", p[0].message);
+        assert!(
+            s.state_changes
+                .iter()
+                .any(|c| c.leg == 1 && c.state == "RUNNING" && c.tick == 300),
+            "{policy}: {:?}",
+            s.state_changes
+        );
+        // Leg 1's hip torque in the timeout, tick 250.
+        let csv = std::fs::read_to_string(out.join("ticks.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let c = header.iter().position(|h| *h == "leg1_tau1").unwrap();
+        let row: Vec<&str> = csv.lines().nth(1 + 250).unwrap().split(',').collect();
+        torques.push(row[c].parse::<f64>().unwrap());
+    }
+    let [zero, hold, damp] = torques[..] else {
+        unreachable!()
+    };
+    assert_eq!(zero, 0.0, "zero: no torque");
+    assert!(
+        hold.abs() > 1.0,
+        "hold: the last set point still pulls ({hold} N m)"
+    );
+    assert!(damp != 0.0 && damp != hold, "damp brakes ({damp} N m)");
+}

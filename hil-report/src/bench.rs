@@ -254,6 +254,50 @@ fn lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
     }))
 }
 
+/// The default walk in lockstep with every joint an MIT actuator
+/// (`bus.profile = "mit"`, its default cycle) and an in-process master
+/// (`transport::mit_master`: the plan through the actuators' PD), the CSV
+/// log written; its real-time factor, the median of the runs.
+fn mit_lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
+    use hil_engine::transport::mit_master::{MitMaster, GAINS};
+    let cfg = config_with(&["bus.profile=\"mit\"".to_string()])?;
+    let mut rtf = Vec::new();
+    let mut loop_rtf = Vec::new();
+    let mut distance = 0.0;
+    for i in 0..p.lockstep_runs {
+        let dir = opts.scratch.join(format!("mit{i}"));
+        let ro = RunOptions {
+            out: dir.clone(),
+            ..RunOptions::default()
+        };
+        let mut master = Some(MitMaster::new(&cfg, GAINS));
+        let t0 = Instant::now();
+        let outcome = run::run_over(&cfg, &ro, &mut |_, _| {
+            master
+                .take()
+                .map(|m| hil_engine::transport::Link::of(Box::new(m)))
+                .ok_or_else(|| HilError::RunFailed("internal: the MIT master opened twice".into()))
+        })?;
+        let wall = t0.elapsed().as_secs_f64();
+        let _ = std::fs::remove_dir_all(&dir);
+        if let Some(e) = outcome.failure {
+            return Err(e);
+        }
+        rtf.push(cfg.run.duration_s / wall);
+        loop_rtf.push(outcome.summary.real_time_factor);
+        distance = outcome.summary.distance_m;
+    }
+    Ok(json!({
+        "master": "in-process (hil_engine::transport::mit_master), the plan's references through the actuators' PD",
+        "cycle_hz": cfg.control_rate_hz(),
+        "simulated_s": cfg.run.duration_s,
+        "runs": p.lockstep_runs,
+        "distance_m": distance,
+        "real_time_factor": median(rtf),
+        "loop_real_time_factor": median(loop_rtf),
+    }))
+}
+
 /// A real-time run of `seconds` over `transport`; its latency report.
 fn realtime(transport: &str, seconds: f64, opts: &BenchOptions, dir: &str) -> Value {
     let mut sets = vec![
@@ -374,6 +418,7 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
     };
     let ctrl = controller_cost(&p)?;
     let lock = lockstep(&p, opts)?;
+    let mit = mit_lockstep(&p, opts)?;
     let walking = &lock["walking_plant"];
     let ratio = |a: &Value, b: &Value| match (a.as_f64(), b.as_f64()) {
         (Some(a), Some(b)) => json!(a / b),
@@ -406,6 +451,8 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
         "lockstep_rtf_none": lock["by_log"]["none"]["real_time_factor"],
         "lockstep_rtf_mcap": lock["by_log"]["mcap"]["real_time_factor"],
         "lockstep_rtf_csv_mcap": lock["by_log"]["csv,mcap"]["real_time_factor"],
+        "mit_lockstep_rtf": mit["real_time_factor"],
+        "mit_lockstep": mit,
         "plant": {
             "model": "backlash joints (eq. 7-9), non-linear compact clay (eq. 12), RK2, 20 kHz, standing under load",
             "steps_per_run": p.plant_steps,
@@ -516,6 +563,17 @@ pub fn table(r: &Value) -> String {
         f(&l["loop_real_time_factor"]),
         TARGETS.1,
         ok(lrtf >= TARGETS.1)
+    );
+    let m = &r["mit_lockstep"];
+    let _ = writeln!(
+        s,
+        "the same walk on twelve MIT actuators (bus.profile = \"mit\", {} Hz master cycle), {}, ticks.csv written: {:.1}x real time ({} runs; loop alone {:.1}x; walked {:.3} m); a Python master's figure: docs/PERFORMANCE.md",
+        m["cycle_hz"],
+        m["master"].as_str().unwrap_or("?"),
+        f(&r["mit_lockstep_rtf"]),
+        m["runs"],
+        f(&m["loop_real_time_factor"]),
+        f(&m["distance_m"])
     );
     let _ = writeln!(
         s,

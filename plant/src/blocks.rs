@@ -216,6 +216,19 @@ impl<const N: usize> Blocks<N> {
         e
     }
 
+    /// Leg `g`'s joint sensor at the current state: the encoder angles
+    /// [rad] and their rates [rad/s] (hip, knee), read from the state alone.
+    pub(crate) fn encoder(&self, core: &Core, g: usize) -> ([f64; 2], [f64; 2]) {
+        let s = &self.state[g / N];
+        let at = |j: usize| s[j].0[g % N];
+        match (core.params.encoder, core.params.level) {
+            (EncoderSide::Motor, level) if level != JointLevel::Ideal => {
+                ([at(M), at(M + 1)], [at(MV), at(MV + 1)])
+            }
+            _ => ([at(Q + 2), at(Q + 3)], [at(V + 2), at(V + 3)]),
+        }
+    }
+
     /// The outputs of every leg at the current state.
     pub(crate) fn outputs(&self, core: &Core) -> Vec<LegOutputs> {
         (0..self.legs)

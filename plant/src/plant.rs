@@ -83,7 +83,13 @@ pub struct Plant {
     /// Outputs and energies of the current state, built on first use after each step.
     pub(crate) out: OnceLock<Vec<LegOutputs>>,
     pub(crate) energy: OnceLock<Energy>,
+    /// Per leg, the command the last step ran with, kept when a new one is
+    /// set before the outputs were built (they report the one it ran with).
+    ran: Vec<Option<Ran>>,
 }
+
+/// A command as the outputs report it: tau_C, tau_M, the eq. (7) clamp.
+type Ran = ([f64; 2], [f64; 2], [bool; 2]);
 
 impl Plant {
     /// Starts the plant from one [`LegInit`] per leg (motor and output angles = link angles).
@@ -160,6 +166,7 @@ impl Plant {
             },
             engine,
             out: OnceLock::new(),
+            ran: vec![None; init.len()],
             energy: OnceLock::new(),
         };
         // Evaluate at t = 0: latches initial contacts, fills outputs, energy and k[0].
@@ -189,6 +196,7 @@ impl Plant {
         self.engine.step(&mut self.core)?;
         self.out = OnceLock::new();
         self.energy = OnceLock::new();
+        self.ran.iter_mut().for_each(|r| *r = None);
         Ok(())
     }
 
@@ -202,8 +210,10 @@ impl Plant {
         if m.cmd == tau {
             return;
         }
-        // The outputs of the last step report the command it ran with: build them first.
-        self.legs();
+        // The outputs of the last step report the command it ran with.
+        if self.out.get().is_none() && self.ran[leg].is_none() {
+            self.ran[leg] = Some((m.cmd, m.tau_m, m.saturated));
+        }
         let tau_max = self.core.tau_max;
         let m = &mut self.core.mode[leg];
         m.cmd = tau;
@@ -239,10 +249,24 @@ impl Plant {
         &self.legs()[leg]
     }
 
+    /// Leg `leg`'s joint sensor now: the encoder angles [rad] and their
+    /// rates [rad/s] (hip, knee; `plant.encoder` says which side), without
+    /// building the outputs (an actuator's own loop reads it every step).
+    pub fn encoder(&self, leg: usize) -> ([f64; 2], [f64; 2]) {
+        with_blocks!(&self.engine, b => b.encoder(&self.core, leg))
+    }
+
     /// Outputs of all legs.
     pub fn legs(&self) -> &[LegOutputs] {
-        self.out
-            .get_or_init(|| with_blocks!(&self.engine, b => b.outputs(&self.core)))
+        self.out.get_or_init(|| {
+            let mut out = with_blocks!(&self.engine, b => b.outputs(&self.core));
+            for (o, r) in out.iter_mut().zip(&self.ran) {
+                if let Some((cmd, tau_m, saturated)) = *r {
+                    (o.tau_cmd, o.tau_motor, o.saturated) = (cmd, tau_m, saturated);
+                }
+            }
+            out
+        })
     }
 
     /// Energies at the end of the last step.

@@ -79,7 +79,7 @@ pub struct Command {
 }
 
 /// A set point in physical units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SetPoint {
     /// Desired position p_des [rad].
     pub p: f32,

@@ -17,14 +17,17 @@
 
 use super::{BusProfile, LegCommand, Profile, Record, Settings};
 use crate::transport::layout::Traffic;
-use plant::{EncoderSide, Plant};
+use plant::Plant;
 use protocol::mit::{self, Ranges, Request, SetPoint, State};
 use protocol::CanFrame;
 
 /// `bus.profile = "mit"`.
 pub const PROFILE: Profile = Profile {
     name: "mit",
-    new: |legs, s| Box::new(Mit::new(legs.len(), s)),
+    new: |legs, s| {
+        let rate = legs.first().map_or(1.0, |c| f64::from(c.control_rate_hz));
+        Box::new(Mit::new(legs.len(), s, rate))
+    },
     traffic: TRAFFIC,
 };
 
@@ -41,6 +44,9 @@ pub const TRAFFIC: Traffic = Traffic {
         joint.checked_add(1).map(|j| j / 2).filter(|&l| l > 0)
     },
     load: |legs, cycle_hz| mit::load(2 * u32::from(legs), cycle_hz, BUS_BITRATE_BPS),
+    is_command: |f| f.raw_id() > 0 && matches!(mit::parse(f.payload()), Ok(Request::Command(_))),
+    // No handshake: the walk begins with the first tick.
+    opens_walk: |_| true,
 };
 
 /// The bit rate the layout's loads are reckoned at [bit/s].
@@ -74,6 +80,44 @@ struct Joint {
     state: State,
     /// The torque it applies [N m].
     tau: f64,
+    /// Ticks in a row closed without its command.
+    silent: u32,
+    /// It applied the timeout policy and has heard no command since.
+    timed_out: bool,
+}
+
+/// What an actuator does when its master falls silent (`bus.mit_on_timeout`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OnTimeout {
+    /// kp, kd and t_ff zero: no torque (the mini cheetah firmware's).
+    Zero,
+    /// Its last set point, as if the master had not stopped.
+    Hold,
+    /// kp zero, v_des zero, kd `bus.mit_damp_kd`: it brakes.
+    Damp,
+}
+
+impl OnTimeout {
+    /// The names `bus.mit_on_timeout` takes, in the enum's order.
+    pub const NAMES: [&'static str; 3] = ["zero", "hold", "damp"];
+
+    /// The policy named `name`.
+    pub fn by_name(name: &str) -> Option<Self> {
+        [Self::Zero, Self::Hold, Self::Damp]
+            .into_iter()
+            .zip(Self::NAMES)
+            .find(|(_, n)| *n == name)
+            .map(|(p, _)| p)
+    }
+
+    /// The state a timed-out leg reports.
+    fn state(self) -> &'static str {
+        match self {
+            Self::Zero => "TIMEOUT_ZERO",
+            Self::Hold => "TIMEOUT_HOLD",
+            Self::Damp => "TIMEOUT_DAMP",
+        }
+    }
 }
 
 /// The plant's end: the actuators.
@@ -81,17 +125,49 @@ pub struct Mit {
     ranges: Ranges,
     master: u16,
     joints: Vec<Joint>,
-    encoder: Option<EncoderSide>,
+    /// Ticks without a command after which an enabled actuator applies
+    /// `on_timeout` (0: never).
+    timeout_ticks: u32,
+    on_timeout: OnTimeout,
+    damp_kd: f32,
 }
 
 impl Mit {
-    /// The actuators of `legs` legs.
-    pub fn new(legs: usize, s: &Settings) -> Self {
+    /// The actuators of `legs` legs, whose master's cycle is `cycle_hz`.
+    pub fn new(legs: usize, s: &Settings, cycle_hz: f64) -> Self {
         Self {
             ranges: s.mit_ranges,
             master: s.mit_master_id,
             joints: vec![Joint::default(); 2 * legs],
-            encoder: None,
+            timeout_ticks: (s.mit_timeout_s * cycle_hz).ceil() as u32,
+            on_timeout: s.mit_on_timeout,
+            damp_kd: s.mit_damp_kd,
+        }
+    }
+
+    /// Counts the ticks each enabled joint went without a command; one
+    /// silent for the timeout applies the policy, reported at tick `k`.
+    fn watch(&mut self, k: u32, rec: &mut Record) {
+        if self.timeout_ticks == 0 {
+            return;
+        }
+        for (j, joint) in self.joints.iter_mut().enumerate() {
+            joint.silent = if joint.got { 0 } else { joint.silent + 1 };
+            if !joint.enabled || joint.timed_out || joint.silent < self.timeout_ticks {
+                continue;
+            }
+            joint.timed_out = true;
+            match self.on_timeout {
+                OnTimeout::Hold => {}
+                OnTimeout::Zero => joint.set = Some(SetPoint::default()),
+                OnTimeout::Damp => {
+                    joint.set = Some(SetPoint {
+                        kd: self.damp_kd,
+                        ..SetPoint::default()
+                    })
+                }
+            }
+            rec.state(k, j / 2, self.on_timeout.state(), "MASTER_TIMEOUT", true);
         }
     }
 
@@ -102,21 +178,19 @@ impl Mit {
     }
 
     /// Joint angle and rate as the actuator's encoder reads them.
-    fn sense(&self, plant: &Plant, j: usize) -> (f64, f64) {
-        let o = plant.leg(j / 2);
-        let k = j % 2;
-        match self.encoder {
-            Some(EncoderSide::Motor) => (o.encoder[k], o.motor_dot[k]),
-            _ => (o.encoder[k], o.theta_dot[k]),
-        }
+    fn sense(plant: &Plant, j: usize) -> (f64, f64) {
+        let (angle, rate) = plant.encoder(j / 2);
+        (angle[j % 2], rate[j % 2])
     }
 }
 
 impl BusProfile for Mit {
-    fn open(&mut self, _k: u32, plant: &Plant, _rec: &mut Record, _out: &mut Vec<CanFrame>) {
-        self.encoder.get_or_insert(plant.model().plant.encoder);
+    fn open(&mut self, k: u32, plant: &Plant, rec: &mut Record, _out: &mut Vec<CanFrame>) {
+        if k > 0 {
+            self.watch(k, rec);
+        }
         for j in 0..self.joints.len() {
-            let (p, v) = self.sense(plant, j);
+            let (p, v) = Self::sense(plant, j);
             let joint = &mut self.joints[j];
             joint.got = false;
             joint.angle = p;
@@ -126,9 +200,14 @@ impl BusProfile for Mit {
                 t: joint.tau as f32,
             };
         }
+        // The row's torques are the actuators' at the tick's start, whether
+        // or not the master's command comes.
+        for (c, pair) in rec.cmds.iter_mut().zip(self.joints.chunks(2)) {
+            c.tau = [pair[0].tau, pair[1].tau];
+        }
     }
 
-    fn take(&mut self, _k: u32, frame: &CanFrame, rec: &mut Record, out: &mut Vec<CanFrame>) {
+    fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record, out: &mut Vec<CanFrame>) {
         let Some(j) = self.joint(frame.raw_id()) else {
             rec.reject();
             return;
@@ -155,6 +234,10 @@ impl BusProfile for Mit {
                 // drive does; it is still the master's word for the cycle.
                 if joint.enabled {
                     joint.set = Some(c.set_point(&r));
+                    if joint.timed_out {
+                        joint.timed_out = false;
+                        rec.state(k, j / 2, "RUNNING", "NONE", false);
+                    }
                 } else {
                     rec.reject();
                 }
@@ -194,7 +277,7 @@ impl BusProfile for Mit {
         let mut tau = [0.0; 2];
         for (k, t) in tau.iter_mut().enumerate() {
             let j = 2 * leg + k;
-            let (p, v) = self.sense(plant, j);
+            let (p, v) = Self::sense(plant, j);
             let joint = &mut self.joints[j];
             *t = match (joint.enabled, joint.set) {
                 (true, Some(s)) => {

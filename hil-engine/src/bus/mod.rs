@@ -138,6 +138,13 @@ pub struct Settings {
     pub mit_ranges: protocol::mit::Ranges,
     /// The identifier the MIT actuators reply on (`bus.mit_master_id`).
     pub mit_master_id: u16,
+    /// Without a command for this long an MIT actuator applies
+    /// `mit_on_timeout` (`bus.mit_timeout_s`) [s]; 0: never.
+    pub mit_timeout_s: f64,
+    /// What it then does (`bus.mit_on_timeout`).
+    pub mit_on_timeout: mit::OnTimeout,
+    /// Its damping under `damp` (`bus.mit_damp_kd`) [N m s/rad].
+    pub mit_damp_kd: f32,
 }
 
 impl Default for Settings {
@@ -145,6 +152,9 @@ impl Default for Settings {
         Self {
             mit_ranges: mit::RANGES,
             mit_master_id: 0,
+            mit_timeout_s: 0.0,
+            mit_on_timeout: mit::OnTimeout::Zero,
+            mit_damp_kd: 20.0,
         }
     }
 }
@@ -414,7 +424,9 @@ impl PlantNode {
     /// For legs whose command did not arrive this tick: hold the last
     /// command (`zero = false`) or command zero torque (`zero = true`).
     /// Either way the slot is marked missing in the log.
+    /// Actuators with a loop of their own keep to it: their torque is theirs.
     pub fn apply_missing_policy(&mut self, zero: bool) {
+        let zero = zero && !self.profile.inner_loop();
         for (c, g) in self.rec.cmds.iter_mut().zip(&self.rec.got) {
             if !*g {
                 c.missing = true;

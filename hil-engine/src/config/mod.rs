@@ -207,6 +207,10 @@ fn bus_settings(doc: &Table) -> Result<BusSettings, ConfigError> {
     };
     let mit_master_id = b.integer("mit_master_id")? as u16;
     let cycle_hz = b.number("cycle_hz")?;
+    let mit_timeout_s = b.number("mit_timeout_s")?;
+    let mit_on_timeout = crate::bus::mit::OnTimeout::by_name(b.word("mit_on_timeout")?)
+        .unwrap_or(crate::bus::mit::OnTimeout::Zero);
+    let mit_damp_kd = b.number("mit_damp_kd")? as f32;
     b.finish()?;
     Ok(BusSettings {
         profile,
@@ -214,6 +218,9 @@ fn bus_settings(doc: &Table) -> Result<BusSettings, ConfigError> {
         settings: crate::bus::Settings {
             mit_ranges,
             mit_master_id,
+            mit_timeout_s,
+            mit_on_timeout,
+            mit_damp_kd,
         },
     })
 }

@@ -23,6 +23,11 @@ pub struct Traffic {
     /// The worst-case load (fraction of the bit rate) of one 1 Mbit/s bus
     /// carrying `legs` legs at a cycle of `cycle_hz`.
     pub load: fn(legs: u8, cycle_hz: f64) -> f64,
+    /// Whether a frame carries a command to the plant.
+    pub is_command: fn(&CanFrame) -> bool,
+    /// Whether the plant's frames of a tick show the walk has begun (the
+    /// handshake before it is never a target of fault injection).
+    pub opens_walk: fn(&[CanFrame]) -> bool,
 }
 
 impl std::fmt::Debug for Traffic {
@@ -43,6 +48,17 @@ pub const HIL: Traffic = Traffic {
             ..BusLayout::default()
         })
         .load
+    },
+    is_command: |f| {
+        matches!(
+            protocol::id::unpack(f.raw_id()),
+            Ok((protocol::Function::Command, _))
+        )
+    },
+    opens_walk: |frames| {
+        frames.iter().any(|f| {
+            protocol::id::unpack(f.raw_id()) == Ok((protocol::Function::Sync, protocol::PLANT))
+        })
     },
 };
 
