@@ -13,7 +13,7 @@ use protocol::CanFrame;
 
 fuzz_target!(|data: &[u8]| {
     let s = Settings::default();
-    let mut node = PlantNode::new(6, Box::new(Mit::new(6, &s)));
+    let mut node = PlantNode::new(6, Box::new(Mit::new(6, &s, 200.0)));
     let mut rest = data;
     let mut out = Vec::new();
     while rest.len() >= 3 {

@@ -123,8 +123,6 @@ impl Rng {
     }
 }
 
-/// The node a frame belongs to (its sender or addressee), 0 for the plant's broadcasts.
-
 /// The port with faults injected between the plant and the transport: a
 /// [`Port`] over another `Port` (as smoltcp's `FaultInjector` is a `Device`
 /// over a `Device`).

@@ -119,3 +119,32 @@ fn a_silent_master_times_the_actuators_out_by_the_policy() {
     );
     assert!(damp != 0.0 && damp != hold, "damp brakes ({damp} N m)");
 }
+
+/// In real time (`run.mode = "realtime"`) the same master walks the robot
+/// too: the plant paces by the wall clock, the actuators' loop as in
+/// lockstep.
+#[test]
+fn the_mit_walk_runs_in_real_time() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let cfg = config(&[
+        "run.duration_s=1",
+        "run.mode=\"realtime\"",
+        "run.log=\"none\"",
+        "bus.profile=\"mit\"",
+    ]);
+    let opts = RunOptions {
+        out: dir.join("mit-realtime"),
+        force: true,
+        ..Default::default()
+    };
+    let mut master = Some(MitMaster::new(&cfg, GAINS));
+    let o = run_over(&cfg, &opts, &mut |_, _| {
+        Ok(Link::of(Box::new(master.take().expect("opened once"))))
+    })
+    .expect("the run runs");
+    let s = &o.summary;
+    assert!(o.failure.is_none(), "{:?}", o.failure);
+    assert_eq!(s.status.name(), "completed", "{:?}", s.problems);
+    assert_eq!(s.ticks, 200);
+    assert!(s.distance_m > 0.9, "walked {} m in 1 s", s.distance_m);
+}

@@ -69,23 +69,26 @@ impl MitMaster {
             .zero
             .get_or_insert_with(|| self.refs.iter().map(|r| r.0).collect())
             .clone();
-        for i in 0..self.refs.len() {
+        let mut frames = Vec::with_capacity(4 * self.refs.len());
+        for (i, ((theta, rate), z)) in self.refs.iter().zip(&zero).enumerate() {
             for n in 0..2 {
                 let j = 2 * i + n;
                 if first {
-                    self.to(j, &mit::special(Request::Zero).expect("a special frame"));
-                    self.to(j, &mit::special(Request::Enter).expect("a special frame"));
+                    frames.push((j, mit::special(Request::Zero).expect("a special frame")));
+                    frames.push((j, mit::special(Request::Enter).expect("a special frame")));
                 }
                 let s = SetPoint {
-                    p: self.refs[i].0[n] - zero[i][n],
-                    v: self.refs[i].1[n],
+                    p: theta[n] - z[n],
+                    v: rate[n],
                     kp: self.gains.0,
                     kd: self.gains.1,
                     t: 0.0,
                 };
-                let data = Command::from_set_point(&s, &self.ranges).bytes();
-                self.to(j, &data);
+                frames.push((j, Command::from_set_point(&s, &self.ranges).bytes()));
             }
+        }
+        for (j, data) in frames {
+            self.to(j, &data);
         }
     }
 }
