@@ -40,11 +40,12 @@ pub fn text_for(legs: u8, force_lsb: ForceLsb) -> String {
     .to_string()
 }
 
-/// The DBC of `bus.profile = "mit"` for `joints` actuators with ranges `r`
-/// (docs/ACTUATORS.md): a command message per joint on its node number,
-/// and the replies on `master`. The enter, exit and set-zero frames share
+/// The DBC of `bus.profile = "mit"` for `joints` actuators with the
+/// settings `s` (docs/ACTUATORS.md): a command message per joint on its
+/// identifier (`bus.mit_ids`), and the replies on `bus.mit_master_id`. The enter, exit and set-zero frames share
 /// the command's identifier; they decode as a command of all-ones fields.
-pub fn mit_text(joints: u8, r: &protocol::mit::Ranges, master: u16) -> String {
+pub fn mit_text(joints: u8, s: &crate::bus::Settings) -> String {
+    let (r, master, ids) = (&s.mit_ranges, s.mit_master_id, s.mit_ids);
     use std::fmt::Write as _;
     // (name, start bit of the MSB in DBC's Motorola numbering, bits, min, max, unit)
     let signal = |out: &mut String,
@@ -70,7 +71,8 @@ pub fn mit_text(joints: u8, r: &protocol::mit::Ranges, master: u16) -> String {
     }
     out.push_str("\n\n");
     for j in 1..=joints {
-        let _ = writeln!(out, "BO_ {j} MIT_COMMAND_JOINT{j}: 8 MASTER");
+        let id = ids.id(usize::from(j) - 1);
+        let _ = writeln!(out, "BO_ {id} MIT_COMMAND_JOINT{j}: 8 MASTER");
         let to = format!("JOINT{j}");
         signal(&mut out, "P_DES", 7, 16, -r.p_max, r.p_max, "rad", &to);
         signal(&mut out, "V_DES", 23, 12, -r.v_max, r.v_max, "rad/s", &to);

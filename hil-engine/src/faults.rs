@@ -180,7 +180,7 @@ impl<P: Port> FaultInjector<P> {
 
     /// The leg of a frame (0: none).
     fn node_of(&self, f: &CanFrame) -> u8 {
-        (self.traffic.leg_of)(f).unwrap_or(0)
+        self.traffic.leg(f).unwrap_or(0)
     }
 
     /// Notes a fault that takes `f` out of this tick's stream (lost,

@@ -219,7 +219,7 @@ pub fn open_link(cfg: &RunConfig, opts: &RunOptions) -> Result<Link, HilError> {
         qemu_machine: cfg.qemu.machine,
         qemu_firmware: cfg.qemu.firmware.as_deref(),
         out: &opts.out,
-        traffic: opts.bus_profile.unwrap_or(*cfg.bus.profile).traffic,
+        traffic: traffic(cfg, opts),
     };
     transport::open(&req).map_err(|e| match e {
         LinkError::Unavailable(m) => HilError::BadInput(m),
@@ -288,6 +288,14 @@ fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
     )))
 }
 
+/// The run's profile's frames on a layout, its nodes on `bus.mit_ids`.
+fn traffic(cfg: &RunConfig, opts: &RunOptions) -> crate::transport::layout::Traffic {
+    opts.bus_profile
+        .unwrap_or(*cfg.bus.profile)
+        .traffic
+        .with_ids(cfg.bus.settings.mit_ids)
+}
+
 /// Opens the plant's end of a link for [`run_over`].
 pub type OpenPort<'a> = dyn FnMut(&RunConfig, &RunOptions) -> Result<Link, HilError> + 'a;
 
@@ -336,7 +344,7 @@ pub fn run_over(
             link.port,
             cfg.faults.clone(),
             link_inproc.clone(),
-            opts.bus_profile.unwrap_or(*cfg.bus.profile).traffic,
+            traffic(cfg, opts),
         )))
     } else {
         Wire::Plain(link.port)
@@ -391,7 +399,7 @@ pub fn run_over(
     let mut stats = Stats::new(cycle);
     let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
     let mut node =
-        PlantNode::new(n, (profile.new)(&cfg.legs, &cfg.bus.settings)).carrying(profile.traffic);
+        PlantNode::new(n, (profile.new)(&cfg.legs, &cfg.bus.settings)).carrying(traffic(cfg, opts));
 
     // Controllers this process started answer within the lockstep timeout;
     // ones started by hand (`hil plant`) are waited for as long as it takes

@@ -203,11 +203,7 @@ fn the_robot_stands_on_twelve_mit_actuators() {
     // cantools, with the profile's DBC, reads bus.log as protocol::mit does.
     let s = &cfg.bus.settings;
     let dbc = out.join("mit.dbc");
-    std::fs::write(
-        &dbc,
-        hil_engine::dbc::mit_text(12, &s.mit_ranges, s.mit_master_id),
-    )
-    .unwrap();
+    std::fs::write(&dbc, hil_engine::dbc::mit_text(12, s)).unwrap();
     let python = testkit::python(&["cantools"]);
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/mit_dbc.py");
     let res = std::process::Command::new(python)

@@ -148,3 +148,76 @@ fn the_mit_walk_runs_in_real_time() {
     assert_eq!(s.ticks, 200);
     assert!(s.distance_m > 0.9, "walked {} m in 1 s", s.distance_m);
 }
+
+/// With `bus.mit_ids` the joints listen and reply on those identifiers: a
+/// master on them walks the robot, frame for frame the same run.
+#[test]
+fn the_joints_listen_on_bus_mit_ids() {
+    use hil_engine::transport::{LinkError, Port, PortInfo};
+    use protocol::CanFrame;
+    /// The in-process master with its joint i spoken to on `ids[i]`.
+    struct Renamed(MitMaster, Vec<u16>, Vec<CanFrame>);
+    impl Port for Renamed {
+        fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
+            for f in frames {
+                let j = self
+                    .1
+                    .iter()
+                    .position(|&id| id == u16::from(f.payload()[0]))
+                    .expect("a reply from a listed joint");
+                assert_eq!(f.raw_id(), 0);
+                let mut d = f.payload().to_vec();
+                d[0] = j as u8 + 1;
+                self.0.send(tick, &[CanFrame::new(0, &d).unwrap()])?;
+            }
+            if frames.is_empty() {
+                self.0.send(tick, frames)?;
+            }
+            Ok(())
+        }
+        fn recv(
+            &mut self,
+            deadline: std::time::Instant,
+            out: &mut Vec<CanFrame>,
+        ) -> Result<(), LinkError> {
+            self.2.clear();
+            self.0.recv(deadline, &mut self.2)?;
+            for f in &self.2 {
+                out.push(CanFrame::new(self.1[usize::from(f.raw_id()) - 1], f.payload()).unwrap());
+            }
+            Ok(())
+        }
+        fn info(&self) -> PortInfo<'_> {
+            self.0.info()
+        }
+    }
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let mut hashes = Vec::new();
+    for ids in ["", "11,12,21,22,31,32,41,42,51,52,61,62"] {
+        let cfg = config(&[
+            "run.duration_s=0.5",
+            "bus.profile=\"mit\"",
+            &format!("bus.mit_ids=\"{ids}\""),
+        ]);
+        let list: Vec<u16> = (0..12).map(|j| cfg.bus.settings.mit_ids.id(j)).collect();
+        let opts = RunOptions {
+            out: dir.join(format!("mit-ids-{}", ids.len())),
+            force: true,
+            ..Default::default()
+        };
+        let mut master = Some(Renamed(MitMaster::new(&cfg, GAINS), list, Vec::new()));
+        let o = run_over(&cfg, &opts, &mut |_, _| {
+            Ok(Link::of(Box::new(master.take().expect("opened once"))))
+        })
+        .expect("the run runs");
+        assert_eq!(
+            o.summary.status.name(),
+            "completed",
+            "{:?}",
+            o.summary.problems
+        );
+        assert_eq!(o.summary.bus.frames_rejected, 0);
+        hashes.push(o.summary.log_sha256.clone());
+    }
+    assert_eq!(hashes[0], hashes[1]);
+}

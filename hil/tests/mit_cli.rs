@@ -96,3 +96,58 @@ fn the_firmware_commands_refuse_the_mit_profile_with_the_reason() {
     assert_eq!(code, 2);
     assert!(err.contains("one of hil, mit"), "{err}");
 }
+
+#[test]
+fn the_joints_take_the_identifiers_of_bus_mit_ids() {
+    let ids = "11,12,21,22,31,32,41,42,51,52,61,62";
+    let set = format!("bus.mit_ids=\"{ids}\"");
+    let six = "can:vcan0,vcan1,vcan2,vcan3,vcan4,vcan5";
+    let (code, out, err) = hil(&[
+        "budget",
+        "--profile",
+        "mit",
+        "--transport",
+        six,
+        "--set",
+        &set,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("bus vcan2: legs 3, joints 31,32, "), "{out}");
+    let (code, out, err) = hil(&["dbc", "--profile", "mit", "--set", &set]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("BO_ 62 MIT_COMMAND_JOINT12: 8 MASTER"),
+        "{out}"
+    );
+    for (bad, why) in [
+        ("1,2,3", "one identifier per joint: 12 for 6 legs, 3 given"),
+        ("1,2,3,4,5,6,7,8,9,10,11,11", "11 is given twice (joint 12)"),
+        (
+            "0,2,3,4,5,6,7,8,9,10,11,12",
+            "identifiers 1..255; \"0\" is not one",
+        ),
+        ("1,2,3,4,5,6,7,8,9,10,11,300", "\"300\" is not one"),
+    ] {
+        let set = format!("bus.mit_ids=\"{bad}\"");
+        let (code, _, err) = hil(&["budget", "--profile", "mit", "--set", &set]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(
+            err.contains("bus.mit_ids") && err.contains(why),
+            "{bad}: {err}"
+        );
+    }
+    let (code, _, err) = hil(&[
+        "budget",
+        "--profile",
+        "mit",
+        "--set",
+        "bus.mit_ids=\"1,2,3,4,5,6,7,8,9,10,11,12\"",
+        "--set",
+        "bus.mit_master_id=5",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("other than the replies' bus.mit_master_id = 5"),
+        "{err}"
+    );
+}

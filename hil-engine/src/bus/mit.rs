@@ -16,7 +16,7 @@
 //! long, a command out of motor mode, an identifier no joint has.
 
 use super::{BusProfile, LegCommand, Profile, Record, Settings};
-use crate::transport::layout::Traffic;
+use crate::transport::layout::{NodeIds, Traffic, MAX_NODES};
 use plant::Plant;
 use protocol::mit::{self, Ranges, Request, SetPoint, State};
 use protocol::CanFrame;
@@ -36,13 +36,15 @@ pub const PROFILE: Profile = Profile {
 /// costs a command and a reply per master cycle.
 pub const TRAFFIC: Traffic = Traffic {
     profile: "mit",
-    leg_of: |f| {
-        let joint = match f.payload() {
-            [id, _, _, _, _, _] => *id,
-            _ => u8::try_from(f.raw_id()).ok()?,
+    leg_of: |f, ids| {
+        // A reply names its joint in its first byte, a command by its identifier.
+        let id = match f.payload() {
+            [id, _, _, _, _, _] => u16::from(*id),
+            _ => f.raw_id(),
         };
-        joint.checked_add(1).map(|j| j / 2).filter(|&l| l > 0)
+        ids.node(id, MAX_NODES).map(|j| (j / 2 + 1) as u8)
     },
+    ids: NodeIds::NONE,
     load: |legs, cycle_hz| mit::load(2 * u32::from(legs), cycle_hz, BUS_BITRATE_BPS),
     is_command: |f| f.raw_id() > 0 && matches!(mit::parse(f.payload()), Ok(Request::Command(_))),
     // No handshake: the walk begins with the first tick.
@@ -130,6 +132,8 @@ pub struct Mit {
     timeout_ticks: u32,
     on_timeout: OnTimeout,
     damp_kd: f32,
+    /// The joints' identifiers (`bus.mit_ids`).
+    ids: NodeIds,
 }
 
 impl Mit {
@@ -142,6 +146,7 @@ impl Mit {
             timeout_ticks: (s.mit_timeout_s * cycle_hz).ceil() as u32,
             on_timeout: s.mit_on_timeout,
             damp_kd: s.mit_damp_kd,
+            ids: s.mit_ids,
         }
     }
 
@@ -173,8 +178,7 @@ impl Mit {
 
     /// The joint (0-based) that listens on `id`.
     fn joint(&self, id: u16) -> Option<usize> {
-        let j = usize::from(id).checked_sub(1)?;
-        (j < self.joints.len()).then_some(j)
+        self.ids.node(id, self.joints.len())
     }
 
     /// Joint angle and rate as the actuator's encoder reads them.
@@ -257,7 +261,7 @@ impl BusProfile for Mit {
             }
         }
         let joint = &self.joints[j];
-        let data = mit::reply((j + 1) as u8, &joint.state, &r);
+        let data = mit::reply(self.ids.id(j) as u8, &joint.state, &r);
         out.extend(CanFrame::new(self.master, &data).ok());
     }
 

@@ -145,6 +145,8 @@ pub struct Settings {
     pub mit_on_timeout: mit::OnTimeout,
     /// Its damping under `damp` (`bus.mit_damp_kd`) [N m s/rad].
     pub mit_damp_kd: f32,
+    /// Each joint's CAN identifier (`bus.mit_ids`; none: leg n's hip 2n - 1, knee 2n).
+    pub mit_ids: crate::transport::layout::NodeIds,
 }
 
 impl Default for Settings {
@@ -155,6 +157,7 @@ impl Default for Settings {
             mit_timeout_s: 0.0,
             mit_on_timeout: mit::OnTimeout::Zero,
             mit_damp_kd: 20.0,
+            mit_ids: crate::transport::layout::NodeIds::NONE,
         }
     }
 }

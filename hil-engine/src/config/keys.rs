@@ -298,6 +298,8 @@ pub const KEYS: &[Key] = &[
     key("bus", "mit_kp_max", open(0.0, 1e7), N(MIT.kp_max as f64), "N m/rad", "mit: KP_MAX, kp in [0, KP_MAX]"),
     key("bus", "mit_kd_max", open(0.0, 1e5), N(MIT.kd_max as f64), "N m s/rad", "mit: KD_MAX, kd in [0, KD_MAX]"),
     key("bus", "mit_master_id", int(0, 0x7FF), I(0), "", "mit: the CAN identifier the actuators reply on (the drives' CAN_MASTER)"),
+    key("bus", "mit_ids", Kind::Text("a comma-separated list of one identifier per joint, 1..255, e.g. \"11,12,21,22,...\""), T(""), "",
+        "mit: each joint's CAN identifier, leg 1's hip, leg 1's knee, leg 2's hip, ... (empty: leg n's hip 2n - 1, its knee 2n)"),
     key("bus", "mit_timeout_s", num(0.0, 3600.0), N(0.0), "s",
         "mit: an actuator in motor mode that hears no command for this long applies bus.mit_on_timeout, reported as a fault (0: never, as the mini cheetah firmware's CAN timeout of 0)"),
     key("bus", "mit_on_timeout", Kind::Word(&crate::bus::mit::OnTimeout::NAMES), T("zero"), "",

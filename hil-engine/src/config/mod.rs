@@ -195,7 +195,54 @@ pub struct BusSettings {
     pub settings: crate::bus::Settings,
 }
 
-fn bus_settings(doc: &Table) -> Result<BusSettings, ConfigError> {
+/// `bus.mit_ids`: one identifier per joint of `legs` legs, each 1..=255
+/// (a reply names its joint in one byte), none twice, none the master's.
+fn mit_ids(
+    text: &str,
+    legs: usize,
+    master: u16,
+) -> Result<crate::transport::layout::NodeIds, ConfigError> {
+    use crate::transport::layout::NodeIds;
+    if text.trim().is_empty() {
+        return Ok(NodeIds::NONE);
+    }
+    let bad = |why: String| ConfigError::value("bus.mit_ids", format!("{text:?}"), why);
+    let ids = text
+        .split(',')
+        .map(|t| {
+            t.trim()
+                .parse::<u16>()
+                .ok()
+                .filter(|id| (1..=255).contains(id))
+                .ok_or_else(|| bad(format!("identifiers 1..255; {:?} is not one", t.trim())))
+        })
+        .collect::<Result<Vec<u16>, _>>()?;
+    if ids.len() != 2 * legs {
+        return Err(bad(format!(
+            "one identifier per joint: {} for {legs} legs, {} given",
+            2 * legs,
+            ids.len()
+        )));
+    }
+    if let Some((k, id)) = ids
+        .iter()
+        .enumerate()
+        .find(|(k, id)| ids[..*k].contains(id))
+    {
+        return Err(bad(format!(
+            "distinct identifiers; {id} is given twice (joint {})",
+            k + 1
+        )));
+    }
+    if ids.contains(&master) {
+        return Err(bad(format!(
+            "identifiers other than the replies' bus.mit_master_id = {master}"
+        )));
+    }
+    NodeIds::new(&ids).map_err(bad)
+}
+
+fn bus_settings(doc: &Table, legs: usize) -> Result<BusSettings, ConfigError> {
     let mut b = Section::open(doc, "bus")?;
     let profile = crate::bus::by_name(b.word("profile")?).unwrap_or(&crate::bus::PROFILES[0]);
     let mit_ranges = protocol::mit::Ranges {
@@ -211,7 +258,9 @@ fn bus_settings(doc: &Table) -> Result<BusSettings, ConfigError> {
     let mit_on_timeout = crate::bus::mit::OnTimeout::by_name(b.word("mit_on_timeout")?)
         .unwrap_or(crate::bus::mit::OnTimeout::Zero);
     let mit_damp_kd = b.number("mit_damp_kd")? as f32;
+    let ids_text = b.text("mit_ids")?;
     b.finish()?;
+    let mit_ids = mit_ids(&ids_text, legs, mit_master_id)?;
     Ok(BusSettings {
         profile,
         cycle_hz,
@@ -221,6 +270,7 @@ fn bus_settings(doc: &Table) -> Result<BusSettings, ConfigError> {
             mit_timeout_s,
             mit_on_timeout,
             mit_damp_kd,
+            mit_ids,
         },
     })
 }
@@ -433,7 +483,7 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
     let model = model::read(&doc)?;
     let mut legs = leg_configs(&doc, &model)?;
     let run = run_settings(&doc)?;
-    let bus = bus_settings(&doc)?;
+    let bus = bus_settings(&doc, legs.len())?;
     let cycle = master_cycle(&bus, &run.transport, &model, &legs)?;
     for c in &mut legs {
         // The tick is the master's cycle.

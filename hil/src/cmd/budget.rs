@@ -58,7 +58,8 @@ pub fn run(args: &ConfigArgs) -> Result<(), HilError> {
 /// and cycle. Without a `can:` transport the layout is one bus.
 fn actuators(cfg: &hil_engine::config::RunConfig) -> Result<(), HilError> {
     let n = cfg.legs.len() as u8;
-    let traffic = cfg.bus.profile.traffic;
+    let ids = cfg.bus.settings.mit_ids;
+    let traffic = cfg.bus.profile.traffic.with_ids(ids);
     let plan = match &cfg.run.transport {
         TransportKind::Can(ifaces) => BusPlan::new(ifaces, n).map_err(HilError::BadInput)?,
         _ => BusPlan::single("can0", n),
@@ -88,8 +89,8 @@ fn actuators(cfg: &hil_engine::config::RunConfig) -> Result<(), HilError> {
     for ((iface, legs), load) in plan.ifaces.iter().zip(&plan.legs).zip(plan.loads(cycle)) {
         let joints: Vec<String> = legs
             .iter()
-            .flat_map(|&l| [2 * l - 1, 2 * l])
-            .map(|j| j.to_string())
+            .flat_map(|&l| [2 * usize::from(l) - 2, 2 * usize::from(l) - 1])
+            .map(|j| ids.id(j).to_string())
             .collect();
         crate::say!(
             "  bus {iface}: legs {}, joints {}, {:.1} % load ({:.1} kbit/s of {} kbit/s, limit {:.0} %): {}",

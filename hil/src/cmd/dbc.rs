@@ -32,10 +32,7 @@ pub fn run(a: &Args) -> Result<(), HilError> {
     let cfg = a.common.build()?;
     if cfg.bus.profile.name == "mit" {
         let s = &cfg.bus.settings;
-        say!(
-            "{}",
-            hil_engine::dbc::mit_text(2 * a.legs, &s.mit_ranges, s.mit_master_id).trim_end()
-        );
+        say!("{}", hil_engine::dbc::mit_text(2 * a.legs, s).trim_end());
         return Ok(());
     }
     let force_lsb = cfg.legs[0].force_lsb;
