@@ -16,9 +16,9 @@
 //! serial link, the protocol's CRC-32C catches corrupted bytes the same way:
 //! see `protocol::serial` and its tests.)
 
+use crate::bus::traffic::Traffic;
 use crate::error::HilError;
 use crate::transport::inproc::InprocHandle;
-use crate::transport::layout::Traffic;
 use crate::transport::{LinkError, Port, PortInfo};
 use protocol::CanFrame;
 use std::collections::VecDeque;

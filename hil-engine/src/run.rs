@@ -289,7 +289,7 @@ fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
 }
 
 /// The run's profile's frames on a layout, its nodes on `bus.mit_ids`.
-fn traffic(cfg: &RunConfig, opts: &RunOptions) -> crate::transport::layout::Traffic {
+fn traffic(cfg: &RunConfig, opts: &RunOptions) -> crate::bus::traffic::Traffic {
     opts.bus_profile
         .unwrap_or(*cfg.bus.profile)
         .traffic
@@ -394,12 +394,20 @@ pub fn run_over(
         rows,
         bus,
         plant: plant_log,
+        actuators: None,
     };
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
     let mut stats = Stats::new(cycle);
     let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
     let mut node =
         PlantNode::new(n, (profile.new)(&cfg.legs, &cfg.bus.settings)).carrying(traffic(cfg, opts));
+    let columns = node.actuator_columns();
+    if !columns.is_empty() && !log.formats().is_empty() {
+        sinks.actuators = Some(crate::log::actuators::ActuatorLog::create(
+            &opts.out.join(crate::log::actuators::FILE),
+            &columns,
+        )?);
+    }
 
     // Controllers this process started answer within the lockstep timeout;
     // ones started by hand (`hil plant`) are waited for as long as it takes
@@ -485,6 +493,9 @@ pub fn run_over(
     sinks.bus.flush()?;
     if let Some(p) = sinks.plant.take() {
         p.finish()?;
+    }
+    if let Some(a) = sinks.actuators.take() {
+        a.finish()?;
     }
     let bus_frames = sinks.bus.frames();
     // Every row written (the wall time includes the logging); ticks.csv's hash.

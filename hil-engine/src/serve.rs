@@ -94,7 +94,7 @@ pub fn serve_controllers(
         qemu_machine: crate::transport::firmware::default_machine(),
         qemu_firmware: None,
         out: std::path::Path::new("."),
-        traffic: crate::transport::layout::HIL,
+        traffic: crate::bus::traffic::HIL,
     };
     let mut link = transport::open(&req).map_err(|e| match e {
         LinkError::Unavailable(m) => HilError::BadInput(m),

@@ -23,7 +23,7 @@ const TORQUES: u16 = 0x200;
 const TOY: Profile = Profile {
     name: "toy",
     new: |_legs: &[LegConfig], _| Box::new(Toy),
-    traffic: hil_engine::transport::layout::HIL,
+    traffic: hil_engine::bus::traffic::HIL,
 };
 
 struct Toy;

@@ -34,7 +34,11 @@ fn the_robot_walks_on_the_plan_through_mit_actuators() {
         "run.log=\"none\"",
         "bus.profile=\"mit\"",
     ]);
-    let mut master = Some(MitMaster::new(&cfg, GAINS));
+    let mut master = Some(MitMaster::new(
+        &cfg.legs,
+        cfg.bus.settings.mit_ranges,
+        GAINS,
+    ));
     let mit = run_over(&cfg, &opts("mit-walk"), &mut |_, _| {
         Ok(Link::of(Box::new(master.take().expect("opened once"))))
     })
@@ -79,7 +83,11 @@ fn a_silent_master_times_the_actuators_out_by_the_policy() {
             force: true,
             ..Default::default()
         };
-        let mut master = Some(MitMaster::new(&cfg, GAINS));
+        let mut master = Some(MitMaster::new(
+            &cfg.legs,
+            cfg.bus.settings.mit_ranges,
+            GAINS,
+        ));
         let o = run_over(&cfg, &opts, &mut |_, _| {
             Ok(Link::of(Box::new(master.take().expect("opened once"))))
         })
@@ -137,7 +145,11 @@ fn the_mit_walk_runs_in_real_time() {
         force: true,
         ..Default::default()
     };
-    let mut master = Some(MitMaster::new(&cfg, GAINS));
+    let mut master = Some(MitMaster::new(
+        &cfg.legs,
+        cfg.bus.settings.mit_ranges,
+        GAINS,
+    ));
     let o = run_over(&cfg, &opts, &mut |_, _| {
         Ok(Link::of(Box::new(master.take().expect("opened once"))))
     })
@@ -205,7 +217,11 @@ fn the_joints_listen_on_bus_mit_ids() {
             force: true,
             ..Default::default()
         };
-        let mut master = Some(Renamed(MitMaster::new(&cfg, GAINS), list, Vec::new()));
+        let mut master = Some(Renamed(
+            MitMaster::new(&cfg.legs, cfg.bus.settings.mit_ranges, GAINS),
+            list,
+            Vec::new(),
+        ));
         let o = run_over(&cfg, &opts, &mut |_, _| {
             Ok(Link::of(Box::new(master.take().expect("opened once"))))
         })
@@ -220,4 +236,45 @@ fn the_joints_listen_on_bus_mit_ids() {
         hashes.push(o.summary.log_sha256.clone());
     }
     assert_eq!(hashes[0], hashes[1]);
+}
+
+/// Fault injection on the MIT bus: 2 % of the master's frames lost. A leg
+/// whose joint command was lost misses its tick, the actuators keep their
+/// last set point; the robot walks on, and the same seed gives the same run.
+#[test]
+fn lost_frames_on_the_mit_bus_are_injected_deterministically() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let mut runs = Vec::new();
+    for i in 0..2 {
+        let cfg = config(&[
+            "run.duration_s=1",
+            "bus.profile=\"mit\"",
+            "faults.up_loss=0.02",
+            "run.expect_faults=true",
+        ]);
+        let opts = RunOptions {
+            out: dir.join(format!("mit-loss-{i}")),
+            force: true,
+            ..Default::default()
+        };
+        let mut master = Some(MitMaster::new(
+            &cfg.legs,
+            cfg.bus.settings.mit_ranges,
+            GAINS,
+        ));
+        let o = run_over(&cfg, &opts, &mut |_, _| {
+            Ok(Link::of(Box::new(master.take().expect("opened once"))))
+        })
+        .expect("the run runs");
+        assert!(o.failure.is_none(), "{:?}", o.failure);
+        runs.push(o.summary);
+    }
+    let s = &runs[0];
+    // Expected faults: the missing commands are the run's one problem.
+    assert_eq!(s.status.name(), "faulted");
+    assert!(s.faults_expected);
+    assert!(s.problems.iter().all(|p| p.kind == "missing_commands"), "{:?}", s.problems);
+    assert!(s.missing_commands > 0, "some legs missed a tick");
+    assert!(s.distance_m > 0.9, "walked {} m", s.distance_m);
+    assert_eq!(s.log_sha256, runs[1].log_sha256);
 }

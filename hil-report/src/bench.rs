@@ -270,7 +270,11 @@ fn mit_lockstep(p: &Plan, opts: &BenchOptions) -> Result<Value, HilError> {
             out: dir.clone(),
             ..RunOptions::default()
         };
-        let mut master = Some(MitMaster::new(&cfg, GAINS));
+        let mut master = Some(MitMaster::new(
+            &cfg.legs,
+            cfg.bus.settings.mit_ranges,
+            GAINS,
+        ));
         let t0 = Instant::now();
         let outcome = run::run_over(&cfg, &ro, &mut |_, _| {
             master

@@ -42,8 +42,9 @@ fn an_overloaded_layout_is_refused_before_the_run_naming_bus_and_load() {
             let err = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
             assert!(
-                err.contains(&format!("bus {bus} would carry legs {legs} of the hil profile at 2000 Hz: "))
-                    && err.contains("% worst-case load of 1000 kbit/s (limit 75 %)")
+                err.contains(&format!(
+                    "bus {bus} would carry legs {legs} of the hil profile at 2000 Hz: "
+                )) && err.contains("% worst-case load of 1000 kbit/s (limit 75 %)")
                     && err.contains("--transport"),
                 "{args:?}: {err}"
             );

@@ -111,6 +111,35 @@ fn the_pypi_mit_client_drives_every_joint_over_virtual_can() {
         }
     }
     assert_eq!(compared, (CYCLES - 1) * JOINTS * 3);
+    // actuators.csv: the master's side, what each joint was told.
+    let (ah, arows) = csv(&out.join("actuators.csv"));
+    assert_eq!((ah.len(), arows.len()), (1 + JOINTS * 9, CYCLES));
+    let acol = |n: String| {
+        ah.iter()
+            .position(|h| *h == n)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    for j in 1..=JOINTS {
+        let (kp, kd, on) = (
+            acol(format!("joint{j}_kp")),
+            acol(format!("joint{j}_kd")),
+            acol(format!("joint{j}_enabled")),
+        );
+        for (k, row) in arows.iter().enumerate().take(CYCLES - 2) {
+            assert!(
+                (row[kp] - 2500.0).abs() <= 5000.0 / 4095.0,
+                "cycle {k}, joint {j}: kp {}",
+                row[kp]
+            );
+            assert!(
+                (row[kd] - 60.0).abs() <= 100.0 / 4095.0,
+                "cycle {k}, joint {j}: kd {}",
+                row[kd]
+            );
+            assert_eq!(row[on], 1.0, "cycle {k}, joint {j} enabled");
+        }
+        assert_eq!(arows[CYCLES - 1][on], 0.0, "joint {j} disabled at the end");
+    }
     // Held by the actuators until disabled, then no torque.
     let last = &cycles[CYCLES - 1];
     assert!((0..JOINTS).all(|j| last[j][2].as_f64().unwrap().abs() <= count[2]));

@@ -20,7 +20,7 @@ pub const PROFILE: Profile = Profile {
             legs.first().map(|c| c.force_lsb).unwrap_or_default(),
         ))
     },
-    traffic: crate::transport::layout::HIL,
+    traffic: super::traffic::HIL,
 };
 
 /// The plant's end of the protocol.

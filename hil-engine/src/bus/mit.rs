@@ -15,8 +15,8 @@
 //! they answer it, and counted as a rejected frame: a frame not 8 bytes
 //! long, a command out of motor mode, an identifier no joint has.
 
+use super::traffic::{NodeIds, Traffic, MAX_NODES};
 use super::{BusProfile, LegCommand, Profile, Record, Settings};
-use crate::transport::layout::{NodeIds, Traffic, MAX_NODES};
 use plant::Plant;
 use protocol::mit::{self, Ranges, Request, SetPoint, State};
 use protocol::CanFrame;
@@ -272,6 +272,26 @@ impl BusProfile for Mit {
 
     fn inner_loop(&self) -> bool {
         true
+    }
+
+    fn actuator_columns(&self) -> Vec<String> {
+        let names = [
+            "p_des", "v_des", "kp", "kd", "t_ff", "enabled", "p", "v", "t",
+        ];
+        (1..=self.joints.len())
+            .flat_map(|j| names.iter().map(move |n| format!("joint{j}_{n}")))
+            .collect()
+    }
+
+    fn actuator_row(&self, out: &mut Vec<f64>) {
+        for j in &self.joints {
+            match j.set {
+                Some(s) => out.extend([s.p, s.v, s.kp, s.kd, s.t].map(f64::from)),
+                None => out.extend([f64::NAN; 5]),
+            }
+            out.push(f64::from(u8::from(j.enabled)));
+            out.extend([j.state.p, j.state.v, j.state.t].map(f64::from));
+        }
     }
 
     /// `kp (p_des - p) + kd (v_des - v) + t_ff`, clamped to +-T_MAX, for

@@ -11,6 +11,7 @@
 
 pub mod hexapod;
 pub mod mit;
+pub mod traffic;
 
 use controller::config::LegConfig;
 use plant::Plant;
@@ -129,6 +130,12 @@ pub trait BusProfile {
     fn torque(&mut self, _leg: usize, _plant: &Plant) -> Option<[f64; 2]> {
         None
     }
+    /// The columns of `actuators.csv` (empty: no actuators of its own, no file).
+    fn actuator_columns(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// This tick's row of `actuators.csv`, a value per column (NaN: empty).
+    fn actuator_row(&self, _out: &mut Vec<f64>) {}
 }
 
 /// The profiles' own settings (`[bus]`).
@@ -146,7 +153,7 @@ pub struct Settings {
     /// Its damping under `damp` (`bus.mit_damp_kd`) [N m s/rad].
     pub mit_damp_kd: f32,
     /// Each joint's CAN identifier (`bus.mit_ids`; none: leg n's hip 2n - 1, knee 2n).
-    pub mit_ids: crate::transport::layout::NodeIds,
+    pub mit_ids: traffic::NodeIds,
 }
 
 impl Default for Settings {
@@ -157,7 +164,7 @@ impl Default for Settings {
             mit_timeout_s: 0.0,
             mit_on_timeout: mit::OnTimeout::Zero,
             mit_damp_kd: 20.0,
-            mit_ids: crate::transport::layout::NodeIds::NONE,
+            mit_ids: traffic::NodeIds::NONE,
         }
     }
 }
@@ -170,7 +177,7 @@ pub struct Profile {
     /// The plant's end for a run of these legs.
     pub new: fn(&[LegConfig], &Settings) -> Box<dyn BusProfile>,
     /// Its frames on a bus layout: their legs, a bus's load.
-    pub traffic: crate::transport::layout::Traffic,
+    pub traffic: traffic::Traffic,
 }
 
 impl std::fmt::Debug for Profile {
@@ -365,7 +372,7 @@ pub struct PlantNode {
     /// What it saw and sent.
     pub rec: Record,
     /// Its frames on a bus layout.
-    pub traffic: crate::transport::layout::Traffic,
+    pub traffic: traffic::Traffic,
 }
 
 impl PlantNode {
@@ -374,12 +381,12 @@ impl PlantNode {
         Self {
             profile,
             rec: Record::new(n),
-            traffic: crate::transport::layout::HIL,
+            traffic: traffic::HIL,
         }
     }
 
     /// The same node, its frames routed as `traffic` says.
-    pub fn carrying(self, traffic: crate::transport::layout::Traffic) -> Self {
+    pub fn carrying(self, traffic: traffic::Traffic) -> Self {
         Self { traffic, ..self }
     }
 
@@ -398,6 +405,16 @@ impl PlantNode {
     /// Whether the actuators run a loop of their own ([`BusProfile::inner_loop`]).
     pub fn inner_loop(&self) -> bool {
         self.profile.inner_loop()
+    }
+
+    /// The columns of `actuators.csv` ([`BusProfile::actuator_columns`]).
+    pub fn actuator_columns(&self) -> Vec<String> {
+        self.profile.actuator_columns()
+    }
+
+    /// This tick's row of `actuators.csv` ([`BusProfile::actuator_row`]).
+    pub fn actuator_row(&self, out: &mut Vec<f64>) {
+        self.profile.actuator_row(out)
     }
 
     /// The torques of leg `leg` for the next plant step ([`BusProfile::torque`]).

@@ -201,8 +201,8 @@ fn mit_ids(
     text: &str,
     legs: usize,
     master: u16,
-) -> Result<crate::transport::layout::NodeIds, ConfigError> {
-    use crate::transport::layout::NodeIds;
+) -> Result<crate::bus::traffic::NodeIds, ConfigError> {
+    use crate::bus::traffic::NodeIds;
     if text.trim().is_empty() {
         return Ok(NodeIds::NONE);
     }

@@ -3,6 +3,7 @@
 //! -l), `plant.csv` (one leg at the plant rate, on request) and the run
 //! statistics behind `summary.json`.
 
+pub mod actuators;
 pub mod candump;
 pub mod columns;
 pub mod csv;

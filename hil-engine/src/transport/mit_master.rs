@@ -8,7 +8,7 @@
 //! lockstep walk with it; it is no part of a run of `hil plant`.
 
 use super::{LinkError, LinkStats, Port, PortInfo};
-use crate::config::RunConfig;
+use controller::config::LegConfig;
 use controller::kinematics::joint_reference;
 use controller::trajectory::Planner;
 use protocol::mit::{self, Command, Ranges, Request, SetPoint};
@@ -33,17 +33,18 @@ pub struct MitMaster {
 }
 
 impl MitMaster {
-    /// A master for the run of `cfg` with PD gains `gains` (kp, kd).
-    pub fn new(cfg: &RunConfig, gains: (f32, f32)) -> Self {
+    /// A master for the walk of `legs` on actuators of ranges `ranges`
+    /// (a run's `cfg.legs` and `cfg.bus.settings.mit_ranges`), with PD
+    /// gains `gains` (kp, kd).
+    pub fn new(legs: &[LegConfig], ranges: Ranges, gains: (f32, f32)) -> Self {
         Self {
-            ranges: cfg.bus.settings.mit_ranges,
+            ranges,
             gains,
-            planners: cfg
-                .legs
+            planners: legs
                 .iter()
                 .map(|c| (Planner::new(c), c.link_lengths))
                 .collect(),
-            refs: vec![([0.0; 2], [0.0; 2]); cfg.legs.len()],
+            refs: vec![([0.0; 2], [0.0; 2]); legs.len()],
             zero: None,
             queue: Vec::new(),
             stats: LinkStats::default(),

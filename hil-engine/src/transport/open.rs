@@ -45,7 +45,7 @@ pub struct OpenRequest<'a> {
     /// Where the peers' logs go (`controller.log`, `qemu.log`).
     pub out: &'a Path,
     /// Whose frames a `can:` layout routes (the bus profile's).
-    pub traffic: super::layout::Traffic,
+    pub traffic: crate::bus::traffic::Traffic,
 }
 
 /// An open link and what its kind offers beyond a [`Port`].

@@ -34,6 +34,8 @@ pub struct Sinks {
     pub bus: CandumpWriter,
     /// `plant.csv`, when `run.plant_log` names a leg.
     pub plant: Option<crate::log::plant::PlantLog>,
+    /// `actuators.csv`, when the profile has actuators of its own and rows are logged.
+    pub actuators: Option<crate::log::actuators::ActuatorLog>,
 }
 
 /// What the loop reports when it ends.

@@ -155,6 +155,11 @@ impl<'a> TickEngine<'a> {
             &node.rec.cmds,
             &mut self.clock,
         )?;
+        if let Some(a) = &mut sinks.actuators {
+            if k.is_multiple_of(self.cfg.run.log_rate) {
+                a.row(t, |v| node.actuator_row(v))?;
+            }
+        }
         for (i, c) in node.rec.cmds.iter().enumerate() {
             plant.set_torque_command(i, c.tau);
         }
