@@ -273,7 +273,11 @@ fn lost_frames_on_the_mit_bus_are_injected_deterministically() {
     // Expected faults: the missing commands are the run's one problem.
     assert_eq!(s.status.name(), "faulted");
     assert!(s.faults_expected);
-    assert!(s.problems.iter().all(|p| p.kind == "missing_commands"), "{:?}", s.problems);
+    assert!(
+        s.problems.iter().all(|p| p.kind == "missing_commands"),
+        "{:?}",
+        s.problems
+    );
     assert!(s.missing_commands > 0, "some legs missed a tick");
     assert!(s.distance_m > 0.9, "walked {} m", s.distance_m);
     assert_eq!(s.log_sha256, runs[1].log_sha256);

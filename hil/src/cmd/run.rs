@@ -30,7 +30,8 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
         stop: Some(crate::interrupt::flag()),
         notify: Some({
             let profile = cfg.bus.profile.name;
-            std::sync::Arc::new(move |e| tell(e, !spawn_controllers, profile))
+            let lockstep = cfg.run.mode == hil_engine::config::Mode::Lockstep;
+            std::sync::Arc::new(move |e| tell(e, !spawn_controllers, profile, lockstep))
         }),
     };
     tell_log_size(&cfg, args.quiet);
@@ -89,13 +90,17 @@ fn tell_log_size(cfg: &hil_engine::config::RunConfig, quiet: bool) {
 
 /// Prints what the run waits for; `by_hand`: the controllers are started
 /// by the user (`hil plant`), who is told when they have all answered.
-fn tell(e: Event, by_hand: bool, profile: &str) {
+fn tell(e: Event, by_hand: bool, profile: &str, lockstep: bool) {
     let actuators = profile != hil_engine::bus::PROFILES[0].name;
     match e {
         Event::WaitingForControllers { peer, legs } if actuators => eprintln!(
-            "hil plant: serving {} {profile} actuators (nodes 1-{}) on {peer}; the run starts at the master's first frame (no time limit unless --connect-timeout; Ctrl-C stops)",
+            "hil plant: serving {} {profile} actuators on {peer}; {}",
             2 * legs,
-            2 * legs
+            if lockstep {
+                "the run starts at the master's first frame (no time limit unless --connect-timeout; Ctrl-C stops)"
+            } else {
+                "in real time the run starts now: a cycle without its commands counts them missing"
+            }
         ),
         Event::WaitingForControllers { peer, legs } => eprintln!(
             "hil plant: serving on {peer}; waiting for {legs} legs (no time limit unless --connect-timeout; Ctrl-C stops). Start the controllers with\n  hil controller --transport {peer} --legs 1-{legs}"
