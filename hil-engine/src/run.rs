@@ -260,9 +260,16 @@ pub fn initial_plant(cfg: &RunConfig) -> Result<plant::Plant, HilError> {
 pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
     // Before the run folder is made (a transport of the caller's own, given
     // to `run_over`, is the caller's to check).
-    check_transport(&cfg.run.transport)?;
-    check_profile(cfg, opts)?;
+    check(cfg, opts)?;
     run_over(cfg, opts, &mut open_link)
+}
+
+/// What [`run`] refuses before anything is made (exit status 2): a
+/// transport this host cannot open, a bus profile the transport cannot
+/// carry. A caller may ask first, before it prints anything about the run.
+pub fn check(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
+    check_transport(&cfg.run.transport)?;
+    check_profile(cfg, opts)
 }
 
 /// The leg controllers this program hosts or starts speak the `hil`

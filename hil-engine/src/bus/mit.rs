@@ -143,7 +143,8 @@ impl Mit {
             ranges: s.mit_ranges,
             master: s.mit_master_id,
             joints: vec![Joint::default(); 2 * legs],
-            timeout_ticks: (s.mit_timeout_s * cycle_hz).ceil() as u32,
+            // Whole ticks, not one more for a product's rounding (0.05 s x 200 Hz).
+            timeout_ticks: (s.mit_timeout_s * cycle_hz - 1e-9).ceil().max(0.0) as u32,
             on_timeout: s.mit_on_timeout,
             damp_kd: s.mit_damp_kd,
             ids: s.mit_ids,

@@ -34,6 +34,8 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
             std::sync::Arc::new(move |e| tell(e, !spawn_controllers, profile, lockstep))
         }),
     };
+    // A refusal comes before anything is said about the run.
+    run::check(&cfg, &opts)?;
     tell_log_size(&cfg, args.quiet);
     let outcome = run::run(&cfg, &opts)?;
     crate::progress::clear();
