@@ -82,29 +82,35 @@ def main():
     drain = threading.Thread(target=lambda: said.extend(plant.stderr), daemon=True)
     drain.start()
 
-    # A drive type whose readings the client does not mirror
-    # (AXIS_DIRECTION 1), with the plant's ranges.
-    joints = []
-    for j in range(1, 2 * legs + 1):
-        m = lib.CanMotorController(a.can, motor_id=j, motor_type="AK80_6_V2", socket_timeout=60)
-        p, v, t = bus["mit_p_max_rad"], bus["mit_v_max_rad_s"], bus["mit_t_max_nm"]
-        m.change_motor_constants(-p, p, -v, v, 0.0, bus["mit_kp_max"], 0.0, bus["mit_kd_max"], -t, t)
-        joints.append(m)
+    try:
+        # A drive type whose readings the client does not mirror
+        # (AXIS_DIRECTION 1), with the plant's ranges.
+        # Each joint's identifier: bus.mit_ids, else leg n's hip 2n - 1, knee 2n.
+        listed = [int(x) for x in bus.get("mit_ids", "").split(",") if x.strip()]
+        ids = listed or list(range(1, 2 * legs + 1))
+        joints = []
+        for j in ids:
+            m = lib.CanMotorController(a.can, motor_id=j, motor_type="AK80_6_V2", socket_timeout=60)
+            p, v, t = bus["mit_p_max_rad"], bus["mit_v_max_rad_s"], bus["mit_t_max_nm"]
+            m.change_motor_constants(-p, p, -v, v, 0.0, bus["mit_kp_max"], 0.0, bus["mit_kd_max"], -t, t)
+            joints.append(m)
 
-    zero = plan[0]
-    for k, row in enumerate(plan):
-        if k == 0:
-            for m in joints:
-                if m.enable_motor() is None:
-                    plant.kill()
-                    sys.exit(f"walk.py: joint {m.motor_id}: enabling failed")
-        for j, m in enumerate(joints):
-            leg, n = divmod(j, 2)
-            col = 1 + 4 * leg
-            p_des = row[col + n] - zero[col + n]
-            if m.send_rad_command(p_des, row[col + 2 + n], a.kp, a.kd, 0.0) is None:
-                plant.kill()
-                sys.exit(f"walk.py: cycle {k}, joint {m.motor_id}: no reply")
+        zero = plan[0]
+        for k, row in enumerate(plan):
+            if k == 0:
+                for m in joints:
+                    if m.enable_motor() is None:
+                        sys.exit(f"walk.py: joint {m.motor_id}: enabling failed")
+            for j, m in enumerate(joints):
+                leg, n = divmod(j, 2)
+                col = 1 + 4 * leg
+                p_des = row[col + n] - zero[col + n]
+                if m.send_rad_command(p_des, row[col + 2 + n], a.kp, a.kd, 0.0) is None:
+                    sys.exit(f"walk.py: cycle {k}, joint {m.motor_id}: no reply")
+    except BaseException:
+        # A client that fails leaves no plant waiting for it.
+        plant.kill()
+        raise
     code = plant.wait(timeout=600)
     drain.join(timeout=5)
     sys.stderr.write("".join(said))

@@ -291,7 +291,7 @@ impl<P: Port> FaultInjector<P> {
 impl<P: Port> Port for FaultInjector<P> {
     fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
         self.tick = tick;
-        self.armed |= (self.traffic.opens_walk)(frames);
+        self.armed |= (self.traffic.opens_walk)(tick, frames);
         if !self.armed {
             return self.inner.send(tick, frames);
         }

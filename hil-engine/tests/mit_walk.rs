@@ -114,8 +114,21 @@ fn a_silent_master_times_the_actuators_out_by_the_policy() {
         let csv = std::fs::read_to_string(out.join("ticks.csv")).unwrap();
         let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
         let c = header.iter().position(|h| *h == "leg1_tau1").unwrap();
+        let v = header.iter().position(|h| *h == "leg1_theta1_dot").unwrap();
         let row: Vec<&str> = csv.lines().nth(1 + 250).unwrap().split(',').collect();
         torques.push(row[c].parse::<f64>().unwrap());
+        if policy == "damp" {
+            // kd 20 against the joint's rate: a brake.
+            let (tau, rate) = (torques[2], row[v].parse::<f64>().unwrap());
+            assert!(
+                rate.abs() > 0.01 && tau * rate < 0.0,
+                "damp: {tau} N m at {rate} rad/s"
+            );
+            assert!(
+                (tau + 20.0 * rate).abs() < 0.5 * (20.0 * rate).abs(),
+                "damp: {tau} N m at {rate} rad/s"
+            );
+        }
     }
     let [zero, hold, damp] = torques[..] else {
         unreachable!()
@@ -281,4 +294,19 @@ fn lost_frames_on_the_mit_bus_are_injected_deterministically() {
     assert!(s.missing_commands > 0, "some legs missed a tick");
     assert!(s.distance_m > 0.9, "walked {} m", s.distance_m);
     assert_eq!(s.log_sha256, runs[1].log_sha256);
+    // Tick 0 enables and zeroes: spared by the faults, every joint is on.
+    let a = std::fs::read_to_string(dir.join("mit-loss-0/actuators.csv")).unwrap();
+    let header: Vec<&str> = a.lines().next().unwrap().split(',').collect();
+    let last: Vec<&str> = a.lines().last().unwrap().split(',').collect();
+    for j in 1..=12 {
+        let c = header
+            .iter()
+            .position(|h| *h == format!("joint{j}_enabled"))
+            .unwrap();
+        assert_eq!(
+            last[c].parse::<f64>(),
+            Ok(1.0),
+            "joint {j} in motor mode at the end"
+        );
+    }
 }

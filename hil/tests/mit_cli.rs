@@ -48,6 +48,25 @@ fn budget_chooses_the_fastest_cycle_under_the_load_limit() {
     let (code, _, err) = hil(&["budget", "--profile", "mit", "--set", "bus.cycle_hz=300"]);
     assert_eq!(code, 2);
     assert!(err.contains("divides the plant rate 20000 Hz"), "{err}");
+    // A plant rate whose period is not exact in binary (1 / 25 kHz).
+    let (code, out, err) = hil(&[
+        "budget",
+        "--profile",
+        "mit",
+        "--set",
+        "controller.plant_rate_hz=25000",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("master cycle 200 Hz") && out.contains("125 plant steps per cycle"),
+        "{out}"
+    );
+    let (code, _, err) = hil(&["budget", "--profile", "mit", "--set", "bus.mit_master_id=3"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("bus.mit_master_id") && err.contains("an identifier no joint listens on"),
+        "{err}"
+    );
     let (code, _, err) = hil(&["budget", "--set", "bus.cycle_hz=1000"]);
     assert_eq!(code, 2);
     assert!(

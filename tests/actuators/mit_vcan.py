@@ -46,29 +46,34 @@ else:
 drain = threading.Thread(target=lambda: lines.extend(plant.stderr), daemon=True)
 drain.start()
 
-motors = []
-for j in range(1, 13):
-    m = lib.CanMotorController("vxcan0", motor_id=j, motor_type="AK80_6_V2", socket_timeout=30)
-    m.change_motor_constants(-P, P, -V, V, 0.0, KP_MAX, 0.0, KD_MAX, -T, T)
-    motors.append(m)
+try:
+    motors = []
+    for j in range(1, 13):
+        m = lib.CanMotorController("vxcan0", motor_id=j, motor_type="AK80_6_V2", socket_timeout=30)
+        m.change_motor_constants(-P, P, -V, V, 0.0, KP_MAX, 0.0, KD_MAX, -T, T)
+        motors.append(m)
 
-readback = []
-for k in range(cycles):
-    row = []
-    if k == 0:
-        motors[0].send_rad_command(0.0, 0.0, KP, KD, 0.0)
+    readback = []
+    for k in range(cycles):
+        row = []
+        if k == 0:
+            motors[0].send_rad_command(0.0, 0.0, KP, KD, 0.0)
+            for m in motors:
+                if m.enable_motor() is None:
+                    sys.exit(f"joint {m.motor_id}: enable failed")
         for m in motors:
-            if m.enable_motor() is None:
-                sys.exit(f"joint {m.motor_id}: enable failed")
-    for m in motors:
-        if k == cycles - 2:
-            state = m.disable_motor()
-        else:
-            state = m.send_rad_command(0.0, 0.0, KP, KD, 0.0)
-        if state is None:
-            sys.exit(f"cycle {k}, joint {m.motor_id}: no reply")
-        row.append(list(state))
-    readback.append(row)
+            if k == cycles - 2:
+                state = m.disable_motor()
+            else:
+                state = m.send_rad_command(0.0, 0.0, KP, KD, 0.0)
+            if state is None:
+                sys.exit(f"cycle {k}, joint {m.motor_id}: no reply")
+            row.append(list(state))
+        readback.append(row)
+except BaseException:
+    # A client that fails leaves no plant waiting for it.
+    plant.kill()
+    raise
 code = plant.wait(timeout=120)
 drain.join(timeout=5)
 sys.stderr.write("".join(lines))

@@ -55,8 +55,10 @@ if [ "$VM_HOST_ROOT" = 1 ]; then
     mkdir -p "/host$VM_GUEST_OUT" 2>/dev/null
     out=$(mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144,cache=none vmout "/host$VM_GUEST_OUT" 2>&1) ||
         setup_failed "mount 9p share at /host$VM_GUEST_OUT: $out"
-    # On the share, so that host-set times compare with host-set times.
-    touch "/host$VM_GUEST_OUT/.vm-payload-start"
+    # On the share, so that host-set times compare with host-set times;
+    # named for this run, as other VMs may share the same folder.
+    STAMP=".vm-payload-start-$(cat /proc/sys/kernel/random/uuid)"
+    touch "/host$VM_GUEST_OUT/$STAMP"
     trace "mount the host's root"
 elif [ -n "$VM_GUEST_OUT" ]; then
     mkdir -p "$VM_GUEST_OUT"
@@ -89,9 +91,9 @@ wait $out_pid $err_pid
 echo "VM-PAYLOAD-END uptime=$(uptime_s)"
 if [ "$VM_HOST_ROOT" = 1 ]; then
     sync
-    (cd "/host$VM_GUEST_OUT" && find . \( -name target -o -name .git -o -name .venv \) -prune -o -type f -newer .vm-payload-start -print | sort | while read -r f; do
+    (cd "/host$VM_GUEST_OUT" && find . \( -name target -o -name .git -o -name .venv \) -prune -o -type f -newer "$STAMP" ! -name '.vm-payload-start-*' -print | sort | while read -r f; do
         echo "VM-FILE| $(sha256sum "$f" | cut -d' ' -f1) $(stat -c %s "$f") $f"
-    done; rm -f .vm-payload-start)
+    done; rm -f "$STAMP")
 elif [ -n "$VM_GUEST_OUT" ]; then
     sync
     (cd "$VM_GUEST_OUT" && find . -type f | sort | while read -r f; do

@@ -47,8 +47,9 @@ pub const TRAFFIC: Traffic = Traffic {
     ids: NodeIds::NONE,
     load: |legs, cycle_hz| mit::load(2 * u32::from(legs), cycle_hz, BUS_BITRATE_BPS),
     is_command: |f| f.raw_id() > 0 && matches!(mit::parse(f.payload()), Ok(Request::Command(_))),
-    // No handshake: the walk begins with the first tick.
-    opens_walk: |_| true,
+    // No handshake, but tick 0's frames enable and zero the joints: the
+    // walk, and fault injection, begin with tick 1.
+    opens_walk: |k, _| k > 0,
 };
 
 /// The bit rate the layout's loads are reckoned at [bit/s].
@@ -82,7 +83,9 @@ struct Joint {
     state: State,
     /// The torque it applies [N m].
     tau: f64,
-    /// Ticks in a row closed without its command.
+    /// A frame of 8 bytes to it arrived this tick (any: a command, enter, exit, zero).
+    heard: bool,
+    /// Ticks in a row closed without a frame to it.
     silent: u32,
     /// It applied the timeout policy and has heard no command since.
     timed_out: bool,
@@ -151,14 +154,15 @@ impl Mit {
         }
     }
 
-    /// Counts the ticks each enabled joint went without a command; one
+    /// Counts the ticks each enabled joint went without a frame; one
     /// silent for the timeout applies the policy, reported at tick `k`.
     fn watch(&mut self, k: u32, rec: &mut Record) {
         if self.timeout_ticks == 0 {
             return;
         }
         for (j, joint) in self.joints.iter_mut().enumerate() {
-            joint.silent = if joint.got { 0 } else { joint.silent + 1 };
+            // Any frame resets a drive's timeout, as the firmware's does.
+            joint.silent = if joint.heard { 0 } else { joint.silent + 1 };
             if !joint.enabled || joint.timed_out || joint.silent < self.timeout_ticks {
                 continue;
             }
@@ -198,6 +202,7 @@ impl BusProfile for Mit {
             let (p, v) = Self::sense(plant, j);
             let joint = &mut self.joints[j];
             joint.got = false;
+            joint.heard = false;
             joint.angle = p;
             joint.state = State {
                 p: (p - joint.zero) as f32,
@@ -224,6 +229,7 @@ impl BusProfile for Mit {
         };
         let r = self.ranges;
         let joint = &mut self.joints[j];
+        joint.heard = true;
         match req {
             Request::Enter => joint.enabled = true,
             Request::Exit => {

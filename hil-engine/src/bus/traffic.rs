@@ -70,9 +70,10 @@ pub struct Traffic {
     pub load: fn(legs: u8, cycle_hz: f64) -> f64,
     /// Whether a frame carries a command to the plant.
     pub is_command: fn(&CanFrame) -> bool,
-    /// Whether the plant's frames of a tick show the walk has begun (the
-    /// handshake before it is never a target of fault injection).
-    pub opens_walk: fn(&[CanFrame]) -> bool,
+    /// Whether tick `k`, opening with the plant's `frames`, shows the walk
+    /// has begun (the handshake before it is never a target of fault
+    /// injection).
+    pub opens_walk: fn(k: u32, frames: &[CanFrame]) -> bool,
 }
 
 impl Traffic {
@@ -113,7 +114,7 @@ pub const HIL: Traffic = Traffic {
             Ok((protocol::Function::Command, _))
         )
     },
-    opens_walk: |frames| {
+    opens_walk: |_, frames| {
         frames.iter().any(|f| {
             protocol::id::unpack(f.raw_id()) == Ok((protocol::Function::Sync, protocol::PLANT))
         })

@@ -204,6 +204,13 @@ fn mit_ids(
 ) -> Result<crate::bus::traffic::NodeIds, ConfigError> {
     use crate::bus::traffic::NodeIds;
     if text.trim().is_empty() {
+        if (1..=2 * legs as u16).contains(&master) {
+            return Err(ConfigError::value(
+                "bus.mit_master_id",
+                master,
+                format!("an identifier no joint listens on (the joints are 1..={}; bus.mit_ids moves them)", 2 * legs),
+            ));
+        }
         return Ok(NodeIds::NONE);
     }
     let bad = |why: String| ConfigError::value("bus.mit_ids", format!("{text:?}"), why);
@@ -312,10 +319,10 @@ fn master_cycle(
         }
         return Ok(control);
     }
-    let plant_hz = 1.0 / model.dt();
+    let plant_hz = model.plant.rate_hz;
+    let whole = |x: f64| (x - x.round()).abs() < 1e-9;
     if given != 0.0 {
-        let steps = plant_hz / given;
-        if (steps - steps.round()).abs() > 1e-9 {
+        if !whole(plant_hz / given) {
             return Err(ConfigError::value(
                 "bus.cycle_hz",
                 given,
@@ -328,19 +335,28 @@ fn master_cycle(
             .map_err(|m| ConfigError::conflict("bus.cycle_hz", m))?;
         return Ok(given);
     }
-    let first = (plant_hz / control).ceil().max(1.0) as u64;
-    (first..=plant_hz as u64)
-        .map(|steps| plant_hz / steps as f64)
-        .find(|f| f.fract() == 0.0 && plan.check(*f).is_ok())
-        .ok_or_else(|| {
-            ConfigError::conflict(
-                "bus.cycle_hz",
-                format!(
-                    "no cycle of at least 1 Hz keeps every bus under the load limit: {}",
-                    plan.check(1.0).unwrap_err()
-                ),
-            )
-        })
+    // Candidates: plant_hz / steps for whole steps, from the control rate
+    // down to 1 Hz; the first whole-Hz one under the load limit.
+    let first = (plant_hz / control - 1e-9).ceil().max(1.0) as u64;
+    let mut over = None;
+    for steps in first..=(plant_hz.floor() as u64).max(first) {
+        let f = (plant_hz / steps as f64 * 1e6).round() / 1e6;
+        if !whole(f) || f < 1.0 {
+            continue;
+        }
+        let f = f.round();
+        match plan.check(f) {
+            Ok(()) => return Ok(f),
+            Err(m) => over = Some(m),
+        }
+    }
+    Err(ConfigError::conflict(
+        "bus.cycle_hz",
+        match over {
+            Some(m) => format!("no whole-Hz cycle keeps every bus under the load limit; the slowest tried: {m}"),
+            None => format!("no whole-Hz rate of at least 1 Hz divides the plant rate {plant_hz} Hz into whole steps; give bus.cycle_hz"),
+        },
+    ))
 }
 
 fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {

@@ -202,4 +202,23 @@ mod tests {
         assert_eq!(p.buses_of(&hb), 3..4);
         assert_eq!(leg_list(&[1, 3, 5]), "1,3,5");
     }
+
+    #[test]
+    fn mit_frames_go_on_their_joints_bus() {
+        use crate::bus::traffic::NodeIds;
+        let p = BusPlan::new(&names(6), 6)
+            .unwrap()
+            .carrying(crate::bus::mit::TRAFFIC);
+        // Joint 5 is leg 3's hip: its command and its reply (first byte 5).
+        let cmd = CanFrame::new(5, &[0; 8]).unwrap();
+        let reply = CanFrame::new(0, &[5, 0, 0, 0, 0, 0]).unwrap();
+        assert_eq!((p.buses_of(&cmd), p.buses_of(&reply)), (2..3, 2..3));
+        // A joint no leg has: every bus, as a frame naming no leg.
+        assert_eq!(p.buses_of(&CanFrame::new(40, &[0; 8]).unwrap()), 0..6);
+        let ids: Vec<u16> = (0..12).map(|j| 100 + j).collect();
+        let p = p.carrying(crate::bus::mit::TRAFFIC.with_ids(NodeIds::new(&ids).unwrap()));
+        let cmd = CanFrame::new(111, &[0; 8]).unwrap();
+        let reply = CanFrame::new(0, &[111, 0, 0, 0, 0, 0]).unwrap();
+        assert_eq!((p.buses_of(&cmd), p.buses_of(&reply)), (5..6, 5..6));
+    }
 }

@@ -30,6 +30,8 @@ pub struct MitMaster {
     stats: LinkStats,
     /// Replies received.
     pub replies: u64,
+    /// The last tick a cycle was sent for.
+    cycled: Option<u32>,
 }
 
 impl MitMaster {
@@ -49,6 +51,7 @@ impl MitMaster {
             queue: Vec::new(),
             stats: LinkStats::default(),
             replies: 0,
+            cycled: None,
         }
     }
 
@@ -96,8 +99,10 @@ impl MitMaster {
 
 impl Port for MitMaster {
     fn send(&mut self, tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
-        if frames.is_empty() {
-            // A cycle opens: the actuators speak only when spoken to.
+        if self.cycled.is_none_or(|c| c < tick) {
+            // A cycle opens with the tick's first send (the actuators speak
+            // only when spoken to; replies may come with it, delayed).
+            self.cycled = Some(tick);
             self.cycle(tick);
         }
         for f in frames {

@@ -120,6 +120,9 @@ fn ticks(
             deadline = w.timeout.map_or(far, |t| Instant::now() + t);
         }
         let mut heard = false;
+        // The master is there once a frame to one of the plant's nodes came
+        // (it was answered or commanded), not at a stranger's frame.
+        let mut met = false;
         let withheld_before = port.info().withheld_commands;
         // Commands withheld by fault injection this tick will not come: the
         // wait ends as soon as every leg answered or had its command
@@ -128,7 +131,7 @@ fn ticks(
         while !node.complete() && node.answered() as u64 + withheld(port) < node.legs() as u64 {
             eng.got.clear();
             let until = match waiting {
-                Some(w) if !heard => {
+                Some(w) if !met => {
                     if w.stop
                         .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
                     {
@@ -162,7 +165,8 @@ fn ticks(
             if empty && (port.info().quiescent || Instant::now() >= deadline) {
                 break;
             }
-            if heard && waiting.is_some() && deadline > Instant::now() + per_tick {
+            met |= !eng.replies.is_empty() || node.any_command();
+            if met && waiting.is_some() && deadline > Instant::now() + per_tick {
                 // The master is there: the rest of its tick as any other.
                 deadline = Instant::now() + per_tick;
             }

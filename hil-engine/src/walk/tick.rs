@@ -98,7 +98,8 @@ impl<'a> TickEngine<'a> {
 
     /// As [`TickEngine::take`] for frames read after the tick's deadline:
     /// every frame is logged, but command frames are not applied (their
-    /// tick missed them); returns how many were dropped.
+    /// tick missed them) unless the profile's actuators have a loop of
+    /// their own (they answer and take them); returns how many were late.
     pub fn take_late(
         &mut self,
         k: u32,
@@ -109,12 +110,17 @@ impl<'a> TickEngine<'a> {
         log_frames(bus, t, &self.plan, &self.got)?;
         let mut dropped = 0;
         self.replies.clear();
+        // Actuators of their own answer and take a command whenever it
+        // comes, as a drive does; it is still counted late.
+        let answers = node.inner_loop();
         for f in &self.got {
             if node.is_command(f) {
                 dropped += 1;
-            } else {
-                node.on_frame(k, f, &mut self.replies);
+                if !answers {
+                    continue;
+                }
             }
+            node.on_frame(k, f, &mut self.replies);
         }
         log_frames(bus, t, &self.plan, &self.replies)?;
         Ok(dropped)
