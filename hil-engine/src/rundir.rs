@@ -16,6 +16,7 @@ pub const OWNED: &[&str] = &[
     "ticks.schema.json",
     "run.mcap",
     "plant.csv",
+    "actuators.csv",
     "bus.log",
     "faults.csv",
     "controller.log",
@@ -37,18 +38,16 @@ pub enum Prepared {
     Reused,
 }
 
-/// Checks `out` and makes it ready: refuses a file, a folder that cannot be
-/// written, and a non-empty folder that is not a run folder (unless
-/// `force`); removes the files an earlier run left. Exit status 2 on
-/// refusal, and nothing is left behind.
-pub fn prepare(out: &Path, force: bool) -> Result<Prepared, HilError> {
+/// Refuses, without touching anything, an `out` that [`prepare`] would
+/// refuse for what it is: a file, or a non-empty folder that is not a run
+/// folder (unless `force`). A caller may ask before it says anything of
+/// the run.
+pub fn check(out: &Path, force: bool) -> Result<(), HilError> {
     let shown = out.display();
-    let created = match std::fs::metadata(out) {
-        Ok(m) if !m.is_dir() => {
-            return Err(HilError::BadInput(format!(
-                "--out {shown}: is a file, not a folder"
-            )))
-        }
+    match std::fs::metadata(out) {
+        Ok(m) if !m.is_dir() => Err(HilError::BadInput(format!(
+            "--out {shown}: is a file, not a folder"
+        ))),
         Ok(_) => {
             let entries: Vec<String> = std::fs::read_dir(out)
                 .map_err(|e| HilError::BadInput(format!("--out {shown}: cannot be read: {e}")))?
@@ -66,14 +65,25 @@ pub fn prepare(out: &Path, force: bool) -> Result<Prepared, HilError> {
                     if entries.len() > 5 { ", ..." } else { "" }
                 )));
             }
-            false
+            Ok(())
         }
-        Err(_) => {
-            std::fs::create_dir_all(out).map_err(|e| {
-                HilError::BadInput(format!("--out {shown}: cannot be created: {e}"))
-            })?;
-            true
-        }
+        Err(_) => Ok(()),
+    }
+}
+
+/// Checks `out` and makes it ready: refuses a file, a folder that cannot be
+/// written, and a non-empty folder that is not a run folder (unless
+/// `force`); removes the files an earlier run left. Exit status 2 on
+/// refusal, and nothing is left behind.
+pub fn prepare(out: &Path, force: bool) -> Result<Prepared, HilError> {
+    let shown = out.display();
+    check(out, force)?;
+    let created = if out.is_dir() {
+        false
+    } else {
+        std::fs::create_dir_all(out)
+            .map_err(|e| HilError::BadInput(format!("--out {shown}: cannot be created: {e}")))?;
+        true
     };
     // Writable? (A read-only folder fails here, not half-way through the run.)
     let probe = out.join(".hil-write-test");
@@ -186,13 +196,16 @@ mod tests {
         assert_eq!(prepare(&base, false).unwrap(), Prepared::Created);
         abandon(&base, Prepared::Created);
         assert!(!base.exists());
-        // An earlier run's files are removed; the user's own file stays.
+        // An earlier run's files are removed (an MIT run's actuators.csv
+        // too); the user's own file stays.
         std::fs::create_dir_all(base.join("plots")).unwrap();
+        std::fs::write(base.join("actuators.csv"), b"t\n").unwrap();
         for f in ["run.json", "faults.csv", "controller.log", "notes.txt"] {
             std::fs::write(base.join(f), "x").unwrap();
         }
         assert_eq!(prepare(&base, false).unwrap(), Prepared::Reused);
         assert!(!base.join("faults.csv").exists() && !base.join("plots").exists());
+        assert!(!base.join("actuators.csv").exists());
         assert!(base.join("notes.txt").exists());
         // Not a run folder: refused, untouched, unless forced.
         std::fs::remove_file(base.join("run.json")).ok();

@@ -54,6 +54,9 @@ pub enum Command {
     /// Run plant and controllers together over a transport (the main job).
     Run(RunArgs),
     /// Run only the plant side, talking to controllers over --transport.
+    #[command(mut_arg("transport", |a| a.help(
+        "The bus to the controllers (or, with --profile mit, your master): pty, qemu, serial:PATH or can:IFACE[,IFACE...] (run.transport; required here: the default, inproc, is `hil run`'s)"
+    )))]
     Plant(RunArgs),
     /// Run only the leg controllers (host build of the firmware) over --transport.
     Controller(controller::Args),

@@ -36,6 +36,7 @@ pub fn run(args: &RunArgs, spawn_controllers: bool) -> Result<(), HilError> {
     };
     // A refusal comes before anything is said about the run.
     run::check(&cfg, &opts)?;
+    hil_engine::rundir::check(&opts.out, opts.force)?;
     tell_log_size(&cfg, args.quiet);
     let outcome = run::run(&cfg, &opts)?;
     crate::progress::clear();
@@ -214,7 +215,12 @@ fn write_summary(
             )?;
         }
     }
-    writeln!(out, "ticks.csv sha256 {}", s.log_sha256)?;
+    if s.log_sha256.is_empty() {
+        // No ticks.csv (--log mcap or none): the rows' own hash.
+        writeln!(out, "no ticks.csv; rows hash {}", s.rows_hash)?;
+    } else {
+        writeln!(out, "ticks.csv sha256 {}", s.log_sha256)?;
+    }
     match &s.firmware {
         None => {}
         Some(Firmware::Error { error }) => writeln!(out, "firmware figures unavailable: {error}")?,

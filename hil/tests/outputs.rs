@@ -1,0 +1,61 @@
+//! What the outputs say of themselves (issue 35, item 9 in part): a bad
+//! `--out` is refused before anything is said of the run; a run without
+//! ticks.csv prints no empty hash line; `hil plant --help` does not offer
+//! the in-process default that `hil plant` refuses.
+
+mod common;
+
+#[test]
+fn a_bad_out_is_refused_before_the_logs_are_announced() {
+    let dir = common::scratch("outputs-file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("a-file");
+    std::fs::write(&file, b"mine").unwrap();
+    let out = common::hil(&["run", "--out", file.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("is a file, not a folder"), "{err}");
+    assert!(!err.contains("logs expected"), "{err}");
+    assert_eq!(std::fs::read(&file).unwrap(), b"mine");
+}
+
+#[test]
+fn a_run_without_ticks_csv_prints_its_rows_hash_not_an_empty_sha() {
+    let dir = common::scratch("outputs-mcap");
+    let out = common::hil(&[
+        "run",
+        "--log",
+        "mcap",
+        "--duration",
+        "0.05",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!text.contains("ticks.csv sha256"), "{text}");
+    let hash = common::summary(&dir)["rows_hash"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        text.contains(&format!("no ticks.csv; rows hash {hash}")),
+        "{text}"
+    );
+}
+
+#[test]
+fn plant_help_names_the_buses_it_takes() {
+    let out = common::hil(&["plant", "--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("--transport"))
+        .unwrap();
+    assert!(!line.contains("default inproc"), "{line}");
+    assert!(line.contains("pty, qemu, serial:PATH or can:"), "{line}");
+}
