@@ -59,3 +59,49 @@ fn plant_help_names_the_buses_it_takes() {
     assert!(!line.contains("default inproc"), "{line}");
     assert!(line.contains("pty, qemu, serial:PATH or can:"), "{line}");
 }
+
+/// `--out` naming a file, and a JUnit report that cannot be written, are
+/// refused before any work, exit 2 with a sentence, in every command.
+#[test]
+fn every_command_refuses_an_unusable_output_before_its_work() {
+    let dir = common::scratch("outputs-paths");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("a-file");
+    std::fs::write(&file, b"mine").unwrap();
+    let f = file.to_str().unwrap();
+    let junit = file.join("report.xml");
+    let scenarios = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios");
+    for (args, says) in [
+        (
+            vec!["reproduce", "--out", f],
+            format!("--out {f}: is a file, not a folder"),
+        ),
+        (
+            vec![
+                "sweep",
+                "--quiet",
+                "--out",
+                f,
+                "--set-grid",
+                "locomotion.duty_factor=[0.5,0.6]",
+                "--duration",
+                "0.25",
+            ],
+            format!("--out {f}: is a file, not a folder"),
+        ),
+        (
+            vec!["test", scenarios, "--junit", junit.to_str().unwrap()],
+            "--junit".to_string(),
+        ),
+    ] {
+        let out = common::hil(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(&says), "{args:?}: {err}");
+        assert!(
+            !String::from_utf8_lossy(&out.stdout).contains("passed"),
+            "{args:?} ran first"
+        );
+    }
+    assert_eq!(std::fs::read(&file).unwrap(), b"mine");
+}

@@ -89,3 +89,73 @@ pub enum Command {
     /// Write every leg's joint references at every tick (CSV) for a controller of your own (docs/ACTUATORS.md).
     Plan(plan::Args),
 }
+
+/// Refuses an output folder before any work (exit status 2), making
+/// nothing: a file, a folder that cannot be written, or a path below a
+/// file. `flag` names it in the message.
+pub fn out_folder(flag: &str, dir: &std::path::Path) -> Result<(), HilError> {
+    let shown = dir.display();
+    if dir.is_dir() {
+        let probe = dir.join(".hil-write-test");
+        std::fs::write(&probe, b"")
+            .map_err(|e| HilError::BadInput(format!("{flag} {shown}: cannot be written: {e}")))?;
+        let _ = std::fs::remove_file(&probe);
+        return Ok(());
+    }
+    if dir.exists() {
+        return Err(HilError::BadInput(format!(
+            "{flag} {shown}: is a file, not a folder"
+        )));
+    }
+    // To be made by the work: no file may stand where a folder must.
+    if let Some(file) = dir
+        .ancestors()
+        .skip(1)
+        .find(|a| a.exists())
+        .filter(|a| !a.is_dir())
+    {
+        return Err(HilError::BadInput(format!(
+            "{flag} {shown}: cannot be created: {} is a file",
+            file.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses an output file before any work (exit status 2), leaving
+/// nothing behind: a folder, a file that cannot be written, or a path
+/// below a file.
+pub fn out_file(flag: &str, path: &std::path::Path) -> Result<(), HilError> {
+    let shown = path.display();
+    if path.is_dir() {
+        return Err(HilError::BadInput(format!(
+            "{flag} {shown}: is a folder, not a file"
+        )));
+    }
+    if let Some(file) = path
+        .ancestors()
+        .skip(1)
+        .find(|a| a.exists())
+        .filter(|a| !a.is_dir())
+    {
+        return Err(HilError::BadInput(format!(
+            "{flag} {shown}: cannot be written: {} is a file",
+            file.display()
+        )));
+    }
+    let parent_exists = path
+        .parent()
+        .is_none_or(|p| p.as_os_str().is_empty() || p.is_dir());
+    if parent_exists {
+        let existed = path.exists();
+        std::fs::OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(path)
+            .map_err(|e| HilError::BadInput(format!("{flag} {shown}: cannot be written: {e}")))?;
+        if !existed {
+            let _ = std::fs::remove_file(path);
+        }
+    }
+    Ok(())
+}

@@ -22,6 +22,7 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(2, |n| n.get()),
     };
+    super::out_folder("--out", &args.out)?;
     let r = reproduce(&ReproduceOptions {
         out: args.out.clone(),
         threads,

@@ -197,6 +197,7 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         None => {
             let sweep = args.run.sweep()?;
             let opts = args.run.options()?;
+            super::out_folder("--out", &opts.out)?;
             let r = sweep::run_sweep(&sweep, &opts)?;
             say(format!(
                 "{} points in the sweep, {} in this shard: {} run now, {} already done; {} rows not completed; table {}",

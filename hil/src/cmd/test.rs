@@ -46,6 +46,10 @@ pub fn run(args: &Args) -> Result<(), HilError> {
     if args.jobs == Some(0) {
         return Err(HilError::BadInput("--jobs 0: at least one".into()));
     }
+    if let Some(j) = &args.junit {
+        // Before any scenario runs, not after all of them.
+        super::out_file("--junit", j)?;
+    }
     let started = Instant::now();
     let scenarios = match scenario::load_all(&args.paths) {
         Ok(s) => s,
