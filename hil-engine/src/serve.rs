@@ -18,6 +18,20 @@ pub enum ServeEnd {
     Closed(String),
 }
 
+impl std::fmt::Display for ServeEnd {
+    /// How the serving ended, in words: the plant's end of a run is the
+    /// ordinary end, not a crash (the run's folder holds its outcome).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::PlantQuiet => f.write_str("the plant went quiet: its run is over (its summary.json has the outcome)"),
+            Self::Closed(why) => write!(
+                f,
+                "the plant closed the link: its run is over (its summary.json has the outcome; the link said: {why})"
+            ),
+        }
+    }
+}
+
 /// Serves frames: every received frame goes to the nodes; their replies go
 /// back in one send per received burst. Waits up to `first_timeout` for the
 /// plant's first frame and `idle_timeout` between frames after that.

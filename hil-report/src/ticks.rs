@@ -71,8 +71,17 @@ impl Ticks {
     /// Like [`Ticks::read`], keeping every `stride`-th row (rows 0, stride, ...).
     pub fn read_every(path: &Path, stride: usize) -> Result<Self, TicksError> {
         let file = Self::file_of(path);
-        let f = std::fs::File::open(&file)
-            .map_err(|e| TicksError::Io(format!("{}: {e}", file.display())))?;
+        let f = std::fs::File::open(&file).map_err(|e| {
+            if path.is_dir() && !file.exists() && path.join("run.mcap").exists() {
+                // A run that logged run.mcap alone (--log mcap).
+                TicksError::Io(format!(
+                    "{}: no ticks.csv: this run wrote run.mcap only (run.log = \"mcap\"); run it again with --log csv or --log csv,mcap, or open run.mcap in Foxglove or PlotJuggler",
+                    path.display()
+                ))
+            } else {
+                TicksError::Io(format!("{}: {e}", file.display()))
+            }
+        })?;
         Self::from_reader(std::io::BufReader::with_capacity(1 << 20, f), stride).map_err(
             |e| match e {
                 TicksError::NoHeader(_) => TicksError::NoHeader(file.display().to_string()),
@@ -186,13 +195,23 @@ impl Ticks {
         self.col(&columns::leg_name(i, c))
     }
 
+    /// The closest name (a misspelling), then names that contain it or
+    /// end as it does.
     fn similar(&self, name: &str) -> Vec<String> {
         let tail = name.rsplit('_').next().unwrap_or(name);
-        self.header
-            .iter()
-            .filter(|h| h.contains(name) || (!tail.is_empty() && h.ends_with(tail)))
+        let closest =
+            hil_engine::config::keys::closest(name, self.header.iter().map(String::as_str));
+        closest
+            .into_iter()
+            .chain(
+                self.header
+                    .iter()
+                    .map(String::as_str)
+                    .filter(|h| h.contains(name) || (!tail.is_empty() && h.ends_with(tail)))
+                    .filter(|h| Some(*h) != closest),
+            )
             .take(5)
-            .cloned()
+            .map(str::to_string)
             .collect()
     }
 }

@@ -220,16 +220,27 @@ fn a_controller_started_10_s_after_the_plant_walks_as_in_process() {
         .arg("controller")
         .args(&args)
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let status = plant.wait().unwrap();
     let mut rest = String::new();
     std::io::Read::read_to_string(&mut err, &mut rest).unwrap();
+    // The controller ends by itself once the plant has gone (within its
+    // idle timeout); a kill only if it hangs.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while controller.try_wait().unwrap().is_none() && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
     let _ = controller.kill();
     let _ = controller.wait();
+    let mut told = String::new();
+    std::io::Read::read_to_string(controller.stderr.as_mut().unwrap(), &mut told).unwrap();
     assert!(status.success(), "{said}{rest}");
     assert!(rest.contains("all 6 legs answered"), "{rest}");
+    // The ordinary end in words, not a debug print of an error.
+    assert!(told.contains("hil controller: done: the plant"), "{told}");
+    assert!(!told.contains("Closed("), "{told}");
     assert_eq!(common::summary(&dir)["log_sha256"], want);
 }
 

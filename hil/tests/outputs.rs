@@ -105,3 +105,26 @@ fn every_command_refuses_an_unusable_output_before_its_work() {
     }
     assert_eq!(std::fs::read(&file).unwrap(), b"mine");
 }
+
+/// `hil plot` on a misspelt column names the closest one; on a run that
+/// wrote run.mcap alone it says so instead of "No such file".
+#[test]
+fn plot_names_the_closest_column_and_an_mcap_only_run() {
+    let dir = common::scratch("outputs-plot");
+    let d = dir.to_str().unwrap();
+    let out = common::hil(&["run", "--duration", "0.05", "--out", d]);
+    assert!(out.status.success());
+    let out = common::hil(&["plot", d, "--signal", "leg1_thta1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("did you mean leg1_theta1"), "{err}");
+    let out = common::hil(&["run", "--duration", "0.05", "--log", "mcap", "--out", d]);
+    assert!(out.status.success());
+    let out = common::hil(&["plot", d, "--signal", "leg1_theta1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("this run wrote run.mcap only") && !err.contains("No such file"),
+        "{err}"
+    );
+}

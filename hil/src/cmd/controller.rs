@@ -41,6 +41,6 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         }
     });
     let end = serve_controllers(&cfg, &legs, Some(&notify))?;
-    eprintln!("hil controller: stopped: {end:?}");
+    eprintln!("hil controller: done: {end}");
     Ok(())
 }
