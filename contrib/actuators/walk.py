@@ -27,10 +27,10 @@ import os
 import subprocess
 import sys
 import tempfile
-import threading
 import tomllib
 
 import motor_driver.canmotorlib as lib
+from hil_plant import Plant
 
 
 def main():
@@ -70,17 +70,7 @@ def main():
     # The plant zeroes at once; the client's 1.5 s pause for a real drive is
     # a module setting, not its code.
     lib.set_zero_sleep = 0.0
-    plant = subprocess.Popen([a.hil, "plant", *common, "--out", a.out, "--force"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    said = []
-    for line in plant.stderr:
-        said.append(line)
-        if line.startswith("hil plant: serving"):
-            break
-    else:
-        sys.exit("walk.py: hil plant ended before it served:\n" + "".join(said))
-    drain = threading.Thread(target=lambda: said.extend(plant.stderr), daemon=True)
-    drain.start()
+    plant = Plant([a.hil, "plant", *common, "--out", a.out, "--force"])
 
     try:
         # A drive type whose readings the client does not mirror
@@ -111,12 +101,8 @@ def main():
         # A client that fails leaves no plant waiting for it.
         plant.kill()
         raise
-    code = plant.wait(timeout=600)
-    drain.join(timeout=5)
-    sys.stderr.write("".join(said))
-    sys.stdout.write(plant.stdout.read())
+    code = plant.finish(timeout=600, summary_to=sys.stdout)
     sys.exit(f"walk.py: hil plant exited {code}" if code else 0)
-
 
 if __name__ == "__main__":
     main()

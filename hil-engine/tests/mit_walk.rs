@@ -16,6 +16,19 @@ fn config(sets: &[&str]) -> hil_engine::config::RunConfig {
     hil_engine::config::build(doc).expect("the configuration builds")
 }
 
+/// A run of `cfg` with the in-process MIT master, gains [`GAINS`].
+fn walk(cfg: &hil_engine::config::RunConfig, opts: &RunOptions) -> hil_engine::run::RunOutcome {
+    let mut master = Some(MitMaster::new(
+        &cfg.legs,
+        cfg.bus.settings.mit_ranges,
+        GAINS,
+    ));
+    run_over(cfg, opts, &mut |_, _| {
+        Ok(Link::of(Box::new(master.take().expect("opened once"))))
+    })
+    .expect("the run runs")
+}
+
 #[test]
 fn the_robot_walks_on_the_plan_through_mit_actuators() {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
@@ -34,15 +47,7 @@ fn the_robot_walks_on_the_plan_through_mit_actuators() {
         "run.log=\"none\"",
         "bus.profile=\"mit\"",
     ]);
-    let mut master = Some(MitMaster::new(
-        &cfg.legs,
-        cfg.bus.settings.mit_ranges,
-        GAINS,
-    ));
-    let mit = run_over(&cfg, &opts("mit-walk"), &mut |_, _| {
-        Ok(Link::of(Box::new(master.take().expect("opened once"))))
-    })
-    .expect("the run runs");
+    let mit = walk(&cfg, &opts("mit-walk"));
     assert!(mit.failure.is_none(), "{:?}", mit.failure);
     let s = &mit.summary;
     eprintln!(
@@ -83,15 +88,7 @@ fn a_silent_master_times_the_actuators_out_by_the_policy() {
             force: true,
             ..Default::default()
         };
-        let mut master = Some(MitMaster::new(
-            &cfg.legs,
-            cfg.bus.settings.mit_ranges,
-            GAINS,
-        ));
-        let o = run_over(&cfg, &opts, &mut |_, _| {
-            Ok(Link::of(Box::new(master.take().expect("opened once"))))
-        })
-        .expect("the run runs");
+        let o = walk(&cfg, &opts);
         let s = &o.summary;
         assert_eq!(s.status.name(), "faulted", "{policy}: {:?}", s.problems);
         let p: Vec<_> = s
@@ -158,15 +155,7 @@ fn the_mit_walk_runs_in_real_time() {
         force: true,
         ..Default::default()
     };
-    let mut master = Some(MitMaster::new(
-        &cfg.legs,
-        cfg.bus.settings.mit_ranges,
-        GAINS,
-    ));
-    let o = run_over(&cfg, &opts, &mut |_, _| {
-        Ok(Link::of(Box::new(master.take().expect("opened once"))))
-    })
-    .expect("the run runs");
+    let o = walk(&cfg, &opts);
     let s = &o.summary;
     assert!(o.failure.is_none(), "{:?}", o.failure);
     assert_eq!(s.status.name(), "completed", "{:?}", s.problems);
@@ -270,15 +259,7 @@ fn lost_frames_on_the_mit_bus_are_injected_deterministically() {
             force: true,
             ..Default::default()
         };
-        let mut master = Some(MitMaster::new(
-            &cfg.legs,
-            cfg.bus.settings.mit_ranges,
-            GAINS,
-        ));
-        let o = run_over(&cfg, &opts, &mut |_, _| {
-            Ok(Link::of(Box::new(master.take().expect("opened once"))))
-        })
-        .expect("the run runs");
+        let o = walk(&cfg, &opts);
         assert!(o.failure.is_none(), "{:?}", o.failure);
         runs.push(o.summary);
     }

@@ -16,11 +16,13 @@ client makes itself and whose reply it does not return).
 """
 
 import json
-import subprocess
+import os
 import sys
-import threading
 
 import motor_driver.canmotorlib as lib
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "contrib", "actuators"))
+from hil_plant import Plant  # noqa: E402  (the project's own helper, beside walk.py)
 
 out, cycle_hz, cycles = sys.argv[1], float(sys.argv[2]), int(sys.argv[3])
 # The plant zeroes at once; the client's 1.5 s pause for a real drive is a
@@ -31,20 +33,10 @@ lib.set_zero_sleep = 0.0
 P, V, T, KP_MAX, KD_MAX = 12.5, 50.0, 400.0, 5000.0, 100.0
 KP, KD = 2500.0, 60.0
 
-plant = subprocess.Popen(
+plant = Plant(
     ["hil", "plant", "--profile", "mit", "--transport", "can:vxcan1",
      "--set", f"bus.cycle_hz={cycle_hz}", "--duration", str(cycles / cycle_hz),
-     "--out", out, "--force"],
-    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-lines = []
-for line in plant.stderr:
-    lines.append(line)
-    if line.startswith("hil plant: serving"):
-        break
-else:
-    sys.exit("hil plant ended before it served: " + "".join(lines))
-drain = threading.Thread(target=lambda: lines.extend(plant.stderr), daemon=True)
-drain.start()
+     "--out", out, "--force"])
 
 try:
     motors = []
@@ -74,10 +66,7 @@ except BaseException:
     # A client that fails leaves no plant waiting for it.
     plant.kill()
     raise
-code = plant.wait(timeout=120)
-drain.join(timeout=5)
-sys.stderr.write("".join(lines))
-sys.stderr.write(plant.stdout.read())
+code = plant.finish(timeout=120)
 with open(f"{out}/readback.json", "w") as f:
     json.dump({"cycles": readback}, f)
 sys.exit(f"hil plant exited {code}" if code else 0)
