@@ -305,11 +305,12 @@ impl BusProfile for Mit {
     /// each joint of `leg` in motor mode with a set point; else 0.
     fn torque(&mut self, leg: usize, plant: &Plant) -> Option<[f64; 2]> {
         let t_max = f64::from(self.ranges.t_max);
+        // The leg's sensor once for both joints (this runs at every plant step).
+        let (angle, rate) = plant.encoder(leg);
         let mut tau = [0.0; 2];
         for (k, t) in tau.iter_mut().enumerate() {
-            let j = 2 * leg + k;
-            let (p, v) = Self::sense(plant, j);
-            let joint = &mut self.joints[j];
+            let (p, v) = (angle[k], rate[k]);
+            let joint = &mut self.joints[2 * leg + k];
             *t = match (joint.enabled, joint.set) {
                 (true, Some(s)) => {
                     let e = f64::from(s.p) - (p - joint.zero);

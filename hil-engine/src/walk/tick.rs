@@ -166,10 +166,13 @@ impl<'a> TickEngine<'a> {
                 a.row(t, |v| node.actuator_row(v))?;
             }
         }
-        for (i, c) in node.rec.cmds.iter().enumerate() {
-            plant.set_torque_command(i, c.tau);
-        }
+        // Actuators of their own set the torque at every step below.
         let inner = node.inner_loop();
+        if !inner {
+            for (i, c) in node.rec.cmds.iter().enumerate() {
+                plant.set_torque_command(i, c.tau);
+            }
+        }
         for _ in 0..self.steps {
             if inner {
                 for i in 0..node.legs() {
