@@ -92,6 +92,8 @@ pub enum ConfigError {
         /// What was found (a TOML type name).
         found: String,
     },
+    /// A `[scenario]` section: a scenario file given as a configuration.
+    ScenarioFile,
     /// A section nobody reads.
     UnknownSection {
         /// The section.
@@ -180,6 +182,9 @@ impl fmt::Display for ConfigError {
                     "`{section}` must be a section ([{section}]), found {found}"
                 )
             }
+            Self::ScenarioFile => f.write_str(
+                "a [scenario] section: this is a scenario file; run it with `hil test FILE` (which also checks its expectations); --config takes a configuration without [scenario]",
+            ),
             Self::UnknownSection {
                 section,
                 suggestion,

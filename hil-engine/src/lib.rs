@@ -27,6 +27,7 @@ mod record;
 pub mod run;
 pub mod rundir;
 mod serve;
+pub mod source;
 mod spell;
 pub mod summary;
 pub mod transport;

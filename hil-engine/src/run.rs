@@ -391,10 +391,20 @@ pub fn run_over(
         RowLogs::open(&formats, &ctx, inline, cfg.run.log_rate, &mut bus)?
     };
     let plant_log = match cfg.run.plant_log {
-        Some(leg) => Some(crate::log::plant::PlantLog::create(
-            &opts.out.join("plant.csv"),
-            usize::from(leg) - 1,
-        )?),
+        Some(leg) => {
+            let schema = opts.out.join("plant.schema.json");
+            std::fs::write(
+                &schema,
+                serde_json::to_string_pretty(&crate::log::plant::schema_json(leg))
+                    .unwrap_or_default()
+                    + "\n",
+            )
+            .map_err(|e| HilError::io(schema.display().to_string(), e))?;
+            Some(crate::log::plant::PlantLog::create(
+                &opts.out.join("plant.csv"),
+                usize::from(leg) - 1,
+            )?)
+        }
         None => None,
     };
     let mut sinks = Sinks {
@@ -609,10 +619,7 @@ fn write_config(out: &Path, cfg: &RunConfig) -> Result<(), HilError> {
     );
     std::fs::write(&path, text).map_err(|e| HilError::io(path.display().to_string(), e))?;
     let path = out.join("resolved.toml");
-    let text = format!(
-        "# Every key with the value this run used, given or default (hil config show prints them with their meaning).\n{}",
-        toml::to_string(&crate::config::resolved(cfg)).unwrap_or_default()
-    );
+    let text = crate::config::show::render(cfg, crate::config::show::Header::Run);
     std::fs::write(&path, text).map_err(|e| HilError::io(path.display().to_string(), e))
 }
 
@@ -743,6 +750,7 @@ fn summarize(
         log: String::new(),
         log_rate: 1,
         rows_hash: String::new(),
+        source: crate::source::get().clone(),
         realtime: None,
         faults_injected: None,
         reconfigurations: None,

@@ -16,6 +16,7 @@ pub const OWNED: &[&str] = &[
     "ticks.schema.json",
     "run.mcap",
     "plant.csv",
+    "plant.schema.json",
     "actuators.csv",
     "bus.log",
     "faults.csv",
@@ -131,13 +132,14 @@ pub fn abandon(out: &Path, prepared: Prepared) {
     }
 }
 
-/// Writes `run.json`: the version, the command line and the start time.
+/// Writes `run.json`: the version and source, the command line and the start time.
 pub fn write_marker(out: &Path) -> Result<(), HilError> {
     let now = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
     let v = serde_json::json!({
         "hil_version": env!("CARGO_PKG_VERSION"),
+        "source": crate::source::get(),
         "command_line": std::env::args().collect::<Vec<_>>(),
         "start_time_utc": utc(now),
         "start_time_unix_s": now,

@@ -374,6 +374,9 @@ pub struct Summary {
     /// bits, an f32 widened to f64, an integer as is), 16 hex digits.
     #[serde(default)]
     pub rows_hash: String,
+    /// The program that ran it: version, git commit, dirty flag.
+    #[serde(default)]
+    pub source: crate::source::Source,
     /// Real-time figures (real-time runs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub realtime: Option<Realtime>,
@@ -462,6 +465,7 @@ impl Default for Summary {
             log: String::new(),
             log_rate: 1,
             rows_hash: String::new(),
+            source: crate::source::get().clone(),
             realtime: None,
             faults_injected: None,
             reconfigurations: None,

@@ -253,5 +253,13 @@ fn the_resolved_configuration_builds_the_same_model() {
     changed.set("plant.coulomb_friction", 0.6).unwrap();
     changed.set("ground.damping_y", 1234.0).unwrap();
     let text = toml::to_string(&resolved(&changed)).unwrap();
-    assert_eq!(from_toml(&text).unwrap(), changed, "{text}");
+    // With a soil, [ground] holds the soil's numbers (the values the run
+    // uses): the same ground, and the model differs only in the [ground]
+    // numbers the soil overrides.
+    let back = from_toml(&text).unwrap();
+    assert_eq!(back.ground_params(), changed.ground_params(), "{text}");
+    assert_ne!(back.ground, changed.ground, "[ground] shows sand's numbers");
+    let mut same = back.clone();
+    same.ground = changed.ground.clone();
+    assert_eq!(same, changed, "{text}");
 }

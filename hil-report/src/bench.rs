@@ -17,7 +17,7 @@ use hil_engine::summary::Summary;
 use hil_engine::HilError;
 use serde_json::{json, Value};
 use std::hint::black_box;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 use toml::Table;
 use workload::{standing_plant, ControllerWorkload};
@@ -320,7 +320,12 @@ fn realtime(transport: &str, seconds: f64, opts: &BenchOptions, dir: &str) -> Va
             r["status"] = json!(s.status.name());
             r
         }
-        Err(e) => json!({"transport": transport, "simulated_s": seconds, "error": e.to_string()}),
+        Err(e) => json!({
+            "transport": transport,
+            "simulated_s": seconds,
+            "error": e.to_string(),
+            "run_folder": opts.scratch.join(dir).display().to_string(),
+        }),
     }
 }
 
@@ -405,6 +410,33 @@ fn mujoco_version(python: &std::path::Path) -> Value {
         })
 }
 
+/// Removes the scratch folder but for the run folders of the real-time runs
+/// that failed (their error names the folder: it must still be there).
+fn keep_failed(scratch: &Path, runs: &[&Value]) {
+    let failed: Vec<&str> = runs
+        .iter()
+        .filter(|r| r.get("error").is_some())
+        .filter_map(|r| r["run_folder"].as_str())
+        .collect();
+    if failed.is_empty() {
+        let _ = std::fs::remove_dir_all(scratch);
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(scratch) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if !failed.iter().any(|f| Path::new(f) == p) {
+            let _ = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+        }
+    }
+}
+
 /// Measures everything; the report as one JSON object.
 pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
     let p = Plan::of(opts.short);
@@ -435,7 +467,7 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Value, HilError> {
     }
     let pty = realtime("pty", p.realtime_s, opts, "pty");
     let can = vcan(p.realtime_s, opts);
-    let _ = std::fs::remove_dir_all(&opts.scratch);
+    keep_failed(&opts.scratch, &[&pty, &can]);
     Ok(json!({
         "short": opts.short,
         "machine": {
@@ -676,7 +708,27 @@ fn realtime_line(name: &str, v: &Value) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::median;
+    use super::{keep_failed, median};
+    use serde_json::json;
+
+    #[test]
+    fn a_failed_runs_folder_outlives_the_scratch_its_error_names() {
+        let scratch = std::env::temp_dir().join(format!("bench-keep-{}", std::process::id()));
+        for d in ["pty", "vcan", "walk0"] {
+            std::fs::create_dir_all(scratch.join(d)).unwrap();
+        }
+        let pty = scratch.join("pty").display().to_string();
+        let failed = json!({"error": format!("run faulted; logs in {pty}"), "run_folder": pty});
+        let fine = json!({"status": "completed"});
+        keep_failed(&scratch, &[&failed, &fine]);
+        assert!(
+            scratch.join("pty").is_dir(),
+            "the failed run's folder is kept"
+        );
+        assert!(!scratch.join("vcan").exists() && !scratch.join("walk0").exists());
+        keep_failed(&scratch, &[&fine]);
+        assert!(!scratch.exists(), "nothing failed: all removed");
+    }
 
     #[test]
     fn median_of_odd_even_and_empty() {

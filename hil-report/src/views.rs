@@ -83,8 +83,22 @@ pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
         req.labels.clone()
     };
     let one_run = runs.len() == 1;
-    let mut panels = Vec::new();
+    // One axis per unit: a panel whose columns have several units becomes
+    // one panel per unit, in the order the units first appear.
+    let mut by_unit: Vec<Vec<String>> = Vec::new();
     for cols in req.panels.iter().filter(|p| !p.is_empty()) {
+        let mut units: Vec<&str> = Vec::new();
+        for c in cols {
+            if !units.contains(&unit_of(c)) {
+                units.push(unit_of(c));
+            }
+        }
+        for u in units {
+            by_unit.push(cols.iter().filter(|c| unit_of(c) == u).cloned().collect());
+        }
+    }
+    let mut panels = Vec::new();
+    for cols in &by_unit {
         let mut lines = Vec::new();
         let mut diffs = Vec::new();
         for (k, (run, name)) in runs.iter().zip(&names).enumerate() {
@@ -107,15 +121,10 @@ pub fn plot_signals(req: &PlotRequest) -> Result<Vec<PathBuf>, HilError> {
                 }
             }
         }
-        let y_label = if cols.len() == 1 {
-            label(&cols[0])
-        } else {
-            let units: Vec<&str> = cols.iter().map(|c| unit_of(c)).collect();
-            match units.iter().all(|u| *u == units[0]) {
-                true if !units[0].is_empty() => format!("[{}]", units[0]),
-                true => String::new(),
-                false => format!("[{}]", units.join(", ")),
-            }
+        let y_label = match (cols.len(), unit_of(&cols[0])) {
+            (1, _) => label(&cols[0]),
+            (_, "") => String::new(),
+            (_, u) => format!("[{u}]"),
         };
         panels.push(Panel::new(y_label.clone(), lines));
         if req.diff {

@@ -1,7 +1,11 @@
-//! What the outputs say of themselves (issue 35, item 9 in part): a bad
-//! `--out` is refused before anything is said of the run; a run without
-//! ticks.csv prints no empty hash line; `hil plant --help` does not offer
-//! the in-process default that `hil plant` refuses.
+//! What the outputs say of themselves (issue 35): a bad `--out` is refused
+//! before anything is said of the run; a run without ticks.csv prints no
+//! empty hash line; `hil plant --help` does not offer the in-process
+//! default that `hil plant` refuses; resolved.toml holds the ground numbers
+//! a soil sets; every file names the source it was built from; plant.csv
+//! has ticks.csv's names, a schema and times without float noise; a plot
+//! gives each unit its own axis; the messages of a misspelt sweep key, a
+//! scenario given as a config and a scenario with several bad checks.
 
 mod common;
 
@@ -127,4 +131,268 @@ fn plot_names_the_closest_column_and_an_mcap_only_run() {
         err.contains("this run wrote run.mcap only") && !err.contains("No such file"),
         "{err}"
     );
+}
+
+/// The table of `text` (a resolved.toml or `hil config show`), parsed.
+fn toml_of(text: &str) -> toml::Table {
+    text.parse().expect("valid TOML")
+}
+
+#[test]
+fn resolved_toml_holds_the_ground_numbers_a_soil_sets() {
+    let dir = common::scratch("outputs-soil");
+    common::run(&dir, &["--duration", "0.05", "--set", "plant.soil=sand"]);
+    let text = std::fs::read_to_string(dir.join("resolved.toml")).unwrap();
+    let shown = common::hil(&["config", "show", "--set", "plant.soil=sand"]);
+    let shown = String::from_utf8_lossy(&shown.stdout).to_string();
+    for text in [&text, &shown] {
+        let t = toml_of(text);
+        let sand = t["soil"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["name"].as_str() == Some("sand"))
+            .unwrap();
+        let g = t["ground"].as_table().unwrap();
+        for (key, soil_key) in [
+            ("stiffness_x", "k_x"),
+            ("stiffness_y", "k_y"),
+            ("damping_x", "b_x"),
+            ("damping_y", "b_y"),
+        ] {
+            assert_eq!(
+                g[key].as_float(),
+                sand[soil_key].as_float(),
+                "ground.{key} is sand's {soil_key}"
+            );
+        }
+        // Compact clay's (the default [ground]) is not what the run used.
+        assert_ne!(g["stiffness_x"].as_float(), Some(1_302_152.0));
+        assert!(
+            text.contains("set by plant.soil = \"sand\""),
+            "says which key set them"
+        );
+    }
+    // Without a soil, a linear ground's "eq13" damping tells its number.
+    let out = common::hil(&["config", "show", "--set", "plant.ground_model=linear"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .take_while(|l| !l.starts_with("damping_x ="))
+        .last()
+        .unwrap();
+    assert!(
+        line.contains("the value used: ") && line.contains("N s/m") && line.contains("eq. (13)"),
+        "{line}"
+    );
+}
+
+/// What git says of the checkout the tests run in: (commit, dirty).
+fn git_source() -> (Option<String>, Option<bool>) {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .arg("--no-optional-locks")
+            .arg("-C")
+            .arg(root)
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let commit = git(&["rev-parse", "HEAD"]);
+    let dirty = commit
+        .as_ref()
+        .and(git(&["status", "--porcelain", "--untracked-files=no"]))
+        .map(|s| !s.is_empty());
+    (commit, dirty)
+}
+
+#[test]
+fn every_file_of_a_run_names_the_source_it_was_built_from() {
+    let (commit, dirty) = git_source();
+    let dir = common::scratch("outputs-source");
+    let s = common::run(&dir, &["--duration", "0.05", "--log", "csv,mcap"]);
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    for src in [&run["source"], &s["source"]] {
+        assert_eq!(src["version"], concat!("hil ", env!("CARGO_PKG_VERSION")));
+        assert_eq!(src["git_commit"].as_str(), commit.as_deref(), "{src}");
+        // The flag is the build's; the tests build from this checkout as it is.
+        assert_eq!(src["git_dirty"].as_bool(), dirty, "{src}");
+    }
+    // run.mcap's header record: its library string, as any reader shows it.
+    let mcap = std::fs::read(dir.join("run.mcap")).unwrap();
+    let want = match &commit {
+        Some(c) => format!("(git {c}"),
+        None => "(not built from a git checkout)".into(),
+    };
+    assert!(
+        mcap.windows(want.len()).any(|w| w == want.as_bytes()),
+        "run.mcap's header names {want}"
+    );
+    let v = common::hil(&["--version"]);
+    assert!(String::from_utf8_lossy(&v.stdout).contains(&want), "{v:?}");
+    // The JUnit report's properties.
+    let sc = dir.join("one.toml");
+    std::fs::write(
+        &sc,
+        "[run]\nduration_s = 0.05\n[scenario]\ndescription = \"x\"\nexpect = [\"ticks == 100\"]\n",
+    )
+    .unwrap();
+    let junit = dir.join("junit.xml");
+    let out = common::hil(&[
+        "test",
+        sc.to_str().unwrap(),
+        "--out",
+        dir.join("t").to_str().unwrap(),
+        "--junit",
+        junit.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(xml.contains("name=\"hil_source\""), "{xml}");
+    if let Some(c) = &commit {
+        assert!(
+            xml.contains(&format!("name=\"git_commit\" value=\"{c}\"")),
+            "{xml}"
+        );
+    }
+}
+
+#[test]
+fn plant_csv_has_ticks_csv_names_a_schema_and_clean_times() {
+    let dir = common::scratch("outputs-plant-csv");
+    common::run(&dir, &["--duration", "0.01", "--set", "run.plant_log=2"]);
+    let text = std::fs::read_to_string(dir.join("plant.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let schema: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plant.schema.json")).unwrap())
+            .unwrap();
+    let names: Vec<&str> = schema["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(header, names, "the schema lists the header's columns");
+    // A quantity ticks.csv has carries ticks.csv's name (without legN_).
+    let ticks = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
+    let ticks_cols: Vec<&str> = ticks.lines().next().unwrap().split(',').collect();
+    for c in [
+        "theta1_ddot",
+        "theta2_ddot",
+        "tau_i1",
+        "tau_i2",
+        "impacts1",
+        "impacts2",
+    ] {
+        assert!(header.contains(&c), "plant.csv has {c}");
+        assert!(
+            ticks_cols.contains(&format!("leg2_{c}").as_str()),
+            "ticks.csv has leg2_{c}"
+        );
+    }
+    assert!(!header.iter().any(|c| c.ends_with("_I")), "{header:?}");
+    // t = n / 20 kHz, written as its shortest text: no 0.00015000000000000001.
+    let mut n = 0u32;
+    for line in lines {
+        n += 1;
+        let t = line.split(',').next().unwrap();
+        assert_eq!(t, format!("{}", f64::from(n) / 20_000.0), "row {n}");
+    }
+    assert_eq!(n, 200, "0.01 s at 20 kHz");
+    let cols = common::hil(&["columns", "--plant"]);
+    assert!(String::from_utf8_lossy(&cols.stdout).contains("tau_i1"));
+}
+
+#[test]
+fn a_plot_gives_each_unit_its_own_axis() {
+    let dir = common::scratch("outputs-plot-units");
+    common::run(&dir, &["--duration", "0.05"]);
+    let svg = dir.join("mixed.svg");
+    let out = common::hil(&[
+        "plot",
+        dir.to_str().unwrap(),
+        "--signal",
+        "leg1_fy,leg1_theta1,leg2_fy",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(!text.contains("[N, rad]"), "one axis for two units");
+    assert!(
+        text.contains("[N]") && text.contains("[rad]"),
+        "an axis per unit"
+    );
+}
+
+#[test]
+fn a_misspelt_sweep_key_gets_the_did_you_mean_of_set() {
+    let dir = common::scratch("outputs-sweep-key");
+    let out = common::hil(&[
+        "sweep",
+        "--range",
+        "controller.kpp[0]=1:2:2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("did you mean controller.kp?"), "{err}");
+    assert_eq!(err.matches("controller.kpp[0] = 1").count(), 0, "{err}");
+    // A known key whose values are all bad says so once.
+    let out = common::hil(&[
+        "sweep",
+        "--range",
+        "controller.kp[0]=-5:-1:2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.matches("controller.kp[0]").count(), 1, "{err}");
+}
+
+#[test]
+fn a_scenario_file_given_as_a_config_points_to_hil_test() {
+    let dir = common::scratch("outputs-scenario-config");
+    let sc = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/silent-leg.toml");
+    let out = common::hil(&["run", "--config", sc, "--out", dir.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("hil test"), "{err}");
+    assert!(!err.contains("unknown section"), "{err}");
+}
+
+#[test]
+fn a_scenario_with_three_bad_checks_reports_all_three_briefly() {
+    let dir = common::scratch("outputs-bad-checks");
+    std::fs::create_dir_all(&dir).unwrap();
+    let sc = dir.join("bad.toml");
+    std::fs::write(
+        &sc,
+        "[scenario]\ndescription = \"x\"\nexpect = [\"distnce_m >= 1\", \"fault_cont == 0\", \"peak_torqe_nm[0] < 3\"]\n",
+    )
+    .unwrap();
+    let out = common::hil(&[
+        "test",
+        sc.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    for (i, hint) in ["distance_m", "fault_count", "peak_torque_nm[0]"]
+        .iter()
+        .enumerate()
+    {
+        assert!(err.contains(&format!("scenario.expect[{i}]")), "{err}");
+        assert!(err.contains(&format!("did you mean {hint}?")), "{err}");
+    }
+    // A did-you-mean, not the list of every value besides it.
+    assert!(!err.contains("mean_abs_power_w"), "{err}");
 }

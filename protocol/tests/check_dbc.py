@@ -16,8 +16,8 @@ def main():
     assert len(db.messages) > 0, "no messages"
     print(f"parsed {len(db.messages)} messages, {len(db.nodes)} nodes")
     # The attributes: bus type and name, and a cycle time for every cyclic
-    # message (GenMsgCycleTime is whole ms: the 0.5 ms tick messages say 1,
-    # GenMsgCycleTimeUs 500).
+    # message (GenMsgCycleTime in ms, a float: the 0.5 ms tick messages say
+    # 0.5, not a whole ms that a DBC-driven sender would halve their rate to).
     attrs = db.dbc.attributes
     assert attrs["BusType"].value == "CAN", attrs
     assert attrs["DBName"].value == "hexapod", attrs
@@ -30,10 +30,12 @@ def main():
             continue
         cyclic += 1
         us = m.dbc.attributes["GenMsgCycleTimeUs"].value
-        assert m.cycle_time == -(-us // 1000), (m.name, m.cycle_time, us)
+        assert m.cycle_time == us / 1000, (m.name, m.cycle_time, us)
         base = m.name.split("_LEG")[0]
         want = {"SYNC": 500, "SENSOR": 500, "COMMAND": 500, "HEARTBEAT": 100_000}[base]
         assert us == want, (m.name, us)
+        if base in ("SYNC", "SENSOR", "COMMAND"):
+            assert m.cycle_time == 0.5, (m.name, m.cycle_time)
     assert cyclic == 1 + 3 * (len(db.nodes) - 1), cyclic
     print(f"cycle times: {cyclic} cyclic messages, each with GenMsgCycleTime")
     if len(sys.argv) < 3:

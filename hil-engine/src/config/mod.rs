@@ -12,6 +12,7 @@ pub mod keys;
 pub mod model;
 pub mod overrides;
 pub mod section;
+pub mod show;
 
 pub use crate::error::ConfigError;
 
@@ -455,6 +456,41 @@ pub fn default_array(section: &str, key: &str) -> Option<Vec<Value>> {
     }
 }
 
+/// The error for `section.key` when no part of the tool reads it (with
+/// the closest section or key), `None` for a known key.
+pub fn unknown(section: &str, key: &str) -> Option<ConfigError> {
+    let sections: Vec<&str> = HOST_SECTIONS
+        .iter()
+        .copied()
+        .chain(model::sections())
+        .collect();
+    if !sections.contains(&section) {
+        return Some(ConfigError::UnknownSection {
+            section: section.into(),
+            suggestion: keys::closest(section, sections.iter().copied()).map(str::to_string),
+            known: sections.iter().map(|s| s.to_string()).collect(),
+        });
+    }
+    let known: Vec<&str> = keys::of_section(section)
+        .map(|k| k.name)
+        .chain(
+            plant::config::KEYS
+                .iter()
+                .filter(|k| k.section == section)
+                .map(|k| k.name),
+        )
+        .collect();
+    if known.contains(&key) || section == "soil" {
+        return None;
+    }
+    Some(ConfigError::UnknownKey {
+        section: section.into(),
+        key: key.into(),
+        suggestion: keys::closest(key, known.iter().copied()).map(str::to_string),
+        known: known.iter().map(|s| s.to_string()).collect(),
+    })
+}
+
 /// Refuses a section no part of the tool reads, naming the closest one.
 fn check_sections(doc: &Table) -> Result<(), ConfigError> {
     let known: Vec<&str> = HOST_SECTIONS
@@ -463,6 +499,9 @@ fn check_sections(doc: &Table) -> Result<(), ConfigError> {
         .chain(model::sections())
         .collect();
     for section in doc.keys() {
+        if section == "scenario" {
+            return Err(ConfigError::ScenarioFile);
+        }
         if !known.contains(&section.as_str()) {
             return Err(ConfigError::UnknownSection {
                 section: section.clone(),

@@ -156,5 +156,71 @@ pub fn resolved(m: &Model) -> Table {
         })
         .collect();
     out.insert("soil".into(), Value::Array(soils));
+    for d in derived(m).into_iter().filter(|d| d.replaces) {
+        if let Some(Value::Table(g)) = out.get_mut("ground") {
+            g.insert(d.key.into(), Value::Float(d.value));
+        }
+    }
     out
+}
+
+/// A `[ground]` key whose value this run takes from elsewhere.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Derived {
+    /// The key of `[ground]`.
+    pub key: &'static str,
+    /// The value the run uses (the key's unit).
+    pub value: f64,
+    /// What set it.
+    pub why: String,
+    /// The resolved configuration writes `value` for the key (a soil's
+    /// numbers); else the key keeps its word (`"eq13"`) and the value is
+    /// only told.
+    pub replaces: bool,
+}
+
+/// The `[ground]` keys whose value this run takes from elsewhere: with a
+/// soil selected, its K and B (and B' from B by eq. 13) replace the
+/// `[ground]` numbers; without one, a linear ground's `"eq13"` damping.
+pub fn derived(m: &Model) -> Vec<Derived> {
+    let delta = m.plant.conversion_penetration_m;
+    let soil = m.plant.soil.as_deref().and_then(|n| m.soil(n));
+    let Some(s) = soil else {
+        // Without a soil, a linear ground's B given as "eq13" comes from B'.
+        let linear = m.plant.ground_model == plant::model::GroundModel::Linear;
+        let g = &m.ground;
+        return [("damping_x", 0), ("damping_y", 1)]
+            .into_iter()
+            .filter(|&(_, k)| linear && g.damping_lin[k].is_none())
+            .map(|(key, k)| Derived {
+                key,
+                value: plant::ground::linear_from_nonlinear(g.damping_nl[k], delta, g.exponent[k]),
+                why: format!(
+                    "\"eq13\": from ground.{} by eq. (13)",
+                    ["damping_nl_x", "damping_nl_y"][k]
+                ),
+                replaces: false,
+            })
+            .collect();
+    };
+    let name = m.plant.soil.as_deref().unwrap_or_default();
+    let nl =
+        |k: usize| plant::ground::nonlinear_from_linear(s.damping[k], delta, m.ground.exponent[k]);
+    let why = format!("plant.soil = {name:?} (its K and B; B' by eq. 13)");
+    [
+        ("stiffness_x", s.stiffness[0]),
+        ("stiffness_y", s.stiffness[1]),
+        ("damping_nl_x", nl(0)),
+        ("damping_nl_y", nl(1)),
+        ("damping_x", s.damping[0]),
+        ("damping_y", s.damping[1]),
+    ]
+    .into_iter()
+    .map(|(key, value)| Derived {
+        key,
+        value,
+        why: why.clone(),
+        replaces: true,
+    })
+    .collect()
 }

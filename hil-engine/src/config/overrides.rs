@@ -95,6 +95,9 @@ impl KeyPath {
                 ))
             }
             None => super::default_array(&self.section, &self.key).ok_or_else(|| {
+                if let Some(e) = super::unknown(&self.section, &self.key) {
+                    return e;
+                }
                 ConfigError::value(
                     self.name(),
                     value,

@@ -166,7 +166,7 @@ impl Sink {
         let (legs, links) = (ctx.legs, ctx.links);
         let err = |e: mcap::McapError| mcap_error(path, e);
         let opts = mcap::WriteOptions::new()
-            .library(concat!("hil ", env!("CARGO_PKG_VERSION")))
+            .library(crate::source::get().to_string())
             .chunk_size(Some(CHUNK_BYTES));
         #[cfg(target_os = "linux")]
         // Level 1, zstd's fastest: the writer thread keeps up with the

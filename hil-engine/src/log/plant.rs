@@ -1,16 +1,10 @@
 //! `plant.csv`: one leg's joint signals (and the feet's vertical force) at
 //! every plant step (`run.plant_log`),
 //! for what the 2 kHz rows cannot show: the gear impacts' chattering lies
-//! above the control rate's Nyquist frequency.
-//!
-//! | column | unit | meaning |
-//! |---|---|---|
-//! | `t` | s | plant time at the end of the step |
-//! | `theta1_ddot`, `theta2_ddot` | rad/s^2 | link accelerations (hip, knee) |
-//! | `tau1_I`, `tau2_I` | N m | joint rows of H q'' (the inertial torque) |
-//! | `motor1_dot`, `motor2_dot` | rad/s | motor rates |
-//! | `impacts1`, `impacts2` | | cumulative backlash gear impacts |
-//! | `fy_feet` | N | the vertical ground force on all feet (the weight check at the plant rate: its mean against m g) |
+//! above the control rate's Nyquist frequency. Its columns ([`COLUMNS`],
+//! listed once: the header, `plant.schema.json` and `hil columns --plant`)
+//! carry ticks.csv's names for ticks.csv's quantities (`theta1_ddot`,
+//! `tau_i1`, `impacts1`, without the `legN_` of the leg logged).
 
 use crate::error::HilError;
 use std::fmt::Write as _;
@@ -18,9 +12,65 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
+/// One column of `plant.csv`: name, unit, type (as ticks.schema.json names
+/// them), meaning.
+#[derive(Debug, Clone, Copy)]
+pub struct Column {
+    /// Header name.
+    pub name: &'static str,
+    /// SI unit, empty for a count.
+    pub unit: &'static str,
+    /// `f64` or `int`.
+    pub cell: &'static str,
+    /// What it is.
+    pub meaning: &'static str,
+}
+
+const fn col(
+    name: &'static str,
+    unit: &'static str,
+    cell: &'static str,
+    meaning: &'static str,
+) -> Column {
+    Column {
+        name,
+        unit,
+        cell,
+        meaning,
+    }
+}
+
+/// The columns of `plant.csv`, in file order.
+pub const COLUMNS: [Column; 10] = [
+    col("t", "s", "f64", "plant time at the end of the step: n / f_sr after step n"),
+    col("theta1_ddot", "rad/s^2", "f64", "hip angular acceleration"),
+    col("theta2_ddot", "rad/s^2", "f64", "knee angular acceleration"),
+    col("tau_i1", "N m", "f64", "hip inertial torque H(theta) theta_ddot (eq. 5)"),
+    col("tau_i2", "N m", "f64", "knee inertial torque H(theta) theta_ddot (eq. 5)"),
+    col("motor1_dot", "rad/s", "f64", "hip motor rate (after the gear, before the transmission)"),
+    col("motor2_dot", "rad/s", "f64", "knee motor rate (after the gear, before the transmission)"),
+    col("impacts1", "", "int", "hip gear impacts so far (backlash, eq. 9)"),
+    col("impacts2", "", "int", "knee gear impacts so far (backlash, eq. 9)"),
+    col("fy_feet", "N", "f64", "the vertical ground force on all feet (the weight check at the plant rate: its mean against m g)"),
+];
+
 /// The header line of `plant.csv`.
-pub const HEADER: &str =
-    "t,theta1_ddot,theta2_ddot,tau1_I,tau2_I,motor1_dot,motor2_dot,impacts1,impacts2,fy_feet";
+pub fn header() -> String {
+    COLUMNS.iter().map(|c| c.name).collect::<Vec<_>>().join(",")
+}
+
+/// `plant.schema.json`: every column of `plant.csv` (name, unit, type, meaning).
+pub fn schema_json(leg: u8) -> serde_json::Value {
+    let cols: Vec<serde_json::Value> = COLUMNS
+        .iter()
+        .map(|c| serde_json::json!({"name": c.name, "unit": c.unit, "type": c.cell, "meaning": c.meaning}))
+        .collect();
+    serde_json::json!({
+        "file": "plant.csv",
+        "rows": format!("one per plant step, of leg {leg} (run.plant_log); fy_feet sums every foot"),
+        "columns": cols,
+    })
+}
 
 /// Writes `plant.csv` as the plant steps.
 pub struct PlantLog {
@@ -37,7 +87,7 @@ impl PlantLog {
         let shown = path.display().to_string();
         let f = File::create(path).map_err(|e| HilError::io(shown.clone(), e))?;
         let mut out = BufWriter::with_capacity(1 << 16, f);
-        writeln!(out, "{HEADER}").map_err(|e| HilError::io(shown.clone(), e))?;
+        writeln!(out, "{}", header()).map_err(|e| HilError::io(shown.clone(), e))?;
         Ok(Self {
             leg,
             out,
@@ -51,7 +101,8 @@ impl PlantLog {
         let o = plant.leg(self.leg);
         let l = &mut self.line;
         l.clear();
-        crate::log::push_float(l, plant.time());
+        // n / f_sr, not n times 1 / f_sr: the time's text without float noise.
+        crate::log::push_float(l, plant.steps() as f64 / plant.model().plant.rate_hz);
         for x in [o.theta_ddot, o.tau_inertial, o.motor_dot].iter().flatten() {
             l.push(',');
             crate::log::push_float(l, *x);

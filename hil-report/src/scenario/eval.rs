@@ -51,10 +51,9 @@ impl Shape {
     /// What the check may be, for an error about it.
     pub fn allowed(&self, check: &Check) -> String {
         match check {
-            Check::Value { .. } => format!(
-                "a summary value compared with a value of its kind; the values: {} (docs/SCENARIOS.md says what each is)",
-                values::VALUES.iter().map(|v| v.name).collect::<Vec<_>>().join(", ")
-            ),
+            Check::Value { .. } => {
+                "a summary value compared with a value of its kind (docs/SCENARIOS.md lists the values and says what each is)".into()
+            }
             Check::Signal { .. } | Check::First { .. } => "a ticks.csv column of this run (`hil columns` lists them; legN_ with N a leg of the run, or leg*_ for all) and a time window inside the run".into(),
             Check::Fault { .. } => "fault [CODE] on leg N, N a leg of the run, in ticks [K0, K1] inside the run".into(),
             Check::Problem { .. } => "problem KIND [on leg N] [in ticks [K0, K1]], N a leg of the run, the ticks inside the run".into(),
@@ -165,8 +164,20 @@ impl Shape {
 
     fn value(&self, path: &str, test: &Test) -> Result<(), String> {
         let Some(v) = values::find(path) else {
-            let hint = keys::closest(path, values::VALUES.iter().map(|v| v.name))
-                .map_or(String::new(), |s| format!(" (did you mean {s}?)"));
+            // A close name, else the list (not both: the list is long).
+            let hint = keys::closest(path, values::VALUES.iter().map(|v| v.name)).map_or_else(
+                || {
+                    format!(
+                        "; the values: {}",
+                        values::VALUES
+                            .iter()
+                            .map(|v| v.name)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                },
+                |s| format!(" (did you mean {s}?)"),
+            );
             return Err(format!("no summary value {path}{hint}"));
         };
         let present = match v.only {

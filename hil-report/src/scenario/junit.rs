@@ -38,6 +38,14 @@ fn new_suite(name: &str, file: &str, time_s: f64, stamp: &str, host: &str) -> Te
     s.extra.insert("hostname".into(), host.into());
     s.extra.insert("file".into(), file.into());
     s.add_property(Property::new("file", file));
+    let src = hil_engine::source::get();
+    s.add_property(Property::new("hil_source", src.to_string()));
+    if let Some(c) = &src.git_commit {
+        s.add_property(Property::new("git_commit", c.as_str()));
+    }
+    if let Some(d) = src.git_dirty {
+        s.add_property(Property::new("git_dirty", d.to_string()));
+    }
     s
 }
 

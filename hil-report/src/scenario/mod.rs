@@ -73,6 +73,13 @@ pub enum ScenarioError {
         /// What is allowed.
         allowed: String,
     },
+    /// Several checks of `expect` that are wrong, each a [`ScenarioError::Key`].
+    Checks {
+        /// The file.
+        path: PathBuf,
+        /// Each bad check.
+        errors: Vec<ScenarioError>,
+    },
     /// The run configuration of the file is wrong.
     Config {
         /// The file.
@@ -103,6 +110,7 @@ impl ScenarioError {
             Self::File { path, .. }
             | Self::Key { path, .. }
             | Self::Config { path, .. }
+            | Self::Checks { path, .. }
             | Self::Empty { path } => path,
             Self::Duplicate { second, .. } => second,
         }
@@ -129,6 +137,15 @@ impl fmt::Display for ScenarioError {
                 "{}: {key} = {value}: {reason}; allowed: {allowed}",
                 path.display()
             ),
+            Self::Checks { path, errors } => {
+                let shown = path.display().to_string();
+                write!(f, "{shown}: {} bad checks:", errors.len())?;
+                errors.iter().try_for_each(|e| {
+                    let text = e.to_string();
+                    let text = text.strip_prefix(&format!("{shown}: ")).unwrap_or(&text);
+                    write!(f, "\n  {text}")
+                })
+            }
             Self::Config { path, error } => write!(f, "{}: {error}", path.display()),
             Self::Duplicate {
                 name,
@@ -489,30 +506,50 @@ pub fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
     })?;
     let shape = eval::Shape::of(&cfg);
     let mut expectations = Vec::new();
+    // Every bad check is reported, not only the first.
+    let mut errors = Vec::new();
     for (i, text) in written.iter().enumerate() {
         let key = format!("scenario.expect[{i}]");
         let bad = |reason: String| key_error(path, &key, format!("{text:?}"), reason, expr::FORMS);
         if written[..i].contains(text) {
-            return Err(bad(format!(
+            errors.push(bad(format!(
                 "the same check as scenario.expect[{}]",
                 written.iter().position(|w| w == text).unwrap_or(0)
             )));
+            continue;
         }
-        let check = expr::parse(text).map_err(bad)?;
-        shape.validate(&check).map_err(|reason| {
-            key_error(
+        let check = match expr::parse(text) {
+            Ok(c) => c,
+            Err(reason) => {
+                errors.push(bad(reason));
+                continue;
+            }
+        };
+        if let Err(reason) = shape.validate(&check) {
+            errors.push(key_error(
                 path,
                 &key,
                 format!("{text:?}"),
                 reason,
                 &shape.allowed(&check),
-            )
-        })?;
+            ));
+            continue;
+        }
         expectations.push(Expectation {
             text: text.clone(),
             check,
             implicit: false,
         });
+    }
+    match errors.len() {
+        0 => {}
+        1 => return Err(errors.remove(0)),
+        _ => {
+            return Err(ScenarioError::Checks {
+                path: path.to_path_buf(),
+                errors,
+            })
+        }
     }
     let mentions = |f: &dyn Fn(&Check) -> bool| expectations.iter().any(|e| f(&e.check));
     let on_status = mentions(&|c| matches!(c, Check::Value { path, .. } if path == "status"));

@@ -2,7 +2,7 @@
 //! the points (the first axis varies slowest), with the checks made before
 //! any run and the shard a machine takes.
 
-use super::axis::{show, Axis};
+use super::axis::Axis;
 use hil_engine::config::{self, Mode, RunConfig, TransportKind};
 use hil_engine::HilError;
 use toml::{Table, Value};
@@ -93,14 +93,19 @@ impl Sweep {
                 let built = a.key.apply(&mut doc, v).and_then(|()| config::build(doc));
                 match built {
                     Ok(_) => any_ok = true,
+                    // A key nobody reads is wrong whatever the value.
+                    Err(
+                        e @ (config::ConfigError::UnknownKey { .. }
+                        | config::ConfigError::UnknownSection { .. }),
+                    ) => return Err(HilError::BadInput(e.to_string())),
                     Err(e) => {
-                        first_err.get_or_insert(format!("{name} = {}: {e}", show(v)));
+                        first_err.get_or_insert(e.to_string());
                     }
                 }
             }
             if !any_ok {
                 return Err(HilError::BadInput(format!(
-                    "{name}: no value of this key gives a valid config ({})",
+                    "{name}: no value of this key gives a valid config; the first: {}",
                     first_err.unwrap_or_default()
                 )));
             }
@@ -203,6 +208,7 @@ fn pin_lockstep(base: &mut Table) -> Result<(), HilError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sweep::axis::show;
 
     fn sweep(axes: &[&str]) -> Result<Sweep, HilError> {
         let axes = axes

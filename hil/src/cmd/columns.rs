@@ -1,6 +1,7 @@
 //! `hil columns`: the columns of `ticks.csv` (name, unit, type, meaning),
 //! from the same list the writer uses; `--json` prints the schema that
-//! every run writes beside its log (`ticks.schema.json`).
+//! every run writes beside its log (`ticks.schema.json`); `--plant`, the
+//! columns of `plant.csv` (`run.plant_log`).
 
 use hil_engine::log::columns;
 use hil_engine::HilError;
@@ -14,6 +15,9 @@ pub struct Args {
     /// Print the schema as JSON (as in ticks.schema.json).
     #[arg(long)]
     pub json: bool,
+    /// The columns of plant.csv (one leg at every plant step, run.plant_log) instead.
+    #[arg(long)]
+    pub plant: bool,
 }
 
 /// Prints the table or the schema.
@@ -24,6 +28,9 @@ pub fn run(a: &Args) -> Result<(), HilError> {
             a.legs,
             protocol::MAX_LEGS
         )));
+    }
+    if a.plant {
+        return plant(a.json);
     }
     if a.json {
         let text = serde_json::to_string_pretty(&columns::schema_json(a.legs))
@@ -65,5 +72,20 @@ pub fn run(a: &Args) -> Result<(), HilError> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    Ok(())
+}
+
+/// `plant.csv`'s columns, or its schema.
+fn plant(json: bool) -> Result<(), HilError> {
+    use hil_engine::log::plant::{schema_json, COLUMNS};
+    if json {
+        let text = serde_json::to_string_pretty(&schema_json(1)).expect("a schema serialises");
+        say!("{text}");
+        return Ok(());
+    }
+    say!("{:<22} {:<8} {:<5} meaning", "column", "unit", "type");
+    for c in COLUMNS {
+        say!("{:<22} {:<8} {:<5} {}", c.name, c.unit, c.cell, c.meaning);
+    }
     Ok(())
 }

@@ -14,7 +14,8 @@ pub struct Args {
     #[arg(value_name = "DIR", required = true, num_args = 1..)]
     pub dirs: Vec<PathBuf>,
     /// A panel: ticks.csv columns overlaid in it, comma-separated (e.g.
-    /// leg1_fy,leg2_fy); repeat for more panels.
+    /// leg1_fy,leg2_fy); repeat for more panels. Columns of different units
+    /// get a panel each, one axis per unit.
     #[arg(long = "signal", value_name = "NAME[,NAME...]", required = true)]
     pub signals: Vec<String>,
     /// Every signal in one panel (instead of one panel per --signal).
