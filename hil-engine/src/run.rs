@@ -370,6 +370,7 @@ pub fn run_over(
         .map_err(|e| HilError::io(schema.display().to_string(), e))?;
     }
     let mut bus = CandumpWriter::create(&opts.out.join("bus.log"))?;
+    bus.set_bitrate(cfg.bus.bitrate_bps);
     let mut formats = log.formats();
     formats.extend(opts.extra_logs.iter().copied());
     let header = crate::log::columns::header(n);

@@ -23,7 +23,13 @@ const TORQUES: u16 = 0x200;
 const TOY: Profile = Profile {
     name: "toy",
     new: |_legs: &[LegConfig], _| Box::new(Toy),
-    traffic: hil_engine::bus::traffic::HIL,
+    // Its frames name their leg in the identifier's low byte: each goes on
+    // that leg's bus.
+    traffic: hil_engine::bus::traffic::Traffic {
+        profile: "toy",
+        leg_of: |f, _| Some((f.raw_id() & 0xff) as u8),
+        ..hil_engine::bus::traffic::HIL
+    },
 };
 
 struct Toy;
@@ -180,12 +186,15 @@ fn a_toy_profile_of_ones_own_carries_the_run() {
     let bus = std::fs::read_to_string(out.join("bus.log")).expect("bus.log");
     let count = |id: &str| bus.lines().filter(|l| l.contains(id)).count();
     assert_eq!(
-        count(" toy0 101#"),
+        count(" can0 101#"),
         500,
         "{}",
         bus.lines().next().unwrap_or("")
     );
-    assert_eq!(count(" toy0 206#"), 500);
+    // The default layout of its traffic (HIL's): one bus per leg, can0..can5,
+    // each leg's frames on its own.
+    assert_eq!(count(" can5 206#"), 500);
+    assert_eq!(count(" can0 206#"), 0);
     // No handshake: nothing else was sent.
     assert_eq!(bus.lines().count(), 500 * 12);
 }

@@ -194,10 +194,11 @@ fn the_robot_stands_on_twelve_mit_actuators() {
         (last - first).abs() < 0.01,
         "the actuators hold the body: {first} m -> {last} m"
     );
-    // The bus log has every command and reply.
+    // The bus log has every command and reply, on the profile's default
+    // layout (the run's transport is not `can:`): one bus, can0.
     let bus = std::fs::read_to_string(out.join("bus.log")).unwrap();
     assert_eq!(
-        bus.lines().filter(|l| l.contains(" vcan0 000#")).count(),
+        bus.lines().filter(|l| l.contains(" can0 000#")).count(),
         ticks * 12 + 24
     );
     // cantools, with the profile's DBC, reads bus.log as protocol::mit does.
@@ -245,7 +246,7 @@ fn the_robot_stands_on_twelve_mit_actuators() {
     );
     let ours: Vec<(u8, f32)> = bus
         .lines()
-        .filter(|l| l.contains(" vcan0 000#"))
+        .filter(|l| l.contains(" can0 000#"))
         .map(|l| {
             let hex = l.rsplit('#').next().unwrap();
             let data: Vec<u8> = (0..hex.len())

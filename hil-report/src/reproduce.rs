@@ -175,6 +175,41 @@ impl<'a> RunSet<'a> {
     }
 }
 
+/// The judged experiments with feedback gain `k_c2`: Section V's, the
+/// force-feedback walks, the gaits, each again at twice the plant rate
+/// (the convergence check: each claim is computed on both sets), and the
+/// sensitivity study of Figs 15-17 (its own rate axis: no twins), with
+/// that study's points.
+fn judged(k_c2: f64) -> (Vec<Experiment>, Vec<sensitivity::Point>) {
+    let mut exps = experiments::paper_experiments();
+    exps.extend(experiments::ff_experiments(k_c2));
+    exps.extend(experiments::gait_experiments());
+    let doubled: Vec<Experiment> = exps.iter().map(experiments::doubled).collect();
+    exps.extend(doubled);
+    let (sens_exps, sens_points) = sensitivity::experiments();
+    exps.extend(sens_exps);
+    (exps, sens_points)
+}
+
+/// Every run `hil reproduce` makes (the K_c2 selection and the judged
+/// runs) and about how many bytes their logs take in `runs/` (ticks.csv,
+/// bus.log, plant.csv), told before they run.
+pub fn expected_logs() -> Result<(usize, u64), HilError> {
+    let mut exps = experiments::kc2_selection();
+    // The chosen gain does not change a run's length.
+    exps.extend(judged(experiments::KC2_CANDIDATES[0]).0);
+    let mut bytes = 0;
+    for e in &exps {
+        bytes += e
+            .config()?
+            .expected_log_sizes()
+            .iter()
+            .map(|(_, b)| b)
+            .sum::<u64>();
+    }
+    Ok((exps.len(), bytes))
+}
+
 /// Runs everything and writes the report; fails only if a run cannot start or a file cannot be written.
 pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
     let started = Instant::now();
@@ -193,16 +228,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Reproduction, HilError> {
                 .join("; ")
         ))
     })?;
-    let mut exps = experiments::paper_experiments();
-    exps.extend(experiments::ff_experiments(k_c2));
-    exps.extend(experiments::gait_experiments());
-    // The convergence check: every experiment again with the plant at twice
-    // its rate; each claim is computed on both sets.
-    let doubled: Vec<Experiment> = exps.iter().map(experiments::doubled).collect();
-    exps.extend(doubled);
-    // The sensitivity study of Figs 15-17 (its own rate axis: no twins).
-    let (sens_exps, sens_points) = sensitivity::experiments();
-    exps.extend(sens_exps);
+    let (exps, sens_points) = judged(k_c2);
     let runs = experiments::run_all(&exps, &opts.out, opts.threads)?;
     let runs_wall_s = started.elapsed().as_secs_f64();
     let sens = sensitivity::rows(&sens_points, &runs)?;

@@ -122,8 +122,9 @@ fn the_default_walk_is_safe_beside_canopen_devices() {
     common::run(&dir, &[]);
     let log = dir.join("bus.log");
     let s = scan(&log);
-    // 3 s at 2 kHz: a Sync per tick; 6 legs' heartbeats at 10 Hz.
-    assert_eq!(s.syncs, 6000, "{s:?}");
+    // 3 s at 2 kHz: a Sync per tick on each of the six buses (one per
+    // leg, as `hil budget` lays them out); 6 legs' heartbeats at 10 Hz.
+    assert_eq!(s.syncs, 6 * 6000, "{s:?}");
     assert!(s.heartbeats >= 6 * 29, "{s:?}");
     assert!(s.other > 2 * 6 * 6000, "{s:?}");
     let report = canopen_master(&log);

@@ -396,3 +396,153 @@ fn a_scenario_with_three_bad_checks_reports_all_three_briefly() {
     // A did-you-mean, not the list of every value besides it.
     assert!(!err.contains("mean_abs_power_w"), "{err}");
 }
+
+#[test]
+fn bus_log_is_a_possible_bus_laid_out_as_hil_budget_says() {
+    let dir = common::scratch("outputs-bus-log");
+    common::run(&dir, &["--duration", "1.0"]);
+    // The layout hil budget gives for this configuration.
+    let budget = common::hil(&["budget"]);
+    let budget = String::from_utf8_lossy(&budget.stdout).to_string();
+    let buses: Vec<String> = budget
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("bus "))
+        .map(|l| l.split(':').next().unwrap().to_string())
+        .collect();
+    assert_eq!(
+        buses,
+        (0..6).map(|i| format!("can{i}")).collect::<Vec<_>>(),
+        "{budget}"
+    );
+    // Each leg's frames on its own bus, the plant's Sync on every bus.
+    let log = std::fs::read_to_string(dir.join("bus.log")).unwrap();
+    let mut syncs = [0usize; 6];
+    for line in log.lines() {
+        let mut f = line.split_whitespace();
+        let (_, iface, frame) = (f.next().unwrap(), f.next().unwrap(), f.next().unwrap());
+        let bus = buses
+            .iter()
+            .position(|b| b == iface)
+            .unwrap_or_else(|| panic!("{line}"));
+        let id = u16::from_str_radix(frame.split('#').next().unwrap(), 16).unwrap();
+        match protocol::id::unpack(id) {
+            Ok((protocol::Function::Sync, _)) => syncs[bus] += 1,
+            Ok((_, leg)) if leg > 0 => assert_eq!(usize::from(leg), bus + 1, "{line}"),
+            _ => {}
+        }
+    }
+    assert_eq!(syncs, [2000; 6], "a Sync per tick on every bus");
+    // A bus could carry it: python-can reads it, and no frame on a bus ends
+    // sooner after the one before than its unstuffed length at 1 Mbit/s.
+    let out = std::process::Command::new(testkit::python(&["can"]))
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/scripts/check_bus_timing.py"
+        ))
+        .arg(dir.join("bus.log"))
+        .arg("1000000")
+        .arg(buses.join(","))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("possible bus"), "{text}");
+}
+
+#[test]
+fn the_bit_rate_is_a_key_the_budget_the_checks_and_bus_log_follow() {
+    let text = |o: &std::process::Output| {
+        format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        )
+    };
+    let half = "bus.bitrate_bps=500000";
+    // hil budget reckons at the key's rate: one leg's 2 kHz traffic is
+    // 64 % of 1 Mbit/s, over the limit at 500 kbit/s.
+    let b = common::hil(&["budget", "--set", half]);
+    let t = text(&b);
+    assert!(b.status.success(), "{t}");
+    assert!(t.contains("of 500 kbit/s") && t.contains("OVER"), "{t}");
+    // A can: layout at that rate is refused before the run, naming the rate.
+    let cans = "can:vcan0,vcan1,vcan2,vcan3,vcan4,vcan5";
+    let r = common::hil(&[
+        "run",
+        "--out",
+        "/nonexistent/x",
+        "--transport",
+        cans,
+        "--set",
+        half,
+    ]);
+    let t = text(&r);
+    assert_eq!(r.status.code(), Some(2), "{t}");
+    assert!(t.contains("500 kbit/s") && t.contains("bus vcan0"), "{t}");
+    // An actuator master's default cycle halves with the rate (200 -> 100 Hz).
+    let m = common::hil(&["budget", "--set", "bus.profile=mit", "--set", half]);
+    let t = text(&m);
+    assert!(
+        t.contains("master cycle 100 Hz") && t.contains("of 500 kbit/s"),
+        "{t}"
+    );
+    // In-process the run goes on, warned that its log's buses are
+    // overloaded, and bus.log is timed at 500 kbit/s: a possible bus at
+    // that rate, its frames falling behind their ticks.
+    let last_end = |dir: &std::path::Path| {
+        let log = std::fs::read_to_string(dir.join("bus.log")).unwrap();
+        let line = log.lines().last().unwrap().to_string();
+        line[1..line.find(')').unwrap()].parse::<f64>().unwrap()
+    };
+    let dir = common::scratch("outputs-bitrate");
+    let out = common::hil(&[
+        "run",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+        "--duration",
+        "0.2",
+        "--set",
+        half,
+    ]);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(
+        t.contains("warning: bus.log") && t.contains("bus can0 carries 128.8 %"),
+        "{t}"
+    );
+    let slow = last_end(&dir);
+    // A tick's three frames take about 560 us of its 500 there: 400 ticks
+    // leave the last ones more than 20 ms behind.
+    assert!(slow > 0.22, "the last frame at 500 kbit/s ends at {slow} s");
+    let check = |rate: &str| {
+        let o = std::process::Command::new(testkit::python(&["can"]))
+            .arg(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/scripts/check_bus_timing.py"
+            ))
+            .arg(dir.join("bus.log"))
+            .arg(rate)
+            .arg("can0,can1,can2,can3,can4,can5")
+            .output()
+            .unwrap();
+        text(&o)
+    };
+    assert!(
+        check("500000").contains("possible bus"),
+        "{}",
+        check("500000")
+    );
+    // At 1 Mbit/s the last tick's frames end within it.
+    let fast = common::scratch("outputs-bitrate-1m");
+    common::run(&fast, &["--duration", "0.2"]);
+    let end = last_end(&fast);
+    assert!(
+        (0.1995..=0.2).contains(&end),
+        "the last frame at 1 Mbit/s ends at {end} s"
+    );
+}

@@ -43,6 +43,133 @@ pub const fn frame_bits_unstuffed(dlc: u8) -> u32 {
     8 * dlc as u32 + STUFFED_HEADER_BITS + TRAILER_BITS
 }
 
+/// CRC-15 of CAN 2.0 (x^15 + x^14 + x^10 + x^8 + x^7 + x^4 + x^3 + 1),
+/// bit by bit: `crc` after the low `width` bits of `v`, most significant first.
+const fn crc15_bits(mut crc: u16, v: u32, width: u32) -> u16 {
+    let mut i = width;
+    while i > 0 {
+        i -= 1;
+        let next = ((v >> i) & 1 == 1) ^ ((crc >> 14) & 1 == 1);
+        crc = (crc << 1) & 0x7fff;
+        if next {
+            crc ^= 0x4599;
+        }
+    }
+    crc
+}
+
+/// The CRC-15 register after a byte, by the byte's top bits (`crc >> 7 ^ b`).
+const CRC15_TABLE: [u16; 256] = {
+    let mut t = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = crc15_bits((i as u16) << 7, 0, 8);
+        i += 1;
+    }
+    t
+};
+
+/// CRC-15 after one more byte.
+fn crc15_byte(crc: u16, b: u8) -> u16 {
+    let idx = ((crc >> 7) ^ u16::from(b)) & 0xff;
+    ((crc << 8) ^ CRC15_TABLE[usize::from(idx)]) & 0x7fff
+}
+
+/// The exact length on the wire of a standard data frame with identifier
+/// `id` and payload `data` (at most 8 bytes), in bit times: its stuff bits
+/// counted on its own bits (SOF to the end of the CRC, a stuff bit after
+/// five equal bits, stuff bits counting towards the next run), the 13
+/// unstuffed bits after them, interframe space included. Between
+/// [`frame_bits_unstuffed`] and [`frame_bits_worst`].
+pub fn frame_bits(id: u16, data: &[u8]) -> u32 {
+    let data = &data[..data.len().min(8)];
+    // After SOF (a dominant bit; the CRC of it alone is 0): the 11-bit id,
+    // RTR, IDE and r0 (0), the DLC: 18 bits, the first two one by one and
+    // then two whole bytes, as are the data and the CRC's last byte.
+    let header = (u32::from(id & 0x7ff) << 7) | data.len() as u32;
+    let mut st = Stuffing {
+        state: 0,
+        stuffed: 0,
+    };
+    st.chunk(&STUFF_TABLE_2, (header >> 16) as usize);
+    let mut crc = crc15_bits(0, header >> 16, 2);
+    for b in [(header >> 8) as u8, header as u8] {
+        st.chunk(&STUFF_TABLE, usize::from(b));
+        crc = crc15_byte(crc, b);
+    }
+    for &b in data {
+        st.chunk(&STUFF_TABLE, usize::from(b));
+        crc = crc15_byte(crc, b);
+    }
+    st.chunk(&STUFF_TABLE_7, usize::from(crc >> 8));
+    st.chunk(&STUFF_TABLE, usize::from(crc & 0xff));
+    19 + 8 * data.len() as u32 + 15 + st.stuffed + TRAILER_BITS
+}
+
+/// The stuffing of the bits sent so far: the state of [`stuff_step`] and
+/// the stuff bits inserted.
+struct Stuffing {
+    state: u8,
+    stuffed: u32,
+}
+
+impl Stuffing {
+    /// The bits of `v` (`N` = 2^width values) through a [`stuff_table`].
+    fn chunk<const N: usize>(&mut self, table: &[[u8; N]; 8], v: usize) {
+        let e = table[usize::from(self.state & 7)][v & (N - 1)];
+        self.state = e >> 4;
+        self.stuffed += u32::from(e & 0xf);
+    }
+}
+
+/// The stuffing rule as a state machine over the bits sent: the state is
+/// the last bit and how many equal bits end there (1..=4; a fifth adds a
+/// stuff bit, their complement, which starts a run of 1). State index
+/// `bit * 4 + run - 1`.
+const fn stuff_step(state: u8, b: bool) -> (u8, u32) {
+    let (last, run) = (state / 4 == 1, state % 4 + 1);
+    if b != last {
+        return ((b as u8) * 4, 0);
+    }
+    if run == 4 {
+        // The fifth equal bit: a stuff bit (!b) follows and starts a run.
+        return ((!b as u8) * 4, 1);
+    }
+    ((b as u8) * 4 + run, 0)
+}
+
+/// [`stuff_step`] over `N` = 2^`width` values of `width` bits (most
+/// significant first), for each of the 8 states: the new state and the
+/// stuff bits, packed `state << 4 | count`.
+const fn stuff_table<const N: usize>(width: u32) -> [[u8; N]; 8] {
+    let mut t = [[0u8; N]; 8];
+    let mut s = 0;
+    while s < 8 {
+        let mut v = 0;
+        while v < N {
+            let (mut state, mut count) = (s as u8, 0u32);
+            let mut i = width;
+            while i > 0 {
+                i -= 1;
+                let (next, c) = stuff_step(state, (v >> i) & 1 == 1);
+                state = next;
+                count += c;
+            }
+            t[s][v] = (state << 4) | count as u8;
+            v += 1;
+        }
+        s += 1;
+    }
+    t
+}
+
+/// [`stuff_table`] of a byte.
+const STUFF_TABLE: [[u8; 256]; 8] = stuff_table(8);
+/// [`stuff_table`] of the CRC's first 7 bits.
+const STUFF_TABLE_7: [[u8; 128]; 8] = stuff_table(7);
+/// [`stuff_table`] of the header's first 2 bits after SOF.
+const STUFF_TABLE_2: [[u8; 4]; 8] = stuff_table(2);
+
 /// The physical layout being budgeted.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BusLayout {
@@ -198,6 +325,93 @@ mod tests {
     use proptest::prelude::*;
     use std::vec::Vec;
 
+    #[test]
+    fn exact_frame_lengths_lie_between_the_best_and_worst_cases() {
+        // No data, id 0: SOF and 11 zero bits, RTR, IDE, r0, DLC 0000 -> a
+        // run of 19 dominant bits, stuffed after every fifth.
+        let b = frame_bits(0, &[]);
+        assert!(
+            b > frame_bits_unstuffed(0) && b <= frame_bits_worst(0),
+            "{b}"
+        );
+        // Alternating bits need no stuff bit in the data: 0x55 bytes.
+        let alt = frame_bits(0x555, &[0x55; 8]);
+        let zeros = frame_bits(0x000, &[0x00; 8]);
+        assert!(zeros > alt, "{zeros} > {alt}");
+        assert!(zeros <= frame_bits_worst(8) && alt >= frame_bits_unstuffed(8));
+    }
+
+    #[test]
+    fn the_crc_and_the_stuffing_by_table_equal_bit_by_bit() {
+        // CRC-15 of no bits is 0, of a lone 1 the polynomial itself.
+        assert_eq!(crc15_bits(0, 0, 0), 0);
+        assert_eq!(crc15_bits(0, 1, 1), 0x4599);
+        for b in 0..=255u8 {
+            for crc in [0u16, 0x1234, 0x7fff] {
+                assert_eq!(crc15_byte(crc, b), crc15_bits(crc, u32::from(b), 8));
+            }
+        }
+        // The count by table against the rule applied bit by bit.
+        let slow = |s: u128, n: u32| {
+            let (mut stuffed, mut run, mut last) = (0, 0, None);
+            for i in (0..n).rev() {
+                let b = (s >> i) & 1 == 1;
+                if Some(b) == last {
+                    run += 1;
+                } else {
+                    (last, run) = (Some(b), 1);
+                }
+                if run == 5 {
+                    stuffed += 1;
+                    (last, run) = (Some(!b), 1);
+                }
+            }
+            stuffed
+        };
+        // The `n`-bit stream `s` (its first bit in place n - 1) through
+        // `Stuffing`: the first bits one by one, then whole bytes.
+        let stuff_bits = |s: u128, n: u32| {
+            let mut st = Stuffing {
+                state: (((s >> (n - 1)) & 1) as u8) * 4,
+                stuffed: 0,
+            };
+            let mut i = n - 1;
+            while !i.is_multiple_of(8) {
+                i -= 1;
+                let (next, c) = stuff_step(st.state, (s >> i) & 1 == 1);
+                st.state = next;
+                st.stuffed += c;
+            }
+            while i > 0 {
+                i -= 8;
+                st.chunk(&STUFF_TABLE, ((s >> i) & 0xff) as usize);
+            }
+            st.stuffed
+        };
+        let mut x: u128 = 0x0123_4567_89ab_cdef_0fed_cba9_8765_4321;
+        for n in [1u32, 5, 9, 34, 42, 98] {
+            for _ in 0..2000 {
+                // xorshift, and long runs by clearing random stretches
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                let s = (x & (x >> 3)) & ((1u128 << n) - 1);
+                assert_eq!(stuff_bits(s, n), slow(s, n), "{s:#x} {n}");
+                let s = (x | (x >> 5)) & ((1u128 << n) - 1);
+                assert_eq!(stuff_bits(s, n), slow(s, n), "{s:#x} {n}");
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn any_frame_is_within_its_bounds(id in 0u16..0x800, data in proptest::collection::vec(any::<u8>(), 0..=8)) {
+            let b = frame_bits(id, &data);
+            let dlc = data.len() as u8;
+            prop_assert!(b >= frame_bits_unstuffed(dlc) && b <= frame_bits_worst(dlc));
+        }
+    }
+
     /// The bits of a real standard data frame, stuffed, plus the unstuffed trailer.
     fn simulated_bits(id: u16, data: &[u8]) -> u32 {
         let mut bits: Vec<bool> = Vec::new();
@@ -259,6 +473,11 @@ mod tests {
             let s = data.len() as u8;
             prop_assert!(n <= frame_bits_worst(s), "{} > {}", n, frame_bits_worst(s));
             prop_assert!(n >= frame_bits_unstuffed(s));
+        }
+
+        #[test]
+        fn the_exact_length_is_the_real_frames(id in 0u16..0x800, data in proptest::collection::vec(any::<u8>(), 0..=8)) {
+            prop_assert_eq!(frame_bits(id, &data), simulated_bits(id, &data));
         }
     }
 

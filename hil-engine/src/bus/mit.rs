@@ -45,15 +45,16 @@ pub const TRAFFIC: Traffic = Traffic {
         ids.node(id, MAX_NODES).map(|j| (j / 2 + 1) as u8)
     },
     ids: NodeIds::NONE,
-    load: |legs, cycle_hz| mit::load(2 * u32::from(legs), cycle_hz, BUS_BITRATE_BPS),
+    load: |legs, cycle_hz, bitrate_bps| mit::load(2 * u32::from(legs), cycle_hz, bitrate_bps),
+    // One bus for every joint, as a central computer's single CAN port.
+    buses: |_| 1,
+    // Per joint: a command (8 bytes) and its reply (6).
+    log_bytes_per_cycle: |legs| 2.0 * f64::from(legs) * (37.0 + 33.0),
     is_command: |f| f.raw_id() > 0 && matches!(mit::parse(f.payload()), Ok(Request::Command(_))),
     // No handshake, but tick 0's frames enable and zero the joints: the
     // walk, and fault injection, begin with tick 1.
     opens_walk: |k, _| k > 0,
 };
-
-/// The bit rate the layout's loads are reckoned at [bit/s].
-pub const BUS_BITRATE_BPS: u32 = 1_000_000;
 
 /// The default ranges: the positions and speeds of AK-series drives, the
 /// torque limit of Table I's actuators (joint.torque_max_nm, 400 N m) and

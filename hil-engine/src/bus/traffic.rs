@@ -65,9 +65,16 @@ pub struct Traffic {
     pub leg_of: fn(&CanFrame, &NodeIds) -> Option<u8>,
     /// The nodes' identifiers (`bus.mit_ids`).
     pub ids: NodeIds,
-    /// The worst-case load (fraction of the bit rate) of one 1 Mbit/s bus
-    /// carrying `legs` legs at a cycle of `cycle_hz`.
-    pub load: fn(legs: u8, cycle_hz: f64) -> f64,
+    /// The worst-case load (fraction of the bit rate) of one bus at
+    /// `bitrate_bps` carrying `legs` legs at a cycle of `cycle_hz`.
+    pub load: fn(legs: u8, cycle_hz: f64, bitrate_bps: u32) -> f64,
+    /// The buses of the default layout of `legs` legs (a link that is not
+    /// `can:IF1,...`): as `hil budget --profile P` lays them out.
+    pub buses: fn(legs: u8) -> usize,
+    /// About how many bytes of bus.log one cycle of `legs` legs writes
+    /// (a line is about 21 bytes and two per data byte), for the size a
+    /// run announces.
+    pub log_bytes_per_cycle: fn(legs: u8) -> f64,
     /// Whether a frame carries a command to the plant.
     pub is_command: fn(&CanFrame) -> bool,
     /// Whether tick `k`, opening with the plant's `frames`, shows the walk
@@ -100,14 +107,19 @@ pub const HIL: Traffic = Traffic {
     profile: "hil",
     leg_of: |f, _| protocol::id::node_of(f.raw_id()).filter(|&n| n != protocol::PLANT),
     ids: NodeIds::NONE,
-    load: |legs, cycle_hz| {
+    load: |legs, cycle_hz, bitrate_bps| {
         budget(&BusLayout {
             legs_per_bus: legs,
             tick_rate_hz: cycle_hz.round() as u32,
+            bitrate_bps,
             ..BusLayout::default()
         })
         .load
     },
+    // One bus per leg: two legs exceed the load limit at 2 kHz.
+    buses: |legs| usize::from(legs),
+    // Per leg: Sync on its bus (1 byte), Sensor (8), Command (6).
+    log_bytes_per_cycle: |legs| f64::from(legs) * (23.0 + 37.0 + 33.0),
     is_command: |f| {
         matches!(
             protocol::id::unpack(f.raw_id()),

@@ -307,6 +307,8 @@ pub const KEYS: &[Key] = &[
     key("bus", "mit_damp_kd", num(0.0, 1e5), N(20.0), "N m s/rad", "mit: the damping of bus.mit_on_timeout = \"damp\""),
     key("bus", "cycle_hz", num(0.0, 1e6), N(0.0), "Hz",
         "the master's cycle, the run's tick (mit; 0: the fastest whole-Hz rate that divides the plant rate, at most controller.control_rate_hz, with every bus of the layout under the 75 % load limit); the hil profile's cycle is controller.control_rate_hz"),
+    key("bus", "bitrate_bps", int(10_000, 1_000_000), I(1_000_000), "bit/s",
+        "the bit rate of every bus of the layout (classic CAN, at most 1 Mbit/s): the load checks, hil budget and bus.log's frame timing"),
     key("qemu", "machine", Kind::Word(crate::transport::firmware::MACHINE_NAMES), T(crate::transport::firmware::MACHINES[0].name), "",
         "the emulated machine and processor of --transport qemu (each one's processor: README, \"Processors in the loop\"; the first is the default)"),
     key("qemu", "firmware", Kind::Text("a path to an ELF image"), T(""), "",

@@ -192,6 +192,8 @@ pub struct BusSettings {
     pub profile: &'static crate::bus::Profile,
     /// The master's cycle as given (`bus.cycle_hz`) [Hz]; 0: chosen.
     pub cycle_hz: f64,
+    /// Every bus's bit rate (`bus.bitrate_bps`) [bit/s].
+    pub bitrate_bps: u32,
     /// The profiles' own settings.
     pub settings: crate::bus::Settings,
 }
@@ -262,6 +264,7 @@ fn bus_settings(doc: &Table, legs: usize) -> Result<BusSettings, ConfigError> {
     };
     let mit_master_id = b.integer("mit_master_id")? as u16;
     let cycle_hz = b.number("cycle_hz")?;
+    let bitrate_bps = b.integer("bitrate_bps")? as u32;
     let mit_timeout_s = b.number("mit_timeout_s")?;
     let mit_on_timeout = crate::bus::mit::OnTimeout::by_name(b.word("mit_on_timeout")?)
         .unwrap_or(crate::bus::mit::OnTimeout::Zero);
@@ -272,6 +275,7 @@ fn bus_settings(doc: &Table, legs: usize) -> Result<BusSettings, ConfigError> {
     Ok(BusSettings {
         profile,
         cycle_hz,
+        bitrate_bps,
         settings: crate::bus::Settings {
             mit_ranges,
             mit_master_id,
@@ -300,12 +304,12 @@ fn master_cycle(
     let control = f64::from(legs[0].control_rate_hz);
     let given = bus.cycle_hz;
     let plan = match transport {
-        TransportKind::Can(ifaces) => {
-            BusPlan::new(ifaces, n).map_err(|m| ConfigError::conflict("run.transport", m))?
-        }
-        _ => BusPlan::single("the bus", n),
+        TransportKind::Can(ifaces) => BusPlan::new(ifaces, n)
+            .map_err(|m| ConfigError::conflict("run.transport", m))?
+            .carrying(bus.profile.traffic),
+        _ => BusPlan::default_for(bus.profile.traffic, n),
     }
-    .carrying(bus.profile.traffic);
+    .at_bitrate(bus.bitrate_bps);
     let is_can = matches!(transport, TransportKind::Can(_));
     if bus.profile.name == crate::bus::PROFILES[0].name {
         if given != 0.0 && given != control {
@@ -392,11 +396,49 @@ fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {
 }
 
 impl RunConfig {
+    /// Where bus.log's default layout (a link that is not `can:`, whose
+    /// layout is checked before the run) is over the load limit at the
+    /// run's tick: a sentence naming the bus and its load. Its frames then
+    /// fall ever further behind their ticks in bus.log; the run itself is
+    /// not delayed.
+    pub fn bus_log_overload(&self) -> Option<String> {
+        if matches!(self.run.transport, TransportKind::Can(_)) {
+            return None;
+        }
+        let n = self.legs.len() as u8;
+        let plan = crate::transport::layout::BusPlan::default_for(self.bus.profile.traffic, n)
+            .at_bitrate(self.bus.bitrate_bps);
+        let rate = self.control_rate_hz();
+        let (i, load) = plan
+            .loads(rate)
+            .into_iter()
+            .enumerate()
+            // The busiest, the first of equals.
+            .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))?;
+        (load >= protocol::budget::LOAD_LIMIT).then(|| {
+            format!(
+                "bus.log lays the frames out as `hil budget` does, and at {rate} Hz bus {} carries {:.1} % of its bit rate at worst (limit {:.0} %): its frames fall ever further behind their ticks in bus.log (the run itself is not delayed)",
+                plan.ifaces[i],
+                load * 100.0,
+                protocol::budget::LOAD_LIMIT * 100.0
+            )
+        })
+    }
+
     /// The expected size of each log `run.log` chooses: (file, bytes),
     /// estimated before the run from the columns (each format's estimate).
     pub fn expected_log_sizes(&self) -> Vec<(&'static str, u64)> {
         let rows = f64::from(self.ticks()).div_euclid(f64::from(self.run.log_rate.max(1))) + 1.0;
-        crate::log::expected_sizes(&self.run.log.formats(), rows, self.legs.len())
+        let mut sizes = crate::log::expected_sizes(&self.run.log.formats(), rows, self.legs.len());
+        // bus.log is written by every run, every frame of every cycle.
+        let per_cycle = (self.bus.profile.traffic.log_bytes_per_cycle)(self.legs.len() as u8);
+        sizes.push(("bus.log", (per_cycle * f64::from(self.ticks())) as u64));
+        if self.run.plant_log.is_some() {
+            // One line of ten numbers per plant step (about 150 bytes).
+            let steps = f64::from(self.ticks()) * f64::from(self.steps_per_tick());
+            sizes.push(("plant.csv", (150.0 * steps) as u64));
+        }
+        sizes
     }
 
     /// Number of control ticks of the run.

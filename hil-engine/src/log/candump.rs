@@ -1,6 +1,7 @@
 //! `bus.log` in candump `-l` format: `(SECONDS.MICROS) IFACE ID#DATA`.
 
 use crate::error::HilError;
+use std::collections::VecDeque;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -25,20 +26,58 @@ pub(crate) fn nanos(t: f64) -> u64 {
     (t * 1e9).round() as u64
 }
 
-/// Writes one line per frame, in the order they crossed the bus.
+/// The bit rate bus.log's frames are timed at unless told otherwise
+/// ([`CandumpWriter::set_bitrate`], `bus.bitrate_bps`) [bit/s].
+pub const BITRATE_BPS: u32 = 1_000_000;
+
+/// A frame timed on its bus, not yet written.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    /// When its last bit is on the bus [ns].
+    t_ns: u64,
+    /// Queued order, for frames that end together (on different buses).
+    seq: u64,
+    iface: u8,
+    id: u16,
+    len: u8,
+    data: [u8; 8],
+}
+
+/// The bus tap: times each frame on its interface's bus by its bit timing
+/// and writes one line per frame, in the order their last bits crossed
+/// the buses. A frame queued at time `t` starts when its bus is free (at
+/// `t` or after the frames before it) and takes its exact length
+/// (`protocol::budget::frame_bits`: stuff bits counted, interframe space
+/// included) at the bus's bit rate ([`BITRATE_BPS`] by default); its line carries the time it was
+/// received, its end. Frames queued together are sent in arbitration order
+/// by the caller ([`CandumpWriter::queue`]).
 pub struct CandumpWriter {
     path: PathBuf,
     out: BufWriter<File>,
-    /// The line prefix of the last frame's time and interface.
+    /// The line prefix of the last frame: `(SECONDS.MICROS) ` (its first
+    /// `time_len` bytes, for the time `prefix_us` [us]), then `IFACE `.
     line: Vec<u8>,
-    prefix_t: Option<u64>,
-    prefix_iface: String,
+    time_len: usize,
+    prefix_us: Option<u64>,
+    prefix_iface: Option<u8>,
     frames: u64,
-    /// The frames since the last [`CandumpWriter::take_tap`], for run.mcap
-    /// (`None`: not kept).
+    /// The interface names, by index.
+    ifaces: Vec<String>,
+    /// Every bus's bit rate [bit/s].
+    bitrate_bps: u32,
+    /// When each interface's bus is next free [ns].
+    free_ns: Vec<u64>,
+    /// Each bus's frames not yet written, in the order they end.
+    pending: Vec<VecDeque<Pending>>,
+    /// Frames queued and not yet written, on every bus.
+    queued: usize,
+    seq: u64,
+    /// Scratch for the caller's arbitration order (bus, id, frame index),
+    /// kept to spare an allocation per tick.
+    pub(crate) arbitration: Vec<(u16, u16, u16)>,
+    /// The frames written since the last [`CandumpWriter::take_tap`], for
+    /// run.mcap (`None`: not kept).
     tap: Option<Vec<TapFrame>>,
-    /// The interfaces the kept frames name.
-    tap_ifaces: Vec<String>,
 }
 
 impl CandumpWriter {
@@ -50,35 +89,52 @@ impl CandumpWriter {
             // Small, so that no real-time tick copies a megabyte at once.
             out: BufWriter::with_capacity(64 << 10, file),
             line: Vec::with_capacity(64),
-            prefix_t: None,
-            prefix_iface: String::new(),
+            time_len: 0,
+            prefix_us: None,
+            prefix_iface: None,
             frames: 0,
+            ifaces: Vec::new(),
+            bitrate_bps: BITRATE_BPS,
+            free_ns: Vec::new(),
+            pending: Vec::new(),
+            queued: 0,
+            seq: 0,
+            arbitration: Vec::new(),
             tap: None,
-            tap_ifaces: Vec::new(),
         })
     }
 
-    /// Logs a frame with an 11-bit id at time `t` [s] on interface `iface`.
-    pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
-        debug_assert!(id <= 0x7ff, "an 11-bit id: {id:#x}");
-        // `(SECONDS.MICROS) IFACE `: the same for every frame of a tick.
-        if self.prefix_t != Some(t.to_bits()) || self.prefix_iface != iface {
-            self.prefix_t = Some(t.to_bits());
-            self.prefix_iface.clear();
-            self.prefix_iface.push_str(iface);
-            self.line.clear();
-            let micros = (t * 1e6).round() as u64;
-            self.line.push(b'(');
-            self.line
-                .extend_from_slice(itoa::Buffer::new().format(micros / 1_000_000).as_bytes());
-            self.line.push(b'.');
-            push_decimal(&mut self.line, micros % 1_000_000, 6);
-            self.line.extend_from_slice(b") ");
-            self.line.extend_from_slice(iface.as_bytes());
-            self.line.push(b' ');
+    /// The index of `iface`, registered if new; `hint`: where it likely is.
+    fn iface_index(&mut self, iface: &str, hint: usize) -> u8 {
+        if self.ifaces.get(hint).is_some_and(|i| i == iface) {
+            return hint as u8;
         }
-        // `ID#DATA\n`: 3 + 1 + 16 + 1 bytes at most.
-        let mut tail = [0u8; 21];
+        match self.ifaces.iter().position(|i| i == iface) {
+            Some(i) => i as u8,
+            None => {
+                self.ifaces.push(iface.to_string());
+                self.free_ns.push(0);
+                self.pending.push(VecDeque::new());
+                (self.ifaces.len() - 1).min(255) as u8
+            }
+        }
+    }
+
+    /// Times the frames queued from now on at `bitrate_bps` [bit/s] (> 0).
+    pub fn set_bitrate(&mut self, bitrate_bps: u32) {
+        self.bitrate_bps = bitrate_bps.max(1);
+    }
+
+    /// Queues a frame with an 11-bit id, sent at time `t` [s] on `iface`
+    /// (or when that bus is next free); written by [`CandumpWriter::release`].
+    pub fn queue(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) {
+        self.queue_on(t, iface, usize::MAX, id, data);
+    }
+
+    /// [`CandumpWriter::queue`], `bus`: the index `iface` likely has here
+    /// (its bus's index in the layout, when every bus of it is logged).
+    pub(crate) fn queue_on(&mut self, t: f64, iface: &str, bus: usize, id: u16, data: &[u8]) {
+        debug_assert!(id <= 0x7ff, "an 11-bit id: {id:#x}");
         // Classic CAN: `CanFrame::payload` is at most 8 bytes by construction.
         debug_assert!(
             data.len() <= 8,
@@ -86,37 +142,123 @@ impl CandumpWriter {
             data.len()
         );
         let data = &data[..data.len().min(8)];
-        put_hex(&mut tail[..3], u64::from(id));
+        let i = self.iface_index(iface, bus);
+        let bits = u64::from(protocol::budget::frame_bits(id, data));
+        let start = self.free_ns[usize::from(i)].max(nanos(t));
+        let end = start + bits * 1_000_000_000 / u64::from(self.bitrate_bps);
+        self.free_ns[usize::from(i)] = end;
+        let mut bytes = [0u8; 8];
+        bytes[..data.len()].copy_from_slice(data);
+        self.seq += 1;
+        self.queued += 1;
+        self.pending[usize::from(i)].push_back(Pending {
+            t_ns: end,
+            seq: self.seq,
+            iface: i,
+            id,
+            len: data.len() as u8,
+            data: bytes,
+        });
+    }
+
+    /// Writes, in time order, every queued frame received by time `t` [s]:
+    /// a frame queued later cannot end before it.
+    pub fn release(&mut self, t: f64) -> Result<(), HilError> {
+        self.write_until(nanos(t))
+    }
+
+    fn write_until(&mut self, until_ns: u64) -> Result<(), HilError> {
+        // A merge of the buses' queues, each in the order its frames end.
+        while self.queued > 0 {
+            let next = self
+                .pending
+                .iter()
+                .enumerate()
+                .filter_map(|(b, q)| q.front().map(|p| ((p.t_ns, p.seq), b)))
+                .min();
+            let Some(((t_ns, _), b)) = next else { break };
+            if t_ns > until_ns {
+                break;
+            }
+            let p = self.pending[b].pop_front().expect("a front frame");
+            self.queued -= 1;
+            self.write(&p)?;
+        }
+        Ok(())
+    }
+
+    /// Frames queued on the busiest bus, not yet written: more than a
+    /// tick's worth says that bus falls behind its traffic.
+    pub fn backlog(&self) -> usize {
+        self.pending.iter().map(VecDeque::len).max().unwrap_or(0)
+    }
+
+    /// Logs a frame at time `t` [s] on `iface` at once (its time as given).
+    pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
+        let i = self.iface_index(iface, usize::MAX);
+        let mut bytes = [0u8; 8];
+        let data = &data[..data.len().min(8)];
+        bytes[..data.len()].copy_from_slice(data);
+        self.seq += 1;
+        let p = Pending {
+            t_ns: nanos(t),
+            seq: self.seq,
+            iface: i,
+            id,
+            len: data.len() as u8,
+            data: bytes,
+        };
+        self.write(&p)
+    }
+
+    fn write(&mut self, p: &Pending) -> Result<(), HilError> {
+        // `(SECONDS.MICROS) IFACE `: the time shared by frames that end in
+        // one microsecond, the interface by frames of one bus.
+        let micros = (p.t_ns + 500) / 1000;
+        if self.prefix_us != Some(micros) {
+            self.prefix_us = Some(micros);
+            self.prefix_iface = None;
+            self.line.clear();
+            self.line.push(b'(');
+            self.line
+                .extend_from_slice(itoa::Buffer::new().format(micros / 1_000_000).as_bytes());
+            self.line.push(b'.');
+            push_decimal(&mut self.line, micros % 1_000_000, 6);
+            self.line.extend_from_slice(b") ");
+            self.time_len = self.line.len();
+        }
+        if self.prefix_iface != Some(p.iface) {
+            self.prefix_iface = Some(p.iface);
+            self.line.truncate(self.time_len);
+            self.line
+                .extend_from_slice(self.ifaces[usize::from(p.iface)].as_bytes());
+            self.line.push(b' ');
+        }
+        // `ID#DATA\n`: 3 + 1 + 16 + 1 bytes at most.
+        let mut tail = [0u8; 21];
+        let data = &p.data[..usize::from(p.len)];
+        put_hex(&mut tail[..3], u64::from(p.id));
         tail[3] = b'#';
         for (i, &b) in data.iter().enumerate() {
             put_hex(&mut tail[4 + 2 * i..6 + 2 * i], u64::from(b));
         }
         if let Some(tap) = &mut self.tap {
-            let iface = match self.tap_ifaces.iter().position(|i| i == iface) {
-                Some(i) => i,
-                None => {
-                    self.tap_ifaces.push(iface.to_string());
-                    self.tap_ifaces.len() - 1
-                }
-            };
-            let mut bytes = [0u8; 8];
-            bytes[..data.len()].copy_from_slice(data);
             tap.push(TapFrame {
-                t_ns: nanos(t),
-                iface: iface.min(255) as u8,
-                id,
-                len: data.len() as u8,
-                data: bytes,
+                t_ns: p.t_ns,
+                iface: p.iface,
+                id: p.id,
+                len: p.len,
+                data: p.data,
             });
         }
         let end = 4 + 2 * data.len();
         tail[end] = b'\n';
         self.frames += 1;
-        let p = &self.path;
+        let path = &self.path;
         self.out
             .write_all(&self.line)
             .and_then(|()| self.out.write_all(&tail[..=end]))
-            .map_err(|e| HilError::io(p.display().to_string(), e))
+            .map_err(|e| HilError::io(path.display().to_string(), e))
     }
 
     /// Keeps every frame from now on for run.mcap ([`CandumpWriter::take_tap`]).
@@ -124,7 +266,7 @@ impl CandumpWriter {
         self.tap.get_or_insert_with(Vec::new);
     }
 
-    /// Moves the frames kept since the last call to the end of `out`.
+    /// Moves the frames written since the last call to the end of `out`.
     pub(crate) fn take_tap(&mut self, out: &mut Vec<TapFrame>) {
         if let Some(tap) = &mut self.tap {
             out.append(tap);
@@ -133,16 +275,17 @@ impl CandumpWriter {
 
     /// The interface names the kept frames' indices refer to.
     pub(crate) fn tap_ifaces(&self) -> &[String] {
-        &self.tap_ifaces
+        &self.ifaces
     }
 
-    /// Frames logged so far.
+    /// Frames logged so far (written, not queued).
     pub fn frames(&self) -> u64 {
         self.frames
     }
 
-    /// Flushes to disk.
+    /// Writes every queued frame and flushes to disk.
     pub fn flush(&mut self) -> Result<(), HilError> {
+        self.write_until(u64::MAX)?;
         let p = self.path.display().to_string();
         self.out.flush().map_err(|e| HilError::io(p, e))
     }

@@ -22,6 +22,8 @@ pub struct BusPlan {
     pub legs: Vec<Vec<u8>>,
     /// Whose frames they carry.
     pub traffic: Traffic,
+    /// Every bus's bit rate [bit/s] (`bus.bitrate_bps`).
+    pub bitrate_bps: u32,
 }
 
 impl BusPlan {
@@ -47,6 +49,7 @@ impl BusPlan {
             ifaces: ifaces.to_vec(),
             legs,
             traffic: HIL,
+            bitrate_bps: BusLayout::default().bitrate_bps,
         })
     }
 
@@ -56,7 +59,28 @@ impl BusPlan {
             ifaces: vec![iface.to_string()],
             legs: vec![(1..=n_legs).collect()],
             traffic: HIL,
+            bitrate_bps: BusLayout::default().bitrate_bps,
         }
+    }
+
+    /// The same layout with every bus at `bitrate_bps` [bit/s].
+    pub fn at_bitrate(self, bitrate_bps: u32) -> Self {
+        Self {
+            bitrate_bps,
+            ..self
+        }
+    }
+
+    /// The default layout of `traffic` for `n_legs` legs on a link that is
+    /// not `can:IF1,...` (in-process, serial, QEMU): `traffic.buses` buses
+    /// named can0, can1, ..., the layout `hil budget` shows; bus.log
+    /// follows it.
+    pub fn default_for(traffic: Traffic, n_legs: u8) -> Self {
+        let m = (traffic.buses)(n_legs).clamp(1, usize::from(n_legs.max(1)));
+        let ifaces: Vec<String> = (0..m).map(|i| format!("can{i}")).collect();
+        Self::new(&ifaces, n_legs)
+            .unwrap_or_else(|_| Self::single("can0", n_legs))
+            .carrying(traffic)
     }
 
     /// The same layout carrying `traffic`'s frames.
@@ -84,13 +108,15 @@ impl BusPlan {
         }
     }
 
-    /// The worst-case budget of each bus at the protocol's default rates.
+    /// The worst-case budget of each bus at the protocol's default rates
+    /// and this layout's bit rate.
     pub fn budgets(&self) -> Vec<BudgetReport> {
         self.legs
             .iter()
             .map(|l| {
                 budget(&BusLayout {
                     legs_per_bus: l.len() as u8,
+                    bitrate_bps: self.bitrate_bps,
                     ..BusLayout::default()
                 })
             })
@@ -101,7 +127,7 @@ impl BusPlan {
     pub fn loads(&self, cycle_hz: f64) -> Vec<f64> {
         self.legs
             .iter()
-            .map(|l| (self.traffic.load)(l.len() as u8, cycle_hz))
+            .map(|l| (self.traffic.load)(l.len() as u8, cycle_hz, self.bitrate_bps))
             .collect()
     }
 
@@ -115,7 +141,7 @@ impl BusPlan {
                     leg_list(legs),
                     self.traffic.profile,
                     load * 100.0,
-                    BusLayout::default().bitrate_bps / 1000,
+                    self.bitrate_bps / 1000,
                     LOAD_LIMIT * 100.0,
                     suggestion(&self.ifaces[0], self.legs.iter().map(Vec::len).sum())
                 ));

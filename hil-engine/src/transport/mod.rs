@@ -107,14 +107,16 @@ impl<P: Port + ?Sized> Port for Box<P> {
 }
 
 impl TransportKind {
-    /// The bus layout of a run of `n_legs` legs over this link whose port
-    /// names its interface `iface`: the layout of `can:IF1,IF2,...`, or one
-    /// bus carrying every leg.
-    pub fn plan(&self, iface: &str, n_legs: u8) -> layout::BusPlan {
+    /// The bus layout of a run of `n_legs` legs with `traffic` over this
+    /// link whose port names its interface `iface`: the layout of
+    /// `can:IF1,IF2,...`, or the profile's default ([`layout::BusPlan::default_for`]:
+    /// the hil profile's one bus per leg, as `hil budget` shows it).
+    pub fn plan(&self, iface: &str, n_legs: u8, traffic: layout::Traffic) -> layout::BusPlan {
         match self {
             Self::Can(ifaces) => layout::BusPlan::new(ifaces, n_legs)
-                .unwrap_or_else(|_| layout::BusPlan::single(iface, n_legs)),
-            _ => layout::BusPlan::single(iface, n_legs),
+                .unwrap_or_else(|_| layout::BusPlan::single(iface, n_legs))
+                .carrying(traffic),
+            _ => layout::BusPlan::default_for(traffic, n_legs),
         }
     }
 }

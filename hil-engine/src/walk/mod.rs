@@ -53,26 +53,38 @@ pub struct LoopEnd {
     pub times: Option<crate::phases::Times>,
 }
 
-/// Logs `frames` at time `t`, each on the interface of its bus (a
-/// broadcast once per bus, as candump on each interface would see it).
+/// Queues `frames`, all sent at time `t`, each on the interface of its
+/// bus (a broadcast once per bus, as candump on each interface would see
+/// it); on each bus they go in arbitration order, the lowest identifier
+/// first, after whatever that bus still carries ([`CandumpWriter::queue`]).
 pub(crate) fn log_frames(
     bus: &mut CandumpWriter,
     t: f64,
     plan: &BusPlan,
     frames: &[CanFrame],
 ) -> Result<(), HilError> {
-    frames.iter().try_for_each(|f| {
-        plan.buses_of(f)
-            .try_for_each(|b| bus.frame(t, &plan.ifaces[b], f.raw_id(), f.payload()))
-    })
+    // (bus, id, frame), in a buffer the writer keeps between calls.
+    let mut on_bus = std::mem::take(&mut bus.arbitration);
+    on_bus.clear();
+    for (i, f) in frames.iter().enumerate() {
+        on_bus.extend(plan.buses_of(f).map(|b| (b as u16, f.raw_id(), i as u16)));
+    }
+    // Stable: frames of one identifier keep their order.
+    on_bus.sort_by_key(|&(b, id, _)| (b, id));
+    for &(b, id, i) in &on_bus {
+        let b = usize::from(b);
+        bus.queue_on(t, &plan.ifaces[b], b, id, frames[usize::from(i)].payload());
+    }
+    bus.arbitration = on_bus;
+    Ok(())
 }
 
 /// The bus layout the run's frames are logged by.
 pub(crate) fn bus_plan(cfg: &RunConfig, port: &dyn Port, node: &PlantNode) -> BusPlan {
     cfg.run
         .transport
-        .plan(port.info().iface, cfg.legs.len() as u8)
-        .carrying(node.traffic)
+        .plan(port.info().iface, cfg.legs.len() as u8, node.traffic)
+        .at_bitrate(cfg.bus.bitrate_bps)
 }
 
 /// How long the plant waits for acknowledgements before it sends the

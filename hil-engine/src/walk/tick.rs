@@ -147,6 +147,13 @@ impl<'a> TickEngine<'a> {
             self.plans.push(plan);
         }
         self.clock.lap(Phase::Bookkeeping);
+        // Every frame of this tick that ends before the next one's start is
+        // final (a later frame cannot end before it): written, and in this
+        // row's tap for run.mcap.
+        sinks
+            .bus
+            .release(f64::from(k + 1) / self.cfg.control_rate_hz())?;
+        self.clock.lap(Phase::BusLog);
         // The outputs the row reads (computed on first use) are the plant's work.
         plant.legs();
         self.clock.lap(Phase::Plant);

@@ -17,11 +17,9 @@ pub fn run(args: &ConfigArgs) -> Result<(), HilError> {
     }
     let (plan, given) = match &cfg.run.transport {
         TransportKind::Can(ifaces) => (BusPlan::new(ifaces, n).map_err(HilError::BadInput)?, true),
-        _ => {
-            let ifaces: Vec<String> = (0..n).map(|i| format!("can{i}")).collect();
-            (BusPlan::new(&ifaces, n).map_err(HilError::BadInput)?, false)
-        }
+        _ => (BusPlan::default_for(cfg.bus.profile.traffic, n), false),
     };
+    let plan = plan.at_bitrate(cfg.bus.bitrate_bps);
     let budgets = plan.budgets();
     let busiest = budgets
         .iter()
@@ -61,10 +59,12 @@ fn actuators(cfg: &hil_engine::config::RunConfig) -> Result<(), HilError> {
     let ids = cfg.bus.settings.mit_ids;
     let traffic = cfg.bus.profile.traffic.with_ids(ids);
     let plan = match &cfg.run.transport {
-        TransportKind::Can(ifaces) => BusPlan::new(ifaces, n).map_err(HilError::BadInput)?,
-        _ => BusPlan::single("can0", n),
+        TransportKind::Can(ifaces) => BusPlan::new(ifaces, n)
+            .map_err(HilError::BadInput)?
+            .carrying(traffic),
+        _ => BusPlan::default_for(traffic, n),
     }
-    .carrying(traffic);
+    .at_bitrate(cfg.bus.bitrate_bps);
     let cycle = cfg.control_rate_hz();
     crate::say!(
         "profile {}: master cycle {cycle} Hz ({}), {} plant steps per cycle; per joint and cycle a command and a reply, {} bits worst case (8 and 6 data bytes, stuffing and interframe space included)",
@@ -97,8 +97,8 @@ fn actuators(cfg: &hil_engine::config::RunConfig) -> Result<(), HilError> {
             leg_list(legs),
             joints.join(","),
             load * 100.0,
-            load * f64::from(hil_engine::bus::mit::BUS_BITRATE_BPS) / 1000.0,
-            hil_engine::bus::mit::BUS_BITRATE_BPS / 1000,
+            load * f64::from(plan.bitrate_bps) / 1000.0,
+            plan.bitrate_bps / 1000,
             protocol::budget::LOAD_LIMIT * 100.0,
             if load < protocol::budget::LOAD_LIMIT { "OK" } else { "OVER" }
         );

@@ -23,6 +23,12 @@ pub fn run(args: &Args) -> Result<(), HilError> {
         None => std::thread::available_parallelism().map_or(2, |n| n.get()),
     };
     super::out_folder("--out", &args.out)?;
+    let (runs, bytes) = hil_report::reproduce::expected_logs()?;
+    eprintln!(
+        "hil reproduce: {runs} runs on {threads} thread(s); their logs (ticks.csv, bus.log, plant.csv) take about {:.1} GB in {}",
+        bytes as f64 / 1e9,
+        args.out.join("runs").display()
+    );
     let r = reproduce(&ReproduceOptions {
         out: args.out.clone(),
         threads,

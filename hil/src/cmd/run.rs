@@ -83,6 +83,9 @@ fn tell_log_size(cfg: &hil_engine::config::RunConfig, quiet: bool) {
             cfg.ticks()
         );
     }
+    if let Some(m) = cfg.bus_log_overload() {
+        eprintln!("hil: warning: {m}");
+    }
     if total > LARGE_LOG_BYTES {
         eprintln!(
             "hil: warning: the logs will take about {:.1} GB; --log-rate N keeps every Nth row; --log mcap alone is compressed on Linux; --log none writes neither",

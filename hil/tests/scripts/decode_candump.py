@@ -17,7 +17,7 @@ def main():
     rows = {}
     with open(f"{run}/ticks.csv", newline="") as f:
         for r in csv.DictReader(f):
-            rows[round(float(r["t"]) * 1e6)] = r
+            rows[round(float(r["t"]) * 2000)] = r
     checked = failed = 0
     seen_cmd = seen_sensor = 0
     with open(f"{run}/bus.log") as f:
@@ -30,9 +30,16 @@ def main():
             name = msg.name
             if not (name.startswith("SENSOR_LEG") or name.startswith("COMMAND_LEG")):
                 continue
-            row = rows.get(micros)
+            # A frame's time is when it crossed its bus, in or after its tick
+            # (bit-timed; the first ticks queue behind the configuration):
+            # its tick is the latest one at or before that time whose
+            # sequence number it carries.
+            seq, bits = (values["SEQ8"], 8) if name.startswith("COMMAND") else (values["SEQ4"], 4)
+            latest = micros // 500
+            tick = latest - ((latest - int(seq)) % (1 << bits))
+            row = rows.get(tick)
             if row is None:
-                continue  # config frames at t = 0 precede tick 0's row
+                continue
             leg = int(name.rsplit("LEG", 1)[1])
             if name.startswith("COMMAND"):
                 seen_cmd += 1
