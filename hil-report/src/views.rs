@@ -341,6 +341,36 @@ fn estimate_links(ticks: &Ticks) -> Option<[f64; 2]> {
     })
 }
 
+/// The faults of DIR/summary.json with both their times (the leg's tick
+/// and the plant's, over the run's tick rate); none without a summary.
+fn fault_times(dir: &Path) -> Vec<viewer::FaultTime> {
+    let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else {
+        return Vec::new();
+    };
+    let Ok(s) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Vec::new();
+    };
+    let (ticks, time) = (s["ticks"].as_f64(), s["simulated_time_s"].as_f64());
+    let Some(rate) = ticks
+        .zip(time)
+        .filter(|(_, t)| *t > 0.0)
+        .map(|(k, t)| k / t)
+    else {
+        return Vec::new();
+    };
+    let faults = s["faults"].as_array().map(Vec::as_slice).unwrap_or(&[]);
+    faults
+        .iter()
+        .filter_map(|f| {
+            Some(viewer::FaultTime {
+                leg: u8::try_from(f["leg"].as_u64()?).ok()?,
+                t_s: f["tick"].as_f64()? / rate,
+                seen_s: f["seen_tick"].as_f64()? / rate,
+            })
+        })
+        .collect()
+}
+
 /// ticks.csv size [bytes] above which `hil run` reads back only every
 /// k-th row for its plots and viewer (about 10 s of the hexapod at 2 kHz).
 pub const FULL_VIEW_BYTES: u64 = 64 << 20;
@@ -357,6 +387,7 @@ pub fn write_run_views(dir: &Path) -> Result<Vec<PathBuf>, HilError> {
     let opts = ViewerOptions {
         title: format!("hil run {}", dir.display()),
         link_lengths: link_lengths(dir, &ticks),
+        faults: fault_times(dir),
     };
     written.push(viewer::write(dir, &ticks, &opts).map_err(HilError::BadInput)?);
     Ok(written)

@@ -188,8 +188,8 @@ columns! {
         Sat2: "sat2", "", Flag, "1 when the controller clamped the knee demand to +-tau_max" => |l| l.c.saturated[1];
         Impacts1: "impacts1", "", Int, "hip gear impacts so far (backlash, eq. 9)" => |l| l.o.backlash_impacts[0];
         Impacts2: "impacts2", "", Int, "knee gear impacts so far (backlash, eq. 9)" => |l| l.o.backlash_impacts[1];
-        State: "state", "", Code, "the controller's state code (see the schema's codes)" => |l| l.c.state;
-        Fault: "fault", "", Code, "the controller's fault code (see the schema's codes)" => |l| l.c.fault;
+        State: "state", "", Code, "the controller's state code (see the schema's codes), as the plant last heard it on the bus" => |l| l.c.state;
+        Fault: "fault", "", Code, "the controller's fault code (see the schema's codes), as the plant last heard it on the bus: from the tick a Command or Status frame carried it; a fault the plant heard late (a silenced leg) was the controller's at summary.json's faults[].tick, heard at its seen_tick" => |l| l.c.fault;
         Missing: "missing", "", Flag, "1 when the leg's command for this tick did not arrive" => |l| l.c.missing;
     }
     tail {

@@ -33,6 +33,20 @@ pub struct ViewerOptions {
     pub title: String,
     /// Link lengths L_i1, L_i2 [m] (the knee is drawn from theta_i1 and L_i1).
     pub link_lengths: [f64; 2],
+    /// The run's faults as summary.json dates them: the leg's own time
+    /// and when the plant heard of it (ticks.csv's fault code starts then).
+    pub faults: Vec<FaultTime>,
+}
+
+/// A fault's two times (summary.json's `faults`: `tick`, `seen_tick`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaultTime {
+    /// The leg (1-based).
+    pub leg: u8,
+    /// When the leg's controller faulted [s] (its tick / f_sc).
+    pub t_s: f64,
+    /// When the plant heard of it [s].
+    pub seen_s: f64,
 }
 
 /// Why the viewer cannot be made.
@@ -122,6 +136,15 @@ pub fn render(ticks: &Ticks, opts: &ViewerOptions) -> Result<String, ViewerError
     for (k, h) in names.iter().enumerate() {
         let sep = if k == 0 { "" } else { "," };
         let _ = write!(meta, "{sep}{}", json_str(h));
+    }
+    meta.push_str("],\"faults\":[");
+    for (k, f) in opts.faults.iter().enumerate() {
+        let sep = if k == 0 { "" } else { "," };
+        let _ = write!(
+            meta,
+            "{sep}{{\"leg\":{},\"t\":{},\"seen\":{}}}",
+            f.leg, f.t_s, f.seen_s
+        );
     }
     meta.push_str("],\"units\":{");
     for (k, h) in names.iter().enumerate() {
@@ -303,6 +326,11 @@ mod tests {
         let opts = ViewerOptions {
             title: "a </script> b".into(),
             link_lengths: [0.5, 0.5],
+            faults: vec![FaultTime {
+                leg: 3,
+                t_s: 0.602,
+                seen_s: 0.7,
+            }],
         };
         let rows = 100_000;
         let page = render(&ticks(rows), &opts).unwrap();
@@ -324,6 +352,9 @@ mod tests {
         assert_eq!(v["stride"], 1);
         assert_eq!(v["units"]["leg1_fx"], "N");
         let names = v["names"].as_array().unwrap();
+        assert_eq!(v["faults"][0]["leg"], 3);
+        assert_eq!(v["faults"][0]["t"], 0.602);
+        assert_eq!(v["faults"][0]["seen"], 0.7);
         assert_eq!(names[0], "t");
         let bytes = unbase64(inner("hil-data").trim());
         assert_eq!(bytes.len(), rows * (8 + 4 * (names.len() - 1)));
@@ -359,6 +390,7 @@ mod tests {
             &ViewerOptions {
                 title: String::new(),
                 link_lengths: [0.5, 0.5],
+                faults: Vec::new(),
             },
         )
         .unwrap_err();
