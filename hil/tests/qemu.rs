@@ -3,7 +3,8 @@
 //! Cortex-M3 mps2-an385, the Cortex-M33 mps2-an505, the RISC-V rv32imac
 //! virt): the 3 s default walk
 //! with the leg controllers running as firmware in QEMU gives the same
-//! ticks.csv, byte for byte, as the in-process run, within the instruction
+//! ticks.csv, byte for byte, as the in-process run (and its bus.log after
+//! the handshake), within the instruction
 //! budget of the processor's class; and the firmware self-test passes on
 //! each machine. These tests need the emulators and the Rust targets
 //! (`./dev setup`); without them they fail, naming the install commands.
@@ -12,6 +13,7 @@ mod common;
 
 use hil_engine::transport::firmware::{self, QemuMachine};
 use hil_engine::transport::qemu::{install_command, qemu_command, spawn_logged};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 fn require_qemu(m: &QemuMachine) {
@@ -62,6 +64,27 @@ fn walk_on(m: &'static QemuMachine) {
         m.name
     );
     assert_eq!(q["log_sha256"], h["log_sha256"]);
+    // bus.log too, once the handshake is over: how often the plant repeats
+    // the configuration (every 250 ms of wall time until the firmware
+    // answers) depends on how fast the emulator boots, and the buses carry
+    // those frames first, at t = 0; each round's 2.4 ms on a bus drains in
+    // about 5.5 ms of the walk. From 1 s on every frame and its bit timing
+    // are the in-process run's.
+    let walk = |dir: &Path| -> Vec<String> {
+        std::fs::read_to_string(dir.join("bus.log"))
+            .unwrap()
+            .lines()
+            .filter(|l| l[1..l.find(')').unwrap()].parse::<f64>().unwrap() >= 1.0)
+            .map(str::to_string)
+            .collect()
+    };
+    let (bh, bq) = (walk(&host), walk(&fw));
+    assert!(bh.len() > 60_000, "{} lines", bh.len());
+    assert!(
+        bh == bq,
+        "bus.log of the qemu run on {} differs from in-process after 0.1 s",
+        m.name
+    );
     let f = &q["firmware"];
     assert!(f.is_object() && f.get("error").is_none(), "firmware: {f}");
     assert_eq!(f["machine"], m.name);
