@@ -42,6 +42,19 @@ fn check_bus_log(log: &Path) {
     assert_eq!(syncs, [6000; 6], "a Sync per tick on every bus");
 }
 
+/// bus.log's lines from 1 s on, the interfaces named can0..can5: after the
+/// handshake's backlog (how often the plant repeats the configuration
+/// depends on how soon the controllers answer) every frame and its bit
+/// timing are the same over every link.
+fn walk_lines(log: &Path) -> Vec<String> {
+    std::fs::read_to_string(log)
+        .unwrap_or_else(|e| panic!("{}: {e}", log.display()))
+        .lines()
+        .filter(|l| l[1..l.find(')').unwrap()].parse::<f64>().unwrap() >= 1.0)
+        .map(|l| l.replacen(" vcan", " can", 1))
+        .collect()
+}
+
 /// SHA-256 of ticks.csv of the default walk run in-process through the library.
 fn inproc_hash(out: &Path) -> String {
     let cfg = hil_engine::config::build(toml::Table::new()).expect("default config");
@@ -123,6 +136,10 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
             String::from_utf8_lossy(&o.stderr)
         );
         check_bus_log(&out.join("bus.log"));
+        assert!(
+            walk_lines(&out.join("bus.log")) == walk_lines(&scratch.join("inproc/bus.log")),
+            "bus.log over vcan differs from in-process after 1 s"
+        );
         hash_of(&out.join("ticks.csv"))
     } else {
         eprintln!(
@@ -177,6 +194,15 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
             "the controllers ran as a second process on {TRANSPORT}: {controller_log}"
         );
         check_bus_log(&share.join("run/bus.log"));
+        let (vm, host) = (
+            walk_lines(&share.join("run/bus.log")),
+            walk_lines(&scratch.join("inproc/bus.log")),
+        );
+        assert!(vm.len() > 60_000, "{} lines", vm.len());
+        assert!(
+            vm == host,
+            "bus.log over vcan differs from in-process after 1 s"
+        );
         hash_of(&share.join("run/ticks.csv"))
     };
     eprintln!("inproc {want}\nvcan   {got}");
