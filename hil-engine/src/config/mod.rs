@@ -364,6 +364,19 @@ fn master_cycle(
     ))
 }
 
+/// Every key of `section`, the engine's and the plant model's, in their order.
+pub(crate) fn key_names(section: &str) -> Vec<&'static str> {
+    keys::of_section(section)
+        .map(|k| k.name)
+        .chain(
+            plant::config::KEYS
+                .iter()
+                .filter(|k| k.section == section)
+                .map(|k| k.name),
+        )
+        .collect()
+}
+
 fn qemu_settings(doc: &Table) -> Result<QemuSettings, ConfigError> {
     let mut q = Section::open(doc, "qemu")?;
     let firmware = q.text("firmware")?;
@@ -513,15 +526,7 @@ pub fn unknown(section: &str, key: &str) -> Option<ConfigError> {
             known: sections.iter().map(|s| s.to_string()).collect(),
         });
     }
-    let known: Vec<&str> = keys::of_section(section)
-        .map(|k| k.name)
-        .chain(
-            plant::config::KEYS
-                .iter()
-                .filter(|k| k.section == section)
-                .map(|k| k.name),
-        )
-        .collect();
+    let known = key_names(section);
     if known.contains(&key) || section == "soil" {
         return None;
     }

@@ -64,16 +64,7 @@ pub fn render(cfg: &RunConfig, header: Header) -> String {
             continue;
         };
         out.push_str(&format!("\n[{section}]\n"));
-        let names: Vec<&str> = keys::of_section(section)
-            .map(|k| k.name)
-            .chain(
-                plant::config::KEYS
-                    .iter()
-                    .filter(|k| k.section == section)
-                    .map(|k| k.name),
-            )
-            .collect();
-        for name in names {
+        for name in super::key_names(section) {
             let (Some(v), Some(d)) = (t.get(name), doc_of(section, name)) else {
                 continue;
             };

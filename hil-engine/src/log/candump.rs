@@ -43,6 +43,23 @@ struct Pending {
     data: [u8; 8],
 }
 
+impl Pending {
+    /// Frame `id` with `data` (its first 8 bytes), ending at `t_ns` on bus `iface`.
+    fn new(t_ns: u64, seq: u64, iface: u8, id: u16, data: &[u8]) -> Self {
+        let data = &data[..data.len().min(8)];
+        let mut bytes = [0u8; 8];
+        bytes[..data.len()].copy_from_slice(data);
+        Self {
+            t_ns,
+            seq,
+            iface,
+            id,
+            len: data.len() as u8,
+            data: bytes,
+        }
+    }
+}
+
 /// The bus tap: times each frame on its interface's bus by its bit timing
 /// and writes one line per frame, in the order their last bits crossed
 /// the buses. A frame queued at time `t` starts when its bus is free (at
@@ -147,18 +164,10 @@ impl CandumpWriter {
         let start = self.free_ns[usize::from(i)].max(nanos(t));
         let end = start + bits * 1_000_000_000 / u64::from(self.bitrate_bps);
         self.free_ns[usize::from(i)] = end;
-        let mut bytes = [0u8; 8];
-        bytes[..data.len()].copy_from_slice(data);
         self.seq += 1;
         self.queued += 1;
-        self.pending[usize::from(i)].push_back(Pending {
-            t_ns: end,
-            seq: self.seq,
-            iface: i,
-            id,
-            len: data.len() as u8,
-            data: bytes,
-        });
+        let p = Pending::new(end, self.seq, i, id, data);
+        self.pending[usize::from(i)].push_back(p);
     }
 
     /// Writes, in time order, every queued frame received by time `t` [s]:
@@ -187,27 +196,11 @@ impl CandumpWriter {
         Ok(())
     }
 
-    /// Frames queued on the busiest bus, not yet written: more than a
-    /// tick's worth says that bus falls behind its traffic.
-    pub fn backlog(&self) -> usize {
-        self.pending.iter().map(VecDeque::len).max().unwrap_or(0)
-    }
-
     /// Logs a frame at time `t` [s] on `iface` at once (its time as given).
     pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
         let i = self.iface_index(iface, usize::MAX);
-        let mut bytes = [0u8; 8];
-        let data = &data[..data.len().min(8)];
-        bytes[..data.len()].copy_from_slice(data);
         self.seq += 1;
-        let p = Pending {
-            t_ns: nanos(t),
-            seq: self.seq,
-            iface: i,
-            id,
-            len: data.len() as u8,
-            data: bytes,
-        };
+        let p = Pending::new(nanos(t), self.seq, i, id, data);
         self.write(&p)
     }
 
