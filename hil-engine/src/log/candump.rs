@@ -35,8 +35,6 @@ pub const BITRATE_BPS: u32 = 1_000_000;
 struct Pending {
     /// When its last bit is on the bus [ns].
     t_ns: u64,
-    /// Queued order, for frames that end together (on different buses).
-    seq: u64,
     iface: u8,
     id: u16,
     len: u8,
@@ -45,13 +43,12 @@ struct Pending {
 
 impl Pending {
     /// Frame `id` with `data` (its first 8 bytes), ending at `t_ns` on bus `iface`.
-    fn new(t_ns: u64, seq: u64, iface: u8, id: u16, data: &[u8]) -> Self {
+    fn new(t_ns: u64, iface: u8, id: u16, data: &[u8]) -> Self {
         let data = &data[..data.len().min(8)];
         let mut bytes = [0u8; 8];
         bytes[..data.len()].copy_from_slice(data);
         Self {
             t_ns,
-            seq,
             iface,
             id,
             len: data.len() as u8,
@@ -88,7 +85,6 @@ pub struct CandumpWriter {
     pending: Vec<VecDeque<Pending>>,
     /// Frames queued and not yet written, on every bus.
     queued: usize,
-    seq: u64,
     /// Scratch for the caller's arbitration order (bus, id, frame index),
     /// kept to spare an allocation per tick.
     pub(crate) arbitration: Vec<(u16, u16, u16)>,
@@ -115,7 +111,6 @@ impl CandumpWriter {
             free_ns: Vec::new(),
             pending: Vec::new(),
             queued: 0,
-            seq: 0,
             arbitration: Vec::new(),
             tap: None,
         })
@@ -164,9 +159,8 @@ impl CandumpWriter {
         let start = self.free_ns[usize::from(i)].max(nanos(t));
         let end = start + bits * 1_000_000_000 / u64::from(self.bitrate_bps);
         self.free_ns[usize::from(i)] = end;
-        self.seq += 1;
         self.queued += 1;
-        let p = Pending::new(end, self.seq, i, id, data);
+        let p = Pending::new(end, i, id, data);
         self.pending[usize::from(i)].push_back(p);
     }
 
@@ -177,13 +171,15 @@ impl CandumpWriter {
     }
 
     fn write_until(&mut self, until_ns: u64) -> Result<(), HilError> {
-        // A merge of the buses' queues, each in the order its frames end.
+        // A merge of the buses' queues, each in the order its frames end;
+        // frames ending together go bus by bus (not in the order they were
+        // queued, which over a real link is the order the legs' frames arrived).
         while self.queued > 0 {
             let next = self
                 .pending
                 .iter()
                 .enumerate()
-                .filter_map(|(b, q)| q.front().map(|p| ((p.t_ns, p.seq), b)))
+                .filter_map(|(b, q)| q.front().map(|p| ((p.t_ns, b), b)))
                 .min();
             let Some(((t_ns, _), b)) = next else { break };
             if t_ns > until_ns {
@@ -199,8 +195,7 @@ impl CandumpWriter {
     /// Logs a frame at time `t` [s] on `iface` at once (its time as given).
     pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
         let i = self.iface_index(iface, usize::MAX);
-        self.seq += 1;
-        let p = Pending::new(nanos(t), self.seq, i, id, data);
+        let p = Pending::new(nanos(t), i, id, data);
         self.write(&p)
     }
 
