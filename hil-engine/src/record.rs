@@ -18,6 +18,7 @@ pub fn write_row(
     logs: &mut RowLogs,
     bus: &mut CandumpWriter,
     stats: &mut Stats,
+    k: u32,
     t: f64,
     plant: &Plant,
     plans: &[LegPlan],
@@ -81,6 +82,7 @@ pub fn write_row(
         stats.saturated_ticks += 1;
     }
     clock.lap(Phase::Bookkeeping);
+    logs.heard(k, cmds.iter().all(|c| !c.missing));
     if !logs.take_due() {
         return Ok(());
     }

@@ -94,7 +94,7 @@ fn burst_loss_and_corruption_are_counted_and_survived() {
 
 #[test]
 fn fifty_ms_of_silence_makes_that_leg_go_safe_within_the_watchdog() {
-    let (_, s) = with_faults(
+    let (dir, s) = with_faults(
         "faults-silence",
         &[
             "faults.silence_leg=3",
@@ -113,7 +113,42 @@ fn fifty_ms_of_silence_makes_that_leg_go_safe_within_the_watchdog() {
     let tick = f["tick"].as_u64().unwrap();
     assert!((2004..=2006).contains(&tick), "fault at tick {tick}");
     // Latched: the plant hears of it when the leg is audible again.
-    assert!(f["seen_tick"].as_u64().unwrap() >= 2100);
+    let seen = f["seen_tick"].as_u64().unwrap();
+    assert!(seen >= 2100);
+    // One time per fault: ticks.csv's leg3_fault and leg3_state from the
+    // controller's tick on, though the plant heard of it at seen_tick.
+    let text = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (fault, state, t) = (col("leg3_fault"), col("leg3_state"), col("t"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let first = |c: usize| rows.iter().position(|r| r[c] != rows[0][c]);
+    let faulted = first(fault).expect("leg3_fault never changes");
+    assert_eq!(
+        faulted as u64, tick,
+        "first faulted row at t = {}",
+        rows[faulted][t]
+    );
+    let watchdog = protocol::FaultCode::Watchdog as u8;
+    assert_eq!(rows[faulted][fault], watchdog.to_string());
+    assert_eq!(
+        rows[faulted][state],
+        (protocol::NodeState::Fault as u8).to_string()
+    );
+    assert_eq!(rows[seen as usize][fault], watchdog.to_string());
+    assert_eq!(
+        rows[faulted - 1][fault],
+        "0",
+        "no fault before the controller's tick"
+    );
+    // Leg 3's state changes at the fault tick, not at seen_tick.
+    let state_change = rows
+        .iter()
+        .skip(2000)
+        .position(|r| r[state] != rows[2000][state])
+        .map(|p| p + 2000);
+    assert_eq!(state_change, Some(faulted));
 }
 
 #[test]

@@ -116,7 +116,7 @@ impl BusProfile for Hexapod {
                 let (state, fault) = (s.status.state, s.status.fault);
                 rec.state(k, idx, state.name(), fault.name(), is_fault(state, fault));
                 if state == NodeState::Fault {
-                    rec.fault_dated(node, s.event_tick);
+                    rec.fault_dated(node, s.event_tick, state as u8, fault as u8);
                 }
             }
             Message::Heartbeat(h) => {

@@ -229,6 +229,25 @@ pub struct Record {
     pub reconfigured: Vec<(u32, u8, Option<u32>)>,
     /// The largest magnitude of a force sent saturated [N] (0: none).
     pub largest_saturated_force_n: f64,
+    /// Faults a leg dated before the plant heard them, not yet taken by
+    /// the rows ([`Record::take_dated`]).
+    dated: Vec<Dated>,
+}
+
+/// A fault a leg dated before the plant heard of it: the leg's state and
+/// fault codes held from `tick` on, though the plant heard them at `seen`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dated {
+    /// The leg (0-based).
+    pub idx: usize,
+    /// The tick the leg says the fault happened.
+    pub tick: u32,
+    /// The tick the plant heard of it.
+    pub seen: u32,
+    /// The state code the leg reported (as ticks.csv writes it).
+    pub state: u8,
+    /// The fault code the leg reported.
+    pub fault: u8,
 }
 
 impl Record {
@@ -245,6 +264,7 @@ impl Record {
             first_flagged: None,
             reconfigured: Vec::new(),
             largest_saturated_force_n: 0.0,
+            dated: Vec::new(),
         }
     }
 
@@ -302,14 +322,27 @@ impl Record {
         }
     }
 
-    /// Leg `leg` (1-based) says its last fault happened at `tick` (it may
-    /// have happened while the plant could not hear it).
-    pub fn fault_dated(&mut self, leg: u8, tick: u32) {
+    /// Leg `leg` (1-based) says its last fault, reported with the codes
+    /// `state` and `fault`, happened at `tick` (it may have happened while
+    /// the plant could not hear it).
+    pub fn fault_dated(&mut self, leg: u8, tick: u32, state: u8, fault: u8) {
         if let Some(ev) = self.events.iter_mut().rev().find(|e| e.leg == leg) {
             if ev.is_fault && tick < ev.tick {
                 ev.tick = tick;
+                self.dated.push(Dated {
+                    idx: usize::from(leg).saturating_sub(1),
+                    tick,
+                    seen: ev.seen,
+                    state,
+                    fault,
+                });
             }
         }
+    }
+
+    /// The faults dated earlier than heard since the last call.
+    pub fn take_dated(&mut self) -> std::vec::Drain<'_, Dated> {
+        self.dated.drain(..)
     }
 
     /// A value of leg `leg` (1-based) beyond its field, sent as `limit`.

@@ -188,8 +188,8 @@ columns! {
         Sat2: "sat2", "", Flag, "1 when the controller clamped the knee demand to +-tau_max" => |l| l.c.saturated[1];
         Impacts1: "impacts1", "", Int, "hip gear impacts so far (backlash, eq. 9)" => |l| l.o.backlash_impacts[0];
         Impacts2: "impacts2", "", Int, "knee gear impacts so far (backlash, eq. 9)" => |l| l.o.backlash_impacts[1];
-        State: "state", "", Code, "the controller's state code (see the schema's codes), as the plant last heard it on the bus" => |l| l.c.state;
-        Fault: "fault", "", Code, "the controller's fault code (see the schema's codes), as the plant last heard it on the bus: from the tick a Command or Status frame carried it; a fault the plant heard late (a silenced leg) was the controller's at summary.json's faults[].tick, heard at its seen_tick" => |l| l.c.fault;
+        State: "state", "", Code, "the controller's state code (see the schema's codes) as its frames carried it; while the leg was unheard, the last heard, except after a fault the leg dated on being heard again (from summary.json's faults[].tick; seen_tick is when the plant heard it)" => |l| l.c.state;
+        Fault: "fault", "", Code, "the controller's fault code (see the schema's codes) from the tick the controller faulted (summary.json's faults[].tick), also while the plant could not hear the leg (a silenced leg; seen_tick is when the plant heard it); otherwise as its frames carried it" => |l| l.c.fault;
         Missing: "missing", "", Flag, "1 when the leg's command for this tick did not arrive" => |l| l.c.missing;
     }
     tail {
@@ -203,6 +203,11 @@ columns! {
 /// The name of per-leg column `c` of leg `leg` (1-based): `leg3_fy`.
 pub fn leg_name(leg: usize, c: LegCol) -> String {
     format!("leg{leg}_{}", c.name())
+}
+
+/// The index in a row of leg `leg`'s (0-based) column `c`.
+pub fn leg_index(leg: usize, c: LegCol) -> usize {
+    BODY.len() + leg * LEG.len() + c as usize
 }
 
 /// The description of a column by its full name (`t`, `leg3_fy`).

@@ -6,8 +6,15 @@
 //! [`Batch`]; every whole batch goes to each log's [`RowSink`], on a writer
 //! thread of its own (or on the loop's thread, row by row, in real time, for
 //! a format that allows it). The rows' hash ([`RowLogs::rows_hash`]) is of
-//! the same words, computed on the loop, so `summary.json` has a
-//! fingerprint of the logged values for every choice of logs.
+//! the same words, computed on the loop as a batch is handed over, so
+//! `summary.json` has a fingerprint of the logged values for every choice
+//! of logs.
+//!
+//! While a leg is unheard (its command missing) the rows are held back: a
+//! leg that faulted then dates the fault in its Status frame when it is
+//! heard again, and the held rows get the leg's state and fault from that
+//! tick on ([`RowLogs::date`]), so ticks.csv has one time per fault, the
+//! controller's.
 //!
 //! A format is a [`LogFormat`]: its name, its file and how to open its
 //! sink. Adding one is a file (its sink) and a line in `FORMATS`; a program
@@ -35,6 +42,14 @@ const BATCH_ROWS: usize = 100;
 /// Batches in flight to a writer before the loop waits for it (bounds memory).
 const BATCHES_IN_FLIGHT: usize = 8;
 
+/// Ticks the rows stay held after the last tick a leg was unheard: its
+/// dating Status frame may come a few ticks after its first command.
+pub const HOLD_AFTER_TICKS: u32 = 20;
+
+/// Rows held at most (10 s at 2 kHz, ~12 MB for six legs): older rows go
+/// to the logs as the plant heard them.
+pub const MAX_HELD_ROWS: usize = 20_000;
+
 /// Whole rows and the bus frames logged with them.
 #[derive(Debug, Default)]
 pub struct Batch {
@@ -46,6 +61,8 @@ pub struct Batch {
     pub frames: Vec<TapFrame>,
     /// The interface names the frames' `iface` indexes.
     pub ifaces: Vec<String>,
+    /// Each row's tick.
+    pub ticks: Vec<u32>,
 }
 
 impl Batch {
@@ -366,6 +383,10 @@ pub struct RowLogs {
     offered: u64,
     /// FNV-1a over the logged cells' 64-bit words (see [`RowLogs::rows_hash`]).
     hash: u64,
+    /// The tick of the row being written ([`RowLogs::heard`]).
+    tick: u32,
+    /// Rows are held back until this tick has passed (a leg was unheard).
+    hold_until: Option<u32>,
 }
 
 impl crate::log::columns::CellSink for RowLogs {
@@ -422,6 +443,8 @@ impl RowLogs {
             rate: rate.max(1),
             offered: 0,
             hash: FNV_OFFSET,
+            tick: 0,
+            hold_until: None,
         })
     }
 
@@ -433,13 +456,45 @@ impl RowLogs {
                 columns,
                 ..Batch::default()
             },
-            batch_rows: usize::MAX,
+            batch_rows: BATCH_ROWS,
             in_row: 0,
             frames: false,
             rate: rate.max(1),
             offered: 0,
             hash: FNV_OFFSET,
+            tick: 0,
+            hold_until: None,
         }
+    }
+
+    /// The next row is tick `k`'s; `all_heard`: every leg's command of
+    /// tick `k` arrived (else the rows from here on are held back).
+    pub fn heard(&mut self, k: u32, all_heard: bool) {
+        self.tick = k;
+        if !all_heard {
+            self.hold_until = Some(k.saturating_add(HOLD_AFTER_TICKS));
+        }
+    }
+
+    /// Sets, in the rows still held with ticks in `from..to`, each
+    /// `(cell index, word)` of `cells` (a fault a leg dated before the
+    /// plant heard it: that leg's state and fault cells).
+    pub fn date(&mut self, from: u32, to: u32, cells: &[(usize, u64)]) {
+        let columns = self.batch.columns;
+        for (row, &k) in self.batch.ticks.iter().enumerate() {
+            if (from..to).contains(&k) {
+                for &(i, w) in cells {
+                    if let Some(cell) = self.batch.words.get_mut(row * columns + i) {
+                        *cell = w;
+                    }
+                }
+            }
+        }
+    }
+
+    /// True while rows are held back (and fewer than [`MAX_HELD_ROWS`]).
+    fn holding(&self) -> bool {
+        self.hold_until.is_some_and(|h| self.tick <= h) && self.batch.len() < MAX_HELD_ROWS
     }
 
     /// True when the next row is logged (every `rate`-th, starting with the
@@ -452,10 +507,7 @@ impl RowLogs {
 
     #[inline]
     fn word(&mut self, w: u64) {
-        self.hash = (self.hash ^ w).wrapping_mul(FNV_PRIME);
-        if !self.logs.is_empty() {
-            self.batch.words.push(w);
-        }
+        self.batch.words.push(w);
         self.in_row += 1;
     }
 
@@ -463,9 +515,6 @@ impl RowLogs {
     /// it stay); the frames `bus` logged since the last row go with it.
     pub fn end_row(&mut self, bus: &mut CandumpWriter) -> Result<(), HilError> {
         let cells = std::mem::take(&mut self.in_row);
-        if self.logs.is_empty() {
-            return Ok(());
-        }
         if cells != self.batch.columns {
             let whole = self.batch.words.len() - cells;
             self.batch.words.truncate(whole);
@@ -474,18 +523,29 @@ impl RowLogs {
                 self.batch.columns
             )));
         }
+        self.batch.ticks.push(self.tick);
         if self.frames {
             bus.take_tap(&mut self.batch.frames);
         }
-        if self.batch.len() >= self.batch_rows {
+        if self.batch.len() >= self.batch_rows && !self.holding() {
             self.hand_over(bus)?;
         }
         Ok(())
     }
 
-    /// Hands the whole rows so far to every log.
+    /// Hashes the whole rows so far and hands them to every log.
     fn hand_over(&mut self, bus: &CandumpWriter) -> Result<(), HilError> {
         if self.batch.is_empty() && self.batch.frames.is_empty() {
+            return Ok(());
+        }
+        let mut h = self.hash;
+        for &w in &self.batch.words {
+            h = (h ^ w).wrapping_mul(FNV_PRIME);
+        }
+        self.hash = h;
+        if self.logs.is_empty() {
+            self.batch.words.clear();
+            self.batch.ticks.clear();
             return Ok(());
         }
         let columns = self.batch.columns;
@@ -586,20 +646,91 @@ mod tests {
     use super::*;
     use crate::log::columns::CellSink;
 
+    fn scratch_bus(name: &str) -> (PathBuf, CandumpWriter) {
+        let dir = std::env::temp_dir().join(format!("hil-rows-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bus = CandumpWriter::create(&dir.join("bus.log")).unwrap();
+        (dir, bus)
+    }
+
+    fn fnv(words: &[u64]) -> String {
+        let mut h = FNV_OFFSET;
+        for &w in words {
+            h = (h ^ w).wrapping_mul(FNV_PRIME);
+        }
+        format!("{h:016x}")
+    }
+
     #[test]
     fn the_hash_is_fnv1a_over_the_words_and_the_rate_skips_rows() {
+        let (dir, mut bus) = scratch_bus("hash");
         let mut r = RowLogs::hash_only(3, 3);
         let due: Vec<bool> = (0..7).map(|_| r.take_due()).collect();
         assert_eq!(due, [true, false, false, true, false, false, true]);
         r.f64(0.5);
         r.f32(0.5);
         r.int(7);
-        let mut h = FNV_OFFSET;
-        for w in [0.5f64.to_bits(), 0.5f64.to_bits(), 7] {
-            h = (h ^ w).wrapping_mul(FNV_PRIME);
-        }
-        assert_eq!(r.rows_hash(), format!("{h:016x}"));
+        r.end_row(&mut bus).unwrap();
+        // A row of the wrong length is dropped, and not hashed.
+        r.int(1);
+        assert!(r.end_row(&mut bus).is_err());
+        r.flush(&mut bus).unwrap();
+        assert_eq!(r.rows_hash(), fnv(&[0.5f64.to_bits(), 0.5f64.to_bits(), 7]));
         assert_ne!(r.rows_hash(), RowLogs::hash_only(3, 1).rows_hash());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Rows `0..n` of one cell (the tick) and a code cell; leg unheard in `gap`.
+    fn dated_rows(r: &mut RowLogs, bus: &mut CandumpWriter, n: u32, gap: std::ops::Range<u32>) {
+        for k in 0..n {
+            r.heard(k, !gap.contains(&k));
+            if r.take_due() {
+                r.int(u64::from(k));
+                r.int(u64::from(k >= gap.end) * 7);
+                r.end_row(bus).unwrap();
+            }
+            if k == gap.end {
+                // Heard again: the leg says it faulted 5 ticks into the gap.
+                r.date(gap.start + 5, gap.end, &[(1, 7)]);
+            }
+        }
+        r.flush(bus).unwrap();
+    }
+
+    #[test]
+    fn rows_held_while_a_leg_is_unheard_take_the_fault_it_dates() {
+        let (dir, mut bus) = scratch_bus("dated");
+        let mut r = RowLogs::hash_only(2, 1);
+        // Far into a run (many batches handed over before the gap).
+        dated_rows(&mut r, &mut bus, 1000, 700..800);
+        let words: Vec<u64> = (0..1000u64)
+            .flat_map(|k| [k, u64::from(k >= 705) * 7])
+            .collect();
+        assert_eq!(r.rows_hash(), fnv(&words), "the fault from tick 705 on");
+        // Every second row logged: the same ticks dated.
+        let mut r = RowLogs::hash_only(2, 2);
+        dated_rows(&mut r, &mut bus, 1000, 700..800);
+        let words: Vec<u64> = (0..1000u64)
+            .step_by(2)
+            .flat_map(|k| [k, u64::from(k >= 705) * 7])
+            .collect();
+        assert_eq!(r.rows_hash(), fnv(&words));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn rows_are_held_at_most_max_held_rows() {
+        let (dir, mut bus) = scratch_bus("cap");
+        let mut r = RowLogs::hash_only(2, 1);
+        let n = MAX_HELD_ROWS as u32 + 500;
+        dated_rows(&mut r, &mut bus, n + 100, 0..n);
+        // The rows past the cap were handed over as heard: only those
+        // still held carry the dated fault.
+        let words: Vec<u64> = (0..u64::from(n) + 100)
+            .flat_map(|k| [k, u64::from(k >= MAX_HELD_ROWS as u64) * 7])
+            .collect();
+        assert_eq!(r.rows_hash(), fnv(&words));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

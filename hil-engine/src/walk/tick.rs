@@ -5,6 +5,7 @@ use crate::bus::PlantNode;
 use crate::config::RunConfig;
 use crate::error::HilError;
 use crate::log::candump::CandumpWriter;
+use crate::log::columns::{leg_index, LegCol};
 use crate::log::summary::Stats;
 use crate::phases::{Clock, Phase};
 use crate::record;
@@ -157,10 +158,23 @@ impl<'a> TickEngine<'a> {
         // The outputs the row reads (computed on first use) are the plant's work.
         plant.legs();
         self.clock.lap(Phase::Plant);
+        // A fault a leg dated earlier than the plant heard it: the held
+        // rows since then carry it (one time per fault in ticks.csv).
+        for d in node.rec.take_dated() {
+            sinks.rows.date(
+                d.tick,
+                d.seen,
+                &[
+                    (leg_index(d.idx, LegCol::State), u64::from(d.state)),
+                    (leg_index(d.idx, LegCol::Fault), u64::from(d.fault)),
+                ],
+            );
+        }
         record::write_row(
             &mut sinks.rows,
             &mut sinks.bus,
             stats,
+            k,
             t,
             plant,
             &self.plans,

@@ -34,7 +34,7 @@ pub struct ViewerOptions {
     /// Link lengths L_i1, L_i2 [m] (the knee is drawn from theta_i1 and L_i1).
     pub link_lengths: [f64; 2],
     /// The run's faults as summary.json dates them: the leg's own time
-    /// and when the plant heard of it (ticks.csv's fault code starts then).
+    /// (ticks.csv's fault code starts then) and when the plant heard of it.
     pub faults: Vec<FaultTime>,
 }
 
