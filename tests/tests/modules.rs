@@ -24,6 +24,7 @@ const CRATES: &[&str] = &[
     "plant",
     "hil-engine",
     "hil-report",
+    "fmu",
     "hil",
     "tests/testkit",
 ];

@@ -11,6 +11,7 @@ pub mod controller;
 pub mod dbc;
 pub mod doctor;
 pub mod firmware;
+pub mod fmu;
 pub mod objective;
 pub mod pade;
 pub mod plan;
@@ -43,6 +44,7 @@ pub fn dispatch(command: Command) -> Result<(), HilError> {
         Command::RtHost(a) => rt_host::run(&a),
         Command::Sweep(a) => sweep::run(&a),
         Command::Firmware(a) => firmware::run(&a),
+        Command::Fmu(a) => fmu::run(&a),
         Command::Test(a) => test::run(&a),
         Command::Plan(a) => plan::run(&a),
     }
@@ -84,6 +86,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// The firmware's board images: `firmware boards` lists them, `firmware build --board NAME` builds one.
     Firmware(firmware::Args),
+    /// Write the plant as an FMI co-simulation FMU (--fmi 2 or 3) for FMPy, OpenModelica, Simulink (docs/FMU.md).
+    Fmu(fmu::Args),
     /// Run scenario files (a run plus expectations; docs/SCENARIOS.md): a table, a summary line, --junit FILE; exit 0 only if every check passed.
     Test(test::Args),
     /// Write every leg's joint references at every tick (CSV) for a controller of your own (docs/ACTUATORS.md).
