@@ -296,7 +296,7 @@ pub fn variables(legs: usize) -> Vec<Var> {
                 });
                 real += 1;
             }
-            Field::Pair(..) => {
+            Field::Pair(_, range) => {
                 for (e, j) in joint.iter().enumerate() {
                     v.push(Var {
                         name: format!("{}[{e}]", key.path()),
@@ -306,7 +306,7 @@ pub fn variables(legs: usize) -> Vec<Var> {
                             element: Some(e),
                         },
                         unit: key.unit,
-                        description: format!("{} ({j}; {})", key.meaning, key.field.allowed()),
+                        description: format!("{} ({j}; a number in {range})", key.meaning),
                     });
                     real += 1;
                 }

@@ -5,7 +5,7 @@
 use crate::component::CATEGORIES;
 use crate::vars::{Role, Type, Var};
 use hil_engine::config::RunConfig;
-use plant::config::Param;
+use plant::config::{Field, Param};
 use std::fmt::Write;
 
 /// The FMU's model identifier (its binary's name).
@@ -176,6 +176,18 @@ pub fn model_description(fmi: Fmi, d: &Description<'_>, vars: &[Var]) -> String 
         } else {
             format!(r#" unit="{}""#, escape(v.unit))
         };
+        // A number key's range as FMI's min and max (an open lower bound,
+        // such as a stiffness above 0, is refused by the FMU itself).
+        let range = match v.role {
+            Role::RealParam { key, .. } => match key.field {
+                Field::Number(_, r) | Field::Pair(_, r) => {
+                    format!(r#" min="{:?}" max="{:?}""#, r.lo, r.hi)
+                }
+                _ => String::new(),
+            },
+            _ => String::new(),
+        };
+        let unit = unit + &range;
         let start = match v.role {
             Role::Input { .. } => Some("0.0".to_string()),
             _ if v.is_parameter() => Some(escape(&start(v, d.cfg))),
