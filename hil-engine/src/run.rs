@@ -715,6 +715,7 @@ fn summarize(
             balance_drift: e.balance() - energy0,
         },
         mean_abs_power_w: stats.mean_abs_power(),
+        energy_per_distance_j_per_m: stats.energy_per_distance(1.0 / cfg.control_rate_hz()),
         saturated_ticks: stats.saturated_ticks,
         missing_commands: stats.missing_commands,
         backlash_impacts,

@@ -64,6 +64,11 @@ pub struct Problem {
     pub message: String,
 }
 
+/// A field missing from an older summary.json: not measured.
+fn nan() -> f64 {
+    f64::NAN
+}
+
 /// `null` (what serde_json writes for a non-finite number) reads as NaN.
 fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
@@ -84,6 +89,12 @@ pub struct Tracking {
     /// Foot position against the plan in the world frame [m].
     #[serde(default, deserialize_with = "nan_if_null")]
     pub foot_world_rms_m: f64,
+    /// Largest hip position error against the plan (eq. 3) in the world frame [m].
+    #[serde(default = "nan", deserialize_with = "nan_if_null")]
+    pub hip_world_max_m: f64,
+    /// Largest foot position error against the plan in the world frame [m].
+    #[serde(default = "nan", deserialize_with = "nan_if_null")]
+    pub foot_world_max_m: f64,
     /// Joint angles against the inverse kinematics of the plan (hip, knee) [rad].
     pub joint_rms_rad: [f64; 2],
 }
@@ -343,6 +354,10 @@ pub struct Summary {
     pub energy_j: Energy,
     /// Mean over ticks of the summed absolute actuator power [W].
     pub mean_abs_power_w: f64,
+    /// The mean absolute energy per distance travelled [J/m] (docs/MODEL.md);
+    /// null unless the body moved forward.
+    #[serde(default = "nan", deserialize_with = "nan_if_null")]
+    pub energy_per_distance_j_per_m: f64,
     /// Ticks with at least one saturated joint command.
     pub saturated_ticks: u64,
     /// Leg commands missing at their tick.
@@ -424,6 +439,8 @@ impl Default for Summary {
                 foot_rms_m: nan,
                 hip_world_rms_m: nan,
                 foot_world_rms_m: nan,
+                hip_world_max_m: nan,
+                foot_world_max_m: nan,
                 joint_rms_rad: [nan; 2],
             },
             peak_torque_nm: [nan; 2],
@@ -440,6 +457,7 @@ impl Default for Summary {
                 balance_drift: nan,
             },
             mean_abs_power_w: nan,
+            energy_per_distance_j_per_m: nan,
             saturated_ticks: 0,
             missing_commands: 0,
             backlash_impacts: 0,

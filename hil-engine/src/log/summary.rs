@@ -24,6 +24,8 @@ pub struct Stats {
     foot_err_sq: f64,
     hip_world_err_sq: f64,
     foot_world_err_sq: f64,
+    /// Largest hip and foot errors in the world frame [m].
+    world_err_max: [f64; 2],
     joint_err_sq: [f64; 2],
     err_n: u64,
     /// Peak |tau command| per joint over all legs [N m].
@@ -60,6 +62,7 @@ impl Stats {
             foot_err_sq: 0.0,
             hip_world_err_sq: 0.0,
             foot_world_err_sq: 0.0,
+            world_err_max: [0.0; 2],
             joint_err_sq: [0.0; 2],
             err_n: 0,
             peak_tau: [0.0; 2],
@@ -97,6 +100,8 @@ impl Stats {
         self.foot_err_sq += rel[1] * rel[1];
         self.hip_world_err_sq += world[0] * world[0];
         self.foot_world_err_sq += world[1] * world[1];
+        self.world_err_max[0] = self.world_err_max[0].max(world[0]);
+        self.world_err_max[1] = self.world_err_max[1].max(world[1]);
         for (acc, e) in self.joint_err_sq.iter_mut().zip(joint_err) {
             *acc += e * e;
         }
@@ -160,6 +165,8 @@ impl Stats {
             foot_rms_m: r(self.foot_err_sq),
             hip_world_rms_m: r(self.hip_world_err_sq),
             foot_world_rms_m: r(self.foot_world_err_sq),
+            hip_world_max_m: self.world_err_max[0],
+            foot_world_max_m: self.world_err_max[1],
             joint_rms_rad: self.joint_err_sq.map(r),
         }
     }
@@ -167,6 +174,18 @@ impl Stats {
     /// Mean over ticks of the summed absolute actuator power of all joints [W].
     pub fn mean_abs_power(&self) -> f64 {
         self.power_sum / self.ticks.max(1) as f64
+    }
+
+    /// The mean absolute energy per distance travelled [J/m]:
+    /// E_av = (1/d) sum_k sum_ij |tau_ijm theta_ijm_dot| dt over the rows
+    /// (`dt` [s] a tick), d the body centre's distance; NaN unless d > 0.
+    pub fn energy_per_distance(&self, dt: f64) -> f64 {
+        let d = self.distance();
+        if d > 0.0 {
+            self.power_sum * dt / d
+        } else {
+            f64::NAN
+        }
     }
 }
 
@@ -188,9 +207,12 @@ mod tests {
         let r = s.rms();
         assert_eq!((r.hip_rms_m, r.foot_rms_m), (3.0, 4.0));
         assert_eq!((r.hip_world_rms_m, r.foot_world_rms_m), (5.0, 6.0));
+        assert_eq!((r.hip_world_max_m, r.foot_world_max_m), (5.0, 6.0));
         assert_eq!(r.joint_rms_rad, [0.0, 1.0]);
         s.loads([-5.0, 2.0], [-7.0, -1.0], 3.0);
         assert_eq!(s.peak_tau, [5.0, 2.0]);
         assert_eq!(s.min_fy, -1.0);
+        // 3 W for one 0.5 ms tick over the 2 m walked.
+        assert_eq!(s.energy_per_distance(0.5e-3), 3.0 * 0.5e-3 / 2.0);
     }
 }
