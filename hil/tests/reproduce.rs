@@ -639,6 +639,30 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         assert!(reason.contains(p.as_str()), "{p} missing from {reason}");
     }
     assert!(dir.join("sensitivity-gap.png").is_file());
+    // A check the paper does not make is the project's, reported apart and
+    // not counted among the paper's claims.
+    let claims = js["claims"].as_array().unwrap();
+    let support = claims.iter().find(|c| c["id"] == "support").unwrap();
+    assert_eq!(support["source"], "project", "{support}");
+    assert!(claims
+        .iter()
+        .filter(|c| c["id"] != "support")
+        .all(|c| c["source"] == "paper"));
+    let counted = |v: &str| {
+        claims
+            .iter()
+            .filter(|c| c["source"] == "paper" && c["verdict"] == v)
+            .count()
+    };
+    let line = format!(
+        "The paper's claims: {} reproduced, {} partly, {} not reproduced, {} without a verdict",
+        counted("reproduced"),
+        counted("partly"),
+        counted("not reproduced"),
+        counted("no verdict (invalid run)")
+    );
+    assert!(md.contains(&line), "{line} not in REPRODUCTION.md");
+    assert!(md.contains("Not a claim of the paper: the project's own expectation"));
     // About 2 GB of logs (93 runs; plant.csv 0.5 GB of it): removed once checked.
     std::fs::remove_dir_all(&dir).ok();
 }

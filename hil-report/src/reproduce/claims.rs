@@ -80,8 +80,11 @@ pub struct Claim {
     pub figures: Vec<u8>,
     /// Short title.
     pub title: &'static str,
-    /// The paper's claim in one line.
+    /// The paper's claim in one line (for `ours`, the project's expectation).
     pub paper: &'static str,
+    /// The project's own expectation, not a claim of the paper: reported
+    /// apart, never counted as the paper's.
+    pub ours: bool,
     /// The runs (folders under runs/) the numbers come from.
     pub runs: Vec<String>,
     /// The control: the run the tested one is compared with (the same
@@ -334,6 +337,7 @@ pub fn foot_planning(wg: &Planned, epfc: &Planned, t_t: [f64; 2], twin: Option<&
         figures: vec![4, 5],
         title: "Planned foot trajectory, WG 0.5 vs EPFC 0.35",
         paper: "With EPFC at beta = 0.35 the same foot trajectory is achieved with lower velocity and acceleration, because t_T is longer.",
+        ours: false,
         runs: vec!["wg-ideal".into(), "epfc-ideal".into()],
         measures: ms.list,
         differences: ms.differences,
@@ -399,6 +403,7 @@ pub fn joint_planning(wg: &Planned, twin: Option<&Claim>) -> Claim {
         figures: vec![6],
         title: "Planned hip joint trajectory, WG 0.5",
         paper: "Planning makes the foot velocity null at landing and lift-off, so the planned joint velocity is continuous.",
+        ours: false,
         runs: vec!["wg-ideal".into()],
         measures: ms.list,
         differences: ms.differences,
@@ -518,6 +523,7 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
         figures: vec![7, 8],
         title: "Hip torque terms, WG 0.5 vs EPFC 0.35",
         paper: "The inertial and Coriolis terms are higher for WG 0.5 (shorter t_T), gravity is similar, and the inertial term spikes at touchdown.",
+        ours: false,
         runs: vec!["wg-ideal".into(), "epfc-ideal".into()],
         measures: ms.list,
         differences: ms.differences,
@@ -630,6 +636,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Cl
         figures: vec![9],
         title: "Horizontal ground force, cycloid vs sinusoid",
         paper: "The sinusoidal foot trajectory imposes higher f_1xF, particularly at landing and take-off.",
+        ours: false,
         runs: vec![
             "wg-ideal".into(),
             "wg-sine-printed-ideal".into(),
@@ -702,6 +709,7 @@ pub fn ground_model(lin: &Done, nl: &Done, foot_clearance: f64, twin: Option<&Cl
         figures: vec![10, 11],
         title: "Linear vs non-linear ground",
         paper: "y_1F is similar for both models, but the linear model gives f_1yF < 0 (the ground pulls) and a jump at contact; the non-linear model has neither.",
+        ours: false,
         runs: vec!["wg-linear-ideal".into(), "wg-ideal".into()],
         measures: ms.list,
         differences: ms.differences,
@@ -779,6 +787,7 @@ pub fn flexible(flex: &Done, ideal: &Done, twin: Option<&Claim>) -> Claim {
         figures: vec![12, 13],
         title: "Joints with friction and flexibility: torque terms and joint motion",
         paper: "With friction and flexibility the torque terms and joint motion are almost as with ideal joints (Figs 7, 6), with large spikes at landing.",
+        ours: false,
         runs: vec!["wg-flexible".into(), "wg-ideal".into()],
         measures: ms.list,
         differences: ms.differences,
@@ -844,6 +853,7 @@ pub fn flexible_foot(flex: &Done, foot_clearance: f64, twin: Option<&Claim>) -> 
         figures: vec![14],
         title: "Foot trajectory with friction and flexibility",
         paper: "The foot trajectory is quite smooth, with a small rebound of y_1F after touchdown.",
+        ours: false,
         runs: vec!["wg-flexible".into()],
         measures: ms.list,
         differences: ms.differences,
@@ -931,6 +941,7 @@ pub fn backlash(bl: &Done, flex: &Done, twin: Option<&Claim>) -> Claim {
         figures: vec![15, 16],
         title: "Backlash: chattering in torque and joint acceleration",
         paper: "With backlash the inertial torque and the joint acceleration chatter, from the multiple impacts at the gear.",
+        ours: false,
         runs: vec!["wg-backlash".into(), "wg-flexible".into()],
         measures: ms.list,
         differences: ms.differences,
@@ -993,6 +1004,7 @@ pub fn backlash_foot(bl: &Done, flex: &Done, twin: Option<&Claim>) -> Claim {
         figures: vec![17],
         title: "Foot trajectory with backlash",
         paper: "With backlash the foot trajectory following degrades and several rebounds occur.",
+        ours: false,
         runs: vec!["wg-backlash".into(), "wg-flexible".into()],
         measures: ms.list,
         differences: ms.differences,
@@ -1065,6 +1077,7 @@ pub fn transfer_time(runs: &[&Done], twin: Option<&Claim>) -> Claim {
         figures: vec![],
         title: "In-air inertial torque against the transfer time (WG, four duty factors)",
         paper: "Shorter transfer times (higher duty factors) need higher accelerations, so the inertial torque grows (Section V on Figs 7-8; roughly as 1 / t_T^2).",
+        ours: false,
         runs: runs.iter().map(|d| base_name(d).to_string()).collect(),
         measures: ms.list,
         differences: ms.differences,
@@ -1147,7 +1160,8 @@ pub fn support(runs: &[(&str, &Done)], twin: Option<&Claim>) -> Claim {
         control: "the plan: each gait's logged support against its own planned support",
         figures: vec![],
         title: "The fewest feet on the ground, per gait (beta 0.5)",
-        paper: "The six periodic gaits keep at least three legs in support at every instant (beta >= 0.5; Section II), so the body is always carried.",
+        paper: "Each of the six periodic gaits keeps at least the feet on the ground its own plan has in support at every instant (beta = 0.5), so the body is always carried. The paper makes no such claim; this is the project's check of its planner and plant.",
+        ours: true,
         runs: runs.iter().map(|(_, d)| base_name(d).to_string()).collect(),
         measures: ms.list,
         differences: ms.differences,
@@ -1293,6 +1307,7 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
         figures: vec![],
         title: "Force feedback, weak actuator, several soils",
         paper: "Force feedback (the cascade G_c1, G_c2) is superior with non-ideal actuators that saturate and with variable ground (ref. 23).",
+        ours: false,
         runs: FF_SOILS
             .iter()
             .flat_map(|s| [ff_name(s, true), ff_name(s, false)])

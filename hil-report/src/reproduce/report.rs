@@ -75,10 +75,11 @@ pub fn markdown(
         Verdict::Not,
         Verdict::Invalid,
     ]
-    .map(|v| claims.iter().filter(|c| c.verdict == v).count());
+    .map(|v| claims.iter().filter(|c| !c.ours && c.verdict == v).count());
+    let ours = claims.iter().filter(|c| c.ours).count();
     let _ = writeln!(
         s,
-        "Claims: {} reproduced, {} partly, {} not reproduced, {} without a verdict (a run they rest on did not complete cleanly).\n",
+        "The paper's claims: {} reproduced, {} partly, {} not reproduced, {} without a verdict (a run they rest on did not complete cleanly). Besides them, {ours} check(s) of this project's own expectations, which the paper does not state, are reported and not counted.\n",
         counts[0], counts[1], counts[2], counts[3]
     );
     let (f1, f2) = (info.rates_hz[0] / 1000.0, info.rates_hz[1] / 1000.0);
@@ -116,11 +117,19 @@ pub fn markdown(
             .iter()
             .any(|f| verdict_of(std::slice::from_ref(c), f).is_some())
     }) {
+        let claim = if c.ours {
+            format!(
+                "(not the paper's: the project's own expectation) {}",
+                c.paper
+            )
+        } else {
+            c.paper.to_string()
+        };
         let _ = writeln!(
             s,
             "| - | (no picture: {}) | {} | {} | {} |",
             cell(c.title),
-            cell(c.paper),
+            cell(&claim),
             c.verdict,
             c.verdict_doubled.map_or("-".to_string(), |v| v.to_string())
         );
@@ -169,7 +178,15 @@ pub fn markdown(
             ),
         };
         let _ = writeln!(s, "\n## {figs_text}: {}\n", c.title);
-        let _ = writeln!(s, "Paper: {}\n", c.paper);
+        if c.ours {
+            let _ = writeln!(
+                s,
+                "Not a claim of the paper: the project's own expectation, not counted above. {}\n",
+                c.paper
+            );
+        } else {
+            let _ = writeln!(s, "Paper: {}\n", c.paper);
+        }
         let pics: Vec<String> = figs
             .iter()
             .filter(|f| verdict_of(std::slice::from_ref(c), f).is_some())
@@ -378,6 +395,7 @@ pub fn json(
             "id": c.id,
             "figures": c.figures,
             "paper": c.paper,
+            "source": if c.ours { "project" } else { "paper" },
             "runs": c.runs,
             "measures": c.measures.iter().map(|m| json!({"key": m.key, "value": m.value, "text": m.text, "unit": m.unit, "what": m.what, "value_doubled_rate": m.doubled})).collect::<Vec<_>>(),
             "control": c.control,
