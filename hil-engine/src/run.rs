@@ -396,7 +396,7 @@ pub fn run_over(
             let schema = opts.out.join("plant.schema.json");
             std::fs::write(
                 &schema,
-                serde_json::to_string_pretty(&crate::log::plant::schema_json(leg))
+                serde_json::to_string_pretty(&crate::log::plant::schema_json(leg, cfg.legs.len()))
                     .unwrap_or_default()
                     + "\n",
             )
@@ -404,6 +404,7 @@ pub fn run_over(
             Some(crate::log::plant::PlantLog::create(
                 &opts.out.join("plant.csv"),
                 usize::from(leg) - 1,
+                cfg.legs.len(),
             )?)
         }
         None => None,
@@ -417,8 +418,13 @@ pub fn run_over(
     let cycle = f64::from(cfg.legs[0].step_length / cfg.legs[0].body_velocity);
     let mut stats = Stats::new(cycle);
     let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
-    let mut node =
-        PlantNode::new(n, (profile.new)(&cfg.legs, &cfg.bus.settings)).carrying(traffic(cfg, opts));
+    let mut node = PlantNode::new(n, (profile.new)(&cfg.legs, &cfg.bus.settings))
+        .carrying(traffic(cfg, opts))
+        .sensing(crate::bus::sensor::ForceSensor::new(
+            n,
+            cfg.sensor.force_filter,
+            cfg.model.plant.rate_hz,
+        ));
     let columns = node.actuator_columns();
     if !columns.is_empty() && !log.formats().is_empty() {
         sinks.actuators = Some(crate::log::actuators::ActuatorLog::create(
@@ -703,6 +709,11 @@ fn summarize(
         tracking,
         peak_torque_nm: stats.peak_tau,
         peak_ground_force_n: PeakForce {
+            fx_abs: node.sensor.peaks.fx_abs,
+            fy: node.sensor.peaks.fy,
+            fy_min: node.sensor.peaks.fy_min,
+        },
+        peak_ground_force_rows_n: PeakForce {
             fx_abs: stats.peak_force[0],
             fy: stats.peak_force[1],
             fy_min: stats.min_fy,

@@ -64,6 +64,17 @@ pub struct Problem {
     pub message: String,
 }
 
+impl PeakForce {
+    /// Not measured (NaN, null in JSON).
+    pub fn unmeasured() -> Self {
+        Self {
+            fx_abs: f64::NAN,
+            fy: f64::NAN,
+            fy_min: f64::NAN,
+        }
+    }
+}
+
 /// A field missing from an older summary.json: not measured.
 fn nan() -> f64 {
     f64::NAN
@@ -348,8 +359,13 @@ pub struct Summary {
     pub tracking: Tracking,
     /// Peak |tau command| (hip, knee) over all legs [N m].
     pub peak_torque_nm: [f64; 2],
-    /// Peak ground forces.
+    /// Peak ground forces over every plant step (the landing pulses of
+    /// stiff ground last a few plant steps).
     pub peak_ground_force_n: PeakForce,
+    /// Peak ground forces over the logged rows only (at f_sc, as ticks.csv
+    /// shows them; below the plant steps' peaks).
+    #[serde(default = "PeakForce::unmeasured")]
+    pub peak_ground_force_rows_n: PeakForce,
     /// The energy ledger.
     pub energy_j: Energy,
     /// Mean over ticks of the summed absolute actuator power [W].
@@ -444,11 +460,8 @@ impl Default for Summary {
                 joint_rms_rad: [nan; 2],
             },
             peak_torque_nm: [nan; 2],
-            peak_ground_force_n: PeakForce {
-                fx_abs: nan,
-                fy: nan,
-                fy_min: nan,
-            },
+            peak_ground_force_n: PeakForce::unmeasured(),
+            peak_ground_force_rows_n: PeakForce::unmeasured(),
             energy_j: Energy {
                 kinetic: nan,
                 potential: nan,

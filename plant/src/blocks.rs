@@ -229,6 +229,14 @@ impl<const N: usize> Blocks<N> {
         }
     }
 
+    /// Leg `g`'s ground force on the foot [N] (x, y) at the current state,
+    /// as its outputs give it, without building them.
+    #[inline]
+    pub(crate) fn ground_force(&self, g: usize) -> [f64; 2] {
+        let fg = &self.aux[g / N].extra.fg;
+        [fg[0].0[g % N], fg[1].0[g % N]]
+    }
+
     /// The outputs of every leg at the current state.
     pub(crate) fn outputs(&self, core: &Core) -> Vec<LegOutputs> {
         (0..self.legs)

@@ -256,6 +256,14 @@ impl Plant {
         with_blocks!(&self.engine, b => b.encoder(&self.core, leg))
     }
 
+    /// Leg `leg`'s ground force on the foot now [N] (x, y; eq. 11-13), the
+    /// outputs' `ground_force` without building them (a force sensor reads
+    /// it every step).
+    #[inline]
+    pub fn ground_force(&self, leg: usize) -> [f64; 2] {
+        with_blocks!(&self.engine, b => b.ground_force(leg))
+    }
+
     /// Outputs of all legs.
     pub fn legs(&self) -> &[LegOutputs] {
         self.out.get_or_init(|| {

@@ -315,3 +315,29 @@ fn rate_estimate_accepts_clay_and_the_run_is_stable() {
         .iter()
         .all(|l| l.theta_dot.iter().all(|w| w.abs() < 50.0)));
 }
+
+#[test]
+fn the_ground_force_accessor_is_the_outputs_force_at_every_step() {
+    // Dropped from above the ground: flight, landing, stance, for each
+    // contact law; a joint torque so the legs differ.
+    for law in ["linear", "nonlinear"] {
+        let mut m = Model::paper_default();
+        m.set("plant.ground_model", law).unwrap();
+        let init = stance(&m, 0.9, 0.0, 0.01);
+        let mut p = plant(m, &init);
+        p.set_torque_command(2, [30.0, -10.0]);
+        let mut touched = false;
+        for _ in 0..4000 {
+            p.step().unwrap();
+            for i in 0..p.legs().len() {
+                assert_eq!(
+                    p.ground_force(i),
+                    p.legs()[i].ground_force,
+                    "{law}, leg {i}"
+                );
+                touched |= p.ground_force(i)[1] > 0.0;
+            }
+        }
+        assert!(touched, "{law}: the feet never touched");
+    }
+}

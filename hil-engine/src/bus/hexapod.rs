@@ -41,9 +41,10 @@ fn is_fault(state: NodeState, fault: FaultCode) -> bool {
 }
 
 impl BusProfile for Hexapod {
-    /// Sync, then one Sensor frame per leg from the encoder angles and
-    /// ground forces (the forces in counts of FORCE_LSB; a value beyond its
-    /// field is sent as the field's end and counted, in N for the forces).
+    /// Sync, then one Sensor frame per leg from the encoder angles and the
+    /// force sensors' readings (`rec.force`; in counts of FORCE_LSB; a value
+    /// beyond its field is sent as the field's end and counted, in N for
+    /// the forces).
     fn open(&mut self, k: u32, plant: &Plant, rec: &mut Record, out: &mut Vec<CanFrame>) {
         if let Ok(f) = Message::Sync(SyncRepr::for_tick(k)).emit(PLANT) {
             out.push(f);
@@ -53,6 +54,7 @@ impl BusProfile for Hexapod {
         let lsb = f64::from(self.force_lsb.newtons());
         for i in 0..rec.legs() {
             let o = plant.leg(i);
+            let force = rec.force[i];
             let node = (i + 1) as u8;
             // `unit` [N or rad] per raw unit of the value handed to the field.
             let mut value = |s: &Signal, v: f64, unit: f64| {
@@ -74,10 +76,7 @@ impl BusProfile for Hexapod {
                     value(&THETA1, o.encoder[0], 1.0),
                     value(&THETA2, o.encoder[1], 1.0),
                 ],
-                force_counts: [
-                    value(&FX, o.ground_force[0], lsb),
-                    value(&FY, o.ground_force[1], lsb),
-                ],
+                force_counts: [value(&FX, force[0], lsb), value(&FY, force[1], lsb)],
                 seq: protocol::seq::seq4(k),
             };
             let msg = Message::Sensor(repr);
@@ -86,12 +85,7 @@ impl BusProfile for Hexapod {
             let frame = match msg.emit(node) {
                 Ok(f) => Some(f),
                 Err(_) => {
-                    let values = [
-                        o.encoder[0],
-                        o.encoder[1],
-                        o.ground_force[0],
-                        o.ground_force[1],
-                    ];
+                    let values = [o.encoder[0], o.encoder[1], force[0], force[1]];
                     let names = [THETA1.name, THETA2.name, FX.name, FY.name];
                     let bad = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
                     rec.flagged(k, node, names[bad]);

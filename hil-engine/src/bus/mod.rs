@@ -11,6 +11,7 @@
 
 pub mod hexapod;
 pub mod mit;
+pub mod sensor;
 pub mod traffic;
 
 use controller::config::LegConfig;
@@ -232,6 +233,9 @@ pub struct Record {
     /// Faults a leg dated before the plant heard them, not yet taken by
     /// the rows ([`Record::take_dated`]).
     dated: Vec<Dated>,
+    /// Each foot's force sensor reading for this tick's Sensor frame [N]
+    /// ([`sensor::ForceSensor::read`]).
+    pub force: Vec<[f64; 2]>,
 }
 
 /// A fault a leg dated before the plant heard of it: the leg's state and
@@ -265,6 +269,7 @@ impl Record {
             reconfigured: Vec::new(),
             largest_saturated_force_n: 0.0,
             dated: Vec::new(),
+            force: vec![[0.0; 2]; n],
         }
     }
 
@@ -406,6 +411,8 @@ pub struct PlantNode {
     pub rec: Record,
     /// Its frames on a bus layout.
     pub traffic: traffic::Traffic,
+    /// The feet's force sensors (the Sensor frame's force).
+    pub sensor: sensor::ForceSensor,
 }
 
 impl PlantNode {
@@ -415,7 +422,13 @@ impl PlantNode {
             profile,
             rec: Record::new(n),
             traffic: traffic::HIL,
+            sensor: sensor::ForceSensor::new(n, sensor::ForceFilter::Sample, 1.0),
         }
+    }
+
+    /// The same node, its feet's forces read through `sensor`.
+    pub fn sensing(self, sensor: sensor::ForceSensor) -> Self {
+        Self { sensor, ..self }
     }
 
     /// The same node, its frames routed as `traffic` says.
@@ -426,6 +439,7 @@ impl PlantNode {
     /// The frames that open tick `k`; every leg's command is missing until it arrives.
     pub fn tick_frames(&mut self, k: u32, plant: &Plant, out: &mut Vec<CanFrame>) {
         out.clear();
+        self.sensor.read(plant, &mut self.rec.force);
         self.profile.open(k, plant, &mut self.rec, out);
         self.rec.new_tick();
     }

@@ -228,6 +228,11 @@ pub const KEYS: &[Key] = &[
         "after a fault: stay faulted (latched) or resume after recovery_samples good samples (auto)"),
     key("controller", "recovery_samples", int(1, 65535), I(100), "tick",
         "good Sensor samples before an auto recovery"),
+    // [sensor]: what the legs are told (docs/MODEL.md section 7.4).
+    key("sensor", "force_filter", Kind::Word(&crate::bus::sensor::ForceFilter::NAMES), T("mean"), "",
+        "the foot force the Sensor frame carries, of the plant's force at every step: its mean over the control period (a load cell's averaging; the default, our choice), a first-order low-pass at force_cutoff_hz, or the point sample at the tick (which aliases the landing pulses)"),
+    key("sensor", "force_cutoff_hz", open(0.0, 1e8), N(500.0), "Hz",
+        "cutoff f_c of force_filter = lowpass, below half the plant rate"),
     // [run]: the host.
     key("run", "duration_s", open(0.0, MAX_DURATION_S), N(3.0), "s", "simulated duration"),
     key("run", "mode", Kind::Word(&["lockstep", "realtime"]), T("lockstep"), "",

@@ -30,6 +30,7 @@ pub const HOST_SECTIONS: &[&str] = &[
     "controller",
     "pade",
     "run",
+    "sensor",
     "bus",
     "faults",
     "qemu",
@@ -162,6 +163,15 @@ pub struct RunConfig {
     pub bus: BusSettings,
     /// The emulated firmware (`[qemu]`, used by `--transport qemu`).
     pub qemu: QemuSettings,
+    /// The feet's force sensors (`[sensor]`).
+    pub sensor: SensorSettings,
+}
+
+/// The feet's force sensors (`[sensor]`, docs/MODEL.md section 7.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorSettings {
+    /// What the Sensor frame's force is of the plant's forces.
+    pub force_filter: crate::bus::sensor::ForceFilter,
 }
 
 /// Settings of `--transport qemu` (`[qemu]`).
@@ -622,6 +632,7 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
         ));
     }
     let qemu = qemu_settings(&doc)?;
+    let sensor = sensor_settings(&doc, model.plant.rate_hz)?;
     Ok(RunConfig {
         doc: original,
         model,
@@ -630,7 +641,28 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
         faults,
         bus,
         qemu,
+        sensor,
     })
+}
+
+/// `[sensor]`: the force filter, its cutoff below the plant's Nyquist rate.
+fn sensor_settings(doc: &Table, plant_rate_hz: f64) -> Result<SensorSettings, ConfigError> {
+    let mut s = Section::open(doc, "sensor")?;
+    let name = s.word("force_filter")?;
+    let cutoff_hz = s.number("force_cutoff_hz")?;
+    s.finish()?;
+    let force_filter = crate::bus::sensor::ForceFilter::by_name(name, cutoff_hz)
+        .unwrap_or(crate::bus::sensor::ForceFilter::Mean);
+    if name == "lowpass" && cutoff_hz >= plant_rate_hz / 2.0 {
+        return Err(ConfigError::conflict(
+            "sensor.force_cutoff_hz",
+            format!(
+                "{cutoff_hz} Hz is not below half the plant rate ({} Hz): the low-pass is stepped at plant.rate_hz",
+                plant_rate_hz / 2.0
+            ),
+        ));
+    }
+    Ok(SensorSettings { force_filter })
 }
 
 /// Every key of the host's list and of the plant's with the value `cfg`

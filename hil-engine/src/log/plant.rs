@@ -1,4 +1,4 @@
-//! `plant.csv`: one leg's joint signals (and the feet's vertical force) at
+//! `plant.csv`: one leg's joint signals (and every foot's force) at
 //! every plant step (`run.plant_log`),
 //! for what the 2 kHz rows cannot show: the gear impacts' chattering lies
 //! above the control rate's Nyquist frequency. Its columns ([`COLUMNS`],
@@ -54,20 +54,43 @@ pub const COLUMNS: [Column; 10] = [
     col("fy_feet", "N", "f64", "the vertical ground force on all feet (the weight check at the plant rate: its mean against m g)"),
 ];
 
-/// The header line of `plant.csv`.
-pub fn header() -> String {
-    COLUMNS.iter().map(|c| c.name).collect::<Vec<_>>().join(",")
+/// Every foot's columns after [`COLUMNS`], named `legN_` + these (ticks.csv's names).
+pub const FOOT_COLUMNS: [Column; 2] = [
+    col("fx", "N", "f64", "ground force on the foot, x (eq. 11-13), at every plant step"),
+    col("fy", "N", "f64", "ground force on the foot, y (eq. 11-13), at every plant step: the landing pulses the 2 kHz rows alias"),
+];
+
+/// Every column of `plant.csv` of a robot of `legs` legs, with its full name.
+pub fn columns(legs: usize) -> Vec<(String, Column)> {
+    let mut v: Vec<(String, Column)> = COLUMNS.iter().map(|c| (c.name.to_string(), *c)).collect();
+    for i in 1..=legs {
+        v.extend(
+            FOOT_COLUMNS
+                .iter()
+                .map(|c| (format!("leg{i}_{}", c.name), *c)),
+        );
+    }
+    v
+}
+
+/// The header line of `plant.csv` of a robot of `legs` legs.
+pub fn header(legs: usize) -> String {
+    columns(legs)
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 /// `plant.schema.json`: every column of `plant.csv` (name, unit, type, meaning).
-pub fn schema_json(leg: u8) -> serde_json::Value {
-    let cols: Vec<serde_json::Value> = COLUMNS
-        .iter()
-        .map(|c| serde_json::json!({"name": c.name, "unit": c.unit, "type": c.cell, "meaning": c.meaning}))
+pub fn schema_json(leg: u8, legs: usize) -> serde_json::Value {
+    let cols: Vec<serde_json::Value> = columns(legs)
+        .into_iter()
+        .map(|(name, c)| serde_json::json!({"name": name, "unit": c.unit, "type": c.cell, "meaning": c.meaning}))
         .collect();
     serde_json::json!({
         "file": "plant.csv",
-        "rows": format!("one per plant step, of leg {leg} (run.plant_log); fy_feet sums every foot"),
+        "rows": format!("one per plant step, of leg {leg} (run.plant_log); fy_feet sums every foot; legN_fx, legN_fy every foot's own"),
         "columns": cols,
     })
 }
@@ -82,12 +105,12 @@ pub struct PlantLog {
 }
 
 impl PlantLog {
-    /// Creates `path` for leg `leg` (0-based) and writes its header.
-    pub fn create(path: &Path, leg: usize) -> Result<Self, HilError> {
+    /// Creates `path` for leg `leg` (0-based) of `legs` and writes its header.
+    pub fn create(path: &Path, leg: usize, legs: usize) -> Result<Self, HilError> {
         let shown = path.display().to_string();
         let f = File::create(path).map_err(|e| HilError::io(shown.clone(), e))?;
         let mut out = BufWriter::with_capacity(1 << 16, f);
-        writeln!(out, "{}", header()).map_err(|e| HilError::io(shown.clone(), e))?;
+        writeln!(out, "{}", header(legs)).map_err(|e| HilError::io(shown.clone(), e))?;
         Ok(Self {
             leg,
             out,
@@ -115,6 +138,12 @@ impl PlantLog {
             l,
             plant.legs().iter().map(|o| o.ground_force[1]).sum::<f64>(),
         );
+        for o in plant.legs() {
+            for x in o.ground_force {
+                l.push(',');
+                crate::log::push_float(l, x);
+            }
+        }
         l.push('\n');
         self.out
             .write_all(l.as_bytes())

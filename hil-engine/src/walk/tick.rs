@@ -203,6 +203,9 @@ impl<'a> TickEngine<'a> {
                 }
             }
             let stepped = plant.step();
+            if stepped.is_ok() {
+                node.sensor.step(plant);
+            }
             if let (Ok(()), Some(log)) = (&stepped, &mut sinks.plant) {
                 self.clock.lap(Phase::Plant);
                 log.row(plant)?;

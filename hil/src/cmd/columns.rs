@@ -30,7 +30,7 @@ pub fn run(a: &Args) -> Result<(), HilError> {
         )));
     }
     if a.plant {
-        return plant(a.json);
+        return plant(a.json, a.legs);
     }
     if a.json {
         let text = serde_json::to_string_pretty(&columns::schema_json(a.legs))
@@ -76,16 +76,17 @@ pub fn run(a: &Args) -> Result<(), HilError> {
 }
 
 /// `plant.csv`'s columns, or its schema.
-fn plant(json: bool) -> Result<(), HilError> {
-    use hil_engine::log::plant::{schema_json, COLUMNS};
+fn plant(json: bool, legs: usize) -> Result<(), HilError> {
+    use hil_engine::log::plant::{columns, schema_json};
     if json {
-        let text = serde_json::to_string_pretty(&schema_json(1)).expect("a schema serialises");
+        let text =
+            serde_json::to_string_pretty(&schema_json(1, legs)).expect("a schema serialises");
         say!("{text}");
         return Ok(());
     }
     say!("{:<22} {:<8} {:<5} meaning", "column", "unit", "type");
-    for c in COLUMNS {
-        say!("{:<22} {:<8} {:<5} {}", c.name, c.unit, c.cell, c.meaning);
+    for (name, c) in columns(legs) {
+        say!("{:<22} {:<8} {:<5} {}", name, c.unit, c.cell, c.meaning);
     }
     Ok(())
 }
