@@ -67,7 +67,7 @@ pub enum Trajectory {
     Cycloid,
     /// Eq. (1b), reading A: the sinusoid's y with the cycloid's x (every T of (1b) read as t_T).
     Sine,
-    /// Eq. (1b), reading B: the printed x (T the cycle time), scaled to end at L_S; horizontal at contact.
+    /// Eq. (1b) as printed, its [0, T) mapped onto the transfer in x as in y: x_dot = V_F beta / (1 - beta) at both contacts.
     SinePrinted,
 }
 

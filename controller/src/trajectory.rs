@@ -102,43 +102,6 @@ struct TransferCoefficients {
     sine_vy: f32,
     /// Sine y_ddot factor 8 pi h / t_T^2 \[m/s^2\].
     sine_ay: f32,
-    /// The printed x of (1b) (reading B, MODEL.md section 3.3).
-    printed: PrintedX,
-}
-
-/// Reading B of eq. (1b)'s x: `x / L_S = (s - sin(omega s) / (2 pi)) / N`,
-/// omega = 2 pi (1 - beta) (the printed 2 pi t / T), N = 1 - sin(omega) / (2 pi)
-/// (the printed stroke at s = 1, so that the foot ends L_S ahead).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct PrintedX {
-    /// omega = 2 pi (1 - beta) \[rad\].
-    omega: f32,
-    /// 1 - beta, the printed t_T / T.
-    c: f32,
-    /// 1 / N.
-    inv_n: f32,
-    /// x_dot factor L_S / (t_T N) \[m/s\].
-    vx: f32,
-    /// x_ddot factor L_S (1 - beta) omega / (t_T^2 N) \[m/s^2\].
-    ax: f32,
-}
-
-impl PrintedX {
-    /// The factors for duty factor `beta`, step length `ls` \[m\] and transfer time `tt` \[s\].
-    fn new(beta: f32, ls: f32, tt: f32) -> Self {
-        let two_pi = 2.0 * PI;
-        let c = 1.0 - beta;
-        let omega = two_pi * c;
-        // N > 1 - 1 / (2 pi) > 0 for every beta.
-        let inv_n = 1.0 / (1.0 - sin_cos_f(F(omega)).0 .0 / two_pi);
-        PrintedX {
-            omega,
-            c,
-            inv_n,
-            vx: ls / tt * inv_n,
-            ax: ls / (tt * tt) * c * omega * inv_n,
-        }
-    }
 }
 
 impl TransferCoefficients {
@@ -157,7 +120,6 @@ impl TransferCoefficients {
             sine_y: [2.0 * fc, fc / two_pi],
             sine_vy: 2.0 * fc / tt,
             sine_ay: 8.0 * PI * fc / (tt * tt),
-            printed: PrintedX::new(beta, ls, tt),
         }
     }
 }
@@ -303,11 +265,14 @@ impl Planner {
                 (fx, vx, ax, y, vy, ay)
             }
             Trajectory::SinePrinted => {
-                let p = &k.printed;
-                let (sw, cw) = sin_cos_f(F(p.omega) * s);
-                let fx = (s - sw / two_pi) * F(p.inv_n);
-                let vx = F(p.vx) * (one - F(p.c) * cw);
-                let ax = F(p.ax) * sw;
+                // Eq. (1b) as printed, its [0, T) mapped onto the transfer
+                // in x as in y (t = s T): x / L_S = s - (t_T / T) sin(2 pi s) / (2 pi),
+                // the printed factor t_T / T = 1 - beta kept on the sine.
+                let (s2, c2) = sin_cos_f(two_pi * s);
+                let c = F(k.transfer_fraction);
+                let fx = s - c * s2 / two_pi;
+                let vx = F(k.vx) * (one - c * c2);
+                let ax = F(k.ax) * c * s2;
                 let (y, vy, ay) = self.sine_y(s);
                 (fx, vx, ax, y, vy, ay)
             }

@@ -193,11 +193,7 @@ fn velocity_from_positions(p: &Planner, t: f32, h: f32) -> [f32; 2] {
 fn printed_sine_contact_velocities_are_those_of_model_md() {
     use std::f64::consts::PI;
     // (beta, lift-off x_dot, touchdown x_dot) as MODEL.md section 3.3 prints them, T = 1 s.
-    for (beta, lift, land) in [
-        (0.5f32, 1.0, 3.0),
-        (0.35, 0.4770, 1.8837),
-        (0.75, 3.5678, 4.7571),
-    ] {
+    for (beta, lift, land) in [(0.5f32, 1.0, 1.0), (0.35, 0.5385, 0.5385), (0.75, 3.0, 3.0)] {
         let mut cfg = LegConfig::paper_default(1, 6);
         cfg.trajectory = Trajectory::SinePrinted;
         cfg.duty_factor = beta;
@@ -206,10 +202,9 @@ fn printed_sine_contact_velocities_are_those_of_model_md() {
         let tt = (1.0 - beta) * t_cycle;
         // The closed forms of MODEL.md section 3.3.
         let (b, ls, tt64) = (f64::from(beta), f64::from(cfg.step_length), f64::from(tt));
-        let w = 2.0 * PI * (1.0 - b);
-        let n = 1.0 - w.sin() / (2.0 * PI);
-        let v_lift = ls / tt64 * b / n;
-        let v_land = ls / tt64 * (1.0 - (1.0 - b) * w.cos()) / n;
+        // x / L_S = s - (1 - beta) sin(2 pi s) / (2 pi), s = tau / t_T.
+        let v_lift = ls / tt64 * (1.0 - (1.0 - b) * 0f64.cos());
+        let v_land = ls / tt64 * (1.0 - (1.0 - b) * (2.0 * PI).cos());
         assert!(
             (v_lift - lift).abs() < 1e-3,
             "beta {beta}: lift-off {v_lift}"

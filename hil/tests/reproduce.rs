@@ -326,6 +326,22 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
             twin.values
         );
     }
+    // Fig. 9: eq. (1b) as printed, mapped onto the transfer, plans the
+    // foot at 1 m/s horizontally at both contacts (Table I's values), and
+    // the verdict does not change with the plant rate doubled.
+    let fig9 = sections
+        .iter()
+        .find(|s| s.values.contains_key("vx_td_plan_sine_printed"))
+        .expect("the Fig. 9 section");
+    for k in ["vx_lo_plan_sine_printed", "vx_td_plan_sine_printed"] {
+        let v = fig9.values[k];
+        assert!((v - 1.0).abs() <= 0.01, "{k} = {v} m/s");
+    }
+    assert_eq!(
+        fig9.verdict, fig9.verdict_doubled,
+        "Fig. 9's verdict at 20 and 40 kHz: {:?} {:?}",
+        fig9.values, fig9.values_doubled
+    );
     // Every figure of the summary carries its section's verdict.
     for n in 4..=17u8 {
         let row = md

@@ -193,7 +193,7 @@ pub const KEYS: &[Key] = &[
     key("locomotion", "duty_factor", open(0.0, 1.0), N(0.5), "",
         "duty factor beta: the share of a cycle each foot is on the ground"),
     key("locomotion", "trajectory", Kind::Word(TRAJECTORIES), T("cycloid"), "",
-        "foot transfer trajectory: cycloid (eq. 1a); sine (eq. 1b's y with the cycloid's x, reading A) or sine-printed (1b's printed x, horizontal at contact, reading B) (docs/MODEL.md section 3.3)"),
+        "foot transfer trajectory: cycloid (eq. 1a); sine (eq. 1b's y with the cycloid's x, reading A) or sine-printed (eq. 1b as printed, its [0, T) mapped onto the transfer in x and y: horizontal at contact, V_F beta / (1 - beta) there, reading B) (docs/MODEL.md section 3.3)"),
     key("locomotion", "time_origin", Kind::Word(TIME_ORIGINS), T("liftoff"), "",
         "what happens at t = 0: leg 1 lifts off (eq. 1's example) or touches down (the clock of the paper's Section V text) (docs/MODEL.md section 3.5)"),
     key("locomotion", "step_length_m", open(0.0, 100.0), N(1.0), "m", "step length L_S"),
@@ -321,7 +321,15 @@ pub const KEYS: &[Key] = &[
 ];
 
 /// The sections these keys fill, in the order `hil config show` prints them.
-pub const SECTIONS: &[&str] = &["locomotion", "controller", "run", "bus", "faults", "qemu"];
+pub const SECTIONS: &[&str] = &[
+    "locomotion",
+    "controller",
+    "run",
+    "sensor",
+    "bus",
+    "faults",
+    "qemu",
+];
 
 /// The key `section.name`.
 pub fn find(section: &str, name: &str) -> Option<&'static Key> {

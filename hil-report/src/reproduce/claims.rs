@@ -535,8 +535,28 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
     }
 }
 
-/// Fig. 9: f_1xF at touchdown and lift-off, cycloid vs the printed sinusoid
-/// (reading B); the other reading (A) is measured beside it.
+/// The planned horizontal foot speed of leg 1 [m/s] at its first lift-off
+/// and touchdown in run `d`'s plan: the first and the last tick of the
+/// transfer (within a thousandth of the transfer of the contacts).
+fn contact_speeds(d: &Done) -> (f64, f64) {
+    use controller::trajectory::{Phase, Planner};
+    let c = &d.cfg.legs[0];
+    let p = Planner::new(c);
+    let cycle = (c.step_length / c.body_velocity * c.control_rate_hz).round() as u32;
+    let transfer = |k: u32| matches!(p.at_tick(k).phase, Phase::Transfer);
+    let lift = (1..2 * cycle).find(|&k| transfer(k) && !transfer(k - 1));
+    let land = lift.and_then(|l| (l..l + 2 * cycle).find(|&k| !transfer(k)));
+    match (lift, land) {
+        (Some(l), Some(t)) => (
+            f64::from(p.at_tick(l).foot.v[0]),
+            f64::from(p.at_tick(t - 1).foot.v[0]),
+        ),
+        _ => (f64::NAN, f64::NAN),
+    }
+}
+
+/// Fig. 9: f_1xF at touchdown and lift-off, cycloid vs eq. (1b) as
+/// printed (mapped onto the transfer); the other reading (A) is measured beside it.
 pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Claim>) -> Claim {
     let mut ms = Ms::new(twin);
     // Touchdown: the foot's actual landings, which come up to ~60 ms before
@@ -561,7 +581,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Cl
         "fx_td_sine_printed",
         near(printed, true),
         "N",
-        "same, sinusoid with the printed x (reading B)",
+        "same, eq. (1b) as printed (its [0, T) mapped onto the transfer in x and y)",
     );
     let lc = ms.put(
         "fx_lo_cycloid",
@@ -573,7 +593,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Cl
         "fx_lo_sine_printed",
         near(printed, false),
         "N",
-        "same, sinusoid with the printed x (reading B)",
+        "same, eq. (1b) as printed (mapped onto the transfer in x and y)",
     );
     let ta = ms.put(
         "fx_td_sine_a",
@@ -587,6 +607,19 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Cl
         "N",
         "peak |f_1xF| near lift-off, reading A; not in the rule",
     );
+    let (v_lo, v_td) = contact_speeds(printed);
+    ms.put(
+        "vx_lo_plan_sine_printed",
+        v_lo,
+        "m/s",
+        "the planned horizontal foot speed at lift-off, printed sinusoid (1 m/s at Table I's values: V_F beta / (1 - beta))",
+    );
+    ms.put(
+        "vx_td_plan_sine_printed",
+        v_td,
+        "m/s",
+        "the planned horizontal foot speed at touchdown, printed sinusoid (the same as at lift-off)",
+    );
     ms.put(
         "fx_peak_cycloid",
         m::peak(legc(cyc, 1, LegCol::Fx)),
@@ -597,7 +630,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Cl
         "fx_peak_sine_printed",
         m::peak(legc(printed, 1, LegCol::Fx)),
         "N",
-        "peak |f_1xF| over the run, reading B",
+        "peak |f_1xF| over the run, eq. (1b) as printed",
     );
     ms.put(
         "fx_peak_sine_a",
@@ -624,7 +657,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Cl
         _ => Verdict::Not,
     };
     reason = format!(
-        "{reason}; reading B vs cycloid: {:+.0} % at touchdown, {:+.0} % at lift-off; reading A (sine, the cycloid's x) by the same rule: {a_verdict} ({:+.0} % at touchdown, {:+.0} % at lift-off)",
+        "{reason}; eq. (1b) as printed vs cycloid: {:+.0} % at touchdown, {:+.0} % at lift-off; reading A (sine, the cycloid's x) by the same rule: {a_verdict} ({:+.0} % at touchdown, {:+.0} % at lift-off)",
         pct(ts, tc),
         pct(ls, lc),
         pct(ta, tc),
@@ -647,7 +680,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Cl
         rule: "reproduced if fx_td_sine_printed > fx_td_cycloid and fx_lo_sine_printed > fx_lo_cycloid; partly if one holds; not otherwise (reading A's numbers are printed, not judged)".into(),
         verdict,
         reason,
-        model_note: "Eq. (1b) has two readings (MODEL.md section 3.3). The rule judges reading B, the printed x scaled to close the stroke: the foot leaves and meets the ground horizontally, at 1 m/s at lift-off and 3 m/s at touchdown (WG 0.5), which is what the paper's comparison is about. Reading A (the cycloid's x, zero velocity at contact) differs from the cycloid only in y's acceleration profile.",
+        model_note: "The rule judges eq. (1b) as printed, its [0, T) mapped onto the transfer phase in x as in y (MODEL.md section 3.3): the foot leaves and meets the ground horizontally, at the planned speeds printed above (1 m/s at both contacts at Table I's values), which is what the paper's comparison is about. Reading A (the cycloid's x, zero velocity at contact) differs from the cycloid only in y's acceleration profile; its numbers are printed, not judged.",
         verdict_doubled: None,
     }
 }

@@ -123,7 +123,7 @@ pub fn paper_experiments() -> Vec<Experiment> {
         ),
         paper(
             "wg-sine-printed-ideal",
-            "WG, beta 0.5, sinusoid (1b) with its printed x (reading B, horizontal at contact), ideal joints, non-linear ground",
+            "WG, beta 0.5, sinusoid (1b) as printed, mapped onto the transfer (horizontal at contact, 1 m/s), ideal joints, non-linear ground",
             &[("locomotion", "trajectory", s(Trajectory::SinePrinted.name()))],
         ),
         paper(
