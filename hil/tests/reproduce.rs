@@ -165,7 +165,7 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
         let c = [
             exceeds("foot_rms_backlash", 1.0, "foot_rms_flex", true),
             exceeds("rebounds_backlash", 1.0, "rebounds_flex", true),
-            v("rebounds_backlash") >= 2.0,
+            v("rebounds_backlash") >= v("rebounds_flex") + 2.0,
         ];
         verdict(count(&c) == 3, count(&c) >= 1)
     } else if has("foot_rms_on_sand") {
@@ -601,7 +601,7 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
     let rebound = |b: &serde_json::Value, c: &serde_json::Value| {
         f(b, "foot_rms") > f(c, "foot_rms")
             && f(b, "rebounds") > f(c, "rebounds")
-            && f(b, "rebounds") >= 2.0
+            && f(b, "rebounds") >= f(c, "rebounds") + 2.0
     };
     for axis in ["h", "B_m", "epsilon", "inertia pair", "f_sr"] {
         let marked = study

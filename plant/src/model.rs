@@ -309,7 +309,7 @@ impl Model {
                 transmission_inertia: [0.001875, 0.0003125],
                 backlash_rad: [0.001, 0.001],
                 restitution: [0.8, 0.8],
-                impact_inertia: ImpactInertia::Transmission,
+                impact_inertia: ImpactInertia::Link,
                 torque_max_nm: 400.0,
             },
             ground: Ground {

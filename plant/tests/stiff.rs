@@ -10,6 +10,11 @@ fn model(soil: &str, rate: f64, solver: &str) -> Model {
     m.set("plant.soil", soil).unwrap();
     m.set("plant.rate_hz", rate).unwrap();
     m.set("plant.contact_solver", solver).unwrap();
+    // The contact solver alone: with the link as the impact pair (the
+    // default) each gear impact passes an impulse into the stiff contact,
+    // and this stand still rings 25 ms after its torques go quiet (31 % of
+    // the weight at 20 kHz on concrete), which is not what is tested here.
+    m.set("joint.impact_inertia", "transmission").unwrap();
     m
 }
 

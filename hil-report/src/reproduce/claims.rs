@@ -981,7 +981,7 @@ pub fn backlash(bl: &Done, flex: &Done, twin: Option<&Claim>) -> Claim {
         rule: "reproduced if impacts_backlash > 0 and ddtheta_rms_backlash >= 1.2 ddtheta_rms_flex and tau_i_step_backlash >= 1.2 tau_i_step_flex; partly if there are impacts and one of the two holds; not otherwise".into(),
         verdict,
         reason,
-        model_note: "Impacts by (9b, 9c) with restitution 0.8 and engagement once repeated impacts decay (MODEL.md section 5: no Zeno chatter). Logged at 2 kHz, so chattering above 1 kHz is aliased in the figures. The paper's figures are link-side quantities; here the link sits behind K_T = 1e5 N m/rad and B_T = 10 N m s/rad, which filter the gear impacts, so the chattering shows mainly on the motor side.",
+        model_note: "Impacts by (9b, 9c) with restitution 0.8 and engagement once repeated impacts decay (MODEL.md section 5: no Zeno chatter); the motor strikes the link through the output (joint.impact_inertia = link, the text of eq. 9; the motor/transmission pair is the labelled variant of the sensitivity study). The paper's figures are link-side quantities; here the link sits behind K_T = 1e5 N m/rad and B_T = 10 N m s/rad. The sensitivity study measures the same chattering at every plant step at 20 and 80 kHz (plant.csv): its verdicts are beside this one.",
         verdict_doubled: None,
     }
 }
@@ -1028,7 +1028,10 @@ pub fn backlash_foot(bl: &Done, flex: &Done, twin: Option<&Claim>) -> Claim {
             ms.exceeds("rebounds_backlash", 1.0, "rebounds_flex", true),
             "more rebounds with backlash",
         ),
-        (nb >= 2.0, "several (>= 2) rebounds"),
+        (
+            nb >= nf + 2.0,
+            "several (>= 2) rebounds more than without backlash",
+        ),
     ];
     let (verdict, reason) = grade(&conds, 1, &[rf, rb, nf, nb]);
     Claim {
@@ -1041,7 +1044,7 @@ pub fn backlash_foot(bl: &Done, flex: &Done, twin: Option<&Claim>) -> Claim {
         runs: vec!["wg-backlash".into(), "wg-flexible".into()],
         measures: ms.list,
         differences: ms.differences,
-        rule: "three conditions: foot_rms_backlash > foot_rms_flex; rebounds_backlash > rebounds_flex; rebounds_backlash >= 2. Reproduced if all hold, partly if 1 or 2, not otherwise".into(),
+        rule: "three conditions: foot_rms_backlash > foot_rms_flex; rebounds_backlash > rebounds_flex; rebounds_backlash >= rebounds_flex + 2 (several rebounds the walk without backlash does not have). Reproduced if all hold, partly if 1 or 2, not otherwise".into(),
         verdict,
         reason,
         model_note: "Rebound = foot 1 losing contact more than 50 ms away from a planned lift-off (contact latched per MODEL.md section 6); a foot that lands early and bounces before its planned support counts.",

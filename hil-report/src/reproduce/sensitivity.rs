@@ -151,14 +151,15 @@ pub fn experiments() -> (Vec<Experiment>, Vec<Point>) {
         let set = (e != 0.8).then(|| ("restitution", pair(e)));
         add("epsilon", format!("{e}"), e, set, false);
     }
-    add("inertia pair", "transmission".into(), 0.0, None, false);
+    // The link, the text of eq. (9)'s J_ij, is the default (Table I's point).
     add(
         "inertia pair",
-        "link".into(),
-        1.0,
-        Some(("impact_inertia", Value::String("link".into()))),
+        "transmission".into(),
+        0.0,
+        Some(("impact_inertia", Value::String("transmission".into()))),
         false,
     );
+    add("inertia pair", "link".into(), 1.0, None, false);
     let rate = |label: &str, x: f64, run: String, control: String| Point {
         axis: "f_sr",
         value: label.into(),
@@ -230,7 +231,7 @@ pub fn chatter(b: &Chatter, c: &Chatter) -> [bool; 3] {
 /// The Fig. 17 picture for `b` against `c`: foot tracking worse, more
 /// rebounds, and at least two.
 pub fn rebound(b: &Chatter, c: &Chatter) -> bool {
-    b.foot_rms > c.foot_rms && b.rebounds > c.rebounds && b.rebounds >= 2
+    b.foot_rms > c.foot_rms && b.rebounds > c.rebounds && b.rebounds >= c.rebounds + 2
 }
 
 impl Point {
