@@ -306,8 +306,8 @@ impl<const N: usize> Node<N> {
         }
     }
 
-    /// One controller tick on a valid sample, and its Command, Status and
-    /// Heartbeat frames.
+    /// One controller tick on a valid sample, and its Status, Heartbeat and
+    /// Command frames, in that order.
     #[inline(always)]
     fn run_tick(&mut self, now: u32, sample: &Sample, out: &mut Replies) {
         let Some(ctrl) = self.ctrl.as_mut() else {
@@ -322,15 +322,6 @@ impl<const N: usize> Node<N> {
         }
         self.last_saturated = o.saturated;
         let status = self.status_byte();
-        push(
-            out,
-            Message::Command(CommandRepr {
-                tau: [Some(o.tau[0]), Some(o.tau[1])],
-                seq: protocol::seq::seq8(now),
-                status,
-            }),
-            self.leg,
-        );
         let state_changed = self
             .last_status
             .is_none_or(|l| l.state != status.state || l.fault != status.fault);
@@ -366,6 +357,18 @@ impl<const N: usize> Node<N> {
                 self.leg,
             );
         }
+        // The Command last: a master that closes the tick on every leg's
+        // Command has then had the leg's Status and Heartbeat of the tick
+        // too (a bus keeps each sender's order).
+        push(
+            out,
+            Message::Command(CommandRepr {
+                tau: [Some(o.tau[0]), Some(o.tau[1])],
+                seq: protocol::seq::seq8(now),
+                status,
+            }),
+            self.leg,
+        );
     }
 
     fn on_commit(&mut self, ack: AckRepr, params: Option<LegParams>) -> AckRepr {

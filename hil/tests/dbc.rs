@@ -8,7 +8,12 @@ use std::process::Command;
 #[test]
 fn bus_log_decodes_with_the_dbc_to_the_csv_values() {
     let dir = common::scratch("dbc-walk");
-    common::run(&dir, &["--duration", "0.5"]);
+    // ticks.csv's fx, fy are the plant's force at the tick: the Sensor
+    // frames carry that with the point-sampled sensor.
+    common::run(
+        &dir,
+        &["--duration", "0.5", "--set", "sensor.force_filter=sample"],
+    );
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
     let out = Command::new(testkit::python(&["cantools"]))
         .arg(concat!(
@@ -34,7 +39,17 @@ fn bus_log_at_2_n_per_count_decodes_with_the_dbc_hil_dbc_writes_for_it() {
     // the bus log, whose Sensor forces are counts of 2 N.
     let dir = common::scratch("dbc-walk-lsb2");
     let set = ["--set", "controller.force_lsb_n=2"];
-    common::run(&dir, &["--duration", "0.5", set[0], set[1]]);
+    common::run(
+        &dir,
+        &[
+            "--duration",
+            "0.5",
+            set[0],
+            set[1],
+            "--set",
+            "sensor.force_filter=sample",
+        ],
+    );
     let dbc = common::hil(&["dbc", set[0], set[1]]);
     assert!(
         dbc.status.success(),

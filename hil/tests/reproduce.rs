@@ -172,24 +172,24 @@ fn expected(sec: &Section, foot_clearance: f64) -> &'static str {
         let soils: Vec<&str> = sec
             .values
             .keys()
-            .filter_map(|k| k.strip_prefix("foot_rms_on_"))
+            .filter_map(|k| k.strip_prefix("hip_world_rms_on_"))
             .collect();
         assert!(soils.len() >= 3, "at least three soils: {soils:?}");
-        let better = soils
+        // The authors' measures: world hip error and energy per distance.
+        let held: Vec<bool> = soils
             .iter()
-            .filter(|s| {
-                exceeds(
-                    &format!("foot_rms_off_{s}"),
-                    1.0,
-                    &format!("foot_rms_on_{s}"),
-                    true,
-                )
+            .flat_map(|s| {
+                ["hip_world_rms", "jpm"]
+                    .map(|m| exceeds(&format!("{m}_off_{s}"), 1.0, &format!("{m}_on_{s}"), true))
             })
-            .count();
+            .collect();
         let saturated = soils.iter().any(|s| {
             v(&format!("saturated_on_{s}")) > 0.0 || v(&format!("saturated_off_{s}")) > 0.0
         });
-        verdict(saturated && better == soils.len(), saturated && better >= 1)
+        verdict(
+            saturated && held.iter().all(|h| *h),
+            saturated && held.iter().any(|h| *h),
+        )
     } else if has("tau_i_air_slope") {
         // The slope recomputed here from the printed points.
         let tags: Vec<&str> = sec

@@ -199,9 +199,16 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
             walk_lines(&scratch.join("inproc/bus.log")),
         );
         assert!(vm.len() > 60_000, "{} lines", vm.len());
+        let first = vm.iter().zip(&host).position(|(a, b)| a != b);
         assert!(
             vm == host,
-            "bus.log over vcan differs from in-process after 1 s"
+            "bus.log over vcan differs from in-process after 1 s ({} and {} lines): first at line {first:?}:\n{}",
+            vm.len(),
+            host.len(),
+            first.map_or(String::new(), |i| {
+                let to = (i + 6).min(vm.len()).min(host.len());
+                format!("vcan:\n{}\nin-process:\n{}", vm[i..to].join("\n"), host[i..to].join("\n"))
+            })
         );
         hash_of(&share.join("run/ticks.csv"))
     };

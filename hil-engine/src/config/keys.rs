@@ -217,7 +217,7 @@ pub const KEYS: &[Key] = &[
     key("controller", "k_c2", num(0.0, 1e6), N(0.75), "",
         "gain K_c2 of the inner force loop G_c2"),
     key("controller", "force_lsb_n", Kind::OneOf(&protocol::ForceLsb::ALLOWED_N), I(1), "N",
-        "newtons per count of the Sensor frame's foot force FX, FY (config parameter FORCE_LSB): 1 (+-16,383 N), 2 (+-32,766 N), 4 (+-65,532 N) or 8 (+-131,064 N); powers of two, so the scaling is exact; the landing spikes of concrete, and of wood at 100 kHz, need 2 (docs/PERFORMANCE.md)"),
+        "newtons per count of the Sensor frame's foot force FX, FY (config parameter FORCE_LSB): 1 (+-16,383 N), 2 (+-32,766 N), 4 (+-65,532 N) or 8 (+-131,064 N); powers of two, so the scaling is exact; with the point-sampled force (sensor.force_filter = sample) the landing spikes of concrete, and of wood at 100 kHz, need 2; the default mean over the control period fits 1 (docs/PERFORMANCE.md)"),
     key("controller", "watchdog_ticks", int(1, 65535), I(4), "tick",
         "ticks without a valid Sensor frame before the leg faults (WATCHDOG)"),
     key("controller", "safe_output", Kind::Word(&["zero", "damping"]), T("zero"), "",

@@ -259,9 +259,29 @@ fn events(d: &Done) -> (Vec<f64>, Vec<f64>) {
     (m::edges(t, s, true), m::edges(t, s, false))
 }
 
-/// Peak |v| from 10 ms before to 40 ms after each planned touchdown.
+/// Foot 1's events as its contact force shows them [s], not the plan's:
+/// its landings (the contact that ends each planned transfer, however
+/// early) and its lift-offs (contact lost within 50 ms of a planned
+/// lift-off: not a rebound).
+fn contacts(d: &Done) -> (Vec<f64>, Vec<f64>) {
+    let t = col(d, Col::T);
+    let (c, s) = (legc(d, 1, LegCol::Contact), legc(d, 1, LegCol::SupportD));
+    let planned = events(d).1;
+    let lifts = m::edges(t, c, false)
+        .into_iter()
+        .filter(|x| planned.iter().any(|p| (x - p).abs() <= 0.05))
+        .collect();
+    (m::landings(t, c, s), lifts)
+}
+
+/// Peak |v| from 10 ms before to 40 ms after each landing of foot 1.
 fn touchdown_peak(d: &Done, c: LegCol) -> f64 {
-    m::peak_near(col(d, Col::T), legc(d, 1, c), &events(d).0, 0.01, 0.04)
+    m::peak_near(col(d, Col::T), legc(d, 1, c), &contacts(d).0, 0.01, 0.04)
+}
+
+/// Peak |v| from 10 ms before to 40 ms after each lift-off of foot 1.
+fn liftoff_peak(d: &Done, c: LegCol) -> f64 {
+    m::peak_near(col(d, Col::T), legc(d, 1, c), &contacts(d).1, 0.01, 0.04)
 }
 
 /// Figs 4-5: the planned foot height, velocity and acceleration, WG 0.5 vs EPFC 0.35.
@@ -458,7 +478,7 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
         "tau_i_touchdown_wg",
         touchdown_peak(wg, LegCol::TauI1),
         "N m",
-        "peak abs(tau_11I) from 10 ms before to 40 ms after a planned touchdown, WG",
+        "peak abs(tau_11I) from 10 ms before to 40 ms after each landing of foot 1 (from its contact force), WG",
     );
     let sr = ms.put(
         "tau_i_spike_ratio_wg",
@@ -467,19 +487,32 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
         "tau_i_touchdown_wg / tau_i_air_p90_wg",
     );
     // Fig. 8 on its own: the event the paper names is the feet's impact, so
-    // EPFC's spike is taken at its touchdowns too (its largest spike of the
-    // run may lie elsewhere; the event table says where).
+    // EPFC's spike is taken at its landings too (as the contact force
+    // finds them: EPFC's feet land before the plan says); the lift-off
+    // spikes are printed beside them.
     let te = ms.put(
         "tau_i_touchdown_epfc",
         touchdown_peak(epfc, LegCol::TauI1),
         "N m",
-        "peak abs(tau_11I) from 10 ms before to 40 ms after a planned touchdown, EPFC",
+        "peak abs(tau_11I) from 10 ms before to 40 ms after each landing of foot 1, EPFC",
     );
     let se = ms.put(
         "tau_i_spike_ratio_epfc",
         te / ie,
         "",
         "tau_i_touchdown_epfc / tau_i_air_p90_epfc",
+    );
+    ms.put(
+        "tau_i_liftoff_wg",
+        liftoff_peak(wg, LegCol::TauI1),
+        "N m",
+        "peak abs(tau_11I) from 10 ms before to 40 ms after each lift-off of foot 1 (from its contact force), WG; not in the rule",
+    );
+    ms.put(
+        "tau_i_liftoff_epfc",
+        liftoff_peak(epfc, LegCol::TauI1),
+        "N m",
+        "same, EPFC; not in the rule",
     );
     ms.put(
         "tau_i_peak_wg",
@@ -530,7 +563,7 @@ pub fn torque_gait(wg: &Done, epfc: &Done, twin: Option<&Claim>) -> Claim {
         rule: "five conditions: tau_i_air_p90_wg > tau_i_air_p90_epfc; tau_c_air_p90_wg > tau_c_air_p90_epfc; |tau_g_mean_epfc / tau_g_mean_wg - 1| <= 0.25; tau_i_spike_ratio_wg >= 2; tau_i_spike_ratio_epfc >= 2. Reproduced if all hold, partly if 3 or 4, not otherwise".into(),
         verdict,
         reason,
-        model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. The runs use the paper's clock (leg 1 touches down at t = 0 and is planned to land again at T = 1 s in both gaits, docs/MODEL.md section 3.5); the section 'Event times' prints the spike times found beside the paper's 'around t = 0.9 s'. Events are this project's planned touchdowns.",
+        model_note: "The terms are the joint rows of H q'', c and g with q = [x_H, y_H, theta_1, theta_2] (MODEL.md section 4), so they include the hip's coupling. The runs use the paper's clock (leg 1 touches down at t = 0 and is planned to land again at T = 1 s in both gaits, docs/MODEL.md section 3.5); the section 'Event times' prints the spike times found beside the paper's 'around t = 0.9 s'. Events are foot 1's landings and lift-offs as its contact force shows them, not the plan's.",
         verdict_doubled: None,
     }
 }
@@ -559,16 +592,15 @@ fn contact_speeds(d: &Done) -> (f64, f64) {
 /// printed (mapped onto the transfer); the other reading (A) is measured beside it.
 pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Claim>) -> Claim {
     let mut ms = Ms::new(twin);
-    // Touchdown: the foot's actual landings, which come up to ~60 ms before
-    // the planned ones as the body sags (MODEL.md section 3.5); lift-off:
-    // the planned ones, where the feet leave.
+    // The foot's own events, from its contact force: landings come up to
+    // ~60 ms before the planned ones as the body sags (MODEL.md section 3.5).
     let near = |d: &Done, td: bool| {
         let t = col(d, Col::T);
         if td {
             let lands = m::landings(t, legc(d, 1, LegCol::Contact), legc(d, 1, LegCol::SupportD));
             m::peak_near(t, legc(d, 1, LegCol::Fx), &lands, 0.01, 0.05)
         } else {
-            m::peak_near(t, legc(d, 1, LegCol::Fx), &events(d).1, 0.05, 0.01)
+            m::peak_near(t, legc(d, 1, LegCol::Fx), &contacts(d).1, 0.05, 0.01)
         }
     };
     let tc = ms.put(
@@ -587,7 +619,7 @@ pub fn fx_trajectory(cyc: &Done, printed: &Done, sine_a: &Done, twin: Option<&Cl
         "fx_lo_cycloid",
         near(cyc, false),
         "N",
-        "peak |f_1xF| from 50 ms before to 10 ms after a planned lift-off, cycloid",
+        "peak |f_1xF| from 50 ms before to 10 ms after each lift-off of foot 1 (its contact lost near a planned one), cycloid",
     );
     let ls = ms.put(
         "fx_lo_sine_printed",
@@ -1249,10 +1281,16 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
         "",
         "K_c2 of the judged walks: the selection walk's with the lowest foot RMS",
     );
-    let mut conds_held = Vec::new();
+    // Per soil, the authors' figures of merit (their companion papers): the
+    // hip trajectory error in the world frame against eq. (3) and the mean
+    // absolute energy per distance travelled; the world foot error and the
+    // project's own hip-relative foot error printed beside them.
+    let mut conds: Vec<(bool, String)> = Vec::new();
     let mut values = Vec::new();
     let mut saturated = 0.0;
     let mut excluded = Vec::new();
+    let mut better = [0usize; 4];
+    let mut soils_judged = 0usize;
     for soil in FF_SOILS {
         let invalid: Vec<String> = [true, false]
             .iter()
@@ -1266,35 +1304,36 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
             excluded.push(format!("{soil} ({})", invalid.join("; ")));
             continue;
         }
+        soils_judged += 1;
         for on in [true, false] {
             let name = ff_name(soil, on);
             let d = runs.iter().find(|d| base_name(d) == name);
             let s = |k: fn(&Summary) -> f64| d.map_or(f64::NAN, |d| k(&d.summary));
             let tag = if on { "on" } else { "off" };
             let ff = if on { "with" } else { "without" };
-            ms.put(
-                format!("hip_rms_{tag}_{soil}"),
-                s(|s| s.tracking.hip_rms_m),
+            values.push(ms.put(
+                format!("hip_world_rms_{tag}_{soil}"),
+                s(|s| s.tracking.hip_world_rms_m),
                 "m",
-                format!("hip tracking RMS, all legs, {ff} force feedback, {soil}"),
+                format!("hip error against eq. (3) in the world frame, RMS over all legs, {ff} force feedback, {soil}"),
+            ));
+            ms.put(
+                format!("foot_world_rms_{tag}_{soil}"),
+                s(|s| s.tracking.foot_world_rms_m),
+                "m",
+                format!("foot error in the world frame, RMS, {ff}, {soil}"),
             );
-            let f = ms.put(
+            values.push(ms.put(
+                format!("jpm_{tag}_{soil}"),
+                s(|s| s.energy_per_distance_j_per_m),
+                "J/m",
+                format!("mean absolute energy per distance travelled, {ff}, {soil}"),
+            ));
+            ms.put(
                 format!("foot_rms_{tag}_{soil}"),
                 s(|s| s.tracking.foot_rms_m),
                 "m",
-                format!("foot tracking RMS, all legs, {ff}, {soil}"),
-            );
-            ms.put(
-                format!("power_{tag}_{soil}"),
-                s(|s| s.mean_abs_power_w),
-                "W",
-                format!("mean absolute actuator power, {ff}, {soil}"),
-            );
-            saturated += ms.put(
-                format!("saturated_{tag}_{soil}"),
-                s(|s| s.saturated_ticks as f64),
-                "",
-                format!("ticks with a saturated joint, {ff}, {soil}"),
+                format!("foot error relative to its hip, RMS (the project's measure, not judged), {ff}, {soil}"),
             );
             ms.put(
                 format!("distance_{tag}_{soil}"),
@@ -1302,27 +1341,45 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
                 "m",
                 format!("distance walked (planned 3 m), {ff}, {soil}"),
             );
-            values.push(f);
+            saturated += ms.put(
+                format!("saturated_{tag}_{soil}"),
+                s(|s| s.saturated_ticks as f64),
+                "",
+                format!("ticks with a saturated joint, {ff}, {soil}"),
+            );
         }
-        let held = ms.exceeds(
-            &format!("foot_rms_off_{soil}"),
-            1.0,
-            &format!("foot_rms_on_{soil}"),
-            true,
-        );
-        conds_held.push((held, soil));
-    }
-    let conds: Vec<(bool, String)> = conds_held
-        .iter()
-        .map(|(h, soil)| {
-            (
-                *h,
-                format!("lower foot error with force feedback on {soil}"),
+        let lower = |ms: &mut Ms, m: &str| {
+            ms.exceeds(
+                &format!("{m}_off_{soil}"),
+                1.0,
+                &format!("{m}_on_{soil}"),
+                true,
             )
-        })
-        .collect();
+        };
+        let held = [
+            lower(&mut ms, "hip_world_rms"),
+            lower(&mut ms, "jpm"),
+            lower(&mut ms, "foot_world_rms"),
+            lower(&mut ms, "foot_rms"),
+        ];
+        for (b, h) in better.iter_mut().zip(held) {
+            *b += usize::from(h);
+        }
+        conds.push((
+            held[0],
+            format!("lower world hip error with force feedback on {soil}"),
+        ));
+        conds.push((
+            held[1],
+            format!("lower energy per distance with force feedback on {soil}"),
+        ));
+    }
     let as_ref: Vec<(bool, &str)> = conds.iter().map(|(h, s)| (*h, s.as_str())).collect();
     let (mut verdict, mut reason) = grade(&as_ref, 1, &values);
+    reason = format!(
+        "{reason}; by measure, force feedback is better on {} of {soils_judged} soils in world hip error, {} in J/m, {} in world foot error (not judged) and {} in the project's hip-relative foot error (not judged)",
+        better[0], better[1], better[2], better[3]
+    );
     if saturated <= 0.0 {
         verdict = Verdict::Not;
         reason = format!("the weaker actuator never saturated; {reason}");
@@ -1351,11 +1408,11 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
         measures: ms.list,
         differences: ms.differences,
         rule: format!(
-            "per soil: foot_rms_on_SOIL < foot_rms_off_SOIL; reproduced if it holds on every soil and some run saturates (tau_max = {FF_TORQUE_MAX_NM} N m), partly if on at least one soil, not otherwise"
+            "by the authors' figures of merit, per soil: hip_world_rms_on_SOIL < hip_world_rms_off_SOIL and jpm_on_SOIL < jpm_off_SOIL; reproduced if both hold on every soil and some run saturates (tau_max = {FF_TORQUE_MAX_NM} N m), partly if one holds on at least one soil and some run saturates, not otherwise (the world foot error and the hip-relative foot error are printed, not judged)"
         ),
         verdict,
         reason,
-        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F is this project's choice (docs/MODEL.md section 7.3); the paper gives neither it nor K_c2. K_c2 is chosen on other walks than the judged ones: EPFC at beta 0.35 on compact clay (the kc2-select runs), the candidate with the lowest foot RMS relative to the hip. Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13). Concrete and wood run with the contact implicit at a 100 kHz plant rate and 4 N per Sensor force count (their landings pass the 1 N field), both runs of each soil alike.",
+        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F is this project's choice (docs/MODEL.md section 7.3); the paper gives neither it nor K_c2. K_c2 is chosen on other walks than the judged ones: EPFC at beta 0.35 on compact clay (the kc2-select runs), the candidate with the lowest foot RMS relative to the hip; the force-feedback walks use it (the figure runs keep the default 0.75). The verdict uses the authors' own figures of merit (the world-frame hip error against eq. 3 and the energy per distance, docs/MODEL.md section 8); a difference counts only beyond its change with the plant rate doubled. The legs are told the foot force averaged over the control period (section 7.4). Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13). Concrete and wood run with the contact implicit at a 100 kHz plant rate and 4 N per Sensor force count (their landings pass the 1 N field), both runs of each soil alike.",
         verdict_doubled: None,
     }
 }
