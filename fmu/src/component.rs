@@ -100,6 +100,210 @@ impl Component {
             Err(e) => self.error(&e),
         }
     }
+
+    /// Fewer values than value references: the call's error.
+    fn short(&mut self, what: &str, values: usize, refs: usize) -> Option<Status> {
+        (values < refs).then(|| {
+            self.error(&FmuError::BadValue {
+                name: what.into(),
+                reason: format!("{values} values for {refs} value references"),
+            })
+        })
+    }
+
+    /// GetReal / GetFloat64: `vr`'s values into `out`.
+    pub fn get_reals(&mut self, what: &str, vr: &[u32], out: &mut [f64]) -> Status {
+        if let Some(s) = self.short(what, out.len(), vr.len()) {
+            return s;
+        }
+        for (r, o) in vr.iter().zip(out.iter_mut()) {
+            match self.inst.get_real(*r) {
+                Ok(x) => *o = x,
+                Err(e) => return self.error(&e),
+            }
+        }
+        Status::Ok
+    }
+
+    /// SetReal / SetFloat64: `vals` into `vr`.
+    pub fn set_reals(&mut self, what: &str, vr: &[u32], vals: &[f64]) -> Status {
+        if let Some(s) = self.short(what, vals.len(), vr.len()) {
+            return s;
+        }
+        for (r, x) in vr.iter().zip(vals) {
+            if let Err(e) = self.inst.set_real(*r, *x) {
+                return self.error(&e);
+            }
+        }
+        Status::Ok
+    }
+
+    /// GetBoolean: `vr`'s values into `out`, each as `as_c` makes it (FMI
+    /// 2.0's int, FMI 3.0's bool).
+    pub fn get_booleans<T>(&mut self, vr: &[u32], out: &mut [T], as_c: fn(bool) -> T) -> Status {
+        if let Some(s) = self.short("GetBoolean", out.len(), vr.len()) {
+            return s;
+        }
+        for (r, o) in vr.iter().zip(out.iter_mut()) {
+            match self.inst.get_boolean(*r) {
+                Ok(b) => *o = as_c(b),
+                Err(e) => return self.error(&e),
+            }
+        }
+        Status::Ok
+    }
+
+    /// SetBoolean: every boolean is an output.
+    pub fn set_booleans(&mut self, vr: &[u32]) -> Status {
+        match vr.first() {
+            Some(r) => match self.inst.set_boolean(*r) {
+                Err(e) => self.error(&e),
+                Ok(()) => Status::Ok,
+            },
+            None => Status::Ok,
+        }
+    }
+
+    /// GetString: `vr`'s values into `out`, the strings kept until the next call.
+    pub fn get_strings(&mut self, vr: &[u32], out: &mut [*const c_char]) -> Status {
+        if let Some(s) = self.short("GetString", out.len(), vr.len()) {
+            return s;
+        }
+        let mut strings = Vec::with_capacity(vr.len());
+        for r in vr {
+            match self.inst.get_string(*r) {
+                Ok(s) => strings.push(CString::new(s).unwrap_or_default()),
+                Err(e) => return self.error(&e),
+            }
+        }
+        for (o, s) in out.iter_mut().zip(&strings) {
+            *o = s.as_ptr();
+        }
+        self.strings = strings;
+        Status::Ok
+    }
+
+    /// SetString: `vals` (`None`: a null or non-UTF-8 string) into `vr`.
+    pub fn set_strings(&mut self, vr: &[u32], vals: &[Option<String>]) -> Status {
+        if let Some(s) = self.short("SetString", vals.len(), vr.len()) {
+            return s;
+        }
+        for (r, s) in vr.iter().zip(vals) {
+            let Some(s) = s else {
+                return self.error(&FmuError::BadValue {
+                    name: format!("value reference {r}"),
+                    reason: "a null or non-UTF-8 string".into(),
+                });
+            };
+            if let Err(e) = self.inst.set_string(*r, s) {
+                return self.error(&e);
+            }
+        }
+        Status::Ok
+    }
+
+    /// A getter or setter of a type this FMU has no variables of.
+    pub fn none_of(&mut self, vr: &[u32], kind: &str) -> Status {
+        match vr.first() {
+            None => Status::Ok,
+            Some(r) => self.error(&FmuError::BadValue {
+                name: format!("value reference {r}"),
+                reason: format!("this FMU has no {kind} variables"),
+            }),
+        }
+    }
+}
+
+/// What an Instantiate call of either standard hands over, as text.
+pub struct Instantiation<'a> {
+    /// The function (for messages).
+    pub what: &'a str,
+    /// The instance's name.
+    pub name: Option<&'a str>,
+    /// The GUID (2.0) or instantiation token (3.0) the importer read.
+    pub token: Option<&'a str>,
+    /// The resource location (a URI in 2.0, a path in 3.0).
+    pub location: Option<&'a str>,
+    /// Where messages go.
+    pub logger: Logger,
+    /// Debug logging on.
+    pub logging_on: bool,
+}
+
+/// An instance of the packaged configuration, or null with the reason logged.
+pub fn instantiate(i: &Instantiation<'_>) -> *mut c_void {
+    let name = i.name.unwrap_or("hexapod");
+    let cname = CString::new(name.replace('\0', "")).unwrap_or_default();
+    let fail = |m: String| {
+        log_to(
+            i.logger,
+            &cname,
+            Status::Error,
+            "logStatusError",
+            &format!("{}: {m}", i.what),
+        );
+        std::ptr::null_mut()
+    };
+    let Some(location) = i.location else {
+        return fail(
+            "no resource location (the FMU's resources folder holds its configuration)".into(),
+        );
+    };
+    let dir = resource_dir(location);
+    let (config, token) = match read_resources(&dir) {
+        Ok(r) => r,
+        Err(e) => return fail(e),
+    };
+    if i.token != Some(token.as_str()) {
+        return fail(format!(
+            "token {:?} is not this FMU's {token:?} (modelDescription.xml and resources/token disagree)",
+            i.token.unwrap_or("")
+        ));
+    }
+    match Instance::new(&config) {
+        Ok(inst) => {
+            let c = Component::new(inst, name, i.logger, i.logging_on);
+            c.log(
+                Status::Ok,
+                "logAll",
+                &format!("instantiated from {}", dir.display()),
+            );
+            c.into_raw()
+        }
+        Err(e) => fail(e.to_string()),
+    }
+}
+
+/// The category names of a SetDebugLogging call.
+///
+/// # Safety
+/// `categories` points to `n` NUL-terminated strings, or `n` is 0.
+pub unsafe fn categories(categories: *const *const c_char, n: usize) -> Vec<String> {
+    // SAFETY: the caller's contract.
+    let cats = unsafe { input(categories, n) };
+    cats.iter()
+        // SAFETY: each is a NUL-terminated string (the contract).
+        .filter_map(|&p| unsafe { text(p) }.map(str::to_string))
+        .collect()
+}
+
+impl Component {
+    /// SetDebugLogging: `logAll` on or off (errors are always logged).
+    pub fn set_debug_logging(&mut self, what: &str, on: bool, names: &[String]) -> Status {
+        if let Some(bad) = names
+            .iter()
+            .find(|n| !CATEGORIES.iter().any(|(k, _)| k == n))
+        {
+            self.log(
+                Status::Error,
+                "logStatusError",
+                &format!("{what}: unknown category {bad:?}"),
+            );
+            return Status::Error;
+        }
+        self.logging_on = on && (names.is_empty() || names.iter().any(|n| n == "logAll"));
+        Status::Ok
+    }
 }
 
 /// Logs through `logger` (also before a component exists).

@@ -8,7 +8,7 @@
 use crate::component::{
     self, free, input, output, refs, text, with, Component, Fmi2Logger, Logger, Status,
 };
-use crate::instance::{FmuError, Instance};
+use crate::instance::FmuError;
 use std::ffi::{c_char, c_int, c_void, CString};
 
 /// fmi2Boolean's true.
@@ -67,43 +67,22 @@ pub unsafe extern "C" fn fmi2Instantiate(
         cb.map_or(std::ptr::null_mut(), |f| f.component_environment),
     );
     // SAFETY: null or NUL-terminated strings (the function's contract).
-    let (name, guid, location) =
+    let (name, token, location) =
         unsafe { (text(instance_name), text(guid), text(resource_location)) };
-    let name = name.unwrap_or("hexapod");
-    let cname = CString::new(name).unwrap_or_default();
-    let fail = |m: String| {
-        component::log_to(logger, &cname, Status::Error, "logStatusError", &m);
-        std::ptr::null_mut()
-    };
     if fmu_type != 1 {
-        return fail(format!("fmi2Instantiate: fmuType {fmu_type}: this FMU is for co-simulation (fmi2CoSimulation = 1) only"));
+        let cname = CString::new(name.unwrap_or("hexapod")).unwrap_or_default();
+        let m = format!("fmi2Instantiate: fmuType {fmu_type}: this FMU is for co-simulation (fmi2CoSimulation = 1) only");
+        component::log_to(logger, &cname, Status::Error, "logStatusError", &m);
+        return std::ptr::null_mut();
     }
-    let Some(location) = location else {
-        return fail("fmi2Instantiate: no fmuResourceLocation (the FMU's resources folder holds its configuration)".into());
-    };
-    let dir = component::resource_dir(location);
-    let (config, token) = match component::read_resources(&dir) {
-        Ok(r) => r,
-        Err(e) => return fail(format!("fmi2Instantiate: {e}")),
-    };
-    if guid != Some(token.as_str()) {
-        return fail(format!(
-            "fmi2Instantiate: GUID {:?} is not this FMU's {token:?} (modelDescription.xml and resources/token disagree)",
-            guid.unwrap_or("")
-        ));
-    }
-    match Instance::new(&config) {
-        Ok(inst) => {
-            let c = Component::new(inst, name, logger, logging_on == TRUE);
-            c.log(
-                Status::Ok,
-                "logAll",
-                &format!("instantiated from {}", dir.display()),
-            );
-            c.into_raw()
-        }
-        Err(e) => fail(format!("fmi2Instantiate: {e}")),
-    }
+    component::instantiate(&component::Instantiation {
+        what: "fmi2Instantiate",
+        name,
+        token,
+        location,
+        logger,
+        logging_on: logging_on == TRUE,
+    })
 }
 
 /// `fmi2FreeInstance`.
@@ -129,28 +108,11 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const *const c_char,
 ) -> c_int {
     // SAFETY: the function's contract.
-    let cats = unsafe { input(categories, n) };
-    let names: Vec<String> = cats
-        .iter()
-        // SAFETY: each is a NUL-terminated string (the contract).
-        .filter_map(|&p| unsafe { text(p) }.map(str::to_string))
-        .collect();
+    let names = unsafe { component::categories(categories, n) };
     // SAFETY: the function's contract.
     unsafe {
         with(c, |c| {
-            if let Some(bad) = names
-                .iter()
-                .find(|n| !component::CATEGORIES.iter().any(|(k, _)| k == n))
-            {
-                c.log(
-                    Status::Error,
-                    "logStatusError",
-                    &format!("fmi2SetDebugLogging: unknown category {bad:?}"),
-                );
-                return Status::Error;
-            }
-            c.logging_on = on == TRUE && (names.is_empty() || names.iter().any(|n| n == "logAll"));
-            Status::Ok
+            c.set_debug_logging("fmi2SetDebugLogging", on == TRUE, &names)
         })
     }
 }
@@ -220,17 +182,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     // SAFETY: the function's contract.
     let (vr, out) = unsafe { (refs(vr, n), output(value, n)) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            for (r, o) in vr.iter().zip(out.iter_mut()) {
-                match c.inst.get_real(*r) {
-                    Ok(x) => *o = x,
-                    Err(e) => return c.error(&e),
-                }
-            }
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.get_reals("fmi2GetReal", vr, out)) }
 }
 
 /// `fmi2SetReal`: torque inputs, or parameters before initialization ends.
@@ -247,16 +199,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     // SAFETY: the function's contract.
     let (vr, vals) = unsafe { (refs(vr, n), input(value, n)) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            for (r, x) in vr.iter().zip(vals) {
-                if let Err(e) = c.inst.set_real(*r, *x) {
-                    return c.error(&e);
-                }
-            }
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.set_reals("fmi2SetReal", vr, vals)) }
 }
 
 /// `fmi2GetInteger`: this FMU has no integer variables.
@@ -273,15 +216,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     // SAFETY: the function's contract.
     let vr = unsafe { refs(vr, n) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| match vr.first() {
-            None => Status::Ok,
-            Some(r) => c.error(&FmuError::BadValue {
-                name: format!("value reference {r}"),
-                reason: "this FMU has no Integer variables".into(),
-            }),
-        })
-    }
+    unsafe { with(c, |c| c.none_of(vr, "Integer")) }
 }
 
 /// `fmi2SetInteger`: this FMU has no integer variables.
@@ -313,17 +248,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     // SAFETY: the function's contract.
     let (vr, out) = unsafe { (refs(vr, n), output(value, n)) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            for (r, o) in vr.iter().zip(out.iter_mut()) {
-                match c.inst.get_boolean(*r) {
-                    Ok(b) => *o = c_int::from(b),
-                    Err(e) => return c.error(&e),
-                }
-            }
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.get_booleans(vr, out, c_int::from)) }
 }
 
 /// `fmi2SetBoolean`: every boolean is an output.
@@ -340,15 +265,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     // SAFETY: the function's contract.
     let vr = unsafe { refs(vr, n) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| match vr.first() {
-            Some(r) => {
-                let e = c.inst.set_boolean(*r).unwrap_err();
-                c.error(&e)
-            }
-            None => Status::Ok,
-        })
-    }
+    unsafe { with(c, |c| c.set_booleans(vr)) }
 }
 
 /// `fmi2GetString`: the word parameters; the strings live until the next call.
@@ -365,22 +282,7 @@ pub unsafe extern "C" fn fmi2GetString(
     // SAFETY: the function's contract.
     let (vr, out) = unsafe { (refs(vr, n), output(value, n)) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            let mut strings = Vec::with_capacity(vr.len());
-            for r in vr {
-                match c.inst.get_string(*r) {
-                    Ok(s) => strings.push(CString::new(s).unwrap_or_default()),
-                    Err(e) => return c.error(&e),
-                }
-            }
-            for (o, s) in out.iter_mut().zip(&strings) {
-                *o = s.as_ptr();
-            }
-            c.strings = strings;
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.get_strings(vr, out)) }
 }
 
 /// `fmi2SetString`: the word parameters, before initialization ends.
@@ -403,22 +305,7 @@ pub unsafe extern "C" fn fmi2SetString(
         .map(|&p| unsafe { text(p) }.map(str::to_string))
         .collect();
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            for (r, s) in vr.iter().zip(&vals) {
-                let Some(s) = s else {
-                    return c.error(&FmuError::BadValue {
-                        name: format!("value reference {r}"),
-                        reason: "a null or non-UTF-8 string".into(),
-                    });
-                };
-                if let Err(e) = c.inst.set_string(*r, s) {
-                    return c.error(&e);
-                }
-            }
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.set_strings(vr, &vals)) }
 }
 
 /// `fmi2DoStep`.

@@ -8,7 +8,7 @@
 use crate::component::{
     self, free, input, output, refs, text, with, Component, Fmi3Logger, Logger, Status,
 };
-use crate::instance::{FmuError, Instance, Snapshot};
+use crate::instance::{FmuError, Snapshot};
 use std::ffi::{c_char, c_int, c_void, CString};
 
 fn unsupported(c: &mut Component, what: &str) -> Status {
@@ -50,41 +50,20 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     let logger = Logger::Fmi3(log, environment);
     // SAFETY: null or NUL-terminated strings (the function's contract).
     let (name, token, path) = unsafe { (text(instance_name), text(token), text(resource_path)) };
-    let name = name.unwrap_or("hexapod");
-    let cname = CString::new(name).unwrap_or_default();
-    let fail = |m: String| {
-        component::log_to(logger, &cname, Status::Error, "logStatusError", &m);
-        std::ptr::null_mut()
-    };
     if event_mode_used {
-        return fail("fmi3InstantiateCoSimulation: eventModeUsed: this FMU has no events (hasEventMode is false)".into());
+        let cname = CString::new(name.unwrap_or("hexapod")).unwrap_or_default();
+        let m = "fmi3InstantiateCoSimulation: eventModeUsed: this FMU has no events (hasEventMode is false)";
+        component::log_to(logger, &cname, Status::Error, "logStatusError", m);
+        return std::ptr::null_mut();
     }
-    let Some(path) = path else {
-        return fail("fmi3InstantiateCoSimulation: no resourcePath (the FMU's resources folder holds its configuration)".into());
-    };
-    let dir = component::resource_dir(path);
-    let (config, own) = match component::read_resources(&dir) {
-        Ok(r) => r,
-        Err(e) => return fail(format!("fmi3InstantiateCoSimulation: {e}")),
-    };
-    if token != Some(own.as_str()) {
-        return fail(format!(
-            "fmi3InstantiateCoSimulation: instantiationToken {:?} is not this FMU's {own:?}",
-            token.unwrap_or("")
-        ));
-    }
-    match Instance::new(&config) {
-        Ok(inst) => {
-            let c = Component::new(inst, name, logger, logging_on);
-            c.log(
-                Status::Ok,
-                "logAll",
-                &format!("instantiated from {}", dir.display()),
-            );
-            c.into_raw()
-        }
-        Err(e) => fail(format!("fmi3InstantiateCoSimulation: {e}")),
-    }
+    component::instantiate(&component::Instantiation {
+        what: "fmi3InstantiateCoSimulation",
+        name,
+        token,
+        location: path,
+        logger,
+        logging_on,
+    })
 }
 
 /// `fmi3InstantiateModelExchange`: this FMU is for co-simulation only.
@@ -167,28 +146,11 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const *const c_char,
 ) -> c_int {
     // SAFETY: the function's contract.
-    let cats = unsafe { input(categories, n) };
-    // SAFETY: each is NUL-terminated (the contract).
-    let names: Vec<String> = cats
-        .iter()
-        .filter_map(|&p| unsafe { text(p) }.map(str::to_string))
-        .collect();
+    let names = unsafe { component::categories(categories, n) };
     // SAFETY: the function's contract.
     unsafe {
         with(c, |c| {
-            if let Some(bad) = names
-                .iter()
-                .find(|n| !component::CATEGORIES.iter().any(|(k, _)| k == n))
-            {
-                c.log(
-                    Status::Error,
-                    "logStatusError",
-                    &format!("fmi3SetDebugLogging: unknown category {bad:?}"),
-                );
-                return Status::Error;
-            }
-            c.logging_on = on && (names.is_empty() || names.iter().any(|n| n == "logAll"));
-            Status::Ok
+            c.set_debug_logging("fmi3SetDebugLogging", on, &names)
         })
     }
 }
@@ -287,23 +249,7 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     // SAFETY: the function's contract.
     let (vr, out) = unsafe { (refs(vr, n), output(value, nv)) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            if out.len() < vr.len() {
-                return c.error(&FmuError::BadValue {
-                    name: "fmi3GetFloat64".into(),
-                    reason: format!("{} values for {} value references", out.len(), vr.len()),
-                });
-            }
-            for (r, o) in vr.iter().zip(out.iter_mut()) {
-                match c.inst.get_real(*r) {
-                    Ok(x) => *o = x,
-                    Err(e) => return c.error(&e),
-                }
-            }
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.get_reals("fmi3GetFloat64", vr, out)) }
 }
 
 /// `fmi3SetFloat64`.
@@ -321,22 +267,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     // SAFETY: the function's contract.
     let (vr, vals) = unsafe { (refs(vr, n), input(value, nv)) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            if vals.len() < vr.len() {
-                return c.error(&FmuError::BadValue {
-                    name: "fmi3SetFloat64".into(),
-                    reason: format!("{} values for {} value references", vals.len(), vr.len()),
-                });
-            }
-            for (r, x) in vr.iter().zip(vals) {
-                if let Err(e) = c.inst.set_real(*r, *x) {
-                    return c.error(&e);
-                }
-            }
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.set_reals("fmi3SetFloat64", vr, vals)) }
 }
 
 /// `fmi3GetBoolean`.
@@ -354,17 +285,7 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     // SAFETY: the function's contract.
     let (vr, out) = unsafe { (refs(vr, n), output(value, nv)) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            for (r, o) in vr.iter().zip(out.iter_mut()) {
-                match c.inst.get_boolean(*r) {
-                    Ok(b) => *o = b,
-                    Err(e) => return c.error(&e),
-                }
-            }
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.get_booleans(vr, out, |b| b)) }
 }
 
 /// `fmi3SetBoolean`: every boolean is an output.
@@ -382,15 +303,7 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     // SAFETY: the function's contract.
     let vr = unsafe { refs(vr, n) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| match vr.first() {
-            Some(r) => {
-                let e = c.inst.set_boolean(*r).unwrap_err();
-                c.error(&e)
-            }
-            None => Status::Ok,
-        })
-    }
+    unsafe { with(c, |c| c.set_booleans(vr)) }
 }
 
 /// `fmi3GetString`: the word parameters; the strings live until the next call.
@@ -408,22 +321,7 @@ pub unsafe extern "C" fn fmi3GetString(
     // SAFETY: the function's contract.
     let (vr, out) = unsafe { (refs(vr, n), output(value, nv)) };
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            let mut strings = Vec::with_capacity(vr.len());
-            for r in vr {
-                match c.inst.get_string(*r) {
-                    Ok(s) => strings.push(CString::new(s).unwrap_or_default()),
-                    Err(e) => return c.error(&e),
-                }
-            }
-            for (o, s) in out.iter_mut().zip(&strings) {
-                *o = s.as_ptr();
-            }
-            c.strings = strings;
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.get_strings(vr, out)) }
 }
 
 /// `fmi3SetString`: the word parameters, before initialization ends.
@@ -447,22 +345,7 @@ pub unsafe extern "C" fn fmi3SetString(
         .map(|&p| unsafe { text(p) }.map(str::to_string))
         .collect();
     // SAFETY: the function's contract.
-    unsafe {
-        with(c, |c| {
-            for (r, s) in vr.iter().zip(&vals) {
-                let Some(s) = s else {
-                    return c.error(&FmuError::BadValue {
-                        name: format!("value reference {r}"),
-                        reason: "a null or non-UTF-8 string".into(),
-                    });
-                };
-                if let Err(e) = c.inst.set_string(*r, s) {
-                    return c.error(&e);
-                }
-            }
-            Status::Ok
-        })
-    }
+    unsafe { with(c, |c| c.set_strings(vr, &vals)) }
 }
 
 /// `fmi3DoStep`: never returns early, never asks for event handling.
@@ -638,15 +521,7 @@ macro_rules! no_variables {
             // SAFETY: the function's contract.
             let vr = unsafe { refs(vr, n) };
             // SAFETY: the function's contract.
-            unsafe {
-                with(c, |c| match vr.first() {
-                    None => Status::Ok,
-                    Some(r) => c.error(&FmuError::BadValue {
-                        name: format!("value reference {r}"),
-                        reason: concat!("this FMU has no ", $kind, " variables").into(),
-                    }),
-                })
-            }
+            unsafe { with(c, |c| c.none_of(vr, $kind)) }
         }
     };
 }
