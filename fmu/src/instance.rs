@@ -386,7 +386,7 @@ impl Instance {
         Ok(match role {
             Role::Contact { leg } => s.plant.leg(leg).contact,
             Role::Status { which: 0 } => s.faulted,
-            Role::Status { .. } => body(&s.plant)[1] < self.cfg.run.min_body_height_m,
+            Role::Status { .. } => vars::body(&s.plant)[1] < self.cfg.run.min_body_height_m,
             _ => false,
         })
     }
@@ -477,50 +477,11 @@ impl Instance {
     }
 }
 
-/// The body centre (mean of the hips) [m].
-fn body(p: &Plant) -> [f64; 2] {
-    let n = p.model().n_legs();
-    let (mut x, mut y) = (0.0, 0.0);
-    for i in 0..n {
-        x += p.leg(i).hip[0];
-        y += p.leg(i).hip[1];
-    }
-    [x / n as f64, y / n as f64]
-}
-
 /// A real output of the plant.
 fn output(p: &Plant, role: Role) -> f64 {
     match role {
-        Role::LegOutput { leg, which } => {
-            let o = p.leg(leg);
-            match vars::LEG_OUTPUTS[which].0 {
-                "theta1" => o.theta[0],
-                "theta2" => o.theta[1],
-                "theta1_dot" => o.theta_dot[0],
-                "theta2_dot" => o.theta_dot[1],
-                "motor1" => o.motor[0],
-                "motor2" => o.motor[1],
-                "hip_x" => o.hip[0],
-                "hip_y" => o.hip[1],
-                "foot_x" => o.foot[0],
-                "foot_y" => o.foot[1],
-                "fx" => o.ground_force[0],
-                "fy" => o.ground_force[1],
-                "tau_m1" => o.tau_motor[0],
-                _ => o.tau_motor[1],
-            }
-        }
-        Role::BodyOutput { which } => {
-            let e = p.energy();
-            match vars::BODY_OUTPUTS[which].0 {
-                "body_x" => body(p)[0],
-                "body_y" => body(p)[1],
-                "energy_kinetic" => e.kinetic,
-                "energy_potential" => e.potential(),
-                "energy_dissipated" => e.dissipated.total(),
-                _ => e.actuator_work,
-            }
-        }
+        Role::LegOutput { leg, which } => (vars::LEG_OUTPUTS[which].1)(p.leg(leg)),
+        Role::BodyOutput { which } => (vars::BODY_OUTPUTS[which].1)(p),
         _ => 0.0,
     }
 }

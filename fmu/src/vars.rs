@@ -9,7 +9,9 @@
 //! from [`VR_WORD_PARAM`]. The names are ticks.csv's (`leg1_theta1`) and
 //! the plant's keys' (`joint.backlash_rad[0]`).
 
+use hil_engine::log::columns::{self, Col, LegCol};
 use plant::config::{Field, Key, KEYS};
+use plant::{LegOutputs, Plant};
 
 /// The first input's value reference (leg 1's hip torque).
 pub const VR_INPUT: u32 = 1000;
@@ -22,61 +24,55 @@ pub const VR_REAL_PARAM: u32 = 4000;
 /// The first word (string) parameter's value reference.
 pub const VR_WORD_PARAM: u32 = 5000;
 
-/// A leg's real outputs: ticks.csv's name (without `legN_`), unit, meaning.
-pub const LEG_OUTPUTS: &[(&str, &str, &str)] = &[
-    (
-        "theta1",
-        "rad",
-        "hip angle theta_1 from the downward vertical",
-    ),
-    ("theta2", "rad", "knee angle theta_2 relative to link 1"),
-    ("theta1_dot", "rad/s", "hip angular rate"),
-    ("theta2_dot", "rad/s", "knee angular rate"),
-    ("motor1", "rad", "hip motor angle (after the gear)"),
-    ("motor2", "rad", "knee motor angle (after the gear)"),
-    ("hip_x", "m", "hip x"),
-    ("hip_y", "m", "hip y"),
-    ("foot_x", "m", "foot x"),
-    ("foot_y", "m", "foot y"),
-    ("fx", "N", "ground force on the foot, x (eq. 11-13)"),
-    ("fy", "N", "ground force on the foot, y (eq. 11-13)"),
-    (
-        "tau_m1",
-        "N m",
-        "hip torque the actuator applies (saturated, eq. 7)",
-    ),
-    (
-        "tau_m2",
-        "N m",
-        "knee torque the actuator applies (saturated, eq. 7)",
-    ),
+/// A leg's output value.
+pub type LegValue = fn(&LegOutputs) -> f64;
+/// A robot's output value.
+pub type BodyValue = fn(&Plant) -> f64;
+
+/// A leg's real outputs: ticks.csv's columns (their names, units and
+/// meanings are `hil_engine::log::columns`'), and their values.
+pub const LEG_OUTPUTS: &[(LegCol, LegValue)] = &[
+    (LegCol::Theta1, |o| o.theta[0]),
+    (LegCol::Theta2, |o| o.theta[1]),
+    (LegCol::Theta1Dot, |o| o.theta_dot[0]),
+    (LegCol::Theta2Dot, |o| o.theta_dot[1]),
+    (LegCol::Motor1, |o| o.motor[0]),
+    (LegCol::Motor2, |o| o.motor[1]),
+    (LegCol::HipX, |o| o.hip[0]),
+    (LegCol::HipY, |o| o.hip[1]),
+    (LegCol::FootX, |o| o.foot[0]),
+    (LegCol::FootY, |o| o.foot[1]),
+    (LegCol::Fx, |o| o.ground_force[0]),
+    (LegCol::Fy, |o| o.ground_force[1]),
+    (LegCol::TauM1, |o| o.tau_motor[0]),
+    (LegCol::TauM2, |o| o.tau_motor[1]),
 ];
 
-/// The robot's real outputs after the legs': name, unit, meaning.
-pub const BODY_OUTPUTS: &[(&str, &str, &str)] = &[
-    (
-        "body_x",
-        "m",
-        "body centre x: the mean of the hips (forward)",
-    ),
-    (
-        "body_y",
-        "m",
-        "body centre y: the mean of the hips (up), the body height",
-    ),
-    ("energy_kinetic", "J", "kinetic energy of the robot"),
-    (
-        "energy_potential",
-        "J",
-        "potential energy (gravity and springs)",
-    ),
-    (
-        "energy_dissipated",
-        "J",
-        "energy dissipated so far (dampers, friction, impacts)",
-    ),
-    ("actuator_work", "J", "work done by the actuators so far"),
+/// The robot's real outputs after the legs': ticks.csv's columns and their values.
+pub const BODY_OUTPUTS: &[(Col, BodyValue)] = &[
+    (Col::BodyX, |p| body(p)[0]),
+    (Col::BodyY, |p| body(p)[1]),
+    (Col::EnergyKinetic, |p| p.energy().kinetic),
+    (Col::EnergyPotential, |p| p.energy().potential()),
+    (Col::EnergyDissipated, |p| p.energy().dissipated.total()),
+    (Col::ActuatorWork, |p| p.energy().actuator_work),
 ];
+
+/// The body centre (mean of the hips) [m], as ticks.csv's `body_x`, `body_y`.
+pub fn body(p: &Plant) -> [f64; 2] {
+    let n = p.model().n_legs();
+    let (mut x, mut y) = (0.0, 0.0);
+    for i in 0..n {
+        x += p.leg(i).hip[0];
+        y += p.leg(i).hip[1];
+    }
+    [x / n as f64, y / n as f64]
+}
+
+/// A column's unit and meaning by its full name (ticks.csv's list).
+fn described(name: &str) -> (&'static str, String) {
+    columns::info_of(name).map_or(("", String::new()), |c| (c.unit, c.meaning.to_string()))
+}
 
 /// The boolean outputs after each leg's `contact`: name, meaning.
 pub const STATUS_FLAGS: &[(&str, &str)] = &[
@@ -233,24 +229,27 @@ pub fn variables(legs: usize) -> Vec<Var> {
     }
     let mut vr = VR_OUTPUT;
     for leg in 0..legs {
-        for (which, (name, unit, meaning)) in LEG_OUTPUTS.iter().enumerate() {
+        for (which, (c, _)) in LEG_OUTPUTS.iter().enumerate() {
+            let name = columns::leg_name(leg + 1, *c);
+            let (unit, description) = described(&name);
             v.push(Var {
-                name: format!("leg{}_{name}", leg + 1),
+                name,
                 vr,
                 role: Role::LegOutput { leg, which },
                 unit,
-                description: (*meaning).into(),
+                description,
             });
             vr += 1;
         }
     }
-    for (which, (name, unit, meaning)) in BODY_OUTPUTS.iter().enumerate() {
+    for (which, (c, _)) in BODY_OUTPUTS.iter().enumerate() {
+        let (unit, description) = described(c.name());
         v.push(Var {
-            name: (*name).into(),
+            name: c.name().into(),
             vr,
             role: Role::BodyOutput { which },
             unit,
-            description: (*meaning).into(),
+            description,
         });
         vr += 1;
     }
@@ -346,6 +345,14 @@ mod tests {
             .iter()
             .any(|x| x.name == "plant.soil" && x.ty() == Type::String));
         assert!(!v.iter().any(|x| x.name == "robot.legs"));
+        // Every output is a ticks.csv column, with its unit and meaning.
+        for x in v.iter().filter(|x| x.is_output() && x.ty() == Type::Real) {
+            assert!(
+                !x.description.is_empty(),
+                "{} is not a ticks.csv column",
+                x.name
+            );
+        }
         // Each kind stays inside its range.
         assert!(v
             .iter()
