@@ -71,6 +71,7 @@ pub fn run_loop(
 ) -> Result<LoopEnd, HilError> {
     let mut eng = TickEngine::new(cfg, super::bus_plan(cfg, port, node));
     eng.clock = Clock::new(timed);
+    eng.gather = true;
     let mut end = ticks(
         cfg, plant, port, node, sinks, stats, progress, &mut eng, first,
     )?;
@@ -128,48 +129,61 @@ fn ticks(
         // wait ends as soon as every leg answered or had its command
         // withheld, so the tick closes as in-process, whatever the link.
         let withheld = |port: &dyn Port| port.info().withheld_commands - withheld_before;
-        while !node.complete() && node.answered() as u64 + withheld(port) < node.legs() as u64 {
-            eng.got.clear();
-            let until = match waiting {
-                Some(w) if !met => {
-                    if w.stop
-                        .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
-                    {
-                        return Ok(stopped(
-                            k,
-                            HilError::Stopped("while waiting for the master's first frame".into()),
-                        ));
+        // The frames of the tick are logged as one batch once the wait ends
+        // (also when it ends the run): over a real link they come in reads
+        // that split them where the timing falls.
+        let early = 'wait: {
+            while !node.complete() && node.answered() as u64 + withheld(port) < node.legs() as u64 {
+                eng.got.clear();
+                let until = match waiting {
+                    Some(w) if !met => {
+                        if w.stop
+                            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+                        {
+                            break 'wait Some(stopped(
+                                k,
+                                HilError::Stopped(
+                                    "while waiting for the master's first frame".into(),
+                                ),
+                            ));
+                        }
+                        deadline.min(Instant::now() + STOP_POLL)
                     }
-                    deadline.min(Instant::now() + STOP_POLL)
-                }
-                _ => deadline,
-            };
-            if let Err(e) = port.recv(until, &mut eng.got) {
-                return Ok(link_failed(cfg, k, e));
-            }
-            eng.clock.lap(Phase::Link);
-            let empty = eng.got.is_empty();
-            heard |= !empty;
-            eng.take(k, t, node, &mut sinks.bus)?;
-            if !eng.replies.is_empty() {
-                if let Err(e) = port.send(k, &eng.replies) {
-                    return Ok(link_failed(cfg, k, e));
+                    _ => deadline,
+                };
+                if let Err(e) = port.recv(until, &mut eng.got) {
+                    break 'wait Some(link_failed(cfg, k, e));
                 }
                 eng.clock.lap(Phase::Link);
+                let empty = eng.got.is_empty();
+                heard |= !empty;
+                eng.take(k, t, node, &mut sinks.bus)?;
+                if !eng.replies.is_empty() {
+                    if let Err(e) = port.send(k, &eng.replies) {
+                        break 'wait Some(link_failed(cfg, k, e));
+                    }
+                    eng.clock.lap(Phase::Link);
+                }
+                if !node.rec.needs_config.is_empty() {
+                    eng.flush(t, &mut sinks.bus)?;
+                    reconfigure(cfg, k, t, port, node, &mut sinks.bus)?;
+                    eng.clock.lap(Phase::Frames);
+                    continue;
+                }
+                if empty && (port.info().quiescent || Instant::now() >= deadline) {
+                    break;
+                }
+                met |= !eng.replies.is_empty() || node.any_command();
+                if met && waiting.is_some() && deadline > Instant::now() + per_tick {
+                    // The master is there: the rest of its tick as any other.
+                    deadline = Instant::now() + per_tick;
+                }
             }
-            if !node.rec.needs_config.is_empty() {
-                reconfigure(cfg, k, t, port, node, &mut sinks.bus)?;
-                eng.clock.lap(Phase::Frames);
-                continue;
-            }
-            if empty && (port.info().quiescent || Instant::now() >= deadline) {
-                break;
-            }
-            met |= !eng.replies.is_empty() || node.any_command();
-            if met && waiting.is_some() && deadline > Instant::now() + per_tick {
-                // The master is there: the rest of its tick as any other.
-                deadline = Instant::now() + per_tick;
-            }
+            None
+        };
+        eng.flush(t, &mut sinks.bus)?;
+        if let Some(end) = early {
+            return Ok(end);
         }
         // Any frame from the controllers (even a stale one or one withheld
         // by fault injection) shows they are alive.

@@ -29,6 +29,14 @@ pub struct TickEngine<'a> {
     pub got: Vec<CanFrame>,
     /// The answers to them (an actuator's replies), to be sent at once.
     pub replies: Vec<CanFrame>,
+    /// With [`TickEngine::gather`]: the frames taken since the tick opened
+    /// (or since the last answer), not yet logged.
+    gathered: Vec<CanFrame>,
+    /// Log the frames of one logical instant as one batch, however the
+    /// link split them into reads (lockstep: every frame of tick k is sent
+    /// at the tick's time, in arbitration order); off, each read is logged
+    /// as it comes (real time: each read at its own time).
+    pub gather: bool,
     plan: BusPlan,
     steps: u32,
     health: super::health::Health,
@@ -50,6 +58,8 @@ impl<'a> TickEngine<'a> {
             out: Vec::with_capacity(n + 1),
             got: Vec::with_capacity(4 * n),
             replies: Vec::new(),
+            gathered: Vec::with_capacity(4 * n),
+            gather: false,
             plan,
             steps: cfg.steps_per_tick(),
             health: super::health::Health::new(cfg),
@@ -83,7 +93,11 @@ impl<'a> TickEngine<'a> {
         node: &mut PlantNode,
         bus: &mut CandumpWriter,
     ) -> Result<(), HilError> {
-        log_frames(bus, t, &self.plan, &self.got)?;
+        if self.gather {
+            self.gathered.extend_from_slice(&self.got);
+        } else {
+            log_frames(bus, t, &self.plan, &self.got)?;
+        }
         self.clock.lap(Phase::BusLog);
         self.replies.clear();
         for f in &self.got {
@@ -91,10 +105,25 @@ impl<'a> TickEngine<'a> {
         }
         self.clock.lap(Phase::Frames);
         if !self.replies.is_empty() {
+            // An answer follows the frames it answers on the bus.
+            self.flush(t, bus)?;
             log_frames(bus, t, &self.plan, &self.replies)?;
             self.clock.lap(Phase::BusLog);
         }
         Ok(())
+    }
+
+    /// Logs (at time `t`) the frames gathered and not yet logged
+    /// ([`TickEngine::gather`]) as one batch, in arbitration order: the
+    /// log then does not depend on how the link split them into reads.
+    pub fn flush(&mut self, t: f64, bus: &mut CandumpWriter) -> Result<(), HilError> {
+        if self.gathered.is_empty() {
+            return Ok(());
+        }
+        let logged = log_frames(bus, t, &self.plan, &self.gathered);
+        self.gathered.clear();
+        self.clock.lap(Phase::BusLog);
+        logged
     }
 
     /// As [`TickEngine::take`] for frames read after the tick's deadline:
@@ -235,5 +264,53 @@ impl<'a> TickEngine<'a> {
             return Ok(Some(e));
         }
         Ok(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// bus.log of one tick's frames from the legs, taken in `reads`.
+    fn log_of(gather: bool, reads: &[&[CanFrame]]) -> String {
+        let cfg = crate::config::build(toml::Table::new()).expect("default config");
+        let names: Vec<String> = (0..6).map(|i| format!("can{i}")).collect();
+        let plan = BusPlan::new(&names, 6).expect("six buses");
+        let mut eng = TickEngine::new(&cfg, plan);
+        eng.gather = gather;
+        let mut node = PlantNode::new(6, (cfg.bus.profile.new)(&cfg.legs, &cfg.bus.settings));
+        let dir = std::env::temp_dir().join(format!("hil-gather-{}-{gather}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("bus-{}.log", reads.len()));
+        let mut bus = CandumpWriter::create(&path).unwrap();
+        for r in reads {
+            eng.got.clear();
+            eng.got.extend_from_slice(r);
+            eng.take(0, 0.0, &mut node, &mut bus).unwrap();
+        }
+        eng.flush(0.0, &mut bus).unwrap();
+        bus.release(1.0).unwrap();
+        bus.flush().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        text
+    }
+
+    #[test]
+    fn a_ticks_frames_are_logged_alike_however_the_link_splits_them() {
+        // Leg 4's Heartbeat (0x704) read before its Command (0x124) came.
+        let heartbeat = CanFrame::new(0x704, &[0x05]).unwrap();
+        let command = CanFrame::new(0x124, &[0x8d, 0x0e, 0x1e, 0x16, 0xd4, 0x02]).unwrap();
+        let split: &[&[CanFrame]] = &[&[heartbeat], &[command]];
+        let whole: &[&[CanFrame]] = &[&[heartbeat, command]];
+        let one = log_of(true, whole);
+        assert_eq!(log_of(true, split), one);
+        // Arbitration order: the Command first, as in-process.
+        assert!(
+            one.starts_with("(0.000") && one.lines().next().unwrap().contains("124#"),
+            "{one}"
+        );
+        // Read by read (real time), the split shows: what gathering prevents.
+        assert_ne!(log_of(false, split), log_of(false, whole));
     }
 }
