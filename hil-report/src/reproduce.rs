@@ -175,7 +175,7 @@ impl<'a> RunSet<'a> {
     }
 }
 
-/// The judged experiments with feedback gain `k_c2`: Section V's, the
+/// The judged experiments, all with feedback gain `k_c2`: Section V's, the
 /// force-feedback walks, the gaits, each again at twice the plant rate
 /// (the convergence check: each claim is computed on both sets), and the
 /// sensitivity study of Figs 15-17 (its own rate axis: no twins), with
@@ -188,6 +188,13 @@ fn judged(k_c2: f64) -> (Vec<Experiment>, Vec<sensitivity::Point>) {
     exps.extend(doubled);
     let (sens_exps, sens_points) = sensitivity::experiments();
     exps.extend(sens_exps);
+    // One K_c2 for every judged run: the figures' walks have the cascade
+    // on (the paper's Fig. 3) and so take the chosen gain as well.
+    for e in &mut exps {
+        e.set
+            .retain(|(sec, key, _)| !(*sec == "controller" && *key == "k_c2"));
+        e.set.push(("controller", "k_c2", toml::Value::Float(k_c2)));
+    }
     (exps, sens_points)
 }
 

@@ -379,29 +379,72 @@ fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
         imp.last().unwrap() - imp[0],
         "leg-1 hip impacts",
     );
-    // K_c2 is the selection walks' best (not the judged walks'), and the
-    // judged walks ran with it.
+    // K_c2 is the selection walks' best by the authors' two figures of
+    // merit (each over the candidates' best, summed), recomputed here from
+    // the printed measures, and every judged run (a figure's walk too) ran
+    // with it.
     let ff = sections
         .iter()
         .find(|s| s.values.contains_key("kc2_chosen"))
         .expect("the force-feedback section");
-    let best = ff
-        .values
+    let of = |prefix: &str| -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = ff
+            .values
+            .iter()
+            .filter_map(|(k, v)| Some((k.strip_prefix(prefix)?.parse::<f64>().ok()?, *v)))
+            .collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        v
+    };
+    let (hips, energies) = (of("kc2_select_hip_world_rms_"), of("kc2_select_j_per_m_"));
+    assert!(hips.len() >= 3, "selection walks printed: {hips:?}");
+    assert_eq!(
+        hips.iter().map(|h| h.0).collect::<Vec<_>>(),
+        energies.iter().map(|e| e.0).collect::<Vec<_>>()
+    );
+    let min = |v: &[(f64, f64)]| v.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+    let (bh, be) = (min(&hips), min(&energies));
+    let scores: Vec<(f64, f64)> = hips
         .iter()
-        .filter_map(|(k, v)| {
-            Some((
-                k.strip_prefix("kc2_select_foot_rms_")?
-                    .parse::<f64>()
-                    .ok()?,
-                *v,
-            ))
-        })
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .expect("selection walks printed");
+        .zip(&energies)
+        .map(|(h, e)| (h.0, h.1 / bh + e.1 / be))
+        .collect();
+    for (k, score) in &scores {
+        close(
+            ff.values[&format!("kc2_select_score_{k}")],
+            *score,
+            "a selection walk's score",
+        );
+    }
+    let best = scores
+        .iter()
+        .copied()
+        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.total_cmp(&b.0)))
+        .unwrap();
     assert_eq!(
         ff.values["kc2_chosen"], best.0,
         "K_c2 is the selection's best"
     );
+    // The force-feedback table has every measure the verdict and the
+    // reader need, per soil, with and without, at both rates.
+    let md = std::fs::read_to_string(dir.join("REPRODUCTION.md")).unwrap();
+    assert!(
+        md.contains("| soil | force feedback | world hip error [m] | world foot error [m] | energy per distance [J/m] | foot error relative to the hip [m] | distance [m] | saturated ticks |"),
+        "the force-feedback table's header"
+    );
+    assert!(
+        !md.contains("(no `"),
+        "a measure missing from the force-feedback table"
+    );
+    for run in ["wg-ideal", "wg-sine-printed-ideal", "wg-backlash-2x"] {
+        let k: f64 = std::fs::read_to_string(runs.join(run).join("resolved.toml"))
+            .unwrap()
+            .parse::<toml::Table>()
+            .unwrap()["controller"]["k_c2"]
+            .as_float()
+            .unwrap();
+        assert_eq!(k, best.0, "{run} used the chosen K_c2");
+    }
     let k_used: f64 = std::fs::read_to_string(runs.join("ff-sand-on/resolved.toml"))
         .unwrap()
         .parse::<toml::Table>()

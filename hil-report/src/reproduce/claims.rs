@@ -1241,15 +1241,39 @@ pub fn support(runs: &[(&str, &Done)], twin: Option<&Claim>) -> Claim {
     }
 }
 
-/// The K_c2 of the selection walk with the lowest foot tracking RMS (relative
-/// to the hip) among those that completed cleanly; `None` if none did.
-pub fn choose_kc2(selection: &[Done]) -> Option<(f64, f64)> {
-    selection
+/// The authors' two figures of merit of a selection walk: the world-frame
+/// hip error against eq. (3) [m] and the energy per distance [J/m].
+fn merit(d: &Done) -> (f64, f64) {
+    (
+        d.summary.tracking.hip_world_rms_m,
+        d.summary.energy_per_distance_j_per_m,
+    )
+}
+
+/// Each clean selection walk's K_c2 and score: its world hip error and its
+/// energy per distance, each relative to the best of the candidates, summed
+/// (2 if one walk is best at both); walks without both measures are left out.
+pub fn kc2_scores(selection: &[Done]) -> Vec<(f64, f64)> {
+    let clean: Vec<(f64, (f64, f64))> = selection
         .iter()
         .filter(|d| d.invalid().is_none())
-        .map(|d| (f64::from(d.cfg.legs[0].k_c2), d.summary.tracking.foot_rms_m))
-        .filter(|(_, r)| r.is_finite())
-        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|d| (f64::from(d.cfg.legs[0].k_c2), merit(d)))
+        .filter(|(_, (h, e))| h.is_finite() && e.is_finite() && *h > 0.0 && *e > 0.0)
+        .collect();
+    let best_h = clean.iter().map(|c| c.1 .0).fold(f64::INFINITY, f64::min);
+    let best_e = clean.iter().map(|c| c.1 .1).fold(f64::INFINITY, f64::min);
+    clean
+        .into_iter()
+        .map(|(k, (h, e))| (k, h / best_h + e / best_e))
+        .collect()
+}
+
+/// The K_c2 of the selection walk with the lowest score ([`kc2_scores`]),
+/// the lower gain on a tie, and that score; `None` if no walk has one.
+pub fn choose_kc2(selection: &[Done]) -> Option<(f64, f64)> {
+    kc2_scores(selection)
+        .into_iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.total_cmp(&b.0)))
 }
 
 /// A run's experiment name without the convergence twin's suffix.
@@ -1265,12 +1289,37 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
     // Only the selection walks that completed cleanly take part (and are printed).
     for d in selection.iter().filter(|d| d.invalid().is_none()) {
         let k = d.cfg.legs[0].k_c2;
+        let (hip, energy) = merit(d);
+        ms.put(
+            format!("kc2_select_hip_world_rms_{k}"),
+            hip,
+            "m",
+            format!(
+                "world-frame hip error against eq. (3), RMS, of the selection walk with K_c2 = {k} (EPFC 0.35, compact clay)"
+            ),
+        );
+        ms.put(
+            format!("kc2_select_j_per_m_{k}"),
+            energy,
+            "J/m",
+            format!("energy per distance of the selection walk with K_c2 = {k}"),
+        );
         ms.put(
             format!("kc2_select_foot_rms_{k}"),
             d.summary.tracking.foot_rms_m,
             "m",
             format!(
-                "foot tracking RMS of the selection walk with K_c2 = {k} (EPFC 0.35, compact clay)"
+                "foot error relative to the hip, RMS, of that walk (printed, not in the choice)"
+            ),
+        );
+    }
+    for (k, score) in kc2_scores(selection) {
+        ms.put(
+            format!("kc2_select_score_{k}"),
+            score,
+            "",
+            format!(
+                "K_c2 = {k}: its hip error over the candidates' best plus its J/m over theirs (2: best at both)"
             ),
         );
     }
@@ -1279,7 +1328,7 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
         "kc2_chosen",
         chosen,
         "",
-        "K_c2 of the judged walks: the selection walk's with the lowest foot RMS",
+        "K_c2 of every judged run: the selection walk's with the lowest score",
     );
     // Per soil, the authors' figures of merit (their companion papers): the
     // hip trajectory error in the world frame against eq. (3) and the mean
@@ -1412,7 +1461,7 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
         ),
         verdict,
         reason,
-        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F is this project's choice (docs/MODEL.md section 7.3); the paper gives neither it nor K_c2. K_c2 is chosen on other walks than the judged ones: EPFC at beta 0.35 on compact clay (the kc2-select runs), the candidate with the lowest foot RMS relative to the hip; the force-feedback walks use it (the figure runs keep the default 0.75). The verdict uses the authors' own figures of merit (the world-frame hip error against eq. 3 and the energy per distance, docs/MODEL.md section 8); a difference counts only beyond its change with the plant rate doubled. The legs are told the foot force averaged over the control period (section 7.4). Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13). Concrete and wood run with the contact implicit at a 100 kHz plant rate and 4 N per Sensor force count (their landings pass the 1 N field), both runs of each soil alike.",
+        model_note: "The cascade's form tau_C = G_c1(e) - K_c2 J^T F is this project's choice (docs/MODEL.md section 7.3); the paper gives neither it nor K_c2. K_c2 is chosen on other walks than the judged ones: EPFC at beta 0.35 on compact clay (the kc2-select runs), by the authors' two figures of merit, each relative to the best candidate's, summed (the lowest score); every judged run uses it, the figures' walks too (the cascade is on in them, as in Fig. 3). The verdict uses the authors' own figures of merit (the world-frame hip error against eq. 3 and the energy per distance, docs/MODEL.md section 8); a difference counts only beyond its change with the plant rate doubled. The legs are told the foot force averaged over the control period (section 7.4). Default walk otherwise: WG 0.5, backlash joints, non-linear ground with the soil's damping converted by eq. (13). Concrete and wood run with the contact implicit at a 100 kHz plant rate and 4 N per Sensor force count (their landings pass the 1 N field), both runs of each soil alike.",
         verdict_doubled: None,
     }
 }

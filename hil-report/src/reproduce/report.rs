@@ -344,28 +344,34 @@ fn events_table(events: &[EventTime]) -> String {
     s
 }
 
-/// The force-feedback table, from the claim's printed measures.
+/// The force-feedback table, from the claim's printed measures: each cell
+/// the value at the base rate, then with the plant at twice it.
 fn ff_table(c: &Claim) -> String {
     let get = |k: String| {
-        c.measures
-            .iter()
-            .find(|m| m.key == k)
-            .map_or("-".to_string(), |m| m.text.clone())
+        c.measures.iter().find(|m| m.key == k).map_or_else(
+            // A measure the claim lacks is said, not hidden as a dash.
+            || format!("(no `{k}`)"),
+            |m| match m.doubled {
+                Some(d) => format!("{} / {}", m.text, super::claims::print_value(d)),
+                None => m.text.clone(),
+            },
+        )
     };
     let mut s = format!(
-        "Weaker actuator: tau_max = {FF_TORQUE_MAX_NM} N m (Table I: 400 N m). Concrete and wood: implicit contact at 100 kHz, 4 N per force count; the other soils at 20 kHz, 1 N.\n\n| soil | force feedback | hip RMS [m] | foot RMS [m] | mean abs power [W] | saturated ticks | distance [m] |\n|---|---|---|---|---|---|---|\n"
+        "Weaker actuator: tau_max = {FF_TORQUE_MAX_NM} N m (Table I: 400 N m). Concrete and wood: implicit contact at 100 kHz, 4 N per force count; the other soils at 20 kHz, 1 N. Each cell: the value at that rate / with the plant at twice it. Judged: the world hip error and J/m.\n\n| soil | force feedback | world hip error [m] | world foot error [m] | energy per distance [J/m] | foot error relative to the hip [m] | distance [m] | saturated ticks |\n|---|---|---|---|---|---|---|---|\n"
     );
     for soil in FF_SOILS {
         for (on, tag) in [(true, "on"), (false, "off")] {
             let _ = writeln!(
                 s,
-                "| {soil} | {} | {} | {} | {} | {} | {} |",
+                "| {soil} | {} | {} | {} | {} | {} | {} | {} |",
                 if on { "with" } else { "without" },
-                get(format!("hip_rms_{tag}_{soil}")),
+                get(format!("hip_world_rms_{tag}_{soil}")),
+                get(format!("foot_world_rms_{tag}_{soil}")),
+                get(format!("jpm_{tag}_{soil}")),
                 get(format!("foot_rms_{tag}_{soil}")),
-                get(format!("power_{tag}_{soil}")),
-                get(format!("saturated_{tag}_{soil}")),
                 get(format!("distance_{tag}_{soil}")),
+                get(format!("saturated_{tag}_{soil}")),
             );
         }
     }
