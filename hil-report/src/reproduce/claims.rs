@@ -1308,9 +1308,7 @@ pub fn force_feedback(runs: &[&Done], selection: &[Done], twin: Option<&Claim>) 
             format!("kc2_select_foot_rms_{k}"),
             d.summary.tracking.foot_rms_m,
             "m",
-            format!(
-                "foot error relative to the hip, RMS, of that walk (printed, not in the choice)"
-            ),
+            "foot error relative to the hip, RMS, of that walk (printed, not in the choice)",
         );
     }
     for (k, score) in kc2_scores(selection) {
