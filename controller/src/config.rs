@@ -1,5 +1,7 @@
 //! The configuration of one leg controller (Tables I and IV) and its validation.
 
+pub use crate::law::Law;
+
 /// The six gaits of the paper (section 3 of docs/MODEL.md): the one list of
 /// gaits. The config keys, the CLI's choices, the protocol's code (the
 /// discriminant) and the DBC's value table all come from it.
@@ -178,15 +180,20 @@ pub enum Recovery {
     AutoAfter(u16),
 }
 
-/// Gains of the joint law G_c1 = K_p + K_alpha D^alpha (eq. 14, Table IV).
+/// Gains of one joint's law: G_c1 = K_p + K_alpha D^alpha (eq. 14, Table
+/// IV) for [`Law::Fo`]; K_p, K_d (and K_i) for [`Law::Pd`] and [`Law::Pid`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointGains {
-    /// Proportional gain K_p \[N m/rad\].
+    /// Proportional gain K_p \[N m/rad\] (every law).
     pub kp: f32,
-    /// Fractional-derivative gain K_alpha \[N m s^alpha/rad\].
+    /// Fractional-derivative gain K_alpha \[N m s^alpha/rad\] (fo).
     pub k_alpha: f32,
-    /// Fractional order alpha in (0, 1).
+    /// Fractional order alpha in (0, 1) (fo).
     pub alpha: f32,
+    /// Derivative gain K_d \[N m s/rad\] (pd, pid).
+    pub kd: f32,
+    /// Integral gain K_i \[N m/(rad s)\] (pid).
+    pub ki: f32,
 }
 
 /// Everything one leg controller needs: gait (Table I), geometry, gains (Table IV), safety.
@@ -218,8 +225,12 @@ pub struct LegConfig {
     pub foot_offset: f32,
     /// Link lengths L_i1, L_i2 \[m\].
     pub link_lengths: [f32; 2],
+    /// The joint law G_c1 (the paper's: [`Law::Fo`]).
+    pub law: Law,
     /// Joint gains, hip then knee (Table IV).
     pub gains: [JointGains; 2],
+    /// Cutoff of the pd and pid laws' rate filter \[Hz\].
+    pub d_cutoff_hz: f32,
     /// Torque limit tau_max \[N m\] (eq. 7).
     pub torque_max: f32,
     /// Whether the force-feedback cascade with G_c2 is on (docs/MODEL.md section 7.3).
@@ -268,6 +279,12 @@ pub enum ConfigField {
     KAlpha(u8),
     /// `gains[j].alpha`.
     Alpha(u8),
+    /// `gains[j].kd`.
+    Kd(u8),
+    /// `gains[j].ki`.
+    Ki(u8),
+    /// [`LegConfig::d_cutoff_hz`].
+    DCutoff,
     /// [`LegConfig::torque_max`].
     TorqueMax,
     /// [`LegConfig::k_c2`].
@@ -328,6 +345,14 @@ impl core::fmt::Display for ConfigError {
     }
 }
 
+/// The pd and pid laws' default K_d, hip then knee \[N m s/rad\]: this
+/// project's choice (docs/MODEL.md section 7.2), not the paper's.
+pub const PD_KD: [f32; 2] = [150.0, 40.0];
+/// The pid law's default K_i, hip then knee \[N m/(rad s)\] (ours too).
+pub const PID_KI: [f32; 2] = [500.0, 1000.0];
+/// The default cutoff of their rate filter \[Hz\] (ours too).
+pub const PD_CUTOFF_HZ: f32 = 200.0;
+
 /// Smallest positive value used as the open lower end of a range.
 const TINY: f32 = f32::MIN_POSITIVE;
 
@@ -351,11 +376,15 @@ impl LegConfig {
             kp: 1500.0,
             k_alpha: 300.0,
             alpha: 0.5,
+            kd: PD_KD[0],
+            ki: PID_KI[0],
         };
         let knee = JointGains {
             kp: 4000.0,
             k_alpha: 10.0,
             alpha: 0.5,
+            kd: PD_KD[1],
+            ki: PID_KI[1],
         };
         LegConfig {
             leg,
@@ -371,7 +400,9 @@ impl LegConfig {
             stroke_pitch: 1.0,
             foot_offset: 0.0,
             link_lengths: [0.5, 0.5],
+            law: Law::Fo,
             gains: [hip, knee],
+            d_cutoff_hz: PD_CUTOFF_HZ,
             torque_max: 400.0,
             force_feedback: true,
             k_c2: 0.75,
@@ -410,6 +441,8 @@ impl LegConfig {
             check(F::Kp(j), g.kp, 0.0, 1e7)?;
             check(F::KAlpha(j), g.k_alpha, 0.0, 1e7)?;
             check(F::Alpha(j), g.alpha, 1e-3, 0.999)?;
+            check(F::Kd(j), g.kd, 0.0, 1e7)?;
+            check(F::Ki(j), g.ki, 0.0, 1e9)?;
             if let SafeOutput::Damping { kd } = self.safe_output {
                 check(F::DampingGain(j), kd[j as usize], 0.0, 1e7)?;
             }
@@ -417,6 +450,7 @@ impl LegConfig {
         check(F::TorqueMax, self.torque_max, TINY, 1e7)?;
         check(F::KC2, self.k_c2, 0.0, 1e3)?;
         check(F::ControlRate, self.control_rate_hz, 1.0, 1e6)?;
+        check(F::DCutoff, self.d_cutoff_hz, TINY, self.control_rate_hz)?;
         let cycle_ticks = self.step_length / self.body_velocity * self.control_rate_hz;
         check(F::CycleTicks, cycle_ticks, 2.0, 1e9)?;
         Ok(())

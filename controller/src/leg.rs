@@ -19,11 +19,10 @@
 //! valid sample and a reachable reference, after which the controller runs
 //! again with cleared filters from the next tick on).
 
-use crate::config::{ConfigError, ConfigField, LegConfig, Recovery, SafeOutput};
+use crate::config::{ConfigError, LegConfig, Recovery, SafeOutput};
 use crate::float::F;
 use crate::kinematics::{joint_reference, joint_reference_links, JointRef, Links};
-use crate::law::{clamp, LegLaw};
-use crate::pade::{PadeError, MAX_ORDER};
+use crate::law::{clamp, LegInput, LegLaw};
 use crate::trajectory::{Phase, Planner};
 
 /// Largest accepted |theta_j| of a sample \[rad\] (one full turn: the plant's angles are not wrapped).
@@ -164,20 +163,7 @@ impl<const N: usize> LegController<N> {
     /// Like [`LegController::new`] without the reachability scan (for fault injection: an unreachable reference then faults at run time).
     pub fn new_unchecked(cfg: LegConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        let law = LegLaw::new(&cfg).map_err(|e| match e {
-            PadeError::Order { order } => ConfigError::OutOfRange {
-                field: ConfigField::PadeOrder,
-                value: order as f32,
-                min: 1.0,
-                max: MAX_ORDER as f32,
-            },
-            PadeError::Alpha { alpha } => ConfigError::OutOfRange {
-                field: ConfigField::Alpha(0),
-                value: alpha as f32,
-                min: 0.0,
-                max: 1.0,
-            },
-        })?;
+        let law = LegLaw::new(&cfg)?;
         let planner = Planner::new(&cfg);
         let plan0 = planner.at_tick(0);
         let j0 = joint_reference(&plan0, cfg.link_lengths).unwrap_or_default();
@@ -343,7 +329,13 @@ impl<const N: usize> LegController<N> {
                         self.safe_output(theta_dot)
                     }
                     (None, Some(h)) => {
-                        let t = self.law.step(self.reference.theta_d, h.theta, h.force);
+                        let t = self.law.step(&LegInput {
+                            theta_d: self.reference.theta_d,
+                            theta_d_dot: self.reference.theta_d_dot,
+                            theta: h.theta,
+                            theta_dot,
+                            force: h.force,
+                        });
                         (t.tau, t.saturated)
                     }
                     (None, None) => zero,

@@ -27,7 +27,9 @@
 //! two give the same frames tick by tick; a tick whose sample is not there
 //! runs without one, as lockstep runs a tick whose sensor frame never came.
 
-use crate::config::{Gait, JointGains, LegConfig, Recovery, SafeOutput, TimeOrigin, Trajectory};
+use crate::config::{
+    Gait, JointGains, Law, LegConfig, Recovery, SafeOutput, TimeOrigin, Trajectory,
+};
 use crate::leg::{Fault, LegController, Sample, State};
 use protocol::wire::heartbeat::HEARTBEAT_PERIOD_TICKS;
 use protocol::wire::status::STATUS_MIN_INTERVAL_TICKS;
@@ -437,11 +439,12 @@ pub fn fault_code(f: Fault) -> FaultCode {
 }
 
 /// The controller configuration carried by the config exchange; None for
-/// a gait, trajectory or time-origin code this controller does not know.
+/// a gait, trajectory, time-origin or law code this controller does not know.
 pub fn leg_config(p: &LegParams, s: &NodeSettings) -> Option<LegConfig> {
     let gait = Gait::from_code(p.gait)?;
     let trajectory = Trajectory::from_code(p.trajectory)?;
     let time_origin = TimeOrigin::from_code(p.time_origin)?;
+    let law = Law::from_code(p.law)?;
     Some(LegConfig {
         leg: p.leg_index,
         n_legs: p.n_legs,
@@ -456,11 +459,15 @@ pub fn leg_config(p: &LegParams, s: &NodeSettings) -> Option<LegConfig> {
         stroke_pitch: p.stroke_pitch,
         foot_offset: p.foot_offset,
         link_lengths: p.link_length,
+        law,
         gains: [0, 1].map(|j| JointGains {
             kp: p.kp[j],
             k_alpha: p.k_alpha[j],
             alpha: p.alpha[j],
+            kd: p.kd[j],
+            ki: p.ki[j],
         }),
+        d_cutoff_hz: p.d_cutoff_hz,
         torque_max: p.torque_max,
         force_feedback: p.force_feedback,
         k_c2: p.k_c2,
@@ -496,6 +503,10 @@ pub fn leg_params(c: &LegConfig) -> LegParams {
         k_c2: c.k_c2,
         watchdog_ticks: u32::from(c.watchdog_ticks),
         force_lsb: c.force_lsb,
+        law: c.law.code(),
+        kd: [c.gains[0].kd, c.gains[1].kd],
+        ki: [c.gains[0].ki, c.gains[1].ki],
+        d_cutoff_hz: c.d_cutoff_hz,
     }
 }
 
@@ -569,9 +580,11 @@ mod tests {
     }
 
     #[test]
-    fn a_gait_trajectory_or_time_origin_code_this_controller_does_not_know_is_refused() {
+    fn a_gait_trajectory_time_origin_or_law_code_this_controller_does_not_know_is_refused() {
         type Bad = fn(&mut LegParams);
-        let cases: [(&str, Bad); 3] = [
+        let cases: [(&str, Bad); 5] = [
+            ("law", |p| p.law = Law::ALL.len() as u8),
+            ("rate filter cutoff", |p| p.d_cutoff_hz = 0.0),
             ("gait", |p| p.gait = Gait::ALL.len() as u8),
             ("trajectory", |p| p.trajectory = Trajectory::ALL.len() as u8),
             ("time origin", |p| {
@@ -592,6 +605,18 @@ mod tests {
             }
             assert_eq!(results, [protocol::AckResult::InvalidValue], "{what}");
             assert!(node.controller().is_none(), "{what}");
+        }
+    }
+
+    #[test]
+    fn every_law_and_its_gains_arrive_as_sent() {
+        for law in Law::ALL {
+            let mut cfg = LegConfig::paper_default(2, 6);
+            cfg.law = *law;
+            cfg.gains[1].kd = 33.5;
+            cfg.gains[0].ki = 1234.0;
+            cfg.d_cutoff_hz = 150.0;
+            configured_with(&cfg);
         }
     }
 

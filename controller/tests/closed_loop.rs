@@ -1,7 +1,18 @@
 //! Closed loop on a simple fixed-hip two-link leg (in this test, not the plant crate):
 //! step and trajectory tracking with Table IV gains, saturation, and the force cascade.
 
-use controller::law::LegLaw;
+use controller::law::{LegInput, LegLaw, Torque};
+
+/// One tick of the law without rates (the fo law ignores them).
+fn step(law: &mut LegLaw<4>, theta_d: [f32; 2], theta: [f32; 2], force: [f32; 2]) -> Torque {
+    law.step(&LegInput {
+        theta_d,
+        theta_d_dot: [0.0; 2],
+        theta,
+        theta_dot: [0.0; 2],
+        force,
+    })
+}
 use controller::pade::pade;
 use controller::{forward, LegConfig, LegController, Sample};
 
@@ -100,7 +111,7 @@ fn run_law(
         let th = leg.theta();
         let r = theta_d(k);
         let force = [leg.force[0] as f32, leg.force[1] as f32];
-        let t = law.step(r, th, force);
+        let t = step(&mut law, r, th, force);
         es.push([r[0] - th[0], r[1] - th[1]]);
         taus.push(t.tau);
         sats.push(t.saturated[0] || t.saturated[1]);
@@ -255,10 +266,10 @@ fn cascade_off_is_gc1_alone_and_on_subtracts_jt_f() {
     cfg.k_c2 = 0.7;
     let mut on = LegLaw::<4>::new(&cfg).unwrap();
     for (k, want_k) in want.iter().enumerate() {
-        let a = off.step(theta_d(k), theta(k), force(k));
-        let b = on.step(theta_d(k), theta(k), force(k));
-        let a0 = off_no_force.step(theta_d(k), theta(k), [0.0; 2]);
-        let b0 = on_no_force.step(theta_d(k), theta(k), [0.0; 2]);
+        let a = step(&mut off, theta_d(k), theta(k), force(k));
+        let b = step(&mut on, theta_d(k), theta(k), force(k));
+        let a0 = step(&mut off_no_force, theta_d(k), theta(k), [0.0; 2]);
+        let b0 = step(&mut on_no_force, theta_d(k), theta(k), [0.0; 2]);
         assert_eq!(a.tau, a0.tau, "off must ignore the force");
         assert_eq!(a.tau, b0.tau, "on with F = 0 is G_c1");
         // J^T F in f64 from MODEL.md section 2 (independent of `jacobian`).

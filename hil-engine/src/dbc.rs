@@ -28,12 +28,15 @@ pub fn text_for(legs: u8, force_lsb: ForceLsb) -> String {
     let trajectory: Vec<&str> = trajectory.iter().map(String::as_str).collect();
     let time_origin = upper(&TimeOrigin::NAMES);
     let time_origin: Vec<&str> = time_origin.iter().map(String::as_str).collect();
+    let law = upper(controller::config::Law::NAMES);
+    let law: Vec<&str> = law.iter().map(String::as_str).collect();
     protocol::dbc::dbc(
         legs,
         protocol::dbc::Names {
             gait: &gait,
             trajectory: &trajectory,
             time_origin: &time_origin,
+            law: &law,
         },
     )
     .with_force_lsb(force_lsb)

@@ -692,6 +692,7 @@ fn summarize(
         gait: c0.gait.name().into(),
         duty_factor: f64::from(c0.duty_factor),
         trajectory: c0.trajectory.name().into(),
+        law: c0.law.name().into(),
         force_feedback: c0.force_feedback,
         distance_m: stats.distance(),
         planned_distance_m: f64::from(c0.body_velocity) * sim_time,

@@ -336,6 +336,8 @@ pub struct Summary {
     pub duty_factor: f64,
     /// The foot trajectory's name.
     pub trajectory: String,
+    /// The joint law's name (`controller.law`).
+    pub law: String,
     /// Force feedback on.
     pub force_feedback: bool,
     /// Distance walked by the body centre [m].
@@ -441,6 +443,7 @@ impl Default for Summary {
             gait: String::new(),
             duty_factor: nan,
             trajectory: String::new(),
+            law: String::new(),
             force_feedback: false,
             distance_m: nan,
             planned_distance_m: nan,

@@ -202,6 +202,7 @@ pub const VALUES: &[Entry] = &[
     e("gait", Word, "", "the gait's name", A, |s| word(&s.gait)),
     e("duty_factor", Num, "", "duty factor beta", A, |s| n(s.duty_factor)),
     e("trajectory", Word, "", "the foot trajectory's name", A, |s| word(&s.trajectory)),
+    e("law", Word, "", "the joint law's name (controller.law)", A, |s| word(&s.law)),
     e("force_feedback", Bool, "", "force feedback on", A, |s| Measured::Bool(s.force_feedback)),
     e("distance_m", Num, "m", "distance walked by the body centre", A, |s| n(s.distance_m)),
     e("planned_distance_m", Num, "m", "the plan's distance, V_F times the simulated time", A, |s| n(s.planned_distance_m)),

@@ -42,16 +42,30 @@ fn machine(name: &str) -> &'static QemuMachine {
     firmware::machine(name).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// The walk on `m` against the in-process walk: the same ticks.csv, the
-/// figures named after the machine, the budget of its class met.
+/// The walk on `m` with every joint law (`controller.law`), each against
+/// its in-process walk.
 fn walk_on(m: &'static QemuMachine) {
     require_qemu(m);
-    let host = common::scratch(&format!("qemu-walk-inproc-{}", m.name));
-    let fw = common::scratch(&format!("qemu-walk-{}", m.name));
-    let h = common::run(&host, &[]);
+    for law in controller::config::Law::NAMES {
+        walk_law_on(m, law);
+    }
+}
+
+/// The walk with `law` on `m` against the in-process walk: the same
+/// ticks.csv, the figures named after the machine, the budget of its class met.
+fn walk_law_on(m: &'static QemuMachine, law: &str) {
+    let host = common::scratch(&format!("qemu-walk-inproc-{}-{law}", m.name));
+    let fw = common::scratch(&format!("qemu-walk-{}-{law}", m.name));
+    let law_set = format!("controller.law={law}");
+    let h = common::run(&host, &["--set", &law_set]);
     let set = format!("qemu.machine={}", m.name);
-    let q = common::run(&fw, &["--transport", "qemu", "--set", &set]);
-    assert_eq!(q["status"], "completed", "{}", q["failure"]);
+    let q = common::run(
+        &fw,
+        &["--transport", "qemu", "--set", &set, "--set", &law_set],
+    );
+    assert_eq!(q["status"], "completed", "{law}: {}", q["failure"]);
+    assert_eq!(q["law"], law);
+    assert_eq!(q["fault_count"], 0, "{law}: {}", q["faults"]);
     assert_eq!(q["transport"], "qemu");
     assert_eq!(q["ticks"], h["ticks"]);
     let (sh, sq) = (
@@ -60,7 +74,7 @@ fn walk_on(m: &'static QemuMachine) {
     );
     assert_eq!(
         sq, sh,
-        "ticks.csv of the qemu run on {} differs from in-process",
+        "ticks.csv of the {law} walk on {} differs from in-process",
         m.name
     );
     assert_eq!(q["log_sha256"], h["log_sha256"]);
@@ -82,7 +96,7 @@ fn walk_on(m: &'static QemuMachine) {
     assert!(bh.len() > 60_000, "{} lines", bh.len());
     assert!(
         bh == bq,
-        "bus.log of the qemu run on {} differs from in-process after 0.1 s",
+        "bus.log of the {law} walk on {} differs from in-process after 1 s",
         m.name
     );
     let f = &q["firmware"];
@@ -102,7 +116,7 @@ fn walk_on(m: &'static QemuMachine) {
     let budget = f["instructions_budget_per_tick"].as_u64().unwrap();
     assert_eq!(budget, u64::from(m.budget));
     eprintln!(
-        "{}: {median} median / {max} max instructions per leg per tick (budget {budget})",
+        "{} {law}: {median} median / {max} max instructions per leg per tick (budget {budget})",
         m.name
     );
     match NOT_YET_MET.iter().find(|(name, _)| *name == m.name) {

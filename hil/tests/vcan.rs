@@ -55,9 +55,17 @@ fn walk_lines(log: &Path) -> Vec<String> {
         .collect()
 }
 
-/// SHA-256 of ticks.csv of the default walk run in-process through the library.
-fn inproc_hash(out: &Path) -> String {
-    let cfg = hil_engine::config::build(toml::Table::new()).expect("default config");
+/// The joint laws (`controller.law`): each walks over vcan.
+const LAWS: &[&str] = controller::config::Law::NAMES;
+
+/// SHA-256 of ticks.csv of the default walk with `law`, run in-process
+/// through the library.
+fn inproc_hash(out: &Path, law: &str) -> String {
+    let mut doc = toml::Table::new();
+    let mut c = toml::Table::new();
+    c.insert("law".into(), toml::Value::String(law.into()));
+    doc.insert("controller".into(), toml::Value::Table(c));
+    let cfg = hil_engine::config::build(doc).expect("default config");
     let opts = hil_engine::run::RunOptions {
         force: false,
         phases: false,
@@ -73,6 +81,28 @@ fn inproc_hash(out: &Path) -> String {
     let o = hil_engine::run::run(&cfg, &opts).expect("in-process run");
     assert!(o.failure.is_none(), "{:?}", o.failure);
     o.summary.log_sha256.clone()
+}
+
+/// The guest's script (busybox sh): every law's walk over `$1`, one run
+/// folder each under /out.
+const VM_SCRIPT: &str = "set -e\nfor law in $LAWS; do hil run --quiet --transport \"$1\" --out /out/run-$law --set controller.law=$law; done\n";
+
+/// bus.log over vcan equals the in-process one from 1 s on, else the first
+/// lines that differ.
+fn same_bus_log(vcan: &Path, inproc: &Path, law: &str) {
+    let (vm, host) = (walk_lines(vcan), walk_lines(inproc));
+    assert!(vm.len() > 60_000, "{law}: {} lines", vm.len());
+    let first = vm.iter().zip(&host).position(|(a, b)| a != b);
+    assert!(
+        vm == host,
+        "{law}: bus.log over vcan differs from in-process after 1 s ({} and {} lines): first at line {first:?}:\n{}",
+        vm.len(),
+        host.len(),
+        first.map_or(String::new(), |i| {
+            let to = (i + 6).min(vm.len()).min(host.len());
+            format!("vcan:\n{}\nin-process:\n{}", vm[i..to].join("\n"), host[i..to].join("\n"))
+        })
+    );
 }
 
 fn hash_of(path: &Path) -> String {
@@ -105,7 +135,10 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
     let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("vcan");
     let _ = std::fs::remove_dir_all(&scratch);
     std::fs::create_dir_all(&scratch).unwrap();
-    let want = inproc_hash(&scratch.join("inproc"));
+    let want: Vec<String> = LAWS
+        .iter()
+        .map(|law| inproc_hash(&scratch.join(format!("inproc-{law}")), law))
+        .collect();
 
     let probe = Command::new("sh")
         .arg(format!("{VM}/host-can.sh"))
@@ -113,7 +146,8 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
         .expect("sh runs");
     let native = probe.status.success();
     let bin = Path::new(env!("CARGO_BIN_EXE_hil"));
-    let got = if native {
+    // Where each law's run folder is.
+    let runs: Vec<std::path::PathBuf> = if native {
         eprintln!("vcan route: native (this kernel has vcan)");
         for i in 0..6 {
             let dev = format!("vcan{i}");
@@ -124,23 +158,23 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
                 .args(["link", "set", "up", &dev])
                 .status();
         }
-        let out = scratch.join("native");
-        let o = Command::new(bin)
-            .args(["run", "--quiet", "--transport", TRANSPORT, "--out"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "hil over {TRANSPORT} failed: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        check_bus_log(&out.join("bus.log"));
-        assert!(
-            walk_lines(&out.join("bus.log")) == walk_lines(&scratch.join("inproc/bus.log")),
-            "bus.log over vcan differs from in-process after 1 s"
-        );
-        hash_of(&out.join("ticks.csv"))
+        LAWS.iter()
+            .map(|law| {
+                let out = scratch.join(format!("native-{law}"));
+                let o = Command::new(bin)
+                    .args(["run", "--quiet", "--transport", TRANSPORT, "--out"])
+                    .arg(&out)
+                    .args(["--set", &format!("controller.law={law}")])
+                    .output()
+                    .unwrap();
+                assert!(
+                    o.status.success(),
+                    "hil {law} over {TRANSPORT} failed: {}",
+                    String::from_utf8_lossy(&o.stderr)
+                );
+                out
+            })
+            .collect()
     } else {
         eprintln!(
             "vcan route: vm (this kernel has no CAN: {})",
@@ -161,19 +195,15 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
         );
         let share = scratch.join("vm");
         std::fs::create_dir_all(&share).unwrap();
+        let script = scratch.join("walks.sh");
+        std::fs::write(&script, format!("LAWS='{}'\n{VM_SCRIPT}", LAWS.join(" "))).unwrap();
         let o = Command::new("bash")
             .arg(format!("{VM}/run-in-vm.sh"))
             .arg(bin)
-            .args([
-                "run",
-                "--quiet",
-                "--transport",
-                TRANSPORT,
-                "--out",
-                "/out/run",
-            ])
+            .arg(TRANSPORT)
+            .env("VM_SCRIPT", &script)
             .env("VM_OUT_HOST", &share)
-            .env("VM_TIMEOUT", "240")
+            .env("VM_TIMEOUT", "900")
             .output()
             .expect("bash runs");
         let stderr = String::from_utf8_lossy(&o.stderr);
@@ -183,47 +213,48 @@ fn vcan_lockstep_two_processes_match_the_inproc_log() {
             "{}",
             vm_failure(o.status.code(), &stderr)
         );
-        assert!(
-            stdout.contains("completed 6000 ticks"),
-            "the run in the VM did not complete: {stdout}"
+        assert_eq!(
+            stdout.matches("completed 6000 ticks").count(),
+            LAWS.len(),
+            "every law's run in the VM completed: {stdout}"
         );
-        let controller_log = std::fs::read_to_string(share.join("run/controller.log"))
-            .expect("the controller process wrote its log");
-        assert!(
-            controller_log.contains(TRANSPORT),
-            "the controllers ran as a second process on {TRANSPORT}: {controller_log}"
-        );
-        check_bus_log(&share.join("run/bus.log"));
-        let (vm, host) = (
-            walk_lines(&share.join("run/bus.log")),
-            walk_lines(&scratch.join("inproc/bus.log")),
-        );
-        assert!(vm.len() > 60_000, "{} lines", vm.len());
-        let first = vm.iter().zip(&host).position(|(a, b)| a != b);
-        assert!(
-            vm == host,
-            "bus.log over vcan differs from in-process after 1 s ({} and {} lines): first at line {first:?}:\n{}",
-            vm.len(),
-            host.len(),
-            first.map_or(String::new(), |i| {
-                let to = (i + 6).min(vm.len()).min(host.len());
-                format!("vcan:\n{}\nin-process:\n{}", vm[i..to].join("\n"), host[i..to].join("\n"))
+        LAWS.iter()
+            .map(|law| {
+                let run = share.join(format!("run-{law}"));
+                let controller_log = std::fs::read_to_string(run.join("controller.log"))
+                    .expect("the controller process wrote its log");
+                assert!(
+                    controller_log.contains(TRANSPORT),
+                    "{law}: the controllers ran as a second process on {TRANSPORT}: {controller_log}"
+                );
+                run
             })
-        );
-        hash_of(&share.join("run/ticks.csv"))
+            .collect()
     };
-    eprintln!("inproc {want}\nvcan   {got}");
+    let mut got = Vec::new();
+    for ((law, run), want) in LAWS.iter().zip(&runs).zip(&want) {
+        check_bus_log(&run.join("bus.log"));
+        same_bus_log(
+            &run.join("bus.log"),
+            &scratch.join(format!("inproc-{law}/bus.log")),
+            law,
+        );
+        let h = hash_of(&run.join("ticks.csv"));
+        eprintln!("{law}: inproc {want}\n{law}: vcan   {h}");
+        got.push(h);
+    }
     // .ci/run prints this, so the route taken shows in CI's log too.
     let route = if native { "native" } else { "vm" };
     let _ = std::fs::write(
         format!("{ROOT}/target/vcan-route.txt"),
         format!(
-            "vcan test route: {route}; inproc {want}; vcan {got}; equal: {}\n",
+            "vcan test route: {route}; laws {}; ticks.csv equal to in-process for each: {}\n",
+            LAWS.join(", "),
             got == want
         ),
     );
     assert_eq!(
         got, want,
-        "the vcan lockstep log differs from the in-process log"
+        "the vcan lockstep logs differ from the in-process logs ({LAWS:?})"
     );
 }

@@ -27,7 +27,7 @@ pub struct Dbc<'a> {
 }
 
 /// The names of the codes this crate carries but does not define (the
-/// controller's lists of gaits, trajectories and time origins), for the value tables.
+/// controller's lists of gaits, trajectories, time origins and laws), for the value tables.
 #[derive(Debug, Clone, Copy)]
 pub struct Names<'a> {
     /// Gait names by code (`WG`, `EPHC`, ...).
@@ -36,6 +36,8 @@ pub struct Names<'a> {
     pub trajectory: &'a [&'a str],
     /// Time-origin names by code (`LIFTOFF`, `TOUCHDOWN`).
     pub time_origin: &'a [&'a str],
+    /// Joint-law names by code (`FO`, `PD`, ...).
+    pub law: &'a [&'a str],
 }
 
 /// The DBC for legs `1..=legs` (clamped to 1..=MAX_LEGS) and the plant.
@@ -577,6 +579,17 @@ impl Display for Dbc<'_> {
                     &mut self
                         .names
                         .time_origin
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| (i as i64, *n)),
+                )?;
+                write_values(
+                    f,
+                    id,
+                    "LAW",
+                    &mut self
+                        .names
+                        .law
                         .iter()
                         .enumerate()
                         .map(|(i, n)| (i as i64, *n)),

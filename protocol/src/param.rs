@@ -3,7 +3,7 @@
 //! and the value type of FORCE_LSB, [`ForceLsb`].
 
 /// Number of configuration parameters.
-pub const PARAM_COUNT: usize = 25;
+pub const PARAM_COUNT: usize = 31;
 
 /// One configuration parameter (its index is the Config frame's index byte).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -59,6 +59,18 @@ pub enum Param {
     TimeOrigin,
     /// Newtons per count of the Sensor frame's FX and FY (1, 2, 4 or 8).
     ForceLsb,
+    /// Joint law code (the controller's list).
+    Law,
+    /// K_d, hip.
+    Kd1,
+    /// K_d, knee.
+    Kd2,
+    /// K_i, hip.
+    Ki1,
+    /// K_i, knee.
+    Ki2,
+    /// Cutoff of the rate filter of the pd and pid laws.
+    DCutoff,
 }
 
 impl Param {
@@ -89,6 +101,12 @@ impl Param {
         Param::WatchdogTicks,
         Param::TimeOrigin,
         Param::ForceLsb,
+        Param::Law,
+        Param::Kd1,
+        Param::Kd2,
+        Param::Ki1,
+        Param::Ki2,
+        Param::DCutoff,
     ];
 
     /// The parameter of an index byte.
@@ -108,6 +126,7 @@ impl Param {
                 | Param::WatchdogTicks
                 | Param::TimeOrigin
                 | Param::ForceLsb
+                | Param::Law
         )
     }
 
@@ -162,6 +181,16 @@ impl Param {
                 "FORCE_LSB",
                 "N",
                 "newtons per count of the Sensor frame's FX and FY: 1, 2, 4 or 8 (powers of two only)",
+            ),
+            Param::Law => ("LAW", "", "joint law code (the LAW value table)"),
+            Param::Kd1 => ("KD1", "N.m.s/rad", "derivative gain K_d, hip (pd, pid)"),
+            Param::Kd2 => ("KD2", "N.m.s/rad", "derivative gain K_d, knee (pd, pid)"),
+            Param::Ki1 => ("KI1", "N.m/(rad.s)", "integral gain K_i, hip (pid)"),
+            Param::Ki2 => ("KI2", "N.m/(rad.s)", "integral gain K_i, knee (pid)"),
+            Param::DCutoff => (
+                "D_CUTOFF",
+                "Hz",
+                "cutoff of the pd and pid laws' rate filter",
             ),
         }
     }

@@ -27,6 +27,10 @@
 //! | 22 | WATCHDOG_TICKS | u32, >= 1 | tick |
 //! | 23 | TIME_ORIGIN | u32 code of the controller's time-origin list (TIME_ORIGIN value table) | |
 //! | 24 | FORCE_LSB | u32, 1, 2, 4 or 8: newtons per count of the Sensor frame's FX and FY ([`ForceLsb`]) | N |
+//! | 25 | LAW | u32 code of the controller's joint-law list (LAW value table) | |
+//! | 26, 27 | KD1, KD2 | f32, K_d per joint (pd, pid) | N m s/rad |
+//! | 28, 29 | KI1, KI2 | f32, K_i per joint (pid) | N m/(rad s) |
+//! | 30 | D_CUTOFF | f32, cutoff of the pd and pid laws' rate filter | Hz |
 
 use crate::error::{Error, Field};
 use crate::id::MAX_LEGS;
@@ -80,6 +84,14 @@ pub struct LegParams {
     pub time_origin: u8,
     /// Newtons per count of the Sensor frame's FX and FY \[N\].
     pub force_lsb: ForceLsb,
+    /// Joint law code (the controller's list).
+    pub law: u8,
+    /// K_d per joint (N m s/rad).
+    pub kd: [f32; 2],
+    /// K_i per joint (N m/(rad s)).
+    pub ki: [f32; 2],
+    /// Cutoff of the rate filter (Hz).
+    pub d_cutoff_hz: f32,
 }
 
 const CRC32C: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
@@ -133,12 +145,18 @@ impl LegParams {
             Param::WatchdogTicks => self.watchdog_ticks,
             Param::TimeOrigin => u32::from(self.time_origin),
             Param::ForceLsb => self.force_lsb.newtons(),
+            Param::Law => u32::from(self.law),
+            Param::Kd1 => f(self.kd[0]),
+            Param::Kd2 => f(self.kd[1]),
+            Param::Ki1 => f(self.ki[0]),
+            Param::Ki2 => f(self.ki[1]),
+            Param::DCutoff => f(self.d_cutoff_hz),
         }
     }
 
     /// Rebuilds the parameters from raw values, checking every code and value.
     ///
-    /// Refuses (naming the parameter): gait/trajectory/time-origin codes beyond a byte, a
+    /// Refuses (naming the parameter): gait/trajectory/time-origin/law codes beyond a byte, a
     /// force-feedback flag other than 0/1, `n_legs` outside 1..=MAX_LEGS, a
     /// leg index other than `node` or above `n_legs`, a zero watchdog,
     /// non-finite floats, and a FORCE_LSB other than 1, 2, 4 or 8 (that one
@@ -194,6 +212,10 @@ impl LegParams {
             watchdog_ticks: u(Param::WatchdogTicks),
             time_origin: u8::try_from(u(Param::TimeOrigin)).map_err(|_| bad(Param::TimeOrigin))?,
             force_lsb,
+            law: u8::try_from(u(Param::Law)).map_err(|_| bad(Param::Law))?,
+            kd: [f(Param::Kd1), f(Param::Kd2)],
+            ki: [f(Param::Ki1), f(Param::Ki2)],
+            d_cutoff_hz: f(Param::DCutoff),
         })
     }
 
@@ -231,6 +253,10 @@ pub(crate) mod tests {
             watchdog_ticks: 20,
             time_origin: 1,
             force_lsb: ForceLsb::N2,
+            law: 2,
+            kd: [60.0, 20.0],
+            ki: [3000.0, 8000.0],
+            d_cutoff_hz: 200.0,
         }
     }
 

@@ -20,6 +20,7 @@ fn dbc_mentions_every_frame_of_a_hexapod() {
         gait: &["G0", "G1"],
         trajectory: &["T0"],
         time_origin: &["O0", "O1"],
+        law: &["L0", "L1", "L2"],
     };
     let text = protocol::dbc::dbc(6, names).to_string();
     for f in Function::ALL {
@@ -151,6 +152,20 @@ fn sample_frames() -> String {
         "INDEX=FORCE_LSB FORCE_LSB=2",
     );
     line(
+        &Message::Config(ConfigRepr {
+            param: Param::Law,
+            // 2: the controller's third law (pid).
+            raw: 2,
+        }),
+        4,
+        "INDEX=LAW LAW=PID",
+    );
+    line(
+        &Message::Config(ConfigRepr::from_f32(Param::Kd2, 40.0)),
+        4,
+        "INDEX=KD2 KD2=40",
+    );
+    line(
         &Message::Config(ConfigRepr::from_f32(Param::Kp2, 4000.0)),
         4,
         "INDEX=KP2 KP2=4000",
@@ -161,7 +176,7 @@ fn sample_frames() -> String {
             count: 25,
         }),
         4,
-        "PROTO_VERSION=4 HASH=3735928559 COUNT=25",
+        "PROTO_VERSION=5 HASH=3735928559 COUNT=25",
     );
     line(
         &Message::ConfigAck(AckRepr {
@@ -169,7 +184,7 @@ fn sample_frames() -> String {
             result: AckResult::HashMismatch,
         }),
         4,
-        "PROTO_VERSION=4 HASH=7 RESULT=HASH_MISMATCH",
+        "PROTO_VERSION=5 HASH=7 RESULT=HASH_MISMATCH",
     );
     out
 }
@@ -217,6 +232,7 @@ fn cantools_decodes_forces_in_newtons_with_a_dbc_of_that_force_lsb() {
         gait: &["G0"],
         trajectory: &["T0"],
         time_origin: &["O0"],
+        law: &["L0"],
     };
     let text = protocol::dbc::dbc(6, names)
         .with_force_lsb(ForceLsb::N2)

@@ -144,6 +144,10 @@ fn leg_params() -> impl Strategy<Value = LegParams> {
                 watchdog_ticks: wd,
                 time_origin: u8::from(!sine),
                 force_lsb,
+                law: gait.wrapping_add(1),
+                kd: [f[15], f[14]],
+                ki: [f[13] * 0.25, f[12]],
+                d_cutoff_hz: f[11] * 0.5,
             },
         )
 }

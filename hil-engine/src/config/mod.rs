@@ -765,6 +765,11 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
     loc.finish()?;
 
     let mut c = Section::open(doc, "controller")?;
+    let law = controller::config::Law::parse(c.word("law")?)
+        .expect("the key list holds the controller's laws");
+    let kd = c.pair("kd")?;
+    let ki = c.pair("ki")?;
+    let d_cutoff_hz = c.number("d_cutoff_hz")?;
     let kp = c.pair("kp")?;
     let k_alpha = c.pair("k_alpha")?;
     let alpha = c.pair("alpha")?;
@@ -809,11 +814,15 @@ fn leg_configs(doc: &Table, model: &plant::Model) -> Result<Vec<LegConfig>, Conf
             stroke_pitch,
             foot_offset,
             link_lengths,
+            law,
             gains: [0, 1].map(|j| JointGains {
                 kp: kp[j] as f32,
                 k_alpha: k_alpha[j] as f32,
                 alpha: alpha[j] as f32,
+                kd: kd[j] as f32,
+                ki: ki[j] as f32,
             }),
+            d_cutoff_hz: d_cutoff_hz as f32,
             torque_max,
             force_feedback,
             k_c2: k_c2 as f32,

@@ -39,7 +39,9 @@ pub const COMMIT_LEN: u8 = 6;
 /// Version 3: Sensor angles i15 (+-1.6383 rad), forces i15 (+-16,383 N).
 /// Version 4: Sensor forces in counts of the new Config parameter FORCE_LSB
 /// (index 24: 1, 2, 4 or 8 N; 25 parameters).
-pub const PROTOCOL_VERSION: u8 = 4;
+/// Version 5: the joint law and its gains, Config parameters 25-30 (LAW,
+/// KD1, KD2, KI1, KI2, D_CUTOFF; 31 parameters).
+pub const PROTOCOL_VERSION: u8 = 5;
 
 const fn u(name: &'static str, field: Field, start: u8, bits: u8, c: &'static str) -> Signal {
     Signal {
@@ -280,13 +282,14 @@ mod tests {
         b[5] = 5;
         assert_eq!(AckRepr::parse(&b), Err(Error::BadCode(Field::AckResult)));
         // Another version is refused by its first byte, whatever its length.
-        // Version 3 (24 parameters, no FORCE_LSB) among them: a v3 commit
-        // of a valid length is refused, not read as 24 of our 25.
-        assert_eq!(PROTOCOL_VERSION, 4);
+        // Versions 3 and 4 (24 and 25 parameters) among them: their
+        // commits of a valid length are refused, not read as part of our 31.
+        assert_eq!(PROTOCOL_VERSION, 5);
         let next = PROTOCOL_VERSION + 1;
         for other in [
             [1u8, 4, 3, 2, 1].as_slice(),
             &[3, 0xDD, 0xCC, 0xBB, 0xAA, 24],
+            &[4, 0xDD, 0xCC, 0xBB, 0xAA, 25],
             &[next, 0, 0, 0, 0, 0, 0, 0],
         ] {
             assert_eq!(AckRepr::parse(other), Err(Error::Version { got: other[0] }));
