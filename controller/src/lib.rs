@@ -12,7 +12,7 @@
 //! | [`kinematics`] | forward map, Jacobian, forward-knee IK, joint reference | eq. 4a-4c |
 //! | [`mod@pade`] | \[N/N\] Pade coefficients of (1 - x)^alpha in f64 (`const fn`) | eq. 16, Table III |
 //! | [`fo`] | the discrete D^alpha filter over a fixed ring | eq. 16 |
-//! | [`law`] | G_c1 per joint, the G_c2 force cascade, the torque limit | eq. 14, 7; Fig. 3 |
+//! | [`law`] | the joint laws G_c1 (the [`law::JointLaw`] trait: fo, pd, pid), the G_c2 force cascade, the torque limit | eq. 14, 7; Fig. 3 |
 //! | [`leg`] | the state machine configured -> running -> faulted | section V.1 |
 //! | [`math`] | f32 sin/cos/atan2/sqrt | |
 //! | [`float`] | [`float::F`]: f32 with the target's cheapest IEEE-754 arithmetic (FPU, or inlined integer routines) | |
@@ -85,6 +85,7 @@ pub mod pade;
 pub mod trajectory;
 
 pub use clock::{CyclePosition, GaitClock};
+pub use law::{JointLaw, Law};
 pub use config::{
     ConfigError, ConfigField, Gait, JointGains, LegConfig, Recovery, SafeOutput, TimeOrigin,
     Trajectory,
