@@ -745,6 +745,7 @@ fn summarize(
             frames_rejected: node.rec.stats.rejected,
             status_frames: node.rec.stats.status_frames,
             heartbeats: node.rec.stats.heartbeats,
+            repeated_acks: node.rec.stats.repeated_acks,
             sensor_values_flagged: node.rec.stats.flagged_sensor_values,
             sensor_values_saturated: node.rec.stats.saturated_sensor_values,
         },

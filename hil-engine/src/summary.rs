@@ -176,6 +176,10 @@ pub struct Bus {
     pub status_frames: u64,
     /// Heartbeats received.
     pub heartbeats: u64,
+    /// Accepted ConfigAck frames repeated after the handshake (answers to
+    /// a configuration the plant re-sent before the first answer came).
+    #[serde(default)]
+    pub repeated_acks: u64,
     /// Sensor values sent flagged "not available" (not finite).
     pub sensor_values_flagged: u64,
     /// Sensor values beyond their field's range, sent as its end.
@@ -491,6 +495,7 @@ impl Default for Summary {
                 frames_rejected: 0,
                 status_frames: 0,
                 heartbeats: 0,
+                repeated_acks: 0,
                 sensor_values_flagged: 0,
                 sensor_values_saturated: 0,
             },

@@ -249,6 +249,7 @@ pub const VALUES: &[Entry] = &[
     e("bus.frames_rejected", Num, "", "frames rejected (stale, duplicate, malformed)", A, |s| count(s.bus.frames_rejected)),
     e("bus.status_frames", Num, "", "Status frames received", A, |s| count(s.bus.status_frames)),
     e("bus.heartbeats", Num, "", "heartbeats received", A, |s| count(s.bus.heartbeats)),
+    e("bus.repeated_acks", Num, "", "accepted configuration answers repeated after the handshake (the plant re-sent the configuration before the first answer came; not rejected)", A, |s| count(s.bus.repeated_acks)),
     e("bus.sensor_values_flagged", Num, "", "sensor values sent as not available (not finite)", A, |s| count(s.bus.sensor_values_flagged)),
     e("bus.sensor_values_saturated", Num, "", "sensor values beyond their field, sent as its end", A, |s| count(s.bus.sensor_values_saturated)),
     e("sensor_saturations", Num, "", "sensor saturations listed in summary.json (the first ones)", A, |s| count(s.sensor_saturations.len() as u64)),

@@ -16,9 +16,9 @@ use protocol::{
 pub const PROFILE: Profile = Profile {
     name: "hil",
     new: |legs, _| {
-        Box::new(Hexapod::new(
-            legs.first().map(|c| c.force_lsb).unwrap_or_default(),
-        ))
+        Box::new(
+            Hexapod::new(legs.first().map(|c| c.force_lsb).unwrap_or_default()).configured(legs),
+        )
     },
     traffic: super::traffic::HIL,
 };
@@ -27,12 +27,27 @@ pub const PROFILE: Profile = Profile {
 pub struct Hexapod {
     /// Newtons per count of the Sensor frames' FX and FY (the legs' FORCE_LSB).
     force_lsb: ForceLsb,
+    /// Each leg's configuration hash (by leg number), to tell an answer the
+    /// handshake already had, repeated, from a wrong one.
+    hashes: Vec<(u8, u32)>,
 }
 
 impl Hexapod {
     /// The plant's end whose Sensor forces go at `force_lsb` N per count.
     pub fn new(force_lsb: ForceLsb) -> Self {
-        Self { force_lsb }
+        Self {
+            force_lsb,
+            hashes: Vec::new(),
+        }
+    }
+
+    /// The same, knowing the configuration each of `legs` is sent.
+    pub fn configured(self, legs: &[LegConfig]) -> Self {
+        let hashes = legs
+            .iter()
+            .map(|c| (c.leg, controller::node::leg_params(c).hash()))
+            .collect();
+        Self { hashes, ..self }
     }
 }
 
@@ -120,7 +135,16 @@ impl BusProfile for Hexapod {
                 }
             }
             Message::ConfigAck(a) if ours => {
-                if a.result != protocol::AckResult::Accepted || !rec.reconfigured(k, node) {
+                let accepted = a.result == protocol::AckResult::Accepted;
+                if accepted && rec.reconfigured(k, node) {
+                    return;
+                }
+                if accepted && self.hashes.contains(&(node, a.hash)) {
+                    // The handshake re-sends the configuration to legs not
+                    // yet heard (every 250 ms); a leg slower than that
+                    // answers each copy, and the later answers arrive now.
+                    rec.stats.repeated_acks += 1;
+                } else {
                     rec.reject();
                 }
             }
@@ -236,5 +260,46 @@ fn version_mismatch(leg: u8, theirs: u8) -> String {
         format!("leg {leg} refused the plant's protocol version {ours}: it speaks another one (a leg firmware of another version; rebuild both ends from one source)")
     } else {
         format!("leg {leg} speaks protocol version {theirs}, this plant speaks {ours}: rebuild both ends from one source")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use protocol::{AckRepr, AckResult};
+
+    fn ack(leg: u8, hash: u32, result: AckResult) -> CanFrame {
+        Message::ConfigAck(AckRepr { hash, result })
+            .emit(leg)
+            .unwrap()
+    }
+
+    #[test]
+    fn a_repeated_accepted_answer_is_counted_not_rejected() {
+        let legs: Vec<LegConfig> = (1..=6).map(|l| LegConfig::paper_default(l, 6)).collect();
+        let mut p = Hexapod::new(ForceLsb::N1).configured(&legs);
+        let mut rec = Record::new(6);
+        let hash = controller::node::leg_params(&legs[4]).hash();
+        p.take(
+            3,
+            &ack(5, hash, AckResult::Accepted),
+            &mut rec,
+            &mut Vec::new(),
+        );
+        assert_eq!((rec.stats.repeated_acks, rec.stats.rejected), (1, 0));
+        // Another hash, or a refusal, is not the handshake's answer.
+        p.take(
+            3,
+            &ack(5, hash ^ 1, AckResult::Accepted),
+            &mut rec,
+            &mut Vec::new(),
+        );
+        p.take(
+            3,
+            &ack(5, hash, AckResult::InvalidValue),
+            &mut rec,
+            &mut Vec::new(),
+        );
+        assert_eq!((rec.stats.repeated_acks, rec.stats.rejected), (1, 2));
     }
 }

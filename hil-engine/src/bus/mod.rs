@@ -62,6 +62,9 @@ pub struct PlantNodeStats {
     pub status_frames: u64,
     /// Heartbeats received.
     pub heartbeats: u64,
+    /// Accepted ConfigAck frames repeated after the handshake (a leg that
+    /// answered a configuration the plant sent again meanwhile).
+    pub repeated_acks: u64,
     /// Sensor values sent flagged "not available" (not finite).
     pub flagged_sensor_values: u64,
     /// Sensor values beyond their field's range, sent as the range's end.
