@@ -157,6 +157,9 @@ fn the_c_firmware_walks_the_default_walk_under_qemu_without_a_fault() {
     );
     assert_eq!(f["image"], elf.display().to_string());
     assert_eq!(f["machine"], "mps2-an386");
+    // The image says what built it (not the machine's Rust target).
+    assert_eq!(f["target"], "arm-none-eabi", "{f}");
+    assert_eq!(s["bus"]["frames_rejected"], 0, "{}", s["bus"]);
     let per_leg = f["per_leg"].as_array().unwrap();
     assert_eq!(per_leg.len(), 6, "{f}");
     for leg in per_leg {

@@ -161,6 +161,8 @@ static __attribute__((noreturn)) void report(void)
 {
     line_len = 0;
     put("\nfirmware-report");
+    /* What built the image (the plant would otherwise name its Rust target). */
+    put(" target=arm-none-eabi");
     put_kv("calib_instructions", calib_instructions);
     put_kv("calib_counts", calib_counts);
     put_kv("batches", batches);

@@ -344,7 +344,13 @@ pub fn parse_report(
         image: image.display().to_string(),
         machine: m.name.into(),
         cpu: format!("{} ({})", m.cpu, m.processor),
-        target: m.target.into(),
+        // An image may say what built it (a firmware not built here:
+        // contrib/c-firmware); otherwise the machine's Rust target.
+        target: line
+            .split_whitespace()
+            .find_map(|kv| kv.strip_prefix("target="))
+            .unwrap_or(m.target)
+            .into(),
         fpu: m.fpu,
         instructions_per_tick_median: get("leg_median")?,
         instructions_per_tick_max: max,
