@@ -10,7 +10,6 @@
 mod common;
 
 use hil_engine::transport::firmware;
-use hil_engine::transport::qemu::install_command;
 use protocol::{Function, Param};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -67,17 +66,9 @@ fn log_tail(path: &Path) -> String {
 }
 
 fn require_qemu() {
-    let m = firmware::default_machine();
-    let program = std::env::var("HIL_QEMU").unwrap_or_else(|_| m.program.into());
-    let found = Command::new(&program)
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    assert!(
-        found,
-        "{program} is missing: this test runs the C firmware under QEMU ({}); run `./dev setup`, or `{}`",
-        m.name,
-        install_command(m)
+    common::require_qemu(
+        firmware::default_machine(),
+        "this test runs the C firmware under QEMU",
     );
 }
 

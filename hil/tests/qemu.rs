@@ -17,17 +17,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 fn require_qemu(m: &QemuMachine) {
-    let program = std::env::var("HIL_QEMU").unwrap_or_else(|_| m.program.into());
-    let found = std::process::Command::new(&program)
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    assert!(
-        found,
-        "{program} is missing: these tests run the firmware under QEMU ({}); run `./dev setup`, or `{}`",
-        m.name,
-        install_command(m)
-    );
+    common::require_qemu(m, "these tests run the firmware under QEMU");
 }
 
 /// Machines whose class budget is not met yet, with the ceiling the test

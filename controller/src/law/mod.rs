@@ -39,6 +39,18 @@ pub struct JointInput {
     pub load: F,
 }
 
+impl JointInput {
+    /// An input with error `e` \[rad\] and no rates or load (tests, tools).
+    pub fn of_error(e: f32) -> Self {
+        Self {
+            e: F(e),
+            theta_d_dot: F(0.0),
+            theta_dot: F(0.0),
+            load: F(0.0),
+        }
+    }
+}
+
 /// One joint's control law G_c1: a tick's input in, the demand `u` \[N m\] out.
 pub trait JointLaw<const N: usize>: Sized {
     /// The law of joint `j` (0 hip, 1 knee) of a validated `cfg`.

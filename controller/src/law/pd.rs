@@ -82,12 +82,7 @@ mod tests {
     use super::*;
 
     fn input(e: f32) -> JointInput {
-        JointInput {
-            e: F(e),
-            theta_d_dot: F(0.0),
-            theta_dot: F(0.0),
-            load: F(0.0),
-        }
+        JointInput::of_error(e)
     }
 
     #[test]

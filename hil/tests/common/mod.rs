@@ -61,3 +61,19 @@ pub fn wait_for_ticks(dir: &Path) {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
 }
+
+/// Fails, naming `./dev setup` and the install command, unless the QEMU
+/// program of machine `m` runs (`HIL_QEMU` overrides it); `what`: what needs it.
+pub fn require_qemu(m: &hil_engine::transport::firmware::QemuMachine, what: &str) {
+    let program = std::env::var("HIL_QEMU").unwrap_or_else(|_| m.program.into());
+    let found = Command::new(&program)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        found,
+        "{program} is missing: {what} ({}); run `./dev setup`, or `{}`",
+        m.name,
+        hil_engine::transport::qemu::install_command(m)
+    );
+}
