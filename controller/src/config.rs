@@ -1,6 +1,70 @@
 //! The configuration of one leg controller (Tables I and IV) and its validation.
 
-pub use crate::law::Law;
+/// The joint laws G_c1, one file each in `controller/src/law/`: the one
+/// list. Each entry is `Variant = "name" => its type in law/`; a law's
+/// code on the bus is its place here, so a new one is appended. It makes
+/// [`Law`] (and so `controller.law`, the LAW parameter, the DBC's value
+/// table) and the dispatch of [`crate::law`] (`$then` is the macro each
+/// side gives it).
+macro_rules! for_each_law {
+    ($then:ident) => {
+        $then! {
+            /// The paper's fractional-order PD^alpha, K_p + K_alpha D^alpha (eq. 14, 16).
+            Fo = "fo" => fo::FoPd<N>,
+            /// Proportional-derivative, the rate low-passed.
+            Pd = "pd" => pd::Pd,
+            /// PID with conditional-integration anti-windup, the rate low-passed.
+            Pid = "pid" => pid::Pid,
+        }
+    };
+}
+pub(crate) use for_each_law;
+
+/// [`Law`] from the list.
+macro_rules! law_enum {
+    ($($(#[$doc:meta])* $kind:ident = $name:literal => $ty:ty,)+) => {
+        /// The joint laws this firmware has (the list `for_each_law` in config.rs).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        #[repr(u8)]
+        pub enum Law {
+            $($(#[$doc])* $kind,)+
+        }
+
+        impl Law {
+            /// Every law, by code.
+            pub const ALL: &'static [Law] = &[$(Law::$kind,)+];
+            /// Their names, in the order of [`Law::ALL`].
+            pub const NAMES: &'static [&'static str] = &[$($name,)+];
+        }
+    };
+}
+
+for_each_law!(law_enum);
+
+impl Law {
+    /// Parses a name of [`Law::NAMES`] (ASCII case-insensitive).
+    pub fn parse(s: &str) -> Option<Law> {
+        Law::ALL
+            .iter()
+            .copied()
+            .find(|l| l.name().eq_ignore_ascii_case(s))
+    }
+
+    /// The name that [`Law::parse`] accepts.
+    pub fn name(self) -> &'static str {
+        Law::NAMES[self as usize]
+    }
+
+    /// The code the protocol carries (the LAW parameter).
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The law of a code.
+    pub fn from_code(code: u8) -> Option<Law> {
+        Law::ALL.get(usize::from(code)).copied()
+    }
+}
 
 /// The six gaits of the paper (section 3 of docs/MODEL.md): the one list of
 /// gaits. The config keys, the CLI's choices, the protocol's code (the

@@ -86,7 +86,7 @@ pub mod trajectory;
 
 pub use clock::{CyclePosition, GaitClock};
 pub use config::{
-    ConfigError, ConfigField, Gait, JointGains, LegConfig, Recovery, SafeOutput, TimeOrigin,
+    ConfigError, ConfigField, Gait, JointGains, Law, LegConfig, Recovery, SafeOutput, TimeOrigin,
     Trajectory,
 };
 pub use fo::FoDerivative;
@@ -95,7 +95,7 @@ pub use kinematics::{
     forward, inverse, jacobian, joint_reference, joint_reference_links,
     joint_reference_with_acceleration, IkError, JointRef, Links,
 };
-pub use law::{JointLaw, Law};
+pub use law::JointLaw;
 pub use leg::{Fault, InputField, LegController, Output, Reference, Sample, State};
 pub use pade::{pade, pade_coefficients, PadeError, PadeTable};
 pub use trajectory::{LegPlan, Phase, Planner, Pva};

@@ -11,11 +11,12 @@
 //! clamp reported (and told to the law, for its anti-windup).
 //!
 //! Adding a law: a file here with a type that implements [`JointLaw`], and
-//! one line in the `laws!` list below (its name, its code on the bus is its
-//! place in the list). The configuration key `controller.law`, the LAW
-//! parameter's value table in the DBC and `hil`'s choices follow from it.
+//! one line in the list `for_each_law` of `controller/src/config.rs` (its name and
+//! type; its code on the bus is its place in the list). [`Law`], the
+//! configuration key `controller.law`, the LAW parameter's value table in
+//! the DBC, `hil`'s choices and the dispatch here follow from it.
 
-use crate::config::{ConfigError, LegConfig};
+use crate::config::{ConfigError, Law, LegConfig};
 use crate::float::F;
 use crate::kinematics::jacobian_f;
 use nalgebra::Vector2;
@@ -65,24 +66,9 @@ pub trait JointLaw<const N: usize>: Sized {
     fn reset(&mut self);
 }
 
-/// The registry: `Kind = "name" => Type`, in the order of their codes.
-macro_rules! laws {
+/// The dispatch over the laws of `for_each_law` (controller/src/config.rs).
+macro_rules! law_dispatch {
     ($($(#[$doc:meta])* $kind:ident = $name:literal => $ty:ty,)+) => {
-        /// The joint laws this firmware has: the one list (`controller.law`,
-        /// the LAW parameter's code, the DBC's value table, `hil`'s choices).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        #[repr(u8)]
-        pub enum Law {
-            $($(#[$doc])* $kind,)+
-        }
-
-        impl Law {
-            /// Every law, by code.
-            pub const ALL: &'static [Law] = &[$(Law::$kind,)+];
-            /// Their names, in the order of [`Law::ALL`].
-            pub const NAMES: &'static [&'static str] = &[$($name,)+];
-        }
-
         /// One joint's law, whichever it is (inline: no heap, no vtable).
         #[derive(Debug, Clone, Copy, PartialEq)]
         enum AnyJoint<const N: usize> {
@@ -119,39 +105,7 @@ macro_rules! laws {
     };
 }
 
-laws! {
-    /// The paper's fractional-order PD^alpha, K_p + K_alpha D^alpha (eq. 14, 16).
-    Fo = "fo" => fo::FoPd<N>,
-    /// Proportional-derivative, the rate low-passed.
-    Pd = "pd" => pd::Pd,
-    /// PID with conditional-integration anti-windup, the rate low-passed.
-    Pid = "pid" => pid::Pid,
-}
-
-impl Law {
-    /// Parses a name of [`Law::NAMES`] (ASCII case-insensitive).
-    pub fn parse(s: &str) -> Option<Law> {
-        Law::ALL
-            .iter()
-            .copied()
-            .find(|l| l.name().eq_ignore_ascii_case(s))
-    }
-
-    /// The name that [`Law::parse`] accepts.
-    pub fn name(self) -> &'static str {
-        Law::NAMES[self as usize]
-    }
-
-    /// The code the protocol carries (the LAW parameter).
-    pub fn code(self) -> u8 {
-        self as u8
-    }
-
-    /// The law of a code.
-    pub fn from_code(code: u8) -> Option<Law> {
-        Law::ALL.get(usize::from(code)).copied()
-    }
-}
+crate::config::for_each_law!(law_dispatch);
 
 /// What the two-joint law is given each tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
