@@ -288,8 +288,18 @@ fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
     } else {
         "the actuators' masters are SocketCAN programs: give --transport can:IF[,IF...]"
     };
+    let (why, doc) = if profile.name == crate::bus::dbc::profile::PROFILE.name {
+        let why = if opts.spawn_controllers {
+            "`hil run` starts this project's leg controllers, which speak the hil profile; your own controller speaks your DBC to `hil plant --dbc FILE --map FILE`"
+        } else {
+            "a DBC's controller is a SocketCAN program: give --transport can:IF"
+        };
+        (why, "docs/DBC.md")
+    } else {
+        (why, "docs/ACTUATORS.md")
+    };
     Err(HilError::BadInput(format!(
-        "bus.profile = \"{}\" over --transport {}: {why} (docs/ACTUATORS.md)",
+        "bus.profile = \"{}\" over --transport {}: {why} ({doc})",
         profile.name,
         cfg.run.transport.name()
     )))

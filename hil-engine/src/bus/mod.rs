@@ -9,6 +9,7 @@
 //! [`hexapod`] (`hil`), this project's protocol (`protocol/`), is the
 //! first; [`mit`] makes every joint an MIT-mode actuator.
 
+pub mod dbc;
 pub mod hexapod;
 pub mod mit;
 pub mod sensor;
@@ -143,7 +144,7 @@ pub trait BusProfile {
 }
 
 /// The profiles' own settings (`[bus]`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
     /// The MIT actuators' ranges (`bus.mit_*_max`).
     pub mit_ranges: protocol::mit::Ranges,
@@ -158,6 +159,8 @@ pub struct Settings {
     pub mit_damp_kd: f32,
     /// Each joint's CAN identifier (`bus.mit_ids`; none: leg n's hip 2n - 1, knee 2n).
     pub mit_ids: traffic::NodeIds,
+    /// The DBC and its map of `bus.profile = "dbc"` (`bus.dbc`, `bus.dbc_map`).
+    pub dbc: Option<std::sync::Arc<dbc::DbcBus>>,
 }
 
 impl Default for Settings {
@@ -169,6 +172,7 @@ impl Default for Settings {
             mit_on_timeout: mit::OnTimeout::Zero,
             mit_damp_kd: 20.0,
             mit_ids: traffic::NodeIds::NONE,
+            dbc: None,
         }
     }
 }
@@ -191,7 +195,7 @@ impl std::fmt::Debug for Profile {
 }
 
 /// The profiles `bus.profile` may name (the first is the default).
-pub const PROFILES: [Profile; 2] = [hexapod::PROFILE, mit::PROFILE];
+pub const PROFILES: [Profile; 3] = [hexapod::PROFILE, mit::PROFILE, dbc::profile::PROFILE];
 
 /// Their names, in [`PROFILES`]' order.
 pub const NAMES: [&str; PROFILES.len()] = {

@@ -304,7 +304,7 @@ pub const KEYS: &[Key] = &[
     // [bus]: what the plant's end speaks (hil-engine/src/bus/, docs/ACTUATORS.md);
     // the MIT ranges' defaults are bus::mit::RANGES.
     key("bus", "profile", Kind::Word(&crate::bus::NAMES), T("hil"), "",
-        "what the plant's node speaks on the bus: hil (this project's protocol, the leg firmware's) or mit (every joint an MIT-mode actuator)"),
+        "what the plant's node speaks on the bus: hil (this project's protocol, the leg firmware's), mit (every joint an MIT-mode actuator) or dbc (the messages of your DBC, bus.dbc, as bus.dbc_map binds them)"),
     key("bus", "mit_p_max_rad", open(0.0, 1e3), N(MIT.p_max as f64), "rad", "mit: P_MAX, positions on the wire in [-P_MAX, P_MAX]"),
     key("bus", "mit_v_max_rad_s", open(0.0, 1e4), N(MIT.v_max as f64), "rad/s", "mit: V_MAX, speeds in [-V_MAX, V_MAX]"),
     key("bus", "mit_t_max_nm", open(0.0, 1e5), N(MIT.t_max as f64), "N m", "mit: T_MAX, torques in [-T_MAX, T_MAX], and the actuator's limit (default: joint.torque_max_nm of Table I)"),
@@ -313,6 +313,10 @@ pub const KEYS: &[Key] = &[
     key("bus", "mit_master_id", int(0, 0x7FF), I(0), "", "mit: the CAN identifier the actuators reply on (the drives' CAN_MASTER)"),
     key("bus", "mit_ids", Kind::Text("a comma-separated list of one identifier per joint, 1..255, e.g. \"11,12,21,22,...\""), T(""), "",
         "mit: each joint's CAN identifier, leg 1's hip, leg 1's knee, leg 2's hip, ... (empty: leg n's hip 2n - 1, its knee 2n)"),
+    key("bus", "dbc", Kind::Text("a path to a DBC file"), T(""), "",
+        "dbc: the DBC whose messages the plant speaks (docs/DBC.md; --dbc FILE)"),
+    key("bus", "dbc_map", Kind::Text("a path to a map (TOML)"), T(""), "",
+        "dbc: which signals of bus.dbc carry the plant's values and the torque commands (docs/DBC.md; --map FILE)"),
     key("bus", "mit_timeout_s", num(0.0, 3600.0), N(0.0), "s",
         "mit: an actuator in motor mode that hears no command for this long applies bus.mit_on_timeout, reported as a fault (0: never, as the mini cheetah firmware's CAN timeout of 0)"),
     key("bus", "mit_on_timeout", Kind::Word(&crate::bus::mit::OnTimeout::NAMES), T("zero"), "",

@@ -196,7 +196,7 @@ impl Default for QemuSettings {
 }
 
 /// What the plant's end of the bus speaks (`[bus]`).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct BusSettings {
     /// The profile (`bus.profile`, default hil).
     pub profile: &'static crate::bus::Profile,
@@ -280,8 +280,11 @@ fn bus_settings(doc: &Table, legs: usize) -> Result<BusSettings, ConfigError> {
         .unwrap_or(crate::bus::mit::OnTimeout::Zero);
     let mit_damp_kd = b.number("mit_damp_kd")? as f32;
     let ids_text = b.text("mit_ids")?;
+    let dbc_path = b.text("dbc")?;
+    let map_path = b.text("dbc_map")?;
     b.finish()?;
     let mit_ids = mit_ids(&ids_text, legs, mit_master_id)?;
+    let dbc = dbc_bus(profile, &dbc_path, &map_path, legs)?;
     Ok(BusSettings {
         profile,
         cycle_hz,
@@ -293,8 +296,78 @@ fn bus_settings(doc: &Table, legs: usize) -> Result<BusSettings, ConfigError> {
             mit_on_timeout,
             mit_damp_kd,
             mit_ids,
+            dbc,
         },
     })
+}
+
+/// A DBC's frames must keep their bus under the load limit at the cycle.
+fn dbc_load(bus: &BusSettings, cycle_hz: f64) -> Result<(), ConfigError> {
+    let Some(d) = &bus.settings.dbc else {
+        return Ok(());
+    };
+    let load = d.load(cycle_hz, bus.bitrate_bps);
+    if load > protocol::budget::LOAD_LIMIT {
+        return Err(ConfigError::conflict(
+            "bus.cycle_hz",
+            format!(
+                "the DBC's {} frames per cycle, {} bits in the worst case, at {cycle_hz} Hz load the bus to {:.1} % of bus.bitrate_bps = {} bit/s, above the {:.0} % limit (a longer GenMsgCycleTime, or fewer or shorter messages)",
+                d.frames_per_cycle(),
+                d.bits_per_cycle(),
+                100.0 * load,
+                bus.bitrate_bps,
+                100.0 * protocol::budget::LOAD_LIMIT
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `bus.dbc` and `bus.dbc_map` read and checked against each other and
+/// the run's `legs` (docs/DBC.md); None unless `bus.profile = "dbc"`.
+fn dbc_bus(
+    profile: &crate::bus::Profile,
+    dbc: &str,
+    map: &str,
+    legs: usize,
+) -> Result<Option<std::sync::Arc<crate::bus::dbc::DbcBus>>, ConfigError> {
+    use crate::bus::dbc::{Database, DbcBus, Map};
+    let is_dbc = profile.name == crate::bus::dbc::profile::PROFILE.name;
+    if !is_dbc {
+        if let Some((key, v)) = [("bus.dbc", dbc), ("bus.dbc_map", map)]
+            .into_iter()
+            .find(|(_, v)| !v.is_empty())
+        {
+            return Err(ConfigError::conflict(
+                key,
+                format!(
+                    "{v:?} is read with bus.profile = \"dbc\" only (this run's is {:?})",
+                    profile.name
+                ),
+            ));
+        }
+        return Ok(None);
+    }
+    for (key, v) in [("bus.dbc", dbc), ("bus.dbc_map", map)] {
+        if v.is_empty() {
+            return Err(ConfigError::value(key, "\"\"", "a file: bus.profile = \"dbc\" needs bus.dbc and bus.dbc_map (--dbc FILE --map FILE)"));
+        }
+    }
+    let file = |path: &str, reason: String| ConfigError::File {
+        path: std::path::PathBuf::from(path),
+        reason,
+    };
+    let text = std::fs::read_to_string(dbc).map_err(|e| file(dbc, e.to_string()))?;
+    let db = Database::parse(&text).map_err(|e| file(dbc, e.to_string()))?;
+    let text = std::fs::read_to_string(map).map_err(|e| file(map, e.to_string()))?;
+    let m = Map::parse(&text, &db).map_err(|e| file(map, e.to_string()))?;
+    if m.legs != legs {
+        return Err(file(
+            map,
+            format!("{} [[leg]] tables for a run of {legs} legs", m.legs),
+        ));
+    }
+    Ok(Some(std::sync::Arc::new(DbcBus { db, map: m })))
 }
 
 /// The master's cycle [Hz], the run's tick: the hil profile's is the
@@ -312,7 +385,17 @@ fn master_cycle(
     use crate::transport::layout::BusPlan;
     let n = legs.len() as u8;
     let control = f64::from(legs[0].control_rate_hz);
-    let given = bus.cycle_hz;
+    let mut given = bus.cycle_hz;
+    // A DBC's GenMsgCycleTime is the cycle, unless bus.cycle_hz gives it.
+    if let Some(hz) = bus.settings.dbc.as_ref().and_then(|d| d.map.cycle_hz) {
+        if given != 0.0 && given != hz {
+            return Err(ConfigError::conflict(
+                "bus.cycle_hz",
+                format!("{given} Hz, while the DBC's mapped messages cycle at {hz} Hz (GenMsgCycleTime)"),
+            ));
+        }
+        given = hz;
+    }
     let plan = match transport {
         TransportKind::Can(ifaces) => BusPlan::new(ifaces, n)
             .map_err(|m| ConfigError::conflict("run.transport", m))?
@@ -597,6 +680,7 @@ pub fn build(mut doc: Table) -> Result<RunConfig, ConfigError> {
     let run = run_settings(&doc)?;
     let bus = bus_settings(&doc, legs.len())?;
     let cycle = master_cycle(&bus, &run.transport, &model, &legs)?;
+    dbc_load(&bus, cycle)?;
     for c in &mut legs {
         // The tick is the master's cycle.
         c.control_rate_hz = cycle as f32;

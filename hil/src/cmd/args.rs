@@ -48,6 +48,12 @@ pub struct ConfigArgs {
     pub transport: Option<String>,
     #[arg(long, value_name = "PROFILE", help = key_help("bus", "profile"))]
     pub profile: Option<String>,
+    /// Speak this DBC's messages (bus.dbc; sets bus.profile = "dbc"; with --map; docs/DBC.md).
+    #[arg(long, value_name = "FILE")]
+    pub dbc: Option<PathBuf>,
+    /// Which of the DBC's signals carry what (bus.dbc_map; docs/DBC.md).
+    #[arg(long, value_name = "FILE")]
+    pub map: Option<PathBuf>,
 }
 
 /// Flags of `hil run` and `hil plant`.
@@ -137,6 +143,15 @@ impl ConfigArgs {
                 "--transport",
             )?;
         }
+        if let Some(d) = &self.dbc {
+            let d = d.display().to_string();
+            set(&mut doc, "bus", "dbc", &format!("{d:?}"), "--dbc")?;
+            set(&mut doc, "bus", "profile", "\"dbc\"", "--dbc")?;
+        }
+        if let Some(m) = &self.map {
+            let m = m.display().to_string();
+            set(&mut doc, "bus", "dbc_map", &format!("{m:?}"), "--map")?;
+        }
         if let Some(p) = &self.profile {
             set(&mut doc, "bus", "profile", &format!("{p:?}"), "--profile")?;
         }
@@ -148,6 +163,8 @@ impl ConfigArgs {
         let given = [
             (self.transport.is_some(), "--transport", "run.transport"),
             (self.profile.is_some(), "--profile", "bus.profile"),
+            (self.dbc.is_some(), "--dbc", "bus.dbc"),
+            (self.map.is_some(), "--map", "bus.dbc_map"),
         ];
         let doc = self.document().map_err(|e| name_flag(e, &given))?;
         config::build(doc).map_err(|e| name_flag(e, &given))
@@ -210,6 +227,8 @@ impl RunArgs {
         let mut given: Vec<(bool, &str, &str)> =
             given.iter().map(|(g, f, k)| (*g, *f, k.as_str())).collect();
         given.push((self.common.profile.is_some(), "--profile", "bus.profile"));
+        given.push((self.common.dbc.is_some(), "--dbc", "bus.dbc"));
+        given.push((self.common.map.is_some(), "--map", "bus.dbc_map"));
         let mut doc = self.common.document().map_err(|e| name_flag(e, &given))?;
         for f in &self.fault {
             Override::parse(&format!("faults.{f}"), "--fault")

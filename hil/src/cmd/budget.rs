@@ -12,6 +12,20 @@ use hil_engine::HilError;
 pub fn run(args: &ConfigArgs) -> Result<(), HilError> {
     let cfg = args.build()?;
     let n = cfg.legs.len() as u8;
+    if let Some(d) = &cfg.bus.settings.dbc {
+        let hz = cfg.control_rate_hz();
+        crate::say!(
+            "dbc: {} frames per cycle ({} sent by the plant, {} commands), {} bits in the worst case; at {hz} Hz on one bus of {} bit/s: {:.1} % load (limit {:.0} %)",
+            d.frames_per_cycle(),
+            d.map.sends.len(),
+            d.map.receives.len(),
+            d.bits_per_cycle(),
+            cfg.bus.bitrate_bps,
+            100.0 * d.load(hz, cfg.bus.bitrate_bps),
+            100.0 * protocol::budget::LOAD_LIMIT
+        );
+        return Ok(());
+    }
     if cfg.bus.profile.name != hil_engine::bus::PROFILES[0].name {
         return actuators(&cfg);
     }

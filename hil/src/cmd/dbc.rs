@@ -30,6 +30,11 @@ pub fn run(a: &Args) -> Result<(), HilError> {
     }
     // With neither --config nor --set: the default configuration, 1 N.
     let cfg = a.common.build()?;
+    if cfg.bus.profile.name == hil_engine::bus::dbc::profile::PROFILE.name {
+        return Err(HilError::BadInput(
+            "bus.profile = \"dbc\": the plant speaks your own DBC, bus.dbc; `hil dbc` writes this project's (docs/DBC.md)".into(),
+        ));
+    }
     if cfg.bus.profile.name == "mit" {
         let s = &cfg.bus.settings;
         say!("{}", hil_engine::dbc::mit_text(2 * a.legs, s).trim_end());

@@ -99,6 +99,14 @@ fn tell_log_size(cfg: &hil_engine::config::RunConfig, quiet: bool) {
 fn tell(e: Event, by_hand: bool, profile: &str, lockstep: bool) {
     let actuators = profile != hil_engine::bus::PROFILES[0].name;
     match e {
+        Event::WaitingForControllers { peer, legs } if profile == "dbc" => eprintln!(
+            "hil plant: serving the DBC's messages for {legs} legs on {peer}; {}",
+            if lockstep {
+                "the run starts at the controller's first frame (no time limit unless --connect-timeout; Ctrl-C stops)"
+            } else {
+                "in real time the run starts now: a cycle without its commands counts them missing"
+            }
+        ),
         Event::WaitingForControllers { peer, legs } if actuators => eprintln!(
             "hil plant: serving {} {profile} actuators on {peer}; {}",
             2 * legs,
