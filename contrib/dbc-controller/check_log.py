@@ -2,8 +2,9 @@
 
 usage: check_log.py DBC BUS_LOG
 Exits 1 naming the first frame the DBC does not decode (an identifier it
-lacks, a length other than its message's, a value out of a signal's
-[min|max]); else prints the frames decoded per message.
+lacks, or has as the other kind, standard or extended; a length other than
+its message's; a value out of a signal's [min|max]); else prints the
+frames decoded per message.
 """
 import collections
 import sys
@@ -19,6 +20,10 @@ with open(sys.argv[2]) as log:
         data = bytes.fromhex(data)
         try:
             m = db.get_message_by_frame_id(int(ident, 16))
+            # candump writes an extended identifier in 8 digits, a standard one in 3.
+            if m.is_extended_frame != (len(ident) == 8):
+                kind = "extended" if m.is_extended_frame else "standard"
+                raise ValueError(f"the DBC's {m.name} has a {kind} identifier")
             if len(data) != m.length:
                 raise ValueError(f"{len(data)} bytes, the DBC's {m.name} has {m.length}")
             values = m.decode(data, decode_choices=False)

@@ -44,8 +44,13 @@ def main():
 
     dbc = os.path.join(HERE, "robot.dbc")
     db = cantools.database.load_file(dbc, strict=True)
-    state = {db.get_message_by_name(f"LEG{n}_STATE").frame_id: n - 1 for n in range(1, LEGS + 1)}
-    tick_id = db.get_message_by_name("SIM_TICK").frame_id
+    # A frame is known by its identifier and whether it is extended (the
+    # tick's and the torques' are, the states' are not).
+    def key(m):
+        return (m.frame_id, m.is_extended_frame)
+
+    state = {key(db.get_message_by_name(f"LEG{n}_STATE")): n - 1 for n in range(1, LEGS + 1)}
+    tick_msg = db.get_message_by_name("SIM_TICK")
     torque = [db.get_message_by_name(f"LEG{n}_TORQUE") for n in range(1, LEGS + 1)]
     tau_lo = torque[0].get_signal_by_name("HIP_TAU").minimum
     tau_hi = torque[0].get_signal_by_name("HIP_TAU").maximum
@@ -74,10 +79,11 @@ def main():
                 msg = bus.recv(timeout=60)
                 if msg is None:
                     sys.exit(f"walk.py: cycle {k}: the plant fell silent")
-                if msg.arbitration_id == tick_id:
-                    tick = db.decode_message(tick_id, msg.data)["TICK"]
-                elif msg.arbitration_id in state:
-                    leg = state[msg.arbitration_id]
+                got = (msg.arbitration_id, msg.is_extended_id)
+                if got == key(tick_msg):
+                    tick = tick_msg.decode(msg.data)["TICK"]
+                elif got in state:
+                    leg = state[got]
                     v = db.decode_message(msg.arbitration_id, msg.data)
                     angle[leg] = [v["HIP_ANG"], v["KNEE_ANG"]]
                     rate[leg] = [v["HIP_RATE"], v["KNEE_RATE"]]
@@ -92,7 +98,8 @@ def main():
                     u = a.kp * (ref - angle[leg][j]) + a.kd * (ref_dot - rate[leg][j])
                     tau.append(min(max(u, tau_lo), tau_hi))
                 data = m.encode({"HIP_TAU": tau[0], "KNEE_TAU": tau[1]})
-                bus.send(can.Message(arbitration_id=m.frame_id, data=data, is_extended_id=False))
+                bus.send(can.Message(arbitration_id=m.frame_id, data=data,
+                                     is_extended_id=m.is_extended_frame))
             k += 1
     except BaseException:
         # A controller that fails leaves no plant waiting for it.

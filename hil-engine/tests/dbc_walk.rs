@@ -55,11 +55,7 @@ impl Master {
         let db = &self.bus.db;
         let mut tick = None;
         for f in frames {
-            let Some(i) = db
-                .messages
-                .iter()
-                .position(|m| m.id == u32::from(f.raw_id()))
-            else {
+            let Some(i) = db.messages.iter().position(|m| m.is(f)) else {
                 self.strangers += 1;
                 continue;
             };
@@ -96,7 +92,7 @@ impl Master {
                     m.signals[b.sig].encode(tau[2 * l + j], &mut data);
                 }
             }
-            self.queue.push(CanFrame::new(m.id as u16, &data).unwrap());
+            self.queue.push(m.frame(&data).unwrap());
         }
     }
 }
@@ -200,4 +196,10 @@ fn the_robot_walks_on_the_teams_dbc_in_lockstep() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(said.starts_with("12000 frames decoded"), "{said}");
+    // The tick and the torques are extended frames, the states standard.
+    let log = std::fs::read_to_string(opts.out.join("bus.log")).unwrap();
+    let lines = |id: &str| log.lines().filter(|l| l.contains(id)).count();
+    assert_eq!(lines(" 00FF0080#"), 750);
+    assert_eq!(lines(" 0CFF0201#"), 750);
+    assert_eq!(lines(" 310#"), 750);
 }

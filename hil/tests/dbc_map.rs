@@ -74,6 +74,19 @@ fn a_good_map_passes_to_the_bus() {
 }
 
 #[test]
+fn a_standard_and_an_extended_identifier_of_one_number_are_two() {
+    // LEG2_TORQUE on the extended 0x310 (bit 31 set: 2147484432), LEG1_STATE
+    // keeps the standard 0x310.
+    let edits = [
+        ("BO_ 2365522434 LEG2_TORQUE", "BO_ 2147484432 LEG2_TORQUE"),
+        ("BO_ 2365522434 4;", "BO_ 2147484432 4;"),
+    ];
+    let (code, err) = plant("std-and-ext", &edits, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("hil-no-such-if0"), "{err}");
+}
+
+#[test]
 fn a_signal_the_dbc_lacks() {
     refused(
         "lacks",
@@ -108,17 +121,31 @@ fn two_joints_on_one_signal() {
 
 #[test]
 fn an_identifier_used_twice() {
-    // LEG2_TORQUE moved onto LEG1_TORQUE's identifier, 0x201 = 513.
+    // LEG2_TORQUE moved onto LEG1_TORQUE's extended identifier 0x0CFF0201
+    // (the DBC writes it with bit 31: 2365522433).
     refused(
         "same-id",
         &[
-            ("BO_ 514 LEG2_TORQUE", "BO_ 513 LEG2_TORQUE"),
-            ("BO_ 514 4;", "BO_ 513 4;"),
+            ("BO_ 2365522434 LEG2_TORQUE", "BO_ 2365522433 LEG2_TORQUE"),
+            ("BO_ 2365522434 4;", "BO_ 2365522433 4;"),
         ],
         &[],
         &[
-            "identifier 0x201 is used twice: messages LEG1_TORQUE (line",
+            "extended identifier 0xcff0201 is used twice: messages LEG1_TORQUE (line",
             "and LEG2_TORQUE (line",
+        ],
+    );
+    // A standard identifier of LEG1_STATE's, 0x310 = 784, on FEET_12.
+    refused(
+        "same-std-id",
+        &[
+            ("BO_ 928 FEET_12", "BO_ 784 FEET_12"),
+            ("BO_ 928 4;", "BO_ 784 4;"),
+        ],
+        &[],
+        &[
+            "identifier 0x310 is used twice: messages LEG1_STATE (line",
+            "and FEET_12 (line",
         ],
     );
 }
@@ -182,8 +209,8 @@ fn a_cycle_that_overloads_the_bus_is_refused_and_hil_budget_says_the_load() {
     };
     let (code, said) = hil(&["budget"]);
     assert_eq!(code, 0, "{said}");
-    assert!(said.contains("16 frames per cycle (10 sent by the plant, 6 commands), 1860 bits in the worst case; at 250 Hz on one bus of 1000000 bit/s: 46.5 % load"), "{said}");
-    // At 500 kbit/s the 4 ms cycle's frames need 93 % of the bus.
+    assert!(said.contains("16 frames per cycle (10 sent by the plant, 6 commands), 2035 bits in the worst case; at 250 Hz on one bus of 1000000 bit/s: 50.9 % load"), "{said}");
+    // At 500 kbit/s the 4 ms cycle's frames need 102 % of the bus.
     let (code, said) = hil(&[
         "plant",
         "--transport",
@@ -192,7 +219,7 @@ fn a_cycle_that_overloads_the_bus_is_refused_and_hil_budget_says_the_load() {
         "bus.bitrate_bps=500000",
     ]);
     assert_eq!(code, 2, "{said}");
-    assert!(said.contains("bus.cycle_hz: the DBC's 16 frames per cycle, 1860 bits in the worst case, at 250 Hz load the bus to 93.0 %"), "{said}");
+    assert!(said.contains("bus.cycle_hz: the DBC's 16 frames per cycle, 2035 bits in the worst case, at 250 Hz load the bus to 101.8 %"), "{said}");
     // bus.cycle_hz against the DBC's GenMsgCycleTime.
     let (code, said) = hil(&[
         "plant",

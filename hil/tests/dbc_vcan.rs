@@ -69,4 +69,11 @@ fn a_cantools_controller_walks_the_robot_on_its_own_dbc_over_virtual_can() {
     );
     eprintln!("{said}");
     assert!(said.starts_with("12000 frames decoded"), "{said}");
+    // Over SocketCAN both ways in 29 bits: the plant's tick and the
+    // controller's torques are extended frames, the states standard.
+    let log = std::fs::read_to_string(out.join("bus.log")).unwrap();
+    let lines = |id: &str| log.lines().filter(|l| l.contains(id)).count();
+    assert_eq!(lines(" 00FF0080#"), 750);
+    assert_eq!(lines(" 0CFF0206#"), 750);
+    assert_eq!(lines(" 360#"), 750);
 }

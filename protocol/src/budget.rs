@@ -38,6 +38,23 @@ pub const fn frame_bits_worst(dlc: u8) -> u32 {
     s + STUFFED_HEADER_BITS + TRAILER_BITS + (STUFFED_HEADER_BITS + s - 1) / 4
 }
 
+/// Bits of an extended frame from SOF to the end of the CRC, without data:
+/// SOF 1, base identifier 11, SRR 1, IDE 1, extension 18, RTR 1, r1 1, r0 1,
+/// DLC 4, CRC 15.
+pub const EXT_STUFFED_HEADER_BITS: u32 = 54;
+
+/// Worst-case length of an extended data frame with `dlc` bytes (Davis et
+/// al., eq. 1 with g = 54), interframe space included.
+pub const fn frame_bits_worst_ext(dlc: u8) -> u32 {
+    let s = 8 * dlc as u32;
+    s + EXT_STUFFED_HEADER_BITS + TRAILER_BITS + (EXT_STUFFED_HEADER_BITS + s - 1) / 4
+}
+
+/// An extended frame's length without any stuff bit.
+pub const fn frame_bits_unstuffed_ext(dlc: u8) -> u32 {
+    8 * dlc as u32 + EXT_STUFFED_HEADER_BITS + TRAILER_BITS
+}
+
 /// Length without any stuff bit (the best case).
 pub const fn frame_bits_unstuffed(dlc: u8) -> u32 {
     8 * dlc as u32 + STUFFED_HEADER_BITS + TRAILER_BITS
@@ -106,6 +123,47 @@ pub fn frame_bits(id: u16, data: &[u8]) -> u32 {
     19 + 8 * data.len() as u32 + 15 + st.stuffed + TRAILER_BITS
 }
 
+/// The exact length on the wire of an extended (CAN 2.0B) data frame with
+/// the 29-bit identifier `id` and payload `data` (at most 8 bytes), in bit
+/// times, counted as [`frame_bits`] counts a standard one; between
+/// [`frame_bits_unstuffed_ext`] and [`frame_bits_worst_ext`].
+pub fn frame_bits_extended(id: u32, data: &[u8]) -> u32 {
+    let data = &data[..data.len().min(8)];
+    // After SOF: the identifier's 11 base bits, SRR and IDE (recessive),
+    // its 18 extension bits, RTR, r1 and r0 (dominant), the DLC: 38 bits,
+    // the first 6 one by one, then four whole bytes.
+    let id = u64::from(id & 0x1FFF_FFFF);
+    let header = ((id >> 18) << 27) | (0b11 << 25) | ((id & 0x3FFFF) << 7) | data.len() as u64;
+    let mut st = Stuffing {
+        state: 0,
+        stuffed: 0,
+    };
+    let top = (header >> 32) as u32;
+    st.bits(top, 6);
+    let mut crc = crc15_bits(0, top, 6);
+    for b in (header as u32)
+        .to_be_bytes()
+        .into_iter()
+        .chain(data.iter().copied())
+    {
+        st.chunk(&STUFF_TABLE, usize::from(b));
+        crc = crc15_byte(crc, b);
+    }
+    st.chunk(&STUFF_TABLE_7, usize::from(crc >> 8));
+    st.chunk(&STUFF_TABLE, usize::from(crc & 0xff));
+    39 + 8 * data.len() as u32 + 15 + st.stuffed + TRAILER_BITS
+}
+
+/// The exact length of `frame` on the wire ([`frame_bits`] or
+/// [`frame_bits_extended`]).
+pub fn frame_bits_of(frame: &crate::CanFrame) -> u32 {
+    if frame.is_extended() {
+        frame_bits_extended(frame.id_bits(), frame.payload())
+    } else {
+        frame_bits(frame.raw_id(), frame.payload())
+    }
+}
+
 /// The stuffing of the bits sent so far: the state of [`stuff_step`] and
 /// the stuff bits inserted.
 struct Stuffing {
@@ -114,6 +172,15 @@ struct Stuffing {
 }
 
 impl Stuffing {
+    /// The low `width` bits of `v`, most significant first, one by one.
+    fn bits(&mut self, v: u32, width: u32) {
+        for i in (0..width).rev() {
+            let (next, c) = stuff_step(self.state, (v >> i) & 1 == 1);
+            self.state = next;
+            self.stuffed += c;
+        }
+    }
+
     /// The bits of `v` (`N` = 2^width values) through a [`stuff_table`].
     fn chunk<const N: usize>(&mut self, table: &[[u8; N]; 8], v: usize) {
         let e = table[usize::from(self.state & 7)][v & (N - 1)];
@@ -414,6 +481,11 @@ mod tests {
 
     /// The bits of a real standard data frame, stuffed, plus the unstuffed trailer.
     fn simulated_bits(id: u16, data: &[u8]) -> u32 {
+        simulated(None, u32::from(id), data)
+    }
+
+    /// The same of an extended frame (`Some` extension bits) or a standard one.
+    fn simulated(ext: Option<u32>, base: u32, data: &[u8]) -> u32 {
         let mut bits: Vec<bool> = Vec::new();
         let push = |v: u32, n: u32, bits: &mut Vec<bool>| {
             for i in (0..n).rev() {
@@ -421,8 +493,14 @@ mod tests {
             }
         };
         push(0, 1, &mut bits); // SOF (dominant)
-        push(u32::from(id), 11, &mut bits);
-        push(0, 3, &mut bits); // RTR, IDE, r0
+        push(base, 11, &mut bits);
+        if let Some(ext) = ext {
+            push(0b11, 2, &mut bits); // SRR, IDE (recessive)
+            push(ext, 18, &mut bits);
+            push(0, 3, &mut bits); // RTR, r1, r0
+        } else {
+            push(0, 3, &mut bits); // RTR, IDE, r0
+        }
         push(data.len() as u32, 4, &mut bits);
         for b in data {
             push(u32::from(*b), 8, &mut bits);
@@ -479,6 +557,26 @@ mod tests {
         fn the_exact_length_is_the_real_frames(id in 0u16..0x800, data in proptest::collection::vec(any::<u8>(), 0..=8)) {
             prop_assert_eq!(frame_bits(id, &data), simulated_bits(id, &data));
         }
+
+        #[test]
+        fn an_extended_frames_exact_length_is_the_real_frames(id in 0u32..0x2000_0000, data in proptest::collection::vec(any::<u8>(), 0..=8)) {
+            let n = simulated(Some(id & 0x3FFFF), id >> 18, &data);
+            prop_assert_eq!(frame_bits_extended(id, &data), n);
+            let s = data.len() as u8;
+            prop_assert!(n >= frame_bits_unstuffed_ext(s) && n <= frame_bits_worst_ext(s));
+            let f = crate::CanFrame::new_extended(id, &data).unwrap();
+            prop_assert_eq!(frame_bits_of(&f), n);
+        }
+    }
+
+    #[test]
+    fn extended_frames_are_twenty_bits_longer_before_stuffing() {
+        for s in 0..=8u8 {
+            assert_eq!(frame_bits_unstuffed_ext(s), frame_bits_unstuffed(s) + 20);
+            assert_eq!(frame_bits_worst_ext(s), frame_bits_worst(s) + 25);
+        }
+        // All zero but SRR and IDE, which break the run: 150 of the bound's 160.
+        assert_eq!(frame_bits_extended(0, &[0; 8]), 150);
     }
 
     #[test]

@@ -73,8 +73,9 @@ pub enum Error {
     },
     /// A code is not in its field's table (state, fault, parameter index, ...).
     BadCode(Field),
-    /// Extended (29-bit) identifiers and remote frames are not part of this protocol.
-    NotStandardData,
+    /// An identifier beyond 11 bits (29 for an extended frame), more than 8
+    /// data bytes, or a remote frame: not a data frame this bus carries.
+    NotDataFrame,
     /// A ConfigCommit or ConfigAck of another protocol version (its first
     /// byte); its other bytes are not read, their layout may differ.
     Version {
@@ -109,7 +110,7 @@ impl fmt::Display for Error {
                 Ok(())
             }
             Error::BadCode(field) => write!(f, "{field:?}: code not in table"),
-            Error::NotStandardData => f.write_str("not a standard data frame"),
+            Error::NotDataFrame => f.write_str("not a CAN data frame of at most 8 bytes"),
             Error::Version { got } => {
                 write!(f, "protocol version {got}, not the one this end speaks")
             }

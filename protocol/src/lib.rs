@@ -1,8 +1,9 @@
 //! CAN protocol between the plant (node 0) and the leg controllers (node i = leg i).
 //!
-//! `no_std`, no heap, no `unsafe`. Classic CAN 2.0A frames ([`CanFrame`], 11-bit
-//! identifier, <= 8 data bytes, implementing [`embedded_can::Frame`]) are the unit
-//! every transport carries. Identifier = `base(function) + node` ([`id`]), a
+//! `no_std`, no heap, no `unsafe`. Classic CAN frames ([`CanFrame`], <= 8 data
+//! bytes, implementing [`embedded_can::Frame`]) are the unit every transport
+//! carries: this protocol's are 2.0A (11-bit identifier); a user's DBC may
+//! also use 2.0B (29-bit), which the frame and every transport carry too. Identifier = `base(function) + node` ([`id`]), a
 //! plan safe on a bus shared with CANopen (CiA 301) devices: the tick is CiA
 //! 301's SYNC, the legs' liveness its heartbeat, everything else sits in
 //! identifier ranges CiA 301 reserves (the table, with what a CANopen node

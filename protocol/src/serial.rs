@@ -22,8 +22,9 @@ use crate::frame::CanFrame;
 
 /// Most frames in one batch.
 pub const MAX_FRAMES: usize = 64;
-/// Largest postcard encoding of a batch: tick varint 5, count varint 1, 11 per frame.
-pub const MAX_PAYLOAD: usize = 5 + 1 + MAX_FRAMES * 11;
+/// Largest postcard encoding of a batch: tick varint 5, count varint 1, 14
+/// per frame (identifier word varint 5: 2 for a standard frame; length 1; data 8).
+pub const MAX_PAYLOAD: usize = 5 + 1 + MAX_FRAMES * 14;
 /// CRC length.
 pub const CRC_LEN: usize = 4;
 /// Length-prefix length.
@@ -248,6 +249,21 @@ mod tests {
         let mut v = Vec::new();
         d.push_slice(bytes, |r| v.push(r));
         v
+    }
+
+    #[test]
+    fn the_largest_batch_of_extended_frames_fits() {
+        let mut b = Batch {
+            tick: u32::MAX,
+            frames: heapless::Vec::new(),
+        };
+        for i in 0..MAX_FRAMES {
+            let f = CanFrame::new_extended(crate::frame::MAX_EXTENDED_ID - i as u32, &[0xFF; 8]);
+            b.frames.push(f.unwrap()).unwrap();
+        }
+        let w = wire(&b);
+        assert!(w.len() <= MAX_WIRE);
+        assert_eq!(decode_all(&mut Decoder::new(), &w), [Ok(b)]);
     }
 
     #[test]

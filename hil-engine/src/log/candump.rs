@@ -1,6 +1,7 @@
 //! `bus.log` in candump `-l` format: `(SECONDS.MICROS) IFACE ID#DATA`.
 
 use crate::error::HilError;
+use protocol::frame::EXTENDED_FLAG;
 use std::collections::VecDeque;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -13,8 +14,9 @@ pub struct TapFrame {
     pub t_ns: u64,
     /// Index into the interface names.
     pub iface: u8,
-    /// The 11-bit identifier.
-    pub id: u16,
+    /// The identifier word (`protocol::CanFrame::id_word`: bit 31 marks an
+    /// extended identifier).
+    pub id: u32,
     /// Payload bytes used.
     pub len: u8,
     /// The payload.
@@ -36,14 +38,15 @@ struct Pending {
     /// When its last bit is on the bus [ns].
     t_ns: u64,
     iface: u8,
-    id: u16,
+    /// The identifier word.
+    id: u32,
     len: u8,
     data: [u8; 8],
 }
 
 impl Pending {
-    /// Frame `id` with `data` (its first 8 bytes), ending at `t_ns` on bus `iface`.
-    fn new(t_ns: u64, iface: u8, id: u16, data: &[u8]) -> Self {
+    /// Frame `id` (a word) with `data` (its first 8 bytes), ending at `t_ns` on bus `iface`.
+    fn new(t_ns: u64, iface: u8, id: u32, data: &[u8]) -> Self {
         let data = &data[..data.len().min(8)];
         let mut bytes = [0u8; 8];
         bytes[..data.len()].copy_from_slice(data);
@@ -61,7 +64,7 @@ impl Pending {
 /// and writes one line per frame, in the order their last bits crossed
 /// the buses. A frame queued at time `t` starts when its bus is free (at
 /// `t` or after the frames before it) and takes its exact length
-/// (`protocol::budget::frame_bits`: stuff bits counted, interframe space
+/// (`protocol::budget::frame_bits_of`: stuff bits counted, interframe space
 /// included) at the bus's bit rate ([`BITRATE_BPS`] by default); its line carries the time it was
 /// received, its end. Frames queued together are sent in arbitration order
 /// by the caller ([`CandumpWriter::queue`]).
@@ -85,9 +88,9 @@ pub struct CandumpWriter {
     pending: Vec<VecDeque<Pending>>,
     /// Frames queued and not yet written, on every bus.
     queued: usize,
-    /// Scratch for the caller's arbitration order (bus, id, frame index),
-    /// kept to spare an allocation per tick.
-    pub(crate) arbitration: Vec<(u16, u16, u16)>,
+    /// Scratch for the caller's arbitration order (bus, arbitration key,
+    /// frame index), kept to spare an allocation per tick.
+    pub(crate) arbitration: Vec<(u16, u32, u16)>,
     /// The frames written since the last [`CandumpWriter::take_tap`], for
     /// run.mcap (`None`: not kept).
     tap: Option<Vec<TapFrame>>,
@@ -137,16 +140,16 @@ impl CandumpWriter {
         self.bitrate_bps = bitrate_bps.max(1);
     }
 
-    /// Queues a frame with an 11-bit id, sent at time `t` [s] on `iface`
-    /// (or when that bus is next free); written by [`CandumpWriter::release`].
-    pub fn queue(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) {
+    /// Queues a frame with the identifier word `id`
+    /// (`protocol::CanFrame::id_word`), sent at time `t` [s] on `iface` (or
+    /// when that bus is next free); written by [`CandumpWriter::release`].
+    pub fn queue(&mut self, t: f64, iface: &str, id: u32, data: &[u8]) {
         self.queue_on(t, iface, usize::MAX, id, data);
     }
 
     /// [`CandumpWriter::queue`], `bus`: the index `iface` likely has here
     /// (its bus's index in the layout, when every bus of it is logged).
-    pub(crate) fn queue_on(&mut self, t: f64, iface: &str, bus: usize, id: u16, data: &[u8]) {
-        debug_assert!(id <= 0x7ff, "an 11-bit id: {id:#x}");
+    pub(crate) fn queue_on(&mut self, t: f64, iface: &str, bus: usize, id: u32, data: &[u8]) {
         // Classic CAN: `CanFrame::payload` is at most 8 bytes by construction.
         debug_assert!(
             data.len() <= 8,
@@ -155,7 +158,10 @@ impl CandumpWriter {
         );
         let data = &data[..data.len().min(8)];
         let i = self.iface_index(iface, bus);
-        let bits = u64::from(protocol::budget::frame_bits(id, data));
+        let bits = u64::from(match id & EXTENDED_FLAG {
+            0 => protocol::budget::frame_bits(id as u16 & 0x7ff, data),
+            _ => protocol::budget::frame_bits_extended(id & !EXTENDED_FLAG, data),
+        });
         let start = self.free_ns[usize::from(i)].max(nanos(t));
         let end = start + bits * 1_000_000_000 / u64::from(self.bitrate_bps);
         self.free_ns[usize::from(i)] = end;
@@ -193,7 +199,7 @@ impl CandumpWriter {
     }
 
     /// Logs a frame at time `t` [s] on `iface` at once (its time as given).
-    pub fn frame(&mut self, t: f64, iface: &str, id: u16, data: &[u8]) -> Result<(), HilError> {
+    pub fn frame(&mut self, t: f64, iface: &str, id: u32, data: &[u8]) -> Result<(), HilError> {
         let i = self.iface_index(iface, usize::MAX);
         let p = Pending::new(nanos(t), i, id, data);
         self.write(&p)
@@ -222,13 +228,16 @@ impl CandumpWriter {
                 .extend_from_slice(self.ifaces[usize::from(p.iface)].as_bytes());
             self.line.push(b' ');
         }
-        // `ID#DATA\n`: 3 + 1 + 16 + 1 bytes at most.
-        let mut tail = [0u8; 21];
+        // `ID#DATA\n`: 8 + 1 + 16 + 1 bytes at most; candump writes an
+        // extended identifier in 8 digits, a standard one in 3.
+        let mut tail = [0u8; 26];
         let data = &p.data[..usize::from(p.len)];
-        put_hex(&mut tail[..3], u64::from(p.id));
-        tail[3] = b'#';
+        let digits = if p.id & EXTENDED_FLAG != 0 { 8 } else { 3 };
+        put_hex(&mut tail[..digits], u64::from(p.id & !EXTENDED_FLAG));
+        tail[digits] = b'#';
         for (i, &b) in data.iter().enumerate() {
-            put_hex(&mut tail[4 + 2 * i..6 + 2 * i], u64::from(b));
+            let at = digits + 1 + 2 * i;
+            put_hex(&mut tail[at..at + 2], u64::from(b));
         }
         if let Some(tap) = &mut self.tap {
             tap.push(TapFrame {
@@ -239,7 +248,7 @@ impl CandumpWriter {
                 data: p.data,
             });
         }
-        let end = 4 + 2 * data.len();
+        let end = digits + 1 + 2 * data.len();
         tail[end] = b'\n';
         self.frames += 1;
         let path = &self.path;
@@ -298,9 +307,9 @@ fn push_decimal(out: &mut Vec<u8>, mut v: u64, width: usize) {
     out.extend_from_slice(&buf[..width]);
 }
 
-/// Parses one candump `-l` line into (time, iface, id, data).
+/// Parses one candump `-l` line into (time, iface, identifier word, data).
 #[cfg(test)]
-pub fn parse_line(line: &str) -> Option<(f64, String, u16, Vec<u8>)> {
+pub fn parse_line(line: &str) -> Option<(f64, String, u32, Vec<u8>)> {
     let rest = line.trim().strip_prefix('(')?;
     let (ts, rest) = rest.split_once(") ")?;
     let (iface, frame) = rest.split_once(' ')?;
@@ -315,7 +324,16 @@ pub fn parse_line(line: &str) -> Option<(f64, String, u16, Vec<u8>)> {
     Some((
         ts.parse().ok()?,
         iface.to_string(),
-        u16::from_str_radix(id, 16).ok().filter(|&i| i < 0x800)?,
+        match id.len() {
+            3 => u32::from_str_radix(id, 16).ok().filter(|&i| i < 0x800)?,
+            8 => {
+                u32::from_str_radix(id, 16)
+                    .ok()
+                    .filter(|&i| i < 0x2000_0000)?
+                    | EXTENDED_FLAG
+            }
+            _ => return None,
+        },
         bytes,
     ))
 }
@@ -354,7 +372,7 @@ mod tests {
         assert_eq!(text, "(1.000500) can0 012#DEAD\n");
         // The cached prefix follows the time and the interface.
         let mut expected = text.clone();
-        let lines: [(f64, &str, u16, &[u8]); 5] = [
+        let lines: [(f64, &str, u32, &[u8]); 5] = [
             (1.0005, "can0", 0x7ff, &[]),
             (1.0005, "vcan1", 0x181, &[1, 2, 3, 4, 5, 6, 7, 8]),
             (2.5, "vcan1", 0x0, &[0xab]),
@@ -375,6 +393,20 @@ mod tests {
             (1.0005, "can0", 0x12, vec![0xde, 0xad])
         );
         assert!(parse_line("(1.0) can0 912#00").is_none());
+        // An extended identifier: 8 digits, as candump writes it.
+        let mut w = CandumpWriter::create(&p).unwrap();
+        w.frame(0.5, "vcan0", 0x18FF_0080 | EXTENDED_FLAG, &[1, 2])
+            .unwrap();
+        w.frame(0.5, "vcan0", 0x80 | EXTENDED_FLAG, &[]).unwrap();
+        w.flush().unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert_eq!(
+            text,
+            "(0.500000) vcan0 18FF0080#0102\n(0.500000) vcan0 00000080#\n"
+        );
+        let (_, _, id, d) = parse_line(text.lines().next().unwrap()).unwrap();
+        assert_eq!((id, d), (0x18FF_0080 | EXTENDED_FLAG, vec![1, 2]));
+        assert!(parse_line("(1.0) can0 20000000#00").is_none());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

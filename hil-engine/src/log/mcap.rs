@@ -290,8 +290,9 @@ impl Sink {
             for f in &frames[k..k + n] {
                 self.ref_buf.clear();
                 let b = &mut self.ref_buf;
-                varint_field(b, 1, u64::from(f.id));
-                varint_field(b, 2, 0); // 11-bit identifiers only
+                let extended = f.id & protocol::frame::EXTENDED_FLAG;
+                varint_field(b, 1, u64::from(f.id & !protocol::frame::EXTENDED_FLAG));
+                varint_field(b, 2, u64::from(extended != 0));
                 bytes_field(b, 3, &f.data[..usize::from(f.len).min(8)]);
                 varint_field(b, 4, u64::from(f.len));
                 let iface = ifaces.get(usize::from(f.iface)).map_or("", String::as_str);

@@ -110,10 +110,11 @@ mod sys {
     impl Port for CanLink {
         fn send(&mut self, _tick: u32, frames: &[CanFrame]) -> Result<(), LinkError> {
             for f in frames {
-                let id = socketcan::StandardId::new(f.raw_id())
-                    .ok_or_else(|| LinkError::Io(format!("id {:#x} is not 11-bit", f.raw_id())))?;
-                let frame = socketcan::CanFrame::new(id, f.payload())
-                    .ok_or_else(|| LinkError::Io("frame longer than 8 bytes".into()))?;
+                // Standard or extended, as the frame is (its invariants
+                // keep the identifier within its 11 or 29 bits).
+                let frame = socketcan::CanFrame::new(f.id(), f.payload()).ok_or_else(|| {
+                    LinkError::Io(format!("frame {:#x} refused by socketcan", f.id_word()))
+                })?;
                 for b in self.plan.buses_of(f) {
                     self.socks[b].write_frame_insist(&frame).map_err(|e| {
                         LinkError::Closed(format!("{}: write: {e}", self.plan.ifaces[b]))

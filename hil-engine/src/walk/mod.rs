@@ -67,13 +67,14 @@ pub(crate) fn log_frames(
     let mut on_bus = std::mem::take(&mut bus.arbitration);
     on_bus.clear();
     for (i, f) in frames.iter().enumerate() {
-        on_bus.extend(plan.buses_of(f).map(|b| (b as u16, f.raw_id(), i as u16)));
+        let key = f.arbitration_key();
+        on_bus.extend(plan.buses_of(f).map(|b| (b as u16, key, i as u16)));
     }
     // Stable: frames of one identifier keep their order.
-    on_bus.sort_by_key(|&(b, id, _)| (b, id));
-    for &(b, id, i) in &on_bus {
-        let b = usize::from(b);
-        bus.queue_on(t, &plan.ifaces[b], b, id, frames[usize::from(i)].payload());
+    on_bus.sort_by_key(|&(b, key, _)| (b, key));
+    for &(b, _, i) in &on_bus {
+        let (b, f) = (usize::from(b), &frames[usize::from(i)]);
+        bus.queue_on(t, &plan.ifaces[b], b, f.id_word(), f.payload());
     }
     bus.arbitration = on_bus;
     Ok(())

@@ -133,7 +133,8 @@ impl<C: Can> CanLink<C> {
                         self.counters.refused = self.counters.refused.saturating_add(1);
                         continue;
                     };
-                    if !self.filters.passes(frame.raw_id()) {
+                    // The protocol's identifiers are standard ones.
+                    if frame.is_extended() || !self.filters.passes(frame.raw_id()) {
                         self.counters.refused = self.counters.refused.saturating_add(1);
                         continue;
                     }

@@ -260,20 +260,15 @@ impl Map {
         // One identifier, one message, on the bus the plant speaks.
         for &i in dir.keys() {
             let m = &db.messages[i];
-            if m.extended {
-                return refuse(format!(
-                    "message {} has the extended identifier {:#x}: the transports carry 11-bit identifiers only (protocol::CanFrame)",
-                    m.name, m.id
-                ));
-            }
             if let Some(o) = db
                 .messages
                 .iter()
                 .enumerate()
                 .find(|&(j, o)| j != i && o.id == m.id && o.extended == m.extended)
             {
+                let kind = if m.extended { "extended " } else { "" };
                 return refuse(format!(
-                    "identifier {:#x} is used twice: messages {} (line {}) and {} (line {})",
+                    "{kind}identifier {:#x} is used twice: messages {} (line {}) and {} (line {})",
                     m.id, m.name, m.line, o.1.name, o.1.line
                 ));
             }

@@ -42,6 +42,26 @@ pub struct Message {
 }
 
 impl Message {
+    /// Its identifier word on the bus (`protocol::CanFrame::id_word`: the
+    /// DBC's form, bit 31 for an extended identifier).
+    pub fn id_word(&self) -> u32 {
+        if self.extended {
+            self.id | protocol::frame::EXTENDED_FLAG
+        } else {
+            self.id
+        }
+    }
+
+    /// A frame of this message carrying `data`.
+    pub fn frame(&self, data: &[u8]) -> Result<protocol::CanFrame, protocol::Error> {
+        protocol::CanFrame::with_word(self.id_word(), data)
+    }
+
+    /// Whether `frame` has this message's identifier.
+    pub fn is(&self, frame: &protocol::CanFrame) -> bool {
+        frame.id_word() == self.id_word()
+    }
+
     /// Its signal named `name`.
     pub fn signal(&self, name: &str) -> Option<&Signal> {
         self.signals.iter().find(|s| s.name == name)
@@ -149,7 +169,7 @@ impl Database {
             }
         }
         for (line, id, ms) in cycles {
-            let Some(m) = db.messages.iter_mut().find(|m| dbc_id(m) == id) else {
+            let Some(m) = db.messages.iter_mut().find(|m| m.id_word() == id) else {
                 return err(
                     line,
                     format!("GenMsgCycleTime of BO_ {id}, which the DBC does not declare"),
@@ -164,15 +184,6 @@ impl Database {
     pub fn read(path: &std::path::Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         Self::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
-    }
-}
-
-/// A message's identifier as the DBC writes it (bit 31 for extended).
-fn dbc_id(m: &Message) -> u32 {
-    if m.extended {
-        m.id | 0x8000_0000
-    } else {
-        m.id
     }
 }
 

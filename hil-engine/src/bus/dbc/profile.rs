@@ -65,7 +65,14 @@ impl DbcBus {
             .sends
             .iter()
             .chain(&self.map.receives)
-            .map(|&i| protocol::budget::frame_bits_worst(self.db.messages[i].len))
+            .map(|&i| {
+                let m = &self.db.messages[i];
+                if m.extended {
+                    protocol::budget::frame_bits_worst_ext(m.len)
+                } else {
+                    protocol::budget::frame_bits_worst(m.len)
+                }
+            })
             .sum()
     }
 
@@ -113,15 +120,15 @@ impl Dbc {
         }
     }
 
-    /// The receive message (index into the DBC) with identifier `id`.
-    fn command_message(&self, id: u16) -> Option<usize> {
+    /// The receive message (index into the DBC) of `frame`'s identifier.
+    fn command_message(&self, frame: &CanFrame) -> Option<usize> {
         let db = &self.bus.db;
         self.bus
             .map
             .receives
             .iter()
             .copied()
-            .find(|&i| !db.messages[i].extended && db.messages[i].id == u32::from(id))
+            .find(|&i| db.messages[i].is(frame))
     }
 }
 
@@ -182,7 +189,7 @@ impl BusProfile for Dbc {
                     }
                 }
             }
-            out.extend(CanFrame::new(m.id as u16, data).ok());
+            out.extend(m.frame(data).ok());
         }
         // The row's torques until the commands come: the ones held.
         for (leg, c) in rec.cmds.iter_mut().enumerate() {
@@ -195,7 +202,7 @@ impl BusProfile for Dbc {
     /// A command message: each mapped torque taken, a leg's command once
     /// both its joints' arrived this tick.
     fn take(&mut self, _k: u32, frame: &CanFrame, rec: &mut Record, _out: &mut Vec<CanFrame>) {
-        let Some(i) = self.command_message(frame.raw_id()) else {
+        let Some(i) = self.command_message(frame) else {
             rec.reject();
             return;
         };
@@ -236,6 +243,6 @@ impl BusProfile for Dbc {
     }
 
     fn is_command(&self, frame: &CanFrame) -> bool {
-        self.command_message(frame.raw_id()).is_some()
+        self.command_message(frame).is_some()
     }
 }
