@@ -14,6 +14,7 @@ use crate::summary::{
     Bus, Energy, Firmware, PeakForce, Reconfiguration, SensorSaturation, StateChange, Status,
     Summary,
 };
+use crate::transport::gateway::Gateway;
 use crate::transport::{self, Link, LinkError, LinkStats, OpenRequest, Port, Side, TransportKind};
 use crate::walk::{self, lockstep, Sinks};
 use controller::node::NodeSettings;
@@ -187,6 +188,7 @@ pub fn open_link(cfg: &RunConfig, opts: &RunOptions) -> Result<Link, HilError> {
     if cfg.run.transport == TransportKind::Qemu {
         check_qemu_settings(cfg)?;
     }
+    let gateway = gateway_bus(cfg, opts);
     let legs: Vec<u8> = cfg.legs.iter().map(|c| c.leg).collect();
     let exe = match &opts.controller_exe {
         Some(p) => Ok(p.clone()),
@@ -219,12 +221,40 @@ pub fn open_link(cfg: &RunConfig, opts: &RunOptions) -> Result<Link, HilError> {
         qemu_machine: cfg.qemu.machine,
         qemu_firmware: cfg.qemu.firmware.as_deref(),
         out: &opts.out,
-        traffic: traffic(cfg, opts),
+        // Behind the gateway the link carries the firmware's own frames.
+        traffic: if gateway.is_some() {
+            crate::bus::traffic::HIL
+        } else {
+            traffic(cfg, opts)
+        },
     };
-    transport::open(&req).map_err(|e| match e {
+    let link = transport::open(&req).map_err(|e| match e {
         LinkError::Unavailable(m) => HilError::BadInput(m),
         e => HilError::RunFailed(format!("transport {}: {e}", cfg.run.transport.name())),
+    })?;
+    let Some(bus) = gateway else {
+        return Ok(link);
+    };
+    // The firmware is configured by the gateway, within the time the run
+    // gives the controllers it starts to answer.
+    let timeout = Duration::from_secs_f64(cfg.run.lockstep_timeout_s);
+    let gw = Gateway::new(link.port, bus, &cfg.legs, timeout)?;
+    Ok(Link {
+        gateway: Some(gw.handle()),
+        port: Box::new(gw),
+        ..link
     })
+}
+
+/// The DBC a gateway speaks to the plant for the firmware `hil run`
+/// starts (`hil run --dbc`), or None: the run's profile is spoken by the
+/// firmware itself (or by a user's program, `hil plant`).
+fn gateway_bus(cfg: &RunConfig, opts: &RunOptions) -> Option<Arc<crate::bus::dbc::DbcBus>> {
+    let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
+    if !opts.spawn_controllers || profile.name != crate::bus::dbc::profile::PROFILE.name {
+        return None;
+    }
+    cfg.bus.settings.dbc.clone()
 }
 
 /// The link as the loop drives it: plain, or with faults injected.
@@ -268,8 +298,9 @@ pub fn run(cfg: &RunConfig, opts: &RunOptions) -> Result<RunOutcome, HilError> {
 /// transport this host cannot open, a bus profile the transport cannot
 /// carry. A caller may ask first, before it prints anything about the run.
 pub fn check(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
-    check_transport(&cfg.run.transport)?;
-    check_profile(cfg, opts)
+    // The profile first: a link the run would refuse anyway need not exist.
+    check_profile(cfg, opts)?;
+    check_transport(&cfg.run.transport)
 }
 
 /// The leg controllers this program hosts or starts speak the `hil`
@@ -281,6 +312,16 @@ fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
     if profile.name == crate::bus::PROFILES[0].name {
         return Ok(());
     }
+    if opts.spawn_controllers && profile.name == crate::bus::dbc::profile::PROFILE.name {
+        // The firmware behind the DBC gateway (transport::gateway).
+        return match &cfg.run.transport {
+            TransportKind::Can(_) => Err(HilError::BadInput(format!(
+                "bus.profile = \"dbc\" over --transport {}: `hil run --dbc` puts this project's firmware behind a gateway in this process, so a CAN bus would carry the firmware's own frames while bus.log shows the DBC's; over SocketCAN your own controller speaks the DBC: `hil plant --dbc FILE --map FILE --transport can:IF` (docs/DBC.md)",
+                cfg.run.transport.name()
+            ))),
+            _ => Ok(()),
+        };
+    }
     let why = if opts.spawn_controllers {
         "`hil run` starts this project's leg controllers, which speak the hil profile; your own master drives the actuators of `hil plant`"
     } else if matches!(cfg.run.transport, TransportKind::Can(_)) {
@@ -289,12 +330,10 @@ fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
         "the actuators' masters are SocketCAN programs: give --transport can:IF[,IF...]"
     };
     let (why, doc) = if profile.name == crate::bus::dbc::profile::PROFILE.name {
-        let why = if opts.spawn_controllers {
-            "`hil run` starts this project's leg controllers, which speak the hil profile; your own controller speaks your DBC to `hil plant --dbc FILE --map FILE`"
-        } else {
-            "a DBC's controller is a SocketCAN program: give --transport can:IF"
-        };
-        (why, "docs/DBC.md")
+        (
+            "a DBC's controller is a SocketCAN program: give --transport can:IF (or `hil run --dbc`: this project's firmware behind a gateway)",
+            "docs/DBC.md",
+        )
     } else {
         (why, "docs/ACTUATORS.md")
     };
@@ -356,6 +395,7 @@ pub fn run_over(
     #[cfg(unix)]
     let firmware = link.firmware;
     let link_inproc = link.inproc;
+    let gateway = link.gateway;
     let mut wire = if cfg.faults.active() {
         Wire::Faulty(Box::new(FaultInjector::new(
             link.port,
@@ -530,6 +570,10 @@ pub fn run_over(
     }
     if let Some(a) = sinks.actuators.take() {
         a.finish()?;
+    }
+    if let Some(g) = &gateway {
+        // The firmware's states, faults and counters, which the DBC cannot carry.
+        g.merge_into(&mut node.rec);
     }
     let bus_frames = sinks.bus.frames();
     // Every row written (the wall time includes the logging); ticks.csv's hash.

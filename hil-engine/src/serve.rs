@@ -5,7 +5,7 @@ use crate::config::{Mode, RunConfig};
 use crate::error::HilError;
 use crate::host::ControllerHost;
 use crate::run::{busy_poll, node_settings, Event, Notify};
-use crate::transport::{self, LinkError, OpenRequest, Port, Side};
+use crate::transport::{self, LinkError, OpenRequest, Port, Side, TransportKind};
 use protocol::{Message, TickTracker, PLANT};
 use std::time::{Duration, Instant};
 
@@ -92,7 +92,11 @@ pub fn serve_controllers(
     legs: &[u8],
     notify: Option<&Notify>,
 ) -> Result<ServeEnd, HilError> {
-    if cfg.bus.profile.name != crate::bus::PROFILES[0].name {
+    // Under bus.profile = "dbc" over a serial link `hil run --dbc` started
+    // it: the firmware speaks its own frames to the run's DBC gateway.
+    let behind_gateway = cfg.bus.profile.name == crate::bus::dbc::profile::PROFILE.name
+        && !matches!(cfg.run.transport, TransportKind::Can(_));
+    if cfg.bus.profile.name != crate::bus::PROFILES[0].name && !behind_gateway {
         return Err(HilError::BadInput(format!(
             "bus.profile = \"{}\": `hil controller` runs this project's leg firmware, which speaks the hil profile; under {} the master is your own program (docs/ACTUATORS.md)",
             cfg.bus.profile.name, cfg.bus.profile.name

@@ -49,18 +49,20 @@ impl Hexapod {
             .collect();
         Self { hashes, ..self }
     }
-}
 
-fn is_fault(state: NodeState, fault: FaultCode) -> bool {
-    fault != FaultCode::None || state == NodeState::Fault
-}
-
-impl BusProfile for Hexapod {
-    /// Sync, then one Sensor frame per leg from the encoder angles and the
-    /// force sensors' readings (`rec.force`; in counts of FORCE_LSB; a value
-    /// beyond its field is sent as the field's end and counted, in N for
-    /// the forces).
-    fn open(&mut self, k: u32, plant: &Plant, rec: &mut Record, out: &mut Vec<CanFrame>) {
+    /// The frames that open tick `k`: Sync, then one Sensor frame per leg
+    /// from its joint angles `theta(i)` [rad] and its force sensor's
+    /// reading `rec.force[i]` [N] (in counts of FORCE_LSB; a value beyond
+    /// its field is sent as the field's end and counted, in N for the
+    /// forces). [`BusProfile::open`] from the plant's encoders; the DBC
+    /// gateway (`transport::gateway`) from a DBC's frames.
+    pub(crate) fn sensor_frames(
+        &self,
+        k: u32,
+        theta: &dyn Fn(usize) -> [f64; 2],
+        rec: &mut Record,
+        out: &mut Vec<CanFrame>,
+    ) {
         if let Ok(f) = Message::Sync(SyncRepr::for_tick(k)).emit(PLANT) {
             out.push(f);
         }
@@ -68,7 +70,7 @@ impl BusProfile for Hexapod {
         // commutes with it (at 1 N per count, the division by 1).
         let lsb = f64::from(self.force_lsb.newtons());
         for i in 0..rec.legs() {
-            let o = plant.leg(i);
+            let encoder = theta(i);
             let force = rec.force[i];
             let node = (i + 1) as u8;
             // `unit` [N or rad] per raw unit of the value handed to the field.
@@ -88,8 +90,8 @@ impl BusProfile for Hexapod {
             };
             let repr = SensorRepr {
                 theta: [
-                    value(&THETA1, o.encoder[0], 1.0),
-                    value(&THETA2, o.encoder[1], 1.0),
+                    value(&THETA1, encoder[0], 1.0),
+                    value(&THETA2, encoder[1], 1.0),
                 ],
                 force_counts: [value(&FX, force[0], lsb), value(&FY, force[1], lsb)],
                 seq: protocol::seq::seq4(k),
@@ -100,7 +102,7 @@ impl BusProfile for Hexapod {
             let frame = match msg.emit(node) {
                 Ok(f) => Some(f),
                 Err(_) => {
-                    let values = [o.encoder[0], o.encoder[1], force[0], force[1]];
+                    let values = [encoder[0], encoder[1], force[0], force[1]];
                     let names = [THETA1.name, THETA2.name, FX.name, FY.name];
                     let bad = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
                     rec.flagged(k, node, names[bad]);
@@ -109,6 +111,20 @@ impl BusProfile for Hexapod {
             };
             out.extend(frame);
         }
+    }
+}
+
+fn is_fault(state: NodeState, fault: FaultCode) -> bool {
+    fault != FaultCode::None || state == NodeState::Fault
+}
+
+impl BusProfile for Hexapod {
+    /// Sync, then one Sensor frame per leg from the encoder angles and the
+    /// force sensors' readings (`rec.force`; in counts of FORCE_LSB; a value
+    /// beyond its field is sent as the field's end and counted, in N for
+    /// the forces).
+    fn open(&mut self, k: u32, plant: &Plant, rec: &mut Record, out: &mut Vec<CanFrame>) {
+        self.sensor_frames(k, &|i| plant.leg(i).encoder, rec, out);
     }
 
     fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record, _out: &mut Vec<CanFrame>) {

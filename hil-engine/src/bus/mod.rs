@@ -90,6 +90,13 @@ pub struct Saturation {
     pub limit: f64,
 }
 
+/// How long the plant waits for acknowledgements before it sends the
+/// configuration again to the legs that have not answered. A node that
+/// boots (or a `hil controller` that opens its CAN socket) after the first
+/// send still gets configured. The run's handshake (`walk::configure`) and
+/// the DBC gateway's (`transport::gateway`) both.
+pub const CONFIG_RETRY: std::time::Duration = std::time::Duration::from_millis(250);
+
 /// A frame's answer to the handshake ([`BusProfile::ack`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Ack {
@@ -262,7 +269,7 @@ pub struct Dated {
 }
 
 impl Record {
-    fn new(n: usize) -> Self {
+    pub(crate) fn new(n: usize) -> Self {
         Self {
             n,
             cmds: vec![LegCommand::default(); n],
@@ -403,7 +410,8 @@ impl Record {
         }
     }
 
-    fn new_tick(&mut self) {
+    /// A new tick: every leg's command is missing until it arrives.
+    pub(crate) fn new_tick(&mut self) {
         for (c, g) in self.cmds.iter_mut().zip(self.got.iter_mut()) {
             *g = false;
             c.missing = true;

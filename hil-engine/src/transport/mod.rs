@@ -7,11 +7,13 @@
 //! lives on its own type: the in-process controllers' power switch
 //! ([`inproc::InprocHandle`]), the emulator's figures
 //! ([`qemu::FirmwareHandle`]), the fault log of the injector
-//! (`faults::FaultInjector`), which is itself a `Port` over another.
+//! (`faults::FaultInjector`), which is itself a `Port` over another, as is
+//! the DBC gateway ([`gateway::Gateway`], the firmware behind a DBC bus).
 //! [`open`] is the one place that makes a link from a [`TransportKind`].
 
 pub mod can;
 pub mod firmware;
+pub mod gateway;
 pub mod inproc;
 pub mod layout;
 pub mod mit_master;

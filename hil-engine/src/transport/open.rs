@@ -60,6 +60,9 @@ pub struct Link {
     /// The address of the other end for the user to start the controllers
     /// at (`hil plant` over a PTY or CAN), if they must.
     pub peer: Option<String>,
+    /// The DBC gateway in front of the firmware (`hil run --dbc`): what it
+    /// heard of the legs, merged into the summary after the walk.
+    pub gateway: Option<super::gateway::GatewayHandle>,
 }
 
 impl Link {
@@ -71,6 +74,7 @@ impl Link {
             #[cfg(unix)]
             firmware: None,
             peer: None,
+            gateway: None,
         }
     }
 }

@@ -87,11 +87,7 @@ pub(crate) fn bus_plan(cfg: &RunConfig, port: &dyn Port, node: &PlantNode) -> Bu
         .at_bitrate(cfg.bus.bitrate_bps)
 }
 
-/// How long the plant waits for acknowledgements before it sends the
-/// configuration again to the legs that have not answered. A node that
-/// boots (or a `hil controller` that opens its CAN socket) after the first
-/// send still gets configured.
-pub const CONFIG_RETRY: Duration = Duration::from_millis(250);
+pub use crate::bus::CONFIG_RETRY;
 
 /// Sends every leg its configuration and waits for all acknowledgements,
 /// re-sending to silent legs every [`CONFIG_RETRY`] until `timeout` (`None`:
