@@ -672,12 +672,9 @@ mod tests {
             assert_eq!(f.payload().len(), usize::from(m.len), "the DBC's length");
             m.signal(sig).unwrap().decode(f.payload())
         };
-        let res =
-            b.db.message("LEG1_TORQUE")
-                .unwrap()
-                .signal("HIP_TAU")
-                .unwrap()
-                .factor;
+        // The DBC's step (0.0125 N m) and the Command frame's (TAU1: 0.02 N m).
+        let step = b.db.message("LEG1_TORQUE").unwrap().signal("HIP_TAU");
+        let res = step.unwrap().factor + 0.02;
         for (i, f) in out.iter().enumerate() {
             let m =
                 b.db.messages
