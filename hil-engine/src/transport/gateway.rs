@@ -538,7 +538,10 @@ mod tests {
     }
 
     /// The (theta, force counts) of each leg's Sensor frame among `frames`, and the Sync's tick.
-    fn sensors(frames: &[CanFrame]) -> (Option<SyncTick>, Vec<([f32; 2], [f32; 2])>) {
+    /// A leg's Sensor frame: its angles [rad] and force counts.
+    type Reading = ([f32; 2], [f32; 2]);
+
+    fn sensors(frames: &[CanFrame]) -> (Option<SyncTick>, Vec<Reading>) {
         let mut sync = None;
         let mut out = Vec::new();
         for f in frames {
