@@ -1,6 +1,6 @@
 //! The joint laws of `controller.law`: pd and pid walk the default 3 s
 //! without fault, bit for bit alike over inproc and pty (the emulated
-//! processors: tests/qemu.rs; vcan: tests/vcan.rs), and each is the law the
+//! processors: tests/qemu.rs; vcan: tests/can_vm/vcan.rs), and each is the law the
 //! legs ran (its ticks differ from the others').
 
 mod common;

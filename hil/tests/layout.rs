@@ -3,7 +3,7 @@
 //! load; a layout with a bus over the load limit is refused before the run
 //! (exit 2, nothing written), naming the bus and its load. These need no
 //! CAN interface: the refusal comes before any socket is opened (the runs
-//! over six vcan interfaces are in vcan.rs).
+//! over six vcan interfaces are in can_vm/vcan.rs).
 
 mod common;
 
