@@ -334,6 +334,8 @@ fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
             "a DBC's controller is a SocketCAN program: give --transport can:IF (or `hil run --dbc`: this project's firmware behind a gateway)",
             "docs/DBC.md",
         )
+    } else if profile.name == crate::bus::cia402::PROFILE.name {
+        (why, "docs/CIA402.md")
     } else {
         (why, "docs/ACTUATORS.md")
     };

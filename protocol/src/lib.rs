@@ -83,12 +83,15 @@
 //! for stale or reordered frames: [`seq`]; the configuration exchange and the
 //! version check: [`config`], [`wire::config`]; the bus-load budget: [`budget`];
 //! serial framing: [`serial`]; the DBC: [`dbc`] (committed as
-//! `protocol/hexapod.dbc`, checked by a test).
+//! `protocol/hexapod.dbc`, checked by a test). Other protocols the plant's
+//! actuators speak: the MIT actuator protocol, [`mit`]; CANopen and the
+//! CiA 402 drive profile, [`canopen`].
 #![cfg_attr(not(test), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod budget;
+pub mod canopen;
 pub mod config;
 pub mod dbc;
 pub mod error;

@@ -54,6 +54,7 @@ pub const TRAFFIC: Traffic = Traffic {
     // No handshake, but tick 0's frames enable and zero the joints: the
     // walk, and fault injection, begin with tick 1.
     opens_walk: |k, _| k > 0,
+    one_sender: true,
 };
 
 /// The default ranges: the positions and speeds of AK-series drives, the

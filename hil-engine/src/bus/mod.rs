@@ -9,6 +9,7 @@
 //! [`hexapod`] (`hil`), this project's protocol (`protocol/`), is the
 //! first; [`mit`] makes every joint an MIT-mode actuator.
 
+pub mod cia402;
 pub mod dbc;
 pub mod hexapod;
 pub mod mit;
@@ -202,7 +203,12 @@ impl std::fmt::Debug for Profile {
 }
 
 /// The profiles `bus.profile` may name (the first is the default).
-pub const PROFILES: [Profile; 3] = [hexapod::PROFILE, mit::PROFILE, dbc::profile::PROFILE];
+pub const PROFILES: [Profile; 4] = [
+    hexapod::PROFILE,
+    mit::PROFILE,
+    dbc::profile::PROFILE,
+    cia402::PROFILE,
+];
 
 /// Their names, in [`PROFILES`]' order.
 pub const NAMES: [&str; PROFILES.len()] = {

@@ -81,6 +81,11 @@ pub struct Traffic {
     /// has begun (the handshake before it is never a target of fault
     /// injection).
     pub opens_walk: fn(k: u32, frames: &[CanFrame]) -> bool,
+    /// The far end is one sender, a master: its frames of a batch go on
+    /// the bus (and into bus.log) in the order it sent them, as one
+    /// transmit queue sends them. Else (a node per leg) frames sent
+    /// together go in arbitration order.
+    pub one_sender: bool,
 }
 
 impl Traffic {
@@ -131,4 +136,5 @@ pub const HIL: Traffic = Traffic {
             protocol::id::unpack(f.raw_id()) == Ok((protocol::Function::Sync, protocol::PLANT))
         })
     },
+    one_sender: false,
 };

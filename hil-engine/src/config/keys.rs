@@ -304,7 +304,7 @@ pub const KEYS: &[Key] = &[
     // [bus]: what the plant's end speaks (hil-engine/src/bus/, docs/ACTUATORS.md);
     // the MIT ranges' defaults are bus::mit::RANGES.
     key("bus", "profile", Kind::Word(&crate::bus::NAMES), T("hil"), "",
-        "what the plant's node speaks on the bus: hil (this project's protocol, the leg firmware's), mit (every joint an MIT-mode actuator) or dbc (the messages of your DBC, bus.dbc, as bus.dbc_map binds them)"),
+        "what the plant's node speaks on the bus: hil (this project's protocol, the leg firmware's), mit (every joint an MIT-mode actuator), dbc (the messages of your DBC, bus.dbc, as bus.dbc_map binds them) or cia402 (every joint a CANopen CiA 402 drive, docs/CIA402.md)"),
     key("bus", "mit_p_max_rad", open(0.0, 1e3), N(MIT.p_max as f64), "rad", "mit: P_MAX, positions on the wire in [-P_MAX, P_MAX]"),
     key("bus", "mit_v_max_rad_s", open(0.0, 1e4), N(MIT.v_max as f64), "rad/s", "mit: V_MAX, speeds in [-V_MAX, V_MAX]"),
     key("bus", "mit_t_max_nm", open(0.0, 1e5), N(MIT.t_max as f64), "N m", "mit: T_MAX, torques in [-T_MAX, T_MAX], and the actuator's limit (default: joint.torque_max_nm of Table I)"),

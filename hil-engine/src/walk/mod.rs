@@ -70,8 +70,13 @@ pub(crate) fn log_frames(
         let key = f.arbitration_key();
         on_bus.extend(plan.buses_of(f).map(|b| (b as u16, key, i as u16)));
     }
-    // Stable: frames of one identifier keep their order.
-    on_bus.sort_by_key(|&(b, key, _)| (b, key));
+    // Stable: frames of one identifier keep their order; one sender's
+    // keep the order it sent them in.
+    if plan.traffic.one_sender {
+        on_bus.sort_by_key(|&(b, _, _)| b);
+    } else {
+        on_bus.sort_by_key(|&(b, key, _)| (b, key));
+    }
     for &(b, _, i) in &on_bus {
         let (b, f) = (usize::from(b), &frames[usize::from(i)]);
         bus.queue_on(t, &plan.ifaces[b], b, f.id_word(), f.payload());

@@ -80,8 +80,19 @@ fn actuators(cfg: &hil_engine::config::RunConfig) -> Result<(), HilError> {
     }
     .at_bitrate(cfg.bus.bitrate_bps);
     let cycle = cfg.control_rate_hz();
+    let per_joint = if traffic.profile == hil_engine::bus::cia402::PROFILE.name {
+        format!(
+            "RPDO1 and TPDO1 (the default PDOs: 4 and 6 data bytes), {} bits worst case, and one SYNC a cycle",
+            protocol::canopen::JOINT_BITS_PER_CYCLE
+        )
+    } else {
+        format!(
+            "a command and a reply, {} bits worst case (8 and 6 data bytes)",
+            protocol::mit::JOINT_BITS_PER_CYCLE
+        )
+    };
     crate::say!(
-        "profile {}: master cycle {cycle} Hz ({}), {} plant steps per cycle; per joint and cycle a command and a reply, {} bits worst case (8 and 6 data bytes, stuffing and interframe space included)",
+        "profile {}: master cycle {cycle} Hz ({}), {} plant steps per cycle; per joint and cycle {per_joint}, stuffing and interframe space included",
         traffic.profile,
         if cfg.bus.cycle_hz == 0.0 {
             "bus.cycle_hz = 0: the fastest that keeps every bus under the limit"
@@ -89,7 +100,6 @@ fn actuators(cfg: &hil_engine::config::RunConfig) -> Result<(), HilError> {
             "bus.cycle_hz"
         },
         cfg.steps_per_tick(),
-        protocol::mit::JOINT_BITS_PER_CYCLE
     );
     crate::say!(
         "layout: {} joint(s) of {n} leg(s) over {} bus(es) ({})",

@@ -10,6 +10,7 @@ pub mod config;
 pub mod controller;
 pub mod dbc;
 pub mod doctor;
+pub mod eds;
 pub mod firmware;
 pub mod fmu;
 pub mod objective;
@@ -40,6 +41,7 @@ pub fn dispatch(command: Command) -> Result<(), HilError> {
         Command::Columns(a) => columns::run(&a),
         Command::Config(a) => config::run(&a),
         Command::Dbc(a) => dbc::run(&a),
+        Command::Eds => eds::run(),
         Command::Bench(a) => bench::run(&a),
         Command::RtHost(a) => rt_host::run(&a),
         Command::Sweep(a) => sweep::run(&a),
@@ -72,6 +74,8 @@ pub enum Command {
     Plot(plot::Args),
     /// Print the protocol's DBC (CAN database) for cantools, SavvyCAN, CANdb++.
     Dbc(dbc::Args),
+    /// Print the EDS (CiA 306) of the simulated CiA 402 joint drive, for CANopen masters.
+    Eds,
     /// List the columns of ticks.csv: name, unit, type, meaning (or the schema as JSON).
     Columns(columns::Args),
     /// Show the configuration: every key with its value, unit, range and meaning (`config show [--defaults]`).

@@ -49,6 +49,7 @@ pub const TRAFFIC: Traffic = Traffic {
     // Without the map here the fault injector sees no command frames.
     is_command: |_| false,
     opens_walk: |_, _| true,
+    one_sender: true,
 };
 
 impl DbcBus {
