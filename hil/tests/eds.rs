@@ -84,3 +84,15 @@ print(n, "entries read alike")
     );
     assert_eq!(said.trim(), format!("{} entries read alike", OBJECTS.len()));
 }
+
+#[test]
+fn docs_actuators_lists_every_entry_of_the_dictionary() {
+    let doc = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/ACTUATORS.md"),
+    )
+    .unwrap();
+    for e in OBJECTS {
+        let row = format!("| {:04X}h/{} | {} |", e.index, e.sub, e.name);
+        assert!(doc.contains(&row), "docs/ACTUATORS.md has no row {row}");
+    }
+}

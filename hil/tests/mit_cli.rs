@@ -111,9 +111,9 @@ fn the_firmware_commands_refuse_the_mit_profile_with_the_reason() {
         err.contains("`hil controller` runs this project's leg firmware"),
         "{err}"
     );
-    let (code, _, err) = hil(&["budget", "--profile", "cia402"]);
+    let (code, _, err) = hil(&["budget", "--profile", "ethercat"]);
     assert_eq!(code, 2);
-    assert!(err.contains("one of hil, mit"), "{err}");
+    assert!(err.contains("one of hil, mit, dbc, cia402"), "{err}");
 }
 
 #[test]

@@ -147,30 +147,6 @@ fn the_pypi_mit_client_drives_every_joint_over_virtual_can() {
     assert!(held, "the joints carried the body while enabled");
 }
 
-/// The firmware's default walk of `seconds`, in-process: (distance [m],
-/// mean body height [m]).
-fn firmware_walk(seconds: f64) -> (f64, f64) {
-    let mut doc = toml::Table::new();
-    for s in [
-        format!("run.duration_s={seconds}"),
-        "run.log=\"none\"".into(),
-    ] {
-        hil_engine::config::overrides::Override::parse(&s, "test")
-            .unwrap()
-            .apply(&mut doc)
-            .unwrap();
-    }
-    let cfg = hil_engine::config::build(doc).unwrap();
-    let opts = hil_engine::run::RunOptions {
-        out: Path::new(env!("CARGO_TARGET_TMPDIR")).join("mit-walk-firmware"),
-        force: true,
-        spawn_controllers: true,
-        ..Default::default()
-    };
-    let s = hil_engine::run::run(&cfg, &opts).unwrap().summary;
-    (s.distance_m, s.mean_body_height_m)
-}
-
 /// contrib/actuators/walk.py, twice in lockstep in the VM: the hexapod walks
 /// 3 s on the plan through the actuators' PD, as far as the firmware's walk
 /// within 5 % and as high within 1 cm, with no fault, the same ticks.csv
@@ -214,7 +190,7 @@ fn walk_py_walks_the_hexapod_on_mit_actuators_deterministically() {
     };
     assert_eq!(sha(&a), sha(&b), "two lockstep runs, one ticks.csv");
     assert_eq!(sa["log_sha256"], sha(&a));
-    let (distance, height) = firmware_walk(3.0);
+    let (distance, height) = super::firmware_walk(3.0, "mit-walk-firmware");
     let got = |k: &str| sa[k].as_f64().unwrap_or_else(|| panic!("{k} in {sa}"));
     eprintln!(
         "walk.py: {:.4} m at {:.4} m; firmware: {distance:.4} m at {height:.4} m",
