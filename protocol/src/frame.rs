@@ -26,21 +26,36 @@ pub const NOT_STANDARD: u16 = u16::MAX;
 /// are zero, so derived equality compares frames. The serde image is the
 /// identifier word (a varint in postcard: a standard frame's bytes are
 /// those of protocol version 5's 16-bit identifier), the length, the 8 bytes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize)]
 #[serde(try_from = "RawFrame")]
 pub struct CanFrame {
-    /// The identifier, [`EXTENDED_FLAG`] set on an extended one.
-    id: u32,
+    /// The identifier word's low and high halves ([`EXTENDED_FLAG`] is
+    /// bit 15 of `hi`; 0 for a standard frame): two halves rather than a
+    /// `u32` keep the frame at 2-byte alignment, 14 bytes, which the
+    /// firmware copies in every batch (docs/PERFORMANCE.md).
+    lo: u16,
+    hi: u16,
     len: u8,
     data: [u8; 8],
 }
 
 /// The unchecked serde image of a frame.
-#[derive(Deserialize)]
+#[derive(Serialize, Deserialize)]
 struct RawFrame {
     id: u32,
     len: u8,
     data: [u8; 8],
+}
+
+impl Serialize for CanFrame {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        RawFrame {
+            id: self.id_word(),
+            len: self.len,
+            data: self.data,
+        }
+        .serialize(s)
+    }
 }
 
 /// Why a deserialised frame was refused.
@@ -72,7 +87,8 @@ impl TryFrom<RawFrame> for CanFrame {
         let mut data = [0u8; 8];
         data[..len].copy_from_slice(&raw.data[..len]);
         Ok(CanFrame {
-            id: raw.id,
+            lo: raw.id as u16,
+            hi: (raw.id >> 16) as u16,
             len: raw.len,
             data,
         })
@@ -106,7 +122,8 @@ impl CanFrame {
         let mut buf = [0u8; 8];
         buf[..data.len()].copy_from_slice(data);
         Ok(CanFrame {
-            id: word,
+            lo: word as u16,
+            hi: (word >> 16) as u16,
             len: data.len() as u8,
             data: buf,
         })
@@ -122,7 +139,8 @@ impl CanFrame {
         }
         let keep = u64::MAX.checked_shr(64 - 8 * u32::from(len)).unwrap_or(0);
         Ok(CanFrame {
-            id: u32::from(id),
+            lo: id,
+            hi: 0,
             len,
             data: (u64::from_le_bytes(data) & keep).to_le_bytes(),
         })
@@ -132,27 +150,27 @@ impl CanFrame {
     /// extended one (its identifier is [`CanFrame::id_word`]).
     #[inline]
     pub const fn raw_id(&self) -> u16 {
-        if self.is_extended() {
+        if self.hi != 0 {
             NOT_STANDARD
         } else {
-            self.id as u16
+            self.lo
         }
     }
 
     /// The identifier word: a standard identifier, or [`EXTENDED_FLAG`]
     /// with an extended one (as SocketCAN's `can_id` and the DBC write it).
     pub const fn id_word(&self) -> u32 {
-        self.id
+        ((self.hi as u32) << 16) | self.lo as u32
     }
 
     /// The identifier without the flag: 11 or 29 bits.
     pub const fn id_bits(&self) -> u32 {
-        self.id & !EXTENDED_FLAG
+        self.id_word() & !EXTENDED_FLAG
     }
 
     /// Whether the identifier is extended (29-bit).
     pub const fn is_extended(&self) -> bool {
-        self.id & EXTENDED_FLAG != 0
+        self.hi & 0x8000 != 0
     }
 
     /// The frame's rank in arbitration, lowest first: by the 11 base bits
@@ -163,7 +181,7 @@ impl CanFrame {
             let id = self.id_bits();
             ((id >> 18) << 19) | (1 << 18) | (id & 0x3_FFFF)
         } else {
-            self.id << 19
+            (self.lo as u32) << 19
         }
     }
 
