@@ -29,14 +29,58 @@ pub const NOT_STANDARD: u16 = u16::MAX;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize)]
 #[serde(try_from = "RawFrame")]
 pub struct CanFrame {
-    /// The identifier word's low and high halves ([`EXTENDED_FLAG`] is
-    /// bit 15 of `hi`; 0 for a standard frame): two halves rather than a
-    /// `u32` keep the frame at 2-byte alignment, 14 bytes, which the
-    /// firmware copies in every batch (docs/PERFORMANCE.md).
-    lo: u16,
-    hi: u16,
+    /// The identifier word ([`CanFrame::id_word`]).
+    id: Word,
     len: u8,
     data: [u8; 8],
+}
+
+/// The identifier word as a frame keeps it: in two `u16` halves (the frame
+/// 14 bytes at 2-byte alignment) on the Cortex-M machines, a `u32` (16
+/// bytes at 4) on RISC-V, the layout each copies fastest. Measured under
+/// QEMU, instructions per leg per tick at the worst tick: mps2-an386 2,040
+/// with a `u32`, 1,920 with halves (budget 2,000); virt 15,008 with
+/// halves, within 15,000 with a `u32` (docs/PERFORMANCE.md).
+#[cfg(not(target_arch = "riscv32"))]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Word {
+    lo: u16,
+    hi: u16,
+}
+
+#[cfg(not(target_arch = "riscv32"))]
+impl Word {
+    const fn new(w: u32) -> Self {
+        Word {
+            lo: w as u16,
+            hi: (w >> 16) as u16,
+        }
+    }
+    const fn get(self) -> u32 {
+        ((self.hi as u32) << 16) | self.lo as u32
+    }
+    /// The low 16 bits, and whether the high ones are clear (a standard frame).
+    const fn low(self) -> (u16, bool) {
+        (self.lo, self.hi == 0)
+    }
+}
+
+/// [`Word`] on RISC-V.
+#[cfg(target_arch = "riscv32")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Word(u32);
+
+#[cfg(target_arch = "riscv32")]
+impl Word {
+    const fn new(w: u32) -> Self {
+        Word(w)
+    }
+    const fn get(self) -> u32 {
+        self.0
+    }
+    const fn low(self) -> (u16, bool) {
+        (self.0 as u16, self.0 >> 16 == 0)
+    }
 }
 
 /// The unchecked serde image of a frame.
@@ -87,8 +131,7 @@ impl TryFrom<RawFrame> for CanFrame {
         let mut data = [0u8; 8];
         data[..len].copy_from_slice(&raw.data[..len]);
         Ok(CanFrame {
-            lo: raw.id as u16,
-            hi: (raw.id >> 16) as u16,
+            id: Word::new(raw.id),
             len: raw.len,
             data,
         })
@@ -122,8 +165,7 @@ impl CanFrame {
         let mut buf = [0u8; 8];
         buf[..data.len()].copy_from_slice(data);
         Ok(CanFrame {
-            lo: word as u16,
-            hi: (word >> 16) as u16,
+            id: Word::new(word),
             len: data.len() as u8,
             data: buf,
         })
@@ -139,8 +181,7 @@ impl CanFrame {
         }
         let keep = u64::MAX.checked_shr(64 - 8 * u32::from(len)).unwrap_or(0);
         Ok(CanFrame {
-            lo: id,
-            hi: 0,
+            id: Word::new(id as u32),
             len,
             data: (u64::from_le_bytes(data) & keep).to_le_bytes(),
         })
@@ -150,17 +191,16 @@ impl CanFrame {
     /// extended one (its identifier is [`CanFrame::id_word`]).
     #[inline]
     pub const fn raw_id(&self) -> u16 {
-        if self.hi != 0 {
-            NOT_STANDARD
-        } else {
-            self.lo
+        match self.id.low() {
+            (id, true) => id,
+            _ => NOT_STANDARD,
         }
     }
 
     /// The identifier word: a standard identifier, or [`EXTENDED_FLAG`]
     /// with an extended one (as SocketCAN's `can_id` and the DBC write it).
     pub const fn id_word(&self) -> u32 {
-        ((self.hi as u32) << 16) | self.lo as u32
+        self.id.get()
     }
 
     /// The identifier without the flag: 11 or 29 bits.
@@ -170,7 +210,7 @@ impl CanFrame {
 
     /// Whether the identifier is extended (29-bit).
     pub const fn is_extended(&self) -> bool {
-        self.hi & 0x8000 != 0
+        self.id.get() & EXTENDED_FLAG != 0
     }
 
     /// The frame's rank in arbitration, lowest first: by the 11 base bits
@@ -181,7 +221,7 @@ impl CanFrame {
             let id = self.id_bits();
             ((id >> 18) << 19) | (1 << 18) | (id & 0x3_FFFF)
         } else {
-            (self.lo as u32) << 19
+            self.id.get() << 19
         }
     }
 
