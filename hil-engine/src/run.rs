@@ -346,12 +346,13 @@ fn check_profile(cfg: &RunConfig, opts: &RunOptions) -> Result<(), HilError> {
     )))
 }
 
-/// The run's profile's frames on a layout, its nodes on `bus.mit_ids`.
+/// The run's profile's frames on a layout, its nodes on their identifiers
+/// (`bus.mit_ids`, `bus.cia402_ids`).
 fn traffic(cfg: &RunConfig, opts: &RunOptions) -> crate::bus::traffic::Traffic {
-    opts.bus_profile
-        .unwrap_or(*cfg.bus.profile)
+    let profile = opts.bus_profile.unwrap_or(*cfg.bus.profile);
+    profile
         .traffic
-        .with_ids(cfg.bus.settings.mit_ids)
+        .with_ids(cfg.bus.settings.node_ids(profile.name))
 }
 
 /// Opens the plant's end of a link for [`run_over`].
@@ -923,6 +924,15 @@ fn problems(
                 s.tick,
                 force_lsb_advice(node, cfg.legs[0].force_lsb)
             ),
+        });
+    }
+    for r in &node.rec.reported {
+        out.push(Problem {
+            kind: r.kind.into(),
+            tick: r.tick,
+            t_s: at(r.tick),
+            leg: r.leg,
+            message: r.message.clone(),
         });
     }
     if let Some(p) = &end.problem {

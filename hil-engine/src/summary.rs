@@ -45,6 +45,7 @@ pub const PROBLEM_KINDS: &[&str] = &[
     "silent",
     "diverged",
     "link",
+    "rpdo_missing",
 ];
 
 /// What went wrong in a run, of which kind, when and where.
@@ -52,7 +53,7 @@ pub const PROBLEM_KINDS: &[&str] = &[
 pub struct Problem {
     /// `leg_fault`, `missing_commands`, `sensor_not_finite`,
     /// `sensor_out_of_range`, `fell`, `all_legs_faulted`, `silent`,
-    /// `diverged` or `link` ([`PROBLEM_KINDS`]).
+    /// `diverged`, `link` or `rpdo_missing` ([`PROBLEM_KINDS`]).
     pub kind: String,
     /// The first tick it was seen.
     pub tick: u32,

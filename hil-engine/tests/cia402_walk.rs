@@ -47,6 +47,13 @@ struct Heard {
 /// The master.
 struct Master {
     planners: Vec<(Planner, [f32; 2])>,
+    /// Joint j's node-ID.
+    ids: Vec<u8>,
+    /// The cycle and joint whose RPDO is not sent.
+    skip: Option<(u32, usize)>,
+    /// From this cycle on the SYNC goes before the RPDOs (as from a
+    /// master whose SYNC has a thread of its own).
+    sync_first_from: Option<u32>,
     queue: Vec<CanFrame>,
     stats: LinkStats,
     cycled: Option<u32>,
@@ -72,8 +79,7 @@ impl Master {
     fn cycle(&mut self, k: u32) {
         let joints = 2 * self.planners.len();
         if k == 0 {
-            for node in 1..=joints as u8 {
-                let j = usize::from(node) - 1;
+            for (j, node) in self.ids.clone().into_iter().enumerate() {
                 self.sdo_write(node, 0x6060, 0, 8, 1);
                 let start = (self.reference(0, j) * COUNTS_PER_RAD).round() as i32;
                 self.sdo_write(node, 0x607A, 0, start as u32, 4);
@@ -91,14 +97,23 @@ impl Master {
             1 => 0x07,
             _ => 0x0F,
         };
+        let sync_first = self.sync_first_from.is_some_and(|c| k >= c);
+        if sync_first {
+            self.queue.push(CanFrame::new(co::SYNC, &[]).unwrap());
+        }
         for j in 0..joints {
+            if self.skip == Some((k, j)) {
+                continue;
+            }
             let p = (self.reference(k, j) * COUNTS_PER_RAD).round() as i32;
             let mut d = cw.to_le_bytes().to_vec();
             d.extend(p.to_le_bytes());
-            self.queue
-                .push(CanFrame::new(co::RPDO1 + j as u16 + 1, &d).unwrap());
+            let id = co::RPDO1 + u16::from(self.ids[j]);
+            self.queue.push(CanFrame::new(id, &d).unwrap());
         }
-        self.queue.push(CanFrame::new(co::SYNC, &[]).unwrap());
+        if !sync_first {
+            self.queue.push(CanFrame::new(co::SYNC, &[]).unwrap());
+        }
     }
 }
 
@@ -107,18 +122,19 @@ impl Port for Master {
         let mut h = self.heard.borrow_mut();
         for f in frames {
             self.stats.frames_out += 1;
-            let (base, node) = (f.raw_id() & !0x7F, usize::from(f.raw_id() & 0x7F));
-            match base {
-                co::SDO_TX if f.payload()[0] == 0x60 => h.acks += 1,
-                co::SDO_TX => h.aborts.push(*f),
-                co::TPDO1 if node >= 1 && node <= h.status.len() => {
+            let (base, node) = (f.raw_id() & !0x7F, f.raw_id() & 0x7F);
+            let joint = self.ids.iter().position(|&n| u16::from(n) == node);
+            match (base, joint) {
+                (co::SDO_TX, _) if f.payload()[0] == 0x60 => h.acks += 1,
+                (co::SDO_TX, _) => h.aborts.push(*f),
+                (co::TPDO1, Some(j)) => {
                     let d = f.payload();
                     let sw = u16::from_le_bytes([d[0], d[1]]);
                     let p = i32::from_le_bytes([d[2], d[3], d[4], d[5]]);
-                    h.status[node - 1] = (sw, p);
+                    h.status[j] = (sw, p);
                     h.tpdos += 1;
                 }
-                co::HEARTBEAT if f.payload() == [0] => h.boots += 1,
+                (co::HEARTBEAT, _) if f.payload() == [0] => h.boots += 1,
                 _ => {}
             }
         }
@@ -146,10 +162,33 @@ impl Port for Master {
     }
 }
 
+/// How the master differs from the plain one.
+#[derive(Default, Clone)]
+struct Quirks {
+    /// Node-IDs (empty: 1, 2, ...).
+    ids: Vec<u8>,
+    skip: Option<(u32, usize)>,
+    sync_first_from: Option<u32>,
+}
+
 fn walk(
     cfg: &hil_engine::config::RunConfig,
     name: &str,
 ) -> (hil_engine::run::RunOutcome, PathBuf, Rc<RefCell<Heard>>) {
+    walk_with(cfg, name, Quirks::default())
+}
+
+fn walk_with(
+    cfg: &hil_engine::config::RunConfig,
+    name: &str,
+    q: Quirks,
+) -> (hil_engine::run::RunOutcome, PathBuf, Rc<RefCell<Heard>>) {
+    let joints = 2 * cfg.legs.len();
+    let ids = if q.ids.is_empty() {
+        (1..=joints as u8).collect()
+    } else {
+        q.ids
+    };
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
     let opts = RunOptions {
         out: out.clone(),
@@ -162,6 +201,9 @@ fn walk(
             .iter()
             .map(|c| (Planner::new(c), c.link_lengths))
             .collect(),
+        ids,
+        skip: q.skip,
+        sync_first_from: q.sync_first_from,
         queue: Vec::new(),
         stats: LinkStats::default(),
         cycled: None,
@@ -237,4 +279,143 @@ fn the_robot_walks_on_cia402_drives_in_csp() {
     let (_, again, _) = walk(&cfg, "cia402-walk-again");
     let read = |d: &PathBuf| std::fs::read(d.join("ticks.csv")).unwrap();
     assert!(read(&out) == read(&again), "two lockstep runs differ");
+}
+
+/// Drives in operation enabled wait at a SYNC for the RPDO they expect: a
+/// master whose SYNC goes out before its RPDOs (two threads) gets the
+/// same run, ticks.csv byte for byte; one that leaves an RPDO out gets
+/// the drive going on without it after the tick's wait, and the miss as
+/// the problem `rpdo_missing` (status faulted), the run to its end.
+#[test]
+fn a_late_rpdo_is_waited_for_and_a_missing_one_reported() {
+    let cfg = config(&["run.duration_s=1", "bus.profile=\"cia402\""]);
+    let (o, plain, _) = walk(&cfg, "cia402-in-order");
+    assert_eq!(
+        o.summary.status.name(),
+        "completed",
+        "{:?}",
+        o.summary.problems
+    );
+    let late = Quirks {
+        sync_first_from: Some(5),
+        ..Quirks::default()
+    };
+    let (o, sync_first, heard) = walk_with(&cfg, "cia402-sync-first", late);
+    assert_eq!(
+        o.summary.status.name(),
+        "completed",
+        "{:?}",
+        o.summary.problems
+    );
+    assert_eq!(heard.borrow().tpdos, 12 * 250);
+    let read = |d: &PathBuf| std::fs::read(d.join("ticks.csv")).unwrap();
+    assert!(
+        read(&plain) == read(&sync_first),
+        "the late RPDOs changed the run"
+    );
+
+    let cfg = config(&[
+        "run.duration_s=1",
+        "bus.profile=\"cia402\"",
+        "run.lockstep_timeout_s=0.2",
+    ]);
+    let skip = Quirks {
+        skip: Some((100, 2)),
+        ..Quirks::default()
+    };
+    let (o, _, heard) = walk_with(&cfg, "cia402-rpdo-missing", skip);
+    let s = &o.summary;
+    assert_eq!(s.ticks, 250, "the run goes on to its end");
+    assert_eq!(s.status.name(), "faulted");
+    let missing: Vec<_> = s
+        .problems
+        .iter()
+        .filter(|p| p.kind == "rpdo_missing")
+        .collect();
+    assert_eq!(missing.len(), 1, "{:?}", s.problems);
+    assert_eq!((missing[0].tick, missing[0].leg), (100, Some(2)));
+    assert!(missing[0].message.contains("node 3") && missing[0].message.contains("RPDO1"));
+    assert_eq!(s.fault_count, 0, "{:?}", s.faults);
+    // Node 3 answered that SYNC too, after the wait.
+    assert_eq!(heard.borrow().tpdos, 12 * 250);
+}
+
+/// `bus.cia402_ids` moves the drives: a master on those node-IDs walks
+/// the robot, the same run; a bad list is refused naming the key.
+#[test]
+fn the_drives_answer_on_bus_cia402_ids() {
+    let ids: Vec<u8> = (1..=6)
+        .flat_map(|leg| [10 * leg + 1, 10 * leg + 2])
+        .collect();
+    let list = ids.iter().map(u8::to_string).collect::<Vec<_>>().join(",");
+    let cfg = config(&["run.duration_s=0.5", "bus.profile=\"cia402\""]);
+    let (_, plain, _) = walk(&cfg, "cia402-ids-plain");
+    let set = format!("bus.cia402_ids=\"{list}\"");
+    let moved = config(&["run.duration_s=0.5", "bus.profile=\"cia402\"", &set]);
+    let q = Quirks {
+        ids: ids.clone(),
+        ..Quirks::default()
+    };
+    let (o, out, heard) = walk_with(&moved, "cia402-ids", q);
+    assert_eq!(
+        o.summary.status.name(),
+        "completed",
+        "{:?}",
+        o.summary.problems
+    );
+    assert_eq!(o.summary.bus.frames_rejected, 0);
+    assert_eq!(heard.borrow().boots, 12);
+    let read = |d: &PathBuf| std::fs::read(d.join("ticks.csv")).unwrap();
+    assert!(read(&plain) == read(&out));
+    let log = std::fs::read_to_string(out.join("bus.log")).unwrap();
+    assert!(
+        log.contains(" 1BE#"),
+        "leg 6's knee answers on node 62 (TPDO1 1BEh)"
+    );
+    for (bad, why) in [
+        ("1,2,3", "one identifier per joint"),
+        ("1,2,3,4,5,6,7,8,9,10,11,128", "identifiers 1..127"),
+        ("1,2,3,4,5,6,7,8,9,10,11,11", "given twice"),
+    ] {
+        let mut doc = toml::Table::new();
+        for s in [
+            "bus.profile=\"cia402\"".to_string(),
+            format!("bus.cia402_ids=\"{bad}\""),
+        ] {
+            Override::parse(&s, "test")
+                .unwrap()
+                .apply(&mut doc)
+                .unwrap();
+        }
+        let e = hil_engine::config::build(doc).expect_err(bad).to_string();
+        assert!(
+            e.contains("bus.cia402_ids") && e.contains(why),
+            "{bad}: {e}"
+        );
+    }
+}
+
+/// In real time (`run.mode = "realtime"`) the same master walks the robot
+/// on the drives: the plant paces by the wall clock.
+#[test]
+fn the_cia402_walk_runs_in_real_time() {
+    let cfg = config(&[
+        "run.duration_s=1",
+        "run.mode=\"realtime\"",
+        "run.log=\"none\"",
+        "bus.profile=\"cia402\"",
+    ]);
+    let started = std::time::Instant::now();
+    let (o, _, heard) = walk(&cfg, "cia402-realtime");
+    let s = &o.summary;
+    assert!(o.failure.is_none(), "{:?}", o.failure);
+    assert_eq!(s.status.name(), "completed", "{:?}", s.problems);
+    assert_eq!(s.ticks, 250);
+    assert!(s.realtime.is_some(), "a real-time tally");
+    assert!(
+        started.elapsed().as_secs_f64() >= 0.95,
+        "paced by the wall clock"
+    );
+    assert!(s.distance_m > 0.8, "walked {} m in 1 s", s.distance_m);
+    assert_eq!(heard.borrow().tpdos, 12 * 250);
 }

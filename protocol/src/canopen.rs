@@ -432,7 +432,9 @@ pub mod ds402 {
 
     /// The state `cmd` takes the drive to from `s`, or `None` if the state
     /// machine has no such transition (the command is then ignored, as a
-    /// drive ignores it).
+    /// drive ignores it). Quick stop option codes 0-4: quick stop active
+    /// leaves for switch on disabled only; transition 16 (back to operation
+    /// enabled) exists for codes 5-8, which this drive does not offer.
     pub const fn next(s: State, cmd: Command) -> Option<State> {
         use Command as C;
         use State as S;
@@ -445,11 +447,10 @@ pub mod ds402 {
             // 3 and 5: switch on, disable operation.
             (S::ReadyToSwitchOn | S::OperationEnabled, C::SwitchOn) => S::SwitchedOn,
             (S::SwitchedOn, C::SwitchOn) => S::SwitchedOn,
-            // 4, 16, and 3 + 4 at once.
-            (
-                S::SwitchedOn | S::ReadyToSwitchOn | S::QuickStopActive | S::OperationEnabled,
-                C::EnableOperation,
-            ) => S::OperationEnabled,
+            // 4, and 3 + 4 at once.
+            (S::SwitchedOn | S::ReadyToSwitchOn | S::OperationEnabled, C::EnableOperation) => {
+                S::OperationEnabled
+            }
             // 7, 9, 10, 12: disable voltage.
             (
                 S::ReadyToSwitchOn
@@ -610,6 +611,10 @@ mod tests {
         assert_eq!(s, State::OperationEnabled);
         assert_eq!(s.statusword_bits() & 0x6F, 0x27);
         assert_eq!(step(s, 0x0F, 0x0B), Some(State::QuickStopActive));
+        // Quick stop active: an enable operation held or sent again does
+        // not take it back (no transition 16 at option codes 0-4).
+        assert_eq!(step(State::QuickStopActive, 0x0B, 0x0F), None);
+        assert_eq!(step(State::QuickStopActive, 0x0F, 0x0F), None);
         assert_eq!(step(s, 0x0F, 0x07), Some(State::SwitchedOn));
         assert_eq!(step(s, 0x0F, 0x00), Some(State::SwitchOnDisabled));
         // Not allowed: enable operation from switch on disabled; anything

@@ -149,6 +149,13 @@ pub trait BusProfile {
     }
     /// This tick's row of `actuators.csv`, a value per column (NaN: empty).
     fn actuator_row(&self, _out: &mut Vec<f64>) {}
+    /// Tick `k`'s wait for its commands ran out with some missing: the
+    /// profile may close the tick itself (true; its frames in `out`), as
+    /// a drive goes on without a late RPDO; false: the engine's handling
+    /// of a missing command applies.
+    fn expire(&mut self, _k: u32, _rec: &mut Record, _out: &mut Vec<CanFrame>) -> bool {
+        false
+    }
 }
 
 /// The profiles' own settings (`[bus]`).
@@ -167,8 +174,23 @@ pub struct Settings {
     pub mit_damp_kd: f32,
     /// Each joint's CAN identifier (`bus.mit_ids`; none: leg n's hip 2n - 1, knee 2n).
     pub mit_ids: traffic::NodeIds,
+    /// Each joint's CANopen node-ID (`bus.cia402_ids`; none: leg n's hip
+    /// 2n - 1, knee 2n).
+    pub cia402_ids: traffic::NodeIds,
     /// The DBC and its map of `bus.profile = "dbc"` (`bus.dbc`, `bus.dbc_map`).
     pub dbc: Option<std::sync::Arc<dbc::DbcBus>>,
+}
+
+impl Settings {
+    /// The identifiers of profile `name`'s nodes (`bus.mit_ids`,
+    /// `bus.cia402_ids`; none for the others).
+    pub fn node_ids(&self, name: &str) -> traffic::NodeIds {
+        match name {
+            "mit" => self.mit_ids,
+            "cia402" => self.cia402_ids,
+            _ => traffic::NodeIds::NONE,
+        }
+    }
 }
 
 impl Default for Settings {
@@ -180,6 +202,7 @@ impl Default for Settings {
             mit_on_timeout: mit::OnTimeout::Zero,
             mit_damp_kd: 20.0,
             mit_ids: traffic::NodeIds::NONE,
+            cia402_ids: traffic::NodeIds::NONE,
             dbc: None,
         }
     }
@@ -256,6 +279,23 @@ pub struct Record {
     /// Each foot's force sensor reading for this tick's Sensor frame [N]
     /// ([`sensor::ForceSensor::read`]).
     pub force: Vec<[f64; 2]>,
+    /// What a profile found wrong that no field above says (an RPDO
+    /// missing at a SYNC), for summary.json's problems.
+    pub reported: Vec<Reported>,
+}
+
+/// A problem a profile found: its kind (`summary::PROBLEM_KINDS`), the
+/// first tick, the leg (1-based) if one, in words.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reported {
+    /// Its kind, e.g. `rpdo_missing`.
+    pub kind: &'static str,
+    /// The first tick it was seen.
+    pub tick: u32,
+    /// The leg (1-based), if one.
+    pub leg: Option<u8>,
+    /// What happened, in words.
+    pub message: String,
 }
 
 /// A fault a leg dated before the plant heard of it: the leg's state and
@@ -290,7 +330,13 @@ impl Record {
             largest_saturated_force_n: 0.0,
             dated: Vec::new(),
             force: vec![[0.0; 2]; n],
+            reported: Vec::new(),
         }
+    }
+
+    /// Whether leg `idx`'s (0-based) command for this tick was taken.
+    pub fn has(&self, idx: usize) -> bool {
+        self.got.get(idx).copied().unwrap_or(false)
     }
 
     /// Legs served.
@@ -488,6 +534,13 @@ impl PlantNode {
     /// The torques of leg `leg` for the next plant step ([`BusProfile::torque`]).
     pub fn torque(&mut self, leg: usize, plant: &Plant) -> Option<[f64; 2]> {
         self.profile.torque(leg, plant)
+    }
+
+    /// Tick `k`'s wait ran out with commands missing: whether the profile
+    /// closed the tick ([`BusProfile::expire`]), its frames in `out`.
+    pub fn expire(&mut self, k: u32, out: &mut Vec<CanFrame>) -> bool {
+        out.clear();
+        self.profile.expire(k, &mut self.rec, out)
     }
 
     /// Whether `frame` carries a command.

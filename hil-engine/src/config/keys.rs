@@ -313,6 +313,8 @@ pub const KEYS: &[Key] = &[
     key("bus", "mit_master_id", int(0, 0x7FF), I(0), "", "mit: the CAN identifier the actuators reply on (the drives' CAN_MASTER)"),
     key("bus", "mit_ids", Kind::Text("a comma-separated list of one identifier per joint, 1..255, e.g. \"11,12,21,22,...\""), T(""), "",
         "mit: each joint's CAN identifier, leg 1's hip, leg 1's knee, leg 2's hip, ... (empty: leg n's hip 2n - 1, its knee 2n)"),
+    key("bus", "cia402_ids", Kind::Text("a comma-separated list of one CANopen node-ID per joint, 1..127, e.g. \"11,12,21,22,...\""), T(""), "",
+        "cia402: each joint's node-ID, leg 1's hip, leg 1's knee, leg 2's hip, ... (empty: leg n's hip 2n - 1, its knee 2n)"),
     key("bus", "dbc", Kind::Text("a path to a DBC file"), T(""), "",
         "dbc: the DBC whose messages the plant speaks (docs/DBC.md; --dbc FILE)"),
     key("bus", "dbc_map", Kind::Text("a path to a map (TOML)"), T(""), "",

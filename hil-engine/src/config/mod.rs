@@ -226,15 +226,28 @@ fn mit_ids(
         }
         return Ok(NodeIds::NONE);
     }
+    let ids = id_list("bus.mit_ids", text, legs, 255)?;
     let bad = |why: String| ConfigError::value("bus.mit_ids", format!("{text:?}"), why);
+    if ids.contains(&master) {
+        return Err(bad(format!(
+            "identifiers other than the replies' bus.mit_master_id = {master}"
+        )));
+    }
+    NodeIds::new(&ids).map_err(bad)
+}
+
+/// A list of one identifier per joint of `legs` legs for `key`, each
+/// 1..=`max`, none twice.
+fn id_list(key: &str, text: &str, legs: usize, max: u16) -> Result<Vec<u16>, ConfigError> {
+    let bad = |why: String| ConfigError::value(key, format!("{text:?}"), why);
     let ids = text
         .split(',')
         .map(|t| {
             t.trim()
                 .parse::<u16>()
                 .ok()
-                .filter(|id| (1..=255).contains(id))
-                .ok_or_else(|| bad(format!("identifiers 1..255; {:?} is not one", t.trim())))
+                .filter(|id| (1..=max).contains(id))
+                .ok_or_else(|| bad(format!("identifiers 1..{max}; {:?} is not one", t.trim())))
         })
         .collect::<Result<Vec<u16>, _>>()?;
     if ids.len() != 2 * legs {
@@ -254,12 +267,17 @@ fn mit_ids(
             k + 1
         )));
     }
-    if ids.contains(&master) {
-        return Err(bad(format!(
-            "identifiers other than the replies' bus.mit_master_id = {master}"
-        )));
+    Ok(ids)
+}
+
+/// `bus.cia402_ids`: one CANopen node-ID per joint, 1..=127, none twice.
+fn cia402_ids(text: &str, legs: usize) -> Result<crate::bus::traffic::NodeIds, ConfigError> {
+    use crate::bus::traffic::NodeIds;
+    if text.trim().is_empty() {
+        return Ok(NodeIds::NONE);
     }
-    NodeIds::new(&ids).map_err(bad)
+    let ids = id_list("bus.cia402_ids", text, legs, 127)?;
+    NodeIds::new(&ids).map_err(|why| ConfigError::value("bus.cia402_ids", format!("{text:?}"), why))
 }
 
 fn bus_settings(doc: &Table, legs: usize) -> Result<BusSettings, ConfigError> {
@@ -280,10 +298,12 @@ fn bus_settings(doc: &Table, legs: usize) -> Result<BusSettings, ConfigError> {
         .unwrap_or(crate::bus::mit::OnTimeout::Zero);
     let mit_damp_kd = b.number("mit_damp_kd")? as f32;
     let ids_text = b.text("mit_ids")?;
+    let cia402_text = b.text("cia402_ids")?;
     let dbc_path = b.text("dbc")?;
     let map_path = b.text("dbc_map")?;
     b.finish()?;
     let mit_ids = mit_ids(&ids_text, legs, mit_master_id)?;
+    let cia402_ids = cia402_ids(&cia402_text, legs)?;
     let dbc = dbc_bus(profile, &dbc_path, &map_path, legs)?;
     Ok(BusSettings {
         profile,
@@ -296,6 +316,7 @@ fn bus_settings(doc: &Table, legs: usize) -> Result<BusSettings, ConfigError> {
             mit_on_timeout,
             mit_damp_kd,
             mit_ids,
+            cia402_ids,
             dbc,
         },
     })

@@ -190,6 +190,13 @@ fn ticks(
         if node.complete() || heard || withheld(port) > 0 {
             last_answer = Instant::now();
         }
+        // The profile may close the tick itself (a drive going on without
+        // a late RPDO); its frames follow the tick's.
+        if !node.complete() && eng.expire(k, t, node, &mut sinks.bus)? {
+            if let Err(e) = port.send(k, &eng.replies) {
+                return Ok(link_failed(cfg, k, e));
+            }
+        }
         if !node.complete() {
             if !faulty || last_answer.elapsed() >= timeout {
                 return Ok(stopped(

@@ -181,6 +181,14 @@ pub fn run_loop(
         if end.is_some() {
             break;
         }
+        // A drive that waited in vain for an RPDO goes on without it.
+        let t = (Instant::now() - start).as_secs_f64();
+        if !node.complete() && eng.expire(k, t, node, &mut sinks.bus)? {
+            if let Err(e) = port.send(k, &eng.replies) {
+                end = Some(link_failed(cfg, k, e));
+                break;
+            }
+        }
         if !node.complete() {
             let legs = node.missing_legs().len();
             misses += 1;

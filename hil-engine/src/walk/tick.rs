@@ -113,6 +113,26 @@ impl<'a> TickEngine<'a> {
         Ok(())
     }
 
+    /// Tick `k`'s wait ran out with commands missing: whether the profile
+    /// closed the tick itself ([`PlantNode::expire`]); its frames, logged
+    /// at time `t`, are in `self.replies` for the caller to send.
+    pub fn expire(
+        &mut self,
+        k: u32,
+        t: f64,
+        node: &mut PlantNode,
+        bus: &mut CandumpWriter,
+    ) -> Result<bool, HilError> {
+        let closed = node.expire(k, &mut self.replies);
+        self.clock.lap(Phase::Frames);
+        if !self.replies.is_empty() {
+            self.flush(t, bus)?;
+            log_frames(bus, t, &self.plan, &self.replies)?;
+            self.clock.lap(Phase::BusLog);
+        }
+        Ok(closed)
+    }
+
     /// Logs (at time `t`) the frames gathered and not yet logged
     /// ([`TickEngine::gather`]) as one batch, in arbitration order: the
     /// log then does not depend on how the link split them into reads.

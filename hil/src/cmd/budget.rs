@@ -70,7 +70,7 @@ pub fn run(args: &ConfigArgs) -> Result<(), HilError> {
 /// and cycle. Without a `can:` transport the layout is one bus.
 fn actuators(cfg: &hil_engine::config::RunConfig) -> Result<(), HilError> {
     let n = cfg.legs.len() as u8;
-    let ids = cfg.bus.settings.mit_ids;
+    let ids = cfg.bus.settings.node_ids(cfg.bus.profile.name);
     let traffic = cfg.bus.profile.traffic.with_ids(ids);
     let plan = match &cfg.run.transport {
         TransportKind::Can(ifaces) => BusPlan::new(ifaces, n)

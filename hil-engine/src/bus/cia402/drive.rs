@@ -99,6 +99,9 @@ pub struct Drive {
     latched: Latched,
     /// RPDOs received since the last SYNC, by RPDO (their bytes).
     pending: [Option<Vec<u8>>; 2],
+    /// The synchronous RPDOs it has had in operation enabled: each SYNC
+    /// after expects them.
+    expected: [bool; 2],
     /// SYNCs counted for the TPDOs' transmission types.
     syncs: u32,
     /// The velocity loop's integral [rad].
@@ -133,6 +136,7 @@ impl Drive {
             state: State::SwitchOnDisabled,
             latched: Latched::default(),
             pending: [None, None],
+            expected: [false; 2],
             syncs: 0,
             integral: 0.0,
             prev_target: None,
@@ -253,6 +257,9 @@ impl Drive {
 
     /// An NMT command to this node.
     pub fn nmt(&mut self, cmd: NmtCommand) {
+        if cmd != NmtCommand::Start {
+            self.expected = [false; 2];
+        }
         match cmd {
             NmtCommand::Start => self.nmt = NmtState::Operational,
             NmtCommand::Stop => self.nmt = NmtState::Stopped,
@@ -284,13 +291,68 @@ impl Drive {
         })
     }
 
-    /// An RPDO's bytes, kept for the next SYNC (operational only).
+    /// Whether RPDO `r` is synchronous (transmission type 0-240: it takes
+    /// effect at the next SYNC); else event-driven (254, 255: at once).
+    fn rpdo_is_sync(&self, r: usize) -> bool {
+        self.od.get(0x1400 + r as u16, 2) <= 240
+    }
+
+    /// An RPDO's bytes (operational only): a synchronous one kept for the
+    /// next SYNC, an event-driven one applied at once.
     pub fn rpdo(&mut self, r: usize, data: &[u8]) -> bool {
         if self.nmt != NmtState::Operational {
             return false;
         }
+        if !self.rpdo_is_sync(r) {
+            let prev = self.od.at(CONTROLWORD) as u16;
+            self.apply_rpdo(r, data);
+            self.latch();
+            self.control(prev);
+            return true;
+        }
+        if self.state == State::OperationEnabled {
+            self.expected[r] = true;
+        }
         self.pending[r] = Some(data.to_vec());
         true
+    }
+
+    /// The first synchronous RPDO (0 or 1) this drive had in operation
+    /// enabled and has not had since the last SYNC, if any.
+    pub fn missing_rpdo(&self) -> Option<usize> {
+        (0..2).find(|&r| {
+            let cob = self.od.get(0x1400 + r as u16, 1);
+            self.expected[r]
+                && self.pending[r].is_none()
+                && cob & 0x8000_0000 == 0
+                && self.rpdo_is_sync(r)
+        })
+    }
+
+    /// RPDO `r`'s bytes into the mapped objects; too short: the PDO is
+    /// not used, EMCY 8210h (PDO length error).
+    fn apply_rpdo(&mut self, r: usize, data: &[u8]) {
+        let map = self.mapping(0x1600 + r as u16);
+        let len: usize = map.iter().map(|m| m.2).sum();
+        if data.len() < len {
+            self.outbox
+                .push(co::emcy(self.node(), 0x8210, 0x11, [0; 5]));
+            return;
+        }
+        let mut pos = 0;
+        for (index, sub, n) in map {
+            let mut b = [0u8; 4];
+            b[..n].copy_from_slice(&data[pos..pos + n]);
+            let v = match n {
+                1 => i64::from(b[0] as i8),
+                2 => i64::from(i16::from_le_bytes([b[0], b[1]])),
+                _ => i64::from(i32::from_le_bytes(b)),
+            };
+            // Unsigned objects of 16 bits (the controlword) keep their bits.
+            let v = if index == 0x6040 { v & 0xFFFF } else { v };
+            self.od.set(index, sub, v);
+            pos += n;
+        }
     }
 
     /// The mapping of PDO mapping object `index`: (index, sub, bytes) each.
@@ -315,34 +377,15 @@ impl Drive {
         }
         let prev = self.od.at(CONTROLWORD) as u16;
         for r in 0..2 {
-            let Some(data) = self.pending[r].take() else {
-                continue;
-            };
-            let map = self.mapping(0x1600 + r as u16);
-            let len: usize = map.iter().map(|m| m.2).sum();
-            if data.len() < len {
-                // PDO length error (8210h): the PDO is not used.
-                self.outbox
-                    .push(co::emcy(self.node(), 0x8210, 0x11, [0; 5]));
-                continue;
-            }
-            let mut pos = 0;
-            for (index, sub, n) in map {
-                let mut b = [0u8; 4];
-                b[..n].copy_from_slice(&data[pos..pos + n]);
-                let v = match n {
-                    1 => i64::from(b[0] as i8),
-                    2 => i64::from(i16::from_le_bytes([b[0], b[1]])),
-                    _ => i64::from(i32::from_le_bytes(b)),
-                };
-                // Unsigned objects of 16 bits (the controlword) keep their bits.
-                let v = if index == 0x6040 { v & 0xFFFF } else { v };
-                self.od.set(index, sub, v);
-                pos += n;
+            if let Some(data) = self.pending[r].take() {
+                self.apply_rpdo(r, &data);
             }
         }
         self.latch();
         self.control(prev);
+        if self.state != State::OperationEnabled {
+            self.expected = [false; 2];
+        }
         let p = self.latched.p;
         self.v_ff = match (self.latched.mode, self.prev_target) {
             (Some(Mode::Csp), Some(q)) if cycle_s > 0.0 => (p - q) / cycle_s * self.latched.ff,
@@ -582,6 +625,56 @@ mod tests {
         assert!((d.torque(0.0, 0.0, 5e-5) - 10.0).abs() < 1e-12);
         // RPDO2 is disabled by default.
         assert_eq!(d.rpdo_of(0x302), None);
+    }
+
+    #[test]
+    fn an_event_driven_rpdo_acts_at_once_a_synchronous_one_is_then_expected() {
+        let mut d = Drive::new(4);
+        write(&mut d, 0x6060, 0, 10, 1);
+        d.nmt(NmtCommand::Start);
+        let r = d.rpdo_of(0x204).unwrap();
+        // Transmission type 255: the controlword takes effect on arrival.
+        write(&mut d, 0x1400, 2, 255, 1);
+        for cw in [0x06u16, 0x07, 0x0F] {
+            let mut data = cw.to_le_bytes().to_vec();
+            data.extend(50i16.to_le_bytes());
+            assert!(d.rpdo(r, &data));
+        }
+        assert_eq!(d.state, State::OperationEnabled);
+        assert!((d.torque(0.0, 0.0, 5e-5) - 5.0).abs() < 1e-12);
+        assert_eq!(
+            d.missing_rpdo(),
+            None,
+            "an event-driven RPDO is never waited for"
+        );
+        // Synchronous again: once had in operation enabled, every SYNC expects it.
+        write(&mut d, 0x1400, 2, 1, 1);
+        assert!(d.rpdo(r, &[0x0F, 0, 100, 0]));
+        assert_eq!(d.missing_rpdo(), None);
+        let mut out = Vec::new();
+        d.sync(0.004, &mut out);
+        assert_eq!(d.missing_rpdo(), Some(0));
+        assert!(d.rpdo(r, &[0x0F, 0, 100, 0]));
+        assert_eq!(d.missing_rpdo(), None);
+        // Leaving operation enabled, nothing is expected any more.
+        assert!(d.rpdo(r, &[0x07, 0, 0, 0]));
+        d.sync(0.004, &mut out);
+        assert_eq!(d.state, State::SwitchedOn);
+        assert_eq!(d.missing_rpdo(), None);
+    }
+
+    #[test]
+    fn quick_stop_brakes_to_switch_on_disabled_and_enable_operation_does_not_undo_it() {
+        let mut d = Drive::new(5);
+        enable(&mut d, 9);
+        write(&mut d, 0x6040, 0, 0x0B, 2);
+        assert_eq!(d.state, State::QuickStopActive);
+        // Enable operation again while it brakes: no transition 16.
+        write(&mut d, 0x6040, 0, 0x0F, 2);
+        assert_eq!(d.state, State::QuickStopActive);
+        assert!(d.torque(0.0, 1.0, 5e-5) < 0.0, "it brakes");
+        d.torque(0.0, 0.0, 5e-5);
+        assert_eq!(d.state, State::SwitchOnDisabled);
     }
 
     #[test]

@@ -8,18 +8,25 @@
 //! A tick of the plant is the master's SYNC cycle. It opens with the
 //! frames the drives owe (boot-up, heartbeats, EMCY); SDO requests and NMT
 //! commands are served at once, whenever they come; RPDOs wait for the
-//! SYNC. In lockstep the tick closes at the master's SYNC: the RPDOs that
-//! came before it take effect, the TPDOs answer it with the values
+//! SYNC (an event-driven one, transmission type 254 or 255, takes effect
+//! at once). In lockstep the tick closes at the master's SYNC: the RPDOs
+//! that came before it take effect, the TPDOs answer it with the values
 //! sampled at the tick's start, and the plant advances one cycle, the
-//! drives' loops running at the plant rate.
+//! drives' loops running at the plant rate. A drive in operation enabled
+//! expects at every SYNC each synchronous RPDO it has had there: one not
+//! in yet is waited for (a master whose SYNC and RPDOs go out from two
+//! threads still gets a deterministic run) until the tick's wait runs out
+//! (`run.lockstep_timeout_s`, or `run.command_timeout_s` with faults
+//! injected); then the drive goes on with its last values and the miss
+//! is a problem, `rpdo_missing`.
 
 pub mod drive;
 pub mod eds;
 pub mod od;
 pub mod sdo;
 
-use super::traffic::{NodeIds, Traffic};
-use super::{BusProfile, LegCommand, Profile, Record};
+use super::traffic::{NodeIds, Traffic, MAX_NODES};
+use super::{BusProfile, LegCommand, Profile, Record, Reported};
 use drive::Drive;
 use plant::Plant;
 use protocol::canopen as co;
@@ -28,22 +35,26 @@ use protocol::CanFrame;
 /// `bus.profile = "cia402"`.
 pub const PROFILE: Profile = Profile {
     name: "cia402",
-    new: |legs, _| {
+    new: |legs, s| {
         let rate = legs.first().map_or(1.0, |c| f64::from(c.control_rate_hz));
-        Box::new(Cia402::new(legs.len(), rate))
+        Box::new(Cia402::new(legs.len(), rate, s.cia402_ids))
     },
     traffic: TRAFFIC,
 };
 
 /// The drives' frames on a layout: a frame's node is its COB-ID's low 7
-/// bits (NMT and SYNC go to every bus); per joint and cycle the default
+/// bits, its joint the node's place in `bus.cia402_ids` (NMT, SYNC and a
+/// node no joint has go to every bus); per joint and cycle the default
 /// PDOs, RPDO1 (4 bytes) and TPDO1 (6), and one SYNC.
 pub const TRAFFIC: Traffic = Traffic {
     profile: "cia402",
-    leg_of: |f, _| {
+    leg_of: |f, ids| {
         let id = f.raw_id();
-        let node = (id & 0x7F) as u8;
-        (id > co::SYNC && id <= 0x7FF && node > 0).then(|| (node - 1) / 2 + 1)
+        let node = id & 0x7F;
+        if id <= co::SYNC || id > 0x7FF {
+            return None;
+        }
+        ids.node(node, MAX_NODES).map(|j| (j / 2 + 1) as u8)
     },
     ids: NodeIds::NONE,
     load: |legs, cycle_hz, bitrate_bps| co::load(2 * u32::from(legs), cycle_hz, bitrate_bps),
@@ -65,24 +76,34 @@ pub struct Cia402 {
     heard: Vec<bool>,
     /// Each drive's last fault reported (to report a change once).
     reported: Vec<Option<drive::Fault>>,
+    /// This tick's SYNC came.
+    synced: bool,
+    /// Drives waiting at this tick's SYNC for an RPDO.
+    held: Vec<bool>,
+    /// Each drive's SYNCs without an expected RPDO, and its entry in the
+    /// record's problems.
+    missed: Vec<(u32, Option<usize>)>,
 }
 
 impl Cia402 {
-    /// The drives of `legs` legs, at a master cycle of `cycle_hz`.
-    pub fn new(legs: usize, cycle_hz: f64) -> Self {
+    /// The drives of `legs` legs on node-IDs `ids` (none: 1, 2, ...), at a
+    /// master cycle of `cycle_hz`.
+    pub fn new(legs: usize, cycle_hz: f64, ids: NodeIds) -> Self {
         let n = 2 * legs;
         Self {
-            drives: (1..=n).map(|node| Drive::new(node as u8)).collect(),
+            drives: (0..n).map(|j| Drive::new(ids.id(j) as u8)).collect(),
             cycle_s: 1.0 / cycle_hz.max(1e-9),
             heard: vec![false; n],
             reported: vec![None; n],
+            synced: false,
+            held: vec![false; n],
+            missed: vec![(0, None); n],
         }
     }
 
     /// The drive (0-based) of node `node`.
     fn drive(&self, node: u8) -> Option<usize> {
-        let j = usize::from(node).wrapping_sub(1);
-        (j < self.drives.len()).then_some(j)
+        self.drives.iter().position(|d| d.node() == node)
     }
 
     /// A fault a drive raised since the last look, into the record.
@@ -97,6 +118,32 @@ impl Cia402 {
             }
         }
     }
+
+    /// Drive `j` answers this tick's SYNC.
+    fn sync(&mut self, j: usize, out: &mut Vec<CanFrame>) {
+        self.held[j] = false;
+        self.drives[j].sync(self.cycle_s, out);
+    }
+
+    /// The legs whose drives have both answered this tick's SYNC take
+    /// their command.
+    fn commands(&mut self, rec: &mut Record) {
+        if !self.synced {
+            return;
+        }
+        for leg in 0..rec.legs() {
+            if rec.has(leg) || self.held[2 * leg] || self.held[2 * leg + 1] {
+                continue;
+            }
+            let pair = &self.drives[2 * leg..2 * leg + 2];
+            let cmd = LegCommand {
+                tau: [pair[0].tau, pair[1].tau],
+                state: u8::from(pair.iter().any(|d| d.state.powered())),
+                ..LegCommand::default()
+            };
+            rec.command(leg, cmd);
+        }
+    }
 }
 
 impl BusProfile for Cia402 {
@@ -109,6 +156,7 @@ impl BusProfile for Cia402 {
             d.tick(dt, self.heard[j], out);
             self.heard[j] = false;
         }
+        self.synced = false;
         self.report(k, rec);
         for (c, pair) in rec.cmds.iter_mut().zip(self.drives.chunks(2)) {
             c.tau = [pair[0].tau, pair[1].tau];
@@ -127,18 +175,20 @@ impl BusProfile for Cia402 {
             return;
         }
         if id == co::SYNC {
-            for d in self.drives.iter_mut() {
-                d.sync(self.cycle_s, out);
+            if self.synced {
+                // A second SYNC in one tick: the tick is the first's.
+                rec.reject();
+                return;
             }
-            for leg in 0..rec.legs() {
-                let pair = &self.drives[2 * leg..2 * leg + 2];
-                let cmd = LegCommand {
-                    tau: [pair[0].tau, pair[1].tau],
-                    state: u8::from(pair.iter().any(|d| d.state.powered())),
-                    ..LegCommand::default()
-                };
-                rec.command(leg, cmd);
+            self.synced = true;
+            for j in 0..self.drives.len() {
+                if self.drives[j].missing_rpdo().is_some() {
+                    self.held[j] = true;
+                } else {
+                    self.sync(j, out);
+                }
             }
+            self.commands(rec);
             self.report(k, rec);
             return;
         }
@@ -157,13 +207,18 @@ impl BusProfile for Cia402 {
                 }
             }
             _ => {
-                let hit = self
-                    .drives
-                    .iter_mut()
-                    .find_map(|d| d.rpdo_of(id).map(|r| (d, r)));
-                let taken = hit.is_some_and(|(d, r)| d.rpdo(r, frame.payload()));
-                if !taken {
-                    rec.reject();
+                let hit =
+                    (0..self.drives.len()).find_map(|j| self.drives[j].rpdo_of(id).map(|r| (j, r)));
+                match hit {
+                    Some((j, r)) if self.drives[j].rpdo(r, frame.payload()) => {
+                        out.append(&mut self.drives[j].outbox);
+                        // The RPDO a drive waited for at this tick's SYNC.
+                        if self.held[j] && self.drives[j].missing_rpdo().is_none() {
+                            self.sync(j, out);
+                            self.commands(rec);
+                        }
+                    }
+                    _ => rec.reject(),
                 }
             }
         }
@@ -172,6 +227,45 @@ impl BusProfile for Cia402 {
 
     fn is_command(&self, frame: &CanFrame) -> bool {
         frame.raw_id() == co::SYNC
+    }
+
+    fn expire(&mut self, k: u32, rec: &mut Record, out: &mut Vec<CanFrame>) -> bool {
+        if !self.synced {
+            return false;
+        }
+        for j in 0..self.drives.len() {
+            if !self.held[j] {
+                continue;
+            }
+            let r = self.drives[j].missing_rpdo().unwrap_or(0);
+            let node = self.drives[j].node();
+            let (n, slot) = &mut self.missed[j];
+            *n += 1;
+            let message = format!(
+                "node {node} (leg {}): RPDO{} missing at {n} SYNC(s), the first at tick {{first}}; the drive went on with its last values",
+                j / 2 + 1,
+                r + 1
+            );
+            match *slot {
+                Some(i) => {
+                    let p = &mut rec.reported[i];
+                    p.message = message.replace("{first}", &p.tick.to_string());
+                }
+                None => {
+                    *slot = Some(rec.reported.len());
+                    rec.reported.push(Reported {
+                        kind: "rpdo_missing",
+                        tick: k,
+                        leg: Some((j / 2 + 1) as u8),
+                        message: message.replace("{first}", &k.to_string()),
+                    });
+                }
+            }
+            self.sync(j, out);
+        }
+        self.commands(rec);
+        self.report(k, rec);
+        true
     }
 
     fn inner_loop(&self) -> bool {
