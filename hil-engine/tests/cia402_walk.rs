@@ -54,6 +54,9 @@ struct Master {
     /// From this cycle on the SYNC goes before the RPDOs (as from a
     /// master whose SYNC has a thread of its own).
     sync_first_from: Option<u32>,
+    /// From this (even) cycle on, two cycles' frames go at once, the
+    /// second's SYNC before the plant has stepped.
+    pairs_from: Option<u32>,
     queue: Vec<CanFrame>,
     stats: LinkStats,
     cycled: Option<u32>,
@@ -141,7 +144,14 @@ impl Port for Master {
         drop(h);
         if self.cycled.is_none_or(|c| c < tick) {
             self.cycled = Some(tick);
-            self.cycle(tick);
+            match self.pairs_from {
+                Some(c) if tick >= c && tick % 2 == 1 => {}
+                Some(c) if tick >= c => {
+                    self.cycle(tick);
+                    self.cycle(tick + 1);
+                }
+                _ => self.cycle(tick),
+            }
         }
         Ok(())
     }
@@ -169,6 +179,7 @@ struct Quirks {
     ids: Vec<u8>,
     skip: Option<(u32, usize)>,
     sync_first_from: Option<u32>,
+    pairs_from: Option<u32>,
 }
 
 fn walk(
@@ -204,6 +215,7 @@ fn walk_with(
         ids,
         skip: q.skip,
         sync_first_from: q.sync_first_from,
+        pairs_from: q.pairs_from,
         queue: Vec::new(),
         stats: LinkStats::default(),
         cycled: None,
@@ -283,7 +295,8 @@ fn the_robot_walks_on_cia402_drives_in_csp() {
 
 /// Drives in operation enabled wait at a SYNC for the RPDO they expect: a
 /// master whose SYNC goes out before its RPDOs (two threads) gets the
-/// same run, ticks.csv byte for byte; one that leaves an RPDO out gets
+/// same run, ticks.csv byte for byte, and so does one a cycle ahead (the
+/// frames after a tick's SYNC are the next tick's); one that leaves an RPDO out gets
 /// the drive going on without it after the tick's wait, and the miss as
 /// the problem `rpdo_missing` (status faulted), the run to its end.
 #[test]
@@ -313,6 +326,21 @@ fn a_late_rpdo_is_waited_for_and_a_missing_one_reported() {
         read(&plain) == read(&sync_first),
         "the late RPDOs changed the run"
     );
+    // Two cycles at once: what follows a tick's SYNC is the next tick's.
+    let ahead = Quirks {
+        pairs_from: Some(6),
+        ..Quirks::default()
+    };
+    let (o, pairs, heard) = walk_with(&cfg, "cia402-pairs", ahead);
+    assert_eq!(
+        o.summary.status.name(),
+        "completed",
+        "{:?}",
+        o.summary.problems
+    );
+    assert_eq!((o.summary.ticks, o.summary.bus.frames_rejected), (250, 0));
+    assert_eq!(heard.borrow().tpdos, 12 * 250);
+    assert!(read(&plain) == read(&pairs), "a SYNC ahead changed the run");
 
     let cfg = config(&[
         "run.duration_s=1",

@@ -507,8 +507,10 @@ impl PlantNode {
     pub fn tick_frames(&mut self, k: u32, plant: &Plant, out: &mut Vec<CanFrame>) {
         out.clear();
         self.sensor.read(plant, &mut self.rec.force);
-        self.profile.open(k, plant, &mut self.rec, out);
+        // Before the profile opens: a profile may take a command carried
+        // over from the last tick as it opens this one.
         self.rec.new_tick();
+        self.profile.open(k, plant, &mut self.rec, out);
     }
 
     /// Takes one frame received during tick `k`; its answer, if any, in `out`.

@@ -178,6 +178,11 @@ fn ticks(
                     // The master is there: the rest of its tick as any other.
                     deadline = Instant::now() + per_tick;
                 }
+                // A master the plant answers is at work (setting its drives
+                // up by SDO, say): its tick's wait starts again.
+                if node.traffic.one_sender && !eng.replies.is_empty() {
+                    deadline = deadline.max(Instant::now() + per_tick);
+                }
             }
             None
         };

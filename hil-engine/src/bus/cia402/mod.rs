@@ -83,6 +83,9 @@ pub struct Cia402 {
     /// Each drive's SYNCs without an expected RPDO, and its entry in the
     /// record's problems.
     missed: Vec<(u32, Option<usize>)>,
+    /// Frames that came after this tick's SYNC: the next tick's, taken as
+    /// it opens.
+    after_sync: Vec<CanFrame>,
 }
 
 impl Cia402 {
@@ -98,6 +101,7 @@ impl Cia402 {
             synced: false,
             held: vec![false; n],
             missed: vec![(0, None); n],
+            after_sync: Vec::new(),
         }
     }
 
@@ -157,6 +161,13 @@ impl BusProfile for Cia402 {
             self.heard[j] = false;
         }
         self.synced = false;
+        // What came after the last tick's SYNC is this tick's (a master
+        // whose SYNC has a thread of its own may send on before the plant
+        // has stepped), up to and with its SYNC; the rest waits again.
+        let carried = std::mem::take(&mut self.after_sync);
+        for f in &carried {
+            self.take(k, f, rec, out);
+        }
         self.report(k, rec);
         for (c, pair) in rec.cmds.iter_mut().zip(self.drives.chunks(2)) {
             c.tau = [pair[0].tau, pair[1].tau];
@@ -165,6 +176,18 @@ impl BusProfile for Cia402 {
 
     fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record, out: &mut Vec<CanFrame>) {
         let id = frame.raw_id();
+        let node = (id & 0x7F) as u8;
+        // After the SYNC, only the RPDO a waiting drive lacks is this tick's.
+        let awaited = || {
+            self.drives
+                .iter()
+                .zip(&self.held)
+                .any(|(d, &h)| h && d.rpdo_of(id).is_some())
+        };
+        if self.synced && !awaited() {
+            self.after_sync.push(*frame);
+            return;
+        }
         if let Some((cmd, node)) = co::parse_nmt(frame) {
             for d in self.drives.iter_mut() {
                 if node == 0 || d.node() == node {
@@ -175,11 +198,6 @@ impl BusProfile for Cia402 {
             return;
         }
         if id == co::SYNC {
-            if self.synced {
-                // A second SYNC in one tick: the tick is the first's.
-                rec.reject();
-                return;
-            }
             self.synced = true;
             for j in 0..self.drives.len() {
                 if self.drives[j].missing_rpdo().is_some() {
@@ -192,7 +210,6 @@ impl BusProfile for Cia402 {
             self.report(k, rec);
             return;
         }
-        let node = (id & 0x7F) as u8;
         match (id & !0x7F, self.drive(node)) {
             (co::SDO_RX, Some(j)) => match self.drives[j].sdo(frame.payload()) {
                 Some(answer) => out.push(answer),
