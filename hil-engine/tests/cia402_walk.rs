@@ -57,6 +57,9 @@ struct Master {
     /// From this (even) cycle on, two cycles' frames go at once, the
     /// second's SYNC before the plant has stepped.
     pairs_from: Option<u32>,
+    /// The master's heartbeat (node 7Fh, consumed by every drive within
+    /// 100 ms) each cycle before this one, none after.
+    heartbeat_until: Option<u32>,
     queue: Vec<CanFrame>,
     stats: LinkStats,
     cycled: Option<u32>,
@@ -92,6 +95,9 @@ impl Master {
                 self.sdo_write(node, 0x1600, 2, 0x607A_0020, 4);
                 self.sdo_write(node, 0x1600, 0, 2, 1);
                 self.sdo_write(node, 0x1400, 1, cob, 4);
+                if self.heartbeat_until.is_some() {
+                    self.sdo_write(node, 0x1016, 1, (0x7F << 16) | 100, 4);
+                }
             }
             self.queue.push(CanFrame::new(co::NMT, &[0x01, 0]).unwrap());
         }
@@ -100,6 +106,10 @@ impl Master {
             1 => 0x07,
             _ => 0x0F,
         };
+        if self.heartbeat_until.is_some_and(|c| k < c) {
+            self.queue
+                .push(CanFrame::new(co::HEARTBEAT + 0x7F, &[0x05]).unwrap());
+        }
         let sync_first = self.sync_first_from.is_some_and(|c| k >= c);
         if sync_first {
             self.queue.push(CanFrame::new(co::SYNC, &[]).unwrap());
@@ -180,6 +190,7 @@ struct Quirks {
     skip: Option<(u32, usize)>,
     sync_first_from: Option<u32>,
     pairs_from: Option<u32>,
+    heartbeat_until: Option<u32>,
 }
 
 fn walk(
@@ -216,6 +227,7 @@ fn walk_with(
         skip: q.skip,
         sync_first_from: q.sync_first_from,
         pairs_from: q.pairs_from,
+        heartbeat_until: q.heartbeat_until,
         queue: Vec::new(),
         stats: LinkStats::default(),
         cycled: None,
@@ -446,4 +458,80 @@ fn the_cia402_walk_runs_in_real_time() {
     );
     assert!(s.distance_m > 0.8, "walked {} m in 1 s", s.distance_m);
     assert_eq!(heard.borrow().tpdos, 12 * 250);
+}
+
+/// A drive's fault is a problem with its tick: the master's heartbeat,
+/// consumed by every drive within 100 ms (1016h), stops after cycle 100;
+/// 25 SYNC cycles (100 ms at 250 Hz) later every drive faults with EMCY
+/// 8130h, each leg a `leg_fault` at that tick, and the run stops failed
+/// (every leg faulted).
+#[test]
+fn a_silent_master_faults_the_drives_by_their_heartbeat_consumer() {
+    let cfg = config(&["run.duration_s=1", "bus.profile=\"cia402\""]);
+    let q = Quirks {
+        heartbeat_until: Some(100),
+        ..Quirks::default()
+    };
+    let (o, out, heard) = walk_with(&cfg, "cia402-heartbeat", q);
+    let s = &o.summary;
+    // Every leg faulted: the run stops there, failed.
+    assert_eq!(s.status.name(), "failed", "{:?}", s.problems);
+    assert!(s.problems.iter().any(|p| p.kind == "all_legs_faulted"));
+    assert!(heard.borrow().aborts.is_empty());
+    let faults: Vec<_> = s
+        .problems
+        .iter()
+        .filter(|p| p.kind == "leg_fault")
+        .collect();
+    assert_eq!(faults.len(), 6, "{:?}", s.problems);
+    for p in &faults {
+        assert!(p.message.contains("HEARTBEAT_TIMEOUT"), "{}", p.message);
+        // Silent from tick 100's close: over 100 ms at the open of tick 126.
+        assert!((125..=127).contains(&p.tick), "{p:?}");
+    }
+    let log = std::fs::read_to_string(out.join("bus.log")).unwrap();
+    for node in 1..=12 {
+        let emcy = format!(" {:03X}#3081", 0x80 + node);
+        assert!(log.contains(&emcy), "node {node}: EMCY 8130h");
+    }
+}
+
+/// Frame-level fault injection works on this bus: lost frames from the
+/// master (a SYNC, an RPDO) are waited for `run.command_timeout_s`, then
+/// the tick goes on (a lost RPDO: the drive without it, `rpdo_missing`);
+/// every loss is in faults.csv, and the same seed gives the same run.
+#[test]
+fn lost_frames_on_the_cia402_bus_are_injected_deterministically() {
+    let mut runs = Vec::new();
+    for i in 0..2 {
+        let cfg = config(&[
+            "run.duration_s=1",
+            "bus.profile=\"cia402\"",
+            "faults.up_loss=0.002",
+            "run.expect_faults=true",
+        ]);
+        let (o, out, _) = walk_with(&cfg, &format!("cia402-loss-{i}"), Quirks::default());
+        assert!(o.failure.is_none(), "{:?}", o.failure);
+        runs.push((o.summary, out));
+    }
+    let (s, out) = &runs[0];
+    assert_eq!(s.status.name(), "faulted");
+    assert!(s.faults_expected);
+    assert_eq!(s.ticks, 250);
+    let csv = std::fs::read_to_string(out.join("faults.csv")).unwrap();
+    let losses = csv.lines().filter(|l| l.contains("loss")).count();
+    assert!(losses > 0, "{csv}");
+    let kinds: std::collections::BTreeSet<&str> =
+        s.problems.iter().map(|p| p.kind.as_str()).collect();
+    assert!(
+        kinds
+            .iter()
+            .all(|k| ["rpdo_missing", "missing_commands"].contains(k)),
+        "{:?}",
+        s.problems
+    );
+    assert!(!kinds.is_empty());
+    assert!(s.distance_m > 0.8, "walked {} m", s.distance_m);
+    let read = |d: &PathBuf| std::fs::read(d.join("ticks.csv")).unwrap();
+    assert!(read(out) == read(&runs[1].1), "the same seed, the same run");
 }

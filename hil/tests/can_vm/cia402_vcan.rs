@@ -221,6 +221,49 @@ fn base_node_402_runs_every_joint_through_nmt_sdo_pdo_csp_and_cst() {
             "SDO reads of node {node} at tick {k}"
         );
     }
+    // bus.log's PDOs decoded by contrib/actuators/pdo_log.py (canopen's PDO
+    // maps from the EDS, following the remapping in the log): the same
+    // values, TPDO by TPDO.
+    let decoded = Command::new(testkit::python(&["canopen"]))
+        .arg(format!("{ROOT}/contrib/actuators/pdo_log.py"))
+        .arg(out.join("bus.log"))
+        .output()
+        .expect("pdo_log.py runs");
+    assert!(
+        decoded.status.success(),
+        "{}",
+        String::from_utf8_lossy(&decoded.stderr)
+    );
+    let mut by: std::collections::BTreeMap<(usize, String), Vec<i64>> = Default::default();
+    for line in String::from_utf8_lossy(&decoded.stdout).lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        by.entry((f[1].parse().unwrap(), f[4].to_string()))
+            .or_default()
+            .push(f[5].parse().unwrap());
+    }
+    for node in 1..=12usize {
+        let seq = |name: &str| {
+            by.get(&(node, name.to_string()))
+                .cloned()
+                .unwrap_or_default()
+        };
+        let names = [
+            "Statusword",
+            "Modes of operation display",
+            "Torque actual value",
+            "Position actual value",
+            "Velocity actual value",
+        ];
+        for (i, name) in names.iter().enumerate() {
+            let want: Vec<i64> = (0..250).map(|k| expected(node, k)[i]).collect();
+            assert_eq!(seq(name), want, "node {node}: {name} decoded from bus.log");
+        }
+        assert_eq!(
+            seq("Target position").len(),
+            250,
+            "node {node}: RPDO2 each cycle"
+        );
+    }
     // The set-up's SDO transfers in bus.log: a segmented upload of the
     // device name (1008h) and a segmented download (6065h), each node's.
     let log = std::fs::read_to_string(out.join("bus.log")).unwrap();
