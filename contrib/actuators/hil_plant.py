@@ -1,10 +1,26 @@
 """`hil plant` as a master's child process: started, waited for until it
-serves, its output kept and shown when it ends (walk.py and the project's
-tests share it)."""
+serves, its output kept and shown when it ends; and `hil plan`'s joint
+references (walk.py, node402.py and the project's tests share it)."""
 
+import csv
+import os
 import subprocess
 import sys
+import tempfile
 import threading
+
+
+def plan(hil, args, who):
+    """`hil plan ARGS...`'s rows (every leg's theta_d and theta_d_dot at
+    every tick, after the tick column), as floats; `who` names the caller
+    in the error that ends it if hil refuses."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "plan.csv")
+        made = subprocess.run([hil, "plan", *args, "--out", path], capture_output=True, text=True)
+        if made.returncode != 0:
+            sys.exit(f"{who}: hil plan: {made.stderr.strip()}")
+        with open(path) as f:
+            return [[float(x) for x in row] for row in list(csv.reader(f))[1:]]
 
 
 class Plant:

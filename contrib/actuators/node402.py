@@ -40,16 +40,13 @@ depends on this machine (a test VM without KVM is slow).
 """
 
 import argparse
-import csv
 import json
 import math
 import os
-import subprocess
 import sys
-import tempfile
 import threading
 
-from hil_plant import Plant
+from hil_plant import Plant, plan as hil_plan
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 COUNTS_PER_RAD = 65536 / (2 * math.pi)
@@ -69,13 +66,7 @@ def main():
 
     common = ["--profile", "cia402", "--transport", f"can:{a.can}",
               "--set", f"run.duration_s={a.duration}"]
-    with tempfile.TemporaryDirectory() as tmp:
-        plan_path = os.path.join(tmp, "plan.csv")
-        made = subprocess.run([a.hil, "plan", *common, "--out", plan_path], capture_output=True, text=True)
-        if made.returncode != 0:
-            sys.exit(f"node402.py: hil plan: {made.stderr.strip()}")
-        with open(plan_path) as f:
-            plan = [[float(x) for x in row] for row in list(csv.reader(f))[1:]]
+    plan = hil_plan(a.hil, common, "node402.py")
     legs = (len(plan[0]) - 1) // 4
     ticks = len(plan)
 

@@ -35,17 +35,15 @@ this script is.
 """
 
 import argparse
-import csv
 import os
 import subprocess
 import sys
-import tempfile
 import tomllib
 
 import math
 import threading
 
-from hil_plant import Plant
+from hil_plant import Plant, plan as hil_plan
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -81,13 +79,7 @@ def main():
         sys.exit(f"walk.py: hil config show: {shown.stderr.strip()}")
     bus = tomllib.loads(shown.stdout)["bus"]
 
-    with tempfile.TemporaryDirectory() as tmp:
-        plan_path = os.path.join(tmp, "plan.csv")
-        made = subprocess.run([a.hil, "plan", *common, "--out", plan_path], capture_output=True, text=True)
-        if made.returncode != 0:
-            sys.exit(f"walk.py: hil plan: {made.stderr.strip()}")
-        with open(plan_path) as f:
-            plan = [[float(x) for x in row] for row in list(csv.reader(f))[1:]]
+    plan = hil_plan(a.hil, common, "walk.py")
     legs = (len(plan[0]) - 1) // 4
 
     if a.profile == "cia402":

@@ -16,18 +16,15 @@ bus.log, summary.json, ...). docs/DBC.md.
 """
 
 import argparse
-import csv
 import os
 import sys
-import subprocess
-import tempfile
 
 import can
 import cantools
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "actuators"))
-from hil_plant import Plant  # noqa: E402
+from hil_plant import Plant, plan as hil_plan  # noqa: E402
 
 LEGS = 6
 
@@ -57,13 +54,7 @@ def main():
 
     common = ["--dbc", dbc, "--map", os.path.join(HERE, "robot.map.toml"),
               "--set", f"run.duration_s={a.duration}"]
-    with tempfile.TemporaryDirectory() as tmp:
-        plan_path = os.path.join(tmp, "plan.csv")
-        made = subprocess.run([a.hil, "plan", *common, "--out", plan_path], capture_output=True, text=True)
-        if made.returncode != 0:
-            sys.exit(f"walk.py: hil plan: {made.stderr.strip()}")
-        with open(plan_path) as f:
-            plan = [[float(x) for x in row] for row in list(csv.reader(f))[1:]]
+    plan = hil_plan(a.hil, common, "walk.py")
 
     bus = can.Bus(interface="socketcan", channel=a.can)
     plant = Plant([a.hil, "plant", *common, "--transport", f"can:{a.can}", "--out", a.out, "--force"])

@@ -259,8 +259,17 @@ fn close(printed: f64, actual: f64, what: &str) {
 
 #[test]
 fn reproduce_writes_every_figure_and_verdicts_follow_from_the_numbers() {
-    let dir = common::scratch("reproduce");
-    let out = common::hil(&["reproduce", "--out", dir.to_str().unwrap()]);
+    // From an empty folder, the output folder relative to it: what
+    // reproduce needs is in the binary, nothing is read from the current
+    // folder (CI's installed-binary step relies on this test for it).
+    let cwd = common::scratch("reproduce-cwd");
+    std::fs::create_dir_all(&cwd).unwrap();
+    let dir = cwd.join("r");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hil"))
+        .current_dir(&cwd)
+        .args(["reproduce", "--out", "r"])
+        .output()
+        .expect("the hil binary runs");
     assert!(
         out.status.success(),
         "hil reproduce failed: {}\n{}",
