@@ -4,8 +4,8 @@
 //! node) gets exactly one 8-byte answer on 0x580 + that node, unless it is
 //! the client's own abort, and any other frame but SYNC and NMT at most an
 //! EMCY (an event-driven RPDO's fault reset or length error); after it
-//! every frame is the next tick's (never answered now) but the RPDO a
-//! waiting drive lacks.
+//! every frame is the next tick's (not answered now) but the RPDO a
+//! waiting drive lacks, and SDO and NMT while a drive waits.
 #![no_main]
 
 use hil_engine::bus::cia402::Cia402;
@@ -45,10 +45,11 @@ fuzz_target!(|data: &[u8]| {
                 assert_eq!((r.raw_id(), r.payload().len()), (co::SDO_TX + sdo_node, 8));
             }
         } else if sdo {
-            assert!(
-                out.is_empty(),
-                "id {id:#x} after the SYNC answered: {out:02x?}"
-            );
+            // The next tick's, unless a drive waits for an RPDO: then served.
+            assert!(out.len() <= 1, "id {id:#x} after the SYNC: {out:02x?}");
+            for r in &out {
+                assert_eq!(r.raw_id(), co::SDO_TX + sdo_node);
+            }
         } else if id != co::SYNC && id != co::NMT && !synced {
             let emcy = |f: &CanFrame| (co::EMCY + 1..=co::EMCY + 0x7F).contains(&f.raw_id());
             assert!(out.iter().all(emcy), "id {id:#x} answered: {out:02x?}");

@@ -320,6 +320,9 @@ impl Drive {
     /// The first synchronous RPDO (0 or 1) this drive had in operation
     /// enabled and has not had since the last SYNC, if any.
     pub fn missing_rpdo(&self) -> Option<usize> {
+        if self.state != State::OperationEnabled || self.nmt != NmtState::Operational {
+            return None;
+        }
         (0..2).find(|&r| {
             let cob = self.od.get(0x1400 + r as u16, 1);
             self.expected[r]
@@ -654,6 +657,10 @@ mod tests {
         let mut out = Vec::new();
         d.sync(0.004, &mut out);
         assert_eq!(d.missing_rpdo(), Some(0));
+        // A fault between SYNCs: nothing is waited for.
+        let mut f = d.clone();
+        f.raise(Fault::FollowingError);
+        assert_eq!(f.missing_rpdo(), None);
         assert!(d.rpdo(r, &[0x0F, 0, 100, 0]));
         assert_eq!(d.missing_rpdo(), None);
         // Leaving operation enabled, nothing is expected any more.

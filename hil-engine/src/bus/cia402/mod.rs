@@ -177,14 +177,18 @@ impl BusProfile for Cia402 {
     fn take(&mut self, k: u32, frame: &CanFrame, rec: &mut Record, out: &mut Vec<CanFrame>) {
         let id = frame.raw_id();
         let node = (id & 0x7F) as u8;
-        // After the SYNC, only the RPDO a waiting drive lacks is this tick's.
+        // After the SYNC, only the RPDO a waiting drive lacks is this
+        // tick's, and while one waits SDO and NMT are served at once (the
+        // master may wait for an answer before it sends that RPDO).
+        let waiting = self.held.iter().any(|&h| h);
         let awaited = || {
             self.drives
                 .iter()
                 .zip(&self.held)
-                .any(|(d, &h)| h && d.rpdo_of(id).is_some())
+                .any(|(d, &h)| h && d.missing_rpdo().is_some_and(|r| d.rpdo_of(id) == Some(r)))
         };
-        if self.synced && !awaited() {
+        let service = co::parse_nmt(frame).is_some() || id & !0x7F == co::SDO_RX;
+        if self.synced && !awaited() && !(waiting && service) {
             self.after_sync.push(*frame);
             return;
         }
